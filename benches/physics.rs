@@ -1,0 +1,56 @@
+//! Criterion benchmarks of the physics kernels: one tyre evaluation, one right-hand-side
+//! evaluation, and one 12 s run of each paper case at the default settings.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use rollsweep::model::manoeuvre::Manoeuvre;
+use rollsweep::model::params::VehicleParams;
+use rollsweep::model::tyre::MagicFormula;
+use rollsweep::model::vehicle::{ix, Kinematics, Vehicle, N_STATES};
+use rollsweep::scenario::{CASE1_AMPLITUDE_DEG, CASE2_AMPLITUDE_DEG, CASE3_AMPLITUDE_DEG};
+use rollsweep::sim::{simulate, RunInput, SimConfig};
+use std::hint::black_box;
+
+fn tyre(c: &mut Criterion) {
+    let mf = MagicFormula::default();
+    c.bench_function("tyre: F_y and M_z at one load and slip", |b| {
+        b.iter(|| mf.lateral_and_aligning(black_box(4.2), black_box(3.1), 0.0))
+    });
+}
+
+fn rhs(c: &mut Criterion) {
+    let vehicle = Vehicle::new(&VehicleParams::default(), 70.0 / 3.6, Kinematics::Body);
+    let mut y = vehicle.initial_state();
+    // A cornering state: roll, yaw rate, side slip and wheel deflections.
+    y[ix::PHI] = 0.08;
+    y[ix::R] = 0.3;
+    y[ix::VY] = -0.6;
+    for (k, i) in ix::ZU.iter().enumerate() {
+        y[*i] = 0.004 * if k % 2 == 0 { 1.0 } else { -1.0 };
+    }
+    let mut dy = [0.0; N_STATES];
+    c.bench_function("vehicle: one right-hand-side evaluation", |b| {
+        b.iter(|| vehicle.derivatives(black_box(&y), black_box(0.09), &mut dy))
+    });
+}
+
+fn runs(c: &mut Criterion) {
+    let cases = [
+        ("case1", Manoeuvre::Case1 { amplitude_rad: CASE1_AMPLITUDE_DEG.to_radians() }),
+        ("case2", Manoeuvre::Case2 { amplitude_rad: CASE2_AMPLITUDE_DEG.to_radians() }),
+        ("case3", Manoeuvre::Case3 { amplitude_rad: CASE3_AMPLITUDE_DEG.to_radians() }),
+    ];
+    let mut group = c.benchmark_group("run: 12 s at 70 km/h, default settings");
+    for (name, m) in cases {
+        let input = RunInput {
+            vehicle: VehicleParams::default(),
+            manoeuvre: m,
+            speed_kmh: 70.0,
+            config: SimConfig::default(),
+        };
+        group.bench_function(name, |b| b.iter(|| simulate(black_box(&input)).unwrap()));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, tyre, rhs, runs);
+criterion_main!(benches);

@@ -1,0 +1,191 @@
+//! Command-line definitions (clap). Only the binary uses this module.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use rollsweep::integrate::Method;
+use rollsweep::model::vehicle::Kinematics;
+use rollsweep::scenario::{ManoeuvreKind, ManoeuvreSpec, RunRequest};
+use rollsweep::sim::{SimConfig, DEFAULT_DT_S, DEFAULT_TRACE_RATE_HZ};
+use std::path::PathBuf;
+
+/// rollsweep: where does a car roll over? Batch simulation of the 10-DOF vehicle of
+/// Nguyen & Nguyen (2023) with the 1987 Magic Formula tyre.
+#[derive(Debug, Parser)]
+#[command(name = "rollsweep", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run one simulation and print its summary (and optionally write its trace).
+    #[command(allow_negative_numbers = true)]
+    Sim(Box<SimArgs>),
+    /// List every vehicle parameter with its unit, default and allowed range.
+    Params,
+}
+
+/// Steering input kinds selectable with `--manoeuvre`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum ManoeuvreArg {
+    /// Ramp (J-turn): --start-s, --duration-s, --amplitude-deg.
+    Ramp,
+    /// Sine: --frequency-hz, --start-s, --cycles, --amplitude-deg.
+    Sine,
+    /// Time/angle samples from a CSV file (--table), columns t_s, delta_deg.
+    Table,
+}
+
+/// Kinematics choices.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum KinematicsArg {
+    /// m (v̇_y + r v_x) = ΣF_Y (default).
+    Body,
+    /// The paper-literal form with the side-slip rate counted twice.
+    Paper,
+}
+
+/// Integrators.
+#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
+pub enum IntegratorArg {
+    /// Fixed-step classic RK4 (--dt-s).
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4) (--rtol, --h-max-s).
+    Dopri5,
+}
+
+/// Flags that describe one run; shared by every command that runs simulations.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The paper's steering case (1, 2: J-turns; 3: sine); default 1.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3), conflicts_with = "manoeuvre")]
+    pub case: Option<u8>,
+    /// A steering input other than the paper's cases.
+    #[arg(long, value_enum)]
+    pub manoeuvre: Option<ManoeuvreArg>,
+    /// Peak road-wheel angle (deg, positive = left). Cases default to their calibrated values.
+    #[arg(long)]
+    pub amplitude_deg: Option<f64>,
+    /// Start of the ramp or sine (s) [default 1].
+    #[arg(long)]
+    pub start_s: Option<f64>,
+    /// Ramp duration (s) [default 1].
+    #[arg(long)]
+    pub duration_s: Option<f64>,
+    /// Sine frequency (Hz) [default 0.5].
+    #[arg(long)]
+    pub frequency_hz: Option<f64>,
+    /// Number of sine periods [default 1].
+    #[arg(long)]
+    pub cycles: Option<f64>,
+    /// CSV steering table for --manoeuvre table (columns t_s, delta_deg).
+    #[arg(long)]
+    pub table: Option<PathBuf>,
+    /// Forward speed (km/h).
+    #[arg(long, default_value_t = 60.0)]
+    pub speed_kmh: f64,
+    /// Sprung CG to roll axis, h (m) [default 0.55].
+    #[arg(long)]
+    pub height_m: Option<f64>,
+    /// Lateral kinematics.
+    #[arg(long, value_enum, default_value = "body")]
+    pub kinematics: KinematicsArg,
+    /// Peak-friction scale of the tyre (λμ) [default 1].
+    #[arg(long)]
+    pub friction_scale: Option<f64>,
+    /// Set any vehicle parameter by name (repeatable), e.g. --set spring_front_n_per_m=60000.
+    #[arg(long = "set", value_name = "PARAM=VALUE")]
+    pub set: Vec<String>,
+    /// Integration method.
+    #[arg(long, value_enum, default_value = "rk4")]
+    pub integrator: IntegratorArg,
+    /// RK4 step (s).
+    #[arg(long, default_value_t = DEFAULT_DT_S)]
+    pub dt_s: f64,
+    /// Dormand–Prince relative tolerance.
+    #[arg(long, default_value_t = 1e-7)]
+    pub rtol: f64,
+    /// Dormand–Prince largest step (s).
+    #[arg(long, default_value_t = 0.1)]
+    pub h_max_s: f64,
+    /// Simulated duration (s).
+    #[arg(long, default_value_t = 12.0)]
+    pub t_end_s: f64,
+    /// Keep integrating after rollover (the model is not valid past it).
+    #[arg(long)]
+    pub continue_after_rollover: bool,
+}
+
+/// `rollsweep sim`.
+#[derive(Debug, Args)]
+pub struct SimArgs {
+    /// The run.
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the trace to this Parquet file.
+    #[arg(long, value_name = "FILE.parquet")]
+    pub trace: Option<PathBuf>,
+    /// Trace output rate (Hz).
+    #[arg(long, default_value_t = DEFAULT_TRACE_RATE_HZ)]
+    pub trace_rate_hz: f64,
+}
+
+impl RunArgs {
+    /// The run these flags ask for, unchecked (the library checks it).
+    pub fn request(&self, trace_rate_hz: Option<f64>) -> Result<RunRequest, String> {
+        let kind = match (self.case, self.manoeuvre) {
+            (Some(2), _) => ManoeuvreKind::Case2,
+            (Some(3), _) => ManoeuvreKind::Case3,
+            (_, Some(ManoeuvreArg::Ramp)) => ManoeuvreKind::Ramp,
+            (_, Some(ManoeuvreArg::Sine)) => ManoeuvreKind::Sine,
+            (_, Some(ManoeuvreArg::Table)) => ManoeuvreKind::Table,
+            _ => ManoeuvreKind::Case1,
+        };
+        let manoeuvre = ManoeuvreSpec {
+            kind,
+            amplitude_deg: self.amplitude_deg,
+            start_s: self.start_s,
+            duration_s: self.duration_s,
+            frequency_hz: self.frequency_hz,
+            cycles: self.cycles,
+            table: self.table.as_ref().map(|p| p.display().to_string()),
+        };
+        let mut overrides = Vec::new();
+        if let Some(h) = self.height_m {
+            overrides.push(("height_m".to_string(), h));
+        }
+        if let Some(f) = self.friction_scale {
+            overrides.push(("friction_scale".to_string(), f));
+        }
+        for kv in &self.set {
+            let (k, v) = kv.split_once('=').ok_or_else(|| format!("--set {kv}: expected PARAM=VALUE"))?;
+            let v: f64 = v.trim().parse().map_err(|_| format!("--set {kv}: `{v}` is not a number"))?;
+            overrides.push((k.trim().to_string(), v));
+        }
+        let method = match self.integrator {
+            IntegratorArg::Rk4 => Method::Rk4 { dt_s: self.dt_s },
+            IntegratorArg::Dopri5 => Method::Dopri5 { rtol: self.rtol, h_max_s: self.h_max_s },
+        };
+        let kinematics = match self.kinematics {
+            KinematicsArg::Body => Kinematics::Body,
+            KinematicsArg::Paper => Kinematics::Paper,
+        };
+        Ok(RunRequest {
+            manoeuvre,
+            speed_kmh: self.speed_kmh,
+            overrides,
+            config: SimConfig {
+                t_end_s: self.t_end_s,
+                method,
+                kinematics,
+                stop_at_rollover: !self.continue_after_rollover,
+                trace_rate_hz,
+            },
+        })
+    }
+}

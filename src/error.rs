@@ -1,0 +1,87 @@
+//! The library's error type: every variant names what it was working on (file, key, run)
+//! so the binary can print one clear line.
+
+use crate::scenario::FieldError;
+use crate::sim::SimError;
+use std::path::PathBuf;
+
+/// Errors of the library's I/O and input handling.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// Reading or writing a file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Parquet encoding or decoding failed.
+    #[error("{}: {source}", path.display())]
+    Parquet {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: parquet::errors::ParquetError,
+    },
+    /// Building an Arrow record batch failed (a bug if it happens).
+    #[error("{}: {source}", path.display())]
+    Arrow {
+        /// The file being written.
+        path: PathBuf,
+        /// The cause.
+        source: arrow_schema::ArrowError,
+    },
+    /// A steering table CSV is unusable.
+    #[error("{}: {message}", path.display())]
+    Table {
+        /// The CSV file.
+        path: PathBuf,
+        /// What is wrong (with the row where known).
+        message: String,
+    },
+    /// Input values are out of range; every problem is listed.
+    #[error("{}", format_fields(origin, fields))]
+    Fields {
+        /// Where they came from (a file, or `command line`).
+        origin: String,
+        /// The problems.
+        fields: Vec<FieldError>,
+    },
+    /// A run could not be done.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// A results directory or file is not what was expected.
+    #[error("{}: {message}", path.display())]
+    Dataset {
+        /// The directory or file.
+        path: PathBuf,
+        /// What is wrong and what to do.
+        message: String,
+    },
+}
+
+fn format_fields(origin: &str, fields: &[FieldError]) -> String {
+    let mut s =
+        format!("{origin}: {} invalid value{}", fields.len(), if fields.len() == 1 { "" } else { "s" });
+    for f in fields {
+        s.push_str("\n  ");
+        s.push_str(&f.to_string());
+    }
+    s
+}
+
+/// Result with the library's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io { path: path.into(), source }
+    }
+
+    /// A Parquet error on `path`.
+    pub fn parquet(path: impl Into<PathBuf>, source: parquet::errors::ParquetError) -> Self {
+        Error::Parquet { path: path.into(), source }
+    }
+}

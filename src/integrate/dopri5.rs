@@ -1,0 +1,188 @@
+//! Adaptive Dormand–Prince 5(4) (Hairer, Nørsett & Wanner's DOPRI5): FSAL, PI step-size
+//! control, and the fourth-order continuous extension as dense output.
+
+use super::{OdeSystem, Stepper, Trial};
+
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// PI controller constants (Hairer's defaults with β = 0.04).
+const BETA: f64 = 0.04;
+const EXPO1: f64 = 0.2 - BETA * 0.75;
+const SAFE: f64 = 0.9;
+const FAC_MAX_SHRINK: f64 = 5.0; // 1/fac1, fac1 = 0.2
+const FAC_MAX_GROW: f64 = 0.1; // 1/fac2, fac2 = 10
+
+/// Dormand–Prince 5(4) with error weights `rtol·(scale_i + |y_i|)`.
+pub(crate) struct Dopri5<const N: usize> {
+    rtol: f64,
+    h_max: f64,
+    scale: [f64; N],
+    active: f64,
+    facold: f64,
+    last_rejected: bool,
+}
+
+impl<const N: usize> Dopri5<N> {
+    pub fn new(rtol: f64, h_max: f64, scale: [f64; N]) -> Self {
+        let active = scale.iter().filter(|s| **s > 0.0).count().max(1) as f64;
+        Self { rtol, h_max, scale, active, facold: 1e-4, last_rejected: false }
+    }
+
+    /// Weighted RMS of `v` against `y` (components with scale 0 left out).
+    fn norm(&self, v: &[f64; N], y0: &[f64; N], y1: &[f64; N]) -> f64 {
+        let mut sum = 0.0;
+        for i in 0..N {
+            if self.scale[i] > 0.0 {
+                let sk = self.rtol * (self.scale[i] + y0[i].abs().max(y1[i].abs()));
+                let q = v[i] / sk;
+                sum += q * q;
+            }
+        }
+        (sum / self.active).sqrt()
+    }
+}
+
+impl<const N: usize> Stepper<N> for Dopri5<N> {
+    /// Hairer's initial step estimate (one extra evaluation).
+    fn first_step<S: OdeSystem<N>>(&mut self, sys: &S, t0: f64, y0: &[f64; N], f0: &[f64; N]) -> (f64, u64) {
+        let dnf = self.norm(f0, y0, y0);
+        let dny = self.norm(y0, y0, y0);
+        let mut h = if dnf <= 1e-5 || dny <= 1e-5 { 1e-6 } else { 0.01 * dny / dnf };
+        h = h.min(self.h_max);
+        let mut y1 = [0.0; N];
+        for i in 0..N {
+            y1[i] = y0[i] + h * f0[i];
+        }
+        let mut f1 = [0.0; N];
+        sys.rhs(t0 + h, &y1, &mut f1);
+        let mut diff = [0.0; N];
+        for i in 0..N {
+            diff[i] = f1[i] - f0[i];
+        }
+        let der2 = self.norm(&diff, y0, y0) / h;
+        let der12 = der2.max(dnf);
+        let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(0.2) };
+        ((100.0 * h).min(h1).min(self.h_max), 1)
+    }
+
+    fn attempt<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        y: &[f64; N],
+        k1: &[f64; N],
+        h: f64,
+        out: &mut Trial<N, S::Aux>,
+    ) -> u64 {
+        let mut tmp = [0.0; N];
+        let mut k2 = [0.0; N];
+        let mut k3 = [0.0; N];
+        let mut k4 = [0.0; N];
+        let mut k5 = [0.0; N];
+        let mut k6 = [0.0; N];
+        for i in 0..N {
+            tmp[i] = y[i] + h * A21 * k1[i];
+        }
+        sys.rhs(t + C2 * h, &tmp, &mut k2);
+        for i in 0..N {
+            tmp[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
+        }
+        sys.rhs(t + C3 * h, &tmp, &mut k3);
+        for i in 0..N {
+            tmp[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
+        }
+        sys.rhs(t + C4 * h, &tmp, &mut k4);
+        for i in 0..N {
+            tmp[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
+        }
+        sys.rhs(t + C5 * h, &tmp, &mut k5);
+        for i in 0..N {
+            tmp[i] = y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+        }
+        sys.rhs(t + h, &tmp, &mut k6);
+        for i in 0..N {
+            out.y1[i] = y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
+        }
+        out.aux1 = sys.rhs(t + h, &out.y1, &mut out.f1);
+        let k7 = &out.f1;
+        let mut err = [0.0; N];
+        for i in 0..N {
+            err[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+        }
+        out.err = self.norm(&err, y, &out.y1);
+        if !out.err.is_finite() {
+            out.err = f64::INFINITY;
+        }
+        let d = &mut out.dense;
+        d.t0 = t;
+        d.h = h;
+        for i in 0..N {
+            let dy = out.y1[i] - y[i];
+            let bspl = h * k1[i] - dy;
+            d.r[0][i] = y[i];
+            d.r[1][i] = dy;
+            d.r[2][i] = bspl;
+            d.r[3][i] = dy - h * k7[i] - bspl;
+            d.r[4][i] = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+        }
+        6
+    }
+
+    fn control(&mut self, h: f64, err: f64) -> (f64, bool) {
+        if err <= 1.0 {
+            let fac11 = err.powf(EXPO1);
+            let fac = (fac11 / self.facold.powf(BETA) / SAFE).clamp(FAC_MAX_GROW, FAC_MAX_SHRINK);
+            let mut h_new = h / fac;
+            if self.last_rejected {
+                h_new = h_new.min(h);
+            }
+            self.facold = err.max(1e-4);
+            self.last_rejected = false;
+            (h_new.min(self.h_max), true)
+        } else {
+            let fac11 = if err.is_finite() { err.powf(EXPO1) } else { f64::INFINITY };
+            self.last_rejected = true;
+            (h / FAC_MAX_SHRINK.min(fac11 / SAFE), false)
+        }
+    }
+
+    fn restart(&mut self) {
+        self.facold = 1e-4;
+        self.last_rejected = false;
+    }
+}

@@ -1,0 +1,598 @@
+//! Integrators for the vehicle (or any fixed-size ODE system): classic fixed-step RK4 and
+//! an adaptive Dormand–Prince 5(4) pair, with a common dense output, step-aligned
+//! breakpoints and event location.
+//!
+//! The system is a pure right-hand side on fixed-size arrays ([`OdeSystem`]); the driver
+//! ([`integrate`]) owns stepping, lands steps exactly on the system's breakpoints (kinks of
+//! the input), and locates the zero crossings of the system's event functions inside a
+//! step on the dense output, then re-takes the step so that it ends at the event. Nothing
+//! in the loop allocates.
+
+mod dopri5;
+mod rk4;
+pub mod roots;
+
+use serde::{Deserialize, Serialize};
+
+/// Most event functions a system may have active at once.
+pub const MAX_EVENTS: usize = 8;
+
+/// An event function g(t) = `scale` · y[`component`] + `offset`, linear in one state
+/// component so that it can be evaluated on the dense output at no cost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EventFn {
+    /// State component the event looks at.
+    pub component: usize,
+    /// Factor on the component.
+    pub scale: f64,
+    /// Added constant.
+    pub offset: f64,
+}
+
+impl EventFn {
+    /// g evaluated on a state.
+    #[inline]
+    pub fn value<const N: usize>(&self, y: &[f64; N]) -> f64 {
+        self.scale * y[self.component] + self.offset
+    }
+}
+
+/// What the driver does after the system has handled an event or breakpoint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Action {
+    /// Keep integrating.
+    Continue,
+    /// Stop here: the run is over (for example at rollover).
+    Stop,
+}
+
+/// A system ẏ = f(t, y) with optional events and breakpoints.
+pub trait OdeSystem<const N: usize> {
+    /// Extra outputs of one evaluation (e.g. lateral acceleration), kept at step ends.
+    type Aux: Copy + Default;
+
+    /// Writes f(t, y) into `dy` and returns the auxiliary outputs. Must not allocate.
+    fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) -> Self::Aux;
+
+    /// First instant strictly after `t` where f is not smooth in t (+∞ if none).
+    fn next_breakpoint(&self, _t: f64) -> f64 {
+        f64::INFINITY
+    }
+
+    /// Called when a step lands on a breakpoint.
+    fn on_breakpoint(&mut self, _t: f64, _y: &[f64; N]) -> Action {
+        Action::Continue
+    }
+
+    /// The event functions active now; a zero crossing of any of them is an event.
+    fn events(&self) -> &[EventFn] {
+        &[]
+    }
+
+    /// Called at an event of function `which` (index into [`OdeSystem::events`]), with
+    /// `rising` true when g crossed from negative to positive.
+    fn on_event(&mut self, _which: usize, _rising: bool, _t: f64, _y: &[f64; N]) -> Action {
+        Action::Continue
+    }
+
+    /// Typical magnitude of each component for the adaptive error norm; 0 leaves a
+    /// component out (pure integrals such as the path, which feed nothing back).
+    fn error_scale(&self) -> [f64; N] {
+        [1.0; N]
+    }
+}
+
+/// Dense output over one step: y(t₀ + θh) = r₁ + θ(r₂ + (1 − θ)(r₃ + θ(r₄ + (1 − θ) r₅))).
+///
+/// With r₅ = 0 this is the cubic Hermite interpolant through (y₀, f₀) and (y₁, f₁), used
+/// for RK4; Dormand–Prince fills r₅ for its fourth-order continuous extension.
+#[derive(Debug, Clone, Copy)]
+pub struct Dense<const N: usize> {
+    /// Step start (s).
+    pub t0: f64,
+    /// Step size (s).
+    pub h: f64,
+    r: [[f64; N]; 5],
+}
+
+impl<const N: usize> Dense<N> {
+    fn hermite(t0: f64, h: f64, y0: &[f64; N], f0: &[f64; N], y1: &[f64; N], f1: &[f64; N]) -> Self {
+        let mut r = [[0.0; N]; 5];
+        for i in 0..N {
+            let dy = y1[i] - y0[i];
+            let bspl = h * f0[i] - dy;
+            r[0][i] = y0[i];
+            r[1][i] = dy;
+            r[2][i] = bspl;
+            r[3][i] = dy - h * f1[i] - bspl;
+        }
+        Self { t0, h, r }
+    }
+
+    /// Component `i` at time `t` (inside the step).
+    #[inline]
+    pub fn value(&self, i: usize, t: f64) -> f64 {
+        let th = (t - self.t0) / self.h;
+        let th1 = 1.0 - th;
+        let r = &self.r;
+        r[0][i] + th * (r[1][i] + th1 * (r[2][i] + th * (r[3][i] + th1 * r[4][i])))
+    }
+
+    /// Time derivative of component `i` at time `t`.
+    #[inline]
+    pub fn rate(&self, i: usize, t: f64) -> f64 {
+        let th = (t - self.t0) / self.h;
+        let r = &self.r;
+        let (a, b, c, d, e) = (r[0][i], r[1][i], r[2][i], r[3][i], r[4][i]);
+        let _ = a;
+        // d/dθ of b θ + c θ(1−θ) + d θ²(1−θ) + e θ²(1−θ)².
+        let dth = b
+            + c * (1.0 - 2.0 * th)
+            + d * (2.0 * th - 3.0 * th * th)
+            + e * (2.0 * th - 6.0 * th * th + 4.0 * th * th * th);
+        dth / self.h
+    }
+
+    /// The whole state at time `t`.
+    #[inline]
+    pub fn state(&self, t: f64, out: &mut [f64; N]) {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.value(i, t);
+        }
+    }
+
+    /// Step end (s).
+    pub fn t1(&self) -> f64 {
+        self.t0 + self.h
+    }
+}
+
+/// One accepted step as the observer sees it.
+pub struct Step<'a, const N: usize, A> {
+    /// Start time (s).
+    pub t0: f64,
+    /// End time (s).
+    pub t1: f64,
+    /// State at the start.
+    pub y0: &'a [f64; N],
+    /// State at the end.
+    pub y1: &'a [f64; N],
+    /// Derivative at the start.
+    pub f0: &'a [f64; N],
+    /// Derivative at the end.
+    pub f1: &'a [f64; N],
+    /// Auxiliary outputs at the start.
+    pub aux0: &'a A,
+    /// Auxiliary outputs at the end.
+    pub aux1: &'a A,
+    /// Dense output over the step.
+    pub dense: &'a Dense<N>,
+}
+
+/// Receives the solution step by step (for summaries and traces).
+pub trait Observer<const N: usize, S: OdeSystem<N>> {
+    /// The initial point.
+    fn start(&mut self, sys: &S, t: f64, y: &[f64; N], f: &[f64; N], aux: &S::Aux);
+    /// An accepted step.
+    fn step(&mut self, sys: &S, step: &Step<'_, N, S::Aux>);
+}
+
+/// Which integration method to use, with its accuracy setting.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "method", rename_all = "lowercase", deny_unknown_fields)]
+pub enum Method {
+    /// Classic fixed-step fourth-order Runge–Kutta with step `dt_s` (s).
+    Rk4 {
+        /// Step size (s).
+        dt_s: f64,
+    },
+    /// Adaptive Dormand–Prince 5(4) with relative tolerance `rtol` and step cap `h_max_s`.
+    Dopri5 {
+        /// Relative tolerance of the error control.
+        rtol: f64,
+        /// Largest step (s).
+        h_max_s: f64,
+    },
+}
+
+/// Counters of one integration.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Right-hand-side evaluations.
+    pub rhs_evals: u64,
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps (adaptive only).
+    pub rejected: u64,
+}
+
+/// How an integration ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome<const N: usize> {
+    /// Time reached (s).
+    pub t: f64,
+    /// State there.
+    pub y: [f64; N],
+    /// True if the system stopped the run before `t_end`.
+    pub stopped: bool,
+    /// Counters.
+    pub stats: Stats,
+}
+
+/// Why an integration failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum IntegrateError {
+    /// The state became NaN or infinite.
+    #[error("state became non-finite at t = {t_s:.6} s (component {component})")]
+    NonFinite {
+        /// Time of the last good step (s).
+        t_s: f64,
+        /// First offending component.
+        component: usize,
+    },
+    /// The adaptive step shrank below what the time resolution allows.
+    #[error("step size underflow at t = {t_s:.6} s (h = {h_s:e} s): the system is too stiff or singular")]
+    StepUnderflow {
+        /// Time (s).
+        t_s: f64,
+        /// Step size (s).
+        h_s: f64,
+    },
+    /// More steps than the limit.
+    #[error("more than {0} steps")]
+    TooManySteps(u64),
+    /// The method's settings are unusable.
+    #[error("invalid integrator setting: {0}")]
+    Setting(String),
+}
+
+/// Upper bound on accepted steps in one run, against runaway step-size collapse.
+pub const MAX_STEPS: u64 = 50_000_000;
+
+/// A trial step from (t, y, f) of size h, as a method computes it.
+pub(crate) struct Trial<const N: usize, A> {
+    pub y1: [f64; N],
+    pub f1: [f64; N],
+    pub aux1: A,
+    pub dense: Dense<N>,
+    /// Error norm (≤ 1 accepts); 0 for fixed-step methods.
+    pub err: f64,
+}
+
+/// A stepping method: makes trial steps and proposes the next step size.
+pub(crate) trait Stepper<const N: usize> {
+    /// Nominal size of the first step from `t0`, and the evaluations spent on it.
+    fn first_step<S: OdeSystem<N>>(&mut self, sys: &S, t0: f64, y0: &[f64; N], f0: &[f64; N]) -> (f64, u64);
+    /// A trial step; returns the right-hand-side evaluations it spent.
+    fn attempt<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        y: &[f64; N],
+        f: &[f64; N],
+        h: f64,
+        out: &mut Trial<N, S::Aux>,
+    ) -> u64;
+    /// After a trial: the next step size, and whether the trial is accepted.
+    fn control(&mut self, h: f64, err: f64) -> (f64, bool);
+    /// Called when a step had to be cut (breakpoint or event): restart the controller.
+    fn restart(&mut self);
+}
+
+/// Integrates `sys` from (`t0`, `y0`) to `t_end`, feeding every accepted step to `obs`.
+pub fn integrate<const N: usize, S: OdeSystem<N>, O: Observer<N, S>>(
+    sys: &mut S,
+    method: Method,
+    t0: f64,
+    y0: [f64; N],
+    t_end: f64,
+    obs: &mut O,
+) -> Result<Outcome<N>, IntegrateError> {
+    match method {
+        Method::Rk4 { dt_s } => {
+            if !(dt_s.is_finite() && dt_s > 0.0) {
+                return Err(IntegrateError::Setting(format!("dt_s = {dt_s} must be > 0")));
+            }
+            drive(sys, &mut rk4::Rk4 { dt: dt_s }, t0, y0, t_end, obs)
+        }
+        Method::Dopri5 { rtol, h_max_s } => {
+            if !(rtol.is_finite() && rtol > 0.0 && h_max_s.is_finite() && h_max_s > 0.0) {
+                return Err(IntegrateError::Setting(format!(
+                    "rtol = {rtol} and h_max_s = {h_max_s} must be > 0"
+                )));
+            }
+            let scale = sys.error_scale();
+            drive(sys, &mut dopri5::Dopri5::new(rtol, h_max_s, scale), t0, y0, t_end, obs)
+        }
+    }
+}
+
+/// Smallest meaningful step at time `t` (s): below it, t + h == t in practice.
+#[inline]
+fn time_resolution(t: f64) -> f64 {
+    1e-12 * t.abs().max(1.0)
+}
+
+fn first_non_finite<const N: usize>(y: &[f64; N]) -> Option<usize> {
+    y.iter().position(|v| !v.is_finite())
+}
+
+/// The earliest zero crossing of the active event functions inside a trial step.
+fn find_event<const N: usize>(
+    events: &[EventFn],
+    dense: &Dense<N>,
+    y0: &[f64; N],
+    y1: &[f64; N],
+    just_fired: Option<(usize, f64)>,
+) -> Option<(usize, f64, bool)> {
+    let (t0, t1) = (dense.t0, dense.t1());
+    let mut best: Option<(usize, f64, bool)> = None;
+    for (k, ev) in events.iter().enumerate() {
+        // Right after an event of this function its value is ~0 with either sign; look
+        // from a hair later so the same crossing is not found twice.
+        let lo = match just_fired {
+            Some((j, te)) if j == k && te == t0 => t0 + (1e-9_f64).min(0.5 * (t1 - t0)),
+            _ => t0,
+        };
+        let g = |t: f64| {
+            if t == t0 {
+                ev.value(y0)
+            } else if t == t1 {
+                ev.value(y1)
+            } else {
+                ev.scale * dense.value(ev.component, t) + ev.offset
+            }
+        };
+        let hi = best.map_or(t1, |b| b.1);
+        if lo >= hi {
+            continue;
+        }
+        if let Some((t, rising)) = roots::first_crossing(&g, lo, hi) {
+            if best.is_none_or(|b| t < b.1) {
+                best = Some((k, t, rising));
+            }
+        }
+    }
+    best
+}
+
+fn drive<const N: usize, S: OdeSystem<N>, M: Stepper<N>, O: Observer<N, S>>(
+    sys: &mut S,
+    method: &mut M,
+    t0: f64,
+    y0: [f64; N],
+    t_end: f64,
+    obs: &mut O,
+) -> Result<Outcome<N>, IntegrateError> {
+    let mut stats = Stats::default();
+    let mut t = t0;
+    let mut y = y0;
+    let mut f = [0.0; N];
+    let mut aux = sys.rhs(t, &y, &mut f);
+    stats.rhs_evals += 1;
+    obs.start(sys, t, &y, &f, &aux);
+    let (mut h, evals) = method.first_step(sys, t, &y, &f);
+    stats.rhs_evals += evals;
+    let mut trial =
+        Trial { y1: y, f1: f, aux1: aux, dense: Dense::hermite(t, 1.0, &y, &f, &y, &f), err: 0.0 };
+    let mut just_fired: Option<(usize, f64)> = None;
+    let mut stopped = false;
+
+    while t < t_end - time_resolution(t) {
+        if stats.steps >= MAX_STEPS {
+            return Err(IntegrateError::TooManySteps(MAX_STEPS));
+        }
+        let bp = sys.next_breakpoint(t).min(t_end);
+        let mut h_try = h;
+        let mut to_bp = false;
+        if t + h_try >= bp - time_resolution(bp) {
+            h_try = bp - t;
+            to_bp = true;
+        }
+        stats.rhs_evals += method.attempt(sys, t, &y, &f, h_try, &mut trial);
+        let (h_next, accepted) = method.control(h_try, trial.err);
+        if !accepted {
+            stats.rejected += 1;
+            if h_next < time_resolution(t) {
+                return Err(IntegrateError::StepUnderflow { t_s: t, h_s: h_next });
+            }
+            h = h_next;
+            continue;
+        }
+        if let Some(c) = first_non_finite(&trial.y1) {
+            return Err(IntegrateError::NonFinite { t_s: t, component: c });
+        }
+
+        // An event inside the step: re-take the step so that it ends on the event.
+        let mut event = find_event(sys.events(), &trial.dense, &y, &trial.y1, just_fired);
+        if let Some((k, te, rising)) = event {
+            if te - t <= time_resolution(t) {
+                // At the current point already (the state sits on the zero): fire here.
+                let action = sys.on_event(k, rising, t, &y);
+                just_fired = Some((k, t));
+                method.restart();
+                aux = sys.rhs(t, &y, &mut f);
+                stats.rhs_evals += 1;
+                if action == Action::Stop {
+                    stopped = true;
+                    break;
+                }
+                continue;
+            }
+            if te < t + h_try - time_resolution(t) {
+                let h_event = te - t;
+                stats.rhs_evals += method.attempt(sys, t, &y, &f, h_event, &mut trial);
+                h_try = h_event;
+                to_bp = false;
+            }
+            // Fire only once the discrete solution has crossed: the dense output and the
+            // re-taken step differ by the local error, and the next (tiny) step then
+            // finds the crossing again, closer.
+            let ev = sys.events()[k];
+            if (ev.value(&trial.y1) > 0.0) != rising {
+                event = None;
+            }
+        }
+        let t1 = if to_bp { bp } else { t + h_try };
+        {
+            let step = Step {
+                t0: t,
+                t1,
+                y0: &y,
+                y1: &trial.y1,
+                f0: &f,
+                f1: &trial.f1,
+                aux0: &aux,
+                aux1: &trial.aux1,
+                dense: &trial.dense,
+            };
+            obs.step(sys, &step);
+        }
+        stats.steps += 1;
+        t = t1;
+        y = trial.y1;
+        f = trial.f1;
+        aux = trial.aux1;
+        h = h_next;
+        just_fired = None;
+
+        let mut action = Action::Continue;
+        if let Some((k, te, rising)) = event.take() {
+            action = sys.on_event(k, rising, te, &y);
+            just_fired = Some((k, t));
+            method.restart();
+            // The event may have changed the input (e.g. a steering reversal): refresh f.
+            aux = sys.rhs(t, &y, &mut f);
+            stats.rhs_evals += 1;
+        }
+        if to_bp && action == Action::Continue {
+            // δ is continuous at a kink, so f from the left is still right here.
+            action = sys.on_breakpoint(t, &y);
+            method.restart();
+        }
+        if action == Action::Stop {
+            stopped = true;
+            break;
+        }
+    }
+    Ok(Outcome { t, y, stopped, stats })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// ẍ = −ω² x: y = [x, v].
+    struct Oscillator {
+        omega: f64,
+        events: Vec<EventFn>,
+        fired: Vec<(f64, bool)>,
+        stop_after: usize,
+    }
+
+    impl OdeSystem<2> for Oscillator {
+        type Aux = ();
+        fn rhs(&self, _t: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
+            dy[0] = y[1];
+            dy[1] = -self.omega * self.omega * y[0];
+        }
+        fn events(&self) -> &[EventFn] {
+            &self.events
+        }
+        fn on_event(&mut self, _w: usize, rising: bool, t: f64, _y: &[f64; 2]) -> Action {
+            self.fired.push((t, rising));
+            if self.fired.len() >= self.stop_after {
+                Action::Stop
+            } else {
+                Action::Continue
+            }
+        }
+    }
+
+    struct Null;
+    impl<S: OdeSystem<2>> Observer<2, S> for Null {
+        fn start(&mut self, _: &S, _: f64, _: &[f64; 2], _: &[f64; 2], _: &S::Aux) {}
+        fn step(&mut self, _: &S, _: &Step<'_, 2, S::Aux>) {}
+    }
+
+    fn osc() -> Oscillator {
+        Oscillator { omega: 2.0, events: vec![], fired: vec![], stop_after: usize::MAX }
+    }
+
+    fn error_at(method: Method) -> f64 {
+        let mut sys = osc();
+        let out = integrate(&mut sys, method, 0.0, [1.0, 0.0], 3.0, &mut Null).unwrap();
+        (out.y[0] - (2.0_f64 * 3.0).cos()).abs()
+    }
+
+    #[test]
+    fn rk4_is_fourth_order() {
+        let e1 = error_at(Method::Rk4 { dt_s: 0.02 });
+        let e2 = error_at(Method::Rk4 { dt_s: 0.01 });
+        let ratio = e1 / e2;
+        assert!((14.0..18.0).contains(&ratio), "error ratio {ratio}");
+    }
+
+    #[test]
+    fn dopri5_meets_its_tolerance() {
+        for rtol in [1e-5, 1e-8] {
+            let e = error_at(Method::Dopri5 { rtol, h_max_s: 1.0 });
+            assert!(e < 50.0 * rtol, "rtol {rtol}: error {e}");
+        }
+    }
+
+    #[test]
+    fn events_are_located_on_the_dense_output() {
+        for method in [Method::Rk4 { dt_s: 0.01 }, Method::Dopri5 { rtol: 1e-8, h_max_s: 0.5 }] {
+            let mut sys = osc();
+            sys.events = vec![EventFn { component: 0, scale: 1.0, offset: 0.0 }];
+            sys.stop_after = 3;
+            let out = integrate(&mut sys, method, 0.0, [1.0, 0.0], 10.0, &mut Null).unwrap();
+            assert!(out.stopped);
+            // x = cos 2t crosses zero at t = π/4 + kπ/2, falling first.
+            let expect = [
+                std::f64::consts::FRAC_PI_4,
+                3.0 * std::f64::consts::FRAC_PI_4,
+                5.0 * std::f64::consts::FRAC_PI_4,
+            ];
+            for (i, (t, rising)) in sys.fired.iter().enumerate() {
+                assert_relative_eq!(*t, expect[i], epsilon = 1e-6);
+                assert_eq!(*rising, i % 2 == 1);
+            }
+            assert_relative_eq!(out.t, expect[2], epsilon = 1e-6);
+        }
+    }
+
+    #[test]
+    fn dense_output_matches_solution_inside_steps() {
+        struct Check(f64);
+        impl Observer<2, Oscillator> for Check {
+            fn start(&mut self, _: &Oscillator, _: f64, _: &[f64; 2], _: &[f64; 2], _: &()) {}
+            fn step(&mut self, _: &Oscillator, s: &Step<'_, 2, ()>) {
+                let tm = 0.5 * (s.t0 + s.t1);
+                self.0 = self.0.max((s.dense.value(0, tm) - (2.0 * tm).cos()).abs());
+                self.0 = self.0.max((s.dense.rate(0, tm) + 2.0 * (2.0 * tm).sin()).abs());
+            }
+        }
+        for method in [Method::Rk4 { dt_s: 0.01 }, Method::Dopri5 { rtol: 1e-9, h_max_s: 0.2 }] {
+            let mut c = Check(0.0);
+            integrate(&mut osc(), method, 0.0, [1.0, 0.0], 5.0, &mut c).unwrap();
+            assert!(c.0 < 1e-6, "{method:?}: {}", c.0);
+        }
+    }
+
+    #[test]
+    fn bad_settings_are_refused() {
+        assert!(integrate(&mut osc(), Method::Rk4 { dt_s: 0.0 }, 0.0, [1.0, 0.0], 1.0, &mut Null).is_err());
+        assert!(integrate(
+            &mut osc(),
+            Method::Dopri5 { rtol: -1.0, h_max_s: 1.0 },
+            0.0,
+            [1.0, 0.0],
+            1.0,
+            &mut Null
+        )
+        .is_err());
+    }
+}

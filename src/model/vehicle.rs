@@ -1,0 +1,402 @@
+//! The paper's 10-DOF vehicle: state layout, per-run constants, the right-hand side, and
+//! the rollover measures computed from a state.
+//!
+//! Axes are ISO 8855 (x forward, y left, z up); roll φ > 0 lifts the left side, pitch
+//! θ > 0 lifts the nose, yaw and steering are positive to the left. Corners are indexed
+//! FL, FR, RL, RR (axle i ∈ {front, rear}, side j ∈ {left, right}); x₁ = +a₁, x₂ = −a₂,
+//! s_left = +1, s_right = −1. Vertical displacements are measured from static equilibrium.
+//!
+//! Equations (paper eqs. 1–20 as restated in the README, with the documented extensions):
+//!
+//! ```text
+//! z_b,ij = z_s + s_j t_wi φ + x_i θ
+//! F_s,ij = −K_ij (z_b,ij − z_u,ij) − C_ij (ż_b,ij − ż_u,ij)              (on the body, up)
+//! F_arb,ij = −s_j K_arb,i (φ − φ_u,i)/(2 t_wi),  φ_u,i = (z_u,i1 − z_u,i2)/(2 t_wi)
+//! F_z,ij = max(0, F_z0,ij − K_T z_u,ij)
+//! m_s z̈_s = Σ F_b,ij                     (F_b = F_s + F_arb)
+//! (J_φ + m_s h²) φ̈ = Σ s_j t_wi F_b,ij + m_s h (a_y cos φ + g sin φ)
+//! (J_θ + m_s h_θ²) θ̈ = Σ x_i F_b,ij      (constant speed: a_x = 0)
+//! m_u,i z̈_u,ij = (F_z,ij − F_z0,ij) − F_b,ij + Q_geo,ij + Q_u,ij
+//! α_ij = δ_ij − atan2(v_y + x_i r, v_x − s_j t_wi r)
+//! m (v̇_y + r v_x) = Σ F_Y,ij + F_w,    J_ψ ṙ = Σ (x_i F_Y,ij − s_j t_wi F_X,ij + M_z,ij) + c_w F_w
+//! ```
+
+use super::manoeuvre::Manoeuvre;
+use super::params::VehicleParams;
+use super::tyre::MagicFormula;
+use serde::{Deserialize, Serialize};
+
+/// Number of first-order states at constant speed.
+pub const N_STATES: usize = 19;
+
+/// The state vector: see [`ix`] for the layout.
+pub type State = [f64; N_STATES];
+
+/// Indices into [`State`].
+pub mod ix {
+    /// Sprung-mass heave z_s (m).
+    pub const ZS: usize = 0;
+    /// Roll angle φ (rad).
+    pub const PHI: usize = 1;
+    /// Pitch angle θ (rad).
+    pub const THETA: usize = 2;
+    /// Wheel vertical displacements z_u, FL FR RL RR (m).
+    pub const ZU: [usize; 4] = [3, 4, 5, 6];
+    /// Heave rate ż_s (m/s).
+    pub const ZS_DOT: usize = 7;
+    /// Roll rate φ̇ (rad/s).
+    pub const PHI_DOT: usize = 8;
+    /// Pitch rate θ̇ (rad/s).
+    pub const THETA_DOT: usize = 9;
+    /// Wheel vertical velocities ż_u, FL FR RL RR (m/s).
+    pub const ZU_DOT: [usize; 4] = [10, 11, 12, 13];
+    /// Lateral velocity v_y in body axes (m/s).
+    pub const VY: usize = 14;
+    /// Yaw rate r (rad/s).
+    pub const R: usize = 15;
+    /// Yaw angle ψ (rad).
+    pub const PSI: usize = 16;
+    /// Earth-frame position X (m).
+    pub const X: usize = 17;
+    /// Earth-frame position Y (m).
+    pub const Y: usize = 18;
+}
+
+/// How the lateral inertia is written (MODEL.md, "Paper-literal kinematics").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Kinematics {
+    /// m (v̇_y + r v_x) = Σ F_Y: the rigid-body kinematics (default).
+    #[default]
+    Body,
+    /// The paper's m v̇_y + m (β̇ + r) v_x = Σ F_Y, which counts the side-slip rate twice.
+    Paper,
+}
+
+impl Kinematics {
+    /// The name used in specs, flags and output columns.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kinematics::Body => "body",
+            Kinematics::Paper => "paper",
+        }
+    }
+
+    /// Parses `body` or `paper`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "body" => Some(Kinematics::Body),
+            "paper" => Some(Kinematics::Paper),
+            _ => None,
+        }
+    }
+}
+
+/// Side sign s_j per corner (FL, FR, RL, RR).
+pub const SIDE: [f64; 4] = [1.0, -1.0, 1.0, -1.0];
+/// Whether each corner is on the front axle.
+pub const FRONT: [bool; 4] = [true, true, false, false];
+
+/// Quantities besides the derivatives that one right-hand-side evaluation yields.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Aux {
+    /// Road-wheel angle δ (rad).
+    pub delta_rad: f64,
+    /// Lateral acceleration of the body a_y = v̇_y + r v_x (m/s²).
+    pub ay_m_per_s2: f64,
+}
+
+/// Per-run constants: everything that does not change during a run, computed once.
+#[derive(Debug, Clone)]
+pub struct Vehicle {
+    params: VehicleParams,
+    tyre: MagicFormula,
+    kinematics: Kinematics,
+    vx: f64,
+    mass: f64,
+    inv_ms: f64,
+    inv_mu: [f64; 4],
+    mu: [f64; 4],
+    k: [f64; 4],
+    c: [f64; 4],
+    kt: f64,
+    tw: [f64; 4],
+    x: [f64; 4],
+    fz0: [f64; 4],
+    arb: [f64; 2],
+    rc: [f64; 2],
+    rw: f64,
+    inv_roll_inertia: f64,
+    inv_pitch_inertia: f64,
+    inv_yaw_inertia: f64,
+    ms_h: f64,
+    g: f64,
+    crosswind: f64,
+    crosswind_arm: f64,
+}
+
+impl Vehicle {
+    /// Builds the per-run constants for `params` at constant forward speed `vx_m_per_s`.
+    pub fn new(params: &VehicleParams, vx_m_per_s: f64, kinematics: Kinematics) -> Self {
+        let p = params;
+        let l = p.wheelbase_m();
+        let g = p.gravity_m_per_s2;
+        let h = p.height_m;
+        let h_theta = p.pitch_height_m.unwrap_or(h);
+        let mu_f = p.unsprung_mass_front_kg;
+        let mu_r = p.unsprung_mass_rear_kg;
+        let fz0_f = g * (p.sprung_mass_kg * p.cg_to_rear_axle_m / (2.0 * l) + mu_f);
+        let fz0_r = g * (p.sprung_mass_kg * p.cg_to_front_axle_m / (2.0 * l) + mu_r);
+        let (tf, tr) = (p.half_track_front_m, p.half_track_rear_m);
+        Self {
+            params: *p,
+            tyre: p.tyre,
+            kinematics,
+            vx: vx_m_per_s,
+            mass: p.total_mass_kg(),
+            inv_ms: 1.0 / p.sprung_mass_kg,
+            mu: [mu_f, mu_f, mu_r, mu_r],
+            inv_mu: [1.0 / mu_f, 1.0 / mu_f, 1.0 / mu_r, 1.0 / mu_r],
+            k: [p.spring_front_n_per_m, p.spring_front_n_per_m, p.spring_rear_n_per_m, p.spring_rear_n_per_m],
+            c: [
+                p.damper_front_ns_per_m,
+                p.damper_front_ns_per_m,
+                p.damper_rear_ns_per_m,
+                p.damper_rear_ns_per_m,
+            ],
+            kt: p.tyre_vertical_stiffness_n_per_m,
+            tw: [tf, tf, tr, tr],
+            x: [p.cg_to_front_axle_m, p.cg_to_front_axle_m, -p.cg_to_rear_axle_m, -p.cg_to_rear_axle_m],
+            fz0: [fz0_f, fz0_f, fz0_r, fz0_r],
+            arb: [p.anti_roll_front_nm_per_rad, p.anti_roll_rear_nm_per_rad],
+            rc: [p.roll_centre_front_m, p.roll_centre_rear_m],
+            rw: p.wheel_centre_height_m,
+            inv_roll_inertia: 1.0 / (p.roll_inertia_kg_m2 + p.sprung_mass_kg * h * h),
+            inv_pitch_inertia: 1.0 / (p.pitch_inertia_kg_m2 + p.sprung_mass_kg * h_theta * h_theta),
+            inv_yaw_inertia: 1.0 / p.yaw_inertia_kg_m2,
+            ms_h: p.sprung_mass_kg * h,
+            g,
+            crosswind: p.crosswind_n,
+            crosswind_arm: p.crosswind_arm_m,
+        }
+    }
+
+    /// The parameters this vehicle was built from.
+    pub fn params(&self) -> &VehicleParams {
+        &self.params
+    }
+
+    /// Constant forward speed v_x (m/s).
+    pub fn vx_m_per_s(&self) -> f64 {
+        self.vx
+    }
+
+    /// Static tyre loads F_z0 per corner, FL FR RL RR (N).
+    pub fn static_loads_n(&self) -> [f64; 4] {
+        self.fz0
+    }
+
+    /// Vertical tyre stiffness K_T (N/m).
+    pub fn tyre_stiffness_n_per_m(&self) -> f64 {
+        self.kt
+    }
+
+    /// The wheel displacement z_u (m) at which corner `k`'s tyre load reaches zero.
+    pub fn lift_displacement_m(&self, k: usize) -> f64 {
+        self.fz0[k] / self.kt
+    }
+
+    /// The state at rest: static equilibrium moving straight ahead.
+    pub fn initial_state(&self) -> State {
+        [0.0; N_STATES]
+    }
+
+    /// Tyre loads F_z per corner (N), clipped at zero: a wheel can lift, not pull.
+    #[inline]
+    pub fn tyre_loads_n(&self, y: &State) -> [f64; 4] {
+        let mut fz = [0.0; 4];
+        for (k, f) in fz.iter_mut().enumerate() {
+            *f = (self.fz0[k] - self.kt * y[ix::ZU[k]]).max(0.0);
+        }
+        fz
+    }
+
+    /// Right-hand side ẏ = f(t, y) with steering input `delta_rad` (road-wheel angle).
+    /// Pure and allocation-free.
+    #[inline]
+    pub fn derivatives(&self, y: &State, delta_rad: f64, dy: &mut State) -> Aux {
+        let (phi, theta) = (y[ix::PHI], y[ix::THETA]);
+        let (phi_d, theta_d) = (y[ix::PHI_DOT], y[ix::THETA_DOT]);
+        let (vy, r) = (y[ix::VY], y[ix::R]);
+
+        // Suspension and anti-roll-bar forces on the body at each corner.
+        let mut fb = [0.0; 4];
+        let mut fz = [0.0; 4];
+        for k in 0..4 {
+            let zu = y[ix::ZU[k]];
+            let zu_d = y[ix::ZU_DOT[k]];
+            let zb = y[ix::ZS] + SIDE[k] * self.tw[k] * phi + self.x[k] * theta;
+            let zb_d = y[ix::ZS_DOT] + SIDE[k] * self.tw[k] * phi_d + self.x[k] * theta_d;
+            fb[k] = -self.k[k] * (zb - zu) - self.c[k] * (zb_d - zu_d);
+            fz[k] = (self.fz0[k] - self.kt * zu).max(0.0);
+        }
+        for axle in 0..2 {
+            if self.arb[axle] != 0.0 {
+                let (l, rr) = (2 * axle, 2 * axle + 1);
+                let two_t = 2.0 * self.tw[l];
+                let phi_u = (y[ix::ZU[l]] - y[ix::ZU[rr]]) / two_t;
+                let pair = self.arb[axle] * (phi - phi_u) / two_t;
+                fb[l] -= pair;
+                fb[rr] += pair;
+            }
+        }
+
+        // Tyre forces: slip angle per wheel, Magic Formula, then body axes.
+        let (sin_d, cos_d) = delta_rad.sin_cos();
+        let mut fy_axle = [0.0; 2];
+        let mut yaw_moment = self.crosswind_arm * self.crosswind;
+        for k in 0..4 {
+            let u = self.vx - SIDE[k] * self.tw[k] * r;
+            let w = vy + self.x[k] * r;
+            let steer = if FRONT[k] { delta_rad } else { 0.0 };
+            let alpha_deg = (steer - w.atan2(u)).to_degrees();
+            let (fy, mz) = self.tyre.lateral_and_aligning(fz[k] * 1e-3, alpha_deg, 0.0);
+            let (f_yb, f_xb) = if FRONT[k] { (fy * cos_d, -fy * sin_d) } else { (fy, 0.0) };
+            fy_axle[k / 2] += f_yb;
+            yaw_moment += self.x[k] * f_yb - SIDE[k] * self.tw[k] * f_xb + mz;
+        }
+        let lateral_force = fy_axle[0] + fy_axle[1] + self.crosswind;
+        let ay = lateral_force / self.mass;
+        let vy_dot = match self.kinematics {
+            Kinematics::Body => ay - r * self.vx,
+            Kinematics::Paper => {
+                // m v̇_y + m (β̇ + r) v_x = ΣF_Y with β̇ = v̇_y v_x / (v_x² + v_y²).
+                let v2 = self.vx * self.vx;
+                (ay - r * self.vx) / (1.0 + v2 / (v2 + vy * vy))
+            }
+        };
+
+        // Sprung mass.
+        let heave: f64 = fb.iter().sum();
+        let mut roll = self.ms_h * (ay * phi.cos() + self.g * phi.sin());
+        let mut pitch = 0.0;
+        for k in 0..4 {
+            roll += SIDE[k] * self.tw[k] * fb[k];
+            pitch += self.x[k] * fb[k];
+        }
+
+        // Wheels, with the roll-centre and unsprung-mass force pairs.
+        for k in 0..4 {
+            let axle = k / 2;
+            let q_geo = SIDE[k] * fy_axle[axle] * self.rc[axle] / (2.0 * self.tw[k]);
+            let q_u = if self.rw != 0.0 {
+                SIDE[k] * 2.0 * self.mu[k] * ay * (self.rw - self.rc[axle]) / (2.0 * self.tw[k])
+            } else {
+                0.0
+            };
+            dy[ix::ZU[k]] = y[ix::ZU_DOT[k]];
+            dy[ix::ZU_DOT[k]] = ((fz[k] - self.fz0[k]) - fb[k] + q_geo + q_u) * self.inv_mu[k];
+        }
+        dy[ix::ZS] = y[ix::ZS_DOT];
+        dy[ix::PHI] = phi_d;
+        dy[ix::THETA] = theta_d;
+        dy[ix::ZS_DOT] = heave * self.inv_ms;
+        dy[ix::PHI_DOT] = roll * self.inv_roll_inertia;
+        dy[ix::THETA_DOT] = pitch * self.inv_pitch_inertia;
+        dy[ix::VY] = vy_dot;
+        dy[ix::R] = yaw_moment * self.inv_yaw_inertia;
+        let psi = y[ix::PSI];
+        let (sin_psi, cos_psi) = psi.sin_cos();
+        dy[ix::PSI] = r;
+        dy[ix::X] = self.vx * cos_psi - vy * sin_psi;
+        dy[ix::Y] = self.vx * sin_psi + vy * cos_psi;
+        Aux { delta_rad, ay_m_per_s2: ay }
+    }
+
+    /// Right-hand side with the steering taken from `manoeuvre` at time `t_s`.
+    #[inline]
+    pub fn derivatives_at(&self, t_s: f64, y: &State, manoeuvre: &Manoeuvre, dy: &mut State) -> Aux {
+        self.derivatives(y, manoeuvre.road_wheel_angle_rad(t_s), dy)
+    }
+}
+
+/// Roll index RI = (ΣF_z,right − ΣF_z,left) / ΣF_z: positive when load moves right.
+#[inline]
+pub fn roll_index(fz: &[f64; 4]) -> f64 {
+    let right = fz[1] + fz[3];
+    let left = fz[0] + fz[2];
+    let total = left + right;
+    if total > 0.0 {
+        (right - left) / total
+    } else {
+        0.0
+    }
+}
+
+/// Load transfer ratio of the front and rear axles, (F_z,i2 − F_z,i1)/(F_z,i1 + F_z,i2).
+#[inline]
+pub fn load_transfer_ratios(fz: &[f64; 4]) -> [f64; 2] {
+    let ltr = |l: f64, r: f64| if l + r > 0.0 { (r - l) / (l + r) } else { 0.0 };
+    [ltr(fz[0], fz[1]), ltr(fz[2], fz[3])]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn car() -> Vehicle {
+        Vehicle::new(&VehicleParams::default(), 60.0 / 3.6, Kinematics::Body)
+    }
+
+    #[test]
+    fn static_loads_sum_to_weight() {
+        let v = car();
+        let p = VehicleParams::default();
+        let total: f64 = v.static_loads_n().iter().sum();
+        assert_relative_eq!(total, p.total_mass_kg() * 9.81, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn rest_is_an_equilibrium() {
+        let v = car();
+        let mut dy = [1.0; N_STATES];
+        let aux = v.derivatives(&v.initial_state(), 0.0, &mut dy);
+        for (i, d) in dy.iter().enumerate() {
+            if i == ix::X {
+                assert_relative_eq!(*d, 60.0 / 3.6);
+            } else {
+                assert_eq!(*d, 0.0, "state {i}");
+            }
+        }
+        assert_eq!(aux.ay_m_per_s2, 0.0);
+    }
+
+    #[test]
+    fn left_steer_pushes_left_and_yaws_left() {
+        let v = car();
+        let mut dy = [0.0; N_STATES];
+        let aux = v.derivatives(&v.initial_state(), 0.01, &mut dy);
+        assert!(aux.ay_m_per_s2 > 0.0);
+        assert!(dy[ix::R] > 0.0);
+        // The body is pushed towards the outside of the turn: roll acceleration > 0.
+        assert!(dy[ix::PHI_DOT] > 0.0);
+    }
+
+    #[test]
+    fn roll_index_is_signed_towards_the_right() {
+        assert_eq!(roll_index(&[1.0, 3.0, 1.0, 3.0]), 0.5);
+        assert_eq!(roll_index(&[0.0, 3.0, 0.0, 3.0]), 1.0);
+        assert_eq!(load_transfer_ratios(&[2.0, 2.0, 0.0, 4.0]), [0.0, 1.0]);
+    }
+
+    #[test]
+    fn lifted_wheel_carries_no_load() {
+        let v = car();
+        let mut y = v.initial_state();
+        y[ix::ZU[0]] = v.lift_displacement_m(0) + 0.01;
+        let fz = v.tyre_loads_n(&y);
+        assert_eq!(fz[0], 0.0);
+        assert!(fz[1] > 0.0);
+    }
+}

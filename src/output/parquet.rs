@@ -1,0 +1,114 @@
+//! Parquet plumbing shared by every file rollsweep writes: typed field builders that
+//! carry units as field metadata, zstd writer properties, and an atomic write (temp
+//! file, then rename) so that a killed process never leaves a half-written file.
+
+use crate::error::{Error, Result};
+use arrow_array::RecordBatch;
+use arrow_schema::{DataType, Field, SchemaRef};
+use parquet::arrow::ArrowWriter;
+use parquet::basic::{Compression, ZstdLevel};
+use parquet::file::metadata::KeyValue;
+use parquet::file::properties::WriterProperties;
+use std::collections::HashMap;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+/// Field-metadata key holding a column's unit.
+pub const UNIT_KEY: &str = "unit";
+
+/// A column field with its unit as metadata (`unit` = "" for none).
+pub fn field(name: &str, data_type: DataType, nullable: bool, unit: &str) -> Field {
+    let f = Field::new(name, data_type, nullable);
+    if unit.is_empty() {
+        f
+    } else {
+        f.with_metadata(HashMap::from([(UNIT_KEY.to_string(), unit.to_string())]))
+    }
+}
+
+/// Rows per row group: large enough for good compression, small enough to stream.
+pub const ROW_GROUP_ROWS: usize = 65_536;
+
+/// zstd-compressed writer properties carrying `metadata` as key-value metadata.
+pub fn properties(metadata: &[(String, String)]) -> WriterProperties {
+    let kv = metadata.iter().map(|(k, v)| KeyValue::new(k.clone(), v.clone())).collect();
+    WriterProperties::builder()
+        .set_compression(Compression::ZSTD(ZstdLevel::try_new(3).expect("zstd level 3 is valid")))
+        .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
+        .set_key_value_metadata(Some(kv))
+        .build()
+}
+
+/// A Parquet file being written under a temporary name, renamed into place on `finish`.
+pub struct AtomicParquet {
+    path: PathBuf,
+    tmp: PathBuf,
+    writer: Option<ArrowWriter<File>>,
+}
+
+impl AtomicParquet {
+    /// Starts writing `path` (via a temporary sibling) with `schema` and `metadata`.
+    pub fn create(path: &Path, schema: SchemaRef, metadata: &[(String, String)]) -> Result<Self> {
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+        let file = File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
+        let writer = ArrowWriter::try_new(file, schema, Some(properties(metadata)))
+            .map_err(|e| Error::parquet(path, e))?;
+        Ok(Self { path: path.to_path_buf(), tmp, writer: Some(writer) })
+    }
+
+    /// Appends a batch.
+    pub fn write(&mut self, batch: &RecordBatch) -> Result<()> {
+        let w = self.writer.as_mut().expect("writer open until finish");
+        w.write(batch).map_err(|e| Error::parquet(&self.path, e))
+    }
+
+    /// Closes the file and moves it into place.
+    pub fn finish(mut self) -> Result<()> {
+        let w = self.writer.take().expect("writer open until finish");
+        w.close().map_err(|e| Error::parquet(&self.path, e))?;
+        std::fs::rename(&self.tmp, &self.path).map_err(|e| Error::io(&self.path, e))
+    }
+}
+
+impl Drop for AtomicParquet {
+    fn drop(&mut self) {
+        if self.writer.is_some() {
+            // Abandoned before finish: leave nothing behind.
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Writes `batches` to `path` atomically.
+pub fn write_file(
+    path: &Path,
+    schema: SchemaRef,
+    batches: &[RecordBatch],
+    metadata: &[(String, String)],
+) -> Result<()> {
+    let mut w = AtomicParquet::create(path, schema, metadata)?;
+    for b in batches {
+        w.write(b)?;
+    }
+    w.finish()
+}
+
+/// Reads a whole Parquet file into batches, with its key-value metadata.
+pub fn read_file(path: &Path) -> Result<(SchemaRef, Vec<RecordBatch>, HashMap<String, String>)> {
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    let file = File::open(path).map_err(|e| Error::io(path, e))?;
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| Error::parquet(path, e))?;
+    let kv = builder
+        .metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .map(|kvs| kvs.iter().map(|kv| (kv.key.clone(), kv.value.clone().unwrap_or_default())).collect())
+        .unwrap_or_default();
+    let schema = builder.schema().clone();
+    let reader = builder.build().map_err(|e| Error::parquet(path, e))?;
+    let batches = reader
+        .collect::<std::result::Result<Vec<_>, _>>()
+        .map_err(|e| Error::Arrow { path: path.to_path_buf(), source: e })?;
+    Ok((schema, batches, kv))
+}

@@ -1,0 +1,43 @@
+//! The trace file: one column per traced quantity (units in the names and as field
+//! metadata), optionally led by a `run_id` column when traces of many runs share a file.
+
+use super::parquet::field;
+use crate::error::{Error, Result};
+use crate::sim::trace::{Trace, TRACE_COLUMNS};
+use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray};
+use arrow_schema::{DataType, Schema, SchemaRef};
+use std::path::Path;
+use std::sync::Arc;
+
+/// The trace schema, with a leading `run_id` column if `with_run_id`.
+pub fn schema(with_run_id: bool) -> SchemaRef {
+    let mut fields = Vec::new();
+    if with_run_id {
+        fields.push(field("run_id", DataType::Utf8, false, ""));
+    }
+    for (name, unit) in TRACE_COLUMNS {
+        fields.push(field(name, DataType::Float64, false, unit));
+    }
+    Arc::new(Schema::new(fields))
+}
+
+/// One record batch holding `traces`, each tagged with its run id if ids are given.
+pub fn batch(traces: &[(&str, &Trace)], with_run_id: bool, path: &Path) -> Result<RecordBatch> {
+    let mut columns: Vec<ArrayRef> = Vec::new();
+    if with_run_id {
+        let ids: Vec<&str> = traces.iter().flat_map(|(id, t)| std::iter::repeat_n(*id, t.len())).collect();
+        columns.push(Arc::new(StringArray::from(ids)));
+    }
+    for c in 0..TRACE_COLUMNS.len() {
+        let values: Vec<f64> = traces.iter().flat_map(|(_, t)| t.columns[c].iter().copied()).collect();
+        columns.push(Arc::new(Float64Array::from(values)));
+    }
+    RecordBatch::try_new(schema(with_run_id), columns)
+        .map_err(|e| Error::Arrow { path: path.to_path_buf(), source: e })
+}
+
+/// Writes one run's trace to `path` (no `run_id` column) with `metadata`.
+pub fn write_single(path: &Path, trace: &Trace, metadata: &[(String, String)]) -> Result<()> {
+    let b = batch(&[("", trace)], false, path)?;
+    super::parquet::write_file(path, schema(false), &[b], metadata)
+}

@@ -1,0 +1,237 @@
+//! One simulation run: vehicle + steering input + settings → summary (and trace).
+//!
+//! The vehicle is wrapped as an [`OdeSystem`] whose event functions are the four tyre
+//! loads: a load reaching zero is a wheel lift, and the second lift on one side is a
+//! rollover (|RI| = 1), where the run stops unless told to continue. Peaks are refined
+//! between steps on the dense output (see [`summary`]).
+
+pub mod summary;
+pub mod trace;
+
+use crate::integrate::{self, Action, EventFn, IntegrateError, Method, OdeSystem};
+use crate::model::manoeuvre::Manoeuvre;
+use crate::model::params::{ParamError, VehicleParams};
+use crate::model::vehicle::{ix, Aux, Kinematics, State, Vehicle, N_STATES};
+use serde::{Deserialize, Serialize};
+pub use summary::RunSummary;
+pub use trace::Trace;
+
+/// Default RK4 step (s), chosen by the convergence study in `tests/convergence.rs`: peak
+/// roll and peak |RI| within 1e-6 relative of the dt/16 solution on all paper cases.
+pub const DEFAULT_DT_S: f64 = 0.005;
+
+/// Default trace output rate (Hz).
+pub const DEFAULT_TRACE_RATE_HZ: f64 = 100.0;
+
+/// Settings of one run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SimConfig {
+    /// Simulated duration (s).
+    pub t_end_s: f64,
+    /// Integration method and accuracy.
+    pub method: Method,
+    /// Lateral kinematics (`body` or the paper-literal form).
+    pub kinematics: Kinematics,
+    /// Stop at rollover (both wheels of one side unloaded), where the model ends.
+    pub stop_at_rollover: bool,
+    /// Record a trace at this rate (Hz), or none.
+    pub trace_rate_hz: Option<f64>,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            t_end_s: 12.0,
+            method: Method::Rk4 { dt_s: DEFAULT_DT_S },
+            kinematics: Kinematics::Body,
+            stop_at_rollover: true,
+            trace_rate_hz: None,
+        }
+    }
+}
+
+/// Why a run could not be done.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// A vehicle parameter is out of range.
+    #[error("invalid vehicle: {}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))]
+    Params(Vec<ParamError>),
+    /// A run setting is out of range.
+    #[error("invalid setting `{field}` = {value}: allowed is {allowed}")]
+    Setting {
+        /// Setting name.
+        field: &'static str,
+        /// Offending value.
+        value: f64,
+        /// Allowed range in words.
+        allowed: &'static str,
+    },
+    /// The integration failed (blow-up, non-finite state).
+    #[error(transparent)]
+    Integrate(#[from] IntegrateError),
+}
+
+/// Operating point of a run: what is not a vehicle parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunInput {
+    /// Vehicle parameters.
+    pub vehicle: VehicleParams,
+    /// Steering input.
+    pub manoeuvre: Manoeuvre,
+    /// Constant forward speed (km/h).
+    pub speed_kmh: f64,
+    /// Settings.
+    pub config: SimConfig,
+}
+
+/// A run's results.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOutput {
+    /// Peaks, events and counters.
+    pub summary: RunSummary,
+    /// The trace, when one was asked for.
+    pub trace: Option<Trace>,
+}
+
+/// The vehicle as an ODE system with wheel-lift events.
+pub struct RunSystem<'a> {
+    /// Per-run constants.
+    pub vehicle: &'a Vehicle,
+    /// Steering input.
+    pub manoeuvre: &'a Manoeuvre,
+    events: [EventFn; 4],
+    lifted: [bool; 4],
+    stop_at_rollover: bool,
+    /// Time of the first wheel lift (s).
+    pub first_lift_s: Option<f64>,
+    /// Time of rollover (s).
+    pub rollover_s: Option<f64>,
+}
+
+impl<'a> RunSystem<'a> {
+    /// Wraps `vehicle` driven by `manoeuvre`.
+    pub fn new(vehicle: &'a Vehicle, manoeuvre: &'a Manoeuvre, stop_at_rollover: bool) -> Self {
+        // g_k = z_u,k − F_z0,k/K_T: positive once the tyre load would be negative.
+        let events = std::array::from_fn(|k| EventFn {
+            component: ix::ZU[k],
+            scale: 1.0,
+            offset: -vehicle.lift_displacement_m(k),
+        });
+        Self {
+            vehicle,
+            manoeuvre,
+            events,
+            lifted: [false; 4],
+            stop_at_rollover,
+            first_lift_s: None,
+            rollover_s: None,
+        }
+    }
+}
+
+impl OdeSystem<N_STATES> for RunSystem<'_> {
+    type Aux = Aux;
+
+    #[inline]
+    fn rhs(&self, t: f64, y: &State, dy: &mut State) -> Aux {
+        self.vehicle.derivatives_at(t, y, self.manoeuvre, dy)
+    }
+
+    fn next_breakpoint(&self, t: f64) -> f64 {
+        self.manoeuvre.next_breakpoint(t)
+    }
+
+    fn events(&self) -> &[EventFn] {
+        &self.events
+    }
+
+    fn on_event(&mut self, which: usize, rising: bool, t: f64, _y: &State) -> Action {
+        self.lifted[which] = rising;
+        if !rising {
+            return Action::Continue;
+        }
+        self.first_lift_s.get_or_insert(t);
+        // The other wheel on the same side: FL ↔ RL, FR ↔ RR.
+        let partner = which ^ 2;
+        if self.lifted[partner] && self.rollover_s.is_none() {
+            self.rollover_s = Some(t);
+            if self.stop_at_rollover {
+                return Action::Stop;
+            }
+        }
+        Action::Continue
+    }
+
+    fn error_scale(&self) -> [f64; N_STATES] {
+        let mut s = [0.0; N_STATES];
+        for i in [ix::ZS, ix::ZU[0], ix::ZU[1], ix::ZU[2], ix::ZU[3]] {
+            s[i] = 0.01; // m
+        }
+        s[ix::PHI] = 0.02; // rad
+        s[ix::THETA] = 0.005; // rad
+        for i in [ix::ZS_DOT, ix::ZU_DOT[0], ix::ZU_DOT[1], ix::ZU_DOT[2], ix::ZU_DOT[3]] {
+            s[i] = 0.05; // m/s
+        }
+        s[ix::PHI_DOT] = 0.1; // rad/s
+        s[ix::THETA_DOT] = 0.03; // rad/s
+        s[ix::VY] = 0.5; // m/s
+        s[ix::R] = 0.2; // rad/s
+        s // ψ, X, Y: left out (pure integrals that feed nothing back)
+    }
+}
+
+/// Checks the settings of a run.
+pub fn validate_config(cfg: &SimConfig) -> Result<(), SimError> {
+    let bad = |field, value, allowed| Err(SimError::Setting { field, value, allowed });
+    if !(cfg.t_end_s.is_finite() && cfg.t_end_s > 0.0 && cfg.t_end_s <= 3600.0) {
+        return bad("t_end_s", cfg.t_end_s, "a number in (0, 3600] s");
+    }
+    match cfg.method {
+        Method::Rk4 { dt_s } if !(dt_s.is_finite() && dt_s > 0.0 && dt_s <= 0.1) => {
+            return bad("dt_s", dt_s, "a number in (0, 0.1] s");
+        }
+        Method::Dopri5 { rtol, .. } if !(rtol.is_finite() && (1e-14..=1e-2).contains(&rtol)) => {
+            return bad("rtol", rtol, "a number in [1e-14, 1e-2]");
+        }
+        Method::Dopri5 { h_max_s, .. } if !(h_max_s.is_finite() && h_max_s > 0.0 && h_max_s <= 1.0) => {
+            return bad("h_max_s", h_max_s, "a number in (0, 1] s");
+        }
+        _ => {}
+    }
+    if let Some(rate) = cfg.trace_rate_hz {
+        if !(rate.is_finite() && rate > 0.0 && rate <= 100_000.0) {
+            return bad("trace_rate_hz", rate, "a number in (0, 100000] Hz");
+        }
+    }
+    Ok(())
+}
+
+/// Checks a speed (km/h).
+pub fn validate_speed(speed_kmh: f64) -> Result<(), SimError> {
+    if speed_kmh.is_finite() && speed_kmh > 0.0 && speed_kmh <= 500.0 {
+        Ok(())
+    } else {
+        Err(SimError::Setting { field: "speed_kmh", value: speed_kmh, allowed: "a number in (0, 500] km/h" })
+    }
+}
+
+/// Runs one simulation.
+pub fn simulate(input: &RunInput) -> Result<RunOutput, SimError> {
+    input.vehicle.validate().map_err(SimError::Params)?;
+    validate_config(&input.config)?;
+    validate_speed(input.speed_kmh)?;
+    let cfg = &input.config;
+    let vehicle = Vehicle::new(&input.vehicle, input.speed_kmh / 3.6, cfg.kinematics);
+    let mut system = RunSystem::new(&vehicle, &input.manoeuvre, cfg.stop_at_rollover);
+    let mut observer = summary::Tracker::new(&vehicle, cfg.trace_rate_hz, cfg.t_end_s);
+    let outcome = integrate::integrate(
+        &mut system,
+        cfg.method,
+        0.0,
+        vehicle.initial_state(),
+        cfg.t_end_s,
+        &mut observer,
+    )?;
+    let (summary, trace) = observer.finish(&system, &outcome);
+    Ok(RunOutput { summary, trace })
+}

@@ -1,0 +1,334 @@
+//! The per-run summary and the observer that builds it.
+//!
+//! Peaks are not read off the step grid (at a 10 ms step that is off by ~1e-3
+//! relative): where a quantity's rate changes sign inside a step, the stationary point is
+//! located on the step's dense output and the quantity evaluated there. Rates come from
+//! the state itself (φ̇, ż_u are states), so no extra evaluation is needed. The lateral
+//! acceleration, which has no state rate, is refined by a parabola through three steps.
+
+use super::trace::{Trace, TraceRecorder};
+use super::RunSystem;
+use crate::integrate::roots::first_crossing;
+use crate::integrate::{Dense, Observer, Outcome, Step};
+use crate::model::vehicle::{ix, load_transfer_ratios, roll_index, Aux, State, Vehicle, N_STATES};
+use serde::{Deserialize, Serialize};
+
+/// Everything a run reports, in the units its names say.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary {
+    /// Peak |φ| (deg).
+    pub peak_roll_deg: f64,
+    /// Time of the peak |φ| (s).
+    pub peak_roll_time_s: f64,
+    /// Peak |RI| (roll index / whole-vehicle load transfer ratio, dimensionless).
+    pub peak_ri: f64,
+    /// Time of the peak |RI| (s).
+    pub peak_ri_time_s: f64,
+    /// Peak |LTR| of the front axle.
+    pub peak_ltr_front: f64,
+    /// Peak |LTR| of the rear axle.
+    pub peak_ltr_rear: f64,
+    /// Smallest tyre load per wheel, FL FR RL RR (N).
+    pub min_fz_n: [f64; 4],
+    /// Time the first wheel lifted (some F_z = 0) (s), if any did.
+    pub wheel_lift_time_s: Option<f64>,
+    /// Whether both wheels of one side lifted (|RI| = 1).
+    pub rollover: bool,
+    /// Time of rollover (s).
+    pub rollover_time_s: Option<f64>,
+    /// Peak |a_y| (g).
+    pub peak_ay_g: f64,
+    /// Peak |r| (deg/s).
+    pub peak_yaw_rate_deg_s: f64,
+    /// Peak |β| = |atan(v_y/v_x)| (deg).
+    pub peak_sideslip_deg: f64,
+    /// Time the run ended (s): t_end, or the rollover time.
+    pub t_final_s: f64,
+    /// Right-hand-side evaluations spent.
+    pub rhs_evals: u64,
+    /// Accepted integration steps.
+    pub steps: u64,
+}
+
+/// Running maximum of |q| with the time it happened.
+#[derive(Debug, Clone, Copy, Default)]
+struct Peak {
+    value: f64,
+    time: f64,
+}
+
+impl Peak {
+    #[inline]
+    fn offer(&mut self, t: f64, q: f64) {
+        if q.abs() > self.value {
+            self.value = q.abs();
+            self.time = t;
+        }
+    }
+}
+
+/// Tyre loads, RI and LTR as functions of the wheel states, with their time rates.
+struct Loads<'a> {
+    vehicle: &'a Vehicle,
+}
+
+impl Loads<'_> {
+    /// (F_z, dF_z/dt) per wheel from z_u, ż_u.
+    #[inline]
+    fn fz(&self, zu: [f64; 4], zu_d: [f64; 4]) -> ([f64; 4], [f64; 4]) {
+        let fz0 = self.vehicle.static_loads_n();
+        let kt = self.vehicle.tyre_stiffness_n_per_m();
+        let mut f = [0.0; 4];
+        let mut fd = [0.0; 4];
+        for k in 0..4 {
+            let raw = fz0[k] - kt * zu[k];
+            if raw > 0.0 {
+                f[k] = raw;
+                fd[k] = -kt * zu_d[k];
+            }
+        }
+        (f, fd)
+    }
+
+    /// (value, rate) of (r − l)/(r + l) given loads and their rates.
+    #[inline]
+    fn ratio(l: f64, r: f64, ld: f64, rd: f64) -> (f64, f64) {
+        let s = l + r;
+        if s <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let q = (r - l) / s;
+        (q, ((rd - ld) - q * (rd + ld)) / s)
+    }
+
+    /// [RI, LTR_front, LTR_rear] and their rates.
+    #[inline]
+    fn indices(&self, zu: [f64; 4], zu_d: [f64; 4]) -> ([f64; 3], [f64; 3]) {
+        let (f, fd) = self.fz(zu, zu_d);
+        let (ri, ri_d) = Self::ratio(f[0] + f[2], f[1] + f[3], fd[0] + fd[2], fd[1] + fd[3]);
+        let (lf, lf_d) = Self::ratio(f[0], f[1], fd[0], fd[1]);
+        let (lr, lr_d) = Self::ratio(f[2], f[3], fd[2], fd[3]);
+        ([ri, lf, lr], [ri_d, lf_d, lr_d])
+    }
+
+    fn wheels_of(y: &State) -> ([f64; 4], [f64; 4]) {
+        (ix::ZU.map(|i| y[i]), ix::ZU_DOT.map(|i| y[i]))
+    }
+
+    fn wheels_at(d: &Dense<N_STATES>, t: f64) -> ([f64; 4], [f64; 4]) {
+        (ix::ZU.map(|i| d.value(i, t)), ix::ZU_DOT.map(|i| d.value(i, t)))
+    }
+}
+
+/// The observer that tracks peaks, events and (optionally) the trace.
+pub struct Tracker<'a> {
+    loads: Loads<'a>,
+    vx: f64,
+    g: f64,
+    roll: Peak,
+    indices: [Peak; 3],
+    yaw_rate: Peak,
+    vy: Peak,
+    ay: Peak,
+    min_fz: [f64; 4],
+    /// Rates of [RI, LTR_f, LTR_r] at the start of the current step.
+    index_rates: [f64; 3],
+    /// The last two (t, a_y) points, for the parabola.
+    ay_hist: [(f64, f64); 2],
+    trace: Option<TraceRecorder>,
+}
+
+impl<'a> Tracker<'a> {
+    /// A tracker for `vehicle`, recording a trace at `trace_rate_hz` if given.
+    pub fn new(vehicle: &'a Vehicle, trace_rate_hz: Option<f64>, t_end_s: f64) -> Self {
+        Self {
+            loads: Loads { vehicle },
+            vx: vehicle.vx_m_per_s(),
+            g: vehicle.params().gravity_m_per_s2,
+            roll: Peak::default(),
+            indices: [Peak::default(); 3],
+            yaw_rate: Peak::default(),
+            vy: Peak::default(),
+            ay: Peak::default(),
+            min_fz: vehicle.static_loads_n(),
+            index_rates: [0.0; 3],
+            ay_hist: [(f64::NAN, f64::NAN); 2],
+            trace: trace_rate_hz.map(|r| TraceRecorder::new(r, t_end_s)),
+        }
+    }
+
+    /// Offers the interior stationary point of a quantity whose rate changes sign.
+    #[inline]
+    fn refine(
+        peak: &mut Peak,
+        t0: f64,
+        t1: f64,
+        rate0: f64,
+        rate1: f64,
+        rate: impl Fn(f64) -> f64,
+        value: impl Fn(f64) -> f64,
+    ) {
+        if (rate0 > 0.0) != (rate1 > 0.0) {
+            if let Some((t, _)) = first_crossing(&rate, t0, t1) {
+                peak.offer(t, value(t));
+            }
+        }
+    }
+
+    fn offer_ay(&mut self, t: f64, a: f64) {
+        self.ay.offer(t, a);
+        let [(ta, a0), (tb, a1)] = self.ay_hist;
+        // A local maximum of |a_y| at the middle point: fit a parabola through the three.
+        if a0.is_finite() && a1.abs() >= a0.abs() && a1.abs() >= a.abs() && a1.abs() > 0.0 {
+            let (h0, h1) = (tb - ta, t - tb);
+            let (d0, d1) = ((a1 - a0) / h0, (a - a1) / h1);
+            let curv = (d1 - d0) / (h0 + h1); // a″/2
+            if curv != 0.0 {
+                // Slope at tb is (d0 h1 + d1 h0)/(h0 + h1); vertex where it cancels.
+                let slope = (d0 * h1 + d1 * h0) / (h0 + h1);
+                let dt = -slope / (2.0 * curv);
+                if dt > -h0 && dt < h1 {
+                    self.ay.offer(tb + dt, a1 + slope * dt + curv * dt * dt);
+                }
+            }
+        }
+        self.ay_hist = [(tb, a1), (t, a)];
+    }
+
+    /// Builds the summary at the end of the run.
+    pub fn finish(self, sys: &RunSystem<'_>, out: &Outcome<N_STATES>) -> (RunSummary, Option<Trace>) {
+        let rollover = sys.rollover_s.is_some();
+        let mut ri = self.indices[0];
+        if let Some(t) = sys.rollover_s {
+            // Both wheels of one side are unloaded: |RI| is exactly 1 there.
+            ri = Peak { value: 1.0, time: t };
+        }
+        let summary = RunSummary {
+            peak_roll_deg: self.roll.value.to_degrees(),
+            peak_roll_time_s: self.roll.time,
+            peak_ri: ri.value,
+            peak_ri_time_s: ri.time,
+            peak_ltr_front: self.indices[1].value,
+            peak_ltr_rear: self.indices[2].value,
+            min_fz_n: self.min_fz,
+            wheel_lift_time_s: sys.first_lift_s,
+            rollover,
+            rollover_time_s: sys.rollover_s,
+            peak_ay_g: self.ay.value / self.g,
+            peak_yaw_rate_deg_s: self.yaw_rate.value.to_degrees(),
+            peak_sideslip_deg: (self.vy.value / self.vx).atan().to_degrees(),
+            t_final_s: out.t,
+            rhs_evals: out.stats.rhs_evals,
+            steps: out.stats.steps,
+        };
+        (summary, self.trace.map(TraceRecorder::finish))
+    }
+
+    fn offer_point(&mut self, t: f64, y: &State) {
+        self.roll.offer(t, y[ix::PHI]);
+        self.yaw_rate.offer(t, y[ix::R]);
+        self.vy.offer(t, y[ix::VY]);
+        let (zu, zu_d) = Loads::wheels_of(y);
+        let (idx, rates) = self.loads.indices(zu, zu_d);
+        for (p, q) in self.indices.iter_mut().zip(idx) {
+            p.offer(t, q);
+        }
+        self.index_rates = rates;
+        let (fz, _) = self.loads.fz(zu, zu_d);
+        for (m, f) in self.min_fz.iter_mut().zip(fz) {
+            *m = m.min(f);
+        }
+    }
+}
+
+impl<'a> Observer<N_STATES, RunSystem<'a>> for Tracker<'a> {
+    fn start(&mut self, sys: &RunSystem<'a>, t: f64, y: &State, _f: &State, aux: &Aux) {
+        self.offer_point(t, y);
+        self.ay_hist[1] = (t, aux.ay_m_per_s2);
+        self.ay.offer(t, aux.ay_m_per_s2);
+        if let Some(tr) = &mut self.trace {
+            tr.sample(sys, t, y, aux);
+        }
+    }
+
+    fn step(&mut self, sys: &RunSystem<'a>, s: &Step<'_, N_STATES, Aux>) {
+        let d = s.dense;
+        let (t0, t1) = (s.t0, s.t1);
+        Self::refine(
+            &mut self.roll,
+            t0,
+            t1,
+            s.y0[ix::PHI_DOT],
+            s.y1[ix::PHI_DOT],
+            |t| d.value(ix::PHI_DOT, t),
+            |t| d.value(ix::PHI, t),
+        );
+        Self::refine(
+            &mut self.yaw_rate,
+            t0,
+            t1,
+            s.f0[ix::R],
+            s.f1[ix::R],
+            |t| d.rate(ix::R, t),
+            |t| d.value(ix::R, t),
+        );
+        Self::refine(
+            &mut self.vy,
+            t0,
+            t1,
+            s.f0[ix::VY],
+            s.f1[ix::VY],
+            |t| d.rate(ix::VY, t),
+            |t| d.value(ix::VY, t),
+        );
+
+        let rates0 = self.index_rates;
+        let (zu1, zu_d1) = Loads::wheels_of(s.y1);
+        let (_, rates1) = self.loads.indices(zu1, zu_d1);
+        for j in 0..3 {
+            let loads = &self.loads;
+            Self::refine(
+                &mut self.indices[j],
+                t0,
+                t1,
+                rates0[j],
+                rates1[j],
+                |t| {
+                    let (zu, zd) = Loads::wheels_at(d, t);
+                    loads.indices(zu, zd).1[j]
+                },
+                |t| {
+                    let (zu, zd) = Loads::wheels_at(d, t);
+                    loads.indices(zu, zd).0[j]
+                },
+            );
+        }
+        // Smallest load: where ż_u turns from rising to falling (z_u at a maximum).
+        let fz0 = self.loads.vehicle.static_loads_n();
+        let kt = self.loads.vehicle.tyre_stiffness_n_per_m();
+        for (k, min_fz) in self.min_fz.iter_mut().enumerate() {
+            let c = ix::ZU_DOT[k];
+            if s.y0[c] > 0.0 && s.y1[c] <= 0.0 {
+                if let Some((t, _)) = first_crossing(&|t| d.value(c, t), t0, t1) {
+                    *min_fz = min_fz.min((fz0[k] - kt * d.value(ix::ZU[k], t)).max(0.0));
+                }
+            }
+        }
+
+        self.offer_point(t1, s.y1);
+        self.offer_ay(t1, s.aux1.ay_m_per_s2);
+        if let Some(tr) = &mut self.trace {
+            tr.record_step(sys, s);
+        }
+    }
+}
+
+/// The RI of a state (for traces and tests).
+pub fn state_roll_index(vehicle: &Vehicle, y: &State) -> f64 {
+    roll_index(&vehicle.tyre_loads_n(y))
+}
+
+/// The front and rear LTR of a state.
+pub fn state_ltr(vehicle: &Vehicle, y: &State) -> [f64; 2] {
+    load_transfer_ratios(&vehicle.tyre_loads_n(y))
+}

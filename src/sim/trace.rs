@@ -1,0 +1,130 @@
+//! Time histories at a fixed output rate, sampled on each step's dense output (not on the
+//! integration grid), so the trace rate is independent of the step size.
+
+use super::RunSystem;
+use crate::integrate::{OdeSystem, Step};
+use crate::model::vehicle::{ix, load_transfer_ratios, roll_index, Aux, State, N_STATES};
+
+/// Name and unit of each trace column, in order. Names carry their units.
+pub const TRACE_COLUMNS: [(&str, &str); 18] = [
+    ("t_s", "s"),
+    ("delta_deg", "deg"),
+    ("roll_deg", "deg"),
+    ("roll_rate_deg_s", "deg/s"),
+    ("pitch_deg", "deg"),
+    ("heave_m", "m"),
+    ("ri", "1"),
+    ("ltr_front", "1"),
+    ("ltr_rear", "1"),
+    ("fz_fl_n", "N"),
+    ("fz_fr_n", "N"),
+    ("fz_rl_n", "N"),
+    ("fz_rr_n", "N"),
+    ("ay_g", "g"),
+    ("yaw_rate_deg_s", "deg/s"),
+    ("vy_m_s", "m/s"),
+    ("x_m", "m"),
+    ("y_m", "m"),
+];
+
+/// Number of trace columns.
+pub const N_TRACE_COLUMNS: usize = TRACE_COLUMNS.len();
+
+/// A recorded time history: one vector per column of [`TRACE_COLUMNS`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Trace {
+    /// Column data, same order as [`TRACE_COLUMNS`].
+    pub columns: Vec<Vec<f64>>,
+}
+
+impl Trace {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.columns.first().map_or(0, Vec::len)
+    }
+
+    /// Whether no sample was taken.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The column called `name`, if any.
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        let i = TRACE_COLUMNS.iter().position(|(n, _)| *n == name)?;
+        self.columns.get(i).map(Vec::as_slice)
+    }
+}
+
+/// Samples the solution at t = k / rate.
+pub(crate) struct TraceRecorder {
+    rate_hz: f64,
+    next: u64,
+    columns: Vec<Vec<f64>>,
+}
+
+impl TraceRecorder {
+    pub fn new(rate_hz: f64, t_end_s: f64) -> Self {
+        // Reserve the whole trace up front: nothing allocates while integrating.
+        let n = (t_end_s * rate_hz).floor() as usize + 2;
+        Self { rate_hz, next: 0, columns: (0..N_TRACE_COLUMNS).map(|_| Vec::with_capacity(n)).collect() }
+    }
+
+    fn time_of(&self, k: u64) -> f64 {
+        k as f64 / self.rate_hz
+    }
+
+    /// Appends one sample of state `y` at time `t` with outputs `aux`.
+    pub fn sample(&mut self, sys: &RunSystem<'_>, t: f64, y: &State, aux: &Aux) {
+        let fz = sys.vehicle.tyre_loads_n(y);
+        let ltr = load_transfer_ratios(&fz);
+        let g = sys.vehicle.params().gravity_m_per_s2;
+        let row: [f64; N_TRACE_COLUMNS] = [
+            t,
+            aux.delta_rad.to_degrees(),
+            y[ix::PHI].to_degrees(),
+            y[ix::PHI_DOT].to_degrees(),
+            y[ix::THETA].to_degrees(),
+            y[ix::ZS],
+            roll_index(&fz),
+            ltr[0],
+            ltr[1],
+            fz[0],
+            fz[1],
+            fz[2],
+            fz[3],
+            aux.ay_m_per_s2 / g,
+            y[ix::R].to_degrees(),
+            y[ix::VY],
+            y[ix::X],
+            y[ix::Y],
+        ];
+        for (c, v) in self.columns.iter_mut().zip(row) {
+            c.push(v);
+        }
+        self.next += 1;
+    }
+
+    /// Samples every output instant inside the step (t₀, t₁].
+    pub fn record_step(&mut self, sys: &RunSystem<'_>, s: &Step<'_, N_STATES, Aux>) {
+        let tol = 1e-9 * s.t1.abs().max(1.0);
+        loop {
+            let t = self.time_of(self.next);
+            if t > s.t1 + tol {
+                break;
+            }
+            if (t - s.t1).abs() <= tol {
+                self.sample(sys, t, s.y1, s.aux1);
+            } else {
+                let mut y = [0.0; N_STATES];
+                s.dense.state(t, &mut y);
+                let mut dy = [0.0; N_STATES];
+                let aux = sys.rhs(t, &y, &mut dy);
+                self.sample(sys, t, &y, &aux);
+            }
+        }
+    }
+
+    pub fn finish(self) -> Trace {
+        Trace { columns: self.columns }
+    }
+}

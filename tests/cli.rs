@@ -1,0 +1,147 @@
+//! Guards the `rollsweep sim` command line: the JSON keys scripts rely on, the readable
+//! table, the trace file, and clear errors for bad input.
+
+use std::process::Command;
+
+fn rollsweep(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_rollsweep")).args(args).output().expect("binary runs")
+}
+
+#[test]
+fn sim_json_has_the_documented_keys() {
+    let out = rollsweep(&[
+        "sim",
+        "--case",
+        "1",
+        "--amplitude-deg",
+        "5",
+        "--speed-kmh",
+        "60",
+        "--height-m",
+        "0.55",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "peak_roll_deg",
+        "peak_roll_time_s",
+        "peak_ri",
+        "peak_ri_time_s",
+        "rollover",
+        "rollover_time_s",
+        "wheel_lift_time_s",
+        "min_fz_n",
+        "peak_ay_g",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(v["min_fz_n"].as_array().unwrap().len(), 4);
+    assert_eq!(v["rollover"], false);
+    assert!(v["rollover_time_s"].is_null());
+    let roll = v["peak_roll_deg"].as_f64().unwrap();
+    assert!((4.7..4.9).contains(&roll), "{roll}");
+    assert_eq!(v["input"]["manoeuvre"], "case1");
+}
+
+#[test]
+fn sim_prints_a_readable_table() {
+    let out = rollsweep(&[
+        "sim",
+        "--case",
+        "2",
+        "--amplitude-deg",
+        "8",
+        "--height-m",
+        "0.9",
+        "--speed-kmh",
+        "85",
+        "--kinematics",
+        "paper",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("peak roll"), "{text}");
+    assert!(text.contains("rollover               YES"), "{text}");
+}
+
+#[test]
+fn sim_writes_a_trace_with_units_in_its_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("trace.parquet");
+    let out = rollsweep(&[
+        "sim",
+        "--case",
+        "3",
+        "--speed-kmh",
+        "70",
+        "--trace",
+        path.to_str().unwrap(),
+        "--trace-rate-hz",
+        "50",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (schema, batches, meta) = rollsweep::output::parquet::read_file(&path).unwrap();
+    let names: Vec<_> = schema.fields().iter().map(|f| f.name().as_str()).collect();
+    for c in ["t_s", "roll_deg", "ri", "fz_fl_n", "fz_rr_n", "ay_g", "delta_deg", "x_m"] {
+        assert!(names.contains(&c), "missing {c} in {names:?}");
+    }
+    let rows: usize = batches.iter().map(|b| b.num_rows()).sum();
+    assert_eq!(rows, 12 * 50 + 1);
+    assert_eq!(schema.field_with_name("fz_fl_n").unwrap().metadata()["unit"], "N");
+    assert_eq!(meta["rollsweep.version"], env!("CARGO_PKG_VERSION"));
+    assert!(meta["rollsweep.run"].contains("case3"));
+}
+
+#[test]
+fn bad_input_names_every_field_and_range() {
+    let out = rollsweep(&[
+        "sim",
+        "--manoeuvre",
+        "sine",
+        "--frequency-hz",
+        "-2",
+        "--speed-kmh",
+        "900",
+        "--set",
+        "height_m=-1",
+        "--set",
+        "wheel_mass=3",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    for needle in [
+        "command line: 5 invalid values",
+        "`frequency_hz`: -2 is out of range: allowed is a number in (0, 100] Hz",
+        "`speed_kmh`: 900 is out of range: allowed is a number in (0, 500] km/h",
+        "`height_m`: -1 is out of range: allowed is a number in [0, 10]",
+        "`wheel_mass`: is not a vehicle parameter",
+        "`amplitude_deg`: is required for manoeuvre sine",
+    ] {
+        assert!(err.contains(needle), "missing {needle:?} in:\n{err}");
+    }
+}
+
+#[test]
+fn a_bad_steering_table_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("steer.csv");
+    std::fs::write(&path, "t_s,delta_deg\n0,0\n2,1\n1,3\n").unwrap();
+    let out = rollsweep(&["sim", "--manoeuvre", "table", "--table", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("steer.csv") && err.contains("not greater than the previous time"), "{err}");
+}
+
+#[test]
+fn a_steering_table_drives_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("steer.csv");
+    // The same shape as case 1 with A = 5°.
+    std::fs::write(&path, "t_s,delta_deg\n0,0\n1,0\n2,5\n12,5\n").unwrap();
+    let table = rollsweep(&["sim", "--manoeuvre", "table", "--table", path.to_str().unwrap(), "--json"]);
+    let preset = rollsweep(&["sim", "--case", "1", "--amplitude-deg", "5", "--json"]);
+    let a: serde_json::Value = serde_json::from_slice(&table.stdout).unwrap();
+    let b: serde_json::Value = serde_json::from_slice(&preset.stdout).unwrap();
+    assert_eq!(a["peak_roll_deg"], b["peak_roll_deg"]);
+}

@@ -1,0 +1,235 @@
+//! Guards the physics: reference vectors of an independent implementation, invariants
+//! (rest stays at rest, mirror symmetry, steady cornering against closed forms), the
+//! integrator's order on the vehicle, rollover detection, and the paper's trends.
+
+use approx::assert_relative_eq;
+use proptest::prelude::*;
+use rollsweep::calibrate::calibrate;
+use rollsweep::integrate::Method;
+use rollsweep::model::manoeuvre::Manoeuvre;
+use rollsweep::model::params::VehicleParams;
+use rollsweep::model::tyre::MagicFormula;
+use rollsweep::model::vehicle::Kinematics;
+use rollsweep::scenario::{CASE1_AMPLITUDE_DEG, CASE3_AMPLITUDE_DEG};
+use rollsweep::sim::{simulate, RunInput, RunOutput, RunSummary, SimConfig};
+
+const ACCURATE: Method = Method::Dopri5 { rtol: 1e-11, h_max_s: 0.05 };
+
+fn run_with(manoeuvre: Manoeuvre, speed_kmh: f64, vehicle: VehicleParams, config: SimConfig) -> RunOutput {
+    simulate(&RunInput { vehicle, manoeuvre, speed_kmh, config }).expect("run succeeds")
+}
+
+fn run(manoeuvre: Manoeuvre, speed_kmh: f64, h_m: f64, method: Method) -> RunSummary {
+    let vehicle = VehicleParams { height_m: h_m, ..Default::default() };
+    run_with(manoeuvre, speed_kmh, vehicle, SimConfig { method, ..Default::default() }).summary
+}
+
+fn deg(x: f64) -> f64 {
+    x.to_radians()
+}
+
+#[test]
+fn reference_vectors_of_an_independent_implementation() {
+    // MODEL.md, "Reference values": adaptive RK8 at 1e-9…1e-12, peaks refined.
+    let s = run(Manoeuvre::Case1 { amplitude_rad: deg(5.04984) }, 60.0, 0.55, ACCURATE);
+    assert_relative_eq!(s.peak_roll_deg, 4.839_999_8, max_relative = 1e-7);
+    assert_relative_eq!(s.peak_ri, 0.525_569_7, max_relative = 1e-6);
+    assert!(!s.rollover);
+    // The reference used the unrounded case-3 amplitude (6.6624 in its table).
+    let s = run(Manoeuvre::Case3 { amplitude_rad: deg(CASE3_AMPLITUDE_DEG) }, 85.0, 0.55, ACCURATE);
+    assert_relative_eq!(s.peak_roll_deg, 6.012_509, max_relative = 1e-6);
+    assert_relative_eq!(s.peak_ri, 0.709_457, max_relative = 1e-6);
+    assert!(!s.rollover);
+    let s = run(Manoeuvre::Case2 { amplitude_rad: deg(8.0) }, 85.0, 0.90, ACCURATE);
+    assert!(s.rollover);
+    assert_relative_eq!(s.rollover_time_s.unwrap(), 2.068_587, epsilon = 1e-5);
+    assert_relative_eq!(s.peak_roll_deg, 8.624_913, max_relative = 1e-6);
+    assert_eq!(s.peak_ri, 1.0);
+}
+
+#[test]
+fn straight_running_stays_straight() {
+    let cfg = SimConfig { trace_rate_hz: Some(50.0), ..Default::default() };
+    let out = run_with(Manoeuvre::Case1 { amplitude_rad: 0.0 }, 80.0, VehicleParams::default(), cfg);
+    let trace = out.trace.unwrap();
+    let v = 80.0 / 3.6;
+    for (name, _) in rollsweep::sim::trace::TRACE_COLUMNS {
+        let col = trace.column(name).unwrap();
+        for (i, &x) in col.iter().enumerate() {
+            let t = trace.column("t_s").unwrap()[i];
+            let expect = match name {
+                "t_s" => t,
+                "x_m" => v * t,
+                n if n.starts_with("fz_") => x, // static loads, checked below
+                _ => 0.0,
+            };
+            assert!((x - expect).abs() <= 1e-9 * expect.abs().max(1.0), "{name} at t = {t}: {x}");
+        }
+    }
+    assert_eq!(out.summary.peak_roll_deg, 0.0);
+    assert_eq!(out.summary.peak_ri, 0.0);
+    assert_eq!(
+        trace.column("fz_fl_n").unwrap().iter().fold(0.0_f64, |m, x| m.max(*x)),
+        out.summary.min_fz_n[0]
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+    #[test]
+    fn mirror_symmetry(amp in 0.5f64..9.0, speed in 40.0f64..110.0, h in 0.4f64..1.0, case in 0usize..3) {
+        let make = |a: f64| match case {
+            0 => Manoeuvre::Case1 { amplitude_rad: deg(a) },
+            1 => Manoeuvre::Case2 { amplitude_rad: deg(a) },
+            _ => Manoeuvre::Case3 { amplitude_rad: deg(a) },
+        };
+        let vehicle = VehicleParams { height_m: h, ..Default::default() };
+        let cfg = SimConfig { trace_rate_hz: Some(20.0), ..Default::default() };
+        let left = run_with(make(amp), speed, vehicle, cfg);
+        let right = run_with(make(-amp), speed, vehicle, cfg);
+        let (tl, tr) = (left.trace.unwrap(), right.trace.unwrap());
+        prop_assert_eq!(tl.len(), tr.len());
+        for name in ["roll_deg", "ri", "ltr_front", "yaw_rate_deg_s", "ay_g", "y_m"] {
+            for (a, b) in tl.column(name).unwrap().iter().zip(tr.column(name).unwrap()) {
+                prop_assert!((a + b).abs() <= 1e-9 * a.abs().max(1e-3), "{} {} {}", name, a, b);
+            }
+        }
+        prop_assert!((left.summary.peak_roll_deg - right.summary.peak_roll_deg).abs() <= 1e-9 * left.summary.peak_roll_deg);
+        prop_assert_eq!(left.summary.rollover, right.summary.rollover);
+    }
+}
+
+/// A slow ramp to 1° at 60 km/h, read at 20 s (MODEL.md's steady-cornering vector).
+fn steady_turn(vehicle: VehicleParams) -> (f64, f64, f64) {
+    let cfg = SimConfig { t_end_s: 20.0, trace_rate_hz: Some(10.0), method: ACCURATE, ..Default::default() };
+    let m = Manoeuvre::Ramp { start_s: 1.0, duration_s: 5.0, amplitude_rad: deg(1.0) };
+    let trace = run_with(m, 60.0, vehicle, cfg).trace.unwrap();
+    let last = |c: &str| *trace.column(c).unwrap().last().unwrap();
+    (
+        last("yaw_rate_deg_s").to_radians(),
+        last("roll_deg").to_radians(),
+        last("ay_g") * vehicle.gravity_m_per_s2,
+    )
+}
+
+#[test]
+fn steady_cornering_matches_the_reference_values() {
+    let (r, roll, ay) = steady_turn(VehicleParams::default());
+    assert_relative_eq!(r, 0.100_247, max_relative = 1e-5);
+    assert_relative_eq!(roll.to_degrees(), 1.081_31, max_relative = 1e-5);
+    assert_relative_eq!(ay, 1.670_78, max_relative = 1e-5);
+}
+
+#[test]
+fn steady_yaw_rate_matches_the_linear_bicycle_model() {
+    let p = VehicleParams::default();
+    let (r, _, _) = steady_turn(p);
+    // Cornering and aligning stiffness per axle at the static loads (per rad).
+    let tyre = MagicFormula::default();
+    let l = p.wheelbase_m();
+    let fz_f =
+        9.81 * (p.sprung_mass_kg * p.cg_to_rear_axle_m / (2.0 * l) + p.unsprung_mass_front_kg) / 1000.0;
+    let fz_r =
+        9.81 * (p.sprung_mass_kg * p.cg_to_front_axle_m / (2.0 * l) + p.unsprung_mass_rear_kg) / 1000.0;
+    let per_rad = 180.0 / std::f64::consts::PI;
+    let c_f = 2.0 * tyre.cornering_stiffness_n_per_deg(fz_f) * per_rad;
+    let c_r = 2.0 * tyre.cornering_stiffness_n_per_deg(fz_r) * per_rad;
+    // Pneumatic trails: M_z = −t·F_y, so each axle's force acts t behind it.
+    let t_f = -tyre.aligning_stiffness_nm_per_deg(fz_f) / tyre.cornering_stiffness_n_per_deg(fz_f);
+    let t_r = -tyre.aligning_stiffness_nm_per_deg(fz_r) / tyre.cornering_stiffness_n_per_deg(fz_r);
+    let (a1, a2) = (p.cg_to_front_axle_m - t_f, p.cg_to_rear_axle_m + t_r);
+    let understeer = (a2 / c_f - a1 / c_r) / (a1 + a2); // rad per (m/s²) per kg
+    let v = 60.0 / 3.6;
+    let r_bicycle = v * deg(1.0) / (l + p.total_mass_kg() * v * v * understeer);
+    assert_relative_eq!(r, r_bicycle, max_relative = 5e-3);
+    // Without the aligning moments the bicycle model is measurably off: the trail matters.
+    let k_no_trail = (p.cg_to_rear_axle_m / c_f - p.cg_to_front_axle_m / c_r) / l;
+    let r_no_trail = v * deg(1.0) / (l + p.total_mass_kg() * v * v * k_no_trail);
+    assert!((r - r_no_trail).abs() / r > 5e-3, "r {r} vs no-trail {r_no_trail}");
+}
+
+#[test]
+fn steady_roll_matches_springs_in_series_with_tyres() {
+    let p = VehicleParams::default();
+    let (_, roll, ay) = steady_turn(p);
+    let series = |k_s: f64, k_t: f64| k_s * k_t / (k_s + k_t);
+    let axle = |k: f64, t: f64| series(2.0 * k * t * t, 2.0 * p.tyre_vertical_stiffness_n_per_m * t * t);
+    let k_eff =
+        axle(p.spring_front_n_per_m, p.half_track_front_m) + axle(p.spring_rear_n_per_m, p.half_track_rear_m);
+    let ms_h = p.sprung_mass_kg * p.height_m;
+    let expected = ms_h * ay / (k_eff - ms_h * p.gravity_m_per_s2);
+    assert_relative_eq!(roll, expected, max_relative = 5e-3);
+}
+
+#[test]
+fn rk4_is_fourth_order_on_the_vehicle() {
+    // Roll at t = 4 s, on step-aligned trace samples (no interpolation involved).
+    let roll_at_4s = |dt: f64| {
+        let cfg = SimConfig {
+            t_end_s: 4.0,
+            method: Method::Rk4 { dt_s: dt },
+            trace_rate_hz: Some(10.0),
+            ..Default::default()
+        };
+        let trace =
+            run_with(Manoeuvre::Case3 { amplitude_rad: deg(6.0) }, 70.0, VehicleParams::default(), cfg)
+                .trace
+                .unwrap();
+        *trace.column("roll_deg").unwrap().last().unwrap()
+    };
+    let exact = roll_at_4s(0.02 / 64.0);
+    let e1 = (roll_at_4s(0.02) - exact).abs();
+    let e2 = (roll_at_4s(0.01) - exact).abs();
+    let ratio = e1 / e2;
+    assert!((12.0..20.0).contains(&ratio), "error ratio {ratio} (e1 {e1}, e2 {e2})");
+}
+
+#[test]
+fn rollover_stops_the_run_and_records_its_time() {
+    for kinematics in [Kinematics::Paper, Kinematics::Body] {
+        let vehicle = VehicleParams { height_m: 0.9, ..Default::default() };
+        let cfg = SimConfig { kinematics, ..Default::default() };
+        let s = run_with(Manoeuvre::Case2 { amplitude_rad: deg(8.0) }, 85.0, vehicle, cfg).summary;
+        assert!(s.rollover, "{kinematics:?}");
+        let t = s.rollover_time_s.unwrap();
+        assert_eq!(s.t_final_s, t, "the run stops at rollover");
+        assert!(s.wheel_lift_time_s.unwrap() < t);
+        assert_eq!(s.peak_ri, 1.0);
+        assert_eq!(s.min_fz_n[0], 0.0);
+        assert_eq!(s.min_fz_n[2], 0.0);
+        assert!((2.0..2.5).contains(&t), "{t}");
+    }
+    // Asked to continue, the run goes to the end.
+    let vehicle = VehicleParams { height_m: 0.9, ..Default::default() };
+    let cfg = SimConfig { stop_at_rollover: false, ..Default::default() };
+    let s = run_with(Manoeuvre::Case2 { amplitude_rad: deg(8.0) }, 85.0, vehicle, cfg).summary;
+    assert!(s.rollover);
+    assert_eq!(s.t_final_s, 12.0);
+}
+
+#[test]
+fn paper_trends_with_speed_and_height() {
+    let method = Method::Rk4 { dt_s: 0.005 };
+    let peak = |a: f64, v: f64, h: f64| run(Manoeuvre::Case1 { amplitude_rad: deg(a) }, v, h, method);
+    let cal = calibrate(|a| Ok::<_, ()>(peak(a, 60.0, 0.55).peak_roll_deg), 4.84, 1.0, 15.0, 1e-7).unwrap();
+    assert_relative_eq!(cal.metric_value, 4.84, max_relative = 1e-6);
+    assert_relative_eq!(cal.value, CASE1_AMPLITUDE_DEG, max_relative = 1e-5);
+    let by_speed: Vec<RunSummary> = (0..6).map(|i| peak(cal.value, 60.0 + 5.0 * i as f64, 0.55)).collect();
+    let by_height: Vec<RunSummary> = (0..6).map(|i| peak(cal.value, 60.0, 0.55 + 0.02 * i as f64)).collect();
+    for series in [&by_speed, &by_height] {
+        for w in series.windows(2) {
+            assert!(
+                w[1].peak_roll_deg > w[0].peak_roll_deg,
+                "{} -> {}",
+                w[0].peak_roll_deg,
+                w[1].peak_roll_deg
+            );
+            assert!(w[1].peak_ri > w[0].peak_ri);
+        }
+    }
+    // The paper's height trend (4.84° → 5.82° over 0.55 → 0.65 m) is matched closely...
+    assert!((by_height[5].peak_roll_deg - 5.82).abs() < 0.15, "{}", by_height[5].peak_roll_deg);
+    // ...while its speed trend (→ 7.47° at 85 km/h) is not: the tyres saturate near 0.9 g.
+    assert!(by_speed[5].peak_roll_deg < 6.0);
+    assert!(by_speed[5].peak_ay_g < 0.95);
+}
