@@ -23,6 +23,10 @@ pub enum Command {
     /// Run one simulation and print its summary (and optionally write its trace).
     #[command(allow_negative_numbers = true)]
     Sim(Box<SimArgs>),
+    /// Run a sweep spec (TOML) into a results directory, resuming if it was interrupted.
+    Sweep(SweepArgs),
+    /// Validate a sweep spec and print its axes, run count and estimated cost, without running.
+    Plan(PlanArgs),
     /// List every vehicle parameter with its unit, default and allowed range.
     Params,
 }
@@ -133,6 +137,45 @@ pub struct SimArgs {
     /// Trace output rate (Hz).
     #[arg(long, default_value_t = DEFAULT_TRACE_RATE_HZ)]
     pub trace_rate_hz: f64,
+}
+
+/// `rollsweep sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Sweep specs (TOML), run one after the other.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Results directory [default: results/<name>/]; only with a single spec.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads [default: all cores].
+    #[arg(long, default_value_t = 0, hide_default_value = true)]
+    pub threads: usize,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Replace another sweep's results in the directory (or restart this one).
+    #[arg(long)]
+    pub overwrite: bool,
+    /// Refuse plans with more runs than this.
+    #[arg(long, default_value_t = rollsweep::sweep::plan::DEFAULT_MAX_RUNS)]
+    pub max_runs: u64,
+    /// Runs per part file [default: from the plan size].
+    #[arg(long)]
+    pub chunk_size: Option<u64>,
+}
+
+/// `rollsweep plan`.
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// The sweep spec (TOML).
+    pub file: PathBuf,
+    /// Refuse plans with more runs than this.
+    #[arg(long, default_value_t = rollsweep::sweep::plan::DEFAULT_MAX_RUNS)]
+    pub max_runs: u64,
+    /// Threads to assume for the time estimate [default: all cores].
+    #[arg(long, default_value_t = 0, hide_default_value = true)]
+    pub threads: usize,
 }
 
 impl RunArgs {

@@ -3,6 +3,7 @@
 
 use crate::scenario::FieldError;
 use crate::sim::SimError;
+use crate::sweep::SpecProblem;
 use std::path::PathBuf;
 
 /// Errors of the library's I/O and input handling.
@@ -48,6 +49,14 @@ pub enum Error {
         /// The problems.
         fields: Vec<FieldError>,
     },
+    /// A sweep spec is invalid; every problem is listed with its key and position.
+    #[error("{}", format_spec(path, problems))]
+    Spec {
+        /// The spec file.
+        path: PathBuf,
+        /// The problems.
+        problems: Vec<SpecProblem>,
+    },
     /// A run could not be done.
     #[error(transparent)]
     Sim(#[from] SimError),
@@ -67,6 +76,24 @@ fn format_fields(origin: &str, fields: &[FieldError]) -> String {
     for f in fields {
         s.push_str("\n  ");
         s.push_str(&f.to_string());
+    }
+    s
+}
+
+fn format_spec(path: &std::path::Path, problems: &[SpecProblem]) -> String {
+    let n = problems.len();
+    let mut s = format!("{}: {n} problem{}", path.display(), if n == 1 { "" } else { "s" });
+    for p in problems {
+        s.push_str("\n  ");
+        s.push_str(&path.display().to_string());
+        if let Some((line, col)) = p.line_col {
+            s.push_str(&format!(":{line}:{col}"));
+        }
+        s.push_str(": ");
+        if !p.key.is_empty() {
+            s.push_str(&format!("`{}`: ", p.key));
+        }
+        s.push_str(&p.message);
     }
     s
 }

@@ -21,4 +21,8 @@ pub mod sim;
 
 pub use error::{Error, Result};
 pub mod calibrate;
+pub mod engine;
+pub mod progress;
 pub mod report;
+pub mod runs;
+pub mod sweep;

@@ -7,7 +7,7 @@ mod cli;
 
 use anyhow::{Context, Result};
 use clap::Parser;
-use cli::{Cli, Command, SimArgs};
+use cli::{Cli, Command, PlanArgs, SimArgs, SweepArgs};
 use rollsweep::output::{self, META_VERSION, VERSION};
 use rollsweep::report::{summary_table, SimReport};
 use rollsweep::scenario::RunDescription;
@@ -28,6 +28,8 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Sim(args) => sim(*args),
+        Command::Sweep(args) => sweep(args),
+        Command::Plan(args) => plan(args),
         Command::Params => {
             print!("{}", rollsweep::model::params::parameter_table());
             Ok(ExitCode::SUCCESS)
@@ -55,5 +57,52 @@ fn sim(args: SimArgs) -> Result<ExitCode> {
     } else {
         print!("{}", summary_table(&input, &out.summary));
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn threads(n: usize) -> usize {
+    if n == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        n
+    }
+}
+
+fn sweep(args: SweepArgs) -> Result<ExitCode> {
+    if args.out.is_some() && args.files.len() > 1 {
+        anyhow::bail!("--out takes a single spec; with several, each goes to results/<name>/");
+    }
+    let mut any_failed = false;
+    for file in &args.files {
+        let plan = rollsweep::sweep::load(file, args.max_runs)?;
+        let text = std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
+        let out_dir = args.out.clone().unwrap_or_else(|| std::path::Path::new("results").join(&plan.name));
+        let job = rollsweep::runs::RunJob::new(&plan, &file.display().to_string(), &text);
+        let opts = rollsweep::engine::Options {
+            out_dir,
+            threads: args.threads,
+            overwrite: args.overwrite,
+            chunk_size: args.chunk_size,
+            max_chunks: None,
+        };
+        let bar = rollsweep::progress::Bar::new("runs", !args.quiet);
+        let report =
+            rollsweep::engine::run(&job, &opts, &bar).with_context(|| format!("sweep {}", file.display()))?;
+        println!("{}", rollsweep::report::sweep_line(&plan.name, &report));
+        any_failed |= report.failed > 0;
+    }
+    Ok(if any_failed { ExitCode::from(3) } else { ExitCode::SUCCESS })
+}
+
+fn plan(args: PlanArgs) -> Result<ExitCode> {
+    let plan = rollsweep::sweep::load(&args.file, args.max_runs)?;
+    print!("{}", rollsweep::sweep::describe(&plan));
+    let threads = threads(args.threads);
+    let est = rollsweep::sweep::estimate::estimate(
+        &plan,
+        threads,
+        rollsweep::sweep::estimate::measure_ns_per_rhs(),
+    );
+    println!("{}", rollsweep::report::estimate_line(&est, threads));
     Ok(ExitCode::SUCCESS)
 }

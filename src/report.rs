@@ -60,3 +60,66 @@ pub fn summary_table(input: &RunInput, s: &RunSummary) -> String {
     }
     out
 }
+
+fn human_bytes(b: f64) -> String {
+    let units = ["B", "kB", "MB", "GB", "TB"];
+    let mut v = b;
+    let mut u = 0;
+    while v >= 1000.0 && u < units.len() - 1 {
+        v /= 1000.0;
+        u += 1;
+    }
+    format!("{v:.1} {}", units[u])
+}
+
+fn human_seconds(s: f64) -> String {
+    if s < 120.0 {
+        format!("{s:.1} s")
+    } else if s < 7200.0 {
+        format!("{:.1} min", s / 60.0)
+    } else {
+        format!("{:.1} h", s / 3600.0)
+    }
+}
+
+/// The final line of a sweep: counts, time, rate, and where the results are.
+pub fn sweep_line(name: &str, r: &crate::engine::Report) -> String {
+    if r.computed == 0 && r.complete {
+        return format!(
+            "{name}: already complete ({} runs, {} failed, {} rollovers); nothing to compute\nresults: {}",
+            r.total,
+            r.failed,
+            r.rollovers,
+            r.out_dir.display()
+        );
+    }
+    let rate = if r.wall_s > 0.0 { r.computed as f64 / r.wall_s } else { 0.0 };
+    let resumed = if r.resumed > 0 { format!(", {} resumed", r.resumed) } else { String::new() };
+    let state = if r.complete { "" } else { " (incomplete)" };
+    format!(
+        "{name}: {} runs{state} ({} computed{resumed}), {} failed, {} rollovers; {} wall, {rate:.0} runs/s on {} threads\nresults: {}",
+        r.total,
+        r.computed,
+        r.failed,
+        r.rollovers,
+        human_seconds(r.wall_s),
+        r.threads,
+        r.out_dir.display()
+    )
+}
+
+/// The estimate printed by `rollsweep plan`.
+pub fn estimate_line(e: &crate::sweep::estimate::Estimate, threads: usize) -> String {
+    format!(
+        "estimate: at most {:.0} rhs evaluations per run, about {} on {threads} threads; \
+         runs.parquet at most {} before compression{}",
+        e.rhs_per_run,
+        human_seconds(e.wall_s),
+        human_bytes(e.runs_bytes),
+        if e.trace_bytes > 0.0 {
+            format!(", traces at most {}", human_bytes(e.trace_bytes))
+        } else {
+            String::new()
+        }
+    )
+}

@@ -200,10 +200,24 @@ impl ManoeuvreSpec {
             .or_else(|| table.map(|t| t.peak_rad().to_degrees()))
     }
 
-    /// Checks every parameter and builds the model's [`Manoeuvre`]; `table` must be the
-    /// loaded table when the kind is `table`. All problems are reported at once, keys
-    /// prefixed with `prefix` (e.g. `manoeuvre.`).
+    /// Checks every parameter, including that each one set applies to this kind, and
+    /// builds the model's [`Manoeuvre`]; `table` must be the loaded table when the kind
+    /// is `table`. All problems are reported at once, keys prefixed with `prefix`.
     pub fn resolve(&self, table: Option<&SteerTable>, prefix: &str) -> Result<Manoeuvre, Vec<FieldError>> {
+        let mut errors = self.check_applicable(&[self.kind], prefix);
+        match self.build(table, prefix) {
+            Ok(m) if errors.is_empty() => Ok(m),
+            Ok(_) => Err(errors),
+            Err(e) => {
+                errors.splice(0..0, e);
+                Err(errors)
+            }
+        }
+    }
+
+    /// Like [`ManoeuvreSpec::resolve`] but ignoring parameters this kind does not read
+    /// (a sweep over several kinds checks applicability once, over all of them).
+    pub fn build(&self, table: Option<&SteerTable>, prefix: &str) -> Result<Manoeuvre, Vec<FieldError>> {
         let mut errors = Vec::new();
         let check = |errors: &mut Vec<FieldError>,
                      key: &str,
@@ -268,7 +282,6 @@ impl ManoeuvreSpec {
             |c| c > 0.0 && c <= 1000.0,
             "a number in (0, 1000]",
         );
-        errors.extend(self.check_applicable(&[self.kind], prefix));
         let a = amp_deg.to_radians();
         let m = match self.kind {
             ManoeuvreKind::Case1 => Manoeuvre::Case1 { amplitude_rad: a },

@@ -199,12 +199,24 @@ fn rollover_stops_the_run_and_records_its_time() {
         assert_eq!(s.min_fz_n[2], 0.0);
         assert!((2.0..2.5).contains(&t), "{t}");
     }
-    // Asked to continue, the run goes to the end.
-    let vehicle = VehicleParams { height_m: 0.9, ..Default::default() };
-    let cfg = SimConfig { stop_at_rollover: false, ..Default::default() };
-    let s = run_with(Manoeuvre::Case2 { amplitude_rad: deg(8.0) }, 85.0, vehicle, cfg).summary;
-    assert!(s.rollover);
-    assert_eq!(s.t_final_s, 12.0);
+    // Asked to continue, the run goes on until the body is on its side, where the model
+    // ends and the run fails with that reason rather than report meaningless peaks.
+    let input = RunInput {
+        vehicle: VehicleParams { height_m: 0.9, ..Default::default() },
+        manoeuvre: Manoeuvre::Case2 { amplitude_rad: deg(8.0) },
+        speed_kmh: 85.0,
+        config: SimConfig { stop_at_rollover: false, ..Default::default() },
+    };
+    match simulate(&input) {
+        Err(rollsweep::sim::SimError::Integrate(rollsweep::integrate::IntegrateError::OutOfDomain {
+            t_s,
+            reason,
+        })) => {
+            assert!(t_s > 2.1 && t_s < 12.0, "{t_s}");
+            assert!(reason.contains("rolled past 90 deg"), "{reason}");
+        }
+        other => panic!("expected the run to leave the model's domain, got {other:?}"),
+    }
 }
 
 #[test]

@@ -75,6 +75,11 @@ pub trait OdeSystem<const N: usize> {
         Action::Continue
     }
 
+    /// A reason to stop with an error if the state has left the system's domain.
+    fn out_of_domain(&self, _t: f64, _y: &[f64; N]) -> Option<String> {
+        None
+    }
+
     /// Typical magnitude of each component for the adaptive error norm; 0 leaves a
     /// component out (pure integrals such as the path, which feed nothing back).
     fn error_scale(&self) -> [f64; N] {
@@ -237,6 +242,14 @@ pub enum IntegrateError {
         t_s: f64,
         /// Step size (s).
         h_s: f64,
+    },
+    /// The state left the system's domain.
+    #[error("at t = {t_s:.4} s: {reason}")]
+    OutOfDomain {
+        /// Time (s).
+        t_s: f64,
+        /// Why.
+        reason: String,
     },
     /// More steps than the limit.
     #[error("more than {0} steps")]
@@ -449,6 +462,9 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Stepper<N>, O: Observer<N, S>>(
             obs.step(sys, &step);
         }
         stats.steps += 1;
+        if let Some(reason) = sys.out_of_domain(t1, &trial.y1) {
+            return Err(IntegrateError::OutOfDomain { t_s: t1, reason });
+        }
         t = t1;
         y = trial.y1;
         f = trial.f1;

@@ -258,6 +258,21 @@ impl Manoeuvre {
         }
     }
 
+    /// The amplitude with its sign: the first steer's direction (for a table, the sign
+    /// of its largest sample).
+    pub fn signed_amplitude_rad(&self) -> f64 {
+        match self {
+            Manoeuvre::Case1 { amplitude_rad }
+            | Manoeuvre::Case2 { amplitude_rad }
+            | Manoeuvre::Case3 { amplitude_rad }
+            | Manoeuvre::Ramp { amplitude_rad, .. }
+            | Manoeuvre::Sine { amplitude_rad, .. } => *amplitude_rad,
+            Manoeuvre::Table(t) => {
+                t.angles_rad.iter().fold(0.0, |m: f64, a| if a.abs() > m.abs() { *a } else { m })
+            }
+        }
+    }
+
     /// The same manoeuvre with its amplitude replaced (tables are rescaled to that peak).
     pub fn with_amplitude_rad(&self, a: f64) -> Manoeuvre {
         let mut m = self.clone();
@@ -270,6 +285,25 @@ impl Manoeuvre {
             Manoeuvre::Table(t) => *t = t.scaled_to(a),
         }
         m
+    }
+
+    /// Every number that defines the input, as bit patterns (for stable run ids).
+    pub fn parameter_bits(&self, out: &mut Vec<u64>) {
+        match self {
+            Manoeuvre::Case1 { amplitude_rad }
+            | Manoeuvre::Case2 { amplitude_rad }
+            | Manoeuvre::Case3 { amplitude_rad } => out.push(amplitude_rad.to_bits()),
+            Manoeuvre::Ramp { start_s, duration_s, amplitude_rad } => {
+                out.extend([start_s, duration_s, amplitude_rad].map(|x| x.to_bits()))
+            }
+            Manoeuvre::Sine { start_s, frequency_hz, cycles, amplitude_rad } => {
+                out.extend([start_s, frequency_hz, cycles, amplitude_rad].map(|x| x.to_bits()))
+            }
+            Manoeuvre::Table(t) => {
+                out.push(t.times_s.len() as u64);
+                out.extend(t.times_s.iter().chain(t.angles_rad.iter()).map(|x| x.to_bits()));
+            }
+        }
     }
 
     /// The mirror image: δ → −δ (a right turn for a left one).

@@ -167,6 +167,18 @@ pub struct Field {
     set: fn(&mut VehicleParams, f64),
 }
 
+impl fmt::Debug for Field {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name)
+    }
+}
+
+impl PartialEq for Field {
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name
+    }
+}
+
 impl Field {
     /// Reads this field from `p`.
     pub fn get(&self, p: &VehicleParams) -> f64 {

@@ -206,6 +206,36 @@ impl Vehicle {
         self.fz0[k] / self.kt
     }
 
+    /// The fastest rate of the linearised dynamics at rest (1/s) and which mode it is:
+    /// the wheel hop of either axle (wheel mass on spring, tyre and bar) or, at low speed,
+    /// the lateral and yaw responses of the tyres. Bounds the stable step of explicit methods.
+    pub fn fastest_mode(&self) -> (f64, String) {
+        let mut best = (0.0, String::new());
+        for axle in 0..2 {
+            let k = 2 * axle;
+            let m = self.mu[k];
+            let stiffness = self.k[k] + self.kt + self.arb[axle] / (2.0 * self.tw[k] * self.tw[k]);
+            let omega = (stiffness / m).sqrt();
+            let zeta = self.c[k] / (2.0 * (stiffness * m).sqrt());
+            let rate = if zeta <= 1.0 { omega } else { omega * (zeta + (zeta * zeta - 1.0).sqrt()) };
+            if rate > best.0 {
+                let name = if axle == 0 { "front" } else { "rear" };
+                best =
+                    (rate, format!("{:.1} Hz {name} wheel-hop mode", omega / (2.0 * std::f64::consts::PI)));
+            }
+        }
+        // Cornering stiffness per axle (N/rad) at the static loads.
+        let per_rad = 180.0 / std::f64::consts::PI;
+        let c_f = 2.0 * self.tyre.cornering_stiffness_n_per_deg(self.fz0[0] * 1e-3) * per_rad;
+        let c_r = 2.0 * self.tyre.cornering_stiffness_n_per_deg(self.fz0[2] * 1e-3) * per_rad;
+        let lateral = (c_f + c_r) / (self.mass * self.vx);
+        let yaw = (self.x[0].powi(2) * c_f + self.x[2].powi(2) * c_r) * self.inv_yaw_inertia / self.vx;
+        if lateral.max(yaw) > best.0 {
+            best = (lateral.max(yaw), format!("tyre lateral/yaw response at {:.1} km/h", self.vx * 3.6));
+        }
+        best
+    }
+
     /// The state at rest: static equilibrium moving straight ahead.
     pub fn initial_state(&self) -> State {
         [0.0; N_STATES]
@@ -388,6 +418,16 @@ mod tests {
         assert_eq!(roll_index(&[1.0, 3.0, 1.0, 3.0]), 0.5);
         assert_eq!(roll_index(&[0.0, 3.0, 0.0, 3.0]), 1.0);
         assert_eq!(load_transfer_ratios(&[2.0, 2.0, 0.0, 4.0]), [0.0, 1.0]);
+    }
+
+    #[test]
+    fn fastest_mode_is_the_wheel_hop() {
+        let (rate, mode) = car().fastest_mode();
+        // sqrt((45 200 + 178 000) / 41) = 73.8 rad/s, 11.7 Hz.
+        assert!((rate - (223_200.0_f64 / 41.0).sqrt()).abs() < 1e-9, "{rate}");
+        assert!(mode.contains("11.7 Hz front wheel-hop"), "{mode}");
+        let slow = Vehicle::new(&VehicleParams::default(), 0.3, Kinematics::Body);
+        assert!(slow.fastest_mode().1.contains("tyre lateral/yaw"));
     }
 
     #[test]

@@ -66,6 +66,19 @@ pub enum SimError {
         /// Allowed range in words.
         allowed: &'static str,
     },
+    /// The RK4 step is beyond the stability limit of the vehicle's fastest mode.
+    #[error(
+        "dt_s = {dt_s} s is above the RK4 stability limit of this vehicle (about {limit_s:.4} s, set by its {mode}): \
+         use a smaller dt_s or the dopri5 integrator"
+    )]
+    Unstable {
+        /// The step asked for (s).
+        dt_s: f64,
+        /// The largest stable step (s).
+        limit_s: f64,
+        /// Which mode sets it.
+        mode: String,
+    },
     /// The integration failed (blow-up, non-finite state).
     #[error(transparent)]
     Integrate(#[from] IntegrateError),
@@ -162,6 +175,13 @@ impl OdeSystem<N_STATES> for RunSystem<'_> {
         Action::Continue
     }
 
+    fn out_of_domain(&self, _t: f64, y: &State) -> Option<String> {
+        (y[ix::PHI].abs() > std::f64::consts::FRAC_PI_2).then(|| {
+            "the body rolled past 90 deg: the vehicle is on its side and the model no longer applies"
+                .to_string()
+        })
+    }
+
     fn error_scale(&self) -> [f64; N_STATES] {
         let mut s = [0.0; N_STATES];
         for i in [ix::ZS, ix::ZU[0], ix::ZU[1], ix::ZU[2], ix::ZU[3]] {
@@ -215,6 +235,23 @@ pub fn validate_speed(speed_kmh: f64) -> Result<(), SimError> {
     }
 }
 
+/// RK4's stability region reaches |λ·h| ≈ 2.6–2.8 around the imaginary axis; this keeps
+/// a margin.
+const RK4_STABILITY: f64 = 2.5;
+
+/// Refuses an RK4 step beyond the stability limit of the vehicle's fastest mode, where
+/// the wheels would oscillate numerically and report lifts that do not happen.
+pub fn check_stability(vehicle: &Vehicle, method: Method) -> Result<(), SimError> {
+    if let Method::Rk4 { dt_s } = method {
+        let (rate, mode) = vehicle.fastest_mode();
+        let limit_s = RK4_STABILITY / rate;
+        if dt_s > limit_s {
+            return Err(SimError::Unstable { dt_s, limit_s, mode });
+        }
+    }
+    Ok(())
+}
+
 /// Runs one simulation.
 pub fn simulate(input: &RunInput) -> Result<RunOutput, SimError> {
     input.vehicle.validate().map_err(SimError::Params)?;
@@ -222,6 +259,7 @@ pub fn simulate(input: &RunInput) -> Result<RunOutput, SimError> {
     validate_speed(input.speed_kmh)?;
     let cfg = &input.config;
     let vehicle = Vehicle::new(&input.vehicle, input.speed_kmh / 3.6, cfg.kinematics);
+    check_stability(&vehicle, cfg.method)?;
     let mut system = RunSystem::new(&vehicle, &input.manoeuvre, cfg.stop_at_rollover);
     let mut observer = summary::Tracker::new(&vehicle, cfg.trace_rate_hz, cfg.t_end_s);
     let outcome = integrate::integrate(

@@ -1,0 +1,478 @@
+//! The sweep runner: items (runs, or threshold searches) computed in parallel with rayon,
+//! chunk by chunk, streamed through a bounded channel to one writer thread that writes
+//! each chunk as a part file (temporary name, then rename). A chunk is done exactly when
+//! its part exists, so a sweep killed at any moment resumes by computing only the chunks
+//! that have no part. When every chunk is done the parts are compacted, in plan order,
+//! into the final table. Results do not depend on the thread count: every item is a pure
+//! function of its index, and the final file is written in index order.
+
+use crate::error::{Error, Result};
+use crate::output::manifest::{Manifest, Session, MANIFEST};
+use crate::output::parquet::{read_file, AtomicParquet};
+use crate::output::table::TableDef;
+use crate::output::{META_SPEC_HASH, META_SWEEP, META_VERSION, VERSION};
+use crate::sim::Trace;
+use arrow_array::{Array, BooleanArray, RecordBatch, StringArray};
+use rayon::prelude::*;
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::sync_channel;
+use std::time::{Instant, SystemTime, UNIX_EPOCH};
+
+/// Sub-directory of part files while a sweep is under way.
+pub const PARTS_DIR: &str = "parts";
+/// Sub-directory of trace files.
+pub const TRACES_DIR: &str = "traces";
+
+/// What the spec says about itself, for the manifest and file metadata.
+#[derive(Debug, Clone)]
+pub struct Identity {
+    /// Sweep name.
+    pub name: String,
+    /// Free text.
+    pub description: Option<String>,
+    /// The spec file path as given.
+    pub spec_file: String,
+    /// The spec's text.
+    pub spec_text: String,
+    /// SHA-256 of the resolved spec.
+    pub spec_hash: String,
+    /// The resolved spec.
+    pub resolved: serde_json::Value,
+}
+
+/// One computed item.
+pub struct Computed<R> {
+    /// The table row.
+    pub row: R,
+    /// Its trace, tagged with the run id, when traces are on.
+    pub trace: Option<(String, Trace)>,
+}
+
+/// A set of independent items the engine can run: a sweep's runs, or threshold searches.
+pub trait Job: Sync {
+    /// The row type of the main table.
+    type Row: Send;
+    /// Name of the main table (`runs` → `runs.parquet`).
+    fn table_name(&self) -> &'static str;
+    /// Number of items.
+    fn total(&self) -> u64;
+    /// The main table's definition.
+    fn table(&self) -> TableDef<Self::Row>;
+    /// Computes item `index`. Must be a pure function of the index.
+    fn compute(&self, index: u64) -> Computed<Self::Row>;
+    /// Whether items carry traces.
+    fn traces(&self) -> bool;
+    /// The spec's identity.
+    fn identity(&self) -> &Identity;
+}
+
+/// Reports progress (an indicatif bar in the CLI; nothing in tests).
+pub trait Progress: Sync {
+    /// Work starts: `todo` items to compute, `done` already in the directory.
+    fn begin(&self, _todo: u64, _done: u64) {}
+    /// `n` more items are done.
+    fn advance(&self, _n: u64) {}
+    /// Work ended.
+    fn end(&self) {}
+}
+
+/// No progress output.
+pub struct Quiet;
+impl Progress for Quiet {}
+
+/// How to run a sweep.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Results directory.
+    pub out_dir: PathBuf,
+    /// Worker threads (0 = all cores).
+    pub threads: usize,
+    /// Replace results of another spec (or restart this one) instead of refusing.
+    pub overwrite: bool,
+    /// Items per part file (default: from the plan size).
+    pub chunk_size: Option<u64>,
+    /// Stop after this many chunks (for tests of interruption); `None` = all.
+    pub max_chunks: Option<u64>,
+}
+
+/// What a sweep did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// Results directory.
+    pub out_dir: PathBuf,
+    /// Items in the plan.
+    pub total: u64,
+    /// Items found already done (resumed).
+    pub resumed: u64,
+    /// Items computed now.
+    pub computed: u64,
+    /// Failed items in the whole dataset.
+    pub failed: u64,
+    /// Rollovers in the whole dataset.
+    pub rollovers: u64,
+    /// Wall time of this invocation (s).
+    pub wall_s: f64,
+    /// Time the writer spent encoding and writing (s).
+    pub write_s: f64,
+    /// Whether the dataset is complete (false when stopped by `max_chunks`).
+    pub complete: bool,
+    /// Worker threads used.
+    pub threads: usize,
+}
+
+/// Items per part file when not given: about 256 parts, at most 2 048 items each (16
+/// when traces are on, as each run carries its time history). Depends on the plan only,
+/// never on the thread count.
+pub fn default_chunk_size(total: u64, traces: bool) -> u64 {
+    let cap = if traces { 16 } else { 2048 };
+    total.div_ceil(256).clamp(1, cap)
+}
+
+fn part_name(table: &str, chunk: u64) -> String {
+    format!("{table}-{chunk:08}.parquet")
+}
+
+fn trace_name(chunk: u64) -> String {
+    format!("chunk-{chunk:08}.parquet")
+}
+
+/// Chunks whose part file exists.
+fn done_chunks(parts: &Path, table: &str, n_chunks: u64) -> Result<BTreeSet<u64>> {
+    let mut done = BTreeSet::new();
+    let entries = match std::fs::read_dir(parts) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(done),
+        Err(e) => return Err(Error::io(parts, e)),
+    };
+    let prefix = format!("{table}-");
+    for entry in entries {
+        let entry = entry.map_err(|e| Error::io(parts, e))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if let Some(c) = name
+            .strip_prefix(&prefix)
+            .and_then(|r| r.strip_suffix(".parquet"))
+            .and_then(|n| n.parse::<u64>().ok())
+        {
+            if c < n_chunks {
+                done.insert(c);
+            }
+        }
+    }
+    Ok(done)
+}
+
+/// Removes the files rollsweep writes (never anything else) from `dir`.
+fn clear(dir: &Path) -> Result<()> {
+    for name in [MANIFEST, "runs.parquet", "thresholds.parquet", "calibrations.parquet"] {
+        let p = dir.join(name);
+        if p.exists() {
+            std::fs::remove_file(&p).map_err(|e| Error::io(&p, e))?;
+        }
+    }
+    for sub in [PARTS_DIR, TRACES_DIR] {
+        let p = dir.join(sub);
+        if p.exists() {
+            std::fs::remove_dir_all(&p).map_err(|e| Error::io(&p, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// Checks that `dir` may receive this sweep's results; returns the previous manifest
+/// when resuming the same sweep.
+fn prepare(dir: &Path, id: &Identity, table: &str, overwrite: bool) -> Result<Option<Manifest>> {
+    if !dir.exists() {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        return Ok(None);
+    }
+    let refuse = |message: String| Err(Error::Dataset { path: dir.to_path_buf(), message });
+    match Manifest::read(dir)? {
+        Some(m) if !overwrite && m.spec_hash == id.spec_hash && m.table == table => {
+            if m.rollsweep_version != VERSION {
+                return refuse(format!(
+                    "holds results of this sweep written by rollsweep {}, not {VERSION}; \
+                     use --overwrite to recompute them",
+                    m.rollsweep_version
+                ));
+            }
+            Ok(Some(m))
+        }
+        Some(m) if !overwrite => refuse(format!(
+            "holds the results of another sweep (`{}`, spec hash {}…), not of this spec (`{}`, spec hash {}…); \
+             use --overwrite to replace them, or --out to choose another directory",
+            m.name,
+            &m.spec_hash[..12.min(m.spec_hash.len())],
+            id.name,
+            &id.spec_hash[..12]
+        )),
+        Some(_) => {
+            clear(dir)?;
+            Ok(None)
+        }
+        None => {
+            let mut entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+            if entries.next().is_some() && !overwrite {
+                return refuse(
+                    "is not empty and holds no manifest.json, so it is not a rollsweep results directory; \
+                     choose another --out, or pass --overwrite to write into it anyway"
+                        .into(),
+                );
+            }
+            clear(dir)?;
+            Ok(None)
+        }
+    }
+}
+
+/// Rows in a Parquet file, from its footer.
+fn rows_in(path: &Path) -> Result<u64> {
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let builder = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
+        .map_err(|e| Error::parquet(path, e))?;
+    Ok(builder.metadata().file_metadata().num_rows() as u64)
+}
+
+fn now_unix_s() -> u64 {
+    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs())
+}
+
+fn metadata(id: &Identity, table: &str) -> Vec<(String, String)> {
+    vec![
+        (META_VERSION.into(), VERSION.into()),
+        (META_SPEC_HASH.into(), id.spec_hash.clone()),
+        (META_SWEEP.into(), id.name.clone()),
+        ("rollsweep.table".into(), table.into()),
+    ]
+}
+
+/// Counts `failed` statuses and `true` rollovers in a batch (columns looked up by name).
+fn count(batch: &RecordBatch) -> (u64, u64) {
+    let failed = batch
+        .column_by_name("status")
+        .and_then(|c| c.as_any().downcast_ref::<StringArray>())
+        .map_or(0, |s| s.iter().filter(|v| *v == Some("failed")).count() as u64);
+    let rollovers = batch
+        .column_by_name("rollover")
+        .and_then(|c| c.as_any().downcast_ref::<BooleanArray>())
+        .map_or(0, |b| b.iter().filter(|v| *v == Some(true)).count() as u64);
+    (failed, rollovers)
+}
+
+/// Streams the parts, in chunk order, into the final table; returns (rows, failed, rollovers).
+fn compact(
+    dir: &Path,
+    table: &str,
+    n_chunks: u64,
+    def_schema: arrow_schema::SchemaRef,
+    meta: &[(String, String)],
+) -> Result<(u64, u64, u64)> {
+    let parts = dir.join(PARTS_DIR);
+    let out = dir.join(format!("{table}.parquet"));
+    let mut writer = AtomicParquet::create(&out, def_schema, meta)?;
+    let (mut rows, mut failed, mut rollovers) = (0, 0, 0);
+    for c in 0..n_chunks {
+        let path = parts.join(part_name(table, c));
+        let (_, batches, _) = read_file(&path)?;
+        for b in &batches {
+            let (f, r) = count(b);
+            failed += f;
+            rollovers += r;
+            rows += b.num_rows() as u64;
+            writer.write(b)?;
+        }
+    }
+    writer.finish()?;
+    std::fs::remove_dir_all(&parts).map_err(|e| Error::io(&parts, e))?;
+    Ok((rows, failed, rollovers))
+}
+
+/// Writes one chunk: its traces (if any), then its part, whose appearance marks it done.
+fn write_chunk<J: Job>(
+    job: &J,
+    def: &TableDef<J::Row>,
+    dir: &Path,
+    meta: &[(String, String)],
+    chunk: u64,
+    items: Vec<Computed<J::Row>>,
+) -> Result<()> {
+    if job.traces() {
+        let path = dir.join(TRACES_DIR).join(trace_name(chunk));
+        let traced: Vec<(&str, &Trace)> =
+            items.iter().filter_map(|c| c.trace.as_ref().map(|(id, t)| (id.as_str(), t))).collect();
+        let batch = crate::output::trace::batch(&traced, true, &path)?;
+        crate::output::parquet::write_file(&path, crate::output::trace::schema(true), &[batch], meta)?;
+    }
+    let path = dir.join(PARTS_DIR).join(part_name(job.table_name(), chunk));
+    let rows: Vec<J::Row> = items.into_iter().map(|c| c.row).collect();
+    let batch = def.batch(&rows).map_err(|e| Error::Arrow { path: path.clone(), source: e })?;
+    crate::output::parquet::write_file(&path, def.schema(), &[batch], meta)
+}
+
+/// Runs `job` into `opts.out_dir`, resuming what a previous invocation left.
+pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<Report> {
+    let started = Instant::now();
+    let dir = opts.out_dir.as_path();
+    let table = job.table_name();
+    let id = job.identity();
+    let previous = prepare(dir, id, table, opts.overwrite)?;
+    let total = job.total();
+    let chunk_size = match (&previous, opts.chunk_size) {
+        (Some(m), Some(c)) if c != m.chunk_size => {
+            return Err(Error::Dataset {
+                path: dir.to_path_buf(),
+                message: format!(
+                    "was started with chunk size {}, not {c}; resume without --chunk-size",
+                    m.chunk_size
+                ),
+            })
+        }
+        (Some(m), _) => m.chunk_size,
+        (None, Some(c)) if c > 0 => c,
+        _ => default_chunk_size(total, job.traces()),
+    };
+    let n_chunks = total.div_ceil(chunk_size);
+    let threads = if opts.threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        opts.threads
+    };
+    let mut manifest = previous.clone().unwrap_or_else(|| Manifest {
+        rollsweep_version: VERSION.into(),
+        table: table.into(),
+        name: id.name.clone(),
+        description: id.description.clone(),
+        spec_file: id.spec_file.clone(),
+        spec_text: id.spec_text.clone(),
+        spec_hash: id.spec_hash.clone(),
+        resolved: id.resolved.clone(),
+        total,
+        chunk_size,
+        chunks: n_chunks,
+        status: "running".into(),
+        completed: 0,
+        failed: 0,
+        rollovers: 0,
+        wall_time_s: 0.0,
+        sessions: Vec::new(),
+        files: Vec::new(),
+    });
+    let final_path = dir.join(format!("{table}.parquet"));
+    // Complete if the final table holds every item — also when a kill came after the
+    // compaction but before the manifest said so.
+    let already_complete =
+        final_path.exists() && (manifest.status == "complete" || rows_in(&final_path)? == total);
+    if already_complete && dir.join(PARTS_DIR).exists() {
+        let p = dir.join(PARTS_DIR);
+        std::fs::remove_dir_all(&p).map_err(|e| Error::io(&p, e))?;
+    }
+    let done = if already_complete {
+        (0..n_chunks).collect()
+    } else {
+        done_chunks(&dir.join(PARTS_DIR), table, n_chunks)?
+    };
+    let mut todo: Vec<u64> = (0..n_chunks).filter(|c| !done.contains(c)).collect();
+    if let Some(m) = opts.max_chunks {
+        todo.truncate(m as usize);
+    }
+    let items_in = |c: u64| (chunk_size.min(total - c * chunk_size)) as u64;
+    let resumed: u64 = done.iter().map(|&c| items_in(c)).sum();
+    manifest.status = if already_complete { "complete".into() } else { "running".into() };
+    manifest.write(dir)?;
+    for sub in [PARTS_DIR, TRACES_DIR] {
+        if (sub == PARTS_DIR && !already_complete) || (sub == TRACES_DIR && job.traces()) {
+            let p = dir.join(sub);
+            std::fs::create_dir_all(&p).map_err(|e| Error::io(&p, e))?;
+        }
+    }
+
+    let meta = metadata(id, table);
+    let def = job.table();
+    let to_compute: u64 = todo.iter().map(|&c| items_in(c)).sum();
+    progress.begin(to_compute, resumed);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::Dataset {
+        path: dir.to_path_buf(),
+        message: format!("cannot start {threads} threads: {e}"),
+    })?;
+    let cancel = AtomicBool::new(false);
+    let (tx, rx) = sync_channel::<(u64, Vec<Computed<J::Row>>)>(2 * threads);
+    let mut write_s = 0.0;
+    let write_result: Result<()> = std::thread::scope(|s| {
+        let writer = s.spawn(|| {
+            let mut first_error = None;
+            let mut busy = 0.0;
+            for (chunk, items) in rx {
+                if first_error.is_some() {
+                    continue; // keep draining so no worker blocks
+                }
+                let n = items.len() as u64;
+                let t = Instant::now();
+                if let Err(e) = write_chunk(job, &def, dir, &meta, chunk, items) {
+                    first_error = Some(e);
+                    cancel.store(true, Ordering::Relaxed);
+                }
+                busy += t.elapsed().as_secs_f64();
+                progress.advance(n);
+            }
+            (first_error, busy)
+        });
+        pool.install(|| {
+            todo.par_iter().with_max_len(1).for_each_with(tx, |tx, &c| {
+                if cancel.load(Ordering::Relaxed) {
+                    return;
+                }
+                let start = c * chunk_size;
+                let items: Vec<_> = (start..start + items_in(c)).map(|i| job.compute(i)).collect();
+                let _ = tx.send((c, items));
+            });
+        });
+        let (err, busy) = writer.join().expect("writer thread does not panic");
+        write_s = busy;
+        err.map_or(Ok(()), Err)
+    });
+    progress.end();
+    write_result?;
+
+    let now_done = done_chunks(&dir.join(PARTS_DIR), table, n_chunks)?.len() as u64;
+    let complete = already_complete || now_done == n_chunks;
+    let (mut failed, mut rollovers) = (manifest.failed, manifest.rollovers);
+    if complete && !already_complete {
+        let t = Instant::now();
+        let (rows, f, r) = compact(dir, table, n_chunks, def.schema(), &meta)?;
+        write_s += t.elapsed().as_secs_f64();
+        debug_assert_eq!(rows, total);
+        (failed, rollovers) = (f, r);
+        manifest.status = "complete".into();
+        manifest.completed = rows;
+        manifest.files = std::iter::once(format!("{table}.parquet"))
+            .chain(job.traces().then(|| format!("{TRACES_DIR}/chunk-*.parquet")))
+            .collect();
+    } else if !complete {
+        manifest.completed = resumed + to_compute;
+    }
+    let wall_s = started.elapsed().as_secs_f64();
+    manifest.failed = failed;
+    manifest.rollovers = rollovers;
+    manifest.wall_time_s += wall_s;
+    manifest.sessions.push(Session {
+        started_unix_s: now_unix_s(),
+        wall_time_s: wall_s,
+        computed: to_compute,
+        threads,
+        shard: None,
+    });
+    manifest.write(dir)?;
+    Ok(Report {
+        out_dir: dir.to_path_buf(),
+        total,
+        resumed,
+        computed: to_compute,
+        failed,
+        rollovers,
+        wall_s,
+        write_s,
+        complete,
+        threads,
+    })
+}

@@ -1,0 +1,90 @@
+//! `manifest.json`: what a results directory holds — the spec as given and as resolved,
+//! its hash, the rollsweep version, counts and wall time. It is written when a sweep
+//! starts (so a killed sweep can be recognised and resumed) and when it ends.
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// File name of the manifest inside a results directory.
+pub const MANIFEST: &str = "manifest.json";
+
+/// One invocation that worked on the directory.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Session {
+    /// Start, seconds since the Unix epoch.
+    pub started_unix_s: u64,
+    /// Wall time of this invocation (s).
+    pub wall_time_s: f64,
+    /// Items computed by it.
+    pub computed: u64,
+    /// Worker threads.
+    pub threads: usize,
+    /// The shard it ran, `K/N`, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<String>,
+}
+
+/// The manifest of a results directory.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// Version of rollsweep that wrote the results.
+    pub rollsweep_version: String,
+    /// What the directory's main table is: `runs` or `thresholds`.
+    pub table: String,
+    /// Sweep name.
+    pub name: String,
+    /// Free text from the spec.
+    pub description: Option<String>,
+    /// Path of the spec file as given.
+    pub spec_file: String,
+    /// The spec file's text.
+    pub spec_text: String,
+    /// SHA-256 of the resolved spec.
+    pub spec_hash: String,
+    /// The resolved spec.
+    pub resolved: serde_json::Value,
+    /// Items (runs or threshold searches) in the plan.
+    pub total: u64,
+    /// Items per part file.
+    pub chunk_size: u64,
+    /// Number of chunks.
+    pub chunks: u64,
+    /// `running` or `complete`.
+    pub status: String,
+    /// Items done so far.
+    pub completed: u64,
+    /// Items that failed.
+    pub failed: u64,
+    /// Runs (or searches at their threshold) that rolled over.
+    pub rollovers: u64,
+    /// Total wall time over sessions (s).
+    pub wall_time_s: f64,
+    /// Every invocation.
+    pub sessions: Vec<Session>,
+    /// Files of the dataset, relative to the directory.
+    pub files: Vec<String>,
+}
+
+impl Manifest {
+    /// Reads the manifest of `dir`, if it has one.
+    pub fn read(dir: &Path) -> Result<Option<Manifest>> {
+        let path = dir.join(MANIFEST);
+        match std::fs::read_to_string(&path) {
+            Ok(text) => serde_json::from_str(&text)
+                .map(Some)
+                .map_err(|e| Error::Dataset { path, message: format!("unreadable manifest: {e}") }),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(Error::io(path, e)),
+        }
+    }
+
+    /// Writes the manifest into `dir` atomically.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let path = dir.join(MANIFEST);
+        let tmp = dir.join(format!(".{MANIFEST}.tmp-{}", std::process::id()));
+        let text = serde_json::to_string_pretty(self).expect("manifest serialises");
+        std::fs::write(&tmp, text + "\n").map_err(|e| Error::io(&tmp, e))?;
+        std::fs::rename(&tmp, &path).map_err(|e| Error::io(&path, e))
+    }
+}

@@ -1,0 +1,356 @@
+//! Swept parameters, their values, and the mapping from a run index to the values of
+//! every axis. Nothing is materialised per run: run i is decoded from i on demand.
+
+use crate::model::params::{self, Allowed, Field};
+use crate::model::vehicle::Kinematics;
+use crate::scenario::ManoeuvreKind;
+use serde::Serialize;
+use std::fmt;
+
+/// A parameter an axis can sweep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Param {
+    /// Forward speed (km/h).
+    SpeedKmh,
+    /// Manoeuvre amplitude (road-wheel deg).
+    AmplitudeDeg,
+    /// Manoeuvre kind (categorical).
+    Manoeuvre,
+    /// Lateral kinematics (categorical).
+    Kinematics,
+    /// A manoeuvre parameter (`start_s`, `duration_s`, `frequency_hz`, `cycles`).
+    ManoeuvreParam(&'static str),
+    /// RK4 step (s).
+    DtS,
+    /// Dormand–Prince relative tolerance.
+    Rtol,
+    /// Simulated duration (s).
+    TEndS,
+    /// A vehicle parameter.
+    Vehicle(&'static Field),
+}
+
+/// Manoeuvre parameters an axis may sweep, with units and ranges.
+const MANOEUVRE_PARAMS: [(&str, &str, Allowed); 4] = [
+    ("start_s", "s", Allowed::Between(0.0, 3600.0)),
+    ("duration_s", "s", Allowed::Between(0.0, 3600.0)),
+    ("frequency_hz", "Hz", Allowed::AboveUpTo(0.0, 100.0)),
+    ("cycles", "1", Allowed::AboveUpTo(0.0, 1000.0)),
+];
+
+impl Param {
+    /// Looks up a parameter path as written in a spec.
+    pub fn parse(path: &str) -> Option<Param> {
+        Some(match path {
+            "speed_kmh" => Param::SpeedKmh,
+            "amplitude_deg" => Param::AmplitudeDeg,
+            "manoeuvre" => Param::Manoeuvre,
+            "kinematics" => Param::Kinematics,
+            "dt_s" => Param::DtS,
+            "rtol" => Param::Rtol,
+            "t_end_s" => Param::TEndS,
+            _ => {
+                if let Some(p) = path.strip_prefix("manoeuvre.") {
+                    let (name, _, _) = MANOEUVRE_PARAMS.iter().find(|(n, _, _)| *n == p)?;
+                    Param::ManoeuvreParam(name)
+                } else {
+                    Param::Vehicle(params::field(path)?)
+                }
+            }
+        })
+    }
+
+    /// The path as written in a spec.
+    pub fn path(&self) -> String {
+        match self {
+            Param::SpeedKmh => "speed_kmh".into(),
+            Param::AmplitudeDeg => "amplitude_deg".into(),
+            Param::Manoeuvre => "manoeuvre".into(),
+            Param::Kinematics => "kinematics".into(),
+            Param::ManoeuvreParam(p) => format!("manoeuvre.{p}"),
+            Param::DtS => "dt_s".into(),
+            Param::Rtol => "rtol".into(),
+            Param::TEndS => "t_end_s".into(),
+            Param::Vehicle(f) => f.name.into(),
+        }
+    }
+
+    /// The output column: the path with dots as underscores (Spark reads dots as nesting).
+    pub fn column(&self) -> String {
+        self.path().replace('.', "_")
+    }
+
+    /// Unit for the column's metadata ("" for categorical).
+    pub fn unit(&self) -> &'static str {
+        match self {
+            Param::SpeedKmh => "km/h",
+            Param::AmplitudeDeg => "deg",
+            Param::Manoeuvre | Param::Kinematics => "",
+            Param::ManoeuvreParam(p) => MANOEUVRE_PARAMS.iter().find(|(n, _, _)| n == p).map_or("", |x| x.1),
+            Param::DtS | Param::TEndS => "s",
+            Param::Rtol => "1",
+            Param::Vehicle(f) => f.unit,
+        }
+    }
+
+    /// Allowed values of a numeric parameter (`None` for categorical ones).
+    pub fn allowed(&self) -> Option<Allowed> {
+        Some(match self {
+            Param::SpeedKmh => Allowed::AboveUpTo(0.0, 500.0),
+            Param::AmplitudeDeg => Allowed::Between(-90.0, 90.0),
+            Param::Manoeuvre | Param::Kinematics => return None,
+            Param::ManoeuvreParam(p) => MANOEUVRE_PARAMS.iter().find(|(n, _, _)| n == p).map(|x| x.2)?,
+            Param::DtS => Allowed::AboveUpTo(0.0, 0.1),
+            Param::Rtol => Allowed::Between(1e-14, 1e-2),
+            Param::TEndS => Allowed::AboveUpTo(0.0, 3600.0),
+            Param::Vehicle(f) => f.allowed,
+        })
+    }
+
+    /// Whether the parameter takes names rather than numbers.
+    pub fn is_categorical(&self) -> bool {
+        self.allowed().is_none()
+    }
+}
+
+impl fmt::Display for Param {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.path())
+    }
+}
+
+/// The values of one axis.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Values {
+    /// Numbers.
+    Num(Vec<f64>),
+    /// Manoeuvre kinds.
+    Kind(Vec<ManoeuvreKind>),
+    /// Kinematics.
+    Kin(Vec<Kinematics>),
+}
+
+impl Values {
+    /// Number of values.
+    pub fn len(&self) -> usize {
+        match self {
+            Values::Num(v) => v.len(),
+            Values::Kind(v) => v.len(),
+            Values::Kin(v) => v.len(),
+        }
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The i-th value.
+    pub fn get(&self, i: usize) -> Value {
+        match self {
+            Values::Num(v) => Value::Num(v[i]),
+            Values::Kind(v) => Value::Kind(v[i]),
+            Values::Kin(v) => Value::Kin(v[i]),
+        }
+    }
+}
+
+/// One value of a swept parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    /// A number.
+    Num(f64),
+    /// A manoeuvre kind.
+    Kind(ManoeuvreKind),
+    /// A kinematics choice.
+    Kin(Kinematics),
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Num(x) => write!(f, "{x}"),
+            Value::Kind(k) => write!(f, "{}", k.name()),
+            Value::Kin(k) => write!(f, "{}", k.name()),
+        }
+    }
+}
+
+/// `x` rounded to 12 significant digits, so that 0.55 + 1·0.02 is stored as 0.57 (the
+/// double nearest to it) and compares equal to the literal in a query.
+pub fn tidy(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    format!("{x:.11e}").parse().unwrap_or(x)
+}
+
+/// `n` values `start + i·step`, i = 0…n−1, with n the most that stay ≤ `stop` (allowing
+/// for rounding of a stop that falls on the grid). Each value from its index.
+pub fn arange(start: f64, stop: f64, step: f64) -> Vec<f64> {
+    let n = ((stop - start) / step * (1.0 + 1e-12) + 1e-9).floor() as usize + 1;
+    (0..n).map(|i| tidy(start + i as f64 * step)).collect()
+}
+
+/// `count` evenly spaced values from `start` to `stop`, both included.
+pub fn linspace(start: f64, stop: f64, count: usize) -> Vec<f64> {
+    if count == 1 {
+        return vec![start];
+    }
+    let last = (count - 1) as f64;
+    (0..count)
+        .map(|i| if i == count - 1 { stop } else { tidy(start + (stop - start) * (i as f64 / last)) })
+        .collect()
+}
+
+/// One swept parameter with its values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    /// The parameter.
+    pub param: Param,
+    /// Its values.
+    pub values: Values,
+}
+
+/// A dimension of a grid: one axis, or several zipped axes of equal length.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dim {
+    /// The axes varying together.
+    pub axes: Vec<Axis>,
+}
+
+impl Dim {
+    /// Number of positions along this dimension.
+    pub fn len(&self) -> usize {
+        self.axes.first().map_or(1, |a| a.values.len())
+    }
+
+    /// Whether the dimension is empty.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// A Cartesian product of dimensions; the last dimension varies fastest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    /// Name, written into the `grid` column.
+    pub name: String,
+    /// Dimensions, outermost first.
+    pub dims: Vec<Dim>,
+}
+
+impl Grid {
+    /// Number of runs (1 for a grid without axes), saturating at `u64::MAX`.
+    pub fn len(&self) -> u64 {
+        self.dims.iter().fold(1u64, |n, d| n.saturating_mul(d.len() as u64))
+    }
+
+    /// Whether the grid has no runs.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The values of every axis at local index `i` (< `len()`), in axis order.
+    pub fn decode(&self, mut i: u64, out: &mut Vec<(Param, Value)>) {
+        out.clear();
+        let mut pos = vec![0usize; self.dims.len()];
+        for (d, dim) in self.dims.iter().enumerate().rev() {
+            let n = dim.len() as u64;
+            pos[d] = (i % n) as usize;
+            i /= n;
+        }
+        for (d, dim) in self.dims.iter().enumerate() {
+            for axis in &dim.axes {
+                out.push((axis.param, axis.values.get(pos[d])));
+            }
+        }
+    }
+
+    /// Every axis of the grid, outermost first.
+    pub fn axes(&self) -> impl Iterator<Item = &Axis> {
+        self.dims.iter().flat_map(|d| d.axes.iter())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn arange_computes_each_value_from_its_index() {
+        let v = arange(0.55, 0.65, 0.02);
+        assert_eq!(v, [0.55, 0.57, 0.59, 0.61, 0.63, 0.65]);
+        assert_eq!(arange(60.0, 85.0, 5.0), [60.0, 65.0, 70.0, 75.0, 80.0, 85.0]);
+        assert_eq!(arange(0.0, 1.0, 0.3), [0.0, 0.3, 0.6, 0.9]);
+        // A million steps of 0.1: no drift, as each value comes from its index.
+        assert_eq!(*arange(0.0, 100_000.0, 0.1).last().unwrap(), 100_000.0);
+        // 0.1 + 0.2 style rounding of the stop must not drop the last value.
+        assert_eq!(arange(0.1, 0.7, 0.1).len(), 7);
+    }
+
+    #[test]
+    fn linspace_hits_both_ends() {
+        assert_eq!(linspace(1.0, 2.0, 3), [1.0, 1.5, 2.0]);
+        assert_eq!(linspace(1.0, 2.0, 1), [1.0]);
+        assert_eq!(*linspace(0.1, 0.7, 7).last().unwrap(), 0.7);
+    }
+
+    #[test]
+    fn params_parse_and_name_their_columns() {
+        assert_eq!(Param::parse("speed_kmh"), Some(Param::SpeedKmh));
+        assert_eq!(Param::parse("manoeuvre.frequency_hz"), Some(Param::ManoeuvreParam("frequency_hz")));
+        let p = Param::parse("tyre.a3").unwrap();
+        assert_eq!(p.column(), "tyre_a3");
+        assert_eq!(Param::parse("spring_front_n_per_m").unwrap().unit(), "N/m");
+        assert_eq!(Param::parse("manoeuvre.colour"), None);
+        assert_eq!(Param::parse("wheel_mass"), None);
+    }
+
+    fn grid(lens: &[usize]) -> Grid {
+        let dims = lens
+            .iter()
+            .map(|&n| Dim {
+                axes: vec![Axis {
+                    param: Param::SpeedKmh,
+                    values: Values::Num((0..n).map(|i| i as f64).collect()),
+                }],
+            })
+            .collect();
+        Grid { name: "g".into(), dims }
+    }
+
+    #[test]
+    fn last_axis_varies_fastest() {
+        let g = grid(&[2, 3]);
+        let mut out = Vec::new();
+        let seq: Vec<(f64, f64)> = (0..6)
+            .map(|i| {
+                g.decode(i, &mut out);
+                match (out[0].1, out[1].1) {
+                    (Value::Num(a), Value::Num(b)) => (a, b),
+                    _ => unreachable!(),
+                }
+            })
+            .collect();
+        assert_eq!(seq, [(0.0, 0.0), (0.0, 1.0), (0.0, 2.0), (1.0, 0.0), (1.0, 1.0), (1.0, 2.0)]);
+    }
+
+    proptest! {
+        #[test]
+        fn plan_size_is_the_product_of_axis_lengths(lens in proptest::collection::vec(1usize..7, 0..5)) {
+            let g = grid(&lens);
+            prop_assert_eq!(g.len(), lens.iter().product::<usize>() as u64);
+            // Every combination appears exactly once.
+            let mut seen = std::collections::HashSet::new();
+            let mut out = Vec::new();
+            for i in 0..g.len() {
+                g.decode(i, &mut out);
+                let key: Vec<u64> = out.iter().map(|(_, v)| match v { Value::Num(x) => *x as u64, _ => 0 }).collect();
+                prop_assert!(seen.insert(key));
+            }
+        }
+    }
+}

@@ -1,0 +1,128 @@
+//! Sweep specs: TOML → serde mirror ([`spec`]) → validated [`plan::Plan`] whose runs are
+//! decoded from their index ([`grid`]). Every problem is reported with its file, key path,
+//! line and column ([`locate`]).
+
+pub mod estimate;
+pub mod grid;
+pub mod locate;
+pub mod plan;
+pub mod spec;
+
+use crate::error::{Error, Result};
+use locate::{line_col, KeyPath, Locator};
+use plan::{Plan, Problem};
+use spec::SpecFile;
+use std::path::{Path, PathBuf};
+
+/// A problem in a spec file, located.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpecProblem {
+    /// The key (e.g. `grid[1].axis[0].step`), empty for the file as a whole.
+    pub key: String,
+    /// 1-based line and column, where known.
+    pub line_col: Option<(usize, usize)>,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+/// Reads, parses and validates a spec file into a plan. `max_runs` caps its size.
+pub fn load(path: &Path, max_runs: u64) -> Result<Plan> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let (spec, table) = parse(path, &text)?;
+    Plan::from_spec(&spec, table, max_runs).map_err(|problems| located(path, &text, problems))
+}
+
+/// Parses the text of a spec (and reads its steering table, relative to the spec's folder).
+pub fn parse(path: &Path, text: &str) -> Result<(SpecFile, Option<crate::model::manoeuvre::SteerTable>)> {
+    let spec: SpecFile = toml::from_str(text).map_err(|e| {
+        let line_col = e.span().map(|s| {
+            let lc = line_col(text, s.start);
+            (lc.line, lc.col)
+        });
+        let message = e.message().trim().to_string();
+        Error::Spec {
+            path: path.to_path_buf(),
+            problems: vec![SpecProblem { key: String::new(), line_col, message }],
+        }
+    })?;
+    let table = match (&spec.manoeuvre.kind, &spec.manoeuvre.table) {
+        (crate::scenario::ManoeuvreKind::Table, Some(file)) => {
+            Some(crate::input::read_steer_table(&relative_to(path, file))?)
+        }
+        _ => None,
+    };
+    Ok((spec, table))
+}
+
+/// `file` relative to the folder of `spec_path` (absolute paths stay as they are).
+pub fn relative_to(spec_path: &Path, file: &str) -> PathBuf {
+    let f = Path::new(file);
+    if f.is_absolute() {
+        f.to_path_buf()
+    } else {
+        spec_path.parent().unwrap_or(Path::new(".")).join(f)
+    }
+}
+
+fn located(path: &Path, text: &str, problems: Vec<Problem>) -> Error {
+    let loc = Locator::new(text);
+    let problems = problems
+        .into_iter()
+        .map(|p| SpecProblem {
+            key: p.path.to_string(),
+            line_col: if p.path == KeyPath::root() {
+                None
+            } else {
+                loc.find(&p.path).map(|lc| (lc.line, lc.col))
+            },
+            message: p.message,
+        })
+        .collect();
+    Error::Spec { path: path.to_path_buf(), problems }
+}
+
+/// A readable description of a plan: its grids and axes, and the run count.
+pub fn describe(plan: &Plan) -> String {
+    use std::fmt::Write;
+    let mut out = String::new();
+    let _ = writeln!(out, "sweep `{}`: {} runs, spec hash {}", plan.name, plan.total, &plan.spec_hash[..16]);
+    for (g, grid) in plan.grids.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "  grid `{}` (runs {}..{}): {} runs",
+            grid.name,
+            plan.offsets[g],
+            plan.offsets[g] + grid.len(),
+            grid.len()
+        );
+        for dim in &grid.dims {
+            for (k, axis) in dim.axes.iter().enumerate() {
+                let n = axis.values.len();
+                let shown = match &axis.values {
+                    grid::Values::Num(v) if n > 6 => format!("{} … {} ({} values)", v[0], v[n - 1], n),
+                    v => {
+                        let items: Vec<String> = (0..n).map(|i| v.get(i).to_string()).collect();
+                        format!("[{}]", items.join(", "))
+                    }
+                };
+                let zip = if k > 0 { "  (zipped with the axis above)" } else { "" };
+                let _ = writeln!(out, "    {:<28} {shown}{zip}", axis.param.path());
+            }
+        }
+    }
+    let b = &plan.base;
+    let _ = writeln!(
+        out,
+        "  base: manoeuvre {}, {} km/h, h = {} m, kinematics {}, {} s, {}",
+        b.manoeuvre.kind,
+        b.speed_kmh,
+        b.vehicle.height_m,
+        b.config.kinematics.name(),
+        b.config.t_end_s,
+        match b.config.method {
+            crate::integrate::Method::Rk4 { dt_s } => format!("rk4 dt = {dt_s} s"),
+            crate::integrate::Method::Dopri5 { rtol, .. } => format!("dopri5 rtol = {rtol:e}"),
+        }
+    );
+    out
+}

@@ -1,0 +1,623 @@
+//! The validated plan: a spec checked completely (every problem collected, each with its
+//! key path) and turned into grids whose runs are resolved on demand by index.
+
+use super::grid::{arange, linspace, Axis, Dim, Grid, Param, Value, Values};
+use super::locate::KeyPath;
+use super::spec::{AxisSpec, SpecFile};
+use crate::integrate::Method;
+use crate::model::manoeuvre::SteerTable;
+use crate::model::params::{self, VehicleParams};
+use crate::model::vehicle::Kinematics;
+use crate::scenario::{ManoeuvreKind, ManoeuvreSpec};
+use crate::sim::{RunInput, SimConfig, DEFAULT_DT_S, DEFAULT_TRACE_RATE_HZ};
+use serde::Serialize;
+use sha2::{Digest, Sha256};
+
+/// Default cap on the number of runs in one sweep (`--max-runs` lifts it).
+pub const DEFAULT_MAX_RUNS: u64 = 10_000_000;
+
+/// Most values one axis may have.
+pub const MAX_AXIS_VALUES: usize = 1_000_000;
+
+/// A problem found in a spec, at a key path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    /// Where.
+    pub path: KeyPath,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+impl Problem {
+    fn new(path: KeyPath, message: impl Into<String>) -> Self {
+        Self { path, message: message.into() }
+    }
+}
+
+/// Everything every run shares before the axes are applied.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Base {
+    /// Vehicle with the spec's overrides.
+    pub vehicle: VehicleParams,
+    /// Steering input as specified (resolved per run).
+    pub manoeuvre: ManoeuvreSpec,
+    /// Forward speed (km/h).
+    pub speed_kmh: f64,
+    /// Settings of every run.
+    pub config: SimConfig,
+    /// The steering table, if the manoeuvre is a table.
+    #[serde(skip)]
+    pub table: Option<SteerTable>,
+}
+
+/// A validated sweep.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// Sweep name.
+    pub name: String,
+    /// Free text from the spec.
+    pub description: Option<String>,
+    /// What every run shares.
+    pub base: Base,
+    /// The grids, in order; run indices run through them one after the other.
+    pub grids: Vec<Grid>,
+    /// Index of each grid's first run.
+    pub offsets: Vec<u64>,
+    /// Total number of runs.
+    pub total: u64,
+    /// Every swept parameter (union over grids, first appearance first).
+    pub swept: Vec<Param>,
+    /// SHA-256 of the resolved spec (hex): identifies the sweep's results.
+    pub spec_hash: String,
+    /// The resolved spec as JSON (what the hash covers).
+    pub resolved: serde_json::Value,
+}
+
+/// One run of a plan.
+#[derive(Debug, Clone)]
+pub struct PlannedRun {
+    /// Position in the plan.
+    pub index: u64,
+    /// Which grid it belongs to.
+    pub grid: usize,
+    /// The swept values, in the grid's axis order.
+    pub values: Vec<(Param, Value)>,
+    /// The resolved run, or why it could not be resolved.
+    pub input: Result<RunInput, String>,
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Integer(i) => Some(*i as f64),
+        toml::Value::Float(f) => Some(*f),
+        _ => None,
+    }
+}
+
+/// Flattens `[vehicle]` into (`path`, value) pairs: nested tables become dotted paths.
+fn flatten(table: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value)>) {
+    for (k, v) in table {
+        let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        match v {
+            toml::Value::Table(t) => flatten(t, &path, out),
+            other => out.push((path, other.clone())),
+        }
+    }
+}
+
+fn vehicle(spec: &SpecFile, problems: &mut Vec<Problem>) -> VehicleParams {
+    let mut v = VehicleParams::default();
+    let mut entries = Vec::new();
+    if let Some(t) = &spec.vehicle {
+        flatten(t, "", &mut entries);
+    }
+    let root = KeyPath::root().key("vehicle");
+    for (path, value) in entries {
+        let key = path.split('.').fold(root.clone(), |p, k| p.key(k));
+        let Some(field) = params::field(&path) else {
+            problems.push(Problem::new(key, "is not a vehicle parameter (`rollsweep params` lists them)"));
+            continue;
+        };
+        match number(&value) {
+            Some(x) if field.allowed.contains(x) => field.set(&mut v, x),
+            Some(x) => {
+                problems.push(Problem::new(key, format!("{x} is out of range: allowed is {}", field.allowed)))
+            }
+            None => problems.push(Problem::new(
+                key,
+                format!("must be a number ({}), not {}", field.unit, value.type_str()),
+            )),
+        }
+    }
+    v
+}
+
+fn config(spec: &SpecFile, problems: &mut Vec<Problem>) -> SimConfig {
+    let s = &spec.sim;
+    let root = KeyPath::root().key("sim");
+    let mut check = |key: &str, v: Option<f64>, default: f64, allowed: params::Allowed| {
+        let x = v.unwrap_or(default);
+        if !allowed.contains(x) {
+            problems.push(Problem::new(root.key(key), format!("{x} is out of range: allowed is {allowed}")));
+        }
+        x
+    };
+    let t_end_s = check("t_end_s", s.t_end_s, 12.0, params::Allowed::AboveUpTo(0.0, 3600.0));
+    let dt_s = check("dt_s", s.dt_s, DEFAULT_DT_S, params::Allowed::AboveUpTo(0.0, 0.1));
+    let rtol = check("rtol", s.rtol, 1e-7, params::Allowed::Between(1e-14, 1e-2));
+    let h_max_s = check("h_max_s", s.h_max_s, 0.1, params::Allowed::AboveUpTo(0.0, 1.0));
+    let method = match s.integrator.as_deref().unwrap_or("rk4") {
+        "rk4" => {
+            for (k, set) in [("rtol", s.rtol.is_some()), ("h_max_s", s.h_max_s.is_some())] {
+                if set {
+                    problems.push(Problem::new(root.key(k), "does not apply to integrator rk4 (use dt_s)"));
+                }
+            }
+            Method::Rk4 { dt_s }
+        }
+        "dopri5" => {
+            if s.dt_s.is_some() {
+                problems
+                    .push(Problem::new(root.key("dt_s"), "does not apply to integrator dopri5 (use rtol)"));
+            }
+            Method::Dopri5 { rtol, h_max_s }
+        }
+        other => {
+            problems
+                .push(Problem::new(root.key("integrator"), format!("`{other}` is not one of: rk4, dopri5")));
+            Method::Rk4 { dt_s }
+        }
+    };
+    let kinematics = match s.kinematics.as_deref() {
+        None => Kinematics::Body,
+        Some(k) => Kinematics::parse(k).unwrap_or_else(|| {
+            problems.push(Problem::new(root.key("kinematics"), format!("`{k}` is not one of: body, paper")));
+            Kinematics::Body
+        }),
+    };
+    let trace_rate_hz = if spec.trace.enabled {
+        let r = spec.trace.rate_hz.unwrap_or(DEFAULT_TRACE_RATE_HZ);
+        if !(r.is_finite() && r > 0.0 && r <= 100_000.0) {
+            problems.push(Problem::new(
+                KeyPath::root().key("trace").key("rate_hz"),
+                format!("{r} is out of range: allowed is a number in (0, 100000] Hz"),
+            ));
+        }
+        Some(r)
+    } else {
+        None
+    };
+    SimConfig {
+        t_end_s,
+        method,
+        kinematics,
+        stop_at_rollover: s.stop_at_rollover.unwrap_or(true),
+        trace_rate_hz,
+    }
+}
+
+/// The values of one axis spec, checked.
+fn axis(spec: &AxisSpec, path: &KeyPath, problems: &mut Vec<Problem>) -> Option<Axis> {
+    let Some(param) = Param::parse(&spec.param) else {
+        problems.push(Problem::new(
+            path.key("param"),
+            format!(
+                "`{}` is not a sweepable parameter: use speed_kmh, amplitude_deg, manoeuvre, kinematics, \
+                 manoeuvre.<start_s|duration_s|frequency_hz|cycles>, dt_s, rtol, t_end_s, or a vehicle parameter",
+                spec.param
+            ),
+        ));
+        return None;
+    };
+    let forms = [spec.values.is_some(), spec.step.is_some(), spec.count.is_some()];
+    let n_forms = forms.iter().filter(|x| **x).count();
+    if n_forms != 1 {
+        problems.push(Problem::new(
+            path.clone(),
+            "give exactly one of `values = [...]`, `start`/`stop`/`step`, or `start`/`stop`/`count`",
+        ));
+        return None;
+    }
+    let mut fail = |at: KeyPath, msg: String| {
+        problems.push(Problem::new(at, msg));
+        None
+    };
+    let values_at = |i: usize| path.key("values").index(i);
+    let values = if let Some(vals) = &spec.values {
+        if spec.start.is_some() || spec.stop.is_some() {
+            return fail(path.key("start"), "does not go with `values`".into());
+        }
+        if vals.is_empty() {
+            return fail(path.key("values"), "is empty: an axis needs at least one value".into());
+        }
+        match param {
+            Param::Manoeuvre | Param::Kinematics => {
+                let mut kinds = Vec::new();
+                let mut kins = Vec::new();
+                for (i, v) in vals.iter().enumerate() {
+                    let name = v.as_str().unwrap_or("");
+                    match param {
+                        Param::Manoeuvre => match ManoeuvreKind::parse(name) {
+                            Some(k) => kinds.push(k),
+                            None => {
+                                fail(
+                                    values_at(i),
+                                    format!("{v} is not a manoeuvre: use one of {}", ManoeuvreKind::names()),
+                                );
+                            }
+                        },
+                        _ => match Kinematics::parse(name) {
+                            Some(k) => kins.push(k),
+                            None => {
+                                fail(values_at(i), format!("{v} is not a kinematics: use body or paper"));
+                            }
+                        },
+                    }
+                }
+                if param == Param::Manoeuvre {
+                    Values::Kind(kinds)
+                } else {
+                    Values::Kin(kins)
+                }
+            }
+            _ => {
+                let mut nums = Vec::new();
+                for (i, v) in vals.iter().enumerate() {
+                    match number(v) {
+                        Some(x) => nums.push(x),
+                        None => {
+                            fail(values_at(i), format!("{v} is not a number"));
+                        }
+                    }
+                }
+                Values::Num(nums)
+            }
+        }
+    } else {
+        if param.is_categorical() {
+            return fail(
+                path.key("values"),
+                format!("`{param}` takes `values = [...]` of names, not a range"),
+            );
+        }
+        let (Some(start), Some(stop)) = (spec.start, spec.stop) else {
+            return fail(
+                path.key(if spec.start.is_none() { "start" } else { "stop" }),
+                "is required with step or count".into(),
+            );
+        };
+        if !(start.is_finite() && stop.is_finite()) || stop < start {
+            return fail(path.key("stop"), format!("{stop} must be a finite number >= start ({start})"));
+        }
+        if let Some(step) = spec.step {
+            if !(step.is_finite() && step > 0.0) {
+                return fail(
+                    path.key("step"),
+                    format!("{step} is out of range: allowed is a finite number > 0"),
+                );
+            }
+            if (stop - start) / step >= MAX_AXIS_VALUES as f64 {
+                return fail(path.key("step"), format!("gives more than {MAX_AXIS_VALUES} values"));
+            }
+            Values::Num(arange(start, stop, step))
+        } else {
+            let count = spec.count.unwrap_or(0);
+            if count == 0 || count > MAX_AXIS_VALUES as u64 {
+                return fail(
+                    path.key("count"),
+                    format!("{count} is out of range: allowed is 1 to {MAX_AXIS_VALUES}"),
+                );
+            }
+            Values::Num(linspace(start, stop, count as usize))
+        }
+    };
+    if let (Values::Num(nums), Some(allowed)) = (&values, param.allowed()) {
+        for (i, x) in nums.iter().enumerate() {
+            if !allowed.contains(*x) {
+                let at = if spec.values.is_some() { path.key("values").index(i) } else { path.key("stop") };
+                problems
+                    .push(Problem::new(at, format!("`{param}` = {x} is out of range: allowed is {allowed}")));
+                break;
+            }
+        }
+    }
+    Some(Axis { param, values })
+}
+
+/// Groups the axes of one grid into dimensions (zip groups) and checks them.
+fn grid(name: String, specs: &[AxisSpec], path: &KeyPath, problems: &mut Vec<Problem>) -> Grid {
+    let mut dims: Vec<(Option<String>, Dim, Vec<usize>)> = Vec::new();
+    let mut seen: Vec<(String, usize)> = Vec::new();
+    for (i, spec) in specs.iter().enumerate() {
+        let apath = path.index(i);
+        let Some(ax) = axis(spec, &apath, problems) else { continue };
+        if let Some((_, j)) = seen.iter().find(|(p, _)| *p == ax.param.path()) {
+            problems.push(Problem::new(
+                apath.key("param"),
+                format!("`{}` is already swept by axis {j} of this grid", ax.param),
+            ));
+            continue;
+        }
+        seen.push((ax.param.path(), i));
+        match spec.zip.as_ref().and_then(|z| dims.iter_mut().find(|(g, _, _)| g.as_ref() == Some(z))) {
+            Some((_, dim, members)) => {
+                if dim.len() != ax.values.len() {
+                    problems.push(Problem::new(
+                        apath.key("zip"),
+                        format!(
+                            "zip group `{}`: this axis has {} values but axis {} has {}; zipped axes need equal lengths",
+                            spec.zip.as_deref().unwrap_or(""),
+                            ax.values.len(),
+                            members[0],
+                            dim.len()
+                        ),
+                    ));
+                }
+                dim.axes.push(ax);
+                members.push(i);
+            }
+            None => dims.push((spec.zip.clone(), Dim { axes: vec![ax] }, vec![i])),
+        }
+    }
+    Grid { name, dims: dims.into_iter().map(|(_, d, _)| d).collect() }
+}
+
+fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<Problem>) {
+    let mut kinds = vec![base.manoeuvre.kind];
+    let mut amplitude_swept = false;
+    for g in grids {
+        for a in g.axes() {
+            if let Values::Kind(ks) = &a.values {
+                kinds.extend(ks.iter().copied());
+            }
+            amplitude_swept |= a.param == Param::AmplitudeDeg;
+        }
+    }
+    kinds.sort();
+    kinds.dedup();
+    let root = KeyPath::root().key("manoeuvre");
+    for e in base.manoeuvre.check_applicable(&kinds, "") {
+        problems.push(Problem::new(root.key(&e.key), e.message));
+    }
+    for k in &kinds {
+        let mut m = ManoeuvreSpec { kind: *k, ..base.manoeuvre.clone() };
+        if amplitude_swept && m.amplitude_deg.is_none() {
+            m.amplitude_deg = Some(1.0); // stands for the swept values, checked on their axis
+        }
+        if let Err(errs) = m.build(base.table.as_ref(), "") {
+            for e in errs {
+                let msg =
+                    if kinds.len() > 1 { format!("{} (for manoeuvre {k})", e.message) } else { e.message };
+                if !problems.iter().any(|p| p.path == root.key(&e.key) && p.message == msg) {
+                    problems.push(Problem::new(root.key(&e.key), msg));
+                }
+            }
+        }
+    }
+}
+
+fn check_name(name: &str, problems: &mut Vec<Problem>) {
+    let ok = !name.is_empty()
+        && name != "."
+        && name != ".."
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+    if !ok {
+        problems.push(Problem::new(
+            KeyPath::root().key("name"),
+            format!("{name:?} must be a non-empty directory name of letters, digits, `_`, `-` and `.`"),
+        ));
+    }
+}
+
+impl Plan {
+    /// Validates `spec` (with its steering table already read, if any) into a plan;
+    /// returns every problem found otherwise.
+    pub fn from_spec(
+        spec: &SpecFile,
+        table: Option<SteerTable>,
+        max_runs: u64,
+    ) -> Result<Plan, Vec<Problem>> {
+        let mut problems = Vec::new();
+        check_name(&spec.name, &mut problems);
+        let speed_kmh = spec.speed_kmh.unwrap_or(60.0);
+        if !Param::SpeedKmh.allowed().is_some_and(|a| a.contains(speed_kmh)) {
+            problems.push(Problem::new(
+                KeyPath::root().key("speed_kmh"),
+                format!("{speed_kmh} is out of range: allowed is a number in (0, 500] km/h"),
+            ));
+        }
+        let base = Base {
+            vehicle: vehicle(spec, &mut problems),
+            manoeuvre: spec.manoeuvre.clone(),
+            speed_kmh,
+            config: config(spec, &mut problems),
+            table,
+        };
+        let mut grids = Vec::new();
+        if !spec.axis.is_empty() && !spec.grid.is_empty() {
+            problems.push(Problem::new(
+                KeyPath::root().key("grid"),
+                "use either top-level [[axis]] or [[grid]] tables, not both",
+            ));
+        }
+        if spec.grid.is_empty() {
+            grids.push(grid("main".into(), &spec.axis, &KeyPath::root().key("axis"), &mut problems));
+        }
+        for (i, g) in spec.grid.iter().enumerate() {
+            let path = KeyPath::root().key("grid").index(i);
+            let name = g.name.clone().unwrap_or_else(|| format!("grid{i}"));
+            grids.push(grid(name, &g.axis, &path.key("axis"), &mut problems));
+        }
+        check_manoeuvres(&base, &grids, &mut problems);
+        for (i, g) in grids.iter().enumerate() {
+            let uses = |p: Param| g.axes().any(|a| a.param == p);
+            let at = if spec.grid.is_empty() {
+                KeyPath::root().key("axis")
+            } else {
+                KeyPath::root().key("grid").index(i)
+            };
+            if uses(Param::DtS) && !matches!(base.config.method, Method::Rk4 { .. }) {
+                problems.push(Problem::new(at.clone(), "a `dt_s` axis needs sim.integrator = \"rk4\""));
+            }
+            if uses(Param::Rtol) && !matches!(base.config.method, Method::Dopri5 { .. }) {
+                problems.push(Problem::new(at, "an `rtol` axis needs sim.integrator = \"dopri5\""));
+            }
+        }
+        let total = grids.iter().fold(0u64, |n, g| n.saturating_add(g.len()));
+        if total > max_runs {
+            problems.push(Problem::new(
+                KeyPath::root(),
+                format!(
+                    "the sweep has {total} runs, more than the cap of {max_runs} (use --max-runs to lift it)"
+                ),
+            ));
+        }
+        if !problems.is_empty() {
+            return Err(problems);
+        }
+        let mut offsets = Vec::new();
+        let mut acc = 0;
+        for g in &grids {
+            offsets.push(acc);
+            acc += g.len();
+        }
+        let mut swept: Vec<Param> = Vec::new();
+        for a in grids.iter().flat_map(|g| g.axes()) {
+            if !swept.iter().any(|p| p.path() == a.param.path()) {
+                swept.push(a.param);
+            }
+        }
+        let resolved = resolved_json(spec, &base, &grids);
+        let spec_hash = hex(&Sha256::digest(serde_json::to_vec(&resolved).expect("JSON of plain data")));
+        Ok(Plan {
+            name: spec.name.clone(),
+            description: spec.description.clone(),
+            base,
+            grids,
+            offsets,
+            total,
+            swept,
+            spec_hash,
+            resolved,
+        })
+    }
+
+    /// The grid holding run `index`, and the run's index inside it.
+    pub fn locate(&self, index: u64) -> (usize, u64) {
+        let g = self.offsets.partition_point(|&o| o <= index) - 1;
+        (g, index - self.offsets[g])
+    }
+
+    /// Resolves run `index` (< `total`).
+    pub fn run(&self, index: u64) -> PlannedRun {
+        let (g, local) = self.locate(index);
+        let mut values = Vec::new();
+        self.grids[g].decode(local, &mut values);
+        let input = self.resolve(&values);
+        PlannedRun { index, grid: g, values, input }
+    }
+
+    /// Applies swept values to the base run.
+    pub fn resolve(&self, values: &[(Param, Value)]) -> Result<RunInput, String> {
+        let b = &self.base;
+        let mut vehicle = b.vehicle;
+        let mut m = b.manoeuvre.clone();
+        let mut speed_kmh = b.speed_kmh;
+        let mut config = b.config;
+        for (p, v) in values {
+            match (p, v) {
+                (Param::SpeedKmh, Value::Num(x)) => speed_kmh = *x,
+                (Param::AmplitudeDeg, Value::Num(x)) => m.amplitude_deg = Some(*x),
+                (Param::Manoeuvre, Value::Kind(k)) => m.kind = *k,
+                (Param::Kinematics, Value::Kin(k)) => config.kinematics = *k,
+                (Param::ManoeuvreParam(name), Value::Num(x)) => match *name {
+                    "start_s" => m.start_s = Some(*x),
+                    "duration_s" => m.duration_s = Some(*x),
+                    "frequency_hz" => m.frequency_hz = Some(*x),
+                    _ => m.cycles = Some(*x),
+                },
+                (Param::DtS, Value::Num(x)) => config.method = Method::Rk4 { dt_s: *x },
+                (Param::Rtol, Value::Num(x)) => {
+                    if let Method::Dopri5 { h_max_s, .. } = config.method {
+                        config.method = Method::Dopri5 { rtol: *x, h_max_s };
+                    }
+                }
+                (Param::TEndS, Value::Num(x)) => config.t_end_s = *x,
+                (Param::Vehicle(f), Value::Num(x)) => f.set(&mut vehicle, *x),
+                _ => return Err(format!("value {v} does not fit parameter {p}")),
+            }
+        }
+        let manoeuvre = m
+            .build(b.table.as_ref(), "manoeuvre.")
+            .map_err(|errs| errs.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))?;
+        Ok(RunInput { vehicle, manoeuvre, speed_kmh, config })
+    }
+}
+
+/// The spec as resolved: the base run in full and every axis's values. Its hash
+/// identifies the sweep, so editing comments or formatting does not change it.
+fn resolved_json(spec: &SpecFile, base: &Base, grids: &[Grid]) -> serde_json::Value {
+    let grids: Vec<_> = grids
+        .iter()
+        .map(|g| {
+            let dims: Vec<Vec<serde_json::Value>> = g
+                .dims
+                .iter()
+                .map(|d| {
+                    d.axes
+                        .iter()
+                        .map(|a| serde_json::json!({ "param": a.param.path(), "values": a.values }))
+                        .collect()
+                })
+                .collect();
+            serde_json::json!({ "name": g.name, "dims": dims })
+        })
+        .collect();
+    let table = base
+        .table
+        .as_ref()
+        .map(|t| serde_json::json!({ "times_s": t.times_s(), "angles_rad": t.angles_rad() }));
+    serde_json::json!({
+        "name": spec.name,
+        "base": base,
+        "table": table,
+        "grids": grids,
+    })
+}
+
+/// Lower-case hex of `bytes`.
+pub fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// A stable id of a fully resolved run: the first 64 bits of SHA-256 over every input
+/// that changes the physics (not the trace rate), as 16 hex digits.
+pub fn run_id(input: &RunInput) -> String {
+    let mut h = Sha256::new();
+    for f in params::FIELDS {
+        h.update(f.get(&input.vehicle).to_bits().to_le_bytes());
+    }
+    let mut bits = Vec::new();
+    input.manoeuvre.parameter_bits(&mut bits);
+    h.update(input.manoeuvre.kind().as_bytes());
+    for b in bits {
+        h.update(b.to_le_bytes());
+    }
+    h.update(input.speed_kmh.to_bits().to_le_bytes());
+    let c = &input.config;
+    h.update(c.t_end_s.to_bits().to_le_bytes());
+    match c.method {
+        Method::Rk4 { dt_s } => {
+            h.update(b"rk4");
+            h.update(dt_s.to_bits().to_le_bytes());
+        }
+        Method::Dopri5 { rtol, h_max_s } => {
+            h.update(b"dopri5");
+            h.update(rtol.to_bits().to_le_bytes());
+            h.update(h_max_s.to_bits().to_le_bytes());
+        }
+    }
+    h.update(c.kinematics.name().as_bytes());
+    h.update([c.stop_at_rollover as u8]);
+    hex(&h.finalize()[..8])
+}

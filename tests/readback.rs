@@ -1,0 +1,126 @@
+//! Guards interoperability: a sweep's `runs.parquet` and traces are read, as they are, by
+//! the real third-party readers — pyarrow, pandas, Polars and DuckDB — installed into a
+//! virtual environment under `target/` that this test prepares itself. The readers must
+//! see the schema, row count, metadata and values the Rust side wrote.
+
+use arrow_array::{Array, Float64Array, StringArray};
+use rollsweep::engine::{self, Options, Quiet};
+use rollsweep::runs::RunJob;
+use rollsweep::sweep::plan::DEFAULT_MAX_RUNS;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The readers, pinned to major versions known to read arrow-rs output.
+const PACKAGES: [&str; 4] = ["pyarrow>=14", "pandas>=2", "polars>=1", "duckdb>=1"];
+
+/// A venv with the readers, created once under target/ and reused.
+fn python() -> PathBuf {
+    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join("target").join("py-readback");
+    let py = venv.join("bin").join("python");
+    let ready = venv.join(".rollsweep-ready");
+    if ready.exists() {
+        return py;
+    }
+    let system = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
+    let ok = Command::new(&system).args(["-m", "venv"]).arg(&venv).status().expect("python3 runs");
+    assert!(ok.success(), "could not create a venv at {}", venv.display());
+    let ok = Command::new(&py)
+        .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check"])
+        .args(PACKAGES)
+        .status()
+        .expect("pip runs");
+    assert!(ok.success(), "pip install {PACKAGES:?} failed (PyPI must be reachable)");
+    std::fs::write(&ready, PACKAGES.join("\n")).unwrap();
+    py
+}
+
+#[test]
+fn pyarrow_pandas_polars_and_duckdb_read_the_dataset() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("rb.toml");
+    std::fs::write(
+        &spec,
+        "name = \"rb\"\n[vehicle]\nheight_m = 0.9\n[manoeuvre]\nkind = \"case2\"\namplitude_deg = 8\n\
+         [trace]\nenabled = true\nrate_hz = 50\n[[axis]]\nparam = \"speed_kmh\"\nvalues = [60, 70, 85]\n\
+         [[axis]]\nparam = \"spring_front_n_per_m\"\nvalues = [40000, 60000]\n",
+    )
+    .unwrap();
+    let plan = rollsweep::sweep::load(&spec, DEFAULT_MAX_RUNS).unwrap();
+    let job = RunJob::new(&plan, "rb.toml", "");
+    let out = tmp.path().join("out");
+    let opts =
+        Options { out_dir: out.clone(), threads: 2, overwrite: false, chunk_size: Some(2), max_chunks: None };
+    engine::run(&job, &opts, &Quiet).unwrap();
+
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/readback/read.py");
+    let output = Command::new(python()).arg(&script).arg(&out).output().unwrap();
+    assert!(output.status.success(), "reader script failed:\n{}", String::from_utf8_lossy(&output.stderr));
+    let seen: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+
+    // The Rust side's view.
+    let (_, batches, _) = rollsweep::output::parquet::read_file(&out.join("runs.parquet")).unwrap();
+    let b = &batches[0];
+    let roll: Vec<f64> = b
+        .column_by_name("peak_roll_deg")
+        .unwrap()
+        .as_any()
+        .downcast_ref::<Float64Array>()
+        .unwrap()
+        .values()
+        .to_vec();
+    let ids: Vec<String> = b
+        .column_by_name("run_id")
+        .unwrap()
+        .as_any()
+        .downcast_ref::<StringArray>()
+        .unwrap()
+        .iter()
+        .map(|s| s.unwrap().to_string())
+        .collect();
+    let columns: Vec<String> = b.schema().fields().iter().map(|f| f.name().clone()).collect();
+
+    let pa = &seen["pyarrow"];
+    assert_eq!(pa["rows"], 6);
+    assert_eq!(pa["columns"], serde_json::json!(columns));
+    assert_eq!(pa["types"]["index"], "uint64");
+    assert_eq!(pa["types"]["rollover"], "bool");
+    assert_eq!(pa["types"]["spring_front_n_per_m"], "double");
+    assert_eq!(pa["metadata"]["rollsweep.spec_hash"], plan.spec_hash);
+    assert_eq!(pa["metadata"]["rollsweep.version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(pa["units"]["speed_kmh"], "km/h");
+    assert_eq!(pa["units"]["spring_front_n_per_m"], "N/m");
+    assert_eq!(pa["peak_roll_deg"], serde_json::json!(roll), "values bit for bit");
+    assert_eq!(pa["run_id"], serde_json::json!(ids));
+
+    let pd = &seen["pandas"];
+    assert_eq!(pd["rows"], 6);
+    assert_eq!(pd["speeds"], serde_json::json!([60.0, 70.0, 85.0]));
+    assert!(pd["rollovers"].as_u64().unwrap() >= 1, "case 2 at 85 km/h, h = 0.9 m rolls over");
+    assert_eq!(pd["max_peak_ri"], 1.0);
+
+    let pl = &seen["polars"];
+    assert_eq!(pl["rows"], 6);
+    let mean = roll.iter().sum::<f64>() / roll.len() as f64;
+    assert!((pl["mean_peak_roll_deg"].as_f64().unwrap() - mean).abs() < 1e-12);
+    assert_eq!(pl["status"], serde_json::json!(["ok"]));
+
+    let dk = &seen["duckdb"];
+    assert_eq!(dk["rows"], 6);
+    assert_eq!(dk["spec_hash"], plan.spec_hash);
+    assert_eq!(dk["trace_runs"], 6);
+    let max = roll.iter().fold(0.0_f64, |m, x| m.max(*x));
+    assert_eq!(dk["max_peak_roll_deg"].as_f64().unwrap(), max);
+    // The trace's sampled peak can only be at or below the refined peak of the summary,
+    // and close to it where the roll peaks smoothly (not at a rollover, where it is fast).
+    let rollover =
+        b.column_by_name("rollover").unwrap().as_any().downcast_ref::<arrow_array::BooleanArray>().unwrap();
+    for (i, v) in dk["trace_peak_roll_deg"].as_array().unwrap().iter().enumerate() {
+        let sampled = v.as_f64().unwrap();
+        assert!(sampled <= roll[i] + 1e-9, "run {i}: trace {sampled} above summary {}", roll[i]);
+        if !rollover.value(i) {
+            assert!(sampled > roll[i] - 0.01, "run {i}: trace {sampled} vs summary {}", roll[i]);
+        }
+    }
+    assert_eq!(seen["dataset"]["rows"], dk["trace_rows"]);
+    assert_eq!(seen["dataset"]["columns"][0], "run_id");
+}

@@ -1,0 +1,259 @@
+//! Guards sweep specs: good specs expand as documented (snapshot), and every kind of bad
+//! spec is refused with a message naming the file, the key, its line and column, and the
+//! allowed range — all problems at once.
+
+use rollsweep::sweep::grid::Value;
+use rollsweep::sweep::plan::{Plan, DEFAULT_MAX_RUNS};
+use std::path::PathBuf;
+
+fn write(text: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("spec.toml");
+    std::fs::write(&path, text).unwrap();
+    (dir, path)
+}
+
+fn load(text: &str) -> Result<Plan, String> {
+    let (_dir, path) = write(text);
+    rollsweep::sweep::load(&path, DEFAULT_MAX_RUNS)
+        .map_err(|e| e.to_string().replace(&path.display().to_string(), "spec.toml"))
+}
+
+fn error(text: &str) -> String {
+    load(text).expect_err("spec must be refused")
+}
+
+const HEAD: &str = "name = \"t\"\n[manoeuvre]\nkind = \"case1\"\n";
+
+#[test]
+fn shipped_sweeps_are_valid() {
+    for (file, runs) in [
+        ("sweeps/paper_case1.toml", 12),
+        ("sweeps/paper_case2.toml", 12),
+        ("sweeps/paper_case3.toml", 12),
+        ("sweeps/envelope_demo.toml", 10_800),
+    ] {
+        let plan = rollsweep::sweep::load(std::path::Path::new(file), DEFAULT_MAX_RUNS).unwrap();
+        assert_eq!(plan.total, runs, "{file}");
+    }
+}
+
+#[test]
+fn plan_expansion_snapshot() {
+    let plan = load(
+        r#"
+name = "snap"
+speed_kmh = 70
+[vehicle]
+height_m = 0.6
+[vehicle.tyre]
+a3 = 1000
+[manoeuvre]
+kind = "ramp"
+amplitude_deg = 3
+duration_s = 0.5
+[[grid]]
+name = "a"
+[[grid.axis]]
+param = "speed_kmh"
+values = [50, 80]
+[[grid.axis]]
+param = "manoeuvre"
+values = ["case1", "ramp"]
+zip = "m"
+[[grid.axis]]
+param = "amplitude_deg"
+values = [4, 5]
+zip = "m"
+[[grid]]
+name = "b"
+[[grid.axis]]
+param = "spring_front_n_per_m"
+start = 40000
+stop = 50000
+count = 3
+"#,
+    )
+    .unwrap();
+    let mut out = rollsweep::sweep::describe(&plan);
+    for i in 0..plan.total {
+        let run = plan.run(i);
+        let input = run.input.unwrap();
+        let values: Vec<String> = run.values.iter().map(|(p, v)| format!("{p}={v}")).collect();
+        out.push_str(&format!(
+            "run {i}: grid {} [{}] -> {} A={:.3}deg v={} h={} K_f={} a3={} id={}\n",
+            plan.grids[run.grid].name,
+            values.join(", "),
+            input.manoeuvre.kind(),
+            input.manoeuvre.amplitude_rad().to_degrees(),
+            input.speed_kmh,
+            input.vehicle.height_m,
+            input.vehicle.spring_front_n_per_m,
+            input.vehicle.tyre.a[2],
+            rollsweep::sweep::plan::run_id(&input),
+        ));
+    }
+    insta::assert_snapshot!(out);
+}
+
+#[test]
+fn run_ids_are_stable_and_distinct() {
+    let plan = load(&format!("{HEAD}[[axis]]\nparam = \"speed_kmh\"\nvalues = [60, 61, 60]\n")).unwrap();
+    let id = |i| rollsweep::sweep::plan::run_id(&plan.run(i).input.unwrap());
+    assert_eq!(id(0), id(2));
+    assert_ne!(id(0), id(1));
+    assert_eq!(id(0).len(), 16);
+}
+
+#[test]
+fn spec_hash_ignores_comments_and_layout() {
+    let a = load(&format!("{HEAD}[[axis]]\nparam = \"speed_kmh\"\nvalues = [60, 70]\n")).unwrap();
+    let b = load(&format!(
+        "# a comment\n{HEAD}\n\n[[axis]]\nparam = \"speed_kmh\"   # speeds\nvalues = [60.0, 70.0]\n"
+    ))
+    .unwrap();
+    let c = load(&format!("{HEAD}[[axis]]\nparam = \"speed_kmh\"\nvalues = [60, 71]\n")).unwrap();
+    assert_eq!(a.spec_hash, b.spec_hash);
+    assert_ne!(a.spec_hash, c.spec_hash);
+}
+
+#[test]
+fn a_spec_without_axes_is_one_run() {
+    let plan = load(HEAD).unwrap();
+    assert_eq!(plan.total, 1);
+    assert!(matches!(plan.run(0).values.as_slice(), []));
+}
+
+#[test]
+fn categorical_axes_take_names() {
+    let plan =
+        load(&format!("{HEAD}[[axis]]\nparam = \"kinematics\"\nvalues = [\"body\", \"paper\"]\n")).unwrap();
+    assert_eq!(plan.run(1).values[0].1, Value::Kin(rollsweep::model::vehicle::Kinematics::Paper));
+}
+
+#[test]
+fn toml_syntax_and_unknown_keys_are_located() {
+    assert_eq!(
+        error("name = \"t\"\nspeeed_kmh = 3\n[manoeuvre]\nkind = \"case1\"\n"),
+        "spec.toml: 1 problem\n  spec.toml:2:1: unknown field `speeed_kmh`, expected one of `name`, `description`, \
+         `speed_kmh`, `vehicle`, `manoeuvre`, `sim`, `trace`, `axis`, `grid`"
+    );
+    let e = error("name = \"t\"\n[manoeuvre]\nkind = \"case4\"\n");
+    assert!(
+        e.starts_with("spec.toml: 1 problem\n  spec.toml:3:8: unknown variant `case4`, expected one of"),
+        "{e}"
+    );
+    let e = error("name = \"t\"\n[manoeuvre\n");
+    assert!(e.contains("spec.toml:2:"), "{e}");
+    let e = error("name = \"t\"\n");
+    assert!(e.contains("missing field `manoeuvre`"), "{e}");
+}
+
+#[test]
+fn every_problem_is_reported_at_once() {
+    let e = error(
+        r#"name = "bad name!"
+speed_kmh = 900
+[vehicle]
+sprung_mass_kg = -5
+wheel_mass = 3
+height_m = "tall"
+[manoeuvre]
+kind = "case1"
+duration_s = 2
+[sim]
+integrator = "euler"
+kinematics = "rigid"
+[trace]
+enabled = true
+rate_hz = 0
+[[axis]]
+param = "speed_kmh"
+start = 60
+stop = 80
+step = 0
+[[axis]]
+param = "warp_factor"
+values = [1]
+[[axis]]
+param = "height_m"
+values = [0.5, 12]
+[[axis]]
+param = "amplitude_deg"
+values = [1, 2, 3]
+zip = "z"
+[[axis]]
+param = "friction_scale"
+values = [0.5, 1.0]
+zip = "z"
+[[axis]]
+param = "damper_front_ns_per_m"
+values = [1000]
+step = 100
+[[axis]]
+param = "manoeuvre"
+values = ["case1", "zigzag"]
+"#,
+    );
+    let expected = [
+        "spec.toml: 15 problems",
+        "spec.toml:1:8: `name`: \"bad name!\" must be a non-empty directory name of letters, digits, `_`, `-` and `.`",
+        "spec.toml:2:13: `speed_kmh`: 900 is out of range: allowed is a number in (0, 500] km/h",
+        "spec.toml:6:12: `vehicle.height_m`: must be a number (m), not string",
+        "spec.toml:4:18: `vehicle.sprung_mass_kg`: -5 is out of range: allowed is a finite number > 0",
+        "spec.toml:5:14: `vehicle.wheel_mass`: is not a vehicle parameter (`rollsweep params` lists them)",
+        "spec.toml:15:11: `trace.rate_hz`: 0 is out of range: allowed is a number in (0, 100000] Hz",
+        "spec.toml:11:14: `sim.integrator`: `euler` is not one of: rk4, dopri5",
+        "spec.toml:12:14: `sim.kinematics`: `rigid` is not one of: body, paper",
+        "spec.toml:20:8: `axis[0].step`: 0 is out of range: allowed is a finite number > 0",
+        "spec.toml:22:9: `axis[1].param`: `warp_factor` is not a sweepable parameter",
+        "spec.toml:26:16: `axis[2].values[1]`: `height_m` = 12 is out of range: allowed is a number in [0, 10]",
+        "spec.toml:34:7: `axis[4].zip`: zip group `z`: this axis has 2 values but axis 3 has 3; zipped axes need equal lengths",
+        "spec.toml:35:1: `axis[5]`: give exactly one of `values = [...]`, `start`/`stop`/`step`, or `start`/`stop`/`count`",
+        "spec.toml:41:20: `axis[6].values[1]`: \"zigzag\" is not a manoeuvre: use one of case1, case2, case3, ramp, sine, table",
+        "spec.toml:9:14: `manoeuvre.duration_s`: does not apply to manoeuvre case1",
+    ];
+    for line in expected {
+        assert!(e.contains(line), "missing\n  {line}\nin\n{e}");
+    }
+}
+
+#[test]
+fn oversized_grids_are_refused_with_their_count() {
+    let text = format!(
+        "{HEAD}[[axis]]\nparam = \"speed_kmh\"\nstart = 1\nstop = 400\nstep = 0.001\n[[axis]]\nparam = \"height_m\"\nstart = 0\nstop = 9\nstep = 0.001\n"
+    );
+    let e = error(&text);
+    assert!(
+        e.contains(
+            "the sweep has 3591408001 runs, more than the cap of 10000000 (use --max-runs to lift it)"
+        ),
+        "{e}"
+    );
+    let (_dir, path) = write(&text);
+    assert!(rollsweep::sweep::load(&path, 4_000_000_000).is_ok());
+}
+
+#[test]
+fn integrator_settings_must_fit_the_integrator() {
+    let e = error(&format!("{HEAD}[sim]\nintegrator = \"dopri5\"\ndt_s = 0.01\n"));
+    assert!(e.contains("`sim.dt_s`: does not apply to integrator dopri5 (use rtol)"), "{e}");
+    let e = error(&format!("{HEAD}[[axis]]\nparam = \"rtol\"\nvalues = [1e-6]\n"));
+    assert!(e.contains("an `rtol` axis needs sim.integrator = \"dopri5\""), "{e}");
+    let e = error("name = \"t\"\n[manoeuvre]\nkind = \"sine\"\n");
+    assert!(e.contains("`manoeuvre.amplitude_deg`: is required for manoeuvre sine"), "{e}");
+}
+
+#[test]
+fn a_missing_steering_table_is_named() {
+    let e = error("name = \"t\"\n[manoeuvre]\nkind = \"table\"\ntable = \"nowhere.csv\"\n");
+    assert!(e.contains("nowhere.csv"), "{e}");
+}
+
+#[test]
+fn steering_tables_are_read_relative_to_the_spec() {
+    let (dir, path) = write("name = \"t\"\n[manoeuvre]\nkind = \"table\"\ntable = \"steer.csv\"\n");
+    std::fs::write(dir.path().join("steer.csv"), "t_s,delta_deg\n0,0\n1,2\n").unwrap();
+    let plan = rollsweep::sweep::load(&path, DEFAULT_MAX_RUNS).unwrap();
+    assert_eq!(plan.run(0).input.unwrap().manoeuvre.kind(), "table");
+}
