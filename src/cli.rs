@@ -27,6 +27,12 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Validate a sweep spec and print its axes, run count and estimated cost, without running.
     Plan(PlanArgs),
+    /// Find one rollover threshold: the lowest value of --axis where --criterion is met.
+    #[command(allow_negative_numbers = true)]
+    Threshold(Box<ThresholdArgs>),
+    /// Find the value of --parameter that makes a run's --metric equal --target.
+    #[command(allow_negative_numbers = true)]
+    Calibrate(Box<CalibrateArgs>),
     /// List every vehicle parameter with its unit, default and allowed range.
     Params,
 }
@@ -176,6 +182,72 @@ pub struct PlanArgs {
     /// Threads to assume for the time estimate [default: all cores].
     #[arg(long, default_value_t = 0, hide_default_value = true)]
     pub threads: usize,
+}
+
+/// `rollsweep threshold`.
+#[derive(Debug, Args)]
+pub struct ThresholdArgs {
+    /// The fixed parameters of the run.
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// The searched parameter: speed_kmh, amplitude_deg, height_m, or any numeric parameter.
+    #[arg(long, default_value = "speed_kmh")]
+    pub axis: String,
+    /// Search range.
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"], required = true)]
+    pub range: Vec<f64>,
+    /// Width of the final bracket, in the axis's unit [default: 1/1000 of the range].
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+    /// What counts as reaching the threshold.
+    #[arg(long, value_enum, default_value = "rollover")]
+    pub criterion: CriterionArg,
+    /// The |RI| level for --criterion ri-at-least.
+    #[arg(long)]
+    pub ri_at_least: Option<f64>,
+    /// Points of the coarse scan that brackets the first crossing.
+    #[arg(long, default_value_t = rollsweep::threshold::DEFAULT_SCAN_POINTS)]
+    pub scan_points: usize,
+    /// Print the result as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Threshold criteria.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum CriterionArg {
+    /// Both wheels of one side unloaded (|RI| = 1).
+    Rollover,
+    /// Some wheel unloaded.
+    WheelLift,
+    /// Peak |RI| at least --ri-at-least.
+    RiAtLeast,
+}
+
+/// `rollsweep calibrate`.
+#[derive(Debug, Args)]
+pub struct CalibrateArgs {
+    /// The fixed parameters of the run.
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// The calibrated parameter (any numeric parameter, e.g. amplitude_deg).
+    #[arg(long)]
+    pub parameter: String,
+    /// The run metric to match (peak_roll_deg, peak_ri, peak_ay_g, ...).
+    #[arg(long)]
+    pub metric: String,
+    /// Its target value.
+    #[arg(long)]
+    pub target: f64,
+    /// Search range of the parameter.
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"], required = true)]
+    pub range: Vec<f64>,
+    /// Bracket width to stop at [default: 1e-7 of the range].
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+    /// Print the result as one JSON object.
+    #[arg(long)]
+    pub json: bool,
 }
 
 impl RunArgs {

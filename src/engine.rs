@@ -112,6 +112,8 @@ pub struct Report {
     pub failed: u64,
     /// Rollovers in the whole dataset.
     pub rollovers: u64,
+    /// Items whose status is `found` (threshold searches and calibrations).
+    pub found: u64,
     /// Wall time of this invocation (s).
     pub wall_s: f64,
     /// Time the writer spent encoding and writing (s).
@@ -247,45 +249,56 @@ fn metadata(id: &Identity, table: &str) -> Vec<(String, String)> {
     ]
 }
 
-/// Counts `failed` statuses and `true` rollovers in a batch (columns looked up by name).
-fn count(batch: &RecordBatch) -> (u64, u64) {
-    let failed = batch
-        .column_by_name("status")
-        .and_then(|c| c.as_any().downcast_ref::<StringArray>())
-        .map_or(0, |s| s.iter().filter(|v| *v == Some("failed")).count() as u64);
+/// Counts of one table: failed and found statuses, true rollovers.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+struct Counts {
+    failed: u64,
+    found: u64,
+    rollovers: u64,
+}
+
+/// Counts a batch (columns looked up by name).
+fn count(batch: &RecordBatch) -> Counts {
+    let status = |want: &str| {
+        batch
+            .column_by_name("status")
+            .and_then(|c| c.as_any().downcast_ref::<StringArray>())
+            .map_or(0, |s| s.iter().filter(|v| *v == Some(want)).count() as u64)
+    };
     let rollovers = batch
         .column_by_name("rollover")
         .and_then(|c| c.as_any().downcast_ref::<BooleanArray>())
         .map_or(0, |b| b.iter().filter(|v| *v == Some(true)).count() as u64);
-    (failed, rollovers)
+    Counts { failed: status("failed"), found: status("found"), rollovers }
 }
 
-/// Streams the parts, in chunk order, into the final table; returns (rows, failed, rollovers).
+/// Streams the parts, in chunk order, into the final table; returns its rows and counts.
 fn compact(
     dir: &Path,
     table: &str,
     n_chunks: u64,
     def_schema: arrow_schema::SchemaRef,
     meta: &[(String, String)],
-) -> Result<(u64, u64, u64)> {
+) -> Result<(u64, Counts)> {
     let parts = dir.join(PARTS_DIR);
     let out = dir.join(format!("{table}.parquet"));
     let mut writer = AtomicParquet::create(&out, def_schema, meta)?;
-    let (mut rows, mut failed, mut rollovers) = (0, 0, 0);
+    let (mut rows, mut counts) = (0, Counts::default());
     for c in 0..n_chunks {
         let path = parts.join(part_name(table, c));
         let (_, batches, _) = read_file(&path)?;
         for b in &batches {
-            let (f, r) = count(b);
-            failed += f;
-            rollovers += r;
+            let c = count(b);
+            counts.failed += c.failed;
+            counts.found += c.found;
+            counts.rollovers += c.rollovers;
             rows += b.num_rows() as u64;
             writer.write(b)?;
         }
     }
     writer.finish()?;
     std::fs::remove_dir_all(&parts).map_err(|e| Error::io(&parts, e))?;
-    Ok((rows, failed, rollovers))
+    Ok((rows, counts))
 }
 
 /// Writes one chunk: its traces (if any), then its part, whose appearance marks it done.
@@ -353,6 +366,7 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
         status: "running".into(),
         completed: 0,
         failed: 0,
+        found: 0,
         rollovers: 0,
         wall_time_s: 0.0,
         sessions: Vec::new(),
@@ -436,13 +450,13 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
 
     let now_done = done_chunks(&dir.join(PARTS_DIR), table, n_chunks)?.len() as u64;
     let complete = already_complete || now_done == n_chunks;
-    let (mut failed, mut rollovers) = (manifest.failed, manifest.rollovers);
+    let mut counts = Counts { failed: manifest.failed, found: manifest.found, rollovers: manifest.rollovers };
     if complete && !already_complete {
         let t = Instant::now();
-        let (rows, f, r) = compact(dir, table, n_chunks, def.schema(), &meta)?;
+        let (rows, c) = compact(dir, table, n_chunks, def.schema(), &meta)?;
         write_s += t.elapsed().as_secs_f64();
         debug_assert_eq!(rows, total);
-        (failed, rollovers) = (f, r);
+        counts = c;
         manifest.status = "complete".into();
         manifest.completed = rows;
         manifest.files = std::iter::once(format!("{table}.parquet"))
@@ -452,8 +466,9 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
         manifest.completed = resumed + to_compute;
     }
     let wall_s = started.elapsed().as_secs_f64();
-    manifest.failed = failed;
-    manifest.rollovers = rollovers;
+    manifest.failed = counts.failed;
+    manifest.found = counts.found;
+    manifest.rollovers = counts.rollovers;
     manifest.wall_time_s += wall_s;
     manifest.sessions.push(Session {
         started_unix_s: now_unix_s(),
@@ -468,8 +483,9 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
         total,
         resumed,
         computed: to_compute,
-        failed,
-        rollovers,
+        failed: counts.failed,
+        rollovers: counts.rollovers,
+        found: counts.found,
         wall_s,
         write_s,
         complete,

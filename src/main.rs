@@ -7,7 +7,7 @@ mod cli;
 
 use anyhow::{Context, Result};
 use clap::Parser;
-use cli::{Cli, Command, PlanArgs, SimArgs, SweepArgs};
+use cli::{CalibrateArgs, Cli, Command, CriterionArg, PlanArgs, SimArgs, SweepArgs, ThresholdArgs};
 use rollsweep::output::{self, META_VERSION, VERSION};
 use rollsweep::report::{summary_table, SimReport};
 use rollsweep::scenario::RunDescription;
@@ -30,6 +30,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Sim(args) => sim(*args),
         Command::Sweep(args) => sweep(args),
         Command::Plan(args) => plan(args),
+        Command::Threshold(args) => threshold(*args),
+        Command::Calibrate(args) => calibrate(*args),
         Command::Params => {
             print!("{}", rollsweep::model::params::parameter_table());
             Ok(ExitCode::SUCCESS)
@@ -77,7 +79,6 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
         let plan = rollsweep::sweep::load(file, args.max_runs)?;
         let text = std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
         let out_dir = args.out.clone().unwrap_or_else(|| std::path::Path::new("results").join(&plan.name));
-        let job = rollsweep::runs::RunJob::new(&plan, &file.display().to_string(), &text);
         let opts = rollsweep::engine::Options {
             out_dir,
             threads: args.threads,
@@ -85,10 +86,11 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
             chunk_size: args.chunk_size,
             max_chunks: None,
         };
-        let bar = rollsweep::progress::Bar::new("runs", !args.quiet);
-        let report =
-            rollsweep::engine::run(&job, &opts, &bar).with_context(|| format!("sweep {}", file.display()))?;
-        println!("{}", rollsweep::report::sweep_line(&plan.name, &report));
+        let unit = rollsweep::report::item_unit(&plan.study);
+        let bar = rollsweep::progress::Bar::new(unit, !args.quiet);
+        let report = rollsweep::jobs::run_plan(&plan, &file.display().to_string(), &text, &opts, &bar)
+            .with_context(|| format!("sweep {}", file.display()))?;
+        println!("{}", rollsweep::report::sweep_line(&plan.name, unit, &report));
         any_failed |= report.failed > 0;
     }
     Ok(if any_failed { ExitCode::from(3) } else { ExitCode::SUCCESS })
@@ -104,5 +106,68 @@ fn plan(args: PlanArgs) -> Result<ExitCode> {
         rollsweep::sweep::estimate::measure_ns_per_rhs(),
     );
     println!("{}", rollsweep::report::estimate_line(&est, threads));
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The one-run spec of `run`, validated first as a run so its errors name the flags.
+fn single_spec(
+    run: &cli::RunArgs,
+) -> Result<(rollsweep::sweep::spec::SpecFile, Option<rollsweep::model::manoeuvre::SteerTable>)> {
+    let request = run.request(None).map_err(anyhow::Error::msg)?;
+    let input = request.resolve("command line")?;
+    let table = match &input.manoeuvre {
+        rollsweep::model::manoeuvre::Manoeuvre::Table(t) => Some(t.clone()),
+        _ => None,
+    };
+    Ok((rollsweep::sweep::spec::SpecFile::single("cli", &request), table))
+}
+
+fn threshold(args: ThresholdArgs) -> Result<ExitCode> {
+    let (mut spec, table) = single_spec(&args.run)?;
+    let (lo, hi) = (args.range[0], args.range[1]);
+    let criterion = match (args.criterion, args.ri_at_least) {
+        (CriterionArg::Rollover, Some(_)) | (CriterionArg::RiAtLeast, _) => "ri_at_least",
+        (CriterionArg::Rollover, None) => "rollover",
+        (CriterionArg::WheelLift, _) => "wheel_lift",
+    };
+    spec.threshold = Some(rollsweep::sweep::spec::ThresholdSection {
+        axis: args.axis.clone(),
+        range: [lo, hi],
+        tolerance: args.tolerance.unwrap_or((hi - lo).abs() / 1000.0),
+        criterion: criterion.to_string(),
+        ri_at_least: args.ri_at_least,
+        scan_points: Some(args.scan_points),
+    });
+    let plan = rollsweep::sweep::plan_from_flags(&spec, table)?;
+    let row = rollsweep::jobs::studies::ThresholdJob::new(&plan, "", "").compute_row(0);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&rollsweep::report::threshold_json(&plan, &row))?);
+    } else {
+        print!("{}", rollsweep::report::threshold_text(&plan, &row));
+    }
+    Ok(match row.outcome.status {
+        rollsweep::threshold::Status::Failed => ExitCode::from(1),
+        _ => ExitCode::SUCCESS,
+    })
+}
+
+fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
+    let (mut spec, table) = single_spec(&args.run)?;
+    spec.calibrate = Some(rollsweep::sweep::spec::CalibrateSection {
+        parameter: args.parameter.clone(),
+        metric: args.metric.clone(),
+        target: args.target,
+        range: [args.range[0], args.range[1]],
+        tolerance: args.tolerance,
+    });
+    let plan = rollsweep::sweep::plan_from_flags(&spec, table)?;
+    let row = rollsweep::jobs::studies::CalibrationJob::new(&plan, "", "").compute_row(0);
+    match &row.result {
+        Ok(c) if args.json => {
+            println!("{}", serde_json::to_string_pretty(&rollsweep::report::calibration_json(&plan, c))?)
+        }
+        Ok(c) => println!("{}", rollsweep::report::calibration_text(&plan, c)),
+        Err((_, message)) => anyhow::bail!("calibration failed: {message}"),
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -82,14 +82,26 @@ fn human_seconds(s: f64) -> String {
     }
 }
 
+/// What the items of a plan are called in messages.
+pub fn item_unit(study: &crate::sweep::plan::Study) -> &'static str {
+    match study {
+        crate::sweep::plan::Study::Runs => "runs",
+        crate::sweep::plan::Study::Threshold { .. } => "searches",
+        crate::sweep::plan::Study::Calibrate { .. } => "calibrations",
+    }
+}
+
 /// The final line of a sweep: counts, time, rate, and where the results are.
-pub fn sweep_line(name: &str, r: &crate::engine::Report) -> String {
+pub fn sweep_line(name: &str, unit: &str, r: &crate::engine::Report) -> String {
+    let outcome = if unit == "runs" {
+        format!("{} failed, {} rollovers", r.failed, r.rollovers)
+    } else {
+        format!("{} found, {} failed", r.found, r.failed)
+    };
     if r.computed == 0 && r.complete {
         return format!(
-            "{name}: already complete ({} runs, {} failed, {} rollovers); nothing to compute\nresults: {}",
+            "{name}: already complete ({} {unit}, {outcome}); nothing to compute\nresults: {}",
             r.total,
-            r.failed,
-            r.rollovers,
             r.out_dir.display()
         );
     }
@@ -97,11 +109,9 @@ pub fn sweep_line(name: &str, r: &crate::engine::Report) -> String {
     let resumed = if r.resumed > 0 { format!(", {} resumed", r.resumed) } else { String::new() };
     let state = if r.complete { "" } else { " (incomplete)" };
     format!(
-        "{name}: {} runs{state} ({} computed{resumed}), {} failed, {} rollovers; {} wall, {rate:.0} runs/s on {} threads\nresults: {}",
+        "{name}: {} {unit}{state} ({} computed{resumed}), {outcome}; {} wall, {rate:.0} {unit}/s on {} threads\nresults: {}",
         r.total,
         r.computed,
-        r.failed,
-        r.rollovers,
         human_seconds(r.wall_s),
         r.threads,
         r.out_dir.display()
@@ -110,9 +120,14 @@ pub fn sweep_line(name: &str, r: &crate::engine::Report) -> String {
 
 /// The estimate printed by `rollsweep plan`.
 pub fn estimate_line(e: &crate::sweep::estimate::Estimate, threads: usize) -> String {
+    let sims = if e.sims_per_item > 1.0 {
+        format!("at most {:.0} simulations per item, ", e.sims_per_item)
+    } else {
+        String::new()
+    };
     format!(
-        "estimate: at most {:.0} rhs evaluations per run, about {} on {threads} threads; \
-         runs.parquet at most {} before compression{}",
+        "estimate: {sims}at most {:.0} rhs evaluations per run, about {} on {threads} threads; \
+         the table at most {} before compression{}",
         e.rhs_per_run,
         human_seconds(e.wall_s),
         human_bytes(e.runs_bytes),
@@ -121,5 +136,136 @@ pub fn estimate_line(e: &crate::sweep::estimate::Estimate, threads: usize) -> St
         } else {
             String::new()
         }
+    )
+}
+
+fn statics_json(s: &Option<crate::model::steady::StaticMeasures>) -> serde_json::Value {
+    match s {
+        None => serde_json::Value::Null,
+        Some(s) => serde_json::json!({
+            "h_cg_m": s.h_cg_m,
+            "ssf": s.ssf,
+            "static_rollover_threshold_g": s.static_rollover_threshold_g,
+            "friction_limit_g": s.friction_limit_g,
+            "steady_state_limit": if s.tips_before_sliding { "tips" } else { "slides" },
+        }),
+    }
+}
+
+fn study_axis(plan: &crate::sweep::plan::Plan) -> (String, &'static str) {
+    match &plan.study {
+        crate::sweep::plan::Study::Threshold { axis, .. } => (axis.path(), axis.unit()),
+        crate::sweep::plan::Study::Calibrate { parameter, .. } => (parameter.path(), parameter.unit()),
+        crate::sweep::plan::Study::Runs => (String::new(), ""),
+    }
+}
+
+/// The JSON object of `rollsweep threshold --json`.
+pub fn threshold_json(
+    plan: &crate::sweep::plan::Plan,
+    row: &crate::output::studies::ThresholdRow,
+) -> serde_json::Value {
+    let (axis, unit) = study_axis(plan);
+    let o = &row.outcome;
+    let at = o.at_threshold.as_ref();
+    serde_json::json!({
+        "status": o.status.name(),
+        "value": o.value,
+        "bracket": o.bracket,
+        "simulations": o.simulations,
+        "axis": axis,
+        "unit": unit,
+        "criterion": row.criterion,
+        "peak_ri": at.map(|s| s.peak_ri),
+        "peak_roll_deg": at.map(|s| s.peak_roll_deg),
+        "peak_ay_g": at.map(|s| s.peak_ay_g),
+        "wheel_lift_time_s": at.and_then(|s| s.wheel_lift_time_s),
+        "rollover_time_s": at.and_then(|s| s.rollover_time_s),
+        "message": o.message,
+        "static": statics_json(&row.combo.statics),
+    })
+}
+
+fn statics_line(s: &Option<crate::model::steady::StaticMeasures>) -> String {
+    match s {
+        None => String::new(),
+        Some(s) => format!(
+            "  vehicle: h_cg {:.4} m, SSF {:.3}, quasi-static rollover threshold {:.3} g, friction limit {:.3} g: {}\n",
+            s.h_cg_m,
+            s.ssf,
+            s.static_rollover_threshold_g,
+            s.friction_limit_g,
+            if s.tips_before_sliding { "tips before it slides in steady cornering" } else { "slides before it tips in steady cornering" }
+        ),
+    }
+}
+
+/// The readable report of `rollsweep threshold`.
+pub fn threshold_text(plan: &crate::sweep::plan::Plan, row: &crate::output::studies::ThresholdRow) -> String {
+    let (axis, unit) = study_axis(plan);
+    let o = &row.outcome;
+    let mut out = match (o.status, o.value) {
+        (crate::threshold::Status::Found, Some(v)) => format!(
+            "{} threshold of {axis}: {v} {unit} (bracket [{}, {}], {} simulations)\n",
+            row.criterion, o.bracket[0], o.bracket[1], o.simulations
+        ),
+        (crate::threshold::Status::NotReached, _) => format!(
+            "{} not reached for {axis} in [{}, {}] {unit} ({} simulations)\n",
+            row.criterion, o.bracket[0], o.bracket[1], o.simulations
+        ),
+        _ => format!("search failed: {}\n", o.message.as_deref().unwrap_or("")),
+    };
+    if let Some(s) = &o.at_threshold {
+        out.push_str(&format!(
+            "  at the threshold: peak |RI| {:.4}, peak roll {:.3} deg, peak a_y {:.3} g, rollover {}\n",
+            s.peak_ri,
+            s.peak_roll_deg,
+            s.peak_ay_g,
+            s.rollover_time_s.map_or("no".to_string(), |t| format!("at {t:.4} s"))
+        ));
+    }
+    if let (Some(m), crate::threshold::Status::Found) = (&o.message, o.status) {
+        out.push_str(&format!("  note: {m}\n"));
+    }
+    out.push_str(&statics_line(&row.combo.statics));
+    out
+}
+
+/// The JSON object of `rollsweep calibrate --json`.
+pub fn calibration_json(
+    plan: &crate::sweep::plan::Plan,
+    c: &crate::calibrate::Calibration,
+) -> serde_json::Value {
+    let (parameter, unit) = study_axis(plan);
+    let (metric, target) = match &plan.study {
+        crate::sweep::plan::Study::Calibrate { metric, target, .. } => (metric.clone(), *target),
+        _ => (String::new(), f64::NAN),
+    };
+    serde_json::json!({
+        "parameter": parameter,
+        "unit": unit,
+        "metric": metric,
+        "target": target,
+        "value": c.value,
+        "metric_value": c.metric_value,
+        "bracket": c.bracket,
+        "simulations": c.evaluations,
+    })
+}
+
+/// The readable line of `rollsweep calibrate`.
+pub fn calibration_text(plan: &crate::sweep::plan::Plan, c: &crate::calibrate::Calibration) -> String {
+    let j = calibration_json(plan, c);
+    format!(
+        "{} = {} {} gives {} = {} (target {}; bracket [{}, {}], {} simulations)",
+        j["parameter"].as_str().unwrap_or(""),
+        c.value,
+        j["unit"].as_str().unwrap_or(""),
+        j["metric"].as_str().unwrap_or(""),
+        c.metric_value,
+        j["target"],
+        c.bracket[0],
+        c.bracket[1],
+        c.evaluations
     )
 }

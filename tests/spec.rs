@@ -136,7 +136,7 @@ fn toml_syntax_and_unknown_keys_are_located() {
     assert_eq!(
         error("name = \"t\"\nspeeed_kmh = 3\n[manoeuvre]\nkind = \"case1\"\n"),
         "spec.toml: 1 problem\n  spec.toml:2:1: unknown field `speeed_kmh`, expected one of `name`, `description`, \
-         `speed_kmh`, `vehicle`, `manoeuvre`, `sim`, `trace`, `axis`, `grid`"
+         `speed_kmh`, `vehicle`, `manoeuvre`, `sim`, `trace`, `axis`, `grid`, `threshold`, `calibrate`"
     );
     let e = error("name = \"t\"\n[manoeuvre]\nkind = \"case4\"\n");
     assert!(

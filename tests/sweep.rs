@@ -4,8 +4,8 @@
 
 use arrow_array::{Array, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array};
 use rollsweep::engine::{self, Options, Quiet};
+use rollsweep::jobs::runs::RunJob;
 use rollsweep::output::parquet::read_file;
-use rollsweep::runs::RunJob;
 use rollsweep::sweep::plan::DEFAULT_MAX_RUNS;
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -56,7 +56,10 @@ pub struct Manifest {
     pub completed: u64,
     /// Items that failed.
     pub failed: u64,
-    /// Runs (or searches at their threshold) that rolled over.
+    /// Searches or calibrations that found their value.
+    #[serde(default)]
+    pub found: u64,
+    /// Runs that rolled over.
     pub rollovers: u64,
     /// Total wall time over sessions (s).
     pub wall_time_s: f64,

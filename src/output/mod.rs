@@ -6,6 +6,7 @@
 pub mod manifest;
 pub mod parquet;
 pub mod runs;
+pub mod studies;
 pub mod table;
 pub mod trace;
 

@@ -1,17 +1,21 @@
 //! `runs.parquet`: one row per run — id, index, grid, what the run was (always the
-//! manoeuvre, kinematics, speed, h and amplitude, plus every swept parameter), every
-//! summary metric, status and message. No wall-clock values: the same spec gives the
-//! same content.
+//! manoeuvre, kinematics, speed, h and amplitude, plus every swept parameter), the
+//! vehicle's static stability measures, every summary metric, status and message. No
+//! wall-clock values: the same spec gives the same content.
+//!
+//! The description and static-measure columns are shared with the threshold and
+//! calibration tables ([`super::studies`]).
 
 use super::table::{Cell, Column, Kind, TableDef};
 use crate::integrate::Method;
+use crate::model::steady::StaticMeasures;
 use crate::sim::{RunInput, RunSummary};
 use crate::sweep::grid::{Param, Value};
 use crate::sweep::plan::{Plan, PlannedRun};
 
-/// The result of one run of a sweep, as stored.
+/// What a row is about: its position, and the run (or combination) it describes.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RunRow {
+pub struct Described {
     /// Position in the plan.
     pub index: u64,
     /// Stable id of the resolved run.
@@ -30,6 +34,15 @@ pub struct RunRow {
     pub height_m: f64,
     /// Signed peak road-wheel angle of the input (deg).
     pub amplitude_deg: f64,
+    /// Static stability measures of the vehicle.
+    pub statics: Option<StaticMeasures>,
+}
+
+/// The result of one run of a sweep, as stored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunRow {
+    /// What was run.
+    pub run: Described,
     /// The summary, or why the run failed.
     pub result: Result<RunSummary, String>,
 }
@@ -64,9 +77,9 @@ fn value_in(input: &RunInput, plan: &Plan, p: Param) -> Option<Value> {
     })
 }
 
-impl RunRow {
-    /// The row of `run` with its `result`.
-    pub fn new(plan: &Plan, run: &PlannedRun, result: Result<RunSummary, String>) -> Self {
+impl Described {
+    /// Describes `run` of `plan`, with the static measures of its vehicle.
+    pub fn new(plan: &Plan, run: &PlannedRun, statics: Option<StaticMeasures>) -> Self {
         let grid = plan.grids[run.grid].name.clone();
         let own = |p: Param| run.values.iter().find(|(q, _)| q.path() == p.path()).map(|(_, v)| *v);
         match &run.input {
@@ -80,9 +93,9 @@ impl RunRow {
                 speed_kmh: input.speed_kmh,
                 height_m: input.vehicle.height_m,
                 amplitude_deg: input.manoeuvre.signed_amplitude_rad().to_degrees(),
-                result,
+                statics,
             },
-            Err(e) => Self {
+            Err(_) => Self {
                 index: run.index,
                 run_id: format!("unresolved-{}", run.index),
                 grid,
@@ -92,71 +105,89 @@ impl RunRow {
                 speed_kmh: f64::NAN,
                 height_m: f64::NAN,
                 amplitude_deg: f64::NAN,
-                result: Err(e.clone()),
+                statics,
             },
         }
     }
 }
 
-/// Parameters every row states whether swept or not (in this order, after `grid`).
+/// Parameters every row states whether swept or not, after `grid`.
 const ALWAYS: [&str; 5] = ["manoeuvre", "kinematics", "speed_kmh", "height_m", "amplitude_deg"];
 
-fn metric(name: &'static str, unit: &'static str, f: fn(&RunSummary) -> f64) -> Column<RunRow> {
-    Column::new(
-        name,
-        unit,
-        Kind::F64,
-        true,
-        Box::new(move |r: &RunRow| Cell::F64(r.result.as_ref().ok().map(f))),
-    )
-}
+/// How a table's rows give their description.
+pub type DescribedOf<R> = fn(&R) -> &Described;
 
-fn optional(name: &'static str, f: fn(&RunSummary) -> Option<f64>) -> Column<RunRow> {
-    Column::new(
-        name,
-        "s",
-        Kind::F64,
-        true,
-        Box::new(move |r: &RunRow| Cell::F64(r.result.as_ref().ok().and_then(f))),
-    )
-}
-
-/// The table definition of `runs.parquet` for `plan`.
-pub fn table(plan: &Plan) -> TableDef<RunRow> {
-    let mut cols: Vec<Column<RunRow>> = vec![
-        Column::new("run_id", "", Kind::Str, false, Box::new(|r: &RunRow| Cell::Str(Some(r.run_id.clone())))),
-        Column::new("index", "", Kind::U64, false, Box::new(|r: &RunRow| Cell::U64(Some(r.index)))),
-        Column::new("grid", "", Kind::Str, false, Box::new(|r: &RunRow| Cell::Str(Some(r.grid.clone())))),
+/// The description columns (`run_id` if asked, `index`, `grid`, the five always stated,
+/// every other swept parameter), leaving out `skip` (a searched parameter).
+pub fn described_columns<R: 'static>(
+    plan: &Plan,
+    of: DescribedOf<R>,
+    run_id: bool,
+    skip: Option<Param>,
+) -> Vec<Column<R>> {
+    let skipped = |name: &str| skip.is_some_and(|p| p.column() == name);
+    let mut cols: Vec<Column<R>> = Vec::new();
+    if run_id {
+        cols.push(Column::new(
+            "run_id",
+            "",
+            Kind::Str,
+            false,
+            Box::new(move |r: &R| Cell::Str(Some(of(r).run_id.clone()))),
+        ));
+    }
+    cols.push(Column::new(
+        "index",
+        "",
+        Kind::U64,
+        false,
+        Box::new(move |r: &R| Cell::U64(Some(of(r).index))),
+    ));
+    cols.push(Column::new(
+        "grid",
+        "",
+        Kind::Str,
+        false,
+        Box::new(move |r: &R| Cell::Str(Some(of(r).grid.clone()))),
+    ));
+    let always: [Column<R>; 5] = [
         Column::new(
             "manoeuvre",
             "",
             Kind::Str,
             false,
-            Box::new(|r: &RunRow| Cell::Str(Some(r.manoeuvre.clone()))),
+            Box::new(move |r: &R| Cell::Str(Some(of(r).manoeuvre.clone()))),
         ),
         Column::new(
             "kinematics",
             "",
             Kind::Str,
             false,
-            Box::new(|r: &RunRow| Cell::Str(Some(r.kinematics.clone()))),
+            Box::new(move |r: &R| Cell::Str(Some(of(r).kinematics.clone()))),
         ),
         Column::new(
             "speed_kmh",
             "km/h",
             Kind::F64,
             false,
-            Box::new(|r: &RunRow| Cell::F64(Some(r.speed_kmh))),
+            Box::new(move |r: &R| Cell::F64(Some(of(r).speed_kmh))),
         ),
-        Column::new("height_m", "m", Kind::F64, false, Box::new(|r: &RunRow| Cell::F64(Some(r.height_m)))),
+        Column::new(
+            "height_m",
+            "m",
+            Kind::F64,
+            false,
+            Box::new(move |r: &R| Cell::F64(Some(of(r).height_m))),
+        ),
         Column::new(
             "amplitude_deg",
             "deg",
             Kind::F64,
             false,
-            Box::new(|r: &RunRow| Cell::F64(Some(r.amplitude_deg))),
+            Box::new(move |r: &R| Cell::F64(Some(of(r).amplitude_deg))),
         ),
     ];
+    cols.extend(always.into_iter().filter(|c| !skipped(&c.name)));
     for (i, p) in plan.swept.iter().enumerate() {
         if ALWAYS.contains(&p.column().as_str()) {
             continue;
@@ -167,7 +198,7 @@ pub fn table(plan: &Plan) -> TableDef<RunRow> {
             p.unit(),
             kind,
             true,
-            Box::new(move |r: &RunRow| match r.swept[i] {
+            Box::new(move |r: &R| match of(r).swept[i] {
                 Some(Value::Num(x)) => Cell::F64(Some(x)),
                 Some(v) => Cell::Str(Some(v.to_string())),
                 None if kind == Kind::Str => Cell::Str(None),
@@ -175,67 +206,117 @@ pub fn table(plan: &Plan) -> TableDef<RunRow> {
             }),
         ));
     }
+    cols
+}
+
+/// The static-measure columns: `h_cg_m`, `ssf`, `static_rollover_threshold_g`,
+/// `friction_limit_g`, `steady_state_limit` (`tips` or `slides`).
+pub fn static_columns<R: 'static>(of: DescribedOf<R>) -> Vec<Column<R>> {
+    let f = |name: &'static str, unit: &'static str, get: fn(&StaticMeasures) -> f64| {
+        Column::new(
+            name,
+            unit,
+            Kind::F64,
+            true,
+            Box::new(move |r: &R| Cell::F64(of(r).statics.as_ref().map(get).filter(|v| v.is_finite()))),
+        )
+    };
+    vec![
+        f("h_cg_m", "m", |s| s.h_cg_m),
+        f("ssf", "1", |s| s.ssf),
+        f("static_rollover_threshold_g", "g", |s| s.static_rollover_threshold_g),
+        f("friction_limit_g", "g", |s| s.friction_limit_g),
+        Column::new(
+            "steady_state_limit",
+            "",
+            Kind::Str,
+            true,
+            Box::new(move |r: &R| {
+                Cell::Str(
+                    of(r).statics.map(|s| if s.tips_before_sliding { "tips" } else { "slides" }.to_string()),
+                )
+            }),
+        ),
+    ]
+}
+
+/// A nullable float column read from a summary found through `get`.
+pub fn summary_column<R: 'static>(
+    name: &str,
+    unit: &'static str,
+    get: fn(&R) -> Option<&RunSummary>,
+    f: fn(&RunSummary) -> Option<f64>,
+) -> Column<R> {
+    Column::new(name, unit, Kind::F64, true, Box::new(move |r: &R| Cell::F64(get(r).and_then(f))))
+}
+
+fn ok(r: &RunRow) -> Option<&RunSummary> {
+    r.result.as_ref().ok()
+}
+
+/// The table definition of `runs.parquet` for `plan`.
+pub fn table(plan: &Plan) -> TableDef<RunRow> {
+    let of: DescribedOf<RunRow> = |r| &r.run;
+    let mut cols = described_columns(plan, of, true, None);
+    let m =
+        |name: &str, unit: &'static str, f: fn(&RunSummary) -> Option<f64>| summary_column(name, unit, ok, f);
     cols.extend([
-        metric("peak_roll_deg", "deg", |s| s.peak_roll_deg),
-        metric("peak_roll_time_s", "s", |s| s.peak_roll_time_s),
-        metric("peak_ri", "1", |s| s.peak_ri),
-        metric("peak_ri_time_s", "s", |s| s.peak_ri_time_s),
-        metric("peak_ltr_front", "1", |s| s.peak_ltr_front),
-        metric("peak_ltr_rear", "1", |s| s.peak_ltr_rear),
-        metric("min_fz_fl_n", "N", |s| s.min_fz_n[0]),
-        metric("min_fz_fr_n", "N", |s| s.min_fz_n[1]),
-        metric("min_fz_rl_n", "N", |s| s.min_fz_n[2]),
-        metric("min_fz_rr_n", "N", |s| s.min_fz_n[3]),
+        m("peak_roll_deg", "deg", |s| Some(s.peak_roll_deg)),
+        m("peak_roll_time_s", "s", |s| Some(s.peak_roll_time_s)),
+        m("peak_ri", "1", |s| Some(s.peak_ri)),
+        m("peak_ri_time_s", "s", |s| Some(s.peak_ri_time_s)),
+        m("peak_ltr_front", "1", |s| Some(s.peak_ltr_front)),
+        m("peak_ltr_rear", "1", |s| Some(s.peak_ltr_rear)),
+        m("min_fz_fl_n", "N", |s| Some(s.min_fz_n[0])),
+        m("min_fz_fr_n", "N", |s| Some(s.min_fz_n[1])),
+        m("min_fz_rl_n", "N", |s| Some(s.min_fz_n[2])),
+        m("min_fz_rr_n", "N", |s| Some(s.min_fz_n[3])),
         Column::new(
             "wheel_lift",
             "",
             Kind::Bool,
             true,
-            Box::new(|r: &RunRow| Cell::Bool(r.result.as_ref().ok().map(|s| s.wheel_lift_time_s.is_some()))),
+            Box::new(|r: &RunRow| Cell::Bool(ok(r).map(|s| s.wheel_lift_time_s.is_some()))),
         ),
-        optional("wheel_lift_time_s", |s| s.wheel_lift_time_s),
+        m("wheel_lift_time_s", "s", |s| s.wheel_lift_time_s),
         Column::new(
             "rollover",
             "",
             Kind::Bool,
             true,
-            Box::new(|r: &RunRow| Cell::Bool(r.result.as_ref().ok().map(|s| s.rollover))),
+            Box::new(|r: &RunRow| Cell::Bool(ok(r).map(|s| s.rollover))),
         ),
-        optional("rollover_time_s", |s| s.rollover_time_s),
-        metric("peak_ay_g", "g", |s| s.peak_ay_g),
-        metric("peak_yaw_rate_deg_s", "deg/s", |s| s.peak_yaw_rate_deg_s),
-        metric("peak_sideslip_deg", "deg", |s| s.peak_sideslip_deg),
-        metric("t_final_s", "s", |s| s.t_final_s),
+        m("rollover_time_s", "s", |s| s.rollover_time_s),
+        m("peak_ay_g", "g", |s| Some(s.peak_ay_g)),
+        m("peak_yaw_rate_deg_s", "deg/s", |s| Some(s.peak_yaw_rate_deg_s)),
+        m("peak_sideslip_deg", "deg", |s| Some(s.peak_sideslip_deg)),
+        m("t_final_s", "s", |s| Some(s.t_final_s)),
         Column::new(
             "rhs_evals",
             "",
             Kind::U64,
             true,
-            Box::new(|r: &RunRow| Cell::U64(r.result.as_ref().ok().map(|s| s.rhs_evals))),
+            Box::new(|r: &RunRow| Cell::U64(ok(r).map(|s| s.rhs_evals))),
         ),
-        Column::new(
-            "steps",
-            "",
-            Kind::U64,
-            true,
-            Box::new(|r: &RunRow| Cell::U64(r.result.as_ref().ok().map(|s| s.steps))),
-        ),
+        Column::new("steps", "", Kind::U64, true, Box::new(|r: &RunRow| Cell::U64(ok(r).map(|s| s.steps)))),
+    ]);
+    cols.extend(static_columns(of));
+    cols.extend(status_columns(|r: &RunRow| {
+        (if r.result.is_ok() { "ok" } else { "failed" }, r.result.as_ref().err().cloned())
+    }));
+    TableDef::new(cols)
+}
+
+/// `status` and `message`, from a function giving both.
+pub fn status_columns<R: 'static>(get: fn(&R) -> (&'static str, Option<String>)) -> Vec<Column<R>> {
+    vec![
         Column::new(
             "status",
             "",
             Kind::Str,
             false,
-            Box::new(|r: &RunRow| {
-                Cell::Str(Some(if r.result.is_ok() { "ok" } else { "failed" }.to_string()))
-            }),
+            Box::new(move |r: &R| Cell::Str(Some(get(r).0.to_string()))),
         ),
-        Column::new(
-            "message",
-            "",
-            Kind::Str,
-            true,
-            Box::new(|r: &RunRow| Cell::Str(r.result.as_ref().err().cloned())),
-        ),
-    ]);
-    TableDef::new(cols)
+        Column::new("message", "", Kind::Str, true, Box::new(move |r: &R| Cell::Str(get(r).1))),
+    ]
 }

@@ -50,6 +50,43 @@ pub struct RunSummary {
     pub steps: u64,
 }
 
+/// Names of the numeric metrics a calibration can target.
+pub const METRICS: [&str; 12] = [
+    "peak_roll_deg",
+    "peak_ri",
+    "peak_ltr_front",
+    "peak_ltr_rear",
+    "peak_ay_g",
+    "peak_yaw_rate_deg_s",
+    "peak_sideslip_deg",
+    "min_fz_fl_n",
+    "min_fz_fr_n",
+    "min_fz_rl_n",
+    "min_fz_rr_n",
+    "peak_roll_time_s",
+];
+
+impl RunSummary {
+    /// The metric called `name` (see [`METRICS`]).
+    pub fn metric(&self, name: &str) -> Option<f64> {
+        Some(match name {
+            "peak_roll_deg" => self.peak_roll_deg,
+            "peak_ri" => self.peak_ri,
+            "peak_ltr_front" => self.peak_ltr_front,
+            "peak_ltr_rear" => self.peak_ltr_rear,
+            "peak_ay_g" => self.peak_ay_g,
+            "peak_yaw_rate_deg_s" => self.peak_yaw_rate_deg_s,
+            "peak_sideslip_deg" => self.peak_sideslip_deg,
+            "min_fz_fl_n" => self.min_fz_n[0],
+            "min_fz_fr_n" => self.min_fz_n[1],
+            "min_fz_rl_n" => self.min_fz_n[2],
+            "min_fz_rr_n" => self.min_fz_n[3],
+            "peak_roll_time_s" => self.peak_roll_time_s,
+            _ => return None,
+        })
+    }
+}
+
 /// Running maximum of |q| with the time it happened.
 #[derive(Debug, Clone, Copy, Default)]
 struct Peak {

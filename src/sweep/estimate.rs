@@ -13,6 +13,8 @@ const DOPRI5_EVALS_PER_S_AT_1E7: f64 = 220.0;
 /// An estimate of a plan's cost.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate {
+    /// Simulations per item: 1 for runs, the scan and bisection steps for a search.
+    pub sims_per_item: f64,
     /// Right-hand-side evaluations per run (upper bound: runs that roll over stop early).
     pub rhs_per_run: f64,
     /// Wall time on `threads` threads (s).
@@ -49,11 +51,22 @@ pub fn estimate(plan: &Plan, threads: usize, ns_per_rhs: f64) -> Estimate {
     };
     let samples = c.trace_rate_hz.map_or(0.0, |r| c.t_end_s * r + 1.0);
     rhs_per_run += samples; // each trace sample off the step grid costs one evaluation
+    let sims_per_item = match &plan.study {
+        super::plan::Study::Runs => 1.0,
+        super::plan::Study::Threshold { search, .. } => {
+            let cell = (search.hi - search.lo) / (search.scan_points.max(2) - 1) as f64;
+            search.scan_points as f64 + (cell / search.tolerance).log2().ceil().max(0.0)
+        }
+        super::plan::Study::Calibrate { range, tolerance, .. } => {
+            2.0 + 2.0 * ((range[1] - range[0]) / tolerance).log2().ceil()
+        }
+    };
     let runs = plan.total as f64;
     let columns = 30.0 + plan.swept.len() as f64;
     Estimate {
+        sims_per_item,
         rhs_per_run,
-        wall_s: runs * rhs_per_run * ns_per_rhs * 1e-9 / threads.max(1) as f64,
+        wall_s: runs * sims_per_item * rhs_per_run * ns_per_rhs * 1e-9 / threads.max(1) as f64,
         runs_bytes: runs * columns * 8.0,
         trace_bytes: runs * samples * 19.0 * 8.0,
     }

@@ -64,6 +64,27 @@ pub fn relative_to(spec_path: &Path, file: &str) -> PathBuf {
     }
 }
 
+/// Validates a spec built from command-line flags (see [`SpecFile::single`]); problems
+/// name the flag they came from (`threshold.range` → `--range`).
+pub fn plan_from_flags(spec: &SpecFile, table: Option<crate::model::manoeuvre::SteerTable>) -> Result<Plan> {
+    Plan::from_spec(spec, table, 1).map_err(|problems| Error::Fields {
+        origin: "command line".into(),
+        fields: problems
+            .into_iter()
+            .map(|p| {
+                let key = p.path.to_string();
+                let leaf = key.rsplit('.').next().unwrap_or(&key).to_string();
+                let flag = match leaf.as_str() {
+                    "axis" | "parameter" | "metric" | "target" | "range" | "tolerance" | "criterion"
+                    | "scan_points" | "ri_at_least" => format!("--{}", leaf.replace('_', "-")),
+                    _ => key,
+                };
+                crate::scenario::FieldError::new(flag, p.message)
+            })
+            .collect(),
+    })
+}
+
 fn located(path: &Path, text: &str, problems: Vec<Problem>) -> Error {
     let loc = Locator::new(text);
     let problems = problems
@@ -85,11 +106,41 @@ fn located(path: &Path, text: &str, problems: Vec<Problem>) -> Error {
 pub fn describe(plan: &Plan) -> String {
     use std::fmt::Write;
     let mut out = String::new();
-    let _ = writeln!(out, "sweep `{}`: {} runs, spec hash {}", plan.name, plan.total, &plan.spec_hash[..16]);
+    let items = match &plan.study {
+        plan::Study::Runs => "runs",
+        plan::Study::Threshold { .. } => "threshold searches",
+        plan::Study::Calibrate { .. } => "calibrations",
+    };
+    let _ =
+        writeln!(out, "sweep `{}`: {} {items}, spec hash {}", plan.name, plan.total, &plan.spec_hash[..16]);
+    match &plan.study {
+        plan::Study::Runs => {}
+        plan::Study::Threshold { axis, search } => {
+            let _ = writeln!(
+                out,
+                "  each: the lowest {axis} in [{}, {}] {} where {} (scan of {} points, then bisection to {})",
+                search.lo,
+                search.hi,
+                axis.unit(),
+                search.criterion,
+                search.scan_points,
+                search.tolerance
+            );
+        }
+        plan::Study::Calibrate { parameter, metric, target, range, tolerance } => {
+            let _ = writeln!(
+                out,
+                "  each: the {parameter} in [{}, {}] {} where {metric} = {target} (to {tolerance})",
+                range[0],
+                range[1],
+                parameter.unit()
+            );
+        }
+    }
     for (g, grid) in plan.grids.iter().enumerate() {
         let _ = writeln!(
             out,
-            "  grid `{}` (runs {}..{}): {} runs",
+            "  grid `{}` (items {}..{}): {} {items}",
             grid.name,
             plan.offsets[g],
             plan.offsets[g] + grid.len(),

@@ -10,6 +10,7 @@ use crate::model::params::{self, VehicleParams};
 use crate::model::vehicle::Kinematics;
 use crate::scenario::{ManoeuvreKind, ManoeuvreSpec};
 use crate::sim::{RunInput, SimConfig, DEFAULT_DT_S, DEFAULT_TRACE_RATE_HZ};
+use crate::threshold::{Criterion, Search, DEFAULT_SCAN_POINTS};
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 
@@ -50,6 +51,40 @@ pub struct Base {
     pub table: Option<SteerTable>,
 }
 
+/// What each combination of the axes is: a run, a threshold search, or a calibration.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "study", rename_all = "snake_case")]
+pub enum Study {
+    /// One simulation per combination.
+    Runs,
+    /// A threshold search per combination.
+    Threshold {
+        /// The searched parameter.
+        #[serde(serialize_with = "param_path")]
+        axis: Param,
+        /// Range, tolerance, scan and criterion.
+        search: Search,
+    },
+    /// A calibration per combination.
+    Calibrate {
+        /// The calibrated parameter.
+        #[serde(serialize_with = "param_path")]
+        parameter: Param,
+        /// The metric's name.
+        metric: String,
+        /// Its target.
+        target: f64,
+        /// Search range [lo, hi].
+        range: [f64; 2],
+        /// Bracket width to stop at.
+        tolerance: f64,
+    },
+}
+
+fn param_path<S: serde::Serializer>(p: &Param, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(&p.path())
+}
+
 /// A validated sweep.
 #[derive(Debug, Clone)]
 pub struct Plan {
@@ -67,6 +102,8 @@ pub struct Plan {
     pub total: u64,
     /// Every swept parameter (union over grids, first appearance first).
     pub swept: Vec<Param>,
+    /// What each combination is.
+    pub study: Study,
     /// SHA-256 of the resolved spec (hex): identifies the sweep's results.
     pub spec_hash: String,
     /// The resolved spec as JSON (what the hash covers).
@@ -396,6 +433,122 @@ fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<Problem>) {
     }
 }
 
+/// A numeric parameter for a search, checked: known, numeric, not also an axis, and with
+/// a range inside its allowed values.
+fn search_param(
+    name: &str,
+    range: [f64; 2],
+    at: &KeyPath,
+    key: &str,
+    grids: &[Grid],
+    problems: &mut Vec<Problem>,
+) -> Option<Param> {
+    let [lo, hi] = range;
+    let range_ok = lo < hi;
+    if !range_ok {
+        problems.push(Problem::new(at.key("range"), format!("[{lo}, {hi}] must have lo < hi")));
+    }
+    let Some(param) = Param::parse(name) else {
+        problems.push(Problem::new(
+            at.key(key),
+            format!("`{name}` is not a parameter (see the axis parameters)"),
+        ));
+        return None;
+    };
+    let Some(allowed) = param.allowed() else {
+        problems.push(Problem::new(
+            at.key(key),
+            format!("`{name}` is categorical; a search needs a numeric parameter"),
+        ));
+        return None;
+    };
+    if grids.iter().any(|g| g.axes().any(|a| a.param.path() == param.path())) {
+        problems.push(Problem::new(
+            at.key(key),
+            format!("`{name}` is also an axis; the search varies it itself"),
+        ));
+    }
+    if range_ok && (!allowed.contains(lo) || !allowed.contains(hi)) {
+        problems.push(Problem::new(
+            at.key("range"),
+            format!("[{lo}, {hi}] is out of range for `{name}`: allowed is {allowed}"),
+        ));
+    }
+    Some(param)
+}
+
+/// Checks a search tolerance against the width of a valid range.
+fn check_tolerance(tolerance: f64, range: [f64; 2], at: KeyPath, problems: &mut Vec<Problem>) {
+    let width = range[1] - range[0];
+    if width > 0.0 && !(tolerance.is_finite() && tolerance > 0.0 && tolerance < width) {
+        problems.push(Problem::new(
+            at,
+            format!("{tolerance} is out of range: allowed is a number in (0, {width})"),
+        ));
+    }
+}
+
+fn study(spec: &SpecFile, grids: &[Grid], problems: &mut Vec<Problem>) -> Study {
+    if spec.threshold.is_some() && spec.calibrate.is_some() {
+        problems.push(Problem::new(
+            KeyPath::root().key("calibrate"),
+            "a spec has either [threshold] or [calibrate], not both",
+        ));
+    }
+    if (spec.threshold.is_some() || spec.calibrate.is_some()) && spec.trace.enabled {
+        problems.push(Problem::new(
+            KeyPath::root().key("trace").key("enabled"),
+            "traces are for runs; a search keeps none",
+        ));
+    }
+    if let Some(t) = &spec.threshold {
+        let at = KeyPath::root().key("threshold");
+        let axis = search_param(&t.axis, t.range, &at, "axis", grids, problems);
+        let criterion = Criterion::parse(&t.criterion, t.ri_at_least).unwrap_or_else(|e| {
+            problems.push(Problem::new(at.key("criterion"), e));
+            Criterion::Rollover
+        });
+        check_tolerance(t.tolerance, t.range, at.key("tolerance"), problems);
+        let scan_points = t.scan_points.unwrap_or(DEFAULT_SCAN_POINTS);
+        if !(2..=10_000).contains(&scan_points) {
+            problems.push(Problem::new(
+                at.key("scan_points"),
+                format!("{scan_points} is out of range: allowed is 2 to 10000"),
+            ));
+        }
+        let search =
+            Search { lo: t.range[0], hi: t.range[1], tolerance: t.tolerance, scan_points, criterion };
+        return axis.map_or(Study::Runs, |axis| Study::Threshold { axis, search });
+    }
+    if let Some(c) = &spec.calibrate {
+        let at = KeyPath::root().key("calibrate");
+        let parameter = search_param(&c.parameter, c.range, &at, "parameter", grids, problems);
+        if crate::sim::summary::METRICS.iter().all(|m| *m != c.metric) {
+            problems.push(Problem::new(
+                at.key("metric"),
+                format!(
+                    "`{}` is not a metric: use one of {}",
+                    c.metric,
+                    crate::sim::summary::METRICS.join(", ")
+                ),
+            ));
+        }
+        if !c.target.is_finite() {
+            problems.push(Problem::new(at.key("target"), "must be a finite number"));
+        }
+        let tolerance = c.tolerance.unwrap_or(1e-7 * (c.range[1] - c.range[0]).abs());
+        check_tolerance(tolerance, c.range, at.key("tolerance"), problems);
+        return parameter.map_or(Study::Runs, |parameter| Study::Calibrate {
+            parameter,
+            metric: c.metric.clone(),
+            target: c.target,
+            range: c.range,
+            tolerance,
+        });
+    }
+    Study::Runs
+}
+
 fn check_name(name: &str, problems: &mut Vec<Problem>) {
     let ok = !name.is_empty()
         && name != "."
@@ -449,6 +602,7 @@ impl Plan {
             grids.push(grid(name, &g.axis, &path.key("axis"), &mut problems));
         }
         check_manoeuvres(&base, &grids, &mut problems);
+        let study = study(spec, &grids, &mut problems);
         for (i, g) in grids.iter().enumerate() {
             let uses = |p: Param| g.axes().any(|a| a.param == p);
             let at = if spec.grid.is_empty() {
@@ -487,7 +641,7 @@ impl Plan {
                 swept.push(a.param);
             }
         }
-        let resolved = resolved_json(spec, &base, &grids);
+        let resolved = resolved_json(spec, &base, &grids, &study);
         let spec_hash = hex(&Sha256::digest(serde_json::to_vec(&resolved).expect("JSON of plain data")));
         Ok(Plan {
             name: spec.name.clone(),
@@ -497,6 +651,7 @@ impl Plan {
             offsets,
             total,
             swept,
+            study,
             spec_hash,
             resolved,
         })
@@ -556,7 +711,7 @@ impl Plan {
 
 /// The spec as resolved: the base run in full and every axis's values. Its hash
 /// identifies the sweep, so editing comments or formatting does not change it.
-fn resolved_json(spec: &SpecFile, base: &Base, grids: &[Grid]) -> serde_json::Value {
+fn resolved_json(spec: &SpecFile, base: &Base, grids: &[Grid], study: &Study) -> serde_json::Value {
     let grids: Vec<_> = grids
         .iter()
         .map(|g| {
@@ -582,6 +737,7 @@ fn resolved_json(spec: &SpecFile, base: &Base, grids: &[Grid]) -> serde_json::Va
         "base": base,
         "table": table,
         "grids": grids,
+        "study": study,
     })
 }
 

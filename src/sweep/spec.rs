@@ -33,6 +33,49 @@ pub struct SpecFile {
     /// Several grids, run one after the other (e.g. a speed sweep and a height sweep).
     #[serde(default)]
     pub grid: Vec<GridSpec>,
+    /// A threshold search for every combination of the axes (instead of single runs).
+    #[serde(default)]
+    pub threshold: Option<ThresholdSection>,
+    /// A calibration for every combination of the axes (instead of single runs).
+    #[serde(default)]
+    pub calibrate: Option<CalibrateSection>,
+}
+
+/// `[threshold]`: the lowest value of `axis` in `range` where `criterion` is met.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThresholdSection {
+    /// The searched parameter (any numeric axis parameter).
+    pub axis: String,
+    /// [lo, hi] of the search.
+    pub range: [f64; 2],
+    /// Width of the final bracket, in the axis's unit.
+    pub tolerance: f64,
+    /// `rollover`, `wheel_lift` or `ri_at_least`.
+    pub criterion: String,
+    /// The |RI| level for `criterion = "ri_at_least"`.
+    #[serde(default)]
+    pub ri_at_least: Option<f64>,
+    /// Points of the coarse scan that brackets the first crossing (default 17).
+    #[serde(default)]
+    pub scan_points: Option<usize>,
+}
+
+/// `[calibrate]`: the value of `parameter` in `range` that makes `metric` equal `target`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalibrateSection {
+    /// The calibrated parameter (any numeric axis parameter).
+    pub parameter: String,
+    /// The run metric (`peak_roll_deg`, `peak_ri`, ...).
+    pub metric: String,
+    /// Its target value.
+    pub target: f64,
+    /// [lo, hi] to search.
+    pub range: [f64; 2],
+    /// Bracket width to stop at, in the parameter's unit (default 1e-7 of the range).
+    #[serde(default)]
+    pub tolerance: Option<f64>,
 }
 
 /// `[sim]`: settings of every run.
@@ -111,4 +154,42 @@ pub struct AxisSpec {
     /// Axes sharing a zip group vary together (equal lengths) instead of multiplying.
     #[serde(default)]
     pub zip: Option<String>,
+}
+
+impl SpecFile {
+    /// The spec of a single run described by `request` (used by commands that run a
+    /// threshold search or a calibration from flags instead of a file).
+    pub fn single(name: &str, request: &crate::scenario::RunRequest) -> SpecFile {
+        use crate::integrate::Method;
+        let mut vehicle = toml::Table::new();
+        for (k, v) in &request.overrides {
+            vehicle.insert(k.clone(), toml::Value::Float(*v));
+        }
+        let c = &request.config;
+        let (integrator, dt_s, rtol, h_max_s) = match c.method {
+            Method::Rk4 { dt_s } => ("rk4", Some(dt_s), None, None),
+            Method::Dopri5 { rtol, h_max_s } => ("dopri5", None, Some(rtol), Some(h_max_s)),
+        };
+        SpecFile {
+            name: name.to_string(),
+            description: None,
+            speed_kmh: Some(request.speed_kmh),
+            vehicle: Some(vehicle),
+            manoeuvre: request.manoeuvre.clone(),
+            sim: SimSection {
+                t_end_s: Some(c.t_end_s),
+                integrator: Some(integrator.to_string()),
+                dt_s,
+                rtol,
+                h_max_s,
+                kinematics: Some(c.kinematics.name().to_string()),
+                stop_at_rollover: Some(c.stop_at_rollover),
+            },
+            trace: TraceSection::default(),
+            axis: Vec::new(),
+            grid: Vec::new(),
+            threshold: None,
+            calibrate: None,
+        }
+    }
 }

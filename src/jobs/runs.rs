@@ -1,35 +1,29 @@
 //! A sweep's runs as an engine [`Job`]: run i is resolved from the plan, simulated, and
 //! turned into a `runs.parquet` row (and a trace when traces are on).
 
+use super::StaticCache;
 use crate::engine::{Computed, Identity, Job};
-use crate::output::runs::{table, RunRow};
+use crate::output::runs::{table, Described, RunRow};
 use crate::output::table::TableDef;
-use crate::sim::simulate;
+use crate::sim::{simulate, RunInput, RunOutput};
 use crate::sweep::plan::Plan;
 
 /// The runs of a plan.
 pub struct RunJob<'a> {
     plan: &'a Plan,
     identity: Identity,
+    statics: StaticCache,
 }
 
 impl<'a> RunJob<'a> {
     /// The runs of `plan`, read from `spec_file` whose text is `spec_text`.
     pub fn new(plan: &'a Plan, spec_file: &str, spec_text: &str) -> Self {
-        let identity = Identity {
-            name: plan.name.clone(),
-            description: plan.description.clone(),
-            spec_file: spec_file.to_string(),
-            spec_text: spec_text.to_string(),
-            spec_hash: plan.spec_hash.clone(),
-            resolved: plan.resolved.clone(),
-        };
-        Self { plan, identity }
+        Self { plan, identity: super::identity(plan, spec_file, spec_text), statics: StaticCache::default() }
     }
 }
 
 /// Runs a simulation, turning a panic into a failure message instead of a crash.
-fn guarded(input: &crate::sim::RunInput) -> Result<crate::sim::RunOutput, String> {
+pub fn guarded(input: &RunInput) -> Result<RunOutput, String> {
     match std::panic::catch_unwind(|| simulate(input)) {
         Ok(Ok(out)) => Ok(out),
         Ok(Err(e)) => Err(e.to_string()),
@@ -58,12 +52,13 @@ impl Job for RunJob<'_> {
             Ok(input) => guarded(input),
             Err(e) => Err(e.clone()),
         };
-        let (summary, trace) = match out {
+        let statics = run.input.as_ref().ok().map(|i| self.statics.get(&i.vehicle));
+        let (result, trace) = match out {
             Ok(o) => (Ok(o.summary), o.trace),
             Err(e) => (Err(e), None),
         };
-        let row = RunRow::new(self.plan, &run, summary);
-        let trace = trace.map(|t| (row.run_id.clone(), t));
+        let row = RunRow { run: Described::new(self.plan, &run, statics), result };
+        let trace = trace.map(|t| (row.run.run_id.clone(), t));
         Computed { row, trace }
     }
 

@@ -1,0 +1,178 @@
+//! `thresholds.parquet` and `calibrations.parquet`: one row per combination of the axes —
+//! what it was (the searched parameter left out), the result with its final bracket and
+//! the simulations spent, the vehicle's static measures, status and message.
+
+use super::runs::{
+    described_columns, static_columns, status_columns, summary_column, Described, DescribedOf,
+};
+use super::table::{Cell, Column, Kind, TableDef};
+use crate::calibrate::Calibration;
+use crate::sim::RunSummary;
+use crate::sweep::grid::Param;
+use crate::sweep::plan::Plan;
+use crate::threshold::Outcome;
+
+/// One threshold search, as stored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ThresholdRow {
+    /// The combination.
+    pub combo: Described,
+    /// Criterion, in words.
+    pub criterion: String,
+    /// The search's result.
+    pub outcome: Outcome,
+}
+
+/// One calibration, as stored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CalibrationRow {
+    /// The combination.
+    pub combo: Described,
+    /// The result, or (status, message) when none was found.
+    pub result: Result<Calibration, (&'static str, String)>,
+}
+
+fn at_threshold(r: &ThresholdRow) -> Option<&RunSummary> {
+    r.outcome.at_threshold.as_ref()
+}
+
+/// The table definition of `thresholds.parquet` for `plan`, searching `axis`.
+pub fn thresholds_table(plan: &Plan, axis: Param) -> TableDef<ThresholdRow> {
+    let of: DescribedOf<ThresholdRow> = |r| &r.combo;
+    let col = axis.column();
+    let unit = axis.unit();
+    let path = axis.path();
+    let mut cols = described_columns(plan, of, false, Some(axis));
+    cols.extend([
+        Column::new(
+            "threshold_axis",
+            "",
+            Kind::Str,
+            false,
+            Box::new(move |_: &ThresholdRow| Cell::Str(Some(path.clone()))),
+        ),
+        Column::new(
+            "criterion",
+            "",
+            Kind::Str,
+            false,
+            Box::new(|r: &ThresholdRow| Cell::Str(Some(r.criterion.clone()))),
+        ),
+        Column::new(
+            format!("threshold_{col}"),
+            unit,
+            Kind::F64,
+            true,
+            Box::new(|r: &ThresholdRow| Cell::F64(r.outcome.value)),
+        ),
+        Column::new(
+            format!("bracket_lo_{col}"),
+            unit,
+            Kind::F64,
+            false,
+            Box::new(|r: &ThresholdRow| Cell::F64(Some(r.outcome.bracket[0]))),
+        ),
+        Column::new(
+            format!("bracket_hi_{col}"),
+            unit,
+            Kind::F64,
+            false,
+            Box::new(|r: &ThresholdRow| Cell::F64(Some(r.outcome.bracket[1]))),
+        ),
+        Column::new(
+            "simulations",
+            "",
+            Kind::U64,
+            false,
+            Box::new(|r: &ThresholdRow| Cell::U64(Some(r.outcome.simulations as u64))),
+        ),
+        summary_column("peak_ri_at_threshold", "1", at_threshold, |s| Some(s.peak_ri)),
+        summary_column("peak_roll_deg_at_threshold", "deg", at_threshold, |s| Some(s.peak_roll_deg)),
+        summary_column("peak_ay_g_at_threshold", "g", at_threshold, |s| Some(s.peak_ay_g)),
+        summary_column("wheel_lift_time_s_at_threshold", "s", at_threshold, |s| s.wheel_lift_time_s),
+        summary_column("rollover_time_s_at_threshold", "s", at_threshold, |s| s.rollover_time_s),
+    ]);
+    cols.extend(static_columns(of));
+    cols.extend(status_columns(|r: &ThresholdRow| (r.outcome.status.name(), r.outcome.message.clone())));
+    TableDef::new(cols)
+}
+
+/// The table definition of `calibrations.parquet` for `plan`, calibrating `parameter`
+/// so that `metric` hits `target`.
+pub fn calibrations_table(
+    plan: &Plan,
+    parameter: Param,
+    metric: &str,
+    target: f64,
+) -> TableDef<CalibrationRow> {
+    let of: DescribedOf<CalibrationRow> = |r| &r.combo;
+    let col = parameter.column();
+    let unit = parameter.unit();
+    let (path, metric) = (parameter.path(), metric.to_string());
+    let ok = |r: &CalibrationRow| r.result.as_ref().ok().copied();
+    let mut cols = described_columns(plan, of, false, Some(parameter));
+    cols.extend([
+        Column::new(
+            "parameter",
+            "",
+            Kind::Str,
+            false,
+            Box::new(move |_: &CalibrationRow| Cell::Str(Some(path.clone()))),
+        ),
+        Column::new(
+            "metric",
+            "",
+            Kind::Str,
+            false,
+            Box::new(move |_: &CalibrationRow| Cell::Str(Some(metric.clone()))),
+        ),
+        Column::new(
+            "target",
+            "",
+            Kind::F64,
+            false,
+            Box::new(move |_: &CalibrationRow| Cell::F64(Some(target))),
+        ),
+        Column::new(
+            format!("calibrated_{col}"),
+            unit,
+            Kind::F64,
+            true,
+            Box::new(move |r: &CalibrationRow| Cell::F64(ok(r).map(|c| c.value))),
+        ),
+        Column::new(
+            "metric_value",
+            "",
+            Kind::F64,
+            true,
+            Box::new(move |r: &CalibrationRow| Cell::F64(ok(r).map(|c| c.metric_value))),
+        ),
+        Column::new(
+            format!("bracket_lo_{col}"),
+            unit,
+            Kind::F64,
+            true,
+            Box::new(move |r: &CalibrationRow| Cell::F64(ok(r).map(|c| c.bracket[0]))),
+        ),
+        Column::new(
+            format!("bracket_hi_{col}"),
+            unit,
+            Kind::F64,
+            true,
+            Box::new(move |r: &CalibrationRow| Cell::F64(ok(r).map(|c| c.bracket[1]))),
+        ),
+        Column::new(
+            "simulations",
+            "",
+            Kind::U64,
+            true,
+            Box::new(move |r: &CalibrationRow| Cell::U64(ok(r).map(|c| c.evaluations as u64))),
+        ),
+    ]);
+    cols.extend(static_columns(of));
+    cols.extend(status_columns(|r: &CalibrationRow| match &r.result {
+        Ok(_) => ("found", None),
+        Err((status, message)) => (status, Some(message.clone())),
+    }));
+    TableDef::new(cols)
+}

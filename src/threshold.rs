@@ -1,0 +1,276 @@
+//! Rollover thresholds: the lowest value of one parameter at which a run meets a
+//! criterion (rollover, wheel lift, or |RI| ≥ x), found by a coarse scan that brackets the
+//! first crossing — the peak |RI| of a manoeuvre need not grow monotonically with speed —
+//! and bisection of that bracket to a tolerance. Pure and sequential: the same inputs
+//! give the same sequence of simulations.
+
+use crate::sim::RunSummary;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// What counts as reaching the threshold.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Criterion {
+    /// Both wheels of one side unloaded (|RI| = 1).
+    Rollover,
+    /// Some wheel unloaded.
+    WheelLift,
+    /// Peak |RI| at least this value.
+    RiAtLeast(f64),
+}
+
+impl Criterion {
+    /// Whether a run's summary meets the criterion.
+    pub fn met(&self, s: &RunSummary) -> bool {
+        match self {
+            Criterion::Rollover => s.rollover,
+            Criterion::WheelLift => s.wheel_lift_time_s.is_some(),
+            Criterion::RiAtLeast(x) => s.peak_ri >= *x,
+        }
+    }
+
+    /// Builds a criterion from its name (and the RI level for `ri_at_least`).
+    pub fn parse(name: &str, ri: Option<f64>) -> Result<Self, String> {
+        match (name, ri) {
+            ("rollover", None) => Ok(Criterion::Rollover),
+            ("wheel_lift", None) => Ok(Criterion::WheelLift),
+            ("ri_at_least", Some(x)) if x > 0.0 && x <= 1.0 => Ok(Criterion::RiAtLeast(x)),
+            ("ri_at_least", Some(x)) => {
+                Err(format!("ri_at_least = {x} is out of range: allowed is a number in (0, 1]"))
+            }
+            ("ri_at_least", None) => Err("criterion ri_at_least needs the level: ri_at_least = x".into()),
+            ("rollover" | "wheel_lift", Some(_)) => {
+                Err(format!("ri_at_least does not go with criterion {name}"))
+            }
+            (other, _) => {
+                Err(format!("`{other}` is not a criterion: use rollover, wheel_lift or ri_at_least"))
+            }
+        }
+    }
+}
+
+impl fmt::Display for Criterion {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Criterion::Rollover => f.write_str("rollover"),
+            Criterion::WheelLift => f.write_str("wheel_lift"),
+            Criterion::RiAtLeast(x) => write!(f, "ri_at_least {x}"),
+        }
+    }
+}
+
+/// A search along one axis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Search {
+    /// Start of the range.
+    pub lo: f64,
+    /// End of the range.
+    pub hi: f64,
+    /// Width of the final bracket.
+    pub tolerance: f64,
+    /// Points of the coarse scan, both ends included (≥ 2).
+    pub scan_points: usize,
+    /// The criterion.
+    pub criterion: Criterion,
+}
+
+/// Default number of coarse-scan points.
+pub const DEFAULT_SCAN_POINTS: usize = 17;
+
+/// How a search ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// The criterion is met inside the range.
+    Found,
+    /// Not met anywhere the scan looked.
+    NotReached,
+    /// A simulation failed.
+    Failed,
+}
+
+impl Status {
+    /// The name written to outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Found => "found",
+            Status::NotReached => "not_reached",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+/// The result of one search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// How it ended.
+    pub status: Status,
+    /// The lowest value found to meet the criterion (the bracket's upper end).
+    pub value: Option<f64>,
+    /// The final bracket [not met, met] (the whole range if not reached).
+    pub bracket: [f64; 2],
+    /// Simulations spent.
+    pub simulations: u32,
+    /// The run at `value`.
+    pub at_threshold: Option<RunSummary>,
+    /// Why it failed.
+    pub message: Option<String>,
+}
+
+/// Searches `[lo, hi]` for the lowest value where `run(x)` meets the criterion.
+pub fn search(s: &Search, mut run: impl FnMut(f64) -> Result<RunSummary, String>) -> Outcome {
+    let mut sims = 0u32;
+    let mut eval = |x: f64| {
+        sims += 1;
+        run(x).map_err(|e| format!("at {x}: {e}"))
+    };
+    let failed = |sims, message: String, bracket| Outcome {
+        status: Status::Failed,
+        value: None,
+        bracket,
+        simulations: sims,
+        at_threshold: None,
+        message: Some(message),
+    };
+    let n = s.scan_points.max(2);
+    let mut prev = s.lo;
+    let mut bracket = None;
+    for k in 0..n {
+        let x = if k == n - 1 {
+            s.hi
+        } else {
+            crate::sweep::grid::tidy(s.lo + (s.hi - s.lo) * k as f64 / (n - 1) as f64)
+        };
+        match eval(x) {
+            Err(e) => return failed(sims, e, [s.lo, s.hi]),
+            Ok(r) if s.criterion.met(&r) => {
+                bracket = Some((prev, x, r, k == 0));
+                break;
+            }
+            Ok(_) => prev = x,
+        }
+    }
+    let Some((mut a, mut b, mut at, at_start)) = bracket else {
+        return Outcome {
+            status: Status::NotReached,
+            value: None,
+            bracket: [s.lo, s.hi],
+            simulations: sims,
+            at_threshold: None,
+            message: None,
+        };
+    };
+    if at_start {
+        a = b; // met at the start of the range already: the threshold is at or below lo
+    }
+    while b - a > s.tolerance {
+        let m = 0.5 * (a + b);
+        match eval(m) {
+            Err(e) => return failed(sims, e, [a, b]),
+            Ok(r) if s.criterion.met(&r) => {
+                b = m;
+                at = r;
+            }
+            Ok(_) => a = m,
+        }
+    }
+    let message = at_start.then(|| {
+        format!("met already at the start of the range ({}): the threshold is at or below it", s.lo)
+    });
+    Outcome {
+        status: Status::Found,
+        value: Some(b),
+        bracket: [a, b],
+        simulations: sims,
+        at_threshold: Some(at),
+        message,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary(ri: f64) -> RunSummary {
+        RunSummary {
+            peak_roll_deg: 0.0,
+            peak_roll_time_s: 0.0,
+            peak_ri: ri,
+            peak_ri_time_s: 0.0,
+            peak_ltr_front: 0.0,
+            peak_ltr_rear: 0.0,
+            min_fz_n: [0.0; 4],
+            wheel_lift_time_s: None,
+            rollover: ri >= 1.0,
+            rollover_time_s: None,
+            peak_ay_g: 0.0,
+            peak_yaw_rate_deg_s: 0.0,
+            peak_sideslip_deg: 0.0,
+            t_final_s: 0.0,
+            rhs_evals: 0,
+            steps: 0,
+        }
+    }
+
+    fn search_ri(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> Outcome {
+        let s = Search {
+            lo,
+            hi,
+            tolerance: 1e-6,
+            scan_points: DEFAULT_SCAN_POINTS,
+            criterion: Criterion::Rollover,
+        };
+        search(&s, |x| Ok(summary(f(x))))
+    }
+
+    #[test]
+    fn finds_a_monotone_threshold() {
+        let o = search_ri(|x| x / 73.3, 0.0, 200.0);
+        assert_eq!(o.status, Status::Found);
+        assert!((o.value.unwrap() - 73.3).abs() <= 1e-6);
+        assert!(o.bracket[1] - o.bracket[0] <= 1e-6);
+        assert!(o.simulations < 40, "{}", o.simulations);
+    }
+
+    #[test]
+    fn returns_the_first_of_two_crossings() {
+        // Met on [30, 40] and again on [70, 200]; the answer is 30, not 70.
+        let o = search_ri(|x| if (30.0..=40.0).contains(&x) || x >= 70.0 { 1.0 } else { 0.5 }, 0.0, 200.0);
+        assert!((o.value.unwrap() - 30.0).abs() <= 1e-6, "{o:?}");
+    }
+
+    #[test]
+    fn reports_not_reached() {
+        let o = search_ri(|_| 0.9, 0.0, 10.0);
+        assert_eq!(o.status, Status::NotReached);
+        assert_eq!(o.value, None);
+        assert_eq!(o.bracket, [0.0, 10.0]);
+        assert_eq!(o.simulations, DEFAULT_SCAN_POINTS as u32);
+    }
+
+    #[test]
+    fn met_at_the_start_says_so() {
+        let o = search_ri(|_| 1.0, 5.0, 10.0);
+        assert_eq!((o.status, o.value, o.simulations), (Status::Found, Some(5.0), 1));
+        assert!(o.message.unwrap().contains("at or below"));
+    }
+
+    #[test]
+    fn failures_are_reported_with_the_value() {
+        let s = Search { lo: 0.0, hi: 1.0, tolerance: 1e-3, scan_points: 3, criterion: Criterion::WheelLift };
+        let o = search(&s, |x| if x > 0.4 { Err("blew up".into()) } else { Ok(summary(0.0)) });
+        assert_eq!(o.status, Status::Failed);
+        assert_eq!(o.message.as_deref(), Some("at 0.5: blew up"));
+    }
+
+    #[test]
+    fn criteria_parse_with_clear_errors() {
+        assert_eq!(Criterion::parse("rollover", None), Ok(Criterion::Rollover));
+        assert_eq!(Criterion::parse("ri_at_least", Some(0.8)), Ok(Criterion::RiAtLeast(0.8)));
+        assert!(Criterion::parse("ri_at_least", Some(1.5)).unwrap_err().contains("(0, 1]"));
+        assert!(Criterion::parse("tipping", None)
+            .unwrap_err()
+            .contains("use rollover, wheel_lift or ri_at_least"));
+        assert!(Criterion::RiAtLeast(0.9).met(&summary(0.95)));
+    }
+}
