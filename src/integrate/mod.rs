@@ -334,13 +334,23 @@ fn first_non_finite<const N: usize>(y: &[f64; N]) -> Option<usize> {
 fn find_event<const N: usize>(
     events: &[EventFn],
     dense: &Dense<N>,
-    y0: &[f64; N],
-    y1: &[f64; N],
+    ends: [(&[f64; N], &[f64; N]); 2],
     just_fired: Option<(usize, f64)>,
 ) -> Option<(usize, f64, bool)> {
     let (t0, t1) = (dense.t0, dense.t1());
+    let [(y0, f0), (y1, f1)] = ends;
     let mut best: Option<(usize, f64, bool)> = None;
     for (k, ev) in events.iter().enumerate() {
+        // A function that stays on one side by more than its rates can carry it over the
+        // step cannot cross: skip the dense-output search (the common case).
+        let (g0, g1) = (ev.value(y0), ev.value(y1));
+        let reach = (t1 - t0) * ev.scale.abs() * f0[ev.component].abs().max(f1[ev.component].abs());
+        if (g0 > 0.0) == (g1 > 0.0)
+            && g0.abs().min(g1.abs()) > 2.0 * reach
+            && just_fired.is_none_or(|(j, _)| j != k)
+        {
+            continue;
+        }
         // Right after an event of this function its value is ~0 with either sign; look
         // from a hair later so the same crossing is not found twice.
         let lo = match just_fired {
@@ -417,7 +427,8 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Stepper<N>, O: Observer<N, S>>(
         }
 
         // An event inside the step: re-take the step so that it ends on the event.
-        let mut event = find_event(sys.events(), &trial.dense, &y, &trial.y1, just_fired);
+        let mut event =
+            find_event(sys.events(), &trial.dense, [(&y, &f), (&trial.y1, &trial.f1)], just_fired);
         if let Some((k, te, rising)) = event {
             if te - t <= time_resolution(t) {
                 // At the current point already (the state sits on the zero): fire here.

@@ -1,7 +1,7 @@
 //! Locating the first zero crossing of a scalar function on an interval, as the event
 //! and peak finders need it on a step's dense output.
 
-/// Samples taken across the interval before bisecting, so that a function that crosses
+/// Samples taken across the interval before refining, so that a function that crosses
 /// and comes back inside one step is still caught.
 const SAMPLES: usize = 4;
 
@@ -9,12 +9,12 @@ const SAMPLES: usize = 4;
 /// about 1e-12 relative in time, and whether it rose (`≤ 0` → `> 0`).
 pub fn first_crossing(g: &impl Fn(f64) -> f64, lo: f64, hi: f64) -> Option<(f64, bool)> {
     let mut a = lo;
-    let mut ga = g(lo) > 0.0;
+    let mut ga = g(lo);
     for i in 1..=SAMPLES {
         let b = if i == SAMPLES { hi } else { lo + (hi - lo) * (i as f64) / (SAMPLES as f64) };
-        let gb = g(b) > 0.0;
-        if gb != ga {
-            return Some((bisect(g, a, b, ga), !ga));
+        let gb = g(b);
+        if (gb > 0.0) != (ga > 0.0) {
+            return Some((refine(g, a, ga, b, gb), ga <= 0.0));
         }
         a = b;
         ga = gb;
@@ -22,18 +22,47 @@ pub fn first_crossing(g: &impl Fn(f64) -> f64, lo: f64, hi: f64) -> Option<(f64,
     None
 }
 
-/// Bisection on a bracket whose left end has sign `left_positive`.
-fn bisect(g: &impl Fn(f64) -> f64, mut a: f64, mut b: f64, left_positive: bool) -> f64 {
-    let tol = 1e-13 * a.abs().max(b.abs()).max(1.0);
-    while b - a > tol {
-        let m = 0.5 * (a + b);
-        if m <= a || m >= b {
+/// Illinois regula falsi on a bracket [a, b] with g(a), g(b) of opposite sides of zero,
+/// falling back to bisection when it stalls: superlinear, and never leaves the bracket.
+fn refine(g: &impl Fn(f64) -> f64, mut a: f64, mut ga: f64, mut b: f64, mut gb: f64) -> f64 {
+    let tol = 1e-12 * a.abs().max(b.abs()).max(1.0);
+    let a_side = ga > 0.0;
+    let mut last = 0i8;
+    for _ in 0..100 {
+        if b - a <= tol {
             break;
         }
-        if (g(m) > 0.0) == left_positive {
+        let width = b - a;
+        let mut m = if ga != gb { (a * gb - b * ga) / (gb - ga) } else { 0.5 * (a + b) };
+        if !(m > a && m < b) {
+            m = 0.5 * (a + b);
+        }
+        let gm = g(m);
+        if (gm > 0.0) == a_side {
             a = m;
+            ga = gm;
+            if last == -1 {
+                gb *= 0.5;
+            }
+            last = -1;
         } else {
             b = m;
+            gb = gm;
+            if last == 1 {
+                ga *= 0.5;
+            }
+            last = 1;
+        }
+        if b - a > 0.5 * width {
+            // Slow progress: bisect once.
+            let m = 0.5 * (a + b);
+            let gm = g(m);
+            if (gm > 0.0) == a_side {
+                (a, ga) = (m, gm);
+            } else {
+                (b, gb) = (m, gm);
+            }
+            last = 0;
         }
     }
     0.5 * (a + b)
@@ -42,6 +71,7 @@ fn bisect(g: &impl Fn(f64) -> f64, mut a: f64, mut b: f64, left_positive: bool) 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::cell::Cell;
 
     #[test]
     fn finds_the_first_of_several_roots() {
@@ -61,5 +91,22 @@ mod tests {
     #[test]
     fn none_without_a_crossing() {
         assert!(first_crossing(&|t: f64| t + 1.0, 0.0, 1.0).is_none());
+    }
+
+    #[test]
+    fn converges_in_few_evaluations() {
+        let n = Cell::new(0);
+        let (t, rising) = first_crossing(
+            &|t: f64| {
+                n.set(n.get() + 1);
+                (3.0 * t).tanh() - 0.2
+            },
+            0.0,
+            1.0,
+        )
+        .unwrap();
+        assert!((t - 0.2f64.atanh() / 3.0).abs() < 1e-12);
+        assert!(rising);
+        assert!(n.get() < 20, "{} evaluations", n.get());
     }
 }

@@ -289,7 +289,9 @@ impl Vehicle {
             let u = self.vx - SIDE[k] * self.tw[k] * r;
             let w = vy + self.x[k] * r;
             let steer = if FRONT[k] { delta_rad } else { 0.0 };
-            let alpha_deg = (steer - w.atan2(u)).to_degrees();
+            // u = v_x − s t r > 0 at any speed the model runs at; atan2 only as a guard.
+            let slip = if u > 0.0 { (w / u).atan() } else { w.atan2(u) };
+            let alpha_deg = (steer - slip).to_degrees();
             let (fy, mz) = self.tyre.lateral_and_aligning(fz[k] * 1e-3, alpha_deg, 0.0);
             let (f_yb, f_xb) = if FRONT[k] { (fy * cos_d, -fy * sin_d) } else { (fy, 0.0) };
             fy_axle[k / 2] += f_yb;
@@ -308,7 +310,8 @@ impl Vehicle {
 
         // Sprung mass.
         let heave: f64 = fb.iter().sum();
-        let mut roll = self.ms_h * (ay * phi.cos() + self.g * phi.sin());
+        let (sin_phi, cos_phi) = phi.sin_cos();
+        let mut roll = self.ms_h * (ay * cos_phi + self.g * sin_phi);
         let mut pitch = 0.0;
         for k in 0..4 {
             roll += SIDE[k] * self.tw[k] * fb[k];

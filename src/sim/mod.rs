@@ -114,6 +114,8 @@ pub struct RunSystem<'a> {
     pub manoeuvre: &'a Manoeuvre,
     events: [EventFn; 4],
     lifted: [bool; 4],
+    /// Which wheels lifted at some point (their smallest load is then exactly 0).
+    pub ever_lifted: [bool; 4],
     stop_at_rollover: bool,
     /// Time of the first wheel lift (s).
     pub first_lift_s: Option<f64>,
@@ -124,17 +126,19 @@ pub struct RunSystem<'a> {
 impl<'a> RunSystem<'a> {
     /// Wraps `vehicle` driven by `manoeuvre`.
     pub fn new(vehicle: &'a Vehicle, manoeuvre: &'a Manoeuvre, stop_at_rollover: bool) -> Self {
-        // g_k = z_u,k − F_z0,k/K_T: positive once the tyre load would be negative.
+        // g_k = K_T z_u,k − F_z0,k, exactly the negated unclipped tyre load (IEEE
+        // subtraction is antisymmetric), so g > 0 exactly when the clipped load is 0.
         let events = std::array::from_fn(|k| EventFn {
             component: ix::ZU[k],
-            scale: 1.0,
-            offset: -vehicle.lift_displacement_m(k),
+            scale: vehicle.tyre_stiffness_n_per_m(),
+            offset: -vehicle.static_loads_n()[k],
         });
         Self {
             vehicle,
             manoeuvre,
             events,
             lifted: [false; 4],
+            ever_lifted: [false; 4],
             stop_at_rollover,
             first_lift_s: None,
             rollover_s: None,
@@ -164,6 +168,7 @@ impl OdeSystem<N_STATES> for RunSystem<'_> {
             return Action::Continue;
         }
         self.first_lift_s.get_or_insert(t);
+        self.ever_lifted[which] = true;
         // The other wheel on the same side: FL ↔ RL, FR ↔ RR.
         let partner = which ^ 2;
         if self.lifted[partner] && self.rollover_s.is_none() {

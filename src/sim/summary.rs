@@ -148,12 +148,19 @@ impl Loads<'_> {
         ([ri, lf, lr], [ri_d, lf_d, lr_d])
     }
 
+    #[inline]
     fn wheels_of(y: &State) -> ([f64; 4], [f64; 4]) {
-        (ix::ZU.map(|i| y[i]), ix::ZU_DOT.map(|i| y[i]))
+        let [a, b, c, d] = ix::ZU;
+        let [e, f, g, h] = ix::ZU_DOT;
+        ([y[a], y[b], y[c], y[d]], [y[e], y[f], y[g], y[h]])
     }
 
-    fn wheels_at(d: &Dense<N_STATES>, t: f64) -> ([f64; 4], [f64; 4]) {
-        (ix::ZU.map(|i| d.value(i, t)), ix::ZU_DOT.map(|i| d.value(i, t)))
+    #[inline]
+    fn wheels_at(dense: &Dense<N_STATES>, t: f64) -> ([f64; 4], [f64; 4]) {
+        let v = |i: usize| dense.value(i, t);
+        let [a, b, c, d] = ix::ZU;
+        let [e, f, g, h] = ix::ZU_DOT;
+        ([v(a), v(b), v(c), v(d)], [v(e), v(f), v(g), v(h)])
     }
 }
 
@@ -247,7 +254,7 @@ impl<'a> Tracker<'a> {
             peak_ri_time_s: ri.time,
             peak_ltr_front: self.indices[1].value,
             peak_ltr_rear: self.indices[2].value,
-            min_fz_n: self.min_fz,
+            min_fz_n: std::array::from_fn(|k| if sys.ever_lifted[k] { 0.0 } else { self.min_fz[k] }),
             wheel_lift_time_s: sys.first_lift_s,
             rollover,
             rollover_time_s: sys.rollover_s,
