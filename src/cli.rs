@@ -4,7 +4,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use rollsweep::integrate::Method;
 use rollsweep::model::vehicle::Kinematics;
 use rollsweep::scenario::{ManoeuvreKind, ManoeuvreSpec, RunRequest};
-use rollsweep::sim::{SimConfig, DEFAULT_DT_S, DEFAULT_TRACE_RATE_HZ};
+use rollsweep::sim::{SimConfig, DEFAULT_DT_S, DEFAULT_H_MAX_S, DEFAULT_RTOL, DEFAULT_TRACE_RATE_HZ};
 use std::path::PathBuf;
 
 /// rollsweep: where does a car roll over? Batch simulation of the 10-DOF vehicle of
@@ -33,6 +33,8 @@ pub enum Command {
     /// Find the value of --parameter that makes a run's --metric equal --target.
     #[command(allow_negative_numbers = true)]
     Calibrate(Box<CalibrateArgs>),
+    /// Measure throughput on a fixed built-in workload (the paper's cases on a speed × height grid).
+    Bench(BenchArgs),
     /// List every vehicle parameter with its unit, default and allowed range.
     Params,
 }
@@ -108,17 +110,17 @@ pub struct RunArgs {
     /// Set any vehicle parameter by name (repeatable), e.g. --set spring_front_n_per_m=60000.
     #[arg(long = "set", value_name = "PARAM=VALUE")]
     pub set: Vec<String>,
-    /// Integration method.
-    #[arg(long, value_enum, default_value = "rk4")]
-    pub integrator: IntegratorArg,
-    /// RK4 step (s).
-    #[arg(long, default_value_t = DEFAULT_DT_S)]
-    pub dt_s: f64,
+    /// Integration method [default: dopri5; rk4 if --dt-s is given].
+    #[arg(long, value_enum)]
+    pub integrator: Option<IntegratorArg>,
+    /// RK4 step (s) [default: 0.005].
+    #[arg(long)]
+    pub dt_s: Option<f64>,
     /// Dormand–Prince relative tolerance.
-    #[arg(long, default_value_t = 1e-7)]
+    #[arg(long, default_value_t = DEFAULT_RTOL)]
     pub rtol: f64,
     /// Dormand–Prince largest step (s).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = DEFAULT_H_MAX_S)]
     pub h_max_s: f64,
     /// Simulated duration (s).
     #[arg(long, default_value_t = 12.0)]
@@ -169,6 +171,23 @@ pub struct SweepArgs {
     /// Runs per part file [default: from the plan size].
     #[arg(long)]
     pub chunk_size: Option<u64>,
+}
+
+/// `rollsweep bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Threads of the parallel pass [default: all cores].
+    #[arg(long, default_value_t = 0, hide_default_value = true)]
+    pub threads: usize,
+    /// Write 100 Hz traces of every run too.
+    #[arg(long)]
+    pub traces: bool,
+    /// Passes per thread count (the median pass of each is reported).
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
+    /// Print the figures as one JSON object.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `rollsweep plan`.
@@ -282,9 +301,19 @@ impl RunArgs {
             let v: f64 = v.trim().parse().map_err(|_| format!("--set {kv}: `{v}` is not a number"))?;
             overrides.push((k.trim().to_string(), v));
         }
-        let method = match self.integrator {
-            IntegratorArg::Rk4 => Method::Rk4 { dt_s: self.dt_s },
-            IntegratorArg::Dopri5 => Method::Dopri5 { rtol: self.rtol, h_max_s: self.h_max_s },
+        let integrator = self.integrator.unwrap_or(if self.dt_s.is_some() {
+            IntegratorArg::Rk4
+        } else {
+            IntegratorArg::Dopri5
+        });
+        let method = match integrator {
+            IntegratorArg::Rk4 => Method::Rk4 { dt_s: self.dt_s.unwrap_or(DEFAULT_DT_S) },
+            IntegratorArg::Dopri5 => {
+                if self.dt_s.is_some() {
+                    return Err("--dt-s is the RK4 step; with --integrator dopri5 use --rtol".into());
+                }
+                Method::Dopri5 { rtol: self.rtol, h_max_s: self.h_max_s }
+            }
         };
         let kinematics = match self.kinematics {
             KinematicsArg::Body => Kinematics::Body,

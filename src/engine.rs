@@ -3,20 +3,20 @@
 //! each chunk as a part file (temporary name, then rename). A chunk is done exactly when
 //! its part exists, so a sweep killed at any moment resumes by computing only the chunks
 //! that have no part. When every chunk is done the parts are compacted, in plan order,
-//! into the final table. Results do not depend on the thread count: every item is a pure
+//! into the final Parquet table. Parts are Arrow IPC files: a Parquet file costs about
+//! 2 ms of fixed overhead to write, an IPC file almost none, and parts are read once. Results do not depend on the thread count: every item is a pure
 //! function of its index, and the final file is written in index order.
 
 use crate::error::{Error, Result};
 use crate::output::manifest::{Manifest, Session, MANIFEST};
-use crate::output::parquet::{read_file, AtomicParquet};
+use crate::output::parquet::AtomicParquet;
 use crate::output::table::TableDef;
 use crate::output::{META_SPEC_HASH, META_SWEEP, META_VERSION, VERSION};
 use crate::sim::Trace;
 use arrow_array::{Array, BooleanArray, RecordBatch, StringArray};
-use rayon::prelude::*;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::sync_channel;
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
@@ -116,7 +116,8 @@ pub struct Report {
     pub found: u64,
     /// Wall time of this invocation (s).
     pub wall_s: f64,
-    /// Time the writer spent encoding and writing (s).
+    /// Time spent on output, summed over threads: encoding parts and traces (workers),
+    /// writing them (writer) and compacting (s).
     pub write_s: f64,
     /// Whether the dataset is complete (false when stopped by `max_chunks`).
     pub complete: bool,
@@ -124,16 +125,37 @@ pub struct Report {
     pub threads: usize,
 }
 
-/// Items per part file when not given: about 256 parts, at most 2 048 items each (16
+/// Items per part file when not given: about 256 parts, of 16 to 2 048 items each (16
 /// when traces are on, as each run carries its time history). Depends on the plan only,
-/// never on the thread count.
+/// never on the thread count, so a resumed sweep cuts its chunks the same way.
 pub fn default_chunk_size(total: u64, traces: bool) -> u64 {
     let cap = if traces { 16 } else { 2048 };
-    total.div_ceil(256).clamp(1, cap)
+    total.div_ceil(256).clamp(16, cap)
 }
 
+/// Extension of part files (Arrow IPC).
+const PART_EXT: &str = ".arrow";
+
 fn part_name(table: &str, chunk: u64) -> String {
-    format!("{table}-{chunk:08}.parquet")
+    format!("{table}-{chunk:08}{PART_EXT}")
+}
+
+/// `batch` as the bytes of an Arrow IPC file.
+fn encode_ipc(batch: &RecordBatch) -> std::result::Result<Vec<u8>, arrow_schema::ArrowError> {
+    let mut w = arrow_ipc::writer::FileWriter::try_new(Vec::new(), &batch.schema())?;
+    w.write(batch)?;
+    w.finish()?;
+    w.into_inner()
+}
+
+/// Reads the batches of an Arrow IPC part.
+fn read_part(path: &Path) -> Result<Vec<RecordBatch>> {
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let reader = arrow_ipc::reader::FileReader::try_new(std::io::BufReader::new(file), None)
+        .map_err(|e| Error::Arrow { path: path.to_path_buf(), source: e })?;
+    reader
+        .collect::<std::result::Result<Vec<_>, _>>()
+        .map_err(|e| Error::Arrow { path: path.to_path_buf(), source: e })
 }
 
 fn trace_name(chunk: u64) -> String {
@@ -154,7 +176,7 @@ fn done_chunks(parts: &Path, table: &str, n_chunks: u64) -> Result<BTreeSet<u64>
         let name = entry.file_name().to_string_lossy().into_owned();
         if let Some(c) = name
             .strip_prefix(&prefix)
-            .and_then(|r| r.strip_suffix(".parquet"))
+            .and_then(|r| r.strip_suffix(PART_EXT))
             .and_then(|n| n.parse::<u64>().ok())
         {
             if c < n_chunks {
@@ -272,6 +294,55 @@ fn count(batch: &RecordBatch) -> Counts {
     Counts { failed: status("failed"), found: status("found"), rollovers }
 }
 
+/// Writes the final table while chunks arrive: each chunk's rows go in as soon as every
+/// earlier chunk is in; later ones wait in a small reorder buffer.
+struct Streamer {
+    writer: Option<AtomicParquet>,
+    pending: BTreeMap<u64, RecordBatch>,
+    next: u64,
+    rows: u64,
+    counts: Counts,
+    error: Option<Error>,
+}
+
+impl Streamer {
+    fn new(dir: &Path, table: &str, schema: arrow_schema::SchemaRef, meta: &[(String, String)]) -> Self {
+        let path = dir.join(format!("{table}.parquet"));
+        let (writer, error) = match AtomicParquet::create(&path, schema, meta) {
+            Ok(w) => (Some(w), None),
+            Err(e) => (None, Some(e)),
+        };
+        Self { writer, pending: BTreeMap::new(), next: 0, rows: 0, counts: Counts::default(), error }
+    }
+
+    fn push(&mut self, chunk: u64, batch: RecordBatch) -> Result<()> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        self.pending.insert(chunk, batch);
+        while let Some(b) = self.pending.remove(&self.next) {
+            let c = count(&b);
+            self.counts.failed += c.failed;
+            self.counts.found += c.found;
+            self.counts.rollovers += c.rollovers;
+            self.rows += b.num_rows() as u64;
+            self.writer.as_mut().expect("writer open").write(&b)?;
+            self.next += 1;
+        }
+        Ok(())
+    }
+
+    /// Closes the table if every chunk went in; otherwise drops it (a later session
+    /// compacts from the parts).
+    fn finish(mut self, n_chunks: u64) -> Result<Option<(u64, Counts)>> {
+        if self.next < n_chunks {
+            return Ok(None);
+        }
+        self.writer.take().expect("writer open").finish()?;
+        Ok(Some((self.rows, self.counts)))
+    }
+}
+
 /// Streams the parts, in chunk order, into the final table; returns its rows and counts.
 fn compact(
     dir: &Path,
@@ -286,7 +357,7 @@ fn compact(
     let (mut rows, mut counts) = (0, Counts::default());
     for c in 0..n_chunks {
         let path = parts.join(part_name(table, c));
-        let (_, batches, _) = read_file(&path)?;
+        let batches = read_part(&path)?;
         for b in &batches {
             let c = count(b);
             counts.failed += c.failed;
@@ -301,26 +372,58 @@ fn compact(
     Ok((rows, counts))
 }
 
-/// Writes one chunk: its traces (if any), then its part, whose appearance marks it done.
-fn write_chunk<J: Job>(
+/// One chunk's files, encoded (by a worker) and ready to be written (by the writer).
+struct Encoded {
+    chunk: u64,
+    items: u64,
+    /// The rows, for streaming into the final table.
+    batch: RecordBatch,
+    /// The part (Arrow IPC).
+    part: Vec<u8>,
+    /// The trace file (Parquet), when traces are on.
+    trace: Option<Vec<u8>>,
+    /// Time spent encoding (s).
+    encode_s: f64,
+}
+
+/// Encodes one chunk's part and traces: pure, so any thread can do it.
+fn encode_chunk<J: Job>(
     job: &J,
     def: &TableDef<J::Row>,
     dir: &Path,
     meta: &[(String, String)],
     chunk: u64,
     items: Vec<Computed<J::Row>>,
-) -> Result<()> {
-    if job.traces() {
+) -> Result<Encoded> {
+    let started = Instant::now();
+    let n = items.len() as u64;
+    let trace = if job.traces() {
         let path = dir.join(TRACES_DIR).join(trace_name(chunk));
         let traced: Vec<(&str, &Trace)> =
             items.iter().filter_map(|c| c.trace.as_ref().map(|(id, t)| (id.as_str(), t))).collect();
         let batch = crate::output::trace::batch(&traced, true, &path)?;
-        crate::output::parquet::write_file(&path, crate::output::trace::schema(true), &[batch], meta)?;
-    }
+        let props = crate::output::parquet::trace_properties(meta);
+        Some(
+            crate::output::parquet::encode(crate::output::trace::schema(true), &[batch], props)
+                .map_err(|e| Error::parquet(&path, e))?,
+        )
+    } else {
+        None
+    };
     let path = dir.join(PARTS_DIR).join(part_name(job.table_name(), chunk));
     let rows: Vec<J::Row> = items.into_iter().map(|c| c.row).collect();
-    let batch = def.batch(&rows).map_err(|e| Error::Arrow { path: path.clone(), source: e })?;
-    crate::output::parquet::write_file(&path, def.schema(), &[batch], meta)
+    let arrow = |e| Error::Arrow { path: path.clone(), source: e };
+    let batch = def.batch(&rows).map_err(arrow)?;
+    let part = encode_ipc(&batch).map_err(arrow)?;
+    Ok(Encoded { chunk, items: n, batch, part, trace, encode_s: started.elapsed().as_secs_f64() })
+}
+
+/// Writes one chunk: its traces (if any), then its part, whose appearance marks it done.
+fn write_chunk(table: &str, dir: &Path, e: &Encoded) -> Result<()> {
+    if let Some(bytes) = &e.trace {
+        crate::output::parquet::write_atomic(&dir.join(TRACES_DIR).join(trace_name(e.chunk)), bytes)?;
+    }
+    crate::output::parquet::write_atomic(&dir.join(PARTS_DIR).join(part_name(table, e.chunk)), &e.part)
 }
 
 /// Runs `job` into `opts.out_dir`, resuming what a previous invocation left.
@@ -410,50 +513,86 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
         message: format!("cannot start {threads} threads: {e}"),
     })?;
     let cancel = AtomicBool::new(false);
-    let (tx, rx) = sync_channel::<(u64, Vec<Computed<J::Row>>)>(2 * threads);
+    let (tx, rx) = sync_channel::<Result<Encoded>>(2 * threads);
     let mut write_s = 0.0;
-    let write_result: Result<()> = std::thread::scope(|s| {
+    // A fresh session computes every chunk, nearly in order: it streams them straight
+    // into the final table instead of compacting the parts afterwards.
+    let stream = done.is_empty() && todo.len() as u64 == n_chunks;
+    let write_result: Result<Option<(u64, Counts)>> = std::thread::scope(|s| {
         let writer = s.spawn(|| {
             let mut first_error = None;
             let mut busy = 0.0;
-            for (chunk, items) in rx {
+            let mut streamer =
+                if stream { Some(Streamer::new(dir, table, def.schema(), &meta)) } else { None };
+            for encoded in rx {
                 if first_error.is_some() {
                     continue; // keep draining so no worker blocks
                 }
-                let n = items.len() as u64;
                 let t = Instant::now();
-                if let Err(e) = write_chunk(job, &def, dir, &meta, chunk, items) {
-                    first_error = Some(e);
-                    cancel.store(true, Ordering::Relaxed);
+                let written = encoded.and_then(|e| {
+                    busy += e.encode_s;
+                    write_chunk(table, dir, &e)?;
+                    if let Some(st) = streamer.as_mut() {
+                        st.push(e.chunk, e.batch)?;
+                    }
+                    Ok(e.items)
+                });
+                match written {
+                    Ok(n) => progress.advance(n),
+                    Err(e) => {
+                        first_error = Some(e);
+                        cancel.store(true, Ordering::Relaxed);
+                    }
                 }
                 busy += t.elapsed().as_secs_f64();
-                progress.advance(n);
             }
-            (first_error, busy)
+            let t = Instant::now();
+            let streamed = match (first_error.is_none(), streamer) {
+                (true, Some(st)) => st.finish(n_chunks),
+                _ => Ok(None),
+            };
+            busy += t.elapsed().as_secs_f64();
+            (first_error.map_or(streamed, Err), busy)
         });
-        pool.install(|| {
-            todo.par_iter().with_max_len(1).for_each_with(tx, |tx, &c| {
-                if cancel.load(Ordering::Relaxed) {
-                    return;
+        // Workers take chunks in plan order from a shared counter, so they finish nearly
+        // in order and the writer's reorder buffer stays a few chunks long.
+        let next = AtomicUsize::new(0);
+        pool.broadcast(|_| {
+            let tx = tx.clone();
+            loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                if i >= todo.len() || cancel.load(Ordering::Relaxed) {
+                    break;
                 }
+                let c = todo[i];
                 let start = c * chunk_size;
                 let items: Vec<_> = (start..start + items_in(c)).map(|i| job.compute(i)).collect();
-                let _ = tx.send((c, items));
-            });
+                if tx.send(encode_chunk(job, &def, dir, &meta, c, items)).is_err() {
+                    break;
+                }
+            }
         });
-        let (err, busy) = writer.join().expect("writer thread does not panic");
+        drop(tx);
+        let (result, busy) = writer.join().expect("writer thread does not panic");
         write_s = busy;
-        err.map_or(Ok(()), Err)
+        result
     });
     progress.end();
-    write_result?;
+    let streamed = write_result?;
 
     let now_done = done_chunks(&dir.join(PARTS_DIR), table, n_chunks)?.len() as u64;
     let complete = already_complete || now_done == n_chunks;
     let mut counts = Counts { failed: manifest.failed, found: manifest.found, rollovers: manifest.rollovers };
     if complete && !already_complete {
         let t = Instant::now();
-        let (rows, c) = compact(dir, table, n_chunks, def.schema(), &meta)?;
+        let (rows, c) = match streamed {
+            Some(done) => {
+                let parts = dir.join(PARTS_DIR);
+                std::fs::remove_dir_all(&parts).map_err(|e| Error::io(&parts, e))?;
+                done
+            }
+            None => compact(dir, table, n_chunks, def.schema(), &meta)?,
+        };
         write_s += t.elapsed().as_secs_f64();
         debug_assert_eq!(rows, total);
         counts = c;

@@ -20,6 +20,7 @@ pub mod scenario;
 pub mod sim;
 
 pub use error::{Error, Result};
+pub mod bench;
 pub mod calibrate;
 pub mod engine;
 pub mod jobs;

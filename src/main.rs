@@ -7,7 +7,9 @@ mod cli;
 
 use anyhow::{Context, Result};
 use clap::Parser;
-use cli::{CalibrateArgs, Cli, Command, CriterionArg, PlanArgs, SimArgs, SweepArgs, ThresholdArgs};
+use cli::{
+    BenchArgs, CalibrateArgs, Cli, Command, CriterionArg, PlanArgs, SimArgs, SweepArgs, ThresholdArgs,
+};
 use rollsweep::output::{self, META_VERSION, VERSION};
 use rollsweep::report::{summary_table, SimReport};
 use rollsweep::scenario::RunDescription;
@@ -32,6 +34,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Plan(args) => plan(args),
         Command::Threshold(args) => threshold(*args),
         Command::Calibrate(args) => calibrate(*args),
+        Command::Bench(args) => bench(args),
         Command::Params => {
             print!("{}", rollsweep::model::params::parameter_table());
             Ok(ExitCode::SUCCESS)
@@ -168,6 +171,16 @@ fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
         }
         Ok(c) => println!("{}", rollsweep::report::calibration_text(&plan, c)),
         Err((_, message)) => anyhow::bail!("calibration failed: {message}"),
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn bench(args: BenchArgs) -> Result<ExitCode> {
+    let report = rollsweep::bench::run(args.threads, args.traces, args.repeat)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", rollsweep::bench::table(&report));
     }
     Ok(ExitCode::SUCCESS)
 }

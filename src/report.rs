@@ -126,7 +126,7 @@ pub fn estimate_line(e: &crate::sweep::estimate::Estimate, threads: usize) -> St
         String::new()
     };
     format!(
-        "estimate: {sims}at most {:.0} rhs evaluations per run, about {} on {threads} threads; \
+        "estimate: {sims}about {:.0} rhs evaluations per run, about {} on {threads} threads; \
          the table at most {} before compression{}",
         e.rhs_per_run,
         human_seconds(e.wall_s),

@@ -145,3 +145,29 @@ fn a_steering_table_drives_the_run() {
     let b: serde_json::Value = serde_json::from_slice(&preset.stdout).unwrap();
     assert_eq!(a["peak_roll_deg"], b["peak_roll_deg"]);
 }
+
+#[test]
+fn bench_reports_the_documented_figures() {
+    let out = rollsweep(&["bench", "--json", "--repeat", "1", "--threads", "2"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "runs_per_s",
+        "rtf_per_core",
+        "rhs_per_run",
+        "ns_per_rhs",
+        "parallel_efficiency",
+        "write_share",
+        "peak_rss_mb",
+        "threads",
+    ] {
+        assert!(v[key].as_f64().is_some_and(|x| x > 0.0), "{key}: {}", v[key]);
+    }
+    assert_eq!(v["threads"], 2);
+    assert_eq!(v["workload"]["runs"], 1380);
+    assert!(v["workload"]["description"].as_str().unwrap().contains("paper cases 1-3"));
+    // Not a speed assertion: the figures must merely be consistent with each other.
+    let rhs = v["rhs_per_run"].as_f64().unwrap();
+    assert!((500.0..10_000.0).contains(&rhs), "{rhs}");
+    assert!(v["write_share"].as_f64().unwrap() < 1.0);
+}

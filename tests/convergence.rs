@@ -1,6 +1,7 @@
-//! The convergence study behind the default RK4 step: at `DEFAULT_DT_S`, peak roll and
-//! peak |RI| of every paper case at 60 and 85 km/h lie within 1e-6 relative of the
-//! solution at a sixteenth of that step.
+//! The convergence studies behind the integrators' defaults: at `DEFAULT_DT_S`, RK4's peak
+//! roll and peak |RI| of every paper case at 60 and 85 km/h lie within 1e-6 relative of
+//! the solution at a sixteenth of that step; and the default integrator (Dormand–Prince
+//! at `DEFAULT_RTOL`) lies within 1e-6 of RK4 at 0.1 ms.
 
 use rollsweep::integrate::Method;
 use rollsweep::model::manoeuvre::Manoeuvre;
@@ -48,4 +49,34 @@ fn twice_the_default_step_is_not_enough() {
     let fine = peaks(&m, 85.0, 2.0 * DEFAULT_DT_S / 16.0);
     let rel = (coarse.peak_ri - fine.peak_ri).abs() / fine.peak_ri;
     assert!(rel > 1e-6, "{rel:e}");
+}
+
+#[test]
+fn default_integrator_matches_a_fine_rk4_solution() {
+    // The default (Dormand–Prince, rtol 1e-6) against RK4 at 0.1 ms: peak roll, peak |RI|
+    // and rollover time within 1e-6 relative (the performance target asks for 1e-5).
+    let cases = [
+        (Manoeuvre::Case1 { amplitude_rad: CASE1_AMPLITUDE_DEG.to_radians() }, 0.55),
+        (Manoeuvre::Case2 { amplitude_rad: CASE2_AMPLITUDE_DEG.to_radians() }, 0.55),
+        (Manoeuvre::Case3 { amplitude_rad: CASE3_AMPLITUDE_DEG.to_radians() }, 0.55),
+        (Manoeuvre::Case2 { amplitude_rad: 8f64.to_radians() }, 0.9),
+    ];
+    for (m, h) in &cases {
+        for v in [60.0, 85.0] {
+            let run = |config: SimConfig| {
+                let vehicle = VehicleParams { height_m: *h, ..Default::default() };
+                simulate(&RunInput { vehicle, manoeuvre: m.clone(), speed_kmh: v, config }).unwrap().summary
+            };
+            let default = run(SimConfig::default());
+            let fine = run(SimConfig { method: Method::Rk4 { dt_s: 1e-4 }, ..Default::default() });
+            let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+            assert!(rel(default.peak_roll_deg, fine.peak_roll_deg) < 1e-6, "{} {v} h={h}: roll", m.kind());
+            assert!(rel(default.peak_ri, fine.peak_ri) < 1e-6, "{} {v} h={h}: RI", m.kind());
+            assert_eq!(default.rollover, fine.rollover);
+            if let (Some(a), Some(b)) = (default.rollover_time_s, fine.rollover_time_s) {
+                assert!((a - b).abs() < 1e-6, "rollover at {a} vs {b}");
+            }
+            assert!(default.rhs_evals < fine.rhs_evals / 100);
+        }
+    }
 }

@@ -76,6 +76,9 @@ fn straight_running_stays_straight() {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(12))]
+    /// The model is mirror-symmetric. Tested at a fixed step, where mirrored runs take the
+    /// same steps and agree to rounding; adaptive steps may differ between the two runs
+    /// (rounding in the left/right sums touches the error estimate), within tolerance.
     #[test]
     fn mirror_symmetry(amp in 0.5f64..9.0, speed in 40.0f64..110.0, h in 0.4f64..1.0, case in 0usize..3) {
         let make = |a: f64| match case {
@@ -84,18 +87,24 @@ proptest! {
             _ => Manoeuvre::Case3 { amplitude_rad: deg(a) },
         };
         let vehicle = VehicleParams { height_m: h, ..Default::default() };
-        let cfg = SimConfig { trace_rate_hz: Some(20.0), ..Default::default() };
-        let left = run_with(make(amp), speed, vehicle, cfg);
-        let right = run_with(make(-amp), speed, vehicle, cfg);
-        let (tl, tr) = (left.trace.unwrap(), right.trace.unwrap());
-        prop_assert_eq!(tl.len(), tr.len());
-        for name in ["roll_deg", "ri", "ltr_front", "yaw_rate_deg_s", "ay_g", "y_m"] {
-            for (a, b) in tl.column(name).unwrap().iter().zip(tr.column(name).unwrap()) {
-                prop_assert!((a + b).abs() <= 1e-9 * a.abs().max(1e-3), "{} {} {}", name, a, b);
+        // Fixed step: agreement to rounding, relative to each signal. Adaptive: to the
+        // integration tolerance, relative to each signal or absolute in its unit (deg, g,
+        // RI) for small signals, since the wheel states' tolerance is near-absolute.
+        for (method, tol, floor) in [(Method::Rk4 { dt_s: 0.005 }, 1e-9, 1e-3), (rollsweep::sim::DEFAULT_METHOD, 1e-5, 1.0)] {
+            let cfg = SimConfig { trace_rate_hz: Some(20.0), method, ..Default::default() };
+            let left = run_with(make(amp), speed, vehicle, cfg);
+            let right = run_with(make(-amp), speed, vehicle, cfg);
+            let (tl, tr) = (left.trace.unwrap(), right.trace.unwrap());
+            prop_assert_eq!(tl.len(), tr.len());
+            for name in ["roll_deg", "ri", "ltr_front", "yaw_rate_deg_s", "ay_g", "y_m"] {
+                let scale = tl.column(name).unwrap().iter().fold(0.0_f64, |m, x| m.max(x.abs())).max(floor);
+                for (a, b) in tl.column(name).unwrap().iter().zip(tr.column(name).unwrap()) {
+                    prop_assert!((a + b).abs() <= tol * scale, "{:?} {} {} {}", method, name, a, b);
+                }
             }
+            prop_assert!((left.summary.peak_roll_deg - right.summary.peak_roll_deg).abs() <= tol * left.summary.peak_roll_deg);
+            prop_assert_eq!(left.summary.rollover, right.summary.rollover);
         }
-        prop_assert!((left.summary.peak_roll_deg - right.summary.peak_roll_deg).abs() <= 1e-9 * left.summary.peak_roll_deg);
-        prop_assert_eq!(left.summary.rollover, right.summary.rollover);
     }
 }
 

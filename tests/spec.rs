@@ -238,8 +238,16 @@ fn oversized_grids_are_refused_with_their_count() {
 fn integrator_settings_must_fit_the_integrator() {
     let e = error(&format!("{HEAD}[sim]\nintegrator = \"dopri5\"\ndt_s = 0.01\n"));
     assert!(e.contains("`sim.dt_s`: does not apply to integrator dopri5 (use rtol)"), "{e}");
-    let e = error(&format!("{HEAD}[[axis]]\nparam = \"rtol\"\nvalues = [1e-6]\n"));
+    let e = error(&format!("{HEAD}[[axis]]\nparam = \"dt_s\"\nvalues = [0.01]\n"));
+    assert!(e.contains("a `dt_s` axis needs sim.integrator = \"rk4\""), "{e}");
+    let e = error(&format!("{HEAD}[sim]\ndt_s = 0.005\n[[axis]]\nparam = \"rtol\"\nvalues = [1e-6]\n"));
     assert!(e.contains("an `rtol` axis needs sim.integrator = \"dopri5\""), "{e}");
+    // `dt_s` alone selects RK4; nothing alone selects Dormand–Prince.
+    assert!(matches!(
+        load(&format!("{HEAD}[sim]\ndt_s = 0.005\n")).unwrap().base.config.method,
+        rollsweep::integrate::Method::Rk4 { .. }
+    ));
+    assert!(matches!(load(HEAD).unwrap().base.config.method, rollsweep::integrate::Method::Dopri5 { .. }));
     let e = error("name = \"t\"\n[manoeuvre]\nkind = \"sine\"\n");
     assert!(e.contains("`manoeuvre.amplitude_deg`: is required for manoeuvre sine"), "{e}");
 }

@@ -144,7 +144,12 @@ fn an_interrupted_sweep_resumes_to_the_same_result() {
     let second = run_lib(&spec, &split, 1, None);
     assert!(second.complete);
     assert_eq!((second.resumed, second.computed), (15, 25));
-    assert_eq!(table(&whole.join("runs.parquet")), table(&split.join("runs.parquet")));
+    // The uninterrupted sweep streamed its table; the resumed one compacted its parts:
+    // the files are the same, byte for byte.
+    assert_eq!(
+        std::fs::read(whole.join("runs.parquet")).unwrap(),
+        std::fs::read(split.join("runs.parquet")).unwrap()
+    );
     let third = run_lib(&spec, &split, 2, None);
     assert_eq!(third.computed, 0, "a complete sweep computes nothing");
 }

@@ -144,7 +144,7 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
         for i in 0..N {
             err[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
         }
-        out.err = self.norm(&err, y, &out.y1);
+        out.err = self.norm(&err, y, &out.y1) / sys.tolerance_factor();
         if !out.err.is_finite() {
             out.err = f64::INFINITY;
         }

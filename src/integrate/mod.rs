@@ -80,6 +80,12 @@ pub trait OdeSystem<const N: usize> {
         None
     }
 
+    /// A factor on the adaptive tolerance now (1 = as set): a system can ask for more
+    /// accuracy in a phase whose outcome is sensitive, such as a wheel in the air.
+    fn tolerance_factor(&self) -> f64 {
+        1.0
+    }
+
     /// Typical magnitude of each component for the adaptive error norm; 0 leaves a
     /// component out (pure integrals such as the path, which feed nothing back).
     fn error_scale(&self) -> [f64; N] {

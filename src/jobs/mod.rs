@@ -10,26 +10,23 @@ use crate::model::params::{VehicleParams, FIELDS};
 use crate::model::steady::{static_measures, StaticMeasures};
 use crate::sweep::plan::{Plan, Study};
 use std::collections::HashMap;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// Static measures by vehicle: a sweep over speed and amplitude has one vehicle, so the
-/// equilibrium solves run once, not once per run. A pure function behind a lock, so the
-/// results do not depend on which thread fills it.
+/// equilibrium solves (about 0.6 ms) run once, not once per run. Each entry is computed
+/// by the first thread that asks; others asking meanwhile wait for it instead of
+/// solving it again. A pure function, so the results do not depend on which thread.
 #[derive(Default)]
 pub struct StaticCache {
-    map: Mutex<HashMap<Vec<u64>, StaticMeasures>>,
+    map: Mutex<HashMap<Vec<u64>, Arc<OnceLock<StaticMeasures>>>>,
 }
 
 impl StaticCache {
     /// The static measures of `p`.
     pub fn get(&self, p: &VehicleParams) -> StaticMeasures {
         let key: Vec<u64> = FIELDS.iter().map(|f| f.get(p).to_bits()).collect();
-        if let Some(s) = self.map.lock().expect("cache lock").get(&key) {
-            return *s;
-        }
-        let s = static_measures(p);
-        self.map.lock().expect("cache lock").insert(key, s);
-        s
+        let entry = self.map.lock().expect("cache lock").entry(key).or_default().clone();
+        *entry.get_or_init(|| static_measures(p))
     }
 }
 

@@ -31,12 +31,49 @@ pub const ROW_GROUP_ROWS: usize = 65_536;
 
 /// zstd-compressed writer properties carrying `metadata` as key-value metadata.
 pub fn properties(metadata: &[(String, String)]) -> WriterProperties {
+    builder(metadata).build()
+}
+
+fn builder(metadata: &[(String, String)]) -> parquet::file::properties::WriterPropertiesBuilder {
     let kv = metadata.iter().map(|(k, v)| KeyValue::new(k.clone(), v.clone())).collect();
     WriterProperties::builder()
         .set_compression(Compression::ZSTD(ZstdLevel::try_new(3).expect("zstd level 3 is valid")))
         .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
         .set_key_value_metadata(Some(kv))
+}
+
+/// Properties for time histories: zstd level 1, and dictionary encoding only for
+/// `run_id`. Sampled floats are nearly all distinct, so a dictionary would hash every
+/// value for nothing; level 1 encodes them about twice as fast as level 3 (measured
+/// files a few percent larger).
+pub fn trace_properties(metadata: &[(String, String)]) -> WriterProperties {
+    builder(metadata)
+        .set_compression(Compression::ZSTD(ZstdLevel::try_new(1).expect("zstd level 1 is valid")))
+        .set_dictionary_enabled(false)
+        .set_column_dictionary_enabled(parquet::schema::types::ColumnPath::from("run_id"), true)
         .build()
+}
+
+/// A whole Parquet file in memory: output as a pure function of its batches, so it can
+/// be encoded on any thread and written by one.
+pub fn encode(
+    schema: SchemaRef,
+    batches: &[RecordBatch],
+    props: WriterProperties,
+) -> std::result::Result<Vec<u8>, parquet::errors::ParquetError> {
+    let mut w = ArrowWriter::try_new(Vec::new(), schema, Some(props))?;
+    for b in batches {
+        w.write(b)?;
+    }
+    w.into_inner()
+}
+
+/// Writes `bytes` to `path` under a temporary name, then renames it into place.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }
 
 /// A Parquet file being written under a temporary name, renamed into place on `finish`.

@@ -142,6 +142,12 @@ impl Loads<'_> {
     #[inline]
     fn indices(&self, zu: [f64; 4], zu_d: [f64; 4]) -> ([f64; 3], [f64; 3]) {
         let (f, fd) = self.fz(zu, zu_d);
+        Self::indices_of(&f, &fd)
+    }
+
+    /// [RI, LTR_front, LTR_rear] and their rates from loads and load rates.
+    #[inline]
+    fn indices_of(f: &[f64; 4], fd: &[f64; 4]) -> ([f64; 3], [f64; 3]) {
         let (ri, ri_d) = Self::ratio(f[0] + f[2], f[1] + f[3], fd[0] + fd[2], fd[1] + fd[3]);
         let (lf, lf_d) = Self::ratio(f[0], f[1], fd[0], fd[1]);
         let (lr, lr_d) = Self::ratio(f[2], f[3], fd[2], fd[3]);
@@ -268,26 +274,27 @@ impl<'a> Tracker<'a> {
         (summary, self.trace.map(TraceRecorder::finish))
     }
 
-    fn offer_point(&mut self, t: f64, y: &State) {
+    /// Offers the values at a step end; returns the load indices' rates there.
+    fn offer_point(&mut self, t: f64, y: &State) -> [f64; 3] {
         self.roll.offer(t, y[ix::PHI]);
         self.yaw_rate.offer(t, y[ix::R]);
         self.vy.offer(t, y[ix::VY]);
         let (zu, zu_d) = Loads::wheels_of(y);
-        let (idx, rates) = self.loads.indices(zu, zu_d);
+        let (fz, fz_d) = self.loads.fz(zu, zu_d);
+        let (idx, rates) = Loads::indices_of(&fz, &fz_d);
         for (p, q) in self.indices.iter_mut().zip(idx) {
             p.offer(t, q);
         }
-        self.index_rates = rates;
-        let (fz, _) = self.loads.fz(zu, zu_d);
         for (m, f) in self.min_fz.iter_mut().zip(fz) {
             *m = m.min(f);
         }
+        rates
     }
 }
 
 impl<'a> Observer<N_STATES, RunSystem<'a>> for Tracker<'a> {
     fn start(&mut self, sys: &RunSystem<'a>, t: f64, y: &State, _f: &State, aux: &Aux) {
-        self.offer_point(t, y);
+        self.index_rates = self.offer_point(t, y);
         self.ay_hist[1] = (t, aux.ay_m_per_s2);
         self.ay.offer(t, aux.ay_m_per_s2);
         if let Some(tr) = &mut self.trace {
@@ -327,8 +334,8 @@ impl<'a> Observer<N_STATES, RunSystem<'a>> for Tracker<'a> {
         );
 
         let rates0 = self.index_rates;
-        let (zu1, zu_d1) = Loads::wheels_of(s.y1);
-        let (_, rates1) = self.loads.indices(zu1, zu_d1);
+        let rates1 = self.offer_point(t1, s.y1);
+        self.index_rates = rates1;
         for j in 0..3 {
             let loads = &self.loads;
             Self::refine(
@@ -359,7 +366,6 @@ impl<'a> Observer<N_STATES, RunSystem<'a>> for Tracker<'a> {
             }
         }
 
-        self.offer_point(t1, s.y1);
         self.offer_ay(t1, s.aux1.ay_m_per_s2);
         if let Some(tr) = &mut self.trace {
             tr.record_step(sys, s);

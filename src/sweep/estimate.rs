@@ -6,16 +6,17 @@ use crate::integrate::Method;
 use crate::model::vehicle::{ix, Kinematics, Vehicle, N_STATES};
 use std::time::Instant;
 
-/// Dormand–Prince evaluations per simulated second at rtol = 1e-7, measured on the paper's
-/// cases (about 2 600 per 12 s run); scales as rtol^(−1/5).
-const DOPRI5_EVALS_PER_S_AT_1E7: f64 = 220.0;
+/// Dormand–Prince evaluations per simulated second at rtol = 1e-6, measured on the paper's
+/// cases (about 2 200 per 12 s run); grows about as rtol^(−1/7) (the steps are mostly
+/// limited by stability, not error).
+const DOPRI5_EVALS_PER_S_AT_1E6: f64 = 185.0;
 
 /// An estimate of a plan's cost.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate {
     /// Simulations per item: 1 for runs, the scan and bisection steps for a search.
     pub sims_per_item: f64,
-    /// Right-hand-side evaluations per run (upper bound: runs that roll over stop early).
+    /// Right-hand-side evaluations per run (runs that roll over stop early).
     pub rhs_per_run: f64,
     /// Wall time on `threads` threads (s).
     pub wall_s: f64,
@@ -47,7 +48,10 @@ pub fn estimate(plan: &Plan, threads: usize, ns_per_rhs: f64) -> Estimate {
     let c = &plan.base.config;
     let mut rhs_per_run = match c.method {
         Method::Rk4 { dt_s } => 4.0 * c.t_end_s / dt_s,
-        Method::Dopri5 { rtol, .. } => DOPRI5_EVALS_PER_S_AT_1E7 * c.t_end_s * (1e-7 / rtol).powf(0.2),
+        // Plus the start and the manoeuvre, where steps are held by accuracy (~150).
+        Method::Dopri5 { rtol, .. } => {
+            (150.0 + DOPRI5_EVALS_PER_S_AT_1E6 * c.t_end_s) * (1e-6 / rtol).powf(1.0 / 7.0)
+        }
     };
     let samples = c.trace_rate_hz.map_or(0.0, |r| c.t_end_s * r + 1.0);
     rhs_per_run += samples; // each trace sample off the step grid costs one evaluation

@@ -181,9 +181,12 @@ fn config(spec: &SpecFile, problems: &mut Vec<Problem>) -> SimConfig {
     };
     let t_end_s = check("t_end_s", s.t_end_s, 12.0, params::Allowed::AboveUpTo(0.0, 3600.0));
     let dt_s = check("dt_s", s.dt_s, DEFAULT_DT_S, params::Allowed::AboveUpTo(0.0, 0.1));
-    let rtol = check("rtol", s.rtol, 1e-7, params::Allowed::Between(1e-14, 1e-2));
-    let h_max_s = check("h_max_s", s.h_max_s, 0.1, params::Allowed::AboveUpTo(0.0, 1.0));
-    let method = match s.integrator.as_deref().unwrap_or("rk4") {
+    let rtol = check("rtol", s.rtol, crate::sim::DEFAULT_RTOL, params::Allowed::Between(1e-14, 1e-2));
+    let h_max_s =
+        check("h_max_s", s.h_max_s, crate::sim::DEFAULT_H_MAX_S, params::Allowed::AboveUpTo(0.0, 1.0));
+    // Dormand–Prince unless a step is given; `dt_s` alone means RK4.
+    let default = if s.dt_s.is_some() { "rk4" } else { "dopri5" };
+    let method = match s.integrator.as_deref().unwrap_or(default) {
         "rk4" => {
             for (k, set) in [("rtol", s.rtol.is_some()), ("h_max_s", s.h_max_s.is_some())] {
                 if set {

@@ -1,0 +1,214 @@
+//! `rollsweep bench`: a fixed, built-in workload — the paper's model, 12 s runs of its three
+//! cases over a speed × height grid — run through the real engine (Parquet output and
+//! all) at one thread and at N, reporting throughput, real-time factor, cost per
+//! right-hand-side evaluation, parallel efficiency, the writer's share and peak memory.
+
+use crate::engine::{Options, Quiet, Report};
+use crate::error::{Error, Result};
+use crate::jobs::run_plan;
+use crate::output::parquet::read_file;
+use crate::sweep::estimate::measure_ns_per_rhs;
+use crate::sweep::plan::Plan;
+use arrow_array::{Array, Float64Array, UInt64Array};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// The workload: cases 1–3 (calibrated) × 40…135 km/h × h 0.45…1.00 m, 1 380 runs of 12 s.
+pub const WORKLOAD: &str = r#"
+name = "bench"
+description = "paper cases 1-3 x speed 40..135 km/h step 5 x h 0.45..1.00 m step 0.025, 12 s runs"
+[manoeuvre]
+kind = "case1"
+[[axis]]
+param = "manoeuvre"
+values = ["case1", "case2", "case3"]
+[[axis]]
+param = "speed_kmh"
+start = 40
+stop = 135
+step = 5
+[[axis]]
+param = "height_m"
+start = 0.45
+stop = 1.00
+step = 0.025
+"#;
+
+/// The benchmark's figures (JSON keys as in the README).
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    /// What was run.
+    pub workload: Workload,
+    /// Threads of the parallel pass.
+    pub threads: usize,
+    /// Passes per thread count; the figures are from the median pass of each.
+    pub repeat: usize,
+    /// Runs per second on `threads` threads (wall clock, output included).
+    pub runs_per_s: f64,
+    /// Runs per second on one thread.
+    pub runs_per_s_1_thread: f64,
+    /// Simulated seconds per wall second per core (one-thread pass).
+    pub rtf_per_core: f64,
+    /// Mean right-hand-side evaluations per run.
+    pub rhs_per_run: f64,
+    /// Wall time per evaluation on one thread, integrator and output included (ns).
+    pub ns_per_rhs: f64,
+    /// Time of the bare right-hand side alone (ns).
+    pub ns_per_rhs_kernel: f64,
+    /// Throughput on `threads` threads over `threads` × the one-thread throughput.
+    pub parallel_efficiency: f64,
+    /// Share of the parallel pass's capacity (wall time × threads) spent on output:
+    /// encoding, writing and compacting, summed over threads.
+    pub write_share: f64,
+    /// Peak resident memory of the process (MB).
+    pub peak_rss_mb: f64,
+}
+
+/// The workload's description.
+#[derive(Debug, Clone, Serialize)]
+pub struct Workload {
+    /// In words.
+    pub description: String,
+    /// Runs.
+    pub runs: u64,
+    /// Simulated seconds summed over the runs (runs that roll over stop early).
+    pub simulated_s: f64,
+    /// Integrator.
+    pub integrator: String,
+    /// Traces on (100 Hz) or off.
+    pub traces: bool,
+}
+
+/// Peak resident set size of this process (MB), from /proc (0 where unavailable).
+pub fn peak_rss_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("VmHWM:")).map(|l| l.to_string()))
+        .and_then(|l| l.split_whitespace().nth(1).and_then(|kb| kb.parse::<f64>().ok()))
+        .map_or(0.0, |kb| kb / 1024.0)
+}
+
+/// The workload's plan, with traces at 100 Hz if asked.
+pub fn workload_plan(traces: bool) -> Result<Plan> {
+    let text = if traces {
+        format!("{WORKLOAD}[trace]\nenabled = true\nrate_hz = 100\n")
+    } else {
+        WORKLOAD.to_string()
+    };
+    let path = Path::new("<built-in bench workload>");
+    let (spec, table) = crate::sweep::parse(path, &text)?;
+    Plan::from_spec(&spec, table, u64::MAX).map_err(|_| Error::Dataset {
+        path: path.to_path_buf(),
+        message: "the built-in workload does not validate (a bug)".into(),
+    })
+}
+
+fn scratch_dir(tag: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("rollsweep-bench-{}-{tag}", std::process::id()))
+}
+
+fn pass(plan: &Plan, threads: usize, tag: &str) -> Result<(Report, f64, u64)> {
+    let dir = scratch_dir(tag);
+    let _ = std::fs::remove_dir_all(&dir);
+    let opts = Options { out_dir: dir.clone(), threads, overwrite: true, chunk_size: None, max_chunks: None };
+    let report = run_plan(plan, "<bench>", WORKLOAD, &opts, &Quiet)?;
+    let (_, batches, _) = read_file(&dir.join("runs.parquet"))?;
+    let (mut simulated, mut evals) = (0.0, 0u64);
+    for b in &batches {
+        let t =
+            b.column_by_name("t_final_s").and_then(|c| c.as_any().downcast_ref::<Float64Array>().cloned());
+        let e = b.column_by_name("rhs_evals").and_then(|c| c.as_any().downcast_ref::<UInt64Array>().cloned());
+        if let (Some(t), Some(e)) = (t, e) {
+            simulated += t.iter().flatten().sum::<f64>();
+            evals += e.iter().flatten().sum::<u64>();
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok((report, simulated, evals))
+}
+
+/// The pass with the median wall time of `repeat` passes (machines here are shared and
+/// noisy; the median of each keeps the ratio between them honest).
+fn median_pass(plan: &Plan, threads: usize, repeat: usize, tag: &str) -> Result<(Report, f64, u64)> {
+    let mut passes =
+        (0..repeat.max(1)).map(|i| pass(plan, threads, &format!("{tag}-{i}"))).collect::<Result<Vec<_>>>()?;
+    passes.sort_by(|a, b| a.0.wall_s.total_cmp(&b.0.wall_s));
+    Ok(passes.swap_remove(passes.len() / 2))
+}
+
+/// Runs the benchmark on one thread and on `threads`, `repeat` passes each.
+pub fn run(threads: usize, traces: bool, repeat: usize) -> Result<BenchReport> {
+    let plan = workload_plan(traces)?;
+    let threads =
+        if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
+    let (one, simulated, evals) = median_pass(&plan, 1, repeat, "1")?;
+    let (many, _, _) = median_pass(&plan, threads, repeat, "n")?;
+    let runs = plan.total as f64;
+    let integrator = match plan.base.config.method {
+        crate::integrate::Method::Rk4 { dt_s } => format!("rk4, dt = {dt_s} s"),
+        crate::integrate::Method::Dopri5 { rtol, h_max_s } => {
+            format!("dopri5, rtol = {rtol:e}, h_max = {h_max_s} s")
+        }
+    };
+    let rate_1 = runs / one.wall_s;
+    let rate_n = runs / many.wall_s;
+    Ok(BenchReport {
+        workload: Workload {
+            description: plan.description.clone().unwrap_or_default(),
+            runs: plan.total,
+            simulated_s: simulated,
+            integrator,
+            traces,
+        },
+        threads,
+        repeat,
+        runs_per_s: rate_n,
+        runs_per_s_1_thread: rate_1,
+        rtf_per_core: simulated / one.wall_s,
+        rhs_per_run: evals as f64 / runs,
+        ns_per_rhs: one.wall_s * 1e9 / evals as f64,
+        ns_per_rhs_kernel: measure_ns_per_rhs(),
+        parallel_efficiency: rate_n / (threads as f64 * rate_1),
+        write_share: many.write_s / (many.wall_s * threads as f64),
+        peak_rss_mb: peak_rss_mb(),
+    })
+}
+
+/// The benchmark as a table.
+pub fn table(r: &BenchReport) -> String {
+    let rows: [(&str, String); 9] = [
+        (
+            "workload",
+            format!(
+                "{} ({} runs, {:.0} simulated s)",
+                r.workload.description, r.workload.runs, r.workload.simulated_s
+            ),
+        ),
+        (
+            "integrator",
+            format!(
+                "{}{}",
+                r.workload.integrator,
+                if r.workload.traces { ", traces at 100 Hz" } else { ", traces off" }
+            ),
+        ),
+        (
+            "runs/s",
+            format!("{:.0} on {} threads, {:.0} on 1", r.runs_per_s, r.threads, r.runs_per_s_1_thread),
+        ),
+        ("real-time factor per core", format!("{:.0}x", r.rtf_per_core)),
+        ("rhs evaluations per run", format!("{:.0}", r.rhs_per_run)),
+        (
+            "ns per evaluation",
+            format!("{:.0} (the bare right-hand side: {:.0})", r.ns_per_rhs, r.ns_per_rhs_kernel),
+        ),
+        ("parallel efficiency", format!("{:.1} % at {} threads", 100.0 * r.parallel_efficiency, r.threads)),
+        ("writing output", format!("{:.2} % of wall time", 100.0 * r.write_share)),
+        ("peak memory", format!("{:.1} MB", r.peak_rss_mb)),
+    ];
+    let mut out = String::new();
+    for (k, v) in &rows {
+        out.push_str(&format!("{k:<28} {v}\n"));
+    }
+    out
+}
