@@ -25,8 +25,8 @@ count = 10
 "#;
 
 fn plan() -> Plan {
-    let (spec, table) = rollsweep::sweep::parse(std::path::Path::new("bench1000.toml"), SPEC).unwrap();
-    Plan::from_spec(&spec, table, u64::MAX).unwrap()
+    let (spec, inputs) = rollsweep::sweep::parse(std::path::Path::new("bench1000.toml"), SPEC).unwrap();
+    Plan::from_spec(&spec, inputs, u64::MAX).unwrap()
 }
 
 fn throughput(c: &mut Criterion) {

@@ -96,8 +96,8 @@ pub fn workload_plan(traces: bool) -> Result<Plan> {
         WORKLOAD.to_string()
     };
     let path = Path::new("<built-in bench workload>");
-    let (spec, table) = crate::sweep::parse(path, &text)?;
-    Plan::from_spec(&spec, table, u64::MAX).map_err(|_| Error::Dataset {
+    let (spec, inputs) = crate::sweep::parse(path, &text)?;
+    Plan::from_spec(&spec, inputs, u64::MAX).map_err(|_| Error::Dataset {
         path: path.to_path_buf(),
         message: "the built-in workload does not validate (a bug)".into(),
     })

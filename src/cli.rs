@@ -37,6 +37,12 @@ pub enum Command {
     Bench(BenchArgs),
     /// List every vehicle parameter with its unit, default and allowed range.
     Params,
+    /// List the vehicle library with mass, track, h_cg, SSF and steady-state limits.
+    Vehicles {
+        /// Print as JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 /// Steering input kinds selectable with `--manoeuvre`.
@@ -95,6 +101,9 @@ pub struct RunArgs {
     /// CSV steering table for --manoeuvre table (columns t_s, delta_deg).
     #[arg(long)]
     pub table: Option<PathBuf>,
+    /// The vehicle: paper_sedan (default), ford_escort, bmw_320i, vw_vanagon, or a .toml file.
+    #[arg(long)]
+    pub vehicle: Option<String>,
     /// Forward speed (km/h).
     #[arg(long, default_value_t = 60.0)]
     pub speed_kmh: f64,
@@ -320,6 +329,7 @@ impl RunArgs {
             KinematicsArg::Paper => Kinematics::Paper,
         };
         Ok(RunRequest {
+            vehicle: self.vehicle.clone(),
             manoeuvre,
             speed_kmh: self.speed_kmh,
             overrides,

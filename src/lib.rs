@@ -28,3 +28,4 @@ pub mod progress;
 pub mod report;
 pub mod sweep;
 pub mod threshold;
+pub mod vehicles;

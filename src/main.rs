@@ -35,6 +35,15 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Threshold(args) => threshold(*args),
         Command::Calibrate(args) => calibrate(*args),
         Command::Bench(args) => bench(args),
+        Command::Vehicles { json } => {
+            let rows = rollsweep::vehicles::library_summary();
+            if json {
+                println!("{}", serde_json::to_string_pretty(&rows)?);
+            } else {
+                print!("{}", rollsweep::vehicles::summary_table(&rows));
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Params => {
             print!("{}", rollsweep::model::params::parameter_table());
             Ok(ExitCode::SUCCESS)
@@ -46,9 +55,10 @@ fn sim(args: SimArgs) -> Result<ExitCode> {
     let rate = args.trace.as_ref().map(|_| args.trace_rate_hz);
     let request = args.run.request(rate).map_err(anyhow::Error::msg)?;
     let input = request.resolve("command line")?;
+    let vehicle = request.vehicle.as_deref().unwrap_or("paper_sedan");
     let out = simulate(&input).context("simulation failed")?;
     if let (Some(path), Some(trace)) = (&args.trace, &out.trace) {
-        let description = serde_json::to_string(&RunDescription::of(&input))?;
+        let description = serde_json::to_string(&RunDescription::of(&input, vehicle))?;
         let meta =
             [(META_VERSION.to_string(), VERSION.to_string()), ("rollsweep.run".to_string(), description)];
         output::trace::write_single(path, trace, &meta)?;
@@ -57,10 +67,10 @@ fn sim(args: SimArgs) -> Result<ExitCode> {
         }
     }
     if args.json {
-        let report = SimReport { summary: &out.summary, input: RunDescription::of(&input) };
+        let report = SimReport { summary: &out.summary, input: RunDescription::of(&input, vehicle) };
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{}", summary_table(&input, &out.summary));
+        print!("{}", summary_table(&input, vehicle, &out.summary));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -115,18 +125,26 @@ fn plan(args: PlanArgs) -> Result<ExitCode> {
 /// The one-run spec of `run`, validated first as a run so its errors name the flags.
 fn single_spec(
     run: &cli::RunArgs,
-) -> Result<(rollsweep::sweep::spec::SpecFile, Option<rollsweep::model::manoeuvre::SteerTable>)> {
+) -> Result<(rollsweep::sweep::spec::SpecFile, rollsweep::sweep::plan::Inputs)> {
     let request = run.request(None).map_err(anyhow::Error::msg)?;
     let input = request.resolve("command line")?;
     let table = match &input.manoeuvre {
         rollsweep::model::manoeuvre::Manoeuvre::Table(t) => Some(t.clone()),
         _ => None,
     };
-    Ok((rollsweep::sweep::spec::SpecFile::single("cli", &request), table))
+    let mut vehicle_files = std::collections::BTreeMap::new();
+    if let Some(reference) = request.vehicle.as_ref().filter(|r| rollsweep::vehicles::is_file(r)) {
+        let file = rollsweep::vehicles::resolve(reference, std::path::Path::new("."))?;
+        vehicle_files.insert(reference.clone(), file.params);
+    }
+    Ok((
+        rollsweep::sweep::spec::SpecFile::single("cli", &request),
+        rollsweep::sweep::plan::Inputs { table, vehicle_files },
+    ))
 }
 
 fn threshold(args: ThresholdArgs) -> Result<ExitCode> {
-    let (mut spec, table) = single_spec(&args.run)?;
+    let (mut spec, inputs) = single_spec(&args.run)?;
     let (lo, hi) = (args.range[0], args.range[1]);
     let criterion = match (args.criterion, args.ri_at_least) {
         (CriterionArg::Rollover, Some(_)) | (CriterionArg::RiAtLeast, _) => "ri_at_least",
@@ -141,7 +159,7 @@ fn threshold(args: ThresholdArgs) -> Result<ExitCode> {
         ri_at_least: args.ri_at_least,
         scan_points: Some(args.scan_points),
     });
-    let plan = rollsweep::sweep::plan_from_flags(&spec, table)?;
+    let plan = rollsweep::sweep::plan_from_flags(&spec, inputs)?;
     let row = rollsweep::jobs::studies::ThresholdJob::new(&plan, "", "").compute_row(0);
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rollsweep::report::threshold_json(&plan, &row))?);
@@ -155,7 +173,7 @@ fn threshold(args: ThresholdArgs) -> Result<ExitCode> {
 }
 
 fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
-    let (mut spec, table) = single_spec(&args.run)?;
+    let (mut spec, inputs) = single_spec(&args.run)?;
     spec.calibrate = Some(rollsweep::sweep::spec::CalibrateSection {
         parameter: args.parameter.clone(),
         metric: args.metric.clone(),
@@ -163,7 +181,7 @@ fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
         range: [args.range[0], args.range[1]],
         tolerance: args.tolerance,
     });
-    let plan = rollsweep::sweep::plan_from_flags(&spec, table)?;
+    let plan = rollsweep::sweep::plan_from_flags(&spec, inputs)?;
     let row = rollsweep::jobs::studies::CalibrationJob::new(&plan, "", "").compute_row(0);
     match &row.result {
         Ok(c) if args.json => {

@@ -21,8 +21,8 @@ fn opt_time(t: Option<f64>) -> String {
 }
 
 /// A readable table of one run.
-pub fn summary_table(input: &RunInput, s: &RunSummary) -> String {
-    let d = RunDescription::of(input);
+pub fn summary_table(input: &RunInput, vehicle: &str, s: &RunSummary) -> String {
+    let d = RunDescription::of(input, vehicle);
     let mut out = String::new();
     let method = match d.method {
         crate::integrate::Method::Rk4 { dt_s } => format!("rk4, dt = {} ms", dt_s * 1e3),
@@ -30,7 +30,8 @@ pub fn summary_table(input: &RunInput, s: &RunSummary) -> String {
     };
     let _ = writeln!(
         out,
-        "{} (A = {:.4} deg road wheel) at {} km/h, h = {} m, kinematics {}, {}, {} s",
+        "{}: {} (A = {:.4} deg road wheel) at {} km/h, h = {} m, kinematics {}, {}, {} s",
+        d.vehicle,
         d.manoeuvre,
         d.amplitude_deg,
         d.speed_kmh,

@@ -319,6 +319,8 @@ impl ManoeuvreSpec {
 /// One run requested in user terms (CLI flags): resolved by [`RunRequest::resolve`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunRequest {
+    /// The vehicle: a library name or a vehicle file (default: the paper's sedan).
+    pub vehicle: Option<String>,
     /// Steering input.
     pub manoeuvre: ManoeuvreSpec,
     /// Forward speed (km/h).
@@ -334,7 +336,10 @@ impl RunRequest {
     /// Every problem is reported at once, attributed to `origin` (e.g. `command line`).
     pub fn resolve(&self, origin: &str) -> Result<RunInput> {
         let mut errors = Vec::new();
-        let mut vehicle = VehicleParams::default();
+        let mut vehicle = match &self.vehicle {
+            None => VehicleParams::default(),
+            Some(reference) => crate::vehicles::resolve(reference, Path::new("."))?.params,
+        };
         for (path, value) in &self.overrides {
             match vehicle.set(path, *value) {
                 Ok(()) => {}
@@ -368,6 +373,8 @@ impl RunRequest {
 /// itself. Angles are road-wheel degrees.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunDescription {
+    /// Vehicle: library name or file.
+    pub vehicle: String,
     /// Manoeuvre kind.
     pub manoeuvre: String,
     /// Peak road-wheel angle of the input (deg).
@@ -385,9 +392,10 @@ pub struct RunDescription {
 }
 
 impl RunDescription {
-    /// Describes `input`.
-    pub fn of(input: &RunInput) -> Self {
+    /// Describes `input`, whose vehicle goes by `vehicle`.
+    pub fn of(input: &RunInput, vehicle: &str) -> Self {
         Self {
+            vehicle: vehicle.to_string(),
             manoeuvre: input.manoeuvre.kind().to_string(),
             amplitude_deg: input.manoeuvre.amplitude_rad().to_degrees(),
             speed_kmh: input.speed_kmh,

@@ -32,6 +32,8 @@ fn shipped_sweeps_are_valid() {
         ("sweeps/paper_case2.toml", 12),
         ("sweeps/paper_case3.toml", 12),
         ("sweeps/envelope_demo.toml", 10_800),
+        ("sweeps/envelope_speed_height.toml", 102),
+        ("sweeps/vehicles_envelope.toml", 36),
     ] {
         let plan = rollsweep::sweep::load(std::path::Path::new(file), DEFAULT_MAX_RUNS).unwrap();
         assert_eq!(plan.total, runs, "{file}");

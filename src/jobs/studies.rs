@@ -29,7 +29,7 @@ fn vehicle_at(
     x: Option<f64>,
 ) -> Option<crate::model::params::VehicleParams> {
     match (param, x) {
-        (Param::Vehicle(_), Some(x)) => {
+        (Param::VehicleParam(_), Some(x)) => {
             let mut values = run.values.clone();
             values.push((param, Value::Num(x)));
             plan.resolve(&values).ok().map(|i| i.vehicle)

@@ -1,11 +1,13 @@
 //! The physics: pure numerics with no I/O, threads or serialisation of results.
 //!
 //! - [`params`]: vehicle parameters (the paper's Table 1) and their validation;
+//! - [`library`]: named vehicles (the paper's sedan, three CommonRoad/DOT sets);
 //! - [`tyre`]: the 1987 Magic Formula;
 //! - [`vehicle`]: state layout, per-run constants and the right-hand side;
 //! - [`manoeuvre`]: steering inputs;
 //! - [`steady`]: steady-state equilibrium and the static stability measures.
 
+pub mod library;
 pub mod manoeuvre;
 pub mod params;
 pub mod steady;

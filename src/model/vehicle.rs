@@ -104,6 +104,8 @@ pub struct Aux {
     pub delta_rad: f64,
     /// Lateral acceleration of the body a_y = v̇_y + r v_x (m/s²).
     pub ay_m_per_s2: f64,
+    /// Lateral tyre force of each axle in body axes, front and rear (N).
+    pub fy_axle_n: [f64; 2],
 }
 
 /// Per-run constants: everything that does not change during a run, computed once.
@@ -343,7 +345,7 @@ impl Vehicle {
         dy[ix::PSI] = r;
         dy[ix::X] = self.vx * cos_psi - vy * sin_psi;
         dy[ix::Y] = self.vx * sin_psi + vy * cos_psi;
-        Aux { delta_rad, ay_m_per_s2: ay }
+        Aux { delta_rad, ay_m_per_s2: ay, fy_axle_n: fy_axle }
     }
 
     /// Right-hand side with the steering taken from `manoeuvre` at time `t_s`.

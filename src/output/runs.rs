@@ -24,6 +24,8 @@ pub struct Described {
     pub grid: String,
     /// Value of every swept parameter of the plan (`None` where it has none).
     pub swept: Vec<Option<Value>>,
+    /// Vehicle: library name or file.
+    pub vehicle: String,
     /// Manoeuvre kind.
     pub manoeuvre: String,
     /// Kinematics.
@@ -73,7 +75,8 @@ fn value_in(input: &RunInput, plan: &Plan, p: Param) -> Option<Value> {
             Method::Rk4 { .. } => return None,
         },
         Param::TEndS => Value::Num(input.config.t_end_s),
-        Param::Vehicle(f) => Value::Num(f.get(&input.vehicle)),
+        Param::VehicleParam(f) => Value::Num(f.get(&input.vehicle)),
+        Param::Vehicle => return None, // stated in its own column, by name
     })
 }
 
@@ -88,6 +91,7 @@ impl Described {
                 run_id: crate::sweep::plan::run_id(input),
                 grid,
                 swept: plan.swept.iter().map(|p| own(*p).or_else(|| value_in(input, plan, *p))).collect(),
+                vehicle: plan.vehicle_name(&run.values).to_string(),
                 manoeuvre: input.manoeuvre.kind().to_string(),
                 kinematics: input.config.kinematics.name().to_string(),
                 speed_kmh: input.speed_kmh,
@@ -100,6 +104,7 @@ impl Described {
                 run_id: format!("unresolved-{}", run.index),
                 grid,
                 swept: plan.swept.iter().map(|p| own(*p)).collect(),
+                vehicle: plan.vehicle_name(&run.values).to_string(),
                 manoeuvre: String::new(),
                 kinematics: String::new(),
                 speed_kmh: f64::NAN,
@@ -112,7 +117,7 @@ impl Described {
 }
 
 /// Parameters every row states whether swept or not, after `grid`.
-const ALWAYS: [&str; 5] = ["manoeuvre", "kinematics", "speed_kmh", "height_m", "amplitude_deg"];
+const ALWAYS: [&str; 6] = ["vehicle", "manoeuvre", "kinematics", "speed_kmh", "height_m", "amplitude_deg"];
 
 /// How a table's rows give their description.
 pub type DescribedOf<R> = fn(&R) -> &Described;
@@ -150,7 +155,14 @@ pub fn described_columns<R: 'static>(
         false,
         Box::new(move |r: &R| Cell::Str(Some(of(r).grid.clone()))),
     ));
-    let always: [Column<R>; 5] = [
+    let always: [Column<R>; 6] = [
+        Column::new(
+            "vehicle",
+            "",
+            Kind::Str,
+            false,
+            Box::new(move |r: &R| Cell::Str(Some(of(r).vehicle.clone()))),
+        ),
         Column::new(
             "manoeuvre",
             "",

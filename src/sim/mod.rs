@@ -116,6 +116,8 @@ pub struct RunOutput {
     pub summary: RunSummary,
     /// The trace, when one was asked for.
     pub trace: Option<Trace>,
+    /// The state where the run ended.
+    pub final_state: State,
 }
 
 /// The vehicle as an ODE system with wheel-lift events.
@@ -305,5 +307,5 @@ pub fn simulate(input: &RunInput) -> Result<RunOutput, SimError> {
         &mut observer,
     )?;
     let (summary, trace) = observer.finish(&system, &outcome);
-    Ok(RunOutput { summary, trace })
+    Ok(RunOutput { summary, trace, final_state: outcome.y })
 }

@@ -27,7 +27,9 @@ pub enum Param {
     /// Simulated duration (s).
     TEndS,
     /// A vehicle parameter.
-    Vehicle(&'static Field),
+    VehicleParam(&'static Field),
+    /// The vehicle (categorical: a library name or a vehicle file).
+    Vehicle,
 }
 
 /// Manoeuvre parameters an axis may sweep, with units and ranges.
@@ -49,12 +51,13 @@ impl Param {
             "dt_s" => Param::DtS,
             "rtol" => Param::Rtol,
             "t_end_s" => Param::TEndS,
+            "vehicle" => Param::Vehicle,
             _ => {
                 if let Some(p) = path.strip_prefix("manoeuvre.") {
                     let (name, _, _) = MANOEUVRE_PARAMS.iter().find(|(n, _, _)| *n == p)?;
                     Param::ManoeuvreParam(name)
                 } else {
-                    Param::Vehicle(params::field(path)?)
+                    Param::VehicleParam(params::field(path)?)
                 }
             }
         })
@@ -71,7 +74,8 @@ impl Param {
             Param::DtS => "dt_s".into(),
             Param::Rtol => "rtol".into(),
             Param::TEndS => "t_end_s".into(),
-            Param::Vehicle(f) => f.name.into(),
+            Param::VehicleParam(f) => f.name.into(),
+            Param::Vehicle => "vehicle".into(),
         }
     }
 
@@ -85,11 +89,11 @@ impl Param {
         match self {
             Param::SpeedKmh => "km/h",
             Param::AmplitudeDeg => "deg",
-            Param::Manoeuvre | Param::Kinematics => "",
+            Param::Manoeuvre | Param::Kinematics | Param::Vehicle => "",
             Param::ManoeuvreParam(p) => MANOEUVRE_PARAMS.iter().find(|(n, _, _)| n == p).map_or("", |x| x.1),
             Param::DtS | Param::TEndS => "s",
             Param::Rtol => "1",
-            Param::Vehicle(f) => f.unit,
+            Param::VehicleParam(f) => f.unit,
         }
     }
 
@@ -98,12 +102,12 @@ impl Param {
         Some(match self {
             Param::SpeedKmh => Allowed::AboveUpTo(0.0, 500.0),
             Param::AmplitudeDeg => Allowed::Between(-90.0, 90.0),
-            Param::Manoeuvre | Param::Kinematics => return None,
+            Param::Manoeuvre | Param::Kinematics | Param::Vehicle => return None,
             Param::ManoeuvreParam(p) => MANOEUVRE_PARAMS.iter().find(|(n, _, _)| n == p).map(|x| x.2)?,
             Param::DtS => Allowed::AboveUpTo(0.0, 0.1),
             Param::Rtol => Allowed::Between(1e-14, 1e-2),
             Param::TEndS => Allowed::AboveUpTo(0.0, 3600.0),
-            Param::Vehicle(f) => f.allowed,
+            Param::VehicleParam(f) => f.allowed,
         })
     }
 
@@ -129,6 +133,8 @@ pub enum Values {
     Kind(Vec<ManoeuvreKind>),
     /// Kinematics.
     Kin(Vec<Kinematics>),
+    /// Vehicles: their ids in the plan's vehicle list, with the references as written.
+    Veh(Vec<(u32, String)>),
 }
 
 impl Values {
@@ -138,6 +144,7 @@ impl Values {
             Values::Num(v) => v.len(),
             Values::Kind(v) => v.len(),
             Values::Kin(v) => v.len(),
+            Values::Veh(v) => v.len(),
         }
     }
 
@@ -152,6 +159,15 @@ impl Values {
             Values::Num(v) => Value::Num(v[i]),
             Values::Kind(v) => Value::Kind(v[i]),
             Values::Kin(v) => Value::Kin(v[i]),
+            Values::Veh(v) => Value::Veh(v[i].0),
+        }
+    }
+
+    /// The i-th value in words.
+    pub fn describe(&self, i: usize) -> String {
+        match self {
+            Values::Veh(v) => v[i].1.clone(),
+            other => other.get(i).to_string(),
         }
     }
 }
@@ -165,6 +181,8 @@ pub enum Value {
     Kind(ManoeuvreKind),
     /// A kinematics choice.
     Kin(Kinematics),
+    /// A vehicle: its id in the plan's vehicle list.
+    Veh(u32),
 }
 
 impl fmt::Display for Value {
@@ -173,6 +191,7 @@ impl fmt::Display for Value {
             Value::Num(x) => write!(f, "{x}"),
             Value::Kind(k) => write!(f, "{}", k.name()),
             Value::Kin(k) => write!(f, "{}", k.name()),
+            Value::Veh(i) => write!(f, "vehicle #{i}"),
         }
     }
 }

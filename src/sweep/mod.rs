@@ -28,12 +28,13 @@ pub struct SpecProblem {
 /// Reads, parses and validates a spec file into a plan. `max_runs` caps its size.
 pub fn load(path: &Path, max_runs: u64) -> Result<Plan> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let (spec, table) = parse(path, &text)?;
-    Plan::from_spec(&spec, table, max_runs).map_err(|problems| located(path, &text, problems))
+    let (spec, inputs) = parse(path, &text)?;
+    Plan::from_spec(&spec, inputs, max_runs).map_err(|problems| located(path, &text, problems))
 }
 
-/// Parses the text of a spec (and reads its steering table, relative to the spec's folder).
-pub fn parse(path: &Path, text: &str) -> Result<(SpecFile, Option<crate::model::manoeuvre::SteerTable>)> {
+/// Parses the text of a spec and reads the files it names (steering table, vehicle
+/// files), relative to the spec's folder.
+pub fn parse(path: &Path, text: &str) -> Result<(SpecFile, plan::Inputs)> {
     let spec: SpecFile = toml::from_str(text).map_err(|e| {
         let line_col = e.span().map(|s| {
             let lc = line_col(text, s.start);
@@ -51,7 +52,34 @@ pub fn parse(path: &Path, text: &str) -> Result<(SpecFile, Option<crate::model::
         }
         _ => None,
     };
-    Ok((spec, table))
+    let mut vehicle_files = std::collections::BTreeMap::new();
+    for reference in vehicle_references(&spec) {
+        if crate::vehicles::is_file(&reference) && !vehicle_files.contains_key(&reference) {
+            let params = crate::vehicles::read_file(&relative_to(path, &reference))?;
+            vehicle_files.insert(reference, params);
+        }
+    }
+    Ok((spec, plan::Inputs { table, vehicle_files }))
+}
+
+/// Every vehicle reference of a spec: its base vehicle and the values of vehicle axes.
+fn vehicle_references(spec: &SpecFile) -> Vec<String> {
+    let mut refs = Vec::new();
+    match &spec.vehicle {
+        Some(toml::Value::String(s)) => refs.push(s.clone()),
+        Some(toml::Value::Table(t)) => {
+            if let Some(toml::Value::String(s)) = t.get("base") {
+                refs.push(s.clone());
+            }
+        }
+        _ => {}
+    }
+    for axis in spec.axis.iter().chain(spec.grid.iter().flat_map(|g| g.axis.iter())) {
+        if axis.param == "vehicle" {
+            refs.extend(axis.values.iter().flatten().filter_map(|v| v.as_str().map(str::to_string)));
+        }
+    }
+    refs
 }
 
 /// `file` relative to the folder of `spec_path` (absolute paths stay as they are).
@@ -66,8 +94,8 @@ pub fn relative_to(spec_path: &Path, file: &str) -> PathBuf {
 
 /// Validates a spec built from command-line flags (see [`SpecFile::single`]); problems
 /// name the flag they came from (`threshold.range` → `--range`).
-pub fn plan_from_flags(spec: &SpecFile, table: Option<crate::model::manoeuvre::SteerTable>) -> Result<Plan> {
-    Plan::from_spec(spec, table, 1).map_err(|problems| Error::Fields {
+pub fn plan_from_flags(spec: &SpecFile, inputs: plan::Inputs) -> Result<Plan> {
+    Plan::from_spec(spec, inputs, 1).map_err(|problems| Error::Fields {
         origin: "command line".into(),
         fields: problems
             .into_iter()
@@ -152,7 +180,7 @@ pub fn describe(plan: &Plan) -> String {
                 let shown = match &axis.values {
                     grid::Values::Num(v) if n > 6 => format!("{} … {} ({} values)", v[0], v[n - 1], n),
                     v => {
-                        let items: Vec<String> = (0..n).map(|i| v.get(i).to_string()).collect();
+                        let items: Vec<String> = (0..n).map(|i| v.describe(i)).collect();
                         format!("[{}]", items.join(", "))
                     }
                 };
@@ -164,7 +192,8 @@ pub fn describe(plan: &Plan) -> String {
     let b = &plan.base;
     let _ = writeln!(
         out,
-        "  base: manoeuvre {}, {} km/h, h = {} m, kinematics {}, {} s, {}",
+        "  base: {}, manoeuvre {}, {} km/h, h = {} m, kinematics {}, {} s, {}",
+        b.vehicle_name,
         b.manoeuvre.kind,
         b.speed_kmh,
         b.vehicle.height_m,

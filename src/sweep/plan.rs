@@ -5,14 +5,17 @@ use super::grid::{arange, linspace, Axis, Dim, Grid, Param, Value, Values};
 use super::locate::KeyPath;
 use super::spec::{AxisSpec, SpecFile};
 use crate::integrate::Method;
+use crate::model::library;
 use crate::model::manoeuvre::SteerTable;
 use crate::model::params::{self, VehicleParams};
 use crate::model::vehicle::Kinematics;
 use crate::scenario::{ManoeuvreKind, ManoeuvreSpec};
 use crate::sim::{RunInput, SimConfig, DEFAULT_DT_S, DEFAULT_TRACE_RATE_HZ};
 use crate::threshold::{Criterion, Search, DEFAULT_SCAN_POINTS};
+use crate::vehicles::NamedVehicle;
 use serde::Serialize;
 use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
 
 /// Default cap on the number of runs in one sweep (`--max-runs` lifts it).
 pub const DEFAULT_MAX_RUNS: u64 = 10_000_000;
@@ -38,6 +41,8 @@ impl Problem {
 /// Everything every run shares before the axes are applied.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Base {
+    /// Name (library name or file) of the base vehicle.
+    pub vehicle_name: String,
     /// Vehicle with the spec's overrides.
     pub vehicle: VehicleParams,
     /// Steering input as specified (resolved per run).
@@ -104,6 +109,8 @@ pub struct Plan {
     pub swept: Vec<Param>,
     /// What each combination is.
     pub study: Study,
+    /// Every vehicle of a vehicle axis, by id, with the spec's overrides applied.
+    pub vehicles: Vec<NamedVehicle>,
     /// SHA-256 of the resolved spec (hex): identifies the sweep's results.
     pub spec_hash: String,
     /// The resolved spec as JSON (what the hash covers).
@@ -131,42 +138,81 @@ fn number(v: &toml::Value) -> Option<f64> {
     }
 }
 
-/// Flattens `[vehicle]` into (`path`, value) pairs: nested tables become dotted paths.
-fn flatten(table: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value)>) {
-    for (k, v) in table {
-        let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
-        match v {
-            toml::Value::Table(t) => flatten(t, &path, out),
-            other => out.push((path, other.clone())),
+/// What a plan reads besides the spec: the steering table and vehicle files.
+#[derive(Debug, Clone, Default)]
+pub struct Inputs {
+    /// The steering table, if the manoeuvre is a table.
+    pub table: Option<SteerTable>,
+    /// Vehicle files by the reference written in the spec.
+    pub vehicle_files: BTreeMap<String, VehicleParams>,
+}
+
+/// Resolves vehicle references (library names, or files already read) and keeps the
+/// list of every vehicle the plan uses, with the spec's overrides applied.
+struct Vehicles<'a> {
+    files: &'a BTreeMap<String, VehicleParams>,
+    overrides: toml::Table,
+    list: Vec<NamedVehicle>,
+}
+
+impl Vehicles<'_> {
+    /// The id of `reference` in the list, adding it; `None` if it names nothing.
+    fn id(&mut self, reference: &str) -> Option<u32> {
+        if let Some(i) = self.list.iter().position(|v| v.name == reference) {
+            return Some(i as u32);
         }
+        let mut params = library::named(reference).or_else(|| self.files.get(reference).copied())?;
+        // Problems in the overrides are reported once, for the base vehicle.
+        let _ = crate::vehicles::apply_overrides(&self.overrides, &KeyPath::root(), &["base"], &mut params);
+        self.list.push(NamedVehicle { name: reference.to_string(), params });
+        Some(self.list.len() as u32 - 1)
     }
 }
 
-fn vehicle(spec: &SpecFile, problems: &mut Vec<Problem>) -> VehicleParams {
-    let mut v = VehicleParams::default();
-    let mut entries = Vec::new();
-    if let Some(t) = &spec.vehicle {
-        flatten(t, "", &mut entries);
-    }
+fn unknown_vehicle(reference: &str) -> String {
+    format!(
+        "`{reference}` is not a library vehicle ({}) or a vehicle file (.toml)",
+        crate::vehicles::library_names()
+    )
+}
+
+/// The base vehicle: `vehicle = "name"` or a `[vehicle]` table (`base` and overrides).
+fn base_vehicle(spec: &SpecFile, ctx: &mut Vehicles<'_>, problems: &mut Vec<Problem>) -> NamedVehicle {
     let root = KeyPath::root().key("vehicle");
-    for (path, value) in entries {
-        let key = path.split('.').fold(root.clone(), |p, k| p.key(k));
-        let Some(field) = params::field(&path) else {
-            problems.push(Problem::new(key, "is not a vehicle parameter (`rollsweep params` lists them)"));
-            continue;
-        };
-        match number(&value) {
-            Some(x) if field.allowed.contains(x) => field.set(&mut v, x),
-            Some(x) => {
-                problems.push(Problem::new(key, format!("{x} is out of range: allowed is {}", field.allowed)))
+    let (reference, at) = match &spec.vehicle {
+        None => ("paper_sedan".to_string(), root.clone()),
+        Some(toml::Value::String(s)) => (s.clone(), root.clone()),
+        Some(toml::Value::Table(t)) => {
+            ctx.overrides = t.clone();
+            match t.get("base") {
+                None => ("paper_sedan".to_string(), root.clone()),
+                Some(toml::Value::String(s)) => (s.clone(), root.key("base")),
+                Some(other) => {
+                    problems.push(Problem::new(
+                        root.key("base"),
+                        format!("must be a vehicle name or file, not {}", other.type_str()),
+                    ));
+                    ("paper_sedan".to_string(), root.clone())
+                }
             }
-            None => problems.push(Problem::new(
-                key,
-                format!("must be a number ({}), not {}", field.unit, value.type_str()),
-            )),
         }
+        Some(other) => {
+            problems.push(Problem::new(
+                root.clone(),
+                format!("must be a vehicle name, a file, or a table of parameters, not {}", other.type_str()),
+            ));
+            ("paper_sedan".to_string(), root.clone())
+        }
+    };
+    let mut base =
+        library::named(&reference).or_else(|| ctx.files.get(&reference).copied()).unwrap_or_else(|| {
+            problems.push(Problem::new(at, unknown_vehicle(&reference)));
+            VehicleParams::default()
+        });
+    for (key, message) in crate::vehicles::apply_overrides(&ctx.overrides, &root, &["base"], &mut base) {
+        problems.push(Problem::new(key, message));
     }
-    v
+    NamedVehicle { name: reference, params: base }
 }
 
 fn config(spec: &SpecFile, problems: &mut Vec<Problem>) -> SimConfig {
@@ -237,7 +283,12 @@ fn config(spec: &SpecFile, problems: &mut Vec<Problem>) -> SimConfig {
 }
 
 /// The values of one axis spec, checked.
-fn axis(spec: &AxisSpec, path: &KeyPath, problems: &mut Vec<Problem>) -> Option<Axis> {
+fn axis(
+    spec: &AxisSpec,
+    path: &KeyPath,
+    ctx: &mut Vehicles<'_>,
+    problems: &mut Vec<Problem>,
+) -> Option<Axis> {
     let Some(param) = Param::parse(&spec.param) else {
         problems.push(Problem::new(
             path.key("param"),
@@ -271,6 +322,19 @@ fn axis(spec: &AxisSpec, path: &KeyPath, problems: &mut Vec<Problem>) -> Option<
             return fail(path.key("values"), "is empty: an axis needs at least one value".into());
         }
         match param {
+            Param::Vehicle => {
+                let mut ids = Vec::new();
+                for (i, v) in vals.iter().enumerate() {
+                    let reference = v.as_str().unwrap_or("");
+                    match ctx.id(reference) {
+                        Some(id) => ids.push((id, reference.to_string())),
+                        None => {
+                            fail(values_at(i), unknown_vehicle(&v.to_string()));
+                        }
+                    }
+                }
+                Values::Veh(ids)
+            }
             Param::Manoeuvre | Param::Kinematics => {
                 let mut kinds = Vec::new();
                 let mut kins = Vec::new();
@@ -365,12 +429,18 @@ fn axis(spec: &AxisSpec, path: &KeyPath, problems: &mut Vec<Problem>) -> Option<
 }
 
 /// Groups the axes of one grid into dimensions (zip groups) and checks them.
-fn grid(name: String, specs: &[AxisSpec], path: &KeyPath, problems: &mut Vec<Problem>) -> Grid {
+fn grid(
+    name: String,
+    specs: &[AxisSpec],
+    path: &KeyPath,
+    ctx: &mut Vehicles<'_>,
+    problems: &mut Vec<Problem>,
+) -> Grid {
     let mut dims: Vec<(Option<String>, Dim, Vec<usize>)> = Vec::new();
     let mut seen: Vec<(String, usize)> = Vec::new();
     for (i, spec) in specs.iter().enumerate() {
         let apath = path.index(i);
-        let Some(ax) = axis(spec, &apath, problems) else { continue };
+        let Some(ax) = axis(spec, &apath, ctx, problems) else { continue };
         if let Some((_, j)) = seen.iter().find(|(p, _)| *p == ax.param.path()) {
             problems.push(Problem::new(
                 apath.key("param"),
@@ -566,13 +636,11 @@ fn check_name(name: &str, problems: &mut Vec<Problem>) {
 }
 
 impl Plan {
-    /// Validates `spec` (with its steering table already read, if any) into a plan;
+    /// Validates `spec` (with the files it names already read into `inputs`) into a plan;
     /// returns every problem found otherwise.
-    pub fn from_spec(
-        spec: &SpecFile,
-        table: Option<SteerTable>,
-        max_runs: u64,
-    ) -> Result<Plan, Vec<Problem>> {
+    pub fn from_spec(spec: &SpecFile, inputs: Inputs, max_runs: u64) -> Result<Plan, Vec<Problem>> {
+        let Inputs { table, vehicle_files } = inputs;
+        let mut ctx = Vehicles { files: &vehicle_files, overrides: toml::Table::new(), list: Vec::new() };
         let mut problems = Vec::new();
         check_name(&spec.name, &mut problems);
         let speed_kmh = spec.speed_kmh.unwrap_or(60.0);
@@ -582,8 +650,10 @@ impl Plan {
                 format!("{speed_kmh} is out of range: allowed is a number in (0, 500] km/h"),
             ));
         }
+        let base_vehicle = base_vehicle(spec, &mut ctx, &mut problems);
         let base = Base {
-            vehicle: vehicle(spec, &mut problems),
+            vehicle_name: base_vehicle.name,
+            vehicle: base_vehicle.params,
             manoeuvre: spec.manoeuvre.clone(),
             speed_kmh,
             config: config(spec, &mut problems),
@@ -597,12 +667,18 @@ impl Plan {
             ));
         }
         if spec.grid.is_empty() {
-            grids.push(grid("main".into(), &spec.axis, &KeyPath::root().key("axis"), &mut problems));
+            grids.push(grid(
+                "main".into(),
+                &spec.axis,
+                &KeyPath::root().key("axis"),
+                &mut ctx,
+                &mut problems,
+            ));
         }
         for (i, g) in spec.grid.iter().enumerate() {
             let path = KeyPath::root().key("grid").index(i);
             let name = g.name.clone().unwrap_or_else(|| format!("grid{i}"));
-            grids.push(grid(name, &g.axis, &path.key("axis"), &mut problems));
+            grids.push(grid(name, &g.axis, &path.key("axis"), &mut ctx, &mut problems));
         }
         check_manoeuvres(&base, &grids, &mut problems);
         let study = study(spec, &grids, &mut problems);
@@ -644,7 +720,8 @@ impl Plan {
                 swept.push(a.param);
             }
         }
-        let resolved = resolved_json(spec, &base, &grids, &study);
+        let vehicles = ctx.list;
+        let resolved = resolved_json(spec, &base, &grids, &study, &vehicles);
         let spec_hash = hex(&Sha256::digest(serde_json::to_vec(&resolved).expect("JSON of plain data")));
         Ok(Plan {
             name: spec.name.clone(),
@@ -655,6 +732,7 @@ impl Plan {
             total,
             swept,
             study,
+            vehicles,
             spec_hash,
             resolved,
         })
@@ -675,10 +753,22 @@ impl Plan {
         PlannedRun { index, grid: g, values, input }
     }
 
-    /// Applies swept values to the base run.
+    /// The vehicle name of a run with these swept values.
+    pub fn vehicle_name(&self, values: &[(Param, Value)]) -> &str {
+        match values.iter().find(|(p, _)| *p == Param::Vehicle) {
+            Some((_, Value::Veh(id))) => &self.vehicles[*id as usize].name,
+            _ => &self.base.vehicle_name,
+        }
+    }
+
+    /// Applies swept values to the base run: the vehicle first (it replaces every vehicle
+    /// parameter), then everything else.
     pub fn resolve(&self, values: &[(Param, Value)]) -> Result<RunInput, String> {
         let b = &self.base;
-        let mut vehicle = b.vehicle;
+        let mut vehicle = match values.iter().find(|(p, _)| *p == Param::Vehicle) {
+            Some((_, Value::Veh(id))) => self.vehicles[*id as usize].params,
+            _ => b.vehicle,
+        };
         let mut m = b.manoeuvre.clone();
         let mut speed_kmh = b.speed_kmh;
         let mut config = b.config;
@@ -701,7 +791,8 @@ impl Plan {
                     }
                 }
                 (Param::TEndS, Value::Num(x)) => config.t_end_s = *x,
-                (Param::Vehicle(f), Value::Num(x)) => f.set(&mut vehicle, *x),
+                (Param::VehicleParam(f), Value::Num(x)) => f.set(&mut vehicle, *x),
+                (Param::Vehicle, Value::Veh(_)) => {}
                 _ => return Err(format!("value {v} does not fit parameter {p}")),
             }
         }
@@ -714,7 +805,13 @@ impl Plan {
 
 /// The spec as resolved: the base run in full and every axis's values. Its hash
 /// identifies the sweep, so editing comments or formatting does not change it.
-fn resolved_json(spec: &SpecFile, base: &Base, grids: &[Grid], study: &Study) -> serde_json::Value {
+fn resolved_json(
+    spec: &SpecFile,
+    base: &Base,
+    grids: &[Grid],
+    study: &Study,
+    vehicles: &[NamedVehicle],
+) -> serde_json::Value {
     let grids: Vec<_> = grids
         .iter()
         .map(|g| {
@@ -741,6 +838,7 @@ fn resolved_json(spec: &SpecFile, base: &Base, grids: &[Grid], study: &Study) ->
         "table": table,
         "grids": grids,
         "study": study,
+        "vehicles": vehicles,
     })
 }
 

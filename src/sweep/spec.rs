@@ -16,9 +16,11 @@ pub struct SpecFile {
     /// Forward speed of every run unless swept (km/h); default 60.
     #[serde(default)]
     pub speed_kmh: Option<f64>,
-    /// The base vehicle: parameter overrides by name (`height_m = 0.6`, `[vehicle.tyre] a3 = …`).
+    /// The base vehicle: a name or file (`vehicle = "bmw_320i"`), or a table with an
+    /// optional `base` (name or file) and parameter overrides (`height_m = 0.6`,
+    /// `[vehicle.tyre] a3 = …`).
     #[serde(default)]
-    pub vehicle: Option<toml::Table>,
+    pub vehicle: Option<toml::Value>,
     /// The steering input.
     pub manoeuvre: ManoeuvreSpec,
     /// Simulation settings.
@@ -162,6 +164,9 @@ impl SpecFile {
     pub fn single(name: &str, request: &crate::scenario::RunRequest) -> SpecFile {
         use crate::integrate::Method;
         let mut vehicle = toml::Table::new();
+        if let Some(base) = &request.vehicle {
+            vehicle.insert("base".into(), toml::Value::String(base.clone()));
+        }
         for (k, v) in &request.overrides {
             vehicle.insert(k.clone(), toml::Value::Float(*v));
         }
@@ -174,7 +179,7 @@ impl SpecFile {
             name: name.to_string(),
             description: None,
             speed_kmh: Some(request.speed_kmh),
-            vehicle: Some(vehicle),
+            vehicle: Some(toml::Value::Table(vehicle)),
             manoeuvre: request.manoeuvre.clone(),
             sim: SimSection {
                 t_end_s: Some(c.t_end_s),

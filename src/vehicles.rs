@@ -1,0 +1,243 @@
+//! Vehicle references as users write them: a library name (`bmw_320i`) or a TOML file of
+//! parameters (`cars/my_car.toml`: an optional `base = "<library name>"` and any
+//! parameters of `rollsweep params`, checked with the same messages as a sweep spec).
+
+use crate::error::{Error, Result};
+use crate::model::library;
+use crate::model::params::{self, VehicleParams};
+use crate::sweep::locate::{KeyPath, Locator};
+use crate::sweep::SpecProblem;
+use std::path::Path;
+
+/// A resolved vehicle and the name it goes by in outputs.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct NamedVehicle {
+    /// Library name, or the file path as written.
+    pub name: String,
+    /// Its parameters.
+    pub params: VehicleParams,
+}
+
+/// Whether a reference names a file rather than a library vehicle.
+pub fn is_file(reference: &str) -> bool {
+    reference.ends_with(".toml") || reference.contains('/')
+}
+
+/// The names of the library, for messages.
+pub fn library_names() -> String {
+    library::NAMES.join(", ")
+}
+
+/// Applies the parameter overrides of `table` (nested tables as dotted paths) to `p`,
+/// collecting problems at `root`.
+pub fn apply_overrides(
+    table: &toml::Table,
+    root: &KeyPath,
+    skip: &[&str],
+    p: &mut VehicleParams,
+) -> Vec<(KeyPath, String)> {
+    let mut entries = Vec::new();
+    flatten(table, "", &mut entries);
+    let mut problems = Vec::new();
+    for (path, value) in entries {
+        if skip.contains(&path.as_str()) {
+            continue;
+        }
+        let key = path.split('.').fold(root.clone(), |k, s| k.key(s));
+        let Some(field) = params::field(&path) else {
+            problems.push((key, "is not a vehicle parameter (`rollsweep params` lists them)".to_string()));
+            continue;
+        };
+        let number = match &value {
+            toml::Value::Integer(i) => Some(*i as f64),
+            toml::Value::Float(f) => Some(*f),
+            _ => None,
+        };
+        match number {
+            Some(x) if field.allowed.contains(x) => field.set(p, x),
+            Some(x) => problems.push((key, format!("{x} is out of range: allowed is {}", field.allowed))),
+            None => {
+                problems.push((key, format!("must be a number ({}), not {}", field.unit, value.type_str())))
+            }
+        }
+    }
+    problems
+}
+
+fn flatten(table: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value)>) {
+    for (k, v) in table {
+        let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        match v {
+            toml::Value::Table(t) => flatten(t, &path, out),
+            other => out.push((path, other.clone())),
+        }
+    }
+}
+
+/// Reads a vehicle file: `base` (a library name, default `paper_sedan`) and parameters.
+pub fn read_file(path: &Path) -> Result<VehicleParams> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let located = |problems: Vec<(KeyPath, String)>| {
+        let loc = Locator::new(&text);
+        Error::Spec {
+            path: path.to_path_buf(),
+            problems: problems
+                .into_iter()
+                .map(|(key, message)| SpecProblem {
+                    line_col: loc.find(&key).map(|lc| (lc.line, lc.col)),
+                    key: key.to_string(),
+                    message,
+                })
+                .collect(),
+        }
+    };
+    let table: toml::Table = toml::from_str(&text).map_err(|e| {
+        let line_col = e.span().map(|s| {
+            let lc = crate::sweep::locate::line_col(&text, s.start);
+            (lc.line, lc.col)
+        });
+        Error::Spec {
+            path: path.to_path_buf(),
+            problems: vec![SpecProblem {
+                key: String::new(),
+                line_col,
+                message: e.message().trim().to_string(),
+            }],
+        }
+    })?;
+    let mut problems = Vec::new();
+    let mut p = match table.get("base") {
+        None => VehicleParams::default(),
+        Some(toml::Value::String(name)) => library::named(name).unwrap_or_else(|| {
+            problems.push((
+                KeyPath::root().key("base"),
+                format!("`{name}` is not a library vehicle: use one of {}", library_names()),
+            ));
+            VehicleParams::default()
+        }),
+        Some(other) => {
+            problems.push((
+                KeyPath::root().key("base"),
+                format!("must be a library vehicle name, not {}", other.type_str()),
+            ));
+            VehicleParams::default()
+        }
+    };
+    problems.extend(apply_overrides(&table, &KeyPath::root(), &["base"], &mut p));
+    if problems.is_empty() {
+        Ok(p)
+    } else {
+        Err(located(problems))
+    }
+}
+
+/// Resolves a reference: a library name, or a file relative to `dir`.
+pub fn resolve(reference: &str, dir: &Path) -> Result<NamedVehicle> {
+    if let Some(params) = library::named(reference) {
+        return Ok(NamedVehicle { name: reference.to_string(), params });
+    }
+    if is_file(reference) {
+        let path = if Path::new(reference).is_absolute() {
+            Path::new(reference).to_path_buf()
+        } else {
+            dir.join(reference)
+        };
+        return Ok(NamedVehicle { name: reference.to_string(), params: read_file(&path)? });
+    }
+    Err(Error::Fields {
+        origin: "vehicle".into(),
+        fields: vec![crate::scenario::FieldError::new(
+            "vehicle",
+            format!("`{reference}` is neither a library vehicle ({}) nor a .toml file", library_names()),
+        )],
+    })
+}
+
+/// One line of `rollsweep vehicles`.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Summary {
+    /// Library name.
+    pub name: String,
+    /// Where the data come from.
+    pub source: String,
+    /// Total mass (kg).
+    pub mass_kg: f64,
+    /// Front track (m).
+    pub track_front_m: f64,
+    /// Rear track (m).
+    pub track_rear_m: f64,
+    /// The static measures (h_cg, SSF, thresholds).
+    #[serde(flatten)]
+    pub statics: crate::model::steady::StaticMeasures,
+}
+
+/// The library with each vehicle's mass, track and static measures.
+pub fn library_summary() -> Vec<Summary> {
+    library::NAMES
+        .iter()
+        .map(|n| {
+            let p = library::named(n).expect("library names resolve");
+            Summary {
+                name: n.to_string(),
+                source: library::source(n).to_string(),
+                mass_kg: p.total_mass_kg(),
+                track_front_m: 2.0 * p.half_track_front_m,
+                track_rear_m: 2.0 * p.half_track_rear_m,
+                statics: crate::model::steady::static_measures(&p),
+            }
+        })
+        .collect()
+}
+
+/// The library as a table.
+pub fn summary_table(rows: &[Summary]) -> String {
+    let mut out = format!(
+        "{:<12} {:>8} {:>13} {:>7} {:>6} {:>14} {:>13}  {:<7} source\n",
+        "vehicle", "mass kg", "track f/r m", "h_cg m", "SSF", "tips at (g)", "slides at (g)", "limit"
+    );
+    for r in rows {
+        let s = &r.statics;
+        out.push_str(&format!(
+            "{:<12} {:>8.0} {:>6.3}/{:<6.3} {:>7.3} {:>6.3} {:>14.3} {:>13.3}  {:<7} {}\n",
+            r.name,
+            r.mass_kg,
+            r.track_front_m,
+            r.track_rear_m,
+            s.h_cg_m,
+            s.ssf,
+            s.static_rollover_threshold_g,
+            s.friction_limit_g,
+            if s.tips_before_sliding { "tips" } else { "slides" },
+            r.source
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn files_override_a_base_and_report_located_problems() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = dir.path().join("good.toml");
+        std::fs::write(&good, "base = \"bmw_320i\"\nheight_m = 0.7\n[tyre]\na3 = 1100\n").unwrap();
+        let p = resolve("good.toml", dir.path()).unwrap().params;
+        assert_eq!(p.height_m, 0.7);
+        assert_eq!(p.tyre.a[2], 1100.0);
+        assert_eq!(p.sprung_mass_kg, library::named("bmw_320i").unwrap().sprung_mass_kg);
+
+        let bad = dir.path().join("bad.toml");
+        std::fs::write(&bad, "base = \"trabant\"\nsprung_mass_kg = -1\nwings = 2\n").unwrap();
+        let e = resolve("bad.toml", dir.path()).unwrap_err().to_string();
+        assert!(e.contains("bad.toml:1:8: `base`: `trabant` is not a library vehicle"), "{e}");
+        assert!(
+            e.contains("bad.toml:2:18: `sprung_mass_kg`: -1 is out of range: allowed is a finite number > 0"),
+            "{e}"
+        );
+        assert!(e.contains("bad.toml:3:9: `wings`: is not a vehicle parameter"), "{e}");
+        let e = resolve("zeppelin", dir.path()).unwrap_err().to_string();
+        assert!(e.contains("`zeppelin` is neither a library vehicle"), "{e}");
+    }
+}

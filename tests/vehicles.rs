@@ -1,0 +1,128 @@
+//! Guards the vehicle library and vehicle selection: named vehicles and vehicle files in
+//! specs, as an axis and from the command line, their errors (file, line, column, key),
+//! the `vehicle` column, and `rollsweep vehicles`.
+
+use arrow_array::{Array, Float64Array, StringArray};
+use rollsweep::engine::{Options, Quiet};
+use rollsweep::model::library;
+use rollsweep::sweep::plan::DEFAULT_MAX_RUNS;
+use std::path::Path;
+use std::process::Command;
+
+fn rollsweep(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_rollsweep")).args(args).output().unwrap()
+}
+
+fn sweep(dir: &Path, spec: &str) -> arrow_array::RecordBatch {
+    let path = dir.join("spec.toml");
+    std::fs::write(&path, spec).unwrap();
+    let plan = rollsweep::sweep::load(&path, DEFAULT_MAX_RUNS).unwrap();
+    let out = dir.join("out");
+    let opts =
+        Options { out_dir: out.clone(), threads: 2, overwrite: true, chunk_size: None, max_chunks: None };
+    rollsweep::jobs::run_plan(&plan, "spec.toml", spec, &opts, &Quiet).unwrap();
+    let (schema, batches, _) = rollsweep::output::parquet::read_file(&out.join("runs.parquet")).unwrap();
+    arrow_select::concat::concat_batches(&schema, &batches).unwrap()
+}
+
+fn strings(b: &arrow_array::RecordBatch, name: &str) -> Vec<String> {
+    let c = b.column_by_name(name).unwrap().as_any().downcast_ref::<StringArray>().unwrap();
+    c.iter().map(|s| s.unwrap().to_string()).collect()
+}
+
+fn floats(b: &arrow_array::RecordBatch, name: &str) -> Vec<f64> {
+    b.column_by_name(name).unwrap().as_any().downcast_ref::<Float64Array>().unwrap().values().to_vec()
+}
+
+#[test]
+fn a_vehicle_axis_runs_library_vehicles_and_files_with_overrides() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::create_dir(tmp.path().join("cars")).unwrap();
+    std::fs::write(tmp.path().join("cars/tall.toml"), "base = \"bmw_320i\"\nheight_m = 0.9\n").unwrap();
+    let b = sweep(
+        tmp.path(),
+        "name = \"v\"\n[vehicle]\nfriction_scale = 0.9\n[manoeuvre]\nkind = \"case3\"\n\
+         [[axis]]\nparam = \"vehicle\"\nvalues = [\"paper_sedan\", \"vw_vanagon\", \"cars/tall.toml\"]\n",
+    );
+    assert_eq!(strings(&b, "vehicle"), ["paper_sedan", "vw_vanagon", "cars/tall.toml"]);
+    let h = floats(&b, "height_m");
+    assert_eq!(h[0], 0.55);
+    assert_eq!(h[1], library::named("vw_vanagon").unwrap().height_m);
+    assert_eq!(h[2], 0.9);
+    // The spec's override applies on top of every vehicle: the SSF differs, the friction is 0.9·μ.
+    let ssf = floats(&b, "ssf");
+    assert!(ssf[0] > ssf[1] && ssf[1] > ssf[2], "{ssf:?}");
+    let mut sedan = library::named("paper_sedan").unwrap();
+    sedan.tyre.friction_scale = 0.9;
+    let s = rollsweep::model::steady::static_measures(&sedan);
+    assert_eq!(floats(&b, "friction_limit_g")[0], s.friction_limit_g);
+}
+
+#[test]
+fn a_spec_can_name_its_vehicle() {
+    let tmp = tempfile::tempdir().unwrap();
+    let b = sweep(tmp.path(), "name = \"v\"\nvehicle = \"ford_escort\"\n[manoeuvre]\nkind = \"case1\"\n");
+    assert_eq!(strings(&b, "vehicle"), ["ford_escort"]);
+    let escort = library::named("ford_escort").unwrap();
+    assert_eq!(floats(&b, "height_m")[0], escort.height_m);
+    assert_eq!(floats(&b, "h_cg_m")[0], escort.cg_height_m());
+}
+
+#[test]
+fn unknown_vehicles_and_bad_vehicle_files_are_located() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("spec.toml");
+    std::fs::write(
+        &path,
+        "name = \"v\"\n[vehicle]\nbase = \"trabant\"\n[manoeuvre]\nkind = \"case1\"\n[[axis]]\nparam = \"vehicle\"\nvalues = [\"bmw_320i\", \"zeppelin\"]\n",
+    )
+    .unwrap();
+    let e = rollsweep::sweep::load(&path, DEFAULT_MAX_RUNS).unwrap_err().to_string();
+    assert!(e.contains(":3:8: `vehicle.base`: `trabant` is not a library vehicle (paper_sedan, ford_escort, bmw_320i, vw_vanagon)"), "{e}");
+    assert!(e.contains(":8:23: `axis[0].values[1]`: `\"zeppelin\"` is not a library vehicle"), "{e}");
+
+    std::fs::write(tmp.path().join("bad.toml"), "base = \"bmw_320i\"\nsprung_mass_kg = 0\n").unwrap();
+    std::fs::write(&path, "name = \"v\"\nvehicle = \"bad.toml\"\n[manoeuvre]\nkind = \"case1\"\n").unwrap();
+    let e = rollsweep::sweep::load(&path, DEFAULT_MAX_RUNS).unwrap_err().to_string();
+    assert!(
+        e.contains("bad.toml:2:18: `sprung_mass_kg`: 0 is out of range: allowed is a finite number > 0"),
+        "{e}"
+    );
+}
+
+#[test]
+fn the_command_line_takes_a_vehicle() {
+    let out = rollsweep(&["sim", "--vehicle", "vw_vanagon", "--case", "3", "--speed-kmh", "80", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["input"]["vehicle"], "vw_vanagon");
+    assert_eq!(v["rollover"], true, "the van rolls over where the sedan does not");
+    let sedan = rollsweep(&["sim", "--case", "3", "--speed-kmh", "80", "--json"]);
+    let s: serde_json::Value = serde_json::from_slice(&sedan.stdout).unwrap();
+    assert_eq!(s["rollover"], false);
+    let bad = rollsweep(&["sim", "--vehicle", "zeppelin"]);
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("`zeppelin` is neither a library vehicle"));
+}
+
+#[test]
+fn vehicles_lists_the_library_with_its_limits() {
+    let out = rollsweep(&["vehicles", "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = v.as_array().unwrap();
+    let names: Vec<_> = rows.iter().map(|r| r["name"].as_str().unwrap()).collect();
+    assert_eq!(names, library::NAMES);
+    for r in rows {
+        for key in
+            ["mass_kg", "track_front_m", "h_cg_m", "ssf", "static_rollover_threshold_g", "friction_limit_g"]
+        {
+            assert!(r[key].as_f64().is_some_and(|x| x > 0.0), "{key}");
+        }
+    }
+    // The paper's sedan slides long before it could tip; the van tips first.
+    assert_eq!(rows[0]["tips_before_sliding"], false);
+    assert_eq!(rows[3]["tips_before_sliding"], true);
+    let text = String::from_utf8(rollsweep(&["vehicles"]).stdout).unwrap();
+    assert!(text.contains("vw_vanagon") && text.contains("tips"), "{text}");
+}
