@@ -3,7 +3,7 @@
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use rollsweep::integrate::Method;
 use rollsweep::model::vehicle::Kinematics;
-use rollsweep::scenario::{ManoeuvreKind, ManoeuvreSpec, RunRequest};
+use rollsweep::scenario::{ManoeuvreKind, ManoeuvreSpec, ReversalKind, RunRequest};
 use rollsweep::sim::{SimConfig, DEFAULT_DT_S, DEFAULT_H_MAX_S, DEFAULT_RTOL, DEFAULT_TRACE_RATE_HZ};
 use std::path::PathBuf;
 
@@ -43,6 +43,45 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Find NHTSA's δ_0.3g: the handwheel angle where a_y first reaches 0.3 g on a slow ramp.
+    #[command(allow_negative_numbers = true)]
+    Delta03g(Delta03gArgs),
+    /// NHTSA-style rollover report: the fishhook (both reversals) at 35–50 mph, with the SSF.
+    RolloverTest(RolloverTestArgs),
+}
+
+/// `rollsweep delta03g`.
+#[derive(Debug, Args)]
+pub struct Delta03gArgs {
+    /// Vehicles (library names or vehicle files) [default: the whole library].
+    #[arg(long)]
+    pub vehicle: Vec<String>,
+    /// Speed of the test (km/h).
+    #[arg(long, default_value_t = rollsweep::nhtsa::SPEED_KMH)]
+    pub speed_kmh: f64,
+    /// Handwheel rate of the ramp (deg/s).
+    #[arg(long, default_value_t = rollsweep::nhtsa::RATE_DEG_S)]
+    pub rate_deg_s: f64,
+    /// Print as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `rollsweep rollover-test`.
+#[derive(Debug, Args)]
+pub struct RolloverTestArgs {
+    /// The vehicle (library name or vehicle file).
+    #[arg(long)]
+    pub vehicle: String,
+    /// Fishhook amplitude as a multiple of δ_0.3g.
+    #[arg(long, default_value_t = rollsweep::scenario::NHTSA_AMPLITUDE_X_DELTA03G)]
+    pub amplitude_x_delta03g: f64,
+    /// Simulated duration of each run (s).
+    #[arg(long, default_value_t = 12.0)]
+    pub t_end_s: f64,
+    /// Print as JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Steering input kinds selectable with `--manoeuvre`.
@@ -54,6 +93,25 @@ pub enum ManoeuvreArg {
     Sine,
     /// Time/angle samples from a CSV file (--table), columns t_s, delta_deg.
     Table,
+    /// NHTSA slowly increasing steer: --handwheel-rate-deg-s (13.5) to a cap (270° handwheel).
+    SlowlyIncreasingSteer,
+    /// ISO 7401 step steer: --handwheel-rate-deg-s (500) to the amplitude, held.
+    StepSteer,
+    /// FMVSS 126 sine with dwell: --frequency-hz (0.7), --dwell-s (0.5); A = 6.5 δ_0.3g (≤ 270°).
+    SineWithDwell,
+    /// Open-loop double lane change: --frequency-hz (0.5), --pause-s (1).
+    DoubleLaneChange,
+    /// NHTSA fishhook: 720°/s, --reversal roll-rate|fixed, --dwell-s, --hold-s; A = 6.5 δ_0.3g.
+    Fishhook,
+}
+
+/// Fishhook reversal choices.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum ReversalArg {
+    /// After a fixed dwell (--dwell-s, default 0.25 s).
+    Fixed,
+    /// When the roll rate falls to --roll-rate-trigger-deg-s (default 1.5°/s).
+    RollRate,
 }
 
 /// Kinematics choices.
@@ -101,6 +159,30 @@ pub struct RunArgs {
     /// CSV steering table for --manoeuvre table (columns t_s, delta_deg).
     #[arg(long)]
     pub table: Option<PathBuf>,
+    /// The amplitude as a handwheel angle (deg), instead of --amplitude-deg.
+    #[arg(long)]
+    pub handwheel_amplitude_deg: Option<f64>,
+    /// The amplitude as a multiple of the vehicle's δ_0.3g (e.g. 6.5, the NHTSA default).
+    #[arg(long)]
+    pub amplitude_x_delta03g: Option<f64>,
+    /// Handwheel rate of a ramp or steer (deg/s).
+    #[arg(long)]
+    pub handwheel_rate_deg_s: Option<f64>,
+    /// Dwell (s): of the sine with dwell, or of a fixed-dwell fishhook.
+    #[arg(long)]
+    pub dwell_s: Option<f64>,
+    /// How the fishhook reverses [default: roll-rate].
+    #[arg(long, value_enum)]
+    pub reversal: Option<ReversalArg>,
+    /// The fishhook's roll-rate trigger (deg/s) [default: 1.5].
+    #[arg(long)]
+    pub roll_rate_trigger_deg_s: Option<f64>,
+    /// The fishhook's hold at −A (s) [default: 3].
+    #[arg(long)]
+    pub hold_s: Option<f64>,
+    /// The double lane change's pause (s) [default: 1].
+    #[arg(long)]
+    pub pause_s: Option<f64>,
     /// The vehicle: paper_sedan (default), ford_escort, bmw_320i, vw_vanagon, or a .toml file.
     #[arg(long)]
     pub vehicle: Option<String>,
@@ -287,15 +369,31 @@ impl RunArgs {
             (_, Some(ManoeuvreArg::Ramp)) => ManoeuvreKind::Ramp,
             (_, Some(ManoeuvreArg::Sine)) => ManoeuvreKind::Sine,
             (_, Some(ManoeuvreArg::Table)) => ManoeuvreKind::Table,
+            (_, Some(ManoeuvreArg::SlowlyIncreasingSteer)) => ManoeuvreKind::SlowlyIncreasingSteer,
+            (_, Some(ManoeuvreArg::StepSteer)) => ManoeuvreKind::StepSteer,
+            (_, Some(ManoeuvreArg::SineWithDwell)) => ManoeuvreKind::SineWithDwell,
+            (_, Some(ManoeuvreArg::DoubleLaneChange)) => ManoeuvreKind::DoubleLaneChange,
+            (_, Some(ManoeuvreArg::Fishhook)) => ManoeuvreKind::Fishhook,
             _ => ManoeuvreKind::Case1,
         };
         let manoeuvre = ManoeuvreSpec {
             kind,
             amplitude_deg: self.amplitude_deg,
+            handwheel_amplitude_deg: self.handwheel_amplitude_deg,
+            amplitude_x_delta03g: self.amplitude_x_delta03g,
             start_s: self.start_s,
             duration_s: self.duration_s,
             frequency_hz: self.frequency_hz,
             cycles: self.cycles,
+            handwheel_rate_deg_s: self.handwheel_rate_deg_s,
+            dwell_s: self.dwell_s,
+            reversal: self.reversal.map(|r| match r {
+                ReversalArg::Fixed => ReversalKind::Fixed,
+                ReversalArg::RollRate => ReversalKind::RollRate,
+            }),
+            roll_rate_trigger_deg_s: self.roll_rate_trigger_deg_s,
+            hold_s: self.hold_s,
+            pause_s: self.pause_s,
             table: self.table.as_ref().map(|p| p.display().to_string()),
         };
         let mut overrides = Vec::new();

@@ -21,11 +21,14 @@ pub mod sim;
 
 pub use error::{Error, Result};
 pub mod bench;
+pub mod cache;
 pub mod calibrate;
 pub mod engine;
 pub mod jobs;
+pub mod nhtsa;
 pub mod progress;
 pub mod report;
+pub mod rollover_test;
 pub mod sweep;
 pub mod threshold;
 pub mod vehicles;

@@ -8,7 +8,8 @@ mod cli;
 use anyhow::{Context, Result};
 use clap::Parser;
 use cli::{
-    BenchArgs, CalibrateArgs, Cli, Command, CriterionArg, PlanArgs, SimArgs, SweepArgs, ThresholdArgs,
+    BenchArgs, CalibrateArgs, Cli, Command, CriterionArg, Delta03gArgs, PlanArgs, RolloverTestArgs, SimArgs,
+    SweepArgs, ThresholdArgs,
 };
 use rollsweep::output::{self, META_VERSION, VERSION};
 use rollsweep::report::{summary_table, SimReport};
@@ -44,6 +45,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        Command::Delta03g(args) => delta03g(args),
+        Command::RolloverTest(args) => rollover_test(args),
         Command::Params => {
             print!("{}", rollsweep::model::params::parameter_table());
             Ok(ExitCode::SUCCESS)
@@ -201,4 +204,40 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
         print!("{}", rollsweep::bench::table(&report));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn delta03g(args: Delta03gArgs) -> Result<ExitCode> {
+    let names: Vec<String> = if args.vehicle.is_empty() {
+        rollsweep::model::library::NAMES.iter().map(|n| n.to_string()).collect()
+    } else {
+        args.vehicle.clone()
+    };
+    let mut rows = Vec::new();
+    for name in &names {
+        let v = rollsweep::vehicles::resolve(name, std::path::Path::new("."))?;
+        let d = rollsweep::nhtsa::delta_03g_at(&v.params, args.speed_kmh, args.rate_deg_s)
+            .map_err(|e| anyhow::anyhow!("δ_0.3g of {name}: {e}"))?;
+        rows.push(rollsweep::nhtsa::Reading::new(&v, args.speed_kmh, args.rate_deg_s, d));
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        print!("{}", rollsweep::nhtsa::table(&rows));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn rollover_test(args: RolloverTestArgs) -> Result<ExitCode> {
+    let v = rollsweep::vehicles::resolve(&args.vehicle, std::path::Path::new("."))?;
+    let opts = rollsweep::rollover_test::Options {
+        amplitude_x_delta03g: args.amplitude_x_delta03g,
+        t_end_s: args.t_end_s,
+    };
+    let report = rollsweep::rollover_test::run(&v, opts).map_err(anyhow::Error::msg)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", rollsweep::rollover_test::table(&report));
+    }
+    Ok(if report.runs.iter().any(|r| r.error.is_some()) { ExitCode::from(3) } else { ExitCode::SUCCESS })
 }

@@ -30,17 +30,18 @@ pub fn summary_table(input: &RunInput, vehicle: &str, s: &RunSummary) -> String 
     };
     let _ = writeln!(
         out,
-        "{}: {} (A = {:.4} deg road wheel) at {} km/h, h = {} m, kinematics {}, {}, {} s",
+        "{}: {} (A = {:.4} deg road wheel, {:.2} deg handwheel) at {} km/h, h = {} m, kinematics {}, {}, {} s",
         d.vehicle,
         d.manoeuvre,
         d.amplitude_deg,
+        d.amplitude_deg * input.vehicle.steering_ratio,
         d.speed_kmh,
         d.height_m,
         d.kinematics.name(),
         method,
         d.t_end_s
     );
-    let rows: [(&str, String); 11] = [
+    let rows: [(&str, String); 12] = [
         ("peak roll", format!("{:.4} deg at {:.4} s", s.peak_roll_deg, s.peak_roll_time_s)),
         ("peak |RI|", format!("{:.5} at {:.4} s", s.peak_ri, s.peak_ri_time_s)),
         ("peak |LTR| front/rear", format!("{:.5} / {:.5}", s.peak_ltr_front, s.peak_ltr_rear)),
@@ -53,6 +54,7 @@ pub fn summary_table(input: &RunInput, vehicle: &str, s: &RunSummary) -> String 
         ("peak |a_y|", format!("{:.4} g", s.peak_ay_g)),
         ("peak |yaw rate|", format!("{:.3} deg/s", s.peak_yaw_rate_deg_s)),
         ("peak |side slip|", format!("{:.3} deg", s.peak_sideslip_deg)),
+        ("steer reversal", opt_time(s.reversal_time_s)),
         ("ended at", format!("{:.4} s", s.t_final_s)),
         ("integration", format!("{} steps, {} rhs evaluations", s.steps, s.rhs_evals)),
     ];

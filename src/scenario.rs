@@ -3,7 +3,8 @@
 
 use crate::error::{Error, Result};
 use crate::integrate::Method;
-use crate::model::manoeuvre::{Manoeuvre, SteerTable};
+use crate::model::manoeuvre::{Manoeuvre, Reversal, SteerTable};
+use crate::model::params::Allowed;
 use crate::model::params::{SetError, VehicleParams};
 use crate::model::vehicle::Kinematics;
 use crate::sim::{validate_config, validate_speed, RunInput, SimConfig, SimError};
@@ -57,17 +58,32 @@ pub enum ManoeuvreKind {
     Sine,
     /// A table of time/angle samples from a CSV file.
     Table,
+    /// NHTSA slowly increasing steer: a 13.5°/s handwheel ramp (to 270°).
+    SlowlyIncreasingSteer,
+    /// ISO 7401 step steer: a fast ramp to the amplitude, held.
+    StepSteer,
+    /// FMVSS 126 sine with dwell: 0.7 Hz, 0.5 s dwell at the second peak.
+    SineWithDwell,
+    /// Open-loop double lane change: a sine period, a pause, the mirrored period.
+    DoubleLaneChange,
+    /// NHTSA fishhook: 720°/s to +A, a dwell or roll-rate reversal, to −A, held 3 s.
+    Fishhook,
 }
 
 impl ManoeuvreKind {
     /// Every kind, in a fixed order.
-    pub const ALL: [ManoeuvreKind; 6] = [
+    pub const ALL: [ManoeuvreKind; 11] = [
         ManoeuvreKind::Case1,
         ManoeuvreKind::Case2,
         ManoeuvreKind::Case3,
         ManoeuvreKind::Ramp,
         ManoeuvreKind::Sine,
         ManoeuvreKind::Table,
+        ManoeuvreKind::SlowlyIncreasingSteer,
+        ManoeuvreKind::StepSteer,
+        ManoeuvreKind::SineWithDwell,
+        ManoeuvreKind::DoubleLaneChange,
+        ManoeuvreKind::Fishhook,
     ];
 
     /// The kind's name in specs, flags and columns.
@@ -79,6 +95,11 @@ impl ManoeuvreKind {
             ManoeuvreKind::Ramp => "ramp",
             ManoeuvreKind::Sine => "sine",
             ManoeuvreKind::Table => "table",
+            ManoeuvreKind::SlowlyIncreasingSteer => "slowly_increasing_steer",
+            ManoeuvreKind::StepSteer => "step_steer",
+            ManoeuvreKind::SineWithDwell => "sine_with_dwell",
+            ManoeuvreKind::DoubleLaneChange => "double_lane_change",
+            ManoeuvreKind::Fishhook => "fishhook",
         }
     }
 
@@ -92,17 +113,31 @@ impl ManoeuvreKind {
         Self::ALL.map(|k| k.name()).join(", ")
     }
 
-    /// The optional parameters this kind reads (besides `amplitude_deg`).
+    /// The optional parameters this kind reads (besides the amplitude, which every kind
+    /// takes as `amplitude_deg`, `handwheel_amplitude_deg` or `amplitude_x_delta03g`).
     pub fn parameters(self) -> &'static [&'static str] {
         match self {
             ManoeuvreKind::Case1 | ManoeuvreKind::Case2 | ManoeuvreKind::Case3 => &[],
             ManoeuvreKind::Ramp => &["start_s", "duration_s"],
             ManoeuvreKind::Sine => &["start_s", "frequency_hz", "cycles"],
             ManoeuvreKind::Table => &["table"],
+            ManoeuvreKind::SlowlyIncreasingSteer | ManoeuvreKind::StepSteer => {
+                &["start_s", "handwheel_rate_deg_s"]
+            }
+            ManoeuvreKind::SineWithDwell => &["start_s", "frequency_hz", "dwell_s"],
+            ManoeuvreKind::DoubleLaneChange => &["start_s", "frequency_hz", "pause_s"],
+            ManoeuvreKind::Fishhook => &[
+                "start_s",
+                "handwheel_rate_deg_s",
+                "reversal",
+                "dwell_s",
+                "roll_rate_trigger_deg_s",
+                "hold_s",
+            ],
         }
     }
 
-    /// The amplitude used when none is given, if the kind has one.
+    /// The road-wheel amplitude used when none is given, if the kind has a fixed one.
     pub fn default_amplitude_deg(self) -> Option<f64> {
         match self {
             ManoeuvreKind::Case1 => Some(CASE1_AMPLITUDE_DEG),
@@ -119,7 +154,54 @@ impl fmt::Display for ManoeuvreKind {
     }
 }
 
-/// A steering input as a user writes it. Angles are road-wheel degrees.
+/// The numeric manoeuvre parameters a sweep axis can set (`manoeuvre.<name>`), with
+/// their units and allowed values.
+pub const MANOEUVRE_PARAMETERS: [(&str, &str, Allowed); 9] = [
+    ("start_s", "s", Allowed::Between(0.0, 3600.0)),
+    ("duration_s", "s", Allowed::Between(0.0, 3600.0)),
+    ("frequency_hz", "Hz", Allowed::AboveUpTo(0.0, 100.0)),
+    ("cycles", "1", Allowed::AboveUpTo(0.0, 1000.0)),
+    ("handwheel_rate_deg_s", "deg/s", Allowed::AboveUpTo(0.0, 10_000.0)),
+    ("dwell_s", "s", Allowed::Between(0.0, 60.0)),
+    ("roll_rate_trigger_deg_s", "deg/s", Allowed::Between(0.0, 100.0)),
+    ("hold_s", "s", Allowed::Between(0.0, 3600.0)),
+    ("pause_s", "s", Allowed::Between(0.0, 3600.0)),
+];
+
+/// NHTSA's default amplitude of the fishhook and the sine with dwell: 6.5 × δ_0.3g.
+pub const NHTSA_AMPLITUDE_X_DELTA03G: f64 = 6.5;
+
+/// The most handwheel amplitude FMVSS 126 uses for the sine with dwell (deg).
+pub const SINE_WITH_DWELL_MAX_HANDWHEEL_DEG: f64 = 270.0;
+
+/// How a fishhook reverses, as written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReversalKind {
+    /// After a fixed dwell (`dwell_s`, default 0.25 s).
+    Fixed,
+    /// When the roll rate falls to `roll_rate_trigger_deg_s` (default 1.5°/s).
+    RollRate,
+}
+
+/// What resolving a manoeuvre needs to know of the vehicle: its steering ratio, and its
+/// δ_0.3g (handwheel deg), computed only if an amplitude is a multiple of it.
+pub struct Steering<'a> {
+    /// Handwheel angle per road-wheel angle.
+    pub ratio: f64,
+    /// The vehicle's δ_0.3g (handwheel deg).
+    pub delta03g_deg: &'a dyn Fn() -> Result<f64, String>,
+}
+
+impl Steering<'_> {
+    /// A steering context that must not need δ_0.3g (it reports an error if asked).
+    pub fn without_delta03g(ratio: f64) -> Steering<'static> {
+        Steering { ratio, delta03g_deg: &|| Err("δ_0.3g is not available here".to_string()) }
+    }
+}
+
+/// A steering input as a user writes it. Angles are road-wheel degrees unless their
+/// name says handwheel.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ManoeuvreSpec {
@@ -129,21 +211,75 @@ pub struct ManoeuvreSpec {
     /// calibrated values; a table is rescaled to this peak if given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub amplitude_deg: Option<f64>,
-    /// Start of the ramp or sine (s); default 1.
+    /// The amplitude as a handwheel angle (deg), divided by the steering ratio.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub handwheel_amplitude_deg: Option<f64>,
+    /// The amplitude as a multiple of the vehicle's δ_0.3g (handwheel), e.g. 6.5.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplitude_x_delta03g: Option<f64>,
+    /// Start (s); default 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_s: Option<f64>,
     /// Ramp duration (s); default 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub duration_s: Option<f64>,
-    /// Sine frequency (Hz); default 0.5.
+    /// Sine frequency (Hz); default 0.5 (0.7 for the sine with dwell).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frequency_hz: Option<f64>,
     /// Number of sine periods; default 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cycles: Option<f64>,
+    /// Handwheel rate of ramps and steers (deg/s): 13.5 (slowly increasing steer), 500
+    /// (step steer), 720 (fishhook).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub handwheel_rate_deg_s: Option<f64>,
+    /// Dwell (s): the sine with dwell's at −A (0.5), the fishhook's fixed dwell (0.25).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dwell_s: Option<f64>,
+    /// How the fishhook reverses; default roll rate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reversal: Option<ReversalKind>,
+    /// The fishhook's roll-rate trigger (deg/s); default 1.5.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roll_rate_trigger_deg_s: Option<f64>,
+    /// The fishhook's hold at −A (s); default 3.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold_s: Option<f64>,
+    /// The double lane change's pause between its periods (s); default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pause_s: Option<f64>,
     /// Path of the CSV table (columns `t_s`, `delta_deg`), for kind `table`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub table: Option<String>,
+}
+
+/// A numeric manoeuvre parameter: its name and allowed values.
+struct Check {
+    errors: Vec<FieldError>,
+    prefix: String,
+}
+
+/// The unit a parameter name ends in (`_deg_s` → deg/s), for error messages.
+fn unit_of(key: &str) -> &'static str {
+    [("_deg_s", "deg/s"), ("_hz", "Hz"), ("_deg", "deg"), ("_s", "s")]
+        .iter()
+        .find(|(suffix, _)| key.ends_with(suffix))
+        .map_or("", |(_, unit)| unit)
+}
+
+impl Check {
+    fn num(&mut self, key: &str, v: Option<f64>, default: f64, allowed: Allowed) -> f64 {
+        let x = v.unwrap_or(default);
+        if !allowed.contains(x) {
+            let allowed = format!("{allowed} {}", unit_of(key));
+            self.errors.push(FieldError::range(format!("{}{key}", self.prefix), x, allowed.trim_end()));
+        }
+        x
+    }
+
+    fn fail(&mut self, key: &str, message: impl Into<String>) {
+        self.errors.push(FieldError::new(format!("{}{key}", self.prefix), message));
+    }
 }
 
 impl ManoeuvreSpec {
@@ -152,30 +288,40 @@ impl ManoeuvreSpec {
         Self {
             kind,
             amplitude_deg: None,
+            handwheel_amplitude_deg: None,
+            amplitude_x_delta03g: None,
             start_s: None,
             duration_s: None,
             frequency_hz: None,
             cycles: None,
+            handwheel_rate_deg_s: None,
+            dwell_s: None,
+            reversal: None,
+            roll_rate_trigger_deg_s: None,
+            hold_s: None,
+            pause_s: None,
             table: None,
         }
     }
 
     /// The optional parameters that are set, by name.
     pub fn set_parameters(&self) -> Vec<&'static str> {
-        let mut v = Vec::new();
-        let named = [
+        [
             ("start_s", self.start_s.is_some()),
             ("duration_s", self.duration_s.is_some()),
             ("frequency_hz", self.frequency_hz.is_some()),
             ("cycles", self.cycles.is_some()),
+            ("handwheel_rate_deg_s", self.handwheel_rate_deg_s.is_some()),
+            ("dwell_s", self.dwell_s.is_some()),
+            ("reversal", self.reversal.is_some()),
+            ("roll_rate_trigger_deg_s", self.roll_rate_trigger_deg_s.is_some()),
+            ("hold_s", self.hold_s.is_some()),
+            ("pause_s", self.pause_s.is_some()),
             ("table", self.table.is_some()),
-        ];
-        for (name, set) in named {
-            if set {
-                v.push(name);
-            }
-        }
-        v
+        ]
+        .into_iter()
+        .filter_map(|(name, set)| set.then_some(name))
+        .collect()
     }
 
     /// Errors for parameters that none of `kinds` reads (`prefix` goes before each key).
@@ -193,19 +339,51 @@ impl ManoeuvreSpec {
             .collect()
     }
 
-    /// The amplitude this spec resolves to (deg), if it has one.
-    pub fn resolved_amplitude_deg(&self, table: Option<&SteerTable>) -> Option<f64> {
-        self.amplitude_deg
-            .or_else(|| self.kind.default_amplitude_deg())
-            .or_else(|| table.map(|t| t.peak_rad().to_degrees()))
+    /// The numeric parameter called `name` (one of [`MANOEUVRE_PARAMETERS`]).
+    pub fn parameter_mut(&mut self, name: &str) -> &mut Option<f64> {
+        match name {
+            "start_s" => &mut self.start_s,
+            "duration_s" => &mut self.duration_s,
+            "frequency_hz" => &mut self.frequency_hz,
+            "cycles" => &mut self.cycles,
+            "handwheel_rate_deg_s" => &mut self.handwheel_rate_deg_s,
+            "dwell_s" => &mut self.dwell_s,
+            "roll_rate_trigger_deg_s" => &mut self.roll_rate_trigger_deg_s,
+            "hold_s" => &mut self.hold_s,
+            "pause_s" => &mut self.pause_s,
+            other => unreachable!("not a manoeuvre parameter: {other}"),
+        }
+    }
+
+    /// The numeric parameter called `name`.
+    pub fn parameter(&self, name: &str) -> Option<f64> {
+        self.clone().parameter_mut(name).as_ref().copied()
+    }
+
+    /// Sets the amplitude in one of its three forms, clearing the other two (an axis
+    /// value replaces whatever form the base spec used).
+    pub fn set_amplitude(
+        &mut self,
+        road_deg: Option<f64>,
+        handwheel_deg: Option<f64>,
+        x_delta03g: Option<f64>,
+    ) {
+        self.amplitude_deg = road_deg;
+        self.handwheel_amplitude_deg = handwheel_deg;
+        self.amplitude_x_delta03g = x_delta03g;
     }
 
     /// Checks every parameter, including that each one set applies to this kind, and
     /// builds the model's [`Manoeuvre`]; `table` must be the loaded table when the kind
     /// is `table`. All problems are reported at once, keys prefixed with `prefix`.
-    pub fn resolve(&self, table: Option<&SteerTable>, prefix: &str) -> Result<Manoeuvre, Vec<FieldError>> {
+    pub fn resolve(
+        &self,
+        table: Option<&SteerTable>,
+        steering: &Steering<'_>,
+        prefix: &str,
+    ) -> Result<Manoeuvre, Vec<FieldError>> {
         let mut errors = self.check_applicable(&[self.kind], prefix);
-        match self.build(table, prefix) {
+        match self.build(table, steering, prefix) {
             Ok(m) if errors.is_empty() => Ok(m),
             Ok(_) => Err(errors),
             Err(e) => {
@@ -215,75 +393,109 @@ impl ManoeuvreSpec {
         }
     }
 
-    /// Like [`ManoeuvreSpec::resolve`] but ignoring parameters this kind does not read
-    /// (a sweep over several kinds checks applicability once, over all of them).
-    pub fn build(&self, table: Option<&SteerTable>, prefix: &str) -> Result<Manoeuvre, Vec<FieldError>> {
-        let mut errors = Vec::new();
-        let check = |errors: &mut Vec<FieldError>,
-                     key: &str,
-                     v: Option<f64>,
-                     default: f64,
-                     ok: fn(f64) -> bool,
-                     allowed: &str| {
-            let x = v.unwrap_or(default);
-            if !ok(x) {
-                errors.push(FieldError::range(format!("{prefix}{key}"), x, allowed));
-            }
-            x
-        };
-        let amplitude_default = self.kind.default_amplitude_deg().unwrap_or(f64::NAN);
-        let amp_deg = match (self.kind, self.amplitude_deg) {
-            (ManoeuvreKind::Table, None) => 0.0,
-            (ManoeuvreKind::Ramp | ManoeuvreKind::Sine, None) => {
-                errors.push(FieldError::new(
-                    format!("{prefix}amplitude_deg"),
-                    format!("is required for manoeuvre {}", self.kind),
-                ));
+    /// The road-wheel amplitude (deg) from whichever form is given, or the kind's default.
+    fn amplitude(&self, c: &mut Check, steering: &Steering<'_>) -> f64 {
+        let forms = [
+            self.amplitude_deg.is_some(),
+            self.handwheel_amplitude_deg.is_some(),
+            self.amplitude_x_delta03g.is_some(),
+        ];
+        if forms.iter().filter(|f| **f).count() > 1 {
+            c.fail(
+                "amplitude_deg",
+                "give one of amplitude_deg, handwheel_amplitude_deg and amplitude_x_delta03g",
+            );
+            return 0.0;
+        }
+        let ratio = steering.ratio;
+        let from_delta03g = |c: &mut Check, x: f64| match (steering.delta03g_deg)() {
+            Ok(d) => x * d,
+            Err(e) => {
+                c.fail(
+                    "amplitude_x_delta03g",
+                    format!("needs the vehicle's δ_0.3g, which could not be found: {e}"),
+                );
                 0.0
             }
-            _ => check(
-                &mut errors,
-                "amplitude_deg",
-                self.amplitude_deg,
-                amplitude_default,
-                |a| a.abs() <= 90.0,
-                "a number in [-90, 90] deg",
-            ),
         };
-        let start = check(
-            &mut errors,
-            "start_s",
-            self.start_s,
-            1.0,
-            |t| (0.0..=3600.0).contains(&t),
-            "a number in [0, 3600] s",
+        let kind = self.kind;
+        let handwheel = if let Some(a) = self.amplitude_deg {
+            return c.num("amplitude_deg", Some(a), 0.0, Allowed::Between(-90.0, 90.0));
+        } else if let Some(h) = self.handwheel_amplitude_deg {
+            c.num("handwheel_amplitude_deg", Some(h), 0.0, Allowed::Between(-1440.0, 1440.0))
+        } else if let Some(x) = self.amplitude_x_delta03g {
+            let x = c.num("amplitude_x_delta03g", Some(x), 0.0, Allowed::Between(-100.0, 100.0));
+            from_delta03g(c, x)
+        } else {
+            match kind {
+                ManoeuvreKind::Table => return 0.0,
+                ManoeuvreKind::SlowlyIncreasingSteer => 270.0,
+                ManoeuvreKind::Fishhook | ManoeuvreKind::SineWithDwell => {
+                    from_delta03g(c, NHTSA_AMPLITUDE_X_DELTA03G)
+                }
+                _ => match kind.default_amplitude_deg() {
+                    Some(a) => return a,
+                    None => {
+                        c.fail("amplitude_deg", format!("is required for manoeuvre {kind} (or handwheel_amplitude_deg, amplitude_x_delta03g)"));
+                        return 0.0;
+                    }
+                },
+            }
+        };
+        // FMVSS 126 caps the sine with dwell at 270° when the amplitude comes from δ_0.3g.
+        let handwheel = if kind == ManoeuvreKind::SineWithDwell && self.handwheel_amplitude_deg.is_none() {
+            handwheel.clamp(-SINE_WITH_DWELL_MAX_HANDWHEEL_DEG, SINE_WITH_DWELL_MAX_HANDWHEEL_DEG)
+        } else {
+            handwheel
+        };
+        let road = handwheel / ratio;
+        if road.abs() > 90.0 {
+            c.fail(
+                "handwheel_amplitude_deg",
+                format!(
+                    "{handwheel} deg handwheel is {road:.1} deg at the road wheel: allowed is at most 90"
+                ),
+            );
+        }
+        road
+    }
+
+    /// Like [`ManoeuvreSpec::resolve`] but ignoring parameters this kind does not read
+    /// (a sweep over several kinds checks applicability once, over all of them).
+    pub fn build(
+        &self,
+        table: Option<&SteerTable>,
+        steering: &Steering<'_>,
+        prefix: &str,
+    ) -> Result<Manoeuvre, Vec<FieldError>> {
+        let mut c = Check { errors: Vec::new(), prefix: prefix.to_string() };
+        let k = self.kind;
+        let a = self.amplitude(&mut c, steering).to_radians();
+        let ratio = steering.ratio;
+        let start = c.num("start_s", self.start_s, 1.0, Allowed::Between(0.0, 3600.0));
+        let duration = c.num("duration_s", self.duration_s, 1.0, Allowed::Between(0.0, 3600.0));
+        let default_freq = if k == ManoeuvreKind::SineWithDwell { 0.7 } else { 0.5 };
+        let freq = c.num("frequency_hz", self.frequency_hz, default_freq, Allowed::AboveUpTo(0.0, 100.0));
+        let cycles = c.num("cycles", self.cycles, 1.0, Allowed::AboveUpTo(0.0, 1000.0));
+        let default_rate = match k {
+            ManoeuvreKind::SlowlyIncreasingSteer => 13.5,
+            ManoeuvreKind::StepSteer => 500.0,
+            _ => 720.0,
+        };
+        let rate = c.num(
+            "handwheel_rate_deg_s",
+            self.handwheel_rate_deg_s,
+            default_rate,
+            Allowed::AboveUpTo(0.0, 10_000.0),
         );
-        let duration = check(
-            &mut errors,
-            "duration_s",
-            self.duration_s,
-            1.0,
-            |t| (0.0..=3600.0).contains(&t),
-            "a number in [0, 3600] s",
-        );
-        let freq = check(
-            &mut errors,
-            "frequency_hz",
-            self.frequency_hz,
-            0.5,
-            |f| f > 0.0 && f <= 100.0,
-            "a number in (0, 100] Hz",
-        );
-        let cycles = check(
-            &mut errors,
-            "cycles",
-            self.cycles,
-            1.0,
-            |c| c > 0.0 && c <= 1000.0,
-            "a number in (0, 1000]",
-        );
-        let a = amp_deg.to_radians();
-        let m = match self.kind {
+        let rate_rad_s = (rate / ratio).to_radians();
+        let default_dwell = if k == ManoeuvreKind::SineWithDwell { 0.5 } else { 0.25 };
+        let dwell = c.num("dwell_s", self.dwell_s, default_dwell, Allowed::Between(0.0, 60.0));
+        let trigger =
+            c.num("roll_rate_trigger_deg_s", self.roll_rate_trigger_deg_s, 1.5, Allowed::Between(0.0, 100.0));
+        let hold = c.num("hold_s", self.hold_s, 3.0, Allowed::Between(0.0, 3600.0));
+        let pause = c.num("pause_s", self.pause_s, 1.0, Allowed::Between(0.0, 3600.0));
+        let m = match k {
             ManoeuvreKind::Case1 => Manoeuvre::Case1 { amplitude_rad: a },
             ManoeuvreKind::Case2 => Manoeuvre::Case2 { amplitude_rad: a },
             ManoeuvreKind::Case3 => Manoeuvre::Case3 { amplitude_rad: a },
@@ -291,27 +503,54 @@ impl ManoeuvreSpec {
             ManoeuvreKind::Sine => {
                 Manoeuvre::Sine { start_s: start, frequency_hz: freq, cycles, amplitude_rad: a }
             }
-            ManoeuvreKind::Table => match (table, &self.table) {
-                (Some(t), _) => {
+            ManoeuvreKind::SlowlyIncreasingSteer => {
+                Manoeuvre::SlowlyIncreasing { start_s: start, rate_rad_s, amplitude_rad: a }
+            }
+            ManoeuvreKind::StepSteer => Manoeuvre::StepSteer { start_s: start, rate_rad_s, amplitude_rad: a },
+            ManoeuvreKind::SineWithDwell => Manoeuvre::SineWithDwell {
+                start_s: start,
+                frequency_hz: freq,
+                dwell_s: dwell,
+                amplitude_rad: a,
+            },
+            ManoeuvreKind::DoubleLaneChange => Manoeuvre::DoubleLaneChange {
+                start_s: start,
+                frequency_hz: freq,
+                pause_s: pause,
+                amplitude_rad: a,
+            },
+            ManoeuvreKind::Fishhook => Manoeuvre::Fishhook {
+                start_s: start,
+                rate_rad_s,
+                amplitude_rad: a,
+                reversal: match self.reversal.unwrap_or(ReversalKind::RollRate) {
+                    ReversalKind::Fixed => Reversal::Dwell { dwell_s: dwell },
+                    ReversalKind::RollRate => Reversal::RollRate { trigger_rad_s: trigger.to_radians() },
+                },
+                hold_s: hold,
+            },
+            ManoeuvreKind::Table => match table {
+                Some(t) => {
                     let m = Manoeuvre::Table(t.clone());
-                    match self.amplitude_deg {
-                        Some(_) => m.with_amplitude_rad(a),
-                        None => m,
+                    if self.amplitude_deg.is_some()
+                        || self.handwheel_amplitude_deg.is_some()
+                        || self.amplitude_x_delta03g.is_some()
+                    {
+                        m.with_amplitude_rad(a)
+                    } else {
+                        m
                     }
                 }
-                (None, _) => {
-                    errors.push(FieldError::new(
-                        format!("{prefix}table"),
-                        "is required for manoeuvre table (a CSV file)",
-                    ));
+                None => {
+                    c.fail("table", "is required for manoeuvre table (a CSV file)");
                     Manoeuvre::Case1 { amplitude_rad: 0.0 }
                 }
             },
         };
-        if errors.is_empty() {
+        if c.errors.is_empty() {
             Ok(m)
         } else {
-            Err(errors)
+            Err(c.errors)
         }
     }
 }
@@ -354,7 +593,10 @@ impl RunRequest {
             (ManoeuvreKind::Table, Some(path)) => Some(crate::input::read_steer_table(Path::new(path))?),
             _ => None,
         };
-        let manoeuvre = self.manoeuvre.resolve(table.as_ref(), "").map_err(|e| errors.extend(e)).ok();
+        let delta03g = |v: &VehicleParams| crate::nhtsa::delta_03g(v).map(|d| d.handwheel_deg);
+        let steering = Steering { ratio: vehicle.steering_ratio, delta03g_deg: &|| delta03g(&vehicle) };
+        let manoeuvre =
+            self.manoeuvre.resolve(table.as_ref(), &steering, "").map_err(|e| errors.extend(e)).ok();
         for check in [validate_speed(self.speed_kmh), validate_config(&self.config)] {
             if let Err(SimError::Setting { field, value, allowed }) = check {
                 errors.push(FieldError::range(field, value, allowed));
@@ -413,7 +655,9 @@ mod tests {
 
     #[test]
     fn cases_default_to_calibrated_amplitudes() {
-        let m = ManoeuvreSpec::of_kind(ManoeuvreKind::Case2).resolve(None, "").unwrap();
+        let m = ManoeuvreSpec::of_kind(ManoeuvreKind::Case2)
+            .resolve(None, &Steering::without_delta03g(16.0), "")
+            .unwrap();
         assert_eq!(m, Manoeuvre::Case2 { amplitude_rad: CASE2_AMPLITUDE_DEG.to_radians() });
     }
 
@@ -424,12 +668,12 @@ mod tests {
             duration_s: Some(2.0),
             ..ManoeuvreSpec::of_kind(ManoeuvreKind::Sine)
         };
-        let errs = spec.resolve(None, "manoeuvre.").unwrap_err();
+        let errs = spec.resolve(None, &Steering::without_delta03g(16.0), "manoeuvre.").unwrap_err();
         let text: Vec<_> = errs.iter().map(|e| e.to_string()).collect();
         assert_eq!(
             text,
             [
-                "`manoeuvre.amplitude_deg`: is required for manoeuvre sine",
+                "`manoeuvre.amplitude_deg`: is required for manoeuvre sine (or handwheel_amplitude_deg, amplitude_x_delta03g)",
                 "`manoeuvre.frequency_hz`: -1 is out of range: allowed is a number in (0, 100] Hz",
                 "`manoeuvre.duration_s`: does not apply to manoeuvre sine",
             ]
@@ -438,7 +682,9 @@ mod tests {
 
     #[test]
     fn table_kind_needs_a_table() {
-        let errs = ManoeuvreSpec::of_kind(ManoeuvreKind::Table).resolve(None, "").unwrap_err();
+        let errs = ManoeuvreSpec::of_kind(ManoeuvreKind::Table)
+            .resolve(None, &Steering::without_delta03g(16.0), "")
+            .unwrap_err();
         assert_eq!(errs[0].key, "table");
     }
 

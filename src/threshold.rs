@@ -203,6 +203,7 @@ mod tests {
             wheel_lift_time_s: None,
             rollover: ri >= 1.0,
             rollover_time_s: None,
+            reversal_time_s: None,
             peak_ay_g: 0.0,
             peak_yaw_rate_deg_s: 0.0,
             peak_sideslip_deg: 0.0,

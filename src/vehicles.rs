@@ -169,6 +169,10 @@ pub struct Summary {
     /// The static measures (h_cg, SSF, thresholds).
     #[serde(flatten)]
     pub statics: crate::model::steady::StaticMeasures,
+    /// NHTSA's δ_0.3g (handwheel deg), `None` if it could not be found.
+    pub delta_03g_deg: Option<f64>,
+    /// Steering ratio (handwheel per road wheel).
+    pub steering_ratio: f64,
 }
 
 /// The library with each vehicle's mass, track and static measures.
@@ -184,6 +188,8 @@ pub fn library_summary() -> Vec<Summary> {
                 track_front_m: 2.0 * p.half_track_front_m,
                 track_rear_m: 2.0 * p.half_track_rear_m,
                 statics: crate::model::steady::static_measures(&p),
+                delta_03g_deg: crate::nhtsa::delta_03g(&p).ok().map(|d| d.handwheel_deg),
+                steering_ratio: p.steering_ratio,
             }
         })
         .collect()
@@ -192,13 +198,21 @@ pub fn library_summary() -> Vec<Summary> {
 /// The library as a table.
 pub fn summary_table(rows: &[Summary]) -> String {
     let mut out = format!(
-        "{:<12} {:>8} {:>13} {:>7} {:>6} {:>14} {:>13}  {:<7} source\n",
-        "vehicle", "mass kg", "track f/r m", "h_cg m", "SSF", "tips at (g)", "slides at (g)", "limit"
+        "{:<12} {:>8} {:>13} {:>7} {:>6} {:>14} {:>13}  {:<7} {:>16}  source\n",
+        "vehicle",
+        "mass kg",
+        "track f/r m",
+        "h_cg m",
+        "SSF",
+        "tips at (g)",
+        "slides at (g)",
+        "limit",
+        "delta_0.3g (deg)"
     );
     for r in rows {
         let s = &r.statics;
         out.push_str(&format!(
-            "{:<12} {:>8.0} {:>6.3}/{:<6.3} {:>7.3} {:>6.3} {:>14.3} {:>13.3}  {:<7} {}\n",
+            "{:<12} {:>8.0} {:>6.3}/{:<6.3} {:>7.3} {:>6.3} {:>14.3} {:>13.3}  {:<7} {:>16}  {}\n",
             r.name,
             r.mass_kg,
             r.track_front_m,
@@ -208,6 +222,7 @@ pub fn summary_table(rows: &[Summary]) -> String {
             s.static_rollover_threshold_g,
             s.friction_limit_g,
             if s.tips_before_sliding { "tips" } else { "slides" },
+            r.delta_03g_deg.map_or("-".to_string(), |d| format!("{d:.2}")),
             r.source
         ));
     }

@@ -6,27 +6,19 @@ pub mod studies;
 
 use crate::engine::{self, Identity, Options, Progress, Report};
 use crate::error::Result;
-use crate::model::params::{VehicleParams, FIELDS};
+use crate::model::params::VehicleParams;
 use crate::model::steady::{static_measures, StaticMeasures};
 use crate::sweep::plan::{Plan, Study};
-use std::collections::HashMap;
-use std::sync::{Arc, Mutex, OnceLock};
 
 /// Static measures by vehicle: a sweep over speed and amplitude has one vehicle, so the
-/// equilibrium solves (about 0.6 ms) run once, not once per run. Each entry is computed
-/// by the first thread that asks; others asking meanwhile wait for it instead of
-/// solving it again. A pure function, so the results do not depend on which thread.
+/// equilibrium solves (about 0.6 ms) run once, not once per run.
 #[derive(Default)]
-pub struct StaticCache {
-    map: Mutex<HashMap<Vec<u64>, Arc<OnceLock<StaticMeasures>>>>,
-}
+pub struct StaticCache(crate::cache::PerVehicle<StaticMeasures>);
 
 impl StaticCache {
     /// The static measures of `p`.
     pub fn get(&self, p: &VehicleParams) -> StaticMeasures {
-        let key: Vec<u64> = FIELDS.iter().map(|f| f.get(p).to_bits()).collect();
-        let entry = self.map.lock().expect("cache lock").entry(key).or_default().clone();
-        *entry.get_or_init(|| static_measures(p))
+        self.0.get(p, static_measures)
     }
 }
 

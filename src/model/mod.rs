@@ -11,5 +11,6 @@ pub mod library;
 pub mod manoeuvre;
 pub mod params;
 pub mod steady;
+pub mod steer_table;
 pub mod tyre;
 pub mod vehicle;

@@ -36,6 +36,8 @@ pub struct Described {
     pub height_m: f64,
     /// Signed peak road-wheel angle of the input (deg).
     pub amplitude_deg: f64,
+    /// The same as a handwheel angle (deg): amplitude × steering ratio.
+    pub handwheel_amplitude_deg: f64,
     /// Static stability measures of the vehicle.
     pub statics: Option<StaticMeasures>,
 }
@@ -56,16 +58,11 @@ fn value_in(input: &RunInput, plan: &Plan, p: Param) -> Option<Value> {
         Param::AmplitudeDeg => Value::Num(input.manoeuvre.signed_amplitude_rad().to_degrees()),
         Param::Manoeuvre => Value::Kind(crate::scenario::ManoeuvreKind::parse(input.manoeuvre.kind())?),
         Param::Kinematics => Value::Kin(input.config.kinematics),
-        Param::ManoeuvreParam(name) => {
-            let m = &plan.base.manoeuvre;
-            let v = match name {
-                "start_s" => m.start_s,
-                "duration_s" => m.duration_s,
-                "frequency_hz" => m.frequency_hz,
-                _ => m.cycles,
-            };
-            Value::Num(v?)
+        Param::ManoeuvreParam(name) => Value::Num(plan.base.manoeuvre.parameter(name)?),
+        Param::HandwheelAmplitudeDeg => {
+            Value::Num(input.manoeuvre.signed_amplitude_rad().to_degrees() * input.vehicle.steering_ratio)
         }
+        Param::AmplitudeXDelta03g => Value::Num(plan.base.manoeuvre.amplitude_x_delta03g?),
         Param::DtS => match input.config.method {
             Method::Rk4 { dt_s } => Value::Num(dt_s),
             Method::Dopri5 { .. } => return None,
@@ -97,6 +94,8 @@ impl Described {
                 speed_kmh: input.speed_kmh,
                 height_m: input.vehicle.height_m,
                 amplitude_deg: input.manoeuvre.signed_amplitude_rad().to_degrees(),
+                handwheel_amplitude_deg: input.manoeuvre.signed_amplitude_rad().to_degrees()
+                    * input.vehicle.steering_ratio,
                 statics,
             },
             Err(_) => Self {
@@ -110,6 +109,7 @@ impl Described {
                 speed_kmh: f64::NAN,
                 height_m: f64::NAN,
                 amplitude_deg: f64::NAN,
+                handwheel_amplitude_deg: f64::NAN,
                 statics,
             },
         }
@@ -117,7 +117,15 @@ impl Described {
 }
 
 /// Parameters every row states whether swept or not, after `grid`.
-const ALWAYS: [&str; 6] = ["vehicle", "manoeuvre", "kinematics", "speed_kmh", "height_m", "amplitude_deg"];
+const ALWAYS: [&str; 7] = [
+    "vehicle",
+    "manoeuvre",
+    "kinematics",
+    "speed_kmh",
+    "height_m",
+    "amplitude_deg",
+    "handwheel_amplitude_deg",
+];
 
 /// How a table's rows give their description.
 pub type DescribedOf<R> = fn(&R) -> &Described;
@@ -155,7 +163,7 @@ pub fn described_columns<R: 'static>(
         false,
         Box::new(move |r: &R| Cell::Str(Some(of(r).grid.clone()))),
     ));
-    let always: [Column<R>; 6] = [
+    let always: [Column<R>; 7] = [
         Column::new(
             "vehicle",
             "",
@@ -197,6 +205,13 @@ pub fn described_columns<R: 'static>(
             Kind::F64,
             false,
             Box::new(move |r: &R| Cell::F64(Some(of(r).amplitude_deg))),
+        ),
+        Column::new(
+            "handwheel_amplitude_deg",
+            "deg",
+            Kind::F64,
+            false,
+            Box::new(move |r: &R| Cell::F64(Some(of(r).handwheel_amplitude_deg))),
         ),
     ];
     cols.extend(always.into_iter().filter(|c| !skipped(&c.name)));
@@ -302,6 +317,7 @@ pub fn table(plan: &Plan) -> TableDef<RunRow> {
         m("peak_ay_g", "g", |s| Some(s.peak_ay_g)),
         m("peak_yaw_rate_deg_s", "deg/s", |s| Some(s.peak_yaw_rate_deg_s)),
         m("peak_sideslip_deg", "deg", |s| Some(s.peak_sideslip_deg)),
+        m("reversal_time_s", "s", |s| s.reversal_time_s),
         m("t_final_s", "s", |s| Some(s.t_final_s)),
         Column::new(
             "rhs_evals",

@@ -9,7 +9,7 @@ pub mod summary;
 pub mod trace;
 
 use crate::integrate::{self, Action, EventFn, IntegrateError, Method, OdeSystem};
-use crate::model::manoeuvre::Manoeuvre;
+use crate::model::manoeuvre::{Manoeuvre, Progress, RollRateTrigger};
 use crate::model::params::{ParamError, VehicleParams};
 use crate::model::vehicle::{ix, Aux, Kinematics, State, Vehicle, N_STATES};
 use serde::{Deserialize, Serialize};
@@ -120,13 +120,19 @@ pub struct RunOutput {
     pub final_state: State,
 }
 
-/// The vehicle as an ODE system with wheel-lift events.
+/// The vehicle as an ODE system with wheel-lift events (and, for a fishhook with roll-rate
+/// feedback, the reversal trigger).
 pub struct RunSystem<'a> {
     /// Per-run constants.
     pub vehicle: &'a Vehicle,
     /// Steering input.
     pub manoeuvre: &'a Manoeuvre,
-    events: [EventFn; 4],
+    /// What the manoeuvre has done (a fishhook's reversal).
+    pub progress: Progress,
+    trigger: Option<RollRateTrigger>,
+    /// Four wheel-lift functions, then the roll-rate trigger while it is armed.
+    events: [EventFn; 5],
+    active_events: usize,
     lifted: [bool; 4],
     /// Which wheels lifted at some point (their smallest load is then exactly 0).
     pub ever_lifted: [bool; 4],
@@ -142,15 +148,26 @@ impl<'a> RunSystem<'a> {
     pub fn new(vehicle: &'a Vehicle, manoeuvre: &'a Manoeuvre, stop_at_rollover: bool) -> Self {
         // g_k = K_T z_u,k − F_z0,k, exactly the negated unclipped tyre load (IEEE
         // subtraction is antisymmetric), so g > 0 exactly when the clipped load is 0.
-        let events = std::array::from_fn(|k| EventFn {
-            component: ix::ZU[k],
-            scale: vehicle.tyre_stiffness_n_per_m(),
-            offset: -vehicle.static_loads_n()[k],
-        });
+        let mut events = [EventFn { component: 0, scale: 0.0, offset: 0.0 }; 5];
+        for (k, e) in events.iter_mut().take(4).enumerate() {
+            *e = EventFn {
+                component: ix::ZU[k],
+                scale: vehicle.tyre_stiffness_n_per_m(),
+                offset: -vehicle.static_loads_n()[k],
+            };
+        }
+        // The fishhook reverses when sign(A)·φ̇ falls to the trigger: g = sign·φ̇ − trigger.
+        let trigger = manoeuvre.roll_rate_trigger();
+        if let Some(tr) = trigger {
+            events[4] = EventFn { component: ix::PHI_DOT, scale: tr.sign, offset: -tr.trigger_rad_s };
+        }
         Self {
             vehicle,
             manoeuvre,
+            progress: Progress::START,
+            trigger,
             events,
+            active_events: 4,
             lifted: [false; 4],
             ever_lifted: [false; 4],
             stop_at_rollover,
@@ -165,18 +182,46 @@ impl OdeSystem<N_STATES> for RunSystem<'_> {
 
     #[inline]
     fn rhs(&self, t: f64, y: &State, dy: &mut State) -> Aux {
-        self.vehicle.derivatives_at(t, y, self.manoeuvre, dy)
+        self.vehicle.derivatives(y, self.manoeuvre.angle(t, &self.progress), dy)
     }
 
     fn next_breakpoint(&self, t: f64) -> f64 {
-        self.manoeuvre.next_breakpoint(t)
+        let next = self.manoeuvre.next_breakpoint_at(t, &self.progress);
+        match self.trigger {
+            // The instant the trigger arms is a breakpoint, so a step lands on it.
+            Some(tr) if self.progress.reversal_s.is_none() && tr.arm_s > t => next.min(tr.arm_s),
+            _ => next,
+        }
+    }
+
+    fn on_breakpoint(&mut self, t: f64, y: &State) -> Action {
+        if let Some(tr) = self.trigger {
+            if self.progress.reversal_s.is_none()
+                && (t - tr.arm_s).abs() <= 1e-9 * t.max(1.0)
+                && self.active_events == 4
+            {
+                if tr.sign * y[ix::PHI_DOT] <= tr.trigger_rad_s {
+                    self.progress.reversal_s = Some(t); // already below the trigger: reverse now
+                } else {
+                    self.active_events = 5; // arm
+                }
+            }
+        }
+        Action::Continue
     }
 
     fn events(&self) -> &[EventFn] {
-        &self.events
+        &self.events[..self.active_events]
     }
 
     fn on_event(&mut self, which: usize, rising: bool, t: f64, _y: &State) -> Action {
+        if which == 4 {
+            if !rising {
+                self.progress.reversal_s = Some(t);
+                self.active_events = 4;
+            }
+            return Action::Continue;
+        }
         self.lifted[which] = rising;
         if !rising {
             return Action::Continue;

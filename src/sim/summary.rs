@@ -42,6 +42,8 @@ pub struct RunSummary {
     pub peak_yaw_rate_deg_s: f64,
     /// Peak |β| = |atan(v_y/v_x)| (deg).
     pub peak_sideslip_deg: f64,
+    /// When a fishhook reversed its steer (s), if it did before the run ended.
+    pub reversal_time_s: Option<f64>,
     /// Time the run ended (s): t_end, or the rollover time.
     pub t_final_s: f64,
     /// Right-hand-side evaluations spent.
@@ -267,6 +269,7 @@ impl<'a> Tracker<'a> {
             peak_ay_g: self.ay.value / self.g,
             peak_yaw_rate_deg_s: self.yaw_rate.value.to_degrees(),
             peak_sideslip_deg: (self.vy.value / self.vx).atan().to_degrees(),
+            reversal_time_s: sys.manoeuvre.reversal_time_s(&sys.progress).filter(|t| *t <= out.t),
             t_final_s: out.t,
             rhs_evals: out.stats.rhs_evals,
             steps: out.stats.steps,

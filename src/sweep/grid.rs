@@ -14,6 +14,10 @@ pub enum Param {
     SpeedKmh,
     /// Manoeuvre amplitude (road-wheel deg).
     AmplitudeDeg,
+    /// Manoeuvre amplitude as a handwheel angle (deg).
+    HandwheelAmplitudeDeg,
+    /// Manoeuvre amplitude as a multiple of the vehicle's δ_0.3g.
+    AmplitudeXDelta03g,
     /// Manoeuvre kind (categorical).
     Manoeuvre,
     /// Lateral kinematics (categorical).
@@ -32,13 +36,7 @@ pub enum Param {
     Vehicle,
 }
 
-/// Manoeuvre parameters an axis may sweep, with units and ranges.
-const MANOEUVRE_PARAMS: [(&str, &str, Allowed); 4] = [
-    ("start_s", "s", Allowed::Between(0.0, 3600.0)),
-    ("duration_s", "s", Allowed::Between(0.0, 3600.0)),
-    ("frequency_hz", "Hz", Allowed::AboveUpTo(0.0, 100.0)),
-    ("cycles", "1", Allowed::AboveUpTo(0.0, 1000.0)),
-];
+use crate::scenario::MANOEUVRE_PARAMETERS as MANOEUVRE_PARAMS;
 
 impl Param {
     /// Looks up a parameter path as written in a spec.
@@ -46,6 +44,8 @@ impl Param {
         Some(match path {
             "speed_kmh" => Param::SpeedKmh,
             "amplitude_deg" => Param::AmplitudeDeg,
+            "handwheel_amplitude_deg" => Param::HandwheelAmplitudeDeg,
+            "amplitude_x_delta03g" => Param::AmplitudeXDelta03g,
             "manoeuvre" => Param::Manoeuvre,
             "kinematics" => Param::Kinematics,
             "dt_s" => Param::DtS,
@@ -68,6 +68,8 @@ impl Param {
         match self {
             Param::SpeedKmh => "speed_kmh".into(),
             Param::AmplitudeDeg => "amplitude_deg".into(),
+            Param::HandwheelAmplitudeDeg => "handwheel_amplitude_deg".into(),
+            Param::AmplitudeXDelta03g => "amplitude_x_delta03g".into(),
             Param::Manoeuvre => "manoeuvre".into(),
             Param::Kinematics => "kinematics".into(),
             Param::ManoeuvreParam(p) => format!("manoeuvre.{p}"),
@@ -88,7 +90,8 @@ impl Param {
     pub fn unit(&self) -> &'static str {
         match self {
             Param::SpeedKmh => "km/h",
-            Param::AmplitudeDeg => "deg",
+            Param::AmplitudeDeg | Param::HandwheelAmplitudeDeg => "deg",
+            Param::AmplitudeXDelta03g => "1",
             Param::Manoeuvre | Param::Kinematics | Param::Vehicle => "",
             Param::ManoeuvreParam(p) => MANOEUVRE_PARAMS.iter().find(|(n, _, _)| n == p).map_or("", |x| x.1),
             Param::DtS | Param::TEndS => "s",
@@ -102,6 +105,8 @@ impl Param {
         Some(match self {
             Param::SpeedKmh => Allowed::AboveUpTo(0.0, 500.0),
             Param::AmplitudeDeg => Allowed::Between(-90.0, 90.0),
+            Param::HandwheelAmplitudeDeg => Allowed::Between(-1440.0, 1440.0),
+            Param::AmplitudeXDelta03g => Allowed::Between(-100.0, 100.0),
             Param::Manoeuvre | Param::Kinematics | Param::Vehicle => return None,
             Param::ManoeuvreParam(p) => MANOEUVRE_PARAMS.iter().find(|(n, _, _)| n == p).map(|x| x.2)?,
             Param::DtS => Allowed::AboveUpTo(0.0, 0.1),

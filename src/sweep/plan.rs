@@ -9,7 +9,7 @@ use crate::model::library;
 use crate::model::manoeuvre::SteerTable;
 use crate::model::params::{self, VehicleParams};
 use crate::model::vehicle::Kinematics;
-use crate::scenario::{ManoeuvreKind, ManoeuvreSpec};
+use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, Steering};
 use crate::sim::{RunInput, SimConfig, DEFAULT_DT_S, DEFAULT_TRACE_RATE_HZ};
 use crate::threshold::{Criterion, Search, DEFAULT_SCAN_POINTS};
 use crate::vehicles::NamedVehicle;
@@ -111,6 +111,8 @@ pub struct Plan {
     pub study: Study,
     /// Every vehicle of a vehicle axis, by id, with the spec's overrides applied.
     pub vehicles: Vec<NamedVehicle>,
+    /// δ_0.3g (handwheel deg) of each vehicle that needs it, computed once.
+    pub delta03g: std::sync::Arc<crate::cache::PerVehicle<Result<f64, String>>>,
     /// SHA-256 of the resolved spec (hex): identifies the sweep's results.
     pub spec_hash: String,
     /// The resolved spec as JSON (what the hash covers).
@@ -480,7 +482,10 @@ fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<Problem>) {
             if let Values::Kind(ks) = &a.values {
                 kinds.extend(ks.iter().copied());
             }
-            amplitude_swept |= a.param == Param::AmplitudeDeg;
+            amplitude_swept |= matches!(
+                a.param,
+                Param::AmplitudeDeg | Param::HandwheelAmplitudeDeg | Param::AmplitudeXDelta03g
+            );
         }
     }
     kinds.sort();
@@ -491,10 +496,13 @@ fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<Problem>) {
     }
     for k in &kinds {
         let mut m = ManoeuvreSpec { kind: *k, ..base.manoeuvre.clone() };
-        if amplitude_swept && m.amplitude_deg.is_none() {
-            m.amplitude_deg = Some(1.0); // stands for the swept values, checked on their axis
+        if amplitude_swept {
+            m.set_amplitude(Some(1.0), None, None); // stands for the swept values, checked on their axis
         }
-        if let Err(errs) = m.build(base.table.as_ref(), "") {
+        // A stand-in δ_0.3g: plan-time checks must not run simulations; the runs resolve
+        // their own.
+        let steering = Steering { ratio: base.vehicle.steering_ratio, delta03g_deg: &|| Ok(20.0) };
+        if let Err(errs) = m.build(base.table.as_ref(), &steering, "") {
             for e in errs {
                 let msg =
                     if kinds.len() > 1 { format!("{} (for manoeuvre {k})", e.message) } else { e.message };
@@ -733,6 +741,7 @@ impl Plan {
             swept,
             study,
             vehicles,
+            delta03g: Default::default(),
             spec_hash,
             resolved,
         })
@@ -775,15 +784,12 @@ impl Plan {
         for (p, v) in values {
             match (p, v) {
                 (Param::SpeedKmh, Value::Num(x)) => speed_kmh = *x,
-                (Param::AmplitudeDeg, Value::Num(x)) => m.amplitude_deg = Some(*x),
+                (Param::AmplitudeDeg, Value::Num(x)) => m.set_amplitude(Some(*x), None, None),
+                (Param::HandwheelAmplitudeDeg, Value::Num(x)) => m.set_amplitude(None, Some(*x), None),
+                (Param::AmplitudeXDelta03g, Value::Num(x)) => m.set_amplitude(None, None, Some(*x)),
                 (Param::Manoeuvre, Value::Kind(k)) => m.kind = *k,
                 (Param::Kinematics, Value::Kin(k)) => config.kinematics = *k,
-                (Param::ManoeuvreParam(name), Value::Num(x)) => match *name {
-                    "start_s" => m.start_s = Some(*x),
-                    "duration_s" => m.duration_s = Some(*x),
-                    "frequency_hz" => m.frequency_hz = Some(*x),
-                    _ => m.cycles = Some(*x),
-                },
+                (Param::ManoeuvreParam(name), Value::Num(x)) => *m.parameter_mut(name) = Some(*x),
                 (Param::DtS, Value::Num(x)) => config.method = Method::Rk4 { dt_s: *x },
                 (Param::Rtol, Value::Num(x)) => {
                     if let Method::Dopri5 { h_max_s, .. } = config.method {
@@ -796,8 +802,11 @@ impl Plan {
                 _ => return Err(format!("value {v} does not fit parameter {p}")),
             }
         }
+        let delta03g =
+            || self.delta03g.get(&vehicle, |v| crate::nhtsa::delta_03g(v).map(|d| d.handwheel_deg));
+        let steering = Steering { ratio: vehicle.steering_ratio, delta03g_deg: &delta03g };
         let manoeuvre = m
-            .build(b.table.as_ref(), "manoeuvre.")
+            .build(b.table.as_ref(), &steering, "manoeuvre.")
             .map_err(|errs| errs.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))?;
         Ok(RunInput { vehicle, manoeuvre, speed_kmh, config })
     }
