@@ -48,6 +48,82 @@ pub enum Command {
     Delta03g(Delta03gArgs),
     /// NHTSA-style rollover report: the fishhook (both reversals) at 35–50 mph, with the SSF.
     RolloverTest(RolloverTestArgs),
+    /// Draw a chart (PNG or SVG) of one or more results directories.
+    #[command(allow_negative_numbers = true)]
+    Plot(PlotArgs),
+    /// Regenerate the README's figures from the shipped sweeps (runs what is missing).
+    Figures(FiguresArgs),
+}
+
+/// Chart kinds of `rollsweep plot`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum PlotKindArg {
+    /// Roll angle and RI against time, one line per run (the paper's Figures 4–15).
+    Time,
+    /// The steering inputs against time (the paper's Figure 3).
+    Steering,
+    /// A threshold against a parameter, one line per group.
+    Envelope,
+    /// A metric (peak |RI|) over two parameters, with the RI = 1 contour.
+    Map,
+}
+
+/// `rollsweep plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// Results directories (several are drawn together; a `sweep` column tells them apart).
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// The image: .png or .svg [default: DIR/plot-KIND.png].
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+    /// The chart [default: envelope for thresholds, time with traces, map otherwise].
+    #[arg(long, value_enum)]
+    pub kind: Option<PlotKindArg>,
+    /// Horizontal axis column (envelope, map).
+    #[arg(long)]
+    pub x: Option<String>,
+    /// Vertical axis column (envelope, map), or trace columns, comma separated, one panel each (time).
+    #[arg(long)]
+    pub y: Option<String>,
+    /// The column whose values make the lines (time, steering, envelope).
+    #[arg(long)]
+    pub colour_by: Option<String>,
+    /// The run metric a map colours.
+    #[arg(long, default_value = "peak_ri")]
+    pub metric: String,
+    /// Keep only rows where COLUMN = VALUE (repeatable).
+    #[arg(long = "where", value_name = "COLUMN=VALUE", value_parser = rollsweep::plot::parse_filter)]
+    pub filters: Vec<(String, String)>,
+    /// The grid of a multi-grid sweep (time, steering) [default: the first].
+    #[arg(long)]
+    pub grid: Option<String>,
+    /// Image width in pixels [default: 1200].
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height in pixels [default: by kind].
+    #[arg(long)]
+    pub height: Option<u32>,
+}
+
+/// `rollsweep figures`.
+#[derive(Debug, Args)]
+pub struct FiguresArgs {
+    /// Where the images go.
+    #[arg(long, default_value = "results/figures")]
+    pub out_dir: PathBuf,
+    /// The shipped sweep specs.
+    #[arg(long, default_value = "sweeps")]
+    pub sweeps: PathBuf,
+    /// Where the sweeps' results are (or go, when missing).
+    #[arg(long, default_value = "results")]
+    pub results: PathBuf,
+    /// Threads for the sweeps [default: all cores].
+    #[arg(long, default_value_t = 0, hide_default_value = true)]
+    pub threads: usize,
+    /// No progress bars.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// `rollsweep delta03g`.
@@ -82,6 +158,9 @@ pub struct RolloverTestArgs {
     /// Print as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Also draw the report as a chart (.png or .svg).
+    #[arg(long)]
+    pub chart: Option<PathBuf>,
 }
 
 /// Steering input kinds selectable with `--manoeuvre`.

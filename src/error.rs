@@ -60,6 +60,9 @@ pub enum Error {
     /// A run could not be done.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// A chart cannot be drawn as asked (unknown column, nothing selected, ...).
+    #[error("plot: {0}")]
+    Plot(String),
     /// A results directory or file is not what was expected.
     #[error("{}: {message}", path.display())]
     Dataset {

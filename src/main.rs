@@ -8,8 +8,8 @@ mod cli;
 use anyhow::{Context, Result};
 use clap::Parser;
 use cli::{
-    BenchArgs, CalibrateArgs, Cli, Command, CriterionArg, Delta03gArgs, PlanArgs, RolloverTestArgs, SimArgs,
-    SweepArgs, ThresholdArgs,
+    BenchArgs, CalibrateArgs, Cli, Command, CriterionArg, Delta03gArgs, FiguresArgs, PlanArgs, PlotArgs,
+    PlotKindArg, RolloverTestArgs, SimArgs, SweepArgs, ThresholdArgs,
 };
 use rollsweep::output::{self, META_VERSION, VERSION};
 use rollsweep::report::{summary_table, SimReport};
@@ -47,6 +47,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
         }
         Command::Delta03g(args) => delta03g(args),
         Command::RolloverTest(args) => rollover_test(args),
+        Command::Plot(args) => plot(args),
+        Command::Figures(args) => figures(args),
         Command::Params => {
             print!("{}", rollsweep::model::params::parameter_table());
             Ok(ExitCode::SUCCESS)
@@ -239,5 +241,57 @@ fn rollover_test(args: RolloverTestArgs) -> Result<ExitCode> {
     } else {
         print!("{}", rollsweep::rollover_test::table(&report));
     }
+    if let Some(path) = &args.chart {
+        rollsweep::plot::render::render(&report, path, (1200, 800))?;
+        eprintln!("chart: {}", path.display());
+    }
     Ok(if report.runs.iter().any(|r| r.error.is_some()) { ExitCode::from(3) } else { ExitCode::SUCCESS })
+}
+
+fn plot(args: PlotArgs) -> Result<ExitCode> {
+    use rollsweep::plot::Kind;
+    let size = match (args.width, args.height) {
+        (None, None) => None,
+        (w, h) => Some((w.unwrap_or(1200), h.unwrap_or(900))),
+    };
+    let request = rollsweep::plot::Request {
+        dirs: args.dirs,
+        out: args.out,
+        kind: args.kind.map(|k| match k {
+            PlotKindArg::Time => Kind::Time,
+            PlotKindArg::Steering => Kind::Steering,
+            PlotKindArg::Envelope => Kind::Envelope,
+            PlotKindArg::Map => Kind::Map,
+        }),
+        x: args.x,
+        y: args.y,
+        colour_by: args.colour_by,
+        metric: Some(args.metric),
+        filters: args.filters,
+        grid: args.grid,
+        size,
+    };
+    let written = rollsweep::plot::plot(&request)?;
+    println!(
+        "{}: {} chart, {} — {}",
+        written.path.display(),
+        written.kind.name(),
+        written.items,
+        written.title
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn figures(args: FiguresArgs) -> Result<ExitCode> {
+    let opts = rollsweep::figures::Options {
+        sweeps_dir: args.sweeps,
+        results_dir: args.results,
+        out_dir: args.out_dir,
+        threads: args.threads,
+        show_progress: !args.quiet,
+    };
+    for line in rollsweep::figures::regenerate(&opts)? {
+        println!("{line}");
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -177,11 +177,9 @@ fn every_new_manoeuvre_is_mirror_symmetric() {
             trace_rate_hz: Some(20.0),
             ..Default::default()
         };
-        let left = simulate(&RunInput { vehicle: p, manoeuvre: m.clone(), speed_kmh: 70.0, config })
-            .unwrap();
+        let left = simulate(&RunInput { vehicle: p, manoeuvre: m.clone(), speed_kmh: 70.0, config }).unwrap();
         let right =
-            simulate(&RunInput { vehicle: p, manoeuvre: m.mirrored(), speed_kmh: 70.0, config })
-                .unwrap();
+            simulate(&RunInput { vehicle: p, manoeuvre: m.mirrored(), speed_kmh: 70.0, config }).unwrap();
         let (l, r) = (&left.summary, &right.summary);
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(1.0);
         assert!(

@@ -1,0 +1,126 @@
+//! `rollsweep figures`: every figure of the README, regenerated from the shipped sweeps —
+//! each sweep is run into its results directory (or resumed there, so a finished one costs
+//! nothing), then charted into `results/figures/`.
+
+use crate::error::{Error, Result};
+use crate::plot::{self, Kind, Request};
+use std::path::{Path, PathBuf};
+
+/// Where things are.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The shipped sweep specs (`sweeps/`).
+    pub sweeps_dir: PathBuf,
+    /// Their results (`results/`, one directory per sweep name).
+    pub results_dir: PathBuf,
+    /// Where the images go (`results/figures/`).
+    pub out_dir: PathBuf,
+    /// Threads for the sweeps (0 = all cores).
+    pub threads: usize,
+    /// Show progress bars (when stderr is a terminal).
+    pub show_progress: bool,
+}
+
+/// One README figure: its file, the sweeps it needs and the chart.
+struct Figure {
+    file: &'static str,
+    sweeps: &'static [&'static str],
+    kind: Kind,
+    grid: Option<&'static str>,
+    x: Option<&'static str>,
+    filters: &'static [(&'static str, &'static str)],
+}
+
+const fn fig(file: &'static str, sweeps: &'static [&'static str], kind: Kind) -> Figure {
+    Figure { file, sweeps, kind, grid: None, x: None, filters: &[] }
+}
+
+/// The README's figures.
+const FIGURES: [Figure; 11] = [
+    fig("paper_fig3_steering.png", &["paper_case1", "paper_case2", "paper_case3"], Kind::Steering),
+    Figure { grid: Some("speed"), ..fig("paper_case1_speed.png", &["paper_case1"], Kind::Time) },
+    Figure { grid: Some("height"), ..fig("paper_case1_height.png", &["paper_case1"], Kind::Time) },
+    Figure { grid: Some("speed"), ..fig("paper_case2_speed.png", &["paper_case2"], Kind::Time) },
+    Figure { grid: Some("height"), ..fig("paper_case2_height.png", &["paper_case2"], Kind::Time) },
+    Figure { grid: Some("speed"), ..fig("paper_case3_speed.png", &["paper_case3"], Kind::Time) },
+    Figure { grid: Some("height"), ..fig("paper_case3_height.png", &["paper_case3"], Kind::Time) },
+    Figure {
+        x: Some("height_m"),
+        ..fig("envelope_speed_height.png", &["envelope_speed_height"], Kind::Envelope)
+    },
+    Figure {
+        x: Some("amplitude_deg"),
+        ..fig("vehicles_envelope.png", &["vehicles_envelope"], Kind::Envelope)
+    },
+    Figure {
+        filters: &[("amplitude_deg", "8"), ("spring_front_n_per_m", "45000")],
+        x: Some("speed_kmh"),
+        ..fig("envelope_demo_map.png", &["envelope_demo"], Kind::Map)
+    },
+    Figure {
+        filters: &[("spring_front_n_per_m", "45000"), ("height_m", "0.9")],
+        x: Some("speed_kmh"),
+        ..fig("envelope_demo_map_amplitude.png", &["envelope_demo"], Kind::Map)
+    },
+];
+
+/// The vehicles whose NHTSA-style rollover report is a figure.
+const ROLLOVER_TESTS: [&str; 2] = ["paper_sedan", "vw_vanagon"];
+
+/// Runs (or resumes) the sweep `name` from `opts.sweeps_dir`; returns its results directory.
+fn ensure_sweep(name: &str, opts: &Options) -> Result<PathBuf> {
+    let file = opts.sweeps_dir.join(format!("{name}.toml"));
+    let text = std::fs::read_to_string(&file).map_err(|e| Error::io(&file, e))?;
+    let plan = crate::sweep::load(&file, crate::sweep::plan::DEFAULT_MAX_RUNS)?;
+    let out_dir = opts.results_dir.join(&plan.name);
+    let engine_opts = crate::engine::Options {
+        out_dir: out_dir.clone(),
+        threads: opts.threads,
+        overwrite: false,
+        chunk_size: None,
+        max_chunks: None,
+    };
+    let bar = crate::progress::Bar::new(crate::report::item_unit(&plan.study), opts.show_progress);
+    crate::jobs::run_plan(&plan, &file.display().to_string(), &text, &engine_opts, &bar)?;
+    Ok(out_dir)
+}
+
+/// Regenerates every figure; returns one line per image written.
+pub fn regenerate(opts: &Options) -> Result<Vec<String>> {
+    let mut lines = Vec::new();
+    let mut done: Vec<(&str, PathBuf)> = Vec::new();
+    for f in &FIGURES {
+        let mut dirs = Vec::new();
+        for s in f.sweeps {
+            let dir = match done.iter().find(|(n, _)| n == s) {
+                Some((_, d)) => d.clone(),
+                None => {
+                    let d = ensure_sweep(s, opts)?;
+                    done.push((s, d.clone()));
+                    d
+                }
+            };
+            dirs.push(dir);
+        }
+        let request = Request {
+            dirs,
+            out: Some(opts.out_dir.join(f.file)),
+            kind: Some(f.kind),
+            x: f.x.map(str::to_string),
+            grid: f.grid.map(str::to_string),
+            filters: f.filters.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect(),
+            ..Request::default()
+        };
+        let w = plot::plot(&request)?;
+        lines.push(format!("{}: {}", w.path.display(), w.title));
+    }
+    for name in ROLLOVER_TESTS {
+        let v = crate::vehicles::resolve(name, Path::new("."))?;
+        let report = crate::rollover_test::run(&v, crate::rollover_test::Options::default())
+            .map_err(|m| Error::Plot(format!("rollover test of {name}: {m}")))?;
+        let path = opts.out_dir.join(format!("rollover_test_{name}.png"));
+        plot::render::render(&report, &path, (1200, 800))?;
+        lines.push(format!("{}: rollover test of {name}", path.display()));
+    }
+    Ok(lines)
+}

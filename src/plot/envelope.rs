@@ -1,0 +1,230 @@
+//! The rollover envelope: a threshold (critical speed, amplitude, ...) against a parameter,
+//! one line per group (manoeuvre and kinematics, vehicle, ...), with the searches that did
+//! not reach the criterion within their range shown as such at the top of the range.
+
+use super::data::{self, Frame};
+use super::render::{colour, draw_legend, err, extent, padded, title_font, Chart, Mark, FONT_FAMILY};
+use super::{check_column, fixed_description, input_columns, row_label, varying_inputs, Loaded, Request};
+use crate::error::{Error, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// One point of a group: the parameter value and the threshold, if found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point {
+    /// The parameter.
+    pub x: f64,
+    /// The threshold; `None` when not reached within the range.
+    pub y: Option<f64>,
+}
+
+/// One line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    /// Legend entry.
+    pub label: String,
+    /// Points by increasing x (failed searches left out).
+    pub points: Vec<Point>,
+}
+
+/// A threshold-against-parameter chart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnvelopeChart {
+    /// Title.
+    pub title: String,
+    /// Horizontal axis title.
+    pub x_title: String,
+    /// Vertical axis title.
+    pub y_title: String,
+    /// The lines.
+    pub groups: Vec<Group>,
+    /// The top of the searched range (where "not reached" is drawn).
+    pub range_top: f64,
+    /// Searches that failed (not drawn).
+    pub failed: usize,
+}
+
+/// The threshold column of a thresholds table (`threshold_speed_kmh`).
+fn threshold_column(f: &Frame) -> Result<String> {
+    f.columns
+        .iter()
+        .map(|(n, _)| n)
+        .find(|n| n.starts_with("threshold_") && *n != "threshold_axis")
+        .cloned()
+        .ok_or_else(|| Error::Plot(format!("{}: no threshold_* column", f.source)))
+}
+
+/// Builds the envelope of the thresholds of `l`.
+pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
+    let all = l.thresholds.as_ref().ok_or_else(|| {
+        Error::Plot(format!(
+            "{}: an envelope chart needs thresholds.parquet (a sweep with a [threshold] table)",
+            l.dirs_text()
+        ))
+    })?;
+    let f = all.filter(&req.filters)?;
+    let y_col = match &req.y {
+        Some(y) => {
+            check_column(&f, y, "--y")?;
+            y.clone()
+        }
+        None => threshold_column(&f)?,
+    };
+    let x_col = match &req.x {
+        Some(x) => {
+            check_column(&f, x, "--x")?;
+            x.clone()
+        }
+        None => input_columns(&f)
+            .into_iter()
+            .filter(|c| f.num(c).is_ok() && f.varies(c))
+            .max_by_key(|c| f.distinct_text(c).len())
+            .ok_or_else(|| Error::Plot(format!("{}: no numeric parameter varies: choose --x", f.source)))?,
+    };
+    let xs = f.num(&x_col)?;
+    let ys = f.num(&y_col)?;
+    let groups_by: Vec<String> = match &req.colour_by {
+        Some(c) => {
+            check_column(&f, c, "--colour-by")?;
+            vec![c.clone()]
+        }
+        None => varying_inputs(&f, &[x_col.as_str()]),
+    };
+    let status = |i: usize| f.text("status", i).unwrap_or_else(|| "found".into());
+    let mut groups: Vec<(Vec<Option<String>>, Group)> = Vec::new();
+    let mut failed = 0;
+    for i in 0..f.rows {
+        let st = status(i);
+        let Some(x) = xs[i] else { continue };
+        let y = match st.as_str() {
+            "found" => ys[i],
+            "not_reached" => None,
+            _ => {
+                failed += 1;
+                continue;
+            }
+        };
+        let key: Vec<Option<String>> = groups_by.iter().map(|c| f.text(c, i)).collect();
+        let label =
+            if groups_by.is_empty() { data::axis_title(&y_col) } else { row_label(&f, &groups_by, i) };
+        match groups.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, g)) => g.points.push(Point { x, y }),
+            None => groups.push((key, Group { label, points: vec![Point { x, y }] })),
+        }
+    }
+    let mut groups: Vec<Group> = groups.into_iter().map(|(_, g)| g).collect();
+    for g in &mut groups {
+        g.points.sort_by(|a, b| a.x.total_cmp(&b.x));
+    }
+    if groups.is_empty() {
+        return Err(Error::Plot(format!("{}: no threshold search to draw", f.source)));
+    }
+    let axis = y_col.strip_prefix("threshold_").unwrap_or(&y_col).to_string();
+    let hi_col = format!("bracket_hi_{axis}");
+    let range_top = f
+        .num(&hi_col)
+        .ok()
+        .map(|v| extent(v.iter().flatten().copied()).1)
+        .filter(|x| x.is_finite())
+        .unwrap_or_else(|| extent(ys.iter().flatten().copied()).1);
+    let criterion = f.distinct_text("criterion").join(", ");
+    let fixed = fixed_description(&f, &groups_by);
+    let names = f.distinct_text("sweep").join(", ");
+    let mut title =
+        format!("{names}: lowest {} with {}", data::axis_title(&axis), criterion.replace('_', " "));
+    if !fixed.is_empty() {
+        title.push_str(&format!(" ({fixed})"));
+    }
+    Ok(EnvelopeChart {
+        title,
+        x_title: data::axis_title(&x_col),
+        y_title: format!("critical {}", data::axis_title(&axis)),
+        groups,
+        range_top,
+        failed,
+    })
+}
+
+impl Chart for EnvelopeChart {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
+        let (w, _) = root.dim_in_pixel();
+        let font = |px: u32| (FONT_FAMILY, px as f64 * (w as f64 / 1200.0).clamp(0.6, 3.0));
+        let mut title = self.title.clone();
+        if self.failed > 0 {
+            title.push_str(&format!(" — {} failed searches not shown", self.failed));
+        }
+        let root = root.titled(&title, title_font(&title, w, 24.0)).map_err(err)?;
+        let legend_w = (w as f64 * 0.26) as u32;
+        let (root, legend_area) = root.split_horizontally(root.dim_in_pixel().0.saturating_sub(legend_w));
+        let (x0, x1) = extent(self.groups.iter().flat_map(|g| g.points.iter().map(|p| p.x)));
+        let (y0, y1) = extent(self.groups.iter().flat_map(|g| g.points.iter().filter_map(|p| p.y)));
+        let (y0, y1) = if y0.is_finite() {
+            (y0, y1.max(self.range_top))
+        } else {
+            (self.range_top * 0.5, self.range_top)
+        };
+        // "Not reached" markers sit in a band above the range's top, one row per group.
+        let step = (y1 - y0).max(1e-9) * 0.025;
+        let y1 = y1 + step * (self.groups.len() as f64 + 0.5);
+        let mut chart = ChartBuilder::on(&root)
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(80)
+            .build_cartesian_2d(padded(x0, x1, 0.04), y0 - 0.06 * (y1 - y0)..y1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_title)
+            .y_desc(&self.y_title)
+            .label_style(font(16))
+            .axis_desc_style(font(18))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(err)?;
+        let top = self.range_top;
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(padded(x0, x1, 0.04).start, top), (padded(x0, x1, 0.04).end, top)],
+                8,
+                5,
+                BLACK.mix(0.5).stroke_width(1),
+            ))
+            .map_err(err)?;
+        let mut any_not_reached = false;
+        let mut legend = Vec::new();
+        for (i, g) in self.groups.iter().enumerate() {
+            let c = colour(i);
+            // Lines join neighbouring found points only: a gap is a stretch not reached.
+            for run in g.points.split(|p| p.y.is_none()).filter(|r| !r.is_empty()) {
+                chart
+                    .draw_series(LineSeries::new(
+                        run.iter().map(|p| (p.x, p.y.unwrap_or(f64::NAN))),
+                        c.stroke_width(2),
+                    ))
+                    .map_err(err)?;
+            }
+            chart
+                .draw_series(
+                    g.points.iter().filter_map(|p| p.y.map(|y| Circle::new((p.x, y), 4, c.filled()))),
+                )
+                .map_err(err)?;
+            let missing: Vec<&Point> = g.points.iter().filter(|p| p.y.is_none()).collect();
+            any_not_reached |= !missing.is_empty();
+            let row = top + step * (i as f64 + 1.0);
+            chart
+                .draw_series(missing.iter().map(|p| TriangleMarker::new((p.x, row), 6, c.stroke_width(2))))
+                .map_err(err)?;
+            legend.push((g.label.clone(), c, Mark::Line));
+        }
+        if any_not_reached {
+            legend.push((format!("not reached up to {}", fmt_value(top)), BLACK, Mark::Triangle));
+        }
+        draw_legend(&legend_area, &legend, 15.0 * (w as f64 / 1200.0).clamp(0.6, 3.0))?;
+        Ok(())
+    }
+}
+
+fn fmt_value(x: f64) -> String {
+    let s = format!("{x:.3}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}

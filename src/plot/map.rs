@@ -1,0 +1,309 @@
+//! A map of a run metric (peak |RI| by default) over two swept parameters, with the
+//! RI = 1 contour (where rollover begins) traced by marching squares between grid nodes.
+
+use super::data;
+use super::render::{err, extent, title_font, Chart, FONT_FAMILY};
+use super::{check_column, input_columns, ok_rows, Loaded, Request};
+use crate::error::{Error, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// A metric on a rectangular grid of two parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapChart {
+    /// Title.
+    pub title: String,
+    /// Horizontal parameter title.
+    pub x_title: String,
+    /// Vertical parameter title.
+    pub y_title: String,
+    /// The metric's title.
+    pub z_title: String,
+    /// Grid values of x, increasing.
+    pub xs: Vec<f64>,
+    /// Grid values of y, increasing.
+    pub ys: Vec<f64>,
+    /// The metric at (xs[i], ys[j]) as z[j][i]; `None` where no run is.
+    pub z: Vec<Vec<Option<f64>>>,
+    /// The colour scale's range.
+    pub z_range: (f64, f64),
+    /// Segments of the RI = 1 contour (halfway between runs that stay up and runs that roll
+    /// over), in data coordinates.
+    pub contour: Vec<[(f64, f64); 2]>,
+}
+
+impl MapChart {
+    /// Cells with a value.
+    pub fn cells(&self) -> usize {
+        self.z.iter().flatten().filter(|v| v.is_some()).count()
+    }
+}
+
+/// The colour of `t` in [0, 1] on the viridis scale (five stops, linear between).
+pub fn viridis(t: f64) -> RGBColor {
+    const STOPS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 } * (STOPS.len() - 1) as f64;
+    let k = (t.floor() as usize).min(STOPS.len() - 2);
+    let f = t - k as f64;
+    let mix = |a: f64, b: f64| (a + (b - a) * f).round() as u8;
+    let (a, b) = (STOPS[k], STOPS[k + 1]);
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// The segments where `z` crosses `level`, by marching squares along cell edges (cells with
+/// a missing corner are skipped; saddles are split one way). `interpolate`: place each
+/// crossing by linear interpolation; otherwise halfway between the two nodes — for a
+/// saturated field like peak |RI|, which is exactly 1 at every rollover, interpolation
+/// would put the line on the rolled-over nodes, while the threshold lies between them.
+pub fn contour(
+    xs: &[f64],
+    ys: &[f64],
+    z: &[Vec<Option<f64>>],
+    level: f64,
+    interpolate: bool,
+) -> Vec<[(f64, f64); 2]> {
+    let mut out = Vec::new();
+    for j in 0..ys.len().saturating_sub(1) {
+        for i in 0..xs.len().saturating_sub(1) {
+            let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+            let v: Vec<f64> = corners.iter().filter_map(|&(a, b)| z[b][a]).collect();
+            if v.len() < 4 {
+                continue;
+            }
+            let p = |k: usize| (xs[corners[k].0], ys[corners[k].1]);
+            let mut crossings = Vec::new();
+            for k in 0..4 {
+                let (a, b) = (v[k], v[(k + 1) % 4]);
+                if (a >= level) != (b >= level) {
+                    let f = if interpolate { (level - a) / (b - a) } else { 0.5 };
+                    let (pa, pb) = (p(k), p((k + 1) % 4));
+                    crossings.push((pa.0 + f * (pb.0 - pa.0), pa.1 + f * (pb.1 - pa.1)));
+                }
+            }
+            for pair in crossings.chunks_exact(2) {
+                out.push([pair[0], pair[1]]);
+            }
+        }
+    }
+    out
+}
+
+/// Builds the map of `l`'s runs.
+pub fn build(l: &Loaded, req: &Request) -> Result<MapChart> {
+    let runs = l.runs(super::Kind::Map)?;
+    let f = ok_rows(&runs.filter(&req.filters)?);
+    if f.rows == 0 {
+        return Err(Error::Plot(format!("{}: no successful run matches", l.dirs_text())));
+    }
+    let numeric_axes: Vec<String> = {
+        let mut v: Vec<String> =
+            input_columns(&f).into_iter().filter(|c| f.num(c).is_ok() && f.varies(c)).collect();
+        v.sort_by_key(|c| std::cmp::Reverse(f.distinct_text(c).len()));
+        v
+    };
+    let pick = |given: &Option<String>, flag: &str, other: Option<&String>| -> Result<String> {
+        match given {
+            Some(c) => {
+                check_column(&f, c, flag)?;
+                f.num(c)?;
+                Ok(c.clone())
+            }
+            None => numeric_axes.iter().find(|c| Some(*c) != other).cloned().ok_or_else(|| {
+                Error::Plot(format!(
+                    "{}: a map needs two numeric parameters that vary (varying: {}): choose {flag}",
+                    f.source,
+                    numeric_axes.join(", ")
+                ))
+            }),
+        }
+    };
+    let x_col = pick(&req.x, "--x", req.y.as_ref())?;
+    let y_col = pick(&req.y, "--y", Some(&x_col))?;
+    if x_col == y_col {
+        return Err(Error::Plot(format!("--x and --y are both `{x_col}`")));
+    }
+    let metric = req.metric.clone().unwrap_or_else(|| "peak_ri".into());
+    check_column(&f, &metric, "--metric")?;
+    let (xv, yv, zv) = (f.num(&x_col)?, f.num(&y_col)?, f.num(&metric)?);
+    let ri = f.num("peak_ri").ok();
+    let grid_of = |v: &[Option<f64>]| {
+        let mut g: Vec<f64> = v.iter().flatten().copied().collect();
+        g.sort_by(f64::total_cmp);
+        g.dedup();
+        g
+    };
+    let (xs, ys) = (grid_of(xv), grid_of(yv));
+    let mut z = vec![vec![None; xs.len()]; ys.len()];
+    let mut zri: Vec<Vec<Option<f64>>> = vec![vec![None; xs.len()]; ys.len()];
+    for r in 0..f.rows {
+        let (Some(x), Some(y)) = (xv[r], yv[r]) else { continue };
+        let i = xs.partition_point(|v| *v < x);
+        let j = ys.partition_point(|v| *v < y);
+        let max = |cell: &mut Option<f64>, v: Option<f64>| {
+            if let Some(v) = v {
+                *cell = Some(cell.map_or(v, |c: f64| c.max(v)));
+            }
+        };
+        max(&mut z[j][i], zv[r]);
+        if let Some(ri) = ri {
+            max(&mut zri[j][i], ri[r]);
+        }
+    }
+    // Other parameters that vary are reduced by the maximum, and the title says so.
+    let others = super::varying_inputs(&f, &[x_col.as_str(), y_col.as_str(), "grid"]);
+    let z_range = if metric == "peak_ri" {
+        (0.0, 1.0)
+    } else {
+        let (lo, hi) = extent(z.iter().flatten().flatten().copied());
+        if hi > lo {
+            (lo, hi)
+        } else {
+            (lo - 0.5, hi + 0.5)
+        }
+    };
+    let contour = contour(&xs, &ys, &zri, 1.0 - 1e-9, false);
+    let names = f.distinct_text("sweep").join(", ");
+    let mut title = format!("{names}: {} over {} and {}", data::axis_title(&metric), x_col, y_col);
+    let fixed = super::fixed_description(&f, &[x_col.clone(), y_col.clone()]);
+    if !fixed.is_empty() {
+        title.push_str(&format!(" ({fixed})"));
+    }
+    if !others.is_empty() {
+        title.push_str(&format!(" — max over {}", others.join(", ")));
+    }
+    Ok(MapChart {
+        title,
+        x_title: data::axis_title(&x_col),
+        y_title: data::axis_title(&y_col),
+        z_title: data::axis_title(&metric),
+        xs,
+        ys,
+        z,
+        z_range,
+        contour,
+    })
+}
+
+/// Cell edges around grid values: midpoints between neighbours, half a step outside the ends.
+fn edges(v: &[f64]) -> Vec<f64> {
+    if v.len() == 1 {
+        let d = if v[0] != 0.0 { v[0].abs() * 0.05 } else { 0.5 };
+        return vec![v[0] - d, v[0] + d];
+    }
+    let mut e = vec![v[0] - (v[1] - v[0]) / 2.0];
+    e.extend(v.windows(2).map(|w| (w[0] + w[1]) / 2.0));
+    e.push(v[v.len() - 1] + (v[v.len() - 1] - v[v.len() - 2]) / 2.0);
+    e
+}
+
+impl Chart for MapChart {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
+        let (w, _) = root.dim_in_pixel();
+        let scale = (w as f64 / 1200.0).clamp(0.6, 3.0);
+        let font = |px: u32| (FONT_FAMILY, px as f64 * scale);
+        let root = root.titled(&self.title, title_font(&self.title, w, 22.0)).map_err(err)?;
+        let bar_w = (150.0 * scale) as u32;
+        let (main, bar) = root.split_horizontally(root.dim_in_pixel().0.saturating_sub(bar_w));
+        let (ex, ey) = (edges(&self.xs), edges(&self.ys));
+        let mut chart = ChartBuilder::on(&main)
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(80)
+            .build_cartesian_2d(ex[0]..ex[ex.len() - 1], ey[0]..ey[ey.len() - 1])
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(&self.x_title)
+            .y_desc(&self.y_title)
+            .label_style(font(16))
+            .axis_desc_style(font(18))
+            .draw()
+            .map_err(err)?;
+        let (lo, hi) = self.z_range;
+        let cells = (0..self.ys.len()).flat_map(|j| (0..self.xs.len()).map(move |i| (i, j)));
+        chart
+            .draw_series(cells.map(|(i, j)| {
+                let style = match self.z[j][i] {
+                    Some(v) => viridis((v - lo) / (hi - lo)).filled(),
+                    None => RGBColor(200, 200, 200).filled(),
+                };
+                Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], style)
+            }))
+            .map_err(err)?;
+        if !self.contour.is_empty() {
+            chart
+                .draw_series(self.contour.iter().map(|s| PathElement::new(s.to_vec(), WHITE.stroke_width(6))))
+                .map_err(err)?;
+            chart
+                .draw_series(self.contour.iter().map(|s| PathElement::new(s.to_vec(), BLACK.stroke_width(3))))
+                .map_err(err)?
+                .label("RI = 1 (rollover)")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(3)));
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK.mix(0.4))
+                .label_font(font(15))
+                .draw()
+                .map_err(err)?;
+        }
+        // The colour bar.
+        let mut cb = ChartBuilder::on(&bar)
+            .margin_top(15)
+            .margin_bottom(65)
+            .margin_right(10)
+            .y_label_area_size(70)
+            .caption(&self.z_title, font(16))
+            .build_cartesian_2d(0.0..1.0, lo..hi)
+            .map_err(err)?;
+        cb.configure_mesh().disable_mesh().disable_x_axis().label_style(font(14)).draw().map_err(err)?;
+        let n = 100;
+        cb.draw_series((0..n).map(|k| {
+            let a = lo + (hi - lo) * k as f64 / n as f64;
+            let b = lo + (hi - lo) * (k + 1) as f64 / n as f64;
+            Rectangle::new([(0.0, a), (1.0, b)], viridis((k as f64 + 0.5) / n as f64).filled())
+        }))
+        .map_err(err)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_contour_lies_between_the_nodes_on_either_side() {
+        // z = x: the level 0.5 crosses every row between x = 0 and x = 1, at 0.5.
+        let xs = [0.0, 1.0, 2.0];
+        let ys = [0.0, 1.0];
+        let z = vec![vec![Some(0.0), Some(1.0), Some(2.0)]; 2];
+        let segs = contour(&xs, &ys, &z, 0.25, true);
+        assert_eq!(segs.len(), 1);
+        for p in segs[0] {
+            assert!((p.0 - 0.25).abs() < 1e-12);
+        }
+        // Halfway placement ignores the values.
+        let segs = contour(&xs, &ys, &z, 0.25, false);
+        assert!(segs[0].iter().all(|p| (p.0 - 0.5).abs() < 1e-12));
+        // A missing corner leaves the cell out.
+        let mut z2 = z.clone();
+        z2[0][0] = None;
+        assert!(contour(&xs, &ys, &z2, 0.25, true).is_empty());
+    }
+
+    #[test]
+    fn viridis_runs_dark_to_yellow() {
+        assert_eq!(viridis(0.0), RGBColor(68, 1, 84));
+        assert_eq!(viridis(1.0), RGBColor(253, 231, 37));
+        assert_eq!(viridis(f64::NAN), RGBColor(68, 1, 84));
+    }
+}

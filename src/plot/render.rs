@@ -1,0 +1,174 @@
+//! Output of a chart: PNG or SVG by the file's extension, text in a font embedded in the
+//! binary (DejaVu Sans, Bitstream Vera licence: `assets/fonts/`), so charts render the same
+//! on a machine with no system fonts.
+
+use crate::error::{Error, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Once;
+
+/// The embedded font (DejaVu Sans 2.37).
+static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+/// The family every chart's text uses.
+pub const FONT_FAMILY: &str = "sans-serif";
+
+/// Registers the embedded font with plotters, once per process.
+pub fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        for style in [FontStyle::Normal, FontStyle::Bold, FontStyle::Italic, FontStyle::Oblique] {
+            if plotters::style::register_font(FONT_FAMILY, style, FONT).is_err() {
+                unreachable!("the embedded font parses");
+            }
+        }
+    });
+}
+
+/// Series colours, in order (Tableau 10, distinguishable in print and by most colour-blind
+/// readers). Tests look for these exact pixels.
+pub const PALETTE: [(u8, u8, u8); 10] = [
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (127, 127, 127),
+    (188, 189, 34),
+    (23, 190, 207),
+];
+
+/// The colour of series `i` (the palette repeats after ten).
+pub fn colour(i: usize) -> RGBColor {
+    let (r, g, b) = PALETTE[i % PALETTE.len()];
+    RGBColor(r, g, b)
+}
+
+/// Image formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// Raster, for READMEs and slides.
+    Png,
+    /// Vector, for papers; its text stays text.
+    Svg,
+}
+
+impl Format {
+    /// The format `path`'s extension names.
+    pub fn of(path: &Path) -> Result<Format> {
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            Some("png") => Ok(Format::Png),
+            Some("svg") => Ok(Format::Svg),
+            _ => Err(Error::Plot(format!("{}: the output must end in .png or .svg", path.display()))),
+        }
+    }
+}
+
+/// Something drawable on any plotters backend.
+pub trait Chart {
+    /// Draws the whole chart on `root` (already white).
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String>;
+}
+
+/// The font size (px) of a title of `text` on an image `width_px` wide: `base_px` scaled
+/// with the width, smaller if the title would not fit on one line.
+pub fn title_font(text: &str, width_px: u32, base_px: f64) -> (&'static str, f64) {
+    let scaled = base_px * (width_px as f64 / 1200.0).clamp(0.6, 3.0);
+    let fits = 0.95 * width_px as f64 / (0.56 * text.chars().count().max(1) as f64);
+    (FONT_FAMILY, scaled.min(fits).max(8.0))
+}
+
+/// How a legend entry is marked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Mark {
+    /// A line in the colour.
+    Line,
+    /// A hollow triangle in the colour.
+    Triangle,
+}
+
+/// Draws a legend in its own area (beside a chart, so it never covers data): one row
+/// per entry, the mark then the text.
+pub fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(String, RGBColor, Mark)],
+    font_px: f64,
+) -> std::result::Result<(), String> {
+    let row = (font_px * 1.6) as i32;
+    let x0 = 10;
+    for (k, (label, c, mark)) in entries.iter().enumerate() {
+        let y = 20 + k as i32 * row;
+        match mark {
+            Mark::Line => area.draw(&PathElement::new(vec![(x0, y), (x0 + 26, y)], c.stroke_width(3))),
+            Mark::Triangle => area.draw(&TriangleMarker::new((x0 + 13, y), 7, c.stroke_width(2))),
+        }
+        .map_err(err)?;
+        area.draw(&Text::new(
+            label.clone(),
+            (x0 + 34, y - (font_px * 0.6) as i32),
+            (FONT_FAMILY, font_px).into_font().color(&BLACK),
+        ))
+        .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// Converts a plotters error to text.
+pub fn err<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
+/// Writes `chart` to `path` at `size` pixels, as PNG or SVG by the extension.
+pub fn render<C: Chart>(chart: &C, path: &Path, size: (u32, u32)) -> Result<()> {
+    let format = Format::of(path)?;
+    if !(100..=10_000).contains(&size.0) || !(100..=10_000).contains(&size.1) {
+        return Err(Error::Plot(format!(
+            "size {}x{}: allowed is 100 to 10000 pixels each way",
+            size.0, size.1
+        )));
+    }
+    register_font();
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
+    }
+    let failed = |m: String| Error::Plot(format!("{}: {m}", path.display()));
+    match format {
+        Format::Png => {
+            let root = BitMapBackend::new(path, size).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| failed(err(e)))?;
+            chart.draw(&root).map_err(failed)?;
+            root.present().map_err(|e| failed(err(e)))?;
+        }
+        Format::Svg => {
+            let root = SVGBackend::new(path, size).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| failed(err(e)))?;
+            chart.draw(&root).map_err(failed)?;
+            root.present().map_err(|e| failed(err(e)))?;
+        }
+    }
+    Ok(())
+}
+
+/// A padded range around the values (never empty).
+pub fn padded(lo: f64, hi: f64, pad: f64) -> std::ops::Range<f64> {
+    if !(lo.is_finite() && hi.is_finite()) {
+        return 0.0..1.0;
+    }
+    let span = hi - lo;
+    if span <= 1e-12 * hi.abs().max(1.0) {
+        let d = if lo.abs() > 0.0 { lo.abs() * 0.05 } else { 0.5 };
+        return lo - d..hi + d;
+    }
+    lo - pad * span..hi + pad * span
+}
+
+/// The smallest and largest finite values.
+pub fn extent(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    values
+        .into_iter()
+        .filter(|x| x.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)))
+}

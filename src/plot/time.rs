@@ -1,0 +1,280 @@
+//! Time histories (the paper's Figures 4–15: roll angle and RI against time, one line per
+//! value of the swept parameter, rollover marked) and the steering inputs (its Figure 3).
+
+use super::data::{self, Col, Frame};
+use super::render::{colour, err, extent, padded, title_font, Chart, FONT_FAMILY};
+use super::{check_column, fixed_description, ok_rows, row_label, varying_inputs, Loaded, Request};
+use crate::error::{Error, Result};
+use crate::sim::trace::TRACE_COLUMNS;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::collections::{HashMap, HashSet};
+
+/// Most lines one time-history chart draws (beyond it, lines cannot be told apart).
+pub const MAX_SERIES: usize = 24;
+
+/// One line of every panel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Legend entry.
+    pub label: String,
+    /// (t, value) per panel.
+    pub points: Vec<Vec<(f64, f64)>>,
+    /// When the run rolled over (s), if it did.
+    pub rollover_time_s: Option<f64>,
+}
+
+/// A chart of trace columns against time, one panel per column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeChart {
+    /// Title.
+    pub title: String,
+    /// The trace column of each panel.
+    pub panels: Vec<String>,
+    /// The lines.
+    pub series: Vec<Series>,
+}
+
+/// Reads the `columns` of the runs in `wanted` from trace files: run_id → columns.
+fn read_traces(
+    files: &[std::path::PathBuf],
+    wanted: &HashSet<String>,
+    columns: &[String],
+) -> Result<HashMap<String, Vec<Vec<f64>>>> {
+    let mut names: Vec<&str> = vec!["run_id", "t_s"];
+    names.extend(columns.iter().map(String::as_str));
+    let mut out: HashMap<String, Vec<Vec<f64>>> = HashMap::new();
+    for file in files {
+        let f = data::read(file, Some(&names))?;
+        let Col::Str(ids) = f.col("run_id")? else {
+            return Err(Error::Plot(format!("{}: run_id is not a string column", file.display())));
+        };
+        let cols: Vec<&[Option<f64>]> = std::iter::once("t_s")
+            .chain(columns.iter().map(String::as_str))
+            .map(|c| f.num(c))
+            .collect::<Result<_>>()?;
+        for (i, id) in ids.iter().enumerate() {
+            let Some(id) = id.as_ref().filter(|id| wanted.contains(*id)) else { continue };
+            let entry = out.entry(id.clone()).or_insert_with(|| vec![Vec::new(); cols.len()]);
+            for (k, c) in cols.iter().enumerate() {
+                entry[k].push(c[i].unwrap_or(f64::NAN));
+            }
+        }
+    }
+    // A run in two grids (the paper's 60 km/h, 550 mm run) has two identical traces: keep
+    // the first, which ends where time stops increasing.
+    for cols in out.values_mut() {
+        if let Some(end) = cols[0].windows(2).position(|w| w[1] <= w[0]) {
+            for c in cols.iter_mut() {
+                c.truncate(end + 1);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The selected runs: filters, one grid, successful runs only.
+fn select(l: &Loaded, req: &Request, kind: super::Kind) -> Result<(Frame, Option<String>)> {
+    let runs = l.runs(kind)?;
+    if !l.has_traces() {
+        return Err(Error::Plot(format!(
+            "{}: a {} chart needs traces: run the sweep with [trace] enabled = true",
+            l.dirs_text(),
+            kind.name()
+        )));
+    }
+    let mut f = ok_rows(&runs.filter(&req.filters)?);
+    let mut grid = None;
+    if f.has("grid") && (f.varies("grid") || req.grid.is_some()) {
+        let g = match &req.grid {
+            Some(g) => g.clone(),
+            None => f.distinct_text("grid")[0].clone(),
+        };
+        f = f.filter(&[("grid".to_string(), g.clone())]).map_err(|e| match e {
+            Error::Plot(m) => Error::Plot(format!("--grid: {m}")),
+            e => e,
+        })?;
+        grid = Some(g);
+    }
+    if f.rows == 0 {
+        return Err(Error::Plot(format!("{}: no successful run matches", l.dirs_text())));
+    }
+    Ok((f, grid))
+}
+
+/// Builds a time-history chart (`steering`: the steering inputs, one line per distinct input).
+pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
+    let kind = if steering { super::Kind::Steering } else { super::Kind::Time };
+    let (f, grid) = select(l, req, kind)?;
+    let panels: Vec<String> = match (&req.y, steering) {
+        (Some(y), _) => y.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect(),
+        (None, true) => vec!["delta_deg".into()],
+        (None, false) => vec!["roll_deg".into(), "ri".into()],
+    };
+    for p in &panels {
+        if !TRACE_COLUMNS.iter().any(|(n, _)| n == p) || p == "t_s" {
+            let names: Vec<&str> = TRACE_COLUMNS.iter().map(|(n, _)| *n).filter(|n| *n != "t_s").collect();
+            return Err(Error::Plot(format!(
+                "--y: `{p}` is not a trace column (trace columns: {})",
+                names.join(", ")
+            )));
+        }
+    }
+    // The rows to draw and what tells them apart.
+    let (rows, legend): (Vec<usize>, Vec<String>) = if steering {
+        let mut key_cols: Vec<String> = ["sweep", "manoeuvre", "amplitude_deg", "handwheel_amplitude_deg"]
+            .iter()
+            .map(|s| s.to_string())
+            .chain(f.columns.iter().map(|(n, _)| n.clone()).filter(|n| n.starts_with("manoeuvre_")))
+            .filter(|c| f.has(c))
+            .collect();
+        if let Some(c) = &req.colour_by {
+            check_column(&f, c, "--colour-by")?;
+            key_cols = vec![c.clone()];
+        }
+        let mut seen = HashSet::new();
+        let rows: Vec<usize> = (0..f.rows)
+            .filter(|&i| seen.insert(key_cols.iter().map(|c| f.text(c, i)).collect::<Vec<_>>()))
+            .collect();
+        let picked = f.take(&rows);
+        let mut legend = varying_inputs(&picked, &["grid", "speed_kmh", "height_m"]);
+        if req.colour_by.is_some() {
+            legend = key_cols;
+        } else if legend.iter().any(|c| c == "manoeuvre") && picked.has("amplitude_deg") {
+            legend.retain(|c| c == "manoeuvre");
+            legend.push("amplitude_deg".into());
+        }
+        (rows, legend)
+    } else {
+        let legend = match &req.colour_by {
+            Some(c) => {
+                check_column(&f, c, "--colour-by")?;
+                vec![c.clone()]
+            }
+            None => varying_inputs(&f, &["grid"]),
+        };
+        ((0..f.rows).collect(), legend)
+    };
+    if rows.len() > MAX_SERIES {
+        return Err(Error::Plot(format!(
+            "{} runs selected; a time-history chart draws at most {MAX_SERIES}: narrow them with --where COLUMN=VALUE \
+             (varying: {})",
+            rows.len(),
+            varying_inputs(&f, &["grid"]).join(", ")
+        )));
+    }
+    let ids: Vec<String> = rows
+        .iter()
+        .map(|&i| {
+            f.text("run_id", i).ok_or_else(|| Error::Plot(format!("{}: rows without run_id", f.source)))
+        })
+        .collect::<Result<_>>()?;
+    let wanted: HashSet<String> = ids.iter().cloned().collect();
+    let files: Vec<std::path::PathBuf> = l.datasets.iter().flat_map(|d| d.traces.iter().cloned()).collect();
+    let traces = read_traces(&files, &wanted, &panels)?;
+    let rollover_times = f.num("rollover_time_s").ok();
+    let mut series = Vec::new();
+    for (&i, id) in rows.iter().zip(&ids) {
+        let Some(cols) = traces.get(id) else {
+            return Err(Error::Plot(format!("run {id} has no trace in {}", l.dirs_text())));
+        };
+        let label = if legend.is_empty() {
+            row_label(&f, &["manoeuvre".into(), "speed_kmh".into()], i)
+        } else {
+            row_label(&f, &legend, i)
+        };
+        let points =
+            (1..cols.len()).map(|k| cols[0].iter().copied().zip(cols[k].iter().copied()).collect()).collect();
+        let rollover_time_s = if steering { None } else { rollover_times.and_then(|r| r[i]) };
+        series.push(Series { label, points, rollover_time_s });
+    }
+    let picked = f.take(&rows);
+    let mut what = Vec::new();
+    let names = picked.distinct_text("sweep").join(", ");
+    if !names.is_empty() {
+        what.push(names);
+    }
+    if let Some(g) = grid {
+        what.push(format!("{g} grid"));
+    }
+    let fixed = fixed_description(&picked, &legend);
+    let subject = if steering {
+        "steering inputs".to_string()
+    } else {
+        panels.iter().map(|p| data::axis_title(p)).collect::<Vec<_>>().join(" and ")
+    };
+    let mut title = format!("{}: {subject}", what.join(", "));
+    if !fixed.is_empty() && !steering {
+        title.push_str(&format!(" ({fixed})"));
+    }
+    Ok(TimeChart { title, panels, series })
+}
+
+impl Chart for TimeChart {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
+        let (w, _) = root.dim_in_pixel();
+        let font = |px: u32| (FONT_FAMILY, px as f64 * (w as f64 / 1200.0).clamp(0.6, 3.0));
+        let root = root.titled(&self.title, title_font(&self.title, w, 24.0)).map_err(err)?;
+        let areas = root.split_evenly((self.panels.len(), 1));
+        let all_t: Vec<f64> = self.series.iter().flat_map(|s| s.points[0].iter().map(|p| p.0)).collect();
+        let (t0, t1) = extent(all_t);
+        for (k, (panel, area)) in self.panels.iter().zip(areas.iter()).enumerate() {
+            let (lo, hi) = extent(self.series.iter().flat_map(|s| s.points[k].iter().map(|p| p.1)));
+            let y =
+                if panel == "ri" { padded(lo.min(-0.05), hi.max(1.0), 0.05) } else { padded(lo, hi, 0.08) };
+            let mut chart = ChartBuilder::on(area)
+                .margin(12)
+                .x_label_area_size(45)
+                .y_label_area_size(75)
+                .build_cartesian_2d(t0.min(0.0)..t1, y)
+                .map_err(err)?;
+            chart
+                .configure_mesh()
+                .x_desc(data::axis_title("t_s"))
+                .y_desc(data::axis_title(panel))
+                .label_style(font(16))
+                .axis_desc_style(font(18))
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()
+                .map_err(err)?;
+            for (i, s) in self.series.iter().enumerate() {
+                let c = colour(i);
+                chart
+                    .draw_series(LineSeries::new(
+                        s.points[k].iter().copied().filter(|p| p.1.is_finite()),
+                        c.stroke_width(2),
+                    ))
+                    .map_err(err)?
+                    .label(match s.rollover_time_s {
+                        Some(t) => format!("{} — rollover at {t:.2} s (×)", s.label),
+                        None => s.label.clone(),
+                    })
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
+                if let (Some(_), Some(&(t, v))) = (s.rollover_time_s, s.points[k].last()) {
+                    chart.draw_series([Cross::new((t, v), 9, c.stroke_width(3))]).map_err(err)?;
+                }
+            }
+            if panel == "ri" {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        [(t0.min(0.0), 1.0), (t1, 1.0)],
+                        6,
+                        4,
+                        BLACK.mix(0.6).stroke_width(1),
+                    ))
+                    .map_err(err)?;
+            }
+            if k == 0 {
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::UpperRight)
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK.mix(0.4))
+                    .label_font(font(15))
+                    .draw()
+                    .map_err(err)?;
+            }
+        }
+        Ok(())
+    }
+}

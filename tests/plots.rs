@@ -1,0 +1,307 @@
+//! Guards `rollsweep plot` (and the rollover-test chart): every chart kind as PNG and SVG
+//! from small results directories — the PNG has the requested size, lines in the series
+//! colours inside the plot area and text pixels; the SVG carries the axis labels and legend
+//! entries — and bad inputs get errors that say what is wrong.
+
+use rollsweep::plot::render::PALETTE;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_rollsweep"))
+}
+
+fn run_ok(cmd: &mut Command) -> String {
+    let out = cmd.output().unwrap();
+    assert!(out.status.success(), "{:?}: {}", cmd, String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn run_err(cmd: &mut Command) -> String {
+    let out = cmd.output().unwrap();
+    assert!(!out.status.success(), "{cmd:?} succeeded");
+    String::from_utf8(out.stderr).unwrap()
+}
+
+/// Three small results directories, made once: a speed sweep with traces (case 2 at
+/// h = 0.9 m rolls over at the top speed), a speed × height grid without traces, and a
+/// threshold envelope whose lowest heights do not reach rollover.
+struct Fixture {
+    _dir: tempfile::TempDir,
+    traces: PathBuf,
+    grid: PathBuf,
+    envelope: PathBuf,
+    root: PathBuf,
+}
+
+fn fixture() -> &'static Fixture {
+    static F: OnceLock<Fixture> = OnceLock::new();
+    F.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let root = dir.path().to_path_buf();
+        let specs = [
+            (
+                "traces",
+                r#"name = "traces"
+[vehicle]
+height_m = 0.9
+[manoeuvre]
+kind = "case2"
+amplitude_deg = 8
+[trace]
+enabled = true
+rate_hz = 50
+[[axis]]
+param = "speed_kmh"
+values = [60, 70, 85]
+"#,
+            ),
+            (
+                "grid",
+                r#"name = "grid"
+[manoeuvre]
+kind = "case2"
+amplitude_deg = 8
+[[axis]]
+param = "speed_kmh"
+values = [50, 70, 90, 110]
+[[axis]]
+param = "height_m"
+values = [0.6, 0.75, 0.9, 1.05]
+"#,
+            ),
+            (
+                "envelope",
+                r#"name = "envelope"
+[manoeuvre]
+kind = "case2"
+amplitude_deg = 8
+[threshold]
+axis = "speed_kmh"
+range = [40, 150]
+tolerance = 1
+criterion = "rollover"
+[[axis]]
+param = "kinematics"
+values = ["body", "paper"]
+[[axis]]
+param = "height_m"
+values = [0.6, 0.9, 1.1]
+"#,
+            ),
+        ];
+        for (name, text) in specs {
+            let spec = root.join(format!("{name}.toml"));
+            std::fs::write(&spec, text).unwrap();
+            run_ok(bin().arg("sweep").arg(&spec).arg("--out").arg(root.join(name)).arg("--quiet"));
+        }
+        Fixture {
+            traces: root.join("traces"),
+            grid: root.join("grid"),
+            envelope: root.join("envelope"),
+            root,
+            _dir: dir,
+        }
+    })
+}
+
+/// Decoded RGB pixels of a PNG with its size.
+fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
+    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb, "{}", path.display());
+    buf.truncate(info.buffer_size());
+    (info.width, info.height, buf)
+}
+
+/// How many pixels inside the central region (10 %–90 % each way) have colour `c`.
+fn count_colour(img: &(u32, u32, Vec<u8>), c: (u8, u8, u8)) -> usize {
+    let (w, h, px) = img;
+    let mut n = 0;
+    for y in h / 10..h * 9 / 10 {
+        for x in w / 10..w * 9 / 10 {
+            let i = ((y * w + x) * 3) as usize;
+            if (px[i], px[i + 1], px[i + 2]) == c {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+/// Dark pixels (text and axes) in the top 6 % of the image, where the title is.
+fn title_pixels(img: &(u32, u32, Vec<u8>)) -> usize {
+    let (w, h, px) = img;
+    (0..h * 6 / 100)
+        .flat_map(|y| (0..*w).map(move |x| ((y * w + x) * 3) as usize))
+        .filter(|&i| px[i] < 100 && px[i + 1] < 100 && px[i + 2] < 100)
+        .count()
+}
+
+fn plot(dir: &Path, out: &Path, args: &[&str]) -> String {
+    run_ok(bin().arg("plot").arg(dir).arg("--out").arg(out).args(args))
+}
+
+#[test]
+fn time_histories_have_lines_legends_and_rollover_marks() {
+    let f = fixture();
+    let png = f.root.join("time.png");
+    let text = plot(&f.traces, &png, &["--kind", "time", "--width", "900", "--height", "700"]);
+    assert!(text.contains("time chart, 3"), "{text}");
+    let img = decode(&png);
+    assert_eq!((img.0, img.1), (900, 700));
+    for c in &PALETTE[..3] {
+        assert!(count_colour(&img, *c) > 200, "series colour {c:?} missing");
+    }
+    assert_eq!(count_colour(&img, PALETTE[3]), 0, "only three runs");
+    assert!(title_pixels(&img) > 200, "no title text");
+    let svg = f.root.join("time.svg");
+    plot(&f.traces, &svg, &["--kind", "time"]);
+    let s = std::fs::read_to_string(&svg).unwrap();
+    for label in
+        ["time (s)", "roll angle φ (deg)", "RI", "v = 60 km/h", "v = 85 km/h", "rollover", "h = 900 mm"]
+    {
+        assert!(s.contains(label), "SVG lacks {label:?}");
+    }
+    // The default kind with traces is the time history; --y picks other trace columns.
+    let out = plot(&f.traces, &f.root.join("ay.svg"), &["--y", "ay_g,yaw_rate_deg_s"]);
+    assert!(out.contains("time chart"), "{out}");
+    let s = std::fs::read_to_string(f.root.join("ay.svg")).unwrap();
+    assert!(s.contains("ay (g)") && s.contains("yaw rate (deg/s)"), "axis titles");
+}
+
+#[test]
+fn steering_inputs_draw_one_line_per_distinct_input() {
+    let f = fixture();
+    let png = f.root.join("steer.png");
+    let text = plot(&f.traces, &png, &["--kind", "steering", "--width", "800", "--height", "500"]);
+    assert!(text.contains("steering chart, 1"), "the three runs share one input: {text}");
+    let img = decode(&png);
+    assert_eq!((img.0, img.1), (800, 500));
+    assert!(count_colour(&img, PALETTE[0]) > 200);
+    let svg = f.root.join("steer.svg");
+    plot(&f.traces, &svg, &["--kind", "steering"]);
+    let s = std::fs::read_to_string(&svg).unwrap();
+    assert!(s.contains("road-wheel angle δ (deg)") && s.contains("case 2"), "SVG text");
+}
+
+#[test]
+fn the_envelope_shows_found_thresholds_and_not_reached() {
+    let f = fixture();
+    let png = f.root.join("env.png");
+    let text = plot(&f.envelope, &png, &["--width", "1000", "--height", "700"]);
+    assert!(text.contains("envelope chart, 2"), "default kind, one line per kinematics: {text}");
+    let img = decode(&png);
+    assert_eq!((img.0, img.1), (1000, 700));
+    assert!(count_colour(&img, PALETTE[0]) > 100 && count_colour(&img, PALETTE[1]) > 100);
+    let svg = f.root.join("env.svg");
+    plot(&f.envelope, &svg, &["--kind", "envelope", "--x", "height_m"]);
+    let s = std::fs::read_to_string(&svg).unwrap();
+    for label in
+        ["h (m)", "critical speed (km/h)", "body kinematics", "paper kinematics", "not reached up to 150"]
+    {
+        assert!(s.contains(label), "SVG lacks {label:?}");
+    }
+    // --colour-by regroups the lines.
+    let text = plot(&f.envelope, &f.root.join("env2.svg"), &["--x", "height_m", "--colour-by", "kinematics"]);
+    assert!(text.contains("envelope chart, 2"), "{text}");
+}
+
+#[test]
+fn the_map_colours_peak_ri_and_draws_the_rollover_contour() {
+    let f = fixture();
+    let png = f.root.join("map.png");
+    let text = plot(&f.grid, &png, &["--width", "900", "--height", "700"]);
+    assert!(text.contains("map chart, 16"), "default kind without traces: {text}");
+    let img = decode(&png);
+    assert_eq!((img.0, img.1), (900, 700));
+    assert!(count_colour(&img, (0, 0, 0)) > 300, "no contour");
+    assert!(count_colour(&img, (253, 231, 37)) > 1000, "no rolled-over (RI = 1) cells");
+    let svg = f.root.join("map.svg");
+    plot(&f.grid, &svg, &["--kind", "map", "--x", "speed_kmh", "--y", "height_m"]);
+    let s = std::fs::read_to_string(&svg).unwrap();
+    for label in ["speed (km/h)", "h (m)", "RI = 1 (rollover)", "peak |RI|"] {
+        assert!(s.contains(label), "SVG lacks {label:?}");
+    }
+    // Another metric, with its own colour scale; the contour still marks RI = 1.
+    let svg = f.root.join("map2.svg");
+    plot(&f.grid, &svg, &["--metric", "peak_roll_deg"]);
+    let s = std::fs::read_to_string(&svg).unwrap();
+    assert!(s.contains("peak roll (deg)") && s.contains("RI = 1 (rollover)"));
+    // With one height left, only speed varies: a map needs two.
+    let e = run_err(bin().arg("plot").arg(&f.grid).args(["--where", "height_m=0.9"]));
+    assert!(e.contains("a map needs two numeric parameters that vary (varying: speed_kmh)"), "{e}");
+}
+
+#[test]
+fn bad_inputs_say_what_is_wrong() {
+    let f = fixture();
+    let empty = f.root.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let e = run_err(bin().arg("plot").arg(&empty));
+    assert!(e.contains("holds no results"), "{e}");
+    let e = run_err(bin().arg("plot").arg(f.root.join("nowhere")));
+    assert!(e.contains("is not a directory"), "{e}");
+    let e = run_err(bin().arg("plot").arg(&f.envelope).args(["--x", "wingspan_m"]));
+    assert!(e.contains("--x `wingspan_m` is not a column") && e.contains("height_m"), "{e}");
+    let e = run_err(bin().arg("plot").arg(&f.grid).args(["--kind", "time"]));
+    assert!(e.contains("needs traces"), "{e}");
+    let e = run_err(bin().arg("plot").arg(&f.traces).args(["--y", "roll_rad"]));
+    assert!(e.contains("`roll_rad` is not a trace column"), "{e}");
+    let e = run_err(bin().arg("plot").arg(&f.traces).args(["--out", "x.jpg"]));
+    assert!(e.contains("must end in .png or .svg"), "{e}");
+    let e = run_err(bin().arg("plot").arg(&f.grid).args(["--where", "height_m=3"]));
+    assert!(e.contains("no row has height_m = 3 (values: 0.6, 0.75, 0.9, 1.05)"), "{e}");
+    let e = run_err(bin().arg("plot").arg(&f.grid).args(["--kind", "envelope"]));
+    assert!(e.contains("needs thresholds.parquet"), "{e}");
+    let e = run_err(bin().arg("plot").arg(&f.grid).args(["--x", "speed_kmh", "--y", "speed_kmh"]));
+    assert!(e.contains("--x and --y are both"), "{e}");
+}
+
+#[test]
+fn the_rollover_test_draws_its_chart() {
+    let f = fixture();
+    let png = f.root.join("rt.png");
+    run_ok(bin().args(["rollover-test", "--vehicle", "vw_vanagon", "--chart"]).arg(&png));
+    let img = decode(&png);
+    assert_eq!((img.0, img.1), (1200, 800));
+    assert!(count_colour(&img, PALETTE[0]) > 100 && count_colour(&img, PALETTE[1]) > 100);
+    let svg = f.root.join("rt.svg");
+    run_ok(bin().args(["rollover-test", "--vehicle", "paper_sedan", "--chart"]).arg(&svg));
+    let s = std::fs::read_to_string(&svg).unwrap();
+    for label in [
+        "entry speed (mph)",
+        "peak |RI|",
+        "fixed dwell reversal",
+        "roll-rate feedback reversal",
+        "SSF 1.612",
+        "no tip-up",
+    ] {
+        assert!(s.contains(label), "SVG lacks {label:?}");
+    }
+}
+
+#[test]
+fn figures_regenerates_every_image_the_readme_shows() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("figures");
+    let text = run_ok(
+        bin().arg("figures").arg("--out-dir").arg(&out).arg("--results").arg(dir.path()).arg("--quiet"),
+    );
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let shown: Vec<&str> =
+        readme.split("(results/figures/").skip(1).filter_map(|s| s.split(')').next()).collect();
+    assert!(shown.len() >= 10, "the README shows {} figures", shown.len());
+    for name in shown {
+        let path = out.join(name);
+        assert!(path.is_file(), "README shows {name}, which `rollsweep figures` did not write:\n{text}");
+        let img = decode(&path);
+        assert!(img.0 >= 800 && img.1 >= 500, "{name}: {}x{}", img.0, img.1);
+        // The committed copy exists too.
+        let committed = Path::new(env!("CARGO_MANIFEST_DIR")).join("results/figures").join(name);
+        assert!(committed.is_file(), "{name} is not committed under results/figures/");
+    }
+}
