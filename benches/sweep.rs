@@ -44,6 +44,7 @@ fn throughput(c: &mut Criterion) {
                     overwrite: true,
                     chunk_size: None,
                     max_chunks: None,
+                    shard: None,
                 };
                 rollsweep::jobs::run_plan(&plan, "bench1000.toml", SPEC, &opts, &Quiet).unwrap()
             })

@@ -25,6 +25,8 @@ pub enum Command {
     Sim(Box<SimArgs>),
     /// Run a sweep spec (TOML) into a results directory, resuming if it was interrupted.
     Sweep(SweepArgs),
+    /// Merge the shards of a sweep in DIR into its final table, checking every run is there once.
+    Merge(MergeArgs),
     /// Validate a sweep spec and print its axes, run count and estimated cost, without running.
     Plan(PlanArgs),
     /// Find one rollover threshold: the lowest value of --axis where --criterion is met.
@@ -341,6 +343,21 @@ pub struct SweepArgs {
     /// Runs per part file [default: from the plan size].
     #[arg(long)]
     pub chunk_size: Option<u64>,
+    /// Compute only shard K of N (K from 0), leaving parts for `rollsweep merge`
+    /// [default: from SLURM_ARRAY_TASK_ID/MIN/COUNT, or JOB_COMPLETION_INDEX with --shards].
+    #[arg(long, value_name = "K/N", value_parser = rollsweep::shard::Shard::parse)]
+    pub shard: Option<rollsweep::shard::Shard>,
+    /// The shard count of a Kubernetes indexed job (its completions; the index comes from
+    /// JOB_COMPLETION_INDEX).
+    #[arg(long, value_name = "N")]
+    pub shards: Option<u64>,
+}
+
+/// `rollsweep merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The results directory the shards wrote into.
+    pub dir: PathBuf,
 }
 
 /// `rollsweep bench`.

@@ -79,6 +79,7 @@ fn ensure_sweep(name: &str, opts: &Options) -> Result<PathBuf> {
         overwrite: false,
         chunk_size: None,
         max_chunks: None,
+        shard: None,
     };
     let bar = crate::progress::Bar::new(crate::report::item_unit(&plan.study), opts.show_progress);
     crate::jobs::run_plan(&plan, &file.display().to_string(), &text, &engine_opts, &bar)?;

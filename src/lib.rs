@@ -17,6 +17,7 @@ pub mod integrate;
 pub mod model;
 pub mod output;
 pub mod scenario;
+pub mod shard;
 pub mod sim;
 
 pub use error::{Error, Result};

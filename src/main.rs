@@ -8,8 +8,8 @@ mod cli;
 use anyhow::{Context, Result};
 use clap::Parser;
 use cli::{
-    BenchArgs, CalibrateArgs, Cli, Command, CriterionArg, Delta03gArgs, FiguresArgs, PlanArgs, PlotArgs,
-    PlotKindArg, RolloverTestArgs, SimArgs, SweepArgs, ThresholdArgs,
+    BenchArgs, CalibrateArgs, Cli, Command, CriterionArg, Delta03gArgs, FiguresArgs, MergeArgs, PlanArgs,
+    PlotArgs, PlotKindArg, RolloverTestArgs, SimArgs, SweepArgs, ThresholdArgs,
 };
 use rollsweep::output::{self, META_VERSION, VERSION};
 use rollsweep::report::{summary_table, SimReport};
@@ -33,6 +33,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Sim(args) => sim(*args),
         Command::Sweep(args) => sweep(args),
         Command::Plan(args) => plan(args),
+        Command::Merge(args) => merge(args),
         Command::Threshold(args) => threshold(*args),
         Command::Calibrate(args) => calibrate(*args),
         Command::Bench(args) => bench(args),
@@ -92,6 +93,14 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
     if args.out.is_some() && args.files.len() > 1 {
         anyhow::bail!("--out takes a single spec; with several, each goes to results/<name>/");
     }
+    let shard = match args.shard {
+        Some(s) if args.shards.is_some_and(|n| n != s.count) => {
+            anyhow::bail!("--shard {s} and --shards {} disagree", args.shards.unwrap_or(0))
+        }
+        Some(s) => Some(s),
+        None => rollsweep::shard::Shard::from_env(|k| std::env::var(k).ok(), args.shards)
+            .map_err(anyhow::Error::msg)?,
+    };
     let mut any_failed = false;
     for file in &args.files {
         let plan = rollsweep::sweep::load(file, args.max_runs)?;
@@ -103,6 +112,7 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
             overwrite: args.overwrite,
             chunk_size: args.chunk_size,
             max_chunks: None,
+            shard,
         };
         let unit = rollsweep::report::item_unit(&plan.study);
         let bar = rollsweep::progress::Bar::new(unit, !args.quiet);
@@ -294,4 +304,22 @@ fn figures(args: FiguresArgs) -> Result<ExitCode> {
         println!("{line}");
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn merge(args: MergeArgs) -> Result<ExitCode> {
+    let r = rollsweep::engine::merge(&args.dir)?;
+    if r.already_merged {
+        println!("{}: merged already ({} items in {}.parquet)", r.dir.display(), r.total, r.table);
+    } else {
+        println!(
+            "{}: merged {} shards, {} items into {}.parquet ({} failed, {} rollovers)",
+            r.dir.display(),
+            r.shards,
+            r.total,
+            r.table,
+            r.failed,
+            r.rollovers
+        );
+    }
+    Ok(if r.failed > 0 { ExitCode::from(3) } else { ExitCode::SUCCESS })
 }

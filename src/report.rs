@@ -101,6 +101,26 @@ pub fn sweep_line(name: &str, unit: &str, r: &crate::engine::Report) -> String {
     } else {
         format!("{} found, {} failed", r.found, r.failed)
     };
+    if let Some(s) = r.shard {
+        let rate = if r.wall_s > 0.0 { r.computed as f64 / r.wall_s } else { 0.0 };
+        let resumed = if r.resumed > 0 { format!(", {} resumed", r.resumed) } else { String::new() };
+        let empty = if r.computed == 0 && r.resumed == 0 {
+            "; no chunk of this sweep falls to this shard"
+        } else {
+            ""
+        };
+        let state = if r.complete { "done" } else { "incomplete" };
+        return format!(
+            "{name}: shard {s} {state} ({} {unit} computed{resumed} of the sweep's {}), {outcome} in this shard{empty}; {} wall, \
+             {rate:.0} {unit}/s on {} threads\nparts: {} (run `rollsweep merge {}` when every shard is done)",
+            r.computed,
+            r.total,
+            human_seconds(r.wall_s),
+            r.threads,
+            r.out_dir.display(),
+            r.out_dir.display()
+        );
+    }
     if r.computed == 0 && r.complete {
         return format!(
             "{name}: already complete ({} {unit}, {outcome}); nothing to compute\nresults: {}",

@@ -43,8 +43,14 @@ fn run_lib(spec: &Path, out: &Path, threads: usize, max_chunks: Option<u64>) -> 
     let plan = rollsweep::sweep::load(spec, DEFAULT_MAX_RUNS).unwrap();
     let text = std::fs::read_to_string(spec).unwrap();
     let job = RunJob::new(&plan, &spec.display().to_string(), &text);
-    let opts =
-        Options { out_dir: out.to_path_buf(), threads, overwrite: false, chunk_size: Some(3), max_chunks };
+    let opts = Options {
+        out_dir: out.to_path_buf(),
+        threads,
+        overwrite: false,
+        chunk_size: Some(3),
+        max_chunks,
+        shard: None,
+    };
     engine::run(&job, &opts, &Quiet).unwrap()
 }
 

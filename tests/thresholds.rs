@@ -178,6 +178,7 @@ fn sweep(spec: &Path, out: &Path, threads: usize) {
         overwrite: false,
         chunk_size: Some(1),
         max_chunks: None,
+        shard: None,
     };
     rollsweep::jobs::run_plan(&plan, "env.toml", "", &opts, &Quiet).unwrap();
 }
@@ -234,8 +235,14 @@ fn calibration_sweeps_write_one_row_per_combination() {
     .unwrap();
     let out = tmp.path().join("out");
     let plan = rollsweep::sweep::load(&spec, DEFAULT_MAX_RUNS).unwrap();
-    let opts =
-        Options { out_dir: out.clone(), threads: 2, overwrite: false, chunk_size: None, max_chunks: None };
+    let opts = Options {
+        out_dir: out.clone(),
+        threads: 2,
+        overwrite: false,
+        chunk_size: None,
+        max_chunks: None,
+        shard: None,
+    };
     let report = rollsweep::jobs::run_plan(&plan, "cal.toml", "", &opts, &Quiet).unwrap();
     assert_eq!(report.found, 2);
     let (_, batches, _) = rollsweep::output::parquet::read_file(&out.join("calibrations.parquet")).unwrap();
@@ -285,8 +292,14 @@ fn runs_carry_the_static_measures_of_their_vehicle() {
     .unwrap();
     let out = tmp.path().join("out");
     let plan = rollsweep::sweep::load(&spec, DEFAULT_MAX_RUNS).unwrap();
-    let opts =
-        Options { out_dir: out.clone(), threads: 1, overwrite: false, chunk_size: None, max_chunks: None };
+    let opts = Options {
+        out_dir: out.clone(),
+        threads: 1,
+        overwrite: false,
+        chunk_size: None,
+        max_chunks: None,
+        shard: None,
+    };
     rollsweep::jobs::run_plan(&plan, "s.toml", "", &opts, &Quiet).unwrap();
     let (_, batches, _) = rollsweep::output::parquet::read_file(&out.join("runs.parquet")).unwrap();
     let b = &batches[0];

@@ -50,6 +50,9 @@ pub struct Manifest {
     pub chunk_size: u64,
     /// Number of chunks.
     pub chunks: u64,
+    /// How many shards work on the directory (in a shard's manifest; absent once merged).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shards: Option<u64>,
     /// `running` or `complete`.
     pub status: String,
     /// Items done so far.
@@ -72,7 +75,12 @@ pub struct Manifest {
 impl Manifest {
     /// Reads the manifest of `dir`, if it has one.
     pub fn read(dir: &Path) -> Result<Option<Manifest>> {
-        let path = dir.join(MANIFEST);
+        Self::read_path(&dir.join(MANIFEST))
+    }
+
+    /// Reads a manifest file (a directory's, or a shard's), if it exists.
+    pub fn read_path(path: &Path) -> Result<Option<Manifest>> {
+        let path = path.to_path_buf();
         match std::fs::read_to_string(&path) {
             Ok(text) => serde_json::from_str(&text)
                 .map(Some)
@@ -84,10 +92,15 @@ impl Manifest {
 
     /// Writes the manifest into `dir` atomically.
     pub fn write(&self, dir: &Path) -> Result<()> {
-        let path = dir.join(MANIFEST);
-        let tmp = dir.join(format!(".{MANIFEST}.tmp-{}", std::process::id()));
+        self.write_path(&dir.join(MANIFEST))
+    }
+
+    /// Writes the manifest to `path` atomically (temporary name, then rename).
+    pub fn write_path(&self, path: &Path) -> Result<()> {
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
         let text = serde_json::to_string_pretty(self).expect("manifest serialises");
         std::fs::write(&tmp, text + "\n").map_err(|e| Error::io(&tmp, e))?;
-        std::fs::rename(&tmp, &path).map_err(|e| Error::io(&path, e))
+        std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
     }
 }

@@ -7,14 +7,23 @@
 //! 2 ms of fixed overhead to write, an IPC file almost none, and parts are read once. Results do not depend on the thread count: every item is a pure
 //! function of its index, and the final file is written in index order.
 
+pub mod merge;
+pub mod parts;
+
+pub use merge::{merge, MergeReport};
+
 use crate::error::{Error, Result};
 use crate::output::manifest::{Manifest, Session, MANIFEST};
 use crate::output::parquet::AtomicParquet;
 use crate::output::table::TableDef;
 use crate::output::{META_SPEC_HASH, META_SWEEP, META_VERSION, VERSION};
+use crate::shard::Shard;
 use crate::sim::Trace;
-use arrow_array::{Array, BooleanArray, RecordBatch, StringArray};
-use std::collections::{BTreeMap, BTreeSet};
+use arrow_array::RecordBatch;
+use parts::{
+    encode_ipc, part_files, part_name, shard_manifest_name, shard_manifests, trace_name, Counts, SHARDS_DIR,
+};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::sync_channel;
@@ -95,6 +104,8 @@ pub struct Options {
     pub chunk_size: Option<u64>,
     /// Stop after this many chunks (for tests of interruption); `None` = all.
     pub max_chunks: Option<u64>,
+    /// Compute only this shard's chunks, leaving parts for `rollsweep merge`.
+    pub shard: Option<Shard>,
 }
 
 /// What a sweep did.
@@ -119,10 +130,13 @@ pub struct Report {
     /// Time spent on output, summed over threads: encoding parts and traces (workers),
     /// writing them (writer) and compacting (s).
     pub write_s: f64,
-    /// Whether the dataset is complete (false when stopped by `max_chunks`).
+    /// Whether the dataset is complete (false when stopped by `max_chunks`); for a shard,
+    /// whether the shard's chunks are all done.
     pub complete: bool,
     /// Worker threads used.
     pub threads: usize,
+    /// The shard this session ran, if any (its counts are of this session's chunks).
+    pub shard: Option<Shard>,
 }
 
 /// Items per part file when not given: about 256 parts, of 16 to 2 048 items each (16
@@ -133,60 +147,6 @@ pub fn default_chunk_size(total: u64, traces: bool) -> u64 {
     total.div_ceil(256).clamp(16, cap)
 }
 
-/// Extension of part files (Arrow IPC).
-const PART_EXT: &str = ".arrow";
-
-fn part_name(table: &str, chunk: u64) -> String {
-    format!("{table}-{chunk:08}{PART_EXT}")
-}
-
-/// `batch` as the bytes of an Arrow IPC file.
-fn encode_ipc(batch: &RecordBatch) -> std::result::Result<Vec<u8>, arrow_schema::ArrowError> {
-    let mut w = arrow_ipc::writer::FileWriter::try_new(Vec::new(), &batch.schema())?;
-    w.write(batch)?;
-    w.finish()?;
-    w.into_inner()
-}
-
-/// Reads the batches of an Arrow IPC part.
-fn read_part(path: &Path) -> Result<Vec<RecordBatch>> {
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let reader = arrow_ipc::reader::FileReader::try_new(std::io::BufReader::new(file), None)
-        .map_err(|e| Error::Arrow { path: path.to_path_buf(), source: e })?;
-    reader
-        .collect::<std::result::Result<Vec<_>, _>>()
-        .map_err(|e| Error::Arrow { path: path.to_path_buf(), source: e })
-}
-
-fn trace_name(chunk: u64) -> String {
-    format!("chunk-{chunk:08}.parquet")
-}
-
-/// Chunks whose part file exists.
-fn done_chunks(parts: &Path, table: &str, n_chunks: u64) -> Result<BTreeSet<u64>> {
-    let mut done = BTreeSet::new();
-    let entries = match std::fs::read_dir(parts) {
-        Ok(e) => e,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(done),
-        Err(e) => return Err(Error::io(parts, e)),
-    };
-    let prefix = format!("{table}-");
-    for entry in entries {
-        let entry = entry.map_err(|e| Error::io(parts, e))?;
-        let name = entry.file_name().to_string_lossy().into_owned();
-        if let Some(c) = name
-            .strip_prefix(&prefix)
-            .and_then(|r| r.strip_suffix(PART_EXT))
-            .and_then(|n| n.parse::<u64>().ok())
-        {
-            if c < n_chunks {
-                done.insert(c);
-            }
-        }
-    }
-    Ok(done)
-}
-
 /// Removes the files rollsweep writes (never anything else) from `dir`.
 fn clear(dir: &Path) -> Result<()> {
     for name in [MANIFEST, "runs.parquet", "thresholds.parquet", "calibrations.parquet"] {
@@ -195,7 +155,7 @@ fn clear(dir: &Path) -> Result<()> {
             std::fs::remove_file(&p).map_err(|e| Error::io(&p, e))?;
         }
     }
-    for sub in [PARTS_DIR, TRACES_DIR] {
+    for sub in [PARTS_DIR, TRACES_DIR, SHARDS_DIR] {
         let p = dir.join(sub);
         if p.exists() {
             std::fs::remove_dir_all(&p).map_err(|e| Error::io(&p, e))?;
@@ -204,26 +164,79 @@ fn clear(dir: &Path) -> Result<()> {
     Ok(())
 }
 
+/// A refusal to write into `dir`, saying why.
+fn refused<T>(dir: &Path, message: String) -> Result<T> {
+    Err(Error::Dataset { path: dir.to_path_buf(), message })
+}
+
 /// Checks that `dir` may receive this sweep's results; returns the previous manifest
-/// when resuming the same sweep.
-fn prepare(dir: &Path, id: &Identity, table: &str, overwrite: bool) -> Result<Option<Manifest>> {
+/// when resuming the same sweep — the directory's own, or, where only shards have worked,
+/// one of theirs (whose chunks are then part of the sweep).
+fn prepare(
+    dir: &Path,
+    id: &Identity,
+    table: &str,
+    overwrite: bool,
+    shard: Option<Shard>,
+) -> Result<Option<Manifest>> {
     if !dir.exists() {
+        // Shards of one sweep may start at once: creating an existing directory is fine.
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        if shard.is_none() {
+            return Ok(None);
+        }
+    }
+    let same_version = |m: &Manifest| {
+        if m.rollsweep_version != VERSION {
+            return refused(
+                dir,
+                format!(
+                    "holds results of this sweep written by rollsweep {}, not {VERSION}; \
+                 use --overwrite to recompute them",
+                    m.rollsweep_version
+                ),
+            );
+        }
+        Ok(())
+    };
+    let main = Manifest::read(dir)?;
+    let shards = if main.is_none() { shard_manifests(dir)? } else { Vec::new() };
+    if let (None, Some((_, m))) = (&main, shards.first()) {
+        if m.spec_hash == id.spec_hash && m.table == table && !overwrite {
+            same_version(m)?;
+            if let (Some(s), Some(n)) = (shard, m.shards) {
+                if s.count != n {
+                    return refused(
+                        dir,
+                        format!(
+                        "holds {n} shards of this sweep, not {}: run the same shard count (--shard K/{n}), \
+                         or finish the sweep unsharded",
+                        s.count
+                    ),
+                    );
+                }
+            }
+            return Ok(Some(m.clone()));
+        }
+        if !overwrite {
+            return refused(dir, format!(
+                "holds shards of another sweep (`{}`, spec hash {}…), not of this spec (`{}`, spec hash {}…); \
+                 use --overwrite to replace them, or --out to choose another directory",
+                m.name,
+                &m.spec_hash[..12.min(m.spec_hash.len())],
+                id.name,
+                &id.spec_hash[..12]
+            ));
+        }
+        clear(dir)?;
         return Ok(None);
     }
-    let refuse = |message: String| Err(Error::Dataset { path: dir.to_path_buf(), message });
-    match Manifest::read(dir)? {
+    match main {
         Some(m) if !overwrite && m.spec_hash == id.spec_hash && m.table == table => {
-            if m.rollsweep_version != VERSION {
-                return refuse(format!(
-                    "holds results of this sweep written by rollsweep {}, not {VERSION}; \
-                     use --overwrite to recompute them",
-                    m.rollsweep_version
-                ));
-            }
+            same_version(&m)?;
             Ok(Some(m))
         }
-        Some(m) if !overwrite => refuse(format!(
+        Some(m) if !overwrite => refused(dir, format!(
             "holds the results of another sweep (`{}`, spec hash {}…), not of this spec (`{}`, spec hash {}…); \
              use --overwrite to replace them, or --out to choose another directory",
             m.name,
@@ -236,26 +249,25 @@ fn prepare(dir: &Path, id: &Identity, table: &str, overwrite: bool) -> Result<Op
             Ok(None)
         }
         None => {
-            let mut entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
-            if entries.next().is_some() && !overwrite {
-                return refuse(
+            // Another shard may have just created the directories it writes into.
+            let ours = [PARTS_DIR, TRACES_DIR, SHARDS_DIR];
+            let foreign = std::fs::read_dir(dir)
+                .map_err(|e| Error::io(dir, e))?
+                .filter_map(|e| e.ok())
+                .any(|e| shard.is_none() || !ours.iter().any(|o| e.file_name() == *o));
+            if foreign && !overwrite {
+                return refused(dir,
                     "is not empty and holds no manifest.json, so it is not a rollsweep results directory; \
                      choose another --out, or pass --overwrite to write into it anyway"
                         .into(),
                 );
             }
-            clear(dir)?;
+            if shard.is_none() || overwrite {
+                clear(dir)?;
+            }
             Ok(None)
         }
     }
-}
-
-/// Rows in a Parquet file, from its footer.
-fn rows_in(path: &Path) -> Result<u64> {
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let builder = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
-        .map_err(|e| Error::parquet(path, e))?;
-    Ok(builder.metadata().file_metadata().num_rows() as u64)
 }
 
 fn now_unix_s() -> u64 {
@@ -269,29 +281,6 @@ fn metadata(id: &Identity, table: &str) -> Vec<(String, String)> {
         (META_SWEEP.into(), id.name.clone()),
         ("rollsweep.table".into(), table.into()),
     ]
-}
-
-/// Counts of one table: failed and found statuses, true rollovers.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-struct Counts {
-    failed: u64,
-    found: u64,
-    rollovers: u64,
-}
-
-/// Counts a batch (columns looked up by name).
-fn count(batch: &RecordBatch) -> Counts {
-    let status = |want: &str| {
-        batch
-            .column_by_name("status")
-            .and_then(|c| c.as_any().downcast_ref::<StringArray>())
-            .map_or(0, |s| s.iter().filter(|v| *v == Some(want)).count() as u64)
-    };
-    let rollovers = batch
-        .column_by_name("rollover")
-        .and_then(|c| c.as_any().downcast_ref::<BooleanArray>())
-        .map_or(0, |b| b.iter().filter(|v| *v == Some(true)).count() as u64);
-    Counts { failed: status("failed"), found: status("found"), rollovers }
 }
 
 /// Writes the final table while chunks arrive: each chunk's rows go in as soon as every
@@ -321,10 +310,7 @@ impl Streamer {
         }
         self.pending.insert(chunk, batch);
         while let Some(b) = self.pending.remove(&self.next) {
-            let c = count(&b);
-            self.counts.failed += c.failed;
-            self.counts.found += c.found;
-            self.counts.rollovers += c.rollovers;
+            self.counts.add(&b);
             self.rows += b.num_rows() as u64;
             self.writer.as_mut().expect("writer open").write(&b)?;
             self.next += 1;
@@ -341,35 +327,6 @@ impl Streamer {
         self.writer.take().expect("writer open").finish()?;
         Ok(Some((self.rows, self.counts)))
     }
-}
-
-/// Streams the parts, in chunk order, into the final table; returns its rows and counts.
-fn compact(
-    dir: &Path,
-    table: &str,
-    n_chunks: u64,
-    def_schema: arrow_schema::SchemaRef,
-    meta: &[(String, String)],
-) -> Result<(u64, Counts)> {
-    let parts = dir.join(PARTS_DIR);
-    let out = dir.join(format!("{table}.parquet"));
-    let mut writer = AtomicParquet::create(&out, def_schema, meta)?;
-    let (mut rows, mut counts) = (0, Counts::default());
-    for c in 0..n_chunks {
-        let path = parts.join(part_name(table, c));
-        let batches = read_part(&path)?;
-        for b in &batches {
-            let c = count(b);
-            counts.failed += c.failed;
-            counts.found += c.found;
-            counts.rollovers += c.rollovers;
-            rows += b.num_rows() as u64;
-            writer.write(b)?;
-        }
-    }
-    writer.finish()?;
-    std::fs::remove_dir_all(&parts).map_err(|e| Error::io(&parts, e))?;
-    Ok((rows, counts))
 }
 
 /// One chunk's files, encoded (by a worker) and ready to be written (by the writer).
@@ -410,7 +367,7 @@ fn encode_chunk<J: Job>(
     } else {
         None
     };
-    let path = dir.join(PARTS_DIR).join(part_name(job.table_name(), chunk));
+    let path = dir.join(PARTS_DIR).join(part_name(job.table_name(), chunk, None));
     let rows: Vec<J::Row> = items.into_iter().map(|c| c.row).collect();
     let arrow = |e| Error::Arrow { path: path.clone(), source: e };
     let batch = def.batch(&rows).map_err(arrow)?;
@@ -419,20 +376,23 @@ fn encode_chunk<J: Job>(
 }
 
 /// Writes one chunk: its traces (if any), then its part, whose appearance marks it done.
-fn write_chunk(table: &str, dir: &Path, e: &Encoded) -> Result<()> {
+fn write_chunk(table: &str, dir: &Path, shard: Option<Shard>, e: &Encoded) -> Result<()> {
     if let Some(bytes) = &e.trace {
         crate::output::parquet::write_atomic(&dir.join(TRACES_DIR).join(trace_name(e.chunk)), bytes)?;
     }
-    crate::output::parquet::write_atomic(&dir.join(PARTS_DIR).join(part_name(table, e.chunk)), &e.part)
+    crate::output::parquet::write_atomic(&dir.join(PARTS_DIR).join(part_name(table, e.chunk, shard)), &e.part)
 }
 
-/// Runs `job` into `opts.out_dir`, resuming what a previous invocation left.
+/// Runs `job` into `opts.out_dir`, resuming what a previous invocation left. With
+/// `opts.shard`, computes only that shard's chunks and leaves them as parts for
+/// [`merge`]; without, finishes the whole sweep, including chunks shards left.
 pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<Report> {
     let started = Instant::now();
     let dir = opts.out_dir.as_path();
     let table = job.table_name();
     let id = job.identity();
-    let previous = prepare(dir, id, table, opts.overwrite)?;
+    let shard = opts.shard;
+    let previous = prepare(dir, id, table, opts.overwrite, shard)?;
     let total = job.total();
     let chunk_size = match (&previous, opts.chunk_size) {
         (Some(m), Some(c)) if c != m.chunk_size => {
@@ -446,6 +406,8 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
         }
         (Some(m), _) => m.chunk_size,
         (None, Some(c)) if c > 0 => c,
+        // Shards cut the plan as one process would, so that the merged files are the
+        // same; a shard may then get no chunk of a small sweep.
         _ => default_chunk_size(total, job.traces()),
     };
     let n_chunks = total.div_ceil(chunk_size);
@@ -454,7 +416,16 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
     } else {
         opts.threads
     };
-    let mut manifest = previous.clone().unwrap_or_else(|| Manifest {
+    let shard_path = shard.map(|s| dir.join(SHARDS_DIR).join(shard_manifest_name(s)));
+    // A shard's manifest starts from its own previous one; a shard's first session from
+    // whatever the directory had (another shard's), with its own counts.
+    let own_previous = match &shard_path {
+        Some(p) => Manifest::read_path(p)?,
+        None => {
+            previous.clone().filter(|m| m.shards.is_none() || Manifest::read(dir).ok().flatten().is_some())
+        }
+    };
+    let mut manifest = own_previous.unwrap_or_else(|| Manifest {
         rollsweep_version: VERSION.into(),
         table: table.into(),
         name: id.name.clone(),
@@ -466,6 +437,7 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
         total,
         chunk_size,
         chunks: n_chunks,
+        shards: shard.map(|s| s.count),
         status: "running".into(),
         completed: 0,
         failed: 0,
@@ -475,28 +447,59 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
         sessions: Vec::new(),
         files: Vec::new(),
     });
+    let write_manifest = |m: &Manifest| match &shard_path {
+        Some(p) => {
+            let sdir = dir.join(SHARDS_DIR);
+            std::fs::create_dir_all(&sdir).map_err(|e| Error::io(&sdir, e))?;
+            m.write_path(p)
+        }
+        None => m.write(dir),
+    };
     let final_path = dir.join(format!("{table}.parquet"));
     // Complete if the final table holds every item — also when a kill came after the
     // compaction but before the manifest said so.
-    let already_complete =
-        final_path.exists() && (manifest.status == "complete" || rows_in(&final_path)? == total);
+    let main_complete = previous.as_ref().is_some_and(|m| m.shards.is_none() || m.status == "complete")
+        && final_path.exists()
+        && (previous.as_ref().is_some_and(|m| m.status == "complete")
+            || parts::rows_in(&final_path)? == total);
+    let already_complete = main_complete && Manifest::read(dir)?.is_some();
+    if let (true, Some(s)) = (already_complete, shard) {
+        // Merged already: nothing of this shard is left to do, and nothing is written.
+        return Ok(Report {
+            out_dir: dir.to_path_buf(),
+            total,
+            resumed: total,
+            computed: 0,
+            failed: 0,
+            rollovers: 0,
+            found: 0,
+            wall_s: started.elapsed().as_secs_f64(),
+            write_s: 0.0,
+            complete: true,
+            threads,
+            shard: Some(s),
+        });
+    }
     if already_complete && dir.join(PARTS_DIR).exists() {
         let p = dir.join(PARTS_DIR);
         std::fs::remove_dir_all(&p).map_err(|e| Error::io(&p, e))?;
     }
-    let done = if already_complete {
-        (0..n_chunks).collect()
+    let ours = |c: &u64| shard.is_none_or(|s| s.owns(*c));
+    let done: BTreeMap<u64, Vec<PathBuf>> =
+        if already_complete { BTreeMap::new() } else { part_files(&dir.join(PARTS_DIR), table, n_chunks)? };
+    let mut todo: Vec<u64> = if already_complete {
+        Vec::new()
     } else {
-        done_chunks(&dir.join(PARTS_DIR), table, n_chunks)?
+        (0..n_chunks).filter(|c| ours(c) && !done.contains_key(c)).collect()
     };
-    let mut todo: Vec<u64> = (0..n_chunks).filter(|c| !done.contains(c)).collect();
     if let Some(m) = opts.max_chunks {
         todo.truncate(m as usize);
     }
-    let items_in = |c: u64| (chunk_size.min(total - c * chunk_size)) as u64;
-    let resumed: u64 = done.iter().map(|&c| items_in(c)).sum();
+    let items_in = |c: u64| chunk_size.min(total - c * chunk_size);
+    let resumed: u64 =
+        if already_complete { total } else { done.keys().filter(|c| ours(c)).map(|&c| items_in(c)).sum() };
     manifest.status = if already_complete { "complete".into() } else { "running".into() };
-    manifest.write(dir)?;
+    write_manifest(&manifest)?;
     for sub in [PARTS_DIR, TRACES_DIR] {
         if (sub == PARTS_DIR && !already_complete) || (sub == TRACES_DIR && job.traces()) {
             let p = dir.join(sub);
@@ -515,13 +518,15 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
     let cancel = AtomicBool::new(false);
     let (tx, rx) = sync_channel::<Result<Encoded>>(2 * threads);
     let mut write_s = 0.0;
-    // A fresh session computes every chunk, nearly in order: it streams them straight
-    // into the final table instead of compacting the parts afterwards.
-    let stream = done.is_empty() && todo.len() as u64 == n_chunks;
+    let mut session_counts = Counts::default();
+    // A fresh unsharded session computes every chunk, nearly in order: it streams them
+    // straight into the final table instead of compacting the parts afterwards.
+    let stream = shard.is_none() && done.is_empty() && todo.len() as u64 == n_chunks;
     let write_result: Result<Option<(u64, Counts)>> = std::thread::scope(|s| {
         let writer = s.spawn(|| {
             let mut first_error = None;
             let mut busy = 0.0;
+            let mut counted = Counts::default();
             let mut streamer =
                 if stream { Some(Streamer::new(dir, table, def.schema(), &meta)) } else { None };
             for encoded in rx {
@@ -531,7 +536,8 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
                 let t = Instant::now();
                 let written = encoded.and_then(|e| {
                     busy += e.encode_s;
-                    write_chunk(table, dir, &e)?;
+                    write_chunk(table, dir, shard, &e)?;
+                    counted.add(&e.batch);
                     if let Some(st) = streamer.as_mut() {
                         st.push(e.chunk, e.batch)?;
                     }
@@ -552,7 +558,7 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
                 _ => Ok(None),
             };
             busy += t.elapsed().as_secs_f64();
-            (first_error.map_or(streamed, Err), busy)
+            (first_error.map_or(streamed, Err), busy, counted)
         });
         // Workers take chunks in plan order from a shared counter, so they finish nearly
         // in order and the writer's reorder buffer stays a few chunks long.
@@ -573,15 +579,53 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
             }
         });
         drop(tx);
-        let (result, busy) = writer.join().expect("writer thread does not panic");
+        let (result, busy, counted) = writer.join().expect("writer thread does not panic");
         write_s = busy;
+        session_counts = counted;
         result
     });
     progress.end();
     let streamed = write_result?;
 
-    let now_done = done_chunks(&dir.join(PARTS_DIR), table, n_chunks)?.len() as u64;
-    let complete = already_complete || now_done == n_chunks;
+    let now_done =
+        if already_complete { BTreeMap::new() } else { part_files(&dir.join(PARTS_DIR), table, n_chunks)? };
+    let wall_s = started.elapsed().as_secs_f64();
+    let session = Session {
+        started_unix_s: now_unix_s(),
+        wall_time_s: wall_s,
+        computed: to_compute,
+        threads,
+        shard: shard.map(|s| s.to_string()),
+    };
+    if let Some(s) = shard {
+        // A shard records its own chunks; `merge` puts the shards together.
+        let owned_done = now_done.keys().filter(|c| s.owns(**c)).count() as u64;
+        let owned = (0..n_chunks).filter(|c| s.owns(*c)).count() as u64;
+        let shard_complete = owned_done == owned;
+        manifest.status = if shard_complete { "complete".into() } else { "running".into() };
+        manifest.completed = now_done.keys().filter(|c| s.owns(**c)).map(|&c| items_in(c)).sum();
+        manifest.failed += session_counts.failed;
+        manifest.found += session_counts.found;
+        manifest.rollovers += session_counts.rollovers;
+        manifest.wall_time_s += wall_s;
+        manifest.sessions.push(session);
+        write_manifest(&manifest)?;
+        return Ok(Report {
+            out_dir: dir.to_path_buf(),
+            total,
+            resumed,
+            computed: to_compute,
+            failed: session_counts.failed,
+            rollovers: session_counts.rollovers,
+            found: session_counts.found,
+            wall_s,
+            write_s,
+            complete: shard_complete,
+            threads,
+            shard,
+        });
+    }
+    let complete = already_complete || now_done.len() as u64 == n_chunks;
     let mut counts = Counts { failed: manifest.failed, found: manifest.found, rollovers: manifest.rollovers };
     if complete && !already_complete {
         let t = Instant::now();
@@ -591,31 +635,35 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
                 std::fs::remove_dir_all(&parts).map_err(|e| Error::io(&parts, e))?;
                 done
             }
-            None => compact(dir, table, n_chunks, def.schema(), &meta)?,
+            None => parts::compact(dir, table, &now_done, def.schema(), &meta)?,
         };
         write_s += t.elapsed().as_secs_f64();
         debug_assert_eq!(rows, total);
         counts = c;
+        // Shards that worked here before are part of this dataset's history.
+        let mut history: Vec<Session> =
+            shard_manifests(dir)?.into_iter().flat_map(|(_, m)| m.sessions).collect();
+        history.sort_by_key(|s| s.started_unix_s);
+        if !history.is_empty() {
+            manifest.wall_time_s += history.iter().map(|s| s.wall_time_s).sum::<f64>();
+            manifest.sessions.splice(0..0, history);
+            let p = dir.join(SHARDS_DIR);
+            std::fs::remove_dir_all(&p).map_err(|e| Error::io(&p, e))?;
+        }
+        manifest.shards = None;
         manifest.status = "complete".into();
         manifest.completed = rows;
         manifest.files = std::iter::once(format!("{table}.parquet"))
             .chain(job.traces().then(|| format!("{TRACES_DIR}/chunk-*.parquet")))
             .collect();
     } else if !complete {
-        manifest.completed = resumed + to_compute;
+        manifest.completed = now_done.keys().map(|&c| items_in(c)).sum();
     }
-    let wall_s = started.elapsed().as_secs_f64();
     manifest.failed = counts.failed;
     manifest.found = counts.found;
     manifest.rollovers = counts.rollovers;
     manifest.wall_time_s += wall_s;
-    manifest.sessions.push(Session {
-        started_unix_s: now_unix_s(),
-        wall_time_s: wall_s,
-        computed: to_compute,
-        threads,
-        shard: None,
-    });
+    manifest.sessions.push(session);
     manifest.write(dir)?;
     Ok(Report {
         out_dir: dir.to_path_buf(),
@@ -629,5 +677,6 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
         write_s,
         complete,
         threads,
+        shard: None,
     })
 }

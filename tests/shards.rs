@@ -1,0 +1,186 @@
+//! Guards sharding without a scheduler: shards run one after the other (or from the
+//! Slurm / Kubernetes environment variables) into one directory, `rollsweep merge` gives
+//! the bytes a single process writes, and what is missing, mixed or killed is named.
+
+use rollsweep::engine::{self, Options, Quiet};
+use rollsweep::shard::Shard;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_rollsweep"))
+}
+
+fn ok(out: Output) -> String {
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn err(out: Output) -> String {
+    assert!(!out.status.success(), "succeeded: {}", String::from_utf8_lossy(&out.stdout));
+    String::from_utf8(out.stderr).unwrap()
+}
+
+const RUNS: &str = r#"name = "sharded"
+[manoeuvre]
+kind = "case2"
+amplitude_deg = 8
+[[axis]]
+param = "speed_kmh"
+start = 40
+stop = 130
+step = 10
+[[axis]]
+param = "height_m"
+values = [0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 1.0]
+"#;
+
+const THRESHOLDS: &str = r#"name = "sharded_thresholds"
+[manoeuvre]
+kind = "case3"
+[threshold]
+axis = "speed_kmh"
+range = [40, 150]
+tolerance = 1
+criterion = "rollover"
+[[axis]]
+param = "height_m"
+values = [0.7, 0.8, 0.9, 1.0, 1.1]
+"#;
+
+struct Dirs {
+    _tmp: tempfile::TempDir,
+    root: PathBuf,
+}
+
+fn dirs() -> Dirs {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path().to_path_buf();
+    std::fs::write(root.join("runs.toml"), RUNS).unwrap();
+    std::fs::write(root.join("thresholds.toml"), THRESHOLDS).unwrap();
+    Dirs { _tmp: tmp, root }
+}
+
+fn sweep(spec: &Path, out: &Path, extra: &[&str]) -> Command {
+    let mut c = bin();
+    c.arg("sweep").arg(spec).arg("--out").arg(out).arg("--quiet").args(["--chunk-size", "8"]).args(extra);
+    c
+}
+
+fn bytes(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn merged_shards_equal_a_single_process_for_runs_and_thresholds() {
+    let d = dirs();
+    for (spec, table) in [("runs.toml", "runs.parquet"), ("thresholds.toml", "thresholds.parquet")] {
+        let spec = d.root.join(spec);
+        let single = d.root.join(format!("single-{table}"));
+        ok(sweep(&spec, &single, &[]).output().unwrap());
+        let sharded = d.root.join(format!("sharded-{table}"));
+        for k in [2, 0, 1] {
+            let text = ok(sweep(&spec, &sharded, &["--shard", &format!("{k}/3")]).output().unwrap());
+            assert!(text.contains(&format!("shard {k}/3 done")), "{text}");
+        }
+        assert!(!sharded.join(table).exists(), "shards do not write the final table");
+        let text = ok(bin().arg("merge").arg(&sharded).output().unwrap());
+        assert!(text.contains("merged 3 shards"), "{text}");
+        assert!(bytes(&sharded.join(table)) == bytes(&single.join(table)), "{table} differs");
+        assert!(!sharded.join("parts").exists() && !sharded.join("shards").exists());
+        let m: serde_json::Value = serde_json::from_slice(&bytes(&sharded.join("manifest.json"))).unwrap();
+        assert_eq!(m["status"], "complete");
+        assert_eq!(m["sessions"].as_array().unwrap().len(), 3);
+        // Merging again, or resuming a shard, has nothing left to do.
+        assert!(ok(bin().arg("merge").arg(&sharded).output().unwrap()).contains("merged already"));
+        ok(sweep(&spec, &sharded, &["--shard", "1/3"]).output().unwrap());
+        assert!(!sharded.join("shards").exists(), "a shard of a merged sweep writes nothing");
+    }
+}
+
+#[test]
+fn the_scheduler_environment_picks_the_shard() {
+    let d = dirs();
+    let spec = d.root.join("runs.toml");
+    let out = d.root.join("env");
+    // Slurm: a 1-based array 1-2.
+    for id in ["1", "2"] {
+        let text = ok(sweep(&spec, &out, &[])
+            .env("SLURM_ARRAY_TASK_ID", id)
+            .env("SLURM_ARRAY_TASK_MIN", "1")
+            .env("SLURM_ARRAY_TASK_COUNT", "2")
+            .output()
+            .unwrap());
+        let k = id.parse::<u64>().unwrap() - 1;
+        assert!(text.contains(&format!("shard {k}/2 done")), "{text}");
+    }
+    ok(bin().arg("merge").arg(&out).output().unwrap());
+    // Kubernetes: JOB_COMPLETION_INDEX with --shards.
+    let k8s = d.root.join("k8s");
+    for i in ["0", "1", "2"] {
+        ok(sweep(&spec, &k8s, &["--shards", "3"]).env("JOB_COMPLETION_INDEX", i).output().unwrap());
+    }
+    ok(bin().arg("merge").arg(&k8s).output().unwrap());
+    assert!(bytes(&k8s.join("runs.parquet")) == bytes(&out.join("runs.parquet")));
+    let e = err(sweep(&spec, &d.root.join("x"), &[]).env("JOB_COMPLETION_INDEX", "0").output().unwrap());
+    assert!(e.contains("pass --shards N"), "{e}");
+    let e = err(sweep(&spec, &d.root.join("x"), &["--shard", "3/3"]).output().unwrap());
+    assert!(e.contains("allowed is 0 to 2"), "{e}");
+}
+
+#[test]
+fn merge_names_what_is_missing_and_mixing_is_refused() {
+    let d = dirs();
+    let spec = d.root.join("runs.toml");
+    let out = d.root.join("partial");
+    ok(sweep(&spec, &out, &["--shard", "0/4"]).output().unwrap());
+    ok(sweep(&spec, &out, &["--shard", "3/4"]).output().unwrap());
+    let e = err(bin().arg("merge").arg(&out).output().unwrap());
+    assert!(e.contains("is incomplete: 2 of 4 shards have not finished"), "{e}");
+    assert!(e.contains("shard 1/4 (never started): 2 chunks missing (1, 5), items 8–15, 40–47"), "{e}");
+    assert!(e.contains("shard 2/4 (never started)"), "{e}");
+    // Another shard count, or another spec, in the same directory is refused.
+    let e = err(sweep(&spec, &out, &["--shard", "1/3"]).output().unwrap());
+    assert!(e.contains("holds 4 shards of this sweep, not 3"), "{e}");
+    let e = err(sweep(&d.root.join("thresholds.toml"), &out, &["--shard", "1/4"]).output().unwrap());
+    assert!(e.contains("holds shards of another sweep"), "{e}");
+    // An unsharded run finishes what the shards left, and equals a single run.
+    let text = ok(sweep(&spec, &out, &[]).output().unwrap());
+    assert!(text.contains("resumed"), "{text}");
+    let single = d.root.join("single");
+    ok(sweep(&spec, &single, &[]).output().unwrap());
+    assert!(bytes(&out.join("runs.parquet")) == bytes(&single.join("runs.parquet")));
+    assert!(!out.join("shards").exists());
+    let e = err(bin().arg("merge").arg(d.root.join("nothing")).output().unwrap());
+    assert!(e.contains("is not a directory"), "{e}");
+    std::fs::create_dir_all(d.root.join("empty")).unwrap();
+    let e = err(bin().arg("merge").arg(d.root.join("empty")).output().unwrap());
+    assert!(e.contains("holds no shards to merge"), "{e}");
+}
+
+#[test]
+fn a_killed_shard_resumes_its_own_chunks() {
+    let d = dirs();
+    let spec = d.root.join("runs.toml");
+    let text = std::fs::read_to_string(&spec).unwrap();
+    let plan = rollsweep::sweep::load(&spec, 1_000_000).unwrap();
+    let out = d.root.join("killed");
+    let opts = |max_chunks| Options {
+        out_dir: out.clone(),
+        threads: 2,
+        overwrite: false,
+        chunk_size: Some(8),
+        max_chunks,
+        shard: Some(Shard::new(1, 2).unwrap()),
+    };
+    let job = rollsweep::jobs::runs::RunJob::new(&plan, "runs.toml", &text);
+    let first = engine::run(&job, &opts(Some(2)), &Quiet).unwrap();
+    assert!(!first.complete && first.computed == 16, "{first:?}");
+    let second = engine::run(&job, &opts(None), &Quiet).unwrap();
+    assert!(second.complete, "{second:?}");
+    assert_eq!(second.resumed, 16);
+    // Shard 1/2 of 9 chunks of 8 owns chunks 1, 3, 5, 7: 32 runs.
+    assert_eq!(first.computed + second.computed, 32);
+    let e = err(bin().arg("merge").arg(&out).output().unwrap());
+    assert!(e.contains("shard 0/2 (never started): 5 chunks missing (0, 2, 4, 6, 8)"), "{e}");
+}
