@@ -3,7 +3,7 @@
 //! not reach the criterion within their range shown as such at the top of the range.
 
 use super::data::{self, Frame};
-use super::render::{colour, draw_legend, err, extent, padded, title_font, Chart, Mark, FONT_FAMILY};
+use super::render::{colour, draw_legend, err, extent, font, padded, text_scale, title_font, Chart, Mark};
 use super::{check_column, fixed_description, input_columns, row_label, varying_inputs, Loaded, Request};
 use crate::error::{Error, Result};
 use plotters::coord::Shift;
@@ -148,7 +148,7 @@ pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
 impl Chart for EnvelopeChart {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
         let (w, _) = root.dim_in_pixel();
-        let font = |px: u32| (FONT_FAMILY, px as f64 * (w as f64 / 1200.0).clamp(0.6, 3.0));
+        let font = |px: u32| font(w, px);
         let mut title = self.title.clone();
         if self.failed > 0 {
             title.push_str(&format!(" — {} failed searches not shown", self.failed));
@@ -219,7 +219,7 @@ impl Chart for EnvelopeChart {
         if any_not_reached {
             legend.push((format!("not reached up to {}", fmt_value(top)), BLACK, Mark::Triangle));
         }
-        draw_legend(&legend_area, &legend, 15.0 * (w as f64 / 1200.0).clamp(0.6, 3.0))?;
+        draw_legend(&legend_area, &legend, 15.0 * text_scale(w))?;
         Ok(())
     }
 }

@@ -2,7 +2,7 @@
 //! RI = 1 contour (where rollover begins) traced by marching squares between grid nodes.
 
 use super::data;
-use super::render::{err, extent, title_font, Chart, FONT_FAMILY};
+use super::render::{err, extent, font, series_legend, text_scale, title_font, Chart};
 use super::{check_column, input_columns, ok_rows, Loaded, Request};
 use crate::error::{Error, Result};
 use plotters::coord::Shift;
@@ -205,8 +205,8 @@ fn edges(v: &[f64]) -> Vec<f64> {
 impl Chart for MapChart {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
         let (w, _) = root.dim_in_pixel();
-        let scale = (w as f64 / 1200.0).clamp(0.6, 3.0);
-        let font = |px: u32| (FONT_FAMILY, px as f64 * scale);
+        let scale = text_scale(w);
+        let font = |px: u32| font(w, px);
         let root = root.titled(&self.title, title_font(&self.title, w, 22.0)).map_err(err)?;
         let bar_w = (150.0 * scale) as u32;
         let (main, bar) = root.split_horizontally(root.dim_in_pixel().0.saturating_sub(bar_w));
@@ -246,14 +246,7 @@ impl Chart for MapChart {
                 .map_err(err)?
                 .label("RI = 1 (rollover)")
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(3)));
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.4))
-                .label_font(font(15))
-                .draw()
-                .map_err(err)?;
+            series_legend(&mut chart, SeriesLabelPosition::UpperLeft, w)?;
         }
         // The colour bar.
         let mut cb = ChartBuilder::on(&bar)

@@ -73,10 +73,36 @@ pub trait Chart {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String>;
 }
 
+/// How much text grows on an image `width_px` wide: 1 at 1200 px.
+pub fn text_scale(width_px: u32) -> f64 {
+    (width_px as f64 / 1200.0).clamp(0.6, 3.0)
+}
+
+/// The charts' font at `px` (as on a 1200 px image) for an image `width_px` wide.
+pub fn font(width_px: u32, px: u32) -> (&'static str, f64) {
+    (FONT_FAMILY, px as f64 * text_scale(width_px))
+}
+
+/// Draws `chart`'s series legend at `pos` in the charts' common style.
+pub fn series_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    pos: SeriesLabelPosition,
+    width_px: u32,
+) -> std::result::Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(pos)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.4))
+        .label_font(font(width_px, 15))
+        .draw()
+        .map_err(err)
+}
+
 /// The font size (px) of a title of `text` on an image `width_px` wide: `base_px` scaled
 /// with the width, smaller if the title would not fit on one line.
 pub fn title_font(text: &str, width_px: u32, base_px: f64) -> (&'static str, f64) {
-    let scaled = base_px * (width_px as f64 / 1200.0).clamp(0.6, 3.0);
+    let scaled = base_px * text_scale(width_px);
     let fits = 0.95 * width_px as f64 / (0.56 * text.chars().count().max(1) as f64);
     (FONT_FAMILY, scaled.min(fits).max(8.0))
 }

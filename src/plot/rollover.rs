@@ -1,7 +1,7 @@
 //! The chart of `rollsweep rollover-test`: peak |RI| against entry speed for both fishhook
 //! reversals, two-wheel lift (|RI| = 1) marked, with the SSF in the title.
 
-use super::render::{colour, err, title_font, Chart, FONT_FAMILY};
+use super::render::{colour, err, font, series_legend, title_font, Chart};
 use crate::rollover_test::RolloverTest;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -9,7 +9,7 @@ use plotters::prelude::*;
 impl Chart for RolloverTest {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
         let (w, _) = root.dim_in_pixel();
-        let font = |px: u32| (FONT_FAMILY, px as f64 * (w as f64 / 1200.0).clamp(0.6, 3.0));
+        let font = |px: u32| font(w, px);
         let verdict = match self.lowest_tip_up_speed_mph {
             Some(mph) => format!("TIP-UP from {mph} mph"),
             None => "no tip-up".to_string(),
@@ -89,14 +89,7 @@ impl Chart for RolloverTest {
                 font(14),
             )])
             .map_err(err)?;
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .label_font(font(15))
-            .draw()
-            .map_err(err)?;
+        series_legend(&mut chart, SeriesLabelPosition::LowerRight, w)?;
         Ok(())
     }
 }

@@ -2,7 +2,7 @@
 //! value of the swept parameter, rollover marked) and the steering inputs (its Figure 3).
 
 use super::data::{self, Col, Frame};
-use super::render::{colour, err, extent, padded, title_font, Chart, FONT_FAMILY};
+use super::render::{colour, err, extent, font, padded, series_legend, title_font, Chart};
 use super::{check_column, fixed_description, ok_rows, row_label, varying_inputs, Loaded, Request};
 use crate::error::{Error, Result};
 use crate::sim::trace::TRACE_COLUMNS;
@@ -213,7 +213,7 @@ pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
 impl Chart for TimeChart {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
         let (w, _) = root.dim_in_pixel();
-        let font = |px: u32| (FONT_FAMILY, px as f64 * (w as f64 / 1200.0).clamp(0.6, 3.0));
+        let font = |px: u32| font(w, px);
         let root = root.titled(&self.title, title_font(&self.title, w, 24.0)).map_err(err)?;
         let areas = root.split_evenly((self.panels.len(), 1));
         let all_t: Vec<f64> = self.series.iter().flat_map(|s| s.points[0].iter().map(|p| p.0)).collect();
@@ -265,14 +265,7 @@ impl Chart for TimeChart {
                     .map_err(err)?;
             }
             if k == 0 {
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK.mix(0.4))
-                    .label_font(font(15))
-                    .draw()
-                    .map_err(err)?;
+                series_legend(&mut chart, SeriesLabelPosition::UpperRight, w)?;
             }
         }
         Ok(())
