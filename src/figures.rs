@@ -70,20 +70,18 @@ const ROLLOVER_TESTS: [&str; 2] = ["paper_sedan", "vw_vanagon"];
 /// Runs (or resumes) the sweep `name` from `opts.sweeps_dir`; returns its results directory.
 fn ensure_sweep(name: &str, opts: &Options) -> Result<PathBuf> {
     let file = opts.sweeps_dir.join(format!("{name}.toml"));
-    let text = std::fs::read_to_string(&file).map_err(|e| Error::io(&file, e))?;
-    let plan = crate::sweep::load(&file, crate::sweep::plan::DEFAULT_MAX_RUNS)?;
-    let out_dir = opts.results_dir.join(&plan.name);
     let engine_opts = crate::engine::Options {
-        out_dir: out_dir.clone(),
+        out_dir: PathBuf::new(),
         threads: opts.threads,
         overwrite: false,
         chunk_size: None,
         max_chunks: None,
         shard: None,
     };
-    let bar = crate::progress::Bar::new(crate::report::item_unit(&plan.study), opts.show_progress);
-    crate::jobs::run_plan(&plan, &file.display().to_string(), &text, &engine_opts, &bar)?;
-    Ok(out_dir)
+    let max_runs = crate::sweep::plan::DEFAULT_MAX_RUNS;
+    let (_, _, report) =
+        crate::jobs::run_file(&file, max_runs, &opts.results_dir, engine_opts, opts.show_progress)?;
+    Ok(report.out_dir)
 }
 
 /// Regenerates every figure; returns one line per image written.

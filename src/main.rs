@@ -103,22 +103,23 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
     };
     let mut any_failed = false;
     for file in &args.files {
-        let plan = rollsweep::sweep::load(file, args.max_runs)?;
-        let text = std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
-        let out_dir = args.out.clone().unwrap_or_else(|| std::path::Path::new("results").join(&plan.name));
         let opts = rollsweep::engine::Options {
-            out_dir,
+            out_dir: args.out.clone().unwrap_or_default(),
             threads: args.threads,
             overwrite: args.overwrite,
             chunk_size: args.chunk_size,
             max_chunks: None,
             shard,
         };
-        let unit = rollsweep::report::item_unit(&plan.study);
-        let bar = rollsweep::progress::Bar::new(unit, !args.quiet);
-        let report = rollsweep::jobs::run_plan(&plan, &file.display().to_string(), &text, &opts, &bar)
-            .with_context(|| format!("sweep {}", file.display()))?;
-        println!("{}", rollsweep::report::sweep_line(&plan.name, unit, &report));
+        let (name, unit, report) = rollsweep::jobs::run_file(
+            file,
+            args.max_runs,
+            std::path::Path::new("results"),
+            opts,
+            !args.quiet,
+        )
+        .with_context(|| format!("sweep {}", file.display()))?;
+        println!("{}", rollsweep::report::sweep_line(&name, unit, &report));
         any_failed |= report.failed > 0;
     }
     Ok(if any_failed { ExitCode::from(3) } else { ExitCode::SUCCESS })

@@ -52,3 +52,24 @@ pub fn run_plan(
         }
     }
 }
+
+/// Runs the sweep spec `file` into `opts.out_dir` (or `results_root/<name>/` when that is
+/// empty), with a progress bar when `show_progress`; returns the sweep's name, what one
+/// item is called (`runs`, `searches`, ...) and the report.
+pub fn run_file(
+    file: &std::path::Path,
+    max_runs: u64,
+    results_root: &std::path::Path,
+    mut opts: Options,
+    show_progress: bool,
+) -> Result<(String, &'static str, Report)> {
+    let plan = crate::sweep::load(file, max_runs)?;
+    let text = std::fs::read_to_string(file).map_err(|e| crate::error::Error::io(file, e))?;
+    if opts.out_dir.as_os_str().is_empty() {
+        opts.out_dir = results_root.join(&plan.name);
+    }
+    let unit = crate::report::item_unit(&plan.study);
+    let bar = crate::progress::Bar::new(unit, show_progress);
+    let report = run_plan(&plan, &file.display().to_string(), &text, &opts, &bar)?;
+    Ok((plan.name, unit, report))
+}
