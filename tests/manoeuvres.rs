@@ -49,6 +49,72 @@ fn steady_delta03g_deg(p: &VehicleParams, speed_kmh: f64) -> f64 {
     x1 * p.steering_ratio
 }
 
+/// The linear two-degree-of-freedom bicycle model of the same car (cornering stiffness
+/// and pneumatic trail of the Magic Formula at the static loads): the handwheel angle (deg)
+/// at which a_y first reaches 0.3 g on a ramp of `rate_deg_s` from t = 0 (`None`: steady).
+fn bicycle_delta03g_deg(p: &VehicleParams, speed_kmh: f64, rate_deg_s: Option<f64>) -> f64 {
+    let tyre = rollsweep::model::tyre::MagicFormula::default();
+    let l = p.wheelbase_m();
+    let g = p.gravity_m_per_s2;
+    let fz_f = g * (p.sprung_mass_kg * p.cg_to_rear_axle_m / (2.0 * l) + p.unsprung_mass_front_kg) / 1000.0;
+    let fz_r = g * (p.sprung_mass_kg * p.cg_to_front_axle_m / (2.0 * l) + p.unsprung_mass_rear_kg) / 1000.0;
+    let per_rad = 180.0 / std::f64::consts::PI;
+    let (c_f, c_r) = (
+        2.0 * tyre.cornering_stiffness_n_per_deg(fz_f) * per_rad,
+        2.0 * tyre.cornering_stiffness_n_per_deg(fz_r) * per_rad,
+    );
+    let trail = |fz: f64| -tyre.aligning_stiffness_nm_per_deg(fz) / tyre.cornering_stiffness_n_per_deg(fz);
+    let (a, b) = (p.cg_to_front_axle_m - trail(fz_f), p.cg_to_rear_axle_m + trail(fz_r));
+    let (m, iz, v) = (p.total_mass_kg(), p.yaw_inertia_kg_m2, speed_kmh / 3.6);
+    let level = 0.3 * g;
+    let Some(rate) = rate_deg_s else {
+        let gain = v * v / (a + b + m * v * v * (b / c_f - a / c_r) / (a + b)); // a_y per rad
+        return (level / gain).to_degrees() * p.steering_ratio;
+    };
+    let k = (rate / p.steering_ratio).to_radians();
+    // ẋ = f(t, x) for x = (v_y, r); a_y = v̇_y + v r.
+    let f = |t: f64, x: [f64; 2]| {
+        let f_f = c_f * (k * t - (x[0] + a * x[1]) / v);
+        let f_r = -c_r * (x[0] - b * x[1]) / v;
+        [(f_f + f_r) / m - v * x[1], (a * f_f - b * f_r) / iz]
+    };
+    let ay = |t: f64, x: [f64; 2]| f(t, x)[0] + v * x[1];
+    let (mut t, mut x, dt) = (0.0, [0.0, 0.0], 1e-3);
+    loop {
+        let add = |x: [f64; 2], d: [f64; 2], h: f64| [x[0] + h * d[0], x[1] + h * d[1]];
+        let k1 = f(t, x);
+        let k2 = f(t + dt / 2.0, add(x, k1, dt / 2.0));
+        let k3 = f(t + dt / 2.0, add(x, k2, dt / 2.0));
+        let k4 = f(t + dt, add(x, k3, dt));
+        let next = [
+            x[0] + dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+            x[1] + dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+        ];
+        let (y0, y1) = (ay(t, x) - level, ay(t + dt, next) - level);
+        if y1 >= 0.0 {
+            return rate * (t + dt * (-y0 / (y1 - y0)));
+        }
+        (t, x) = (t + dt, next);
+    }
+}
+
+#[test]
+fn the_lag_of_the_delta03g_reading_is_the_bicycle_models_and_a_little_more() {
+    // The linear bicycle model of this car lags as much: its 13.5°/s reading is 15.6 % above
+    // its steady value and a ten times slower ramp's 1.55 %, so no reading of this car off a
+    // ten times slower ramp can be within 1 % of the steady state. The full model adds the
+    // roll and load-transfer dynamics on top (17.5 % and 1.8 %).
+    let p = VehicleParams::default();
+    let steady = bicycle_delta03g_deg(&p, 80.0, None);
+    let fast = bicycle_delta03g_deg(&p, 80.0, Some(13.5)) / steady - 1.0;
+    let slow = bicycle_delta03g_deg(&p, 80.0, Some(1.35)) / steady - 1.0;
+    assert!((0.15..0.16).contains(&fast) && (0.015..0.016).contains(&slow), "bicycle lag {fast} {slow}");
+    let full_steady = steady_delta03g_deg(&p, 80.0);
+    assert!((full_steady / steady - 1.0).abs() < 5e-3, "steady: model {full_steady} vs bicycle {steady}");
+    let full_fast = delta_03g(&p).unwrap().handwheel_deg / full_steady - 1.0;
+    assert!(full_fast > fast && full_fast < fast + 0.03, "model lag {full_fast} vs bicycle {fast}");
+}
+
 #[test]
 fn delta03g_on_a_slow_ramp_matches_the_steady_state_and_the_test_rate_reads_the_lag() {
     let p = VehicleParams::default();
