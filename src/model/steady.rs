@@ -14,7 +14,7 @@
 //! solved by Newton's method on the 7 vertical unknowns (z_s, φ, θ, four z_u).
 
 use super::params::VehicleParams;
-use super::vehicle::{roll_index, FRONT, SIDE};
+use super::vehicle::{roll_index, Corners, FRONT, SIDE};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -50,15 +50,7 @@ pub struct StaticMeasures {
 }
 
 struct Model {
-    k: [f64; 4],
-    kt: f64,
-    tw: [f64; 4],
-    x: [f64; 4],
-    fz0: [f64; 4],
-    arb: [f64; 2],
-    rc: [f64; 2],
-    rw: f64,
-    mu: [f64; 4],
+    corners: Corners,
     ms_h: f64,
     mass: f64,
     g: f64,
@@ -69,21 +61,8 @@ impl Model {
     fn new(p: &VehicleParams) -> Self {
         let l = p.wheelbase_m();
         let g = p.gravity_m_per_s2;
-        let (mf, mr) = (p.unsprung_mass_front_kg, p.unsprung_mass_rear_kg);
-        let fz0_f = g * (p.sprung_mass_kg * p.cg_to_rear_axle_m / (2.0 * l) + mf);
-        let fz0_r = g * (p.sprung_mass_kg * p.cg_to_front_axle_m / (2.0 * l) + mr);
-        let (tf, tr) = (p.half_track_front_m, p.half_track_rear_m);
-        let (kf, kr) = (p.spring_front_n_per_m, p.spring_rear_n_per_m);
         Self {
-            k: [kf, kf, kr, kr],
-            kt: p.tyre_vertical_stiffness_n_per_m,
-            tw: [tf, tf, tr, tr],
-            x: [p.cg_to_front_axle_m, p.cg_to_front_axle_m, -p.cg_to_rear_axle_m, -p.cg_to_rear_axle_m],
-            fz0: [fz0_f, fz0_f, fz0_r, fz0_r],
-            arb: [p.anti_roll_front_nm_per_rad, p.anti_roll_rear_nm_per_rad],
-            rc: [p.roll_centre_front_m, p.roll_centre_rear_m],
-            rw: p.wheel_centre_height_m,
-            mu: [mf, mf, mr, mr],
+            corners: Corners::of(p),
             ms_h: p.sprung_mass_kg * p.height_m,
             mass: p.total_mass_kg(),
             g,
@@ -98,12 +77,13 @@ impl Model {
         let zu = [x[3], x[4], x[5], x[6]];
         let mut fb = [0.0; 4];
         for k in 0..4 {
-            fb[k] = -self.k[k] * (zs + SIDE[k] * self.tw[k] * phi + self.x[k] * theta - zu[k]);
+            fb[k] = -self.corners.k[k]
+                * (zs + SIDE[k] * self.corners.tw[k] * phi + self.corners.x[k] * theta - zu[k]);
         }
         for axle in 0..2 {
             let (l, r) = (2 * axle, 2 * axle + 1);
-            let two_t = 2.0 * self.tw[l];
-            let pair = self.arb[axle] * (phi - (zu[l] - zu[r]) / two_t) / two_t;
+            let two_t = 2.0 * self.corners.tw[l];
+            let pair = self.corners.arb[axle] * (phi - (zu[l] - zu[r]) / two_t) / two_t;
             fb[l] -= pair;
             fb[r] += pair;
         }
@@ -111,18 +91,19 @@ impl Model {
         res[0] = fb.iter().sum();
         res[1] = self.ms_h * (ay * phi.cos() + self.g * phi.sin());
         for k in 0..4 {
-            res[1] += SIDE[k] * self.tw[k] * fb[k];
-            res[2] += self.x[k] * fb[k];
+            res[1] += SIDE[k] * self.corners.tw[k] * fb[k];
+            res[2] += self.corners.x[k] * fb[k];
             let axle = if FRONT[k] { 0 } else { 1 };
             let fy_axle = self.mass * ay * self.share[axle];
-            let q_geo = SIDE[k] * fy_axle * self.rc[axle] / (2.0 * self.tw[k]);
-            let q_u = if self.rw != 0.0 {
-                SIDE[k] * 2.0 * self.mu[k] * ay * (self.rw - self.rc[axle]) / (2.0 * self.tw[k])
+            let q_geo = SIDE[k] * fy_axle * self.corners.rc[axle] / (2.0 * self.corners.tw[k]);
+            let q_u = if self.corners.rw != 0.0 {
+                SIDE[k] * 2.0 * self.corners.mu[k] * ay * (self.corners.rw - self.corners.rc[axle])
+                    / (2.0 * self.corners.tw[k])
             } else {
                 0.0
             };
-            let fz = (self.fz0[k] - self.kt * zu[k]).max(0.0);
-            res[3 + k] = (fz - self.fz0[k]) - fb[k] + q_geo + q_u;
+            let fz = (self.corners.fz0[k] - self.corners.kt * zu[k]).max(0.0);
+            res[3 + k] = (fz - self.corners.fz0[k]) - fb[k] + q_geo + q_u;
         }
         res
     }
@@ -149,14 +130,14 @@ impl Model {
             }
             if dx.amax() < 1e-13 * (1.0 + x.amax()) {
                 let r = self.residual(&x, ay);
-                return (r.amax() < 1e-6 * self.fz0[0]).then_some(x);
+                return (r.amax() < 1e-6 * self.corners.fz0[0]).then_some(x);
             }
         }
         None
     }
 
     fn equilibrium(&self, x: &Vec7) -> Equilibrium {
-        let raw = [0, 1, 2, 3].map(|k| self.fz0[k] - self.kt * x[3 + k]);
+        let raw = [0, 1, 2, 3].map(|k| self.corners.fz0[k] - self.corners.kt * x[3 + k]);
         let fz = raw.map(|f| f.max(0.0));
         Equilibrium { roll_rad: x[1], fz_n: fz, fz_raw_n: raw, ri: roll_index(&fz) }
     }
@@ -213,7 +194,7 @@ pub fn static_measures(p: &VehicleParams) -> StaticMeasures {
     // Some axle needs more side force than its two tyres' peaks at their loads. Past the
     // tip the loads are fully transferred: each outer tyre carries its whole axle.
     let friction = first_crossing_g(&m, SEARCH_LIMIT_G, |ay_g, e| {
-        let loads = e.map_or([0.0, 2.0 * m.fz0[1], 0.0, 2.0 * m.fz0[3]], |e| e.fz_n);
+        let loads = e.map_or([0.0, 2.0 * m.corners.fz0[1], 0.0, 2.0 * m.corners.fz0[3]], |e| e.fz_n);
         (0..2).any(|axle| {
             let peak: f64 = (0..2).map(|j| tyre.peak_lateral_force_n(loads[2 * axle + j] * 1e-3)).sum();
             m.mass * ay_g * m.g * m.share[axle] > peak

@@ -108,6 +108,54 @@ pub struct Aux {
     pub fy_axle_n: [f64; 2],
 }
 
+/// The per-corner constants of a vehicle (FL, FR, RL, RR; per axle front, rear), shared
+/// by the dynamic model and the steady-state solver so that both stand on the same loads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Corners {
+    /// Spring rate per corner (N/m).
+    pub k: [f64; 4],
+    /// Tyre vertical stiffness (N/m).
+    pub kt: f64,
+    /// Half track per corner (m).
+    pub tw: [f64; 4],
+    /// Longitudinal position per corner, positive ahead of the CG (m).
+    pub x: [f64; 4],
+    /// Static tyre load per corner (N).
+    pub fz0: [f64; 4],
+    /// Unsprung mass per corner (kg).
+    pub mu: [f64; 4],
+    /// Anti-roll bar stiffness per axle (N m/rad).
+    pub arb: [f64; 2],
+    /// Roll-centre height per axle (m).
+    pub rc: [f64; 2],
+    /// Wheel-centre height (m).
+    pub rw: f64,
+}
+
+impl Corners {
+    /// The corners of `p`.
+    pub fn of(p: &VehicleParams) -> Self {
+        let l = p.wheelbase_m();
+        let g = p.gravity_m_per_s2;
+        let (mu_f, mu_r) = (p.unsprung_mass_front_kg, p.unsprung_mass_rear_kg);
+        let fz0_f = g * (p.sprung_mass_kg * p.cg_to_rear_axle_m / (2.0 * l) + mu_f);
+        let fz0_r = g * (p.sprung_mass_kg * p.cg_to_front_axle_m / (2.0 * l) + mu_r);
+        let (tf, tr) = (p.half_track_front_m, p.half_track_rear_m);
+        let (kf, kr) = (p.spring_front_n_per_m, p.spring_rear_n_per_m);
+        Self {
+            k: [kf, kf, kr, kr],
+            kt: p.tyre_vertical_stiffness_n_per_m,
+            tw: [tf, tf, tr, tr],
+            x: [p.cg_to_front_axle_m, p.cg_to_front_axle_m, -p.cg_to_rear_axle_m, -p.cg_to_rear_axle_m],
+            fz0: [fz0_f, fz0_f, fz0_r, fz0_r],
+            mu: [mu_f, mu_f, mu_r, mu_r],
+            arb: [p.anti_roll_front_nm_per_rad, p.anti_roll_rear_nm_per_rad],
+            rc: [p.roll_centre_front_m, p.roll_centre_rear_m],
+            rw: p.wheel_centre_height_m,
+        }
+    }
+}
+
 /// Per-run constants: everything that does not change during a run, computed once.
 #[derive(Debug, Clone)]
 pub struct Vehicle {
@@ -118,16 +166,8 @@ pub struct Vehicle {
     mass: f64,
     inv_ms: f64,
     inv_mu: [f64; 4],
-    mu: [f64; 4],
-    k: [f64; 4],
+    corners: Corners,
     c: [f64; 4],
-    kt: f64,
-    tw: [f64; 4],
-    x: [f64; 4],
-    fz0: [f64; 4],
-    arb: [f64; 2],
-    rc: [f64; 2],
-    rw: f64,
     inv_roll_inertia: f64,
     inv_pitch_inertia: f64,
     inv_yaw_inertia: f64,
@@ -141,15 +181,10 @@ impl Vehicle {
     /// Builds the per-run constants for `params` at constant forward speed `vx_m_per_s`.
     pub fn new(params: &VehicleParams, vx_m_per_s: f64, kinematics: Kinematics) -> Self {
         let p = params;
-        let l = p.wheelbase_m();
         let g = p.gravity_m_per_s2;
         let h = p.height_m;
         let h_theta = p.pitch_height_m.unwrap_or(h);
-        let mu_f = p.unsprung_mass_front_kg;
-        let mu_r = p.unsprung_mass_rear_kg;
-        let fz0_f = g * (p.sprung_mass_kg * p.cg_to_rear_axle_m / (2.0 * l) + mu_f);
-        let fz0_r = g * (p.sprung_mass_kg * p.cg_to_front_axle_m / (2.0 * l) + mu_r);
-        let (tf, tr) = (p.half_track_front_m, p.half_track_rear_m);
+        let corners = Corners::of(p);
         Self {
             params: *p,
             tyre: p.tyre,
@@ -157,22 +192,14 @@ impl Vehicle {
             vx: vx_m_per_s,
             mass: p.total_mass_kg(),
             inv_ms: 1.0 / p.sprung_mass_kg,
-            mu: [mu_f, mu_f, mu_r, mu_r],
-            inv_mu: [1.0 / mu_f, 1.0 / mu_f, 1.0 / mu_r, 1.0 / mu_r],
-            k: [p.spring_front_n_per_m, p.spring_front_n_per_m, p.spring_rear_n_per_m, p.spring_rear_n_per_m],
+            inv_mu: corners.mu.map(|m| 1.0 / m),
+            corners,
             c: [
                 p.damper_front_ns_per_m,
                 p.damper_front_ns_per_m,
                 p.damper_rear_ns_per_m,
                 p.damper_rear_ns_per_m,
             ],
-            kt: p.tyre_vertical_stiffness_n_per_m,
-            tw: [tf, tf, tr, tr],
-            x: [p.cg_to_front_axle_m, p.cg_to_front_axle_m, -p.cg_to_rear_axle_m, -p.cg_to_rear_axle_m],
-            fz0: [fz0_f, fz0_f, fz0_r, fz0_r],
-            arb: [p.anti_roll_front_nm_per_rad, p.anti_roll_rear_nm_per_rad],
-            rc: [p.roll_centre_front_m, p.roll_centre_rear_m],
-            rw: p.wheel_centre_height_m,
             inv_roll_inertia: 1.0 / (p.roll_inertia_kg_m2 + p.sprung_mass_kg * h * h),
             inv_pitch_inertia: 1.0 / (p.pitch_inertia_kg_m2 + p.sprung_mass_kg * h_theta * h_theta),
             inv_yaw_inertia: 1.0 / p.yaw_inertia_kg_m2,
@@ -195,17 +222,17 @@ impl Vehicle {
 
     /// Static tyre loads F_z0 per corner, FL FR RL RR (N).
     pub fn static_loads_n(&self) -> [f64; 4] {
-        self.fz0
+        self.corners.fz0
     }
 
     /// Vertical tyre stiffness K_T (N/m).
     pub fn tyre_stiffness_n_per_m(&self) -> f64 {
-        self.kt
+        self.corners.kt
     }
 
     /// The wheel displacement z_u (m) at which corner `k`'s tyre load reaches zero.
     pub fn lift_displacement_m(&self, k: usize) -> f64 {
-        self.fz0[k] / self.kt
+        self.corners.fz0[k] / self.corners.kt
     }
 
     /// The fastest rate of the linearised dynamics at rest (1/s) and which mode it is:
@@ -215,8 +242,10 @@ impl Vehicle {
         let mut best = (0.0, String::new());
         for axle in 0..2 {
             let k = 2 * axle;
-            let m = self.mu[k];
-            let stiffness = self.k[k] + self.kt + self.arb[axle] / (2.0 * self.tw[k] * self.tw[k]);
+            let m = self.corners.mu[k];
+            let stiffness = self.corners.k[k]
+                + self.corners.kt
+                + self.corners.arb[axle] / (2.0 * self.corners.tw[k] * self.corners.tw[k]);
             let omega = (stiffness / m).sqrt();
             let zeta = self.c[k] / (2.0 * (stiffness * m).sqrt());
             let rate = if zeta <= 1.0 { omega } else { omega * (zeta + (zeta * zeta - 1.0).sqrt()) };
@@ -228,10 +257,11 @@ impl Vehicle {
         }
         // Cornering stiffness per axle (N/rad) at the static loads.
         let per_rad = 180.0 / std::f64::consts::PI;
-        let c_f = 2.0 * self.tyre.cornering_stiffness_n_per_deg(self.fz0[0] * 1e-3) * per_rad;
-        let c_r = 2.0 * self.tyre.cornering_stiffness_n_per_deg(self.fz0[2] * 1e-3) * per_rad;
+        let c_f = 2.0 * self.tyre.cornering_stiffness_n_per_deg(self.corners.fz0[0] * 1e-3) * per_rad;
+        let c_r = 2.0 * self.tyre.cornering_stiffness_n_per_deg(self.corners.fz0[2] * 1e-3) * per_rad;
         let lateral = (c_f + c_r) / (self.mass * self.vx);
-        let yaw = (self.x[0].powi(2) * c_f + self.x[2].powi(2) * c_r) * self.inv_yaw_inertia / self.vx;
+        let yaw = (self.corners.x[0].powi(2) * c_f + self.corners.x[2].powi(2) * c_r) * self.inv_yaw_inertia
+            / self.vx;
         if lateral.max(yaw) > best.0 {
             best = (lateral.max(yaw), format!("tyre lateral/yaw response at {:.1} km/h", self.vx * 3.6));
         }
@@ -248,7 +278,7 @@ impl Vehicle {
     pub fn tyre_loads_n(&self, y: &State) -> [f64; 4] {
         let mut fz = [0.0; 4];
         for (k, f) in fz.iter_mut().enumerate() {
-            *f = (self.fz0[k] - self.kt * y[ix::ZU[k]]).max(0.0);
+            *f = (self.corners.fz0[k] - self.corners.kt * y[ix::ZU[k]]).max(0.0);
         }
         fz
     }
@@ -267,17 +297,17 @@ impl Vehicle {
         for k in 0..4 {
             let zu = y[ix::ZU[k]];
             let zu_d = y[ix::ZU_DOT[k]];
-            let zb = y[ix::ZS] + SIDE[k] * self.tw[k] * phi + self.x[k] * theta;
-            let zb_d = y[ix::ZS_DOT] + SIDE[k] * self.tw[k] * phi_d + self.x[k] * theta_d;
-            fb[k] = -self.k[k] * (zb - zu) - self.c[k] * (zb_d - zu_d);
-            fz[k] = (self.fz0[k] - self.kt * zu).max(0.0);
+            let zb = y[ix::ZS] + SIDE[k] * self.corners.tw[k] * phi + self.corners.x[k] * theta;
+            let zb_d = y[ix::ZS_DOT] + SIDE[k] * self.corners.tw[k] * phi_d + self.corners.x[k] * theta_d;
+            fb[k] = -self.corners.k[k] * (zb - zu) - self.c[k] * (zb_d - zu_d);
+            fz[k] = (self.corners.fz0[k] - self.corners.kt * zu).max(0.0);
         }
         for axle in 0..2 {
-            if self.arb[axle] != 0.0 {
+            if self.corners.arb[axle] != 0.0 {
                 let (l, rr) = (2 * axle, 2 * axle + 1);
-                let two_t = 2.0 * self.tw[l];
+                let two_t = 2.0 * self.corners.tw[l];
                 let phi_u = (y[ix::ZU[l]] - y[ix::ZU[rr]]) / two_t;
-                let pair = self.arb[axle] * (phi - phi_u) / two_t;
+                let pair = self.corners.arb[axle] * (phi - phi_u) / two_t;
                 fb[l] -= pair;
                 fb[rr] += pair;
             }
@@ -288,8 +318,8 @@ impl Vehicle {
         let mut fy_axle = [0.0; 2];
         let mut yaw_moment = self.crosswind_arm * self.crosswind;
         for k in 0..4 {
-            let u = self.vx - SIDE[k] * self.tw[k] * r;
-            let w = vy + self.x[k] * r;
+            let u = self.vx - SIDE[k] * self.corners.tw[k] * r;
+            let w = vy + self.corners.x[k] * r;
             let steer = if FRONT[k] { delta_rad } else { 0.0 };
             // u = v_x − s t r > 0 at any speed the model runs at; atan2 only as a guard.
             let slip = if u > 0.0 { (w / u).atan() } else { w.atan2(u) };
@@ -297,7 +327,7 @@ impl Vehicle {
             let (fy, mz) = self.tyre.lateral_and_aligning(fz[k] * 1e-3, alpha_deg, 0.0);
             let (f_yb, f_xb) = if FRONT[k] { (fy * cos_d, -fy * sin_d) } else { (fy, 0.0) };
             fy_axle[k / 2] += f_yb;
-            yaw_moment += self.x[k] * f_yb - SIDE[k] * self.tw[k] * f_xb + mz;
+            yaw_moment += self.corners.x[k] * f_yb - SIDE[k] * self.corners.tw[k] * f_xb + mz;
         }
         let lateral_force = fy_axle[0] + fy_axle[1] + self.crosswind;
         let ay = lateral_force / self.mass;
@@ -316,21 +346,22 @@ impl Vehicle {
         let mut roll = self.ms_h * (ay * cos_phi + self.g * sin_phi);
         let mut pitch = 0.0;
         for k in 0..4 {
-            roll += SIDE[k] * self.tw[k] * fb[k];
-            pitch += self.x[k] * fb[k];
+            roll += SIDE[k] * self.corners.tw[k] * fb[k];
+            pitch += self.corners.x[k] * fb[k];
         }
 
         // Wheels, with the roll-centre and unsprung-mass force pairs.
         for k in 0..4 {
             let axle = k / 2;
-            let q_geo = SIDE[k] * fy_axle[axle] * self.rc[axle] / (2.0 * self.tw[k]);
-            let q_u = if self.rw != 0.0 {
-                SIDE[k] * 2.0 * self.mu[k] * ay * (self.rw - self.rc[axle]) / (2.0 * self.tw[k])
+            let q_geo = SIDE[k] * fy_axle[axle] * self.corners.rc[axle] / (2.0 * self.corners.tw[k]);
+            let q_u = if self.corners.rw != 0.0 {
+                SIDE[k] * 2.0 * self.corners.mu[k] * ay * (self.corners.rw - self.corners.rc[axle])
+                    / (2.0 * self.corners.tw[k])
             } else {
                 0.0
             };
             dy[ix::ZU[k]] = y[ix::ZU_DOT[k]];
-            dy[ix::ZU_DOT[k]] = ((fz[k] - self.fz0[k]) - fb[k] + q_geo + q_u) * self.inv_mu[k];
+            dy[ix::ZU_DOT[k]] = ((fz[k] - self.corners.fz0[k]) - fb[k] + q_geo + q_u) * self.inv_mu[k];
         }
         dy[ix::ZS] = y[ix::ZS_DOT];
         dy[ix::PHI] = phi_d;
