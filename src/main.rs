@@ -230,7 +230,8 @@ fn delta03g(args: Delta03gArgs) -> Result<ExitCode> {
         let v = rollsweep::vehicles::resolve(name, std::path::Path::new("."))?;
         let d = rollsweep::nhtsa::delta_03g_at(&v.params, args.speed_kmh, args.rate_deg_s)
             .map_err(|e| anyhow::anyhow!("δ_0.3g of {name}: {e}"))?;
-        rows.push(rollsweep::nhtsa::Reading::new(&v, args.speed_kmh, args.rate_deg_s, d));
+        let steady = rollsweep::nhtsa::steady_delta_03g_deg(&v.params, args.speed_kmh);
+        rows.push(rollsweep::nhtsa::Reading::new(&v, args.speed_kmh, args.rate_deg_s, d, steady));
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);

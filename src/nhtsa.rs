@@ -6,6 +6,7 @@
 use crate::integrate::{integrate, roots::first_crossing, Observer, Step};
 use crate::model::manoeuvre::Manoeuvre;
 use crate::model::params::VehicleParams;
+use crate::model::turn::{steady_turn, Condition};
 use crate::model::vehicle::{Aux, Kinematics, State, Vehicle, N_STATES};
 use crate::sim::{check_stability, RunSystem, DEFAULT_METHOD};
 use serde::Serialize;
@@ -84,6 +85,15 @@ pub fn delta_03g(vehicle: &VehicleParams) -> Result<Delta03g, String> {
     delta_03g_at(vehicle, SPEED_KMH, RATE_DEG_S)
 }
 
+/// The handwheel angle (deg) of a true steady 0.3 g turn of `vehicle` at `speed_kmh`: the
+/// value δ_0.3g tends to as the ramp rate goes to zero. `None` if the car cannot corner
+/// steadily at 0.3 g.
+pub fn steady_delta_03g_deg(vehicle: &VehicleParams, speed_kmh: f64) -> Option<f64> {
+    let ay_m_per_s2 = LEVEL_G * vehicle.gravity_m_per_s2;
+    let turn = steady_turn(vehicle, speed_kmh, Condition::LateralAcceleration { ay_m_per_s2 })?;
+    Some(turn.delta_rad.to_degrees() * vehicle.steering_ratio)
+}
+
 /// One line of `rollsweep delta03g`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Reading {
@@ -99,17 +109,23 @@ pub struct Reading {
     pub road_wheel_deg: f64,
     /// When a_y reached 0.3 g (s).
     pub time_s: f64,
+    /// The handwheel angle of a true steady 0.3 g turn (deg); `None` if there is none.
+    pub steady_deg: Option<f64>,
+    /// How much δ_0.3g exceeds the steady value: the car's lag at this rate (%).
+    pub lag_pct: Option<f64>,
     /// Steering ratio (handwheel per road wheel).
     pub steering_ratio: f64,
 }
 
 impl Reading {
-    /// The line for `vehicle` read at `speed_kmh` and `rate_deg_s`.
+    /// The line for `vehicle` read at `speed_kmh` and `rate_deg_s`, beside the steady
+    /// value `steady_deg` (handwheel deg).
     pub fn new(
         vehicle: &crate::vehicles::NamedVehicle,
         speed_kmh: f64,
         rate_deg_s: f64,
         d: Delta03g,
+        steady_deg: Option<f64>,
     ) -> Self {
         let ratio = vehicle.params.steering_ratio;
         Self {
@@ -119,6 +135,8 @@ impl Reading {
             delta_03g_deg: d.handwheel_deg,
             road_wheel_deg: d.handwheel_deg / ratio,
             time_s: d.time_s,
+            steady_deg,
+            lag_pct: steady_deg.map(|s| 100.0 * (d.handwheel_deg / s - 1.0)),
             steering_ratio: ratio,
         }
     }
@@ -127,18 +145,29 @@ impl Reading {
 /// Readings as a table.
 pub fn table(rows: &[Reading]) -> String {
     let mut out = format!(
-        "{:<14} {:>8} {:>10} {:>17} {:>15} {:>8} {:>6}\n",
-        "vehicle", "km/h", "rate deg/s", "delta_0.3g (deg)", "road wheel deg", "at s", "ratio"
+        "{:<14} {:>6} {:>10} {:>17} {:>15} {:>7} {:>13} {:>6} {:>6}\n",
+        "vehicle",
+        "km/h",
+        "rate deg/s",
+        "delta_0.3g (deg)",
+        "road wheel deg",
+        "at s",
+        "steady (deg)",
+        "lag %",
+        "ratio"
     );
+    let or_dash = |x: Option<f64>, prec: usize| x.map_or("-".to_string(), |x| format!("{x:.prec$}"));
     for r in rows {
         out.push_str(&format!(
-            "{:<14} {:>8.1} {:>10.2} {:>17.2} {:>15.3} {:>8.3} {:>6.1}\n",
+            "{:<14} {:>6.1} {:>10.2} {:>17.2} {:>15.3} {:>7.3} {:>13} {:>6} {:>6.1}\n",
             r.vehicle,
             r.speed_kmh,
             r.rate_deg_s,
             r.delta_03g_deg,
             r.road_wheel_deg,
             r.time_s,
+            or_dash(r.steady_deg, 2),
+            or_dash(r.lag_pct, 1),
             r.steering_ratio
         ));
     }

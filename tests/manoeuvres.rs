@@ -8,7 +8,7 @@ use rollsweep::model::library;
 use rollsweep::model::manoeuvre::{Manoeuvre, Reversal};
 use rollsweep::model::params::VehicleParams;
 use rollsweep::model::vehicle::{ix, Aux, Kinematics, State, Vehicle, N_STATES};
-use rollsweep::nhtsa::{delta_03g, delta_03g_at};
+use rollsweep::nhtsa::{delta_03g, delta_03g_at, steady_delta_03g_deg};
 use rollsweep::rollover_test;
 use rollsweep::sim::{simulate, RunInput, RunSystem, SimConfig, DEFAULT_METHOD};
 use rollsweep::vehicles::NamedVehicle;
@@ -119,6 +119,9 @@ fn the_lag_of_the_delta03g_reading_is_the_bicycle_models_and_a_little_more() {
 fn delta03g_on_a_slow_ramp_matches_the_steady_state_and_the_test_rate_reads_the_lag() {
     let p = VehicleParams::default();
     let steady = steady_delta03g_deg(&p, 80.0);
+    // The steady-turn solver and holding the steer until the turn settles agree.
+    let solved = steady_delta_03g_deg(&p, 80.0).unwrap();
+    assert!((solved / steady - 1.0).abs() < 1e-6, "solver {solved} vs held steer {steady}");
     let slow = delta_03g_at(&p, 80.0, 1.35).unwrap().handwheel_deg;
     let test = delta_03g(&p).unwrap().handwheel_deg;
     let slow_err = slow / steady - 1.0;
@@ -138,6 +141,25 @@ fn delta03g_on_a_slow_ramp_matches_the_steady_state_and_the_test_rate_reads_the_
     // The reading is the handwheel angle where a_y first reaches 0.3 g.
     let d = delta_03g(&p).unwrap();
     assert!((d.handwheel_deg - 13.5 * (d.time_s - 1.0)).abs() < 1e-9);
+}
+
+#[test]
+fn for_every_library_car_a_ramp_ten_times_slower_reads_a_tenth_of_the_lag() {
+    // Where the car's lag at 13.5°/s is under 10 % (the Escort: 9.1 %), the slow ramp's
+    // reading is within 1 % of the steady state; where it is more (the paper's sedan and
+    // the Vanagon: 17.5 and 17.6 %), a tenth of it is more than 1 % and so is the reading's error.
+    let mut within_1pct = 0;
+    for name in library::NAMES {
+        let p = library::named(name).unwrap();
+        let steady = steady_delta_03g_deg(&p, 80.0).unwrap();
+        let lag = delta_03g(&p).unwrap().handwheel_deg / steady - 1.0;
+        let slow = delta_03g_at(&p, 80.0, 1.35).unwrap().handwheel_deg / steady - 1.0;
+        assert!((0.05..0.25).contains(&lag), "{name}: lag {lag}");
+        assert!((slow / lag - 0.1).abs() < 0.015, "{name}: slow ramp {slow:+.4} vs lag {lag:+.4}");
+        assert_eq!(slow < 0.01, lag < 0.095, "{name}: slow ramp {slow:+.4} vs lag {lag:+.4}");
+        within_1pct += usize::from(slow < 0.01);
+    }
+    assert!(within_1pct >= 1);
 }
 
 /// Records the roll rate and its rate of change at the located reversal.
@@ -321,6 +343,9 @@ fn delta03g_command_matches_the_library_and_the_vehicles_listing() {
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let d = delta_03g(&library::named("bmw_320i").unwrap()).unwrap();
     assert_eq!(json[0]["delta_03g_deg"].as_f64().unwrap(), d.handwheel_deg);
+    let steady = steady_delta_03g_deg(&library::named("bmw_320i").unwrap(), 80.0).unwrap();
+    assert_eq!(json[0]["steady_deg"].as_f64().unwrap(), steady);
+    assert!((json[0]["lag_pct"].as_f64().unwrap() - 100.0 * (d.handwheel_deg / steady - 1.0)).abs() < 1e-9);
     let out = bin().args(["vehicles", "--json"]).output().unwrap();
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let bmw = json.as_array().unwrap().iter().find(|v| v["name"] == "bmw_320i").unwrap();

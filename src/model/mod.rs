@@ -5,12 +5,14 @@
 //! - [`tyre`]: the 1987 Magic Formula;
 //! - [`vehicle`]: state layout, per-run constants and the right-hand side;
 //! - [`manoeuvre`]: steering inputs;
-//! - [`steady`]: steady-state equilibrium and the static stability measures.
+//! - [`steady`]: steady-state equilibrium and the static stability measures;
+//! - [`turn`]: steady turns of the full dynamic model (every rate zero).
 
 pub mod library;
 pub mod manoeuvre;
 pub mod params;
 pub mod steady;
 pub mod steer_table;
+pub mod turn;
 pub mod tyre;
 pub mod vehicle;

@@ -1,0 +1,205 @@
+//! Steady turns of the full dynamic model: the state in which every rate of the 10-DOF
+//! equations is zero while the car circles at constant speed, found directly by Newton's
+//! method on the right-hand side instead of by integrating until the response settles.
+//!
+//! Unknowns: z_s, φ, θ, the four z_u, v_y, r and the road-wheel angle δ. Equations: the
+//! nine accelerations of [`Vehicle::derivatives`] (heave, roll, pitch, four wheels,
+//! lateral, yaw) are zero, and one condition fixes the turn — either δ itself or the
+//! lateral acceleration a_y = r·v_x (v̇_y = 0 in a steady turn). The tyre slip angles,
+//! Magic Formula forces and aligning moments, load transfers and every extension are
+//! those of the dynamic model, so a held steer settles exactly here.
+
+use super::params::VehicleParams;
+use super::vehicle::{ix, roll_index, Kinematics, State, Vehicle, N_STATES};
+use nalgebra::{SMatrix, SVector};
+use serde::Serialize;
+
+const N: usize = 10;
+type Vec10 = SVector<f64, N>;
+type Mat10 = SMatrix<f64, N, N>;
+
+/// The positions in [`State`] of the first nine unknowns (the tenth is δ).
+const UNKNOWN: [usize; 9] =
+    [ix::ZS, ix::PHI, ix::THETA, ix::ZU[0], ix::ZU[1], ix::ZU[2], ix::ZU[3], ix::VY, ix::R];
+/// The derivatives that vanish in a steady turn.
+const RATE: [usize; 9] = [
+    ix::ZS_DOT,
+    ix::PHI_DOT,
+    ix::THETA_DOT,
+    ix::ZU_DOT[0],
+    ix::ZU_DOT[1],
+    ix::ZU_DOT[2],
+    ix::ZU_DOT[3],
+    ix::VY,
+    ix::R,
+];
+
+/// What fixes the turn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Condition {
+    /// A held road-wheel angle (rad).
+    RoadWheel { delta_rad: f64 },
+    /// A lateral acceleration a_y = r·v_x (m/s², positive = left turn).
+    LateralAcceleration { ay_m_per_s2: f64 },
+}
+
+/// A steady turn of the dynamic model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SteadyTurn {
+    /// Forward speed v_x (m/s).
+    pub vx_m_per_s: f64,
+    /// Road-wheel angle δ (rad).
+    pub delta_rad: f64,
+    /// Lateral acceleration r·v_x (m/s²).
+    pub ay_m_per_s2: f64,
+    /// Yaw rate r (rad/s).
+    pub yaw_rate_rad_s: f64,
+    /// Lateral velocity v_y at the sprung-mass CG (m/s).
+    pub vy_m_per_s: f64,
+    /// Roll angle φ (rad).
+    pub roll_rad: f64,
+    /// Tyre loads FL FR RL RR (N).
+    pub fz_n: [f64; 4],
+    /// Roll index of those loads.
+    pub ri: f64,
+}
+
+impl SteadyTurn {
+    /// Side-slip angle β = atan(v_y / v_x) (rad).
+    pub fn sideslip_rad(&self) -> f64 {
+        self.vy_m_per_s.atan2(self.vx_m_per_s)
+    }
+}
+
+/// Residual of the steady-turn equations at unknowns `u` (nine state entries, then δ).
+fn residual(v: &Vehicle, c: Condition, u: &Vec10) -> Vec10 {
+    let mut y: State = [0.0; N_STATES];
+    for (i, &at) in UNKNOWN.iter().enumerate() {
+        y[at] = u[i];
+    }
+    let mut dy = [0.0; N_STATES];
+    v.derivatives(&y, u[9], &mut dy);
+    let mut res = Vec10::zeros();
+    for (i, &at) in RATE.iter().enumerate() {
+        res[i] = dy[at];
+    }
+    res[9] = match c {
+        Condition::RoadWheel { delta_rad } => u[9] - delta_rad,
+        Condition::LateralAcceleration { ay_m_per_s2 } => {
+            (u[8] * v.vx_m_per_s() - ay_m_per_s2) / v.vx_m_per_s()
+        }
+    };
+    res
+}
+
+/// Newton's method from `guess`, the Jacobian by central differences. `None` if it does
+/// not converge (no steady turn there: past the friction limit, or the car has tipped).
+fn newton(v: &Vehicle, c: Condition, guess: Vec10) -> Option<Vec10> {
+    let mut u = guess;
+    for _ in 0..50 {
+        let r = residual(v, c, &u);
+        let mut jac = Mat10::zeros();
+        for j in 0..N {
+            let h = 1e-7 * u[j].abs().max(1e-5);
+            let (mut up, mut um) = (u, u);
+            up[j] += h;
+            um[j] -= h;
+            jac.set_column(j, &((residual(v, c, &up) - residual(v, c, &um)) / (2.0 * h)));
+        }
+        let du = jac.lu().solve(&(-r))?;
+        u += du;
+        if !u.iter().all(|x| x.is_finite()) || u[1].abs() > std::f64::consts::FRAC_PI_4 {
+            return None;
+        }
+        if du.amax() < 1e-14 * (1.0 + u.amax()) {
+            break;
+        }
+    }
+    // Accept only a true root: every acceleration below 1e-9 (m/s² or rad/s²).
+    (residual(v, c, &u).amax() < 1e-9).then_some(u)
+}
+
+/// The steady turn of `params` at `speed_kmh` under condition `c`, if one exists.
+///
+/// The solve follows the turn from straight running in twenty steps of the condition,
+/// each starting from the last, so it stays on the branch a slowly increasing steer
+/// would reach.
+pub fn steady_turn(params: &VehicleParams, speed_kmh: f64, c: Condition) -> Option<SteadyTurn> {
+    let v = Vehicle::new(params, speed_kmh / 3.6, Kinematics::Body);
+    let steps = 20;
+    let mut u = Vec10::zeros();
+    for i in 1..=steps {
+        let f = i as f64 / steps as f64;
+        let ci = match c {
+            Condition::RoadWheel { delta_rad } => Condition::RoadWheel { delta_rad: f * delta_rad },
+            Condition::LateralAcceleration { ay_m_per_s2 } => {
+                Condition::LateralAcceleration { ay_m_per_s2: f * ay_m_per_s2 }
+            }
+        };
+        u = newton(&v, ci, u)?;
+    }
+    let mut y: State = [0.0; N_STATES];
+    for (i, &at) in UNKNOWN.iter().enumerate() {
+        y[at] = u[i];
+    }
+    let fz = v.tyre_loads_n(&y);
+    Some(SteadyTurn {
+        vx_m_per_s: v.vx_m_per_s(),
+        delta_rad: u[9],
+        ay_m_per_s2: u[8] * v.vx_m_per_s(),
+        yaw_rate_rad_s: u[8],
+        vy_m_per_s: u[7],
+        roll_rad: u[1],
+        fz_n: fz,
+        ri: roll_index(&fz),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn straight_ahead_is_the_static_state() {
+        let t =
+            steady_turn(&VehicleParams::default(), 60.0, Condition::RoadWheel { delta_rad: 0.0 }).unwrap();
+        assert_eq!((t.yaw_rate_rad_s, t.vy_m_per_s, t.roll_rad, t.ri), (0.0, 0.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn matches_the_reference_steady_cornering_values() {
+        // MODEL.md, "Reference values": 1° held at 60 km/h.
+        let p = VehicleParams::default();
+        let t = steady_turn(&p, 60.0, Condition::RoadWheel { delta_rad: 1f64.to_radians() }).unwrap();
+        assert_relative_eq!(t.yaw_rate_rad_s, 0.100_247, max_relative = 1e-5);
+        assert_relative_eq!(t.roll_rad.to_degrees(), 1.081_31, max_relative = 1e-5);
+        assert_relative_eq!(t.ay_m_per_s2, 1.670_78, max_relative = 1e-5);
+    }
+
+    #[test]
+    fn the_two_conditions_describe_the_same_turn() {
+        let p = VehicleParams::default();
+        let by_ay =
+            steady_turn(&p, 80.0, Condition::LateralAcceleration { ay_m_per_s2: 0.3 * 9.81 }).unwrap();
+        let by_delta = steady_turn(&p, 80.0, Condition::RoadWheel { delta_rad: by_ay.delta_rad }).unwrap();
+        assert_relative_eq!(by_delta.ay_m_per_s2, 0.3 * 9.81, max_relative = 1e-9);
+        assert_relative_eq!(by_delta.roll_rad, by_ay.roll_rad, max_relative = 1e-9);
+    }
+
+    #[test]
+    fn a_right_turn_mirrors_a_left_turn() {
+        let p = VehicleParams::default();
+        let l = steady_turn(&p, 70.0, Condition::RoadWheel { delta_rad: 0.02 }).unwrap();
+        let r = steady_turn(&p, 70.0, Condition::RoadWheel { delta_rad: -0.02 }).unwrap();
+        assert_relative_eq!(l.yaw_rate_rad_s, -r.yaw_rate_rad_s, max_relative = 1e-9);
+        assert_relative_eq!(l.roll_rad, -r.roll_rad, max_relative = 1e-9);
+        assert_relative_eq!(l.fz_n[0], r.fz_n[1], max_relative = 1e-9);
+    }
+
+    #[test]
+    fn past_the_friction_limit_there_is_no_steady_turn() {
+        let p = VehicleParams::default();
+        assert!(steady_turn(&p, 80.0, Condition::LateralAcceleration { ay_m_per_s2: 1.5 * 9.81 }).is_none());
+    }
+}
