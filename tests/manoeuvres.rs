@@ -3,6 +3,8 @@
 //! mirror symmetry of every new input, the inputs as sweep axes and threshold searches,
 //! and the NHTSA-style rollover report.
 
+mod common;
+
 use rollsweep::integrate::{integrate, Method, Observer, OdeSystem, Step};
 use rollsweep::model::library;
 use rollsweep::model::manoeuvre::{Manoeuvre, Reversal};
@@ -49,35 +51,20 @@ fn steady_delta03g_deg(p: &VehicleParams, speed_kmh: f64) -> f64 {
     x1 * p.steering_ratio
 }
 
-/// The linear two-degree-of-freedom bicycle model of the same car (cornering stiffness
-/// and pneumatic trail of the Magic Formula at the static loads): the handwheel angle (deg)
-/// at which a_y first reaches 0.3 g on a ramp of `rate_deg_s` from t = 0 (`None`: steady).
+/// The linear two-degree-of-freedom bicycle model of the same car: the handwheel angle
+/// (deg) at which a_y first reaches 0.3 g on a ramp of `rate_deg_s` from t = 0 (`None`:
+/// steady).
 fn bicycle_delta03g_deg(p: &VehicleParams, speed_kmh: f64, rate_deg_s: Option<f64>) -> f64 {
-    let tyre = rollsweep::model::tyre::MagicFormula::default();
-    let l = p.wheelbase_m();
+    let bicycle = common::Bicycle::of(p);
+    let v = speed_kmh / 3.6;
     let g = p.gravity_m_per_s2;
-    let fz_f = g * (p.sprung_mass_kg * p.cg_to_rear_axle_m / (2.0 * l) + p.unsprung_mass_front_kg) / 1000.0;
-    let fz_r = g * (p.sprung_mass_kg * p.cg_to_front_axle_m / (2.0 * l) + p.unsprung_mass_rear_kg) / 1000.0;
-    let per_rad = 180.0 / std::f64::consts::PI;
-    let (c_f, c_r) = (
-        2.0 * tyre.cornering_stiffness_n_per_deg(fz_f) * per_rad,
-        2.0 * tyre.cornering_stiffness_n_per_deg(fz_r) * per_rad,
-    );
-    let trail = |fz: f64| -tyre.aligning_stiffness_nm_per_deg(fz) / tyre.cornering_stiffness_n_per_deg(fz);
-    let (a, b) = (p.cg_to_front_axle_m - trail(fz_f), p.cg_to_rear_axle_m + trail(fz_r));
-    let (m, iz, v) = (p.total_mass_kg(), p.yaw_inertia_kg_m2, speed_kmh / 3.6);
     let level = 0.3 * g;
     let Some(rate) = rate_deg_s else {
-        let gain = v * v / (a + b + m * v * v * (b / c_f - a / c_r) / (a + b)); // a_y per rad
-        return (level / gain).to_degrees() * p.steering_ratio;
+        return bicycle.steady_steer_rad(level, v).to_degrees() * p.steering_ratio;
     };
     let k = (rate / p.steering_ratio).to_radians();
     // ẋ = f(t, x) for x = (v_y, r); a_y = v̇_y + v r.
-    let f = |t: f64, x: [f64; 2]| {
-        let f_f = c_f * (k * t - (x[0] + a * x[1]) / v);
-        let f_r = -c_r * (x[0] - b * x[1]) / v;
-        [(f_f + f_r) / m - v * x[1], (a * f_f - b * f_r) / iz]
-    };
+    let f = |t: f64, x: [f64; 2]| bicycle.derivatives(v, k * t, x);
     let ay = |t: f64, x: [f64; 2]| f(t, x)[0] + v * x[1];
     let (mut t, mut x, dt) = (0.0, [0.0, 0.0], 1e-3);
     loop {
@@ -101,7 +88,7 @@ fn bicycle_delta03g_deg(p: &VehicleParams, speed_kmh: f64, rate_deg_s: Option<f6
 #[test]
 fn the_lag_of_the_delta03g_reading_is_the_bicycle_models_and_a_little_more() {
     // The linear bicycle model of this car lags as much: its 13.5°/s reading is 15.6 % above
-    // its steady value and a ten times slower ramp's 1.55 %, so no reading of this car off a
+    // its steady value and a ten times slower ramp's 1.56 %, so no reading of this car off a
     // ten times slower ramp can be within 1 % of the steady state. The full model adds the
     // roll and load-transfer dynamics on top (17.5 % and 1.8 %).
     let p = VehicleParams::default();

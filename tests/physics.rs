@@ -2,13 +2,14 @@
 //! (rest stays at rest, mirror symmetry, steady cornering against closed forms), the
 //! integrator's order on the vehicle, rollover detection, and the paper's trends.
 
+mod common;
+
 use approx::assert_relative_eq;
 use proptest::prelude::*;
 use rollsweep::calibrate::calibrate;
 use rollsweep::integrate::Method;
 use rollsweep::model::manoeuvre::Manoeuvre;
 use rollsweep::model::params::VehicleParams;
-use rollsweep::model::tyre::MagicFormula;
 use rollsweep::model::vehicle::Kinematics;
 use rollsweep::scenario::{CASE1_AMPLITUDE_DEG, CASE3_AMPLITUDE_DEG};
 use rollsweep::sim::{simulate, RunInput, RunOutput, RunSummary, SimConfig};
@@ -133,25 +134,14 @@ fn steady_cornering_matches_the_reference_values() {
 fn steady_yaw_rate_matches_the_linear_bicycle_model() {
     let p = VehicleParams::default();
     let (r, _, _) = steady_turn(p);
-    // Cornering and aligning stiffness per axle at the static loads (per rad).
-    let tyre = MagicFormula::default();
+    let bicycle = common::Bicycle::of(&p);
     let l = p.wheelbase_m();
-    let fz_f =
-        9.81 * (p.sprung_mass_kg * p.cg_to_rear_axle_m / (2.0 * l) + p.unsprung_mass_front_kg) / 1000.0;
-    let fz_r =
-        9.81 * (p.sprung_mass_kg * p.cg_to_front_axle_m / (2.0 * l) + p.unsprung_mass_rear_kg) / 1000.0;
-    let per_rad = 180.0 / std::f64::consts::PI;
-    let c_f = 2.0 * tyre.cornering_stiffness_n_per_deg(fz_f) * per_rad;
-    let c_r = 2.0 * tyre.cornering_stiffness_n_per_deg(fz_r) * per_rad;
-    // Pneumatic trails: M_z = −t·F_y, so each axle's force acts t behind it.
-    let t_f = -tyre.aligning_stiffness_nm_per_deg(fz_f) / tyre.cornering_stiffness_n_per_deg(fz_f);
-    let t_r = -tyre.aligning_stiffness_nm_per_deg(fz_r) / tyre.cornering_stiffness_n_per_deg(fz_r);
-    let (a1, a2) = (p.cg_to_front_axle_m - t_f, p.cg_to_rear_axle_m + t_r);
-    let understeer = (a2 / c_f - a1 / c_r) / (a1 + a2); // rad per (m/s²) per kg
     let v = 60.0 / 3.6;
-    let r_bicycle = v * deg(1.0) / (l + p.total_mass_kg() * v * v * understeer);
+    // δ = (L/v² + K) a_y with a_y = v r.
+    let r_bicycle = v * deg(1.0) / (l + v * v * bicycle.understeer_rad_per_ms2());
     assert_relative_eq!(r, r_bicycle, max_relative = 5e-3);
     // Without the aligning moments the bicycle model is measurably off: the trail matters.
+    let [c_f, c_r] = bicycle.c_n_per_rad;
     let k_no_trail = (p.cg_to_rear_axle_m / c_f - p.cg_to_front_axle_m / c_r) / l;
     let r_no_trail = v * deg(1.0) / (l + p.total_mass_kg() * v * v * k_no_trail);
     assert!((r - r_no_trail).abs() / r > 5e-3, "r {r} vs no-trail {r_no_trail}");
