@@ -48,6 +48,10 @@ pub enum Command {
     /// Find NHTSA's δ_0.3g: the handwheel angle where a_y first reaches 0.3 g on a slow ramp.
     #[command(allow_negative_numbers = true)]
     Delta03g(Delta03gArgs),
+    /// Steady-state handling: understeer, roll and side-slip gradients, the steady limit and
+    /// the handling diagram.
+    #[command(allow_negative_numbers = true)]
+    Handling(HandlingArgs),
     /// NHTSA-style rollover report: the fishhook (both reversals) at 35–50 mph, with the SSF.
     RolloverTest(RolloverTestArgs),
     /// Draw a chart (PNG or SVG) of one or more results directories.
@@ -143,6 +147,23 @@ pub struct Delta03gArgs {
     /// Print as JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `rollsweep handling`.
+#[derive(Debug, Args)]
+pub struct HandlingArgs {
+    /// Vehicles (library names or vehicle files) [default: the whole library].
+    #[arg(long)]
+    pub vehicle: Vec<String>,
+    /// Forward speed (km/h).
+    #[arg(long, default_value_t = 80.0)]
+    pub speed_kmh: f64,
+    /// Print as JSON, with every point of the diagram.
+    #[arg(long)]
+    pub json: bool,
+    /// Also draw the handling diagram (.png or .svg).
+    #[arg(long)]
+    pub chart: Option<PathBuf>,
 }
 
 /// `rollsweep rollover-test`.

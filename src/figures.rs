@@ -67,6 +67,9 @@ const FIGURES: [Figure; 11] = [
 /// The vehicles whose NHTSA-style rollover report is a figure.
 const ROLLOVER_TESTS: [&str; 2] = ["paper_sedan", "vw_vanagon"];
 
+/// Speed of the library's handling diagram (km/h): the NHTSA tests' 80 km/h.
+const HANDLING_SPEED_KMH: f64 = 80.0;
+
 /// Runs (or resumes) the sweep `name` from `opts.sweeps_dir`; returns its results directory.
 fn ensure_sweep(name: &str, opts: &Options) -> Result<PathBuf> {
     let file = opts.sweeps_dir.join(format!("{name}.toml"));
@@ -121,5 +124,16 @@ pub fn regenerate(opts: &Options) -> Result<Vec<String>> {
         plot::render::render(&report, &path, (1200, 800))?;
         lines.push(format!("{}: rollover test of {name}", path.display()));
     }
+    let mut diagrams = Vec::new();
+    for name in crate::model::library::NAMES {
+        let v = crate::vehicles::resolve(name, Path::new("."))?;
+        diagrams.push(
+            crate::handling::handling(&v, HANDLING_SPEED_KMH)
+                .map_err(|m| Error::Plot(format!("handling of {name}: {m}")))?,
+        );
+    }
+    let path = opts.out_dir.join("handling_library.png");
+    plot::render::render(&plot::handling::Diagram(diagrams), &path, (1200, 1000))?;
+    lines.push(format!("{}: handling diagram of the vehicle library", path.display()));
     Ok(lines)
 }

@@ -26,6 +26,7 @@ pub mod cache;
 pub mod calibrate;
 pub mod engine;
 pub mod figures;
+pub mod handling;
 pub mod jobs;
 pub mod nhtsa;
 pub mod plot;

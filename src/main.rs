@@ -8,8 +8,8 @@ mod cli;
 use anyhow::{Context, Result};
 use clap::Parser;
 use cli::{
-    BenchArgs, CalibrateArgs, Cli, Command, CriterionArg, Delta03gArgs, FiguresArgs, MergeArgs, PlanArgs,
-    PlotArgs, PlotKindArg, RolloverTestArgs, SimArgs, SweepArgs, ThresholdArgs,
+    BenchArgs, CalibrateArgs, Cli, Command, CriterionArg, Delta03gArgs, FiguresArgs, HandlingArgs, MergeArgs,
+    PlanArgs, PlotArgs, PlotKindArg, RolloverTestArgs, SimArgs, SweepArgs, ThresholdArgs,
 };
 use rollsweep::output::{self, META_VERSION, VERSION};
 use rollsweep::report::{summary_table, SimReport};
@@ -47,6 +47,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Delta03g(args) => delta03g(args),
+        Command::Handling(args) => handling(args),
         Command::RolloverTest(args) => rollover_test(args),
         Command::Plot(args) => plot(args),
         Command::Figures(args) => figures(args),
@@ -237,6 +238,31 @@ fn delta03g(args: Delta03gArgs) -> Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         print!("{}", rollsweep::nhtsa::table(&rows));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn handling(args: HandlingArgs) -> Result<ExitCode> {
+    let names: Vec<String> = if args.vehicle.is_empty() {
+        rollsweep::model::library::NAMES.iter().map(|n| n.to_string()).collect()
+    } else {
+        args.vehicle.clone()
+    };
+    let mut rows = Vec::new();
+    for name in &names {
+        let v = rollsweep::vehicles::resolve(name, std::path::Path::new("."))?;
+        let h = rollsweep::handling::handling(&v, args.speed_kmh)
+            .map_err(|e| anyhow::anyhow!("handling of {name}: {e}"))?;
+        rows.push(h);
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        print!("{}", rollsweep::handling::table(&rows));
+    }
+    if let Some(path) = &args.chart {
+        rollsweep::plot::render::render(&rollsweep::plot::handling::Diagram(rows), path, (1200, 1000))?;
+        eprintln!("chart: {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
 }

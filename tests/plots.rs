@@ -1,4 +1,4 @@
-//! Guards `rollsweep plot` (and the rollover-test chart): every chart kind as PNG and SVG
+//! Guards `rollsweep plot` (and the rollover-test and handling charts): every chart kind as PNG and SVG
 //! from small results directories — the PNG has the requested size, lines in the series
 //! colours inside the plot area and text pixels; the SVG carries the axis labels and legend
 //! entries — and bad inputs get errors that say what is wrong.
@@ -280,6 +280,28 @@ fn the_rollover_test_draws_its_chart() {
         "SSF 1.612",
         "no tip-up",
     ] {
+        assert!(s.contains(label), "SVG lacks {label:?}");
+    }
+}
+
+#[test]
+fn the_handling_diagram_draws_a_line_per_vehicle_in_both_panels() {
+    let f = fixture();
+    let png = f.root.join("handling.png");
+    run_ok(
+        bin().args(["handling", "--vehicle", "paper_sedan", "--vehicle", "ford_escort", "--chart"]).arg(&png),
+    );
+    let img = decode(&png);
+    assert_eq!((img.0, img.1), (1200, 1000));
+    assert!(count_colour(&img, PALETTE[0]) > 200 && count_colour(&img, PALETTE[1]) > 200);
+    assert!(count_colour(&img, PALETTE[2]) == 0, "a third series where two were asked");
+    assert!(title_pixels(&img) > 200);
+    let svg = f.root.join("handling.svg");
+    run_ok(bin().args(["handling", "--vehicle", "vw_vanagon", "--speed-kmh", "60", "--chart"]).arg(&svg));
+    let s = std::fs::read_to_string(&svg).unwrap();
+    for label in
+        ["lateral acceleration a_y (g)", "understeer angle", "roll angle", "at 60 km/h", "vw_vanagon: K = "]
+    {
         assert!(s.contains(label), "SVG lacks {label:?}");
     }
 }

@@ -119,15 +119,64 @@ fn newton(v: &Vehicle, c: Condition, guess: Vec10) -> Option<Vec10> {
     (residual(v, c, &u).amax() < 1e-9).then_some(u)
 }
 
-/// The steady turn of `params` at `speed_kmh` under condition `c`, if one exists.
-///
-/// The solve follows the turn from straight running in twenty steps of the condition,
-/// each starting from the last, so it stays on the branch a slowly increasing steer
+/// Follows steady turns of one vehicle at one speed from straight running, each solve
+/// starting from the last turn found, so it stays on the branch a slowly increasing steer
 /// would reach.
+pub struct Continuation {
+    vehicle: Vehicle,
+    u: Vec10,
+}
+
+impl Continuation {
+    /// Starts at straight running of `params` at `speed_kmh`.
+    pub fn new(params: &VehicleParams, speed_kmh: f64) -> Self {
+        Self { vehicle: Vehicle::new(params, speed_kmh / 3.6, Kinematics::Body), u: Vec10::zeros() }
+    }
+
+    /// The steady turn under `c`, solved from the last turn found. On failure (`None`)
+    /// the continuation stays where it was; steps small enough to stay in Newton's
+    /// basin are the caller's to choose.
+    pub fn solve(&mut self, c: Condition) -> Option<SteadyTurn> {
+        self.solve_where(c, |_| true)
+    }
+
+    /// As [`Continuation::solve`], but a turn that `accept` refuses (one on another branch
+    /// of the solution) counts as a failure.
+    pub fn solve_where(&mut self, c: Condition, accept: impl Fn(&SteadyTurn) -> bool) -> Option<SteadyTurn> {
+        let u = newton(&self.vehicle, c, self.u)?;
+        let turn = self.turn(&u);
+        accept(&turn).then(|| {
+            self.u = u;
+            turn
+        })
+    }
+
+    fn turn(&self, u: &Vec10) -> SteadyTurn {
+        let mut y: State = [0.0; N_STATES];
+        for (i, &at) in UNKNOWN.iter().enumerate() {
+            y[at] = u[i];
+        }
+        let fz = self.vehicle.tyre_loads_n(&y);
+        let vx = self.vehicle.vx_m_per_s();
+        SteadyTurn {
+            vx_m_per_s: vx,
+            delta_rad: u[9],
+            ay_m_per_s2: u[8] * vx,
+            yaw_rate_rad_s: u[8],
+            vy_m_per_s: u[7],
+            roll_rad: u[1],
+            fz_n: fz,
+            ri: roll_index(&fz),
+        }
+    }
+}
+
+/// The steady turn of `params` at `speed_kmh` under condition `c`, if one exists,
+/// reached from straight running in twenty steps of the condition.
 pub fn steady_turn(params: &VehicleParams, speed_kmh: f64, c: Condition) -> Option<SteadyTurn> {
-    let v = Vehicle::new(params, speed_kmh / 3.6, Kinematics::Body);
+    let mut path = Continuation::new(params, speed_kmh);
     let steps = 20;
-    let mut u = Vec10::zeros();
+    let mut last = None;
     for i in 1..=steps {
         let f = i as f64 / steps as f64;
         let ci = match c {
@@ -136,23 +185,9 @@ pub fn steady_turn(params: &VehicleParams, speed_kmh: f64, c: Condition) -> Opti
                 Condition::LateralAcceleration { ay_m_per_s2: f * ay_m_per_s2 }
             }
         };
-        u = newton(&v, ci, u)?;
+        last = Some(path.solve(ci)?);
     }
-    let mut y: State = [0.0; N_STATES];
-    for (i, &at) in UNKNOWN.iter().enumerate() {
-        y[at] = u[i];
-    }
-    let fz = v.tyre_loads_n(&y);
-    Some(SteadyTurn {
-        vx_m_per_s: v.vx_m_per_s(),
-        delta_rad: u[9],
-        ay_m_per_s2: u[8] * v.vx_m_per_s(),
-        yaw_rate_rad_s: u[8],
-        vy_m_per_s: u[7],
-        roll_rad: u[1],
-        fz_n: fz,
-        ri: roll_index(&fz),
-    })
+    last
 }
 
 #[cfg(test)]

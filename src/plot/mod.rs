@@ -5,6 +5,7 @@
 
 pub mod data;
 pub mod envelope;
+pub mod handling;
 pub mod map;
 pub mod render;
 pub mod rollover;
