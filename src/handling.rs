@@ -111,7 +111,7 @@ pub fn handling(vehicle: &NamedVehicle, speed_kmh: f64) -> Result<Handling, Stri
     // turn found (a step too far leaves the continuation where it was). The branch a
     // slowly increasing steer follows is the one on which δ rises with a_y (dδ/da_y > 0 is
     // the steady state's stability condition in the linear model): a solution with less
-    // steer than the last is on another branch — past the limit, spinning — and refused.
+    // steer than the last is on another branch — the unstable one, dδ/da_y < 0 — and refused.
     let mut path = Continuation::new(p, speed_kmh);
     let mut points = vec![Point::of(&path.solve(at(0.0)).ok_or_else(|| no_turn(0.0))?, p)];
     let mut delta_rad = 0.0;

@@ -74,7 +74,7 @@ fn roll_gradient_is_the_springs_in_series_with_the_tyres() {
 #[test]
 fn the_steady_limit_is_the_most_a_very_slow_ramp_reaches() {
     // A 2°/s handwheel ramp of the dynamic model to 400°: quasi-steady, so its peak a_y is
-    // the steady limit (the sedan saturates its rear axle first and spins; the van plows).
+    // the steady limit.
     for name in ["paper_sedan", "vw_vanagon"] {
         let p = library_car(name);
         let h = of(name, p, 80.0);
