@@ -125,11 +125,10 @@ pub fn regenerate(opts: &Options) -> Result<Vec<String>> {
         lines.push(format!("{}: rollover test of {name}", path.display()));
     }
     let mut diagrams = Vec::new();
-    for name in crate::model::library::NAMES {
-        let v = crate::vehicles::resolve(name, Path::new("."))?;
+    for v in crate::vehicles::resolve_all(&[], Path::new("."))? {
         diagrams.push(
             crate::handling::handling(&v, HANDLING_SPEED_KMH)
-                .map_err(|m| Error::Plot(format!("handling of {name}: {m}")))?,
+                .map_err(|m| Error::Plot(format!("handling of {}: {m}", v.name)))?,
         );
     }
     let path = opts.out_dir.join("handling_library.png");

@@ -221,16 +221,10 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
 }
 
 fn delta03g(args: Delta03gArgs) -> Result<ExitCode> {
-    let names: Vec<String> = if args.vehicle.is_empty() {
-        rollsweep::model::library::NAMES.iter().map(|n| n.to_string()).collect()
-    } else {
-        args.vehicle.clone()
-    };
     let mut rows = Vec::new();
-    for name in &names {
-        let v = rollsweep::vehicles::resolve(name, std::path::Path::new("."))?;
+    for v in rollsweep::vehicles::resolve_all(&args.vehicle, std::path::Path::new("."))? {
         let d = rollsweep::nhtsa::delta_03g_at(&v.params, args.speed_kmh, args.rate_deg_s)
-            .map_err(|e| anyhow::anyhow!("δ_0.3g of {name}: {e}"))?;
+            .map_err(|e| anyhow::anyhow!("δ_0.3g of {}: {e}", v.name))?;
         let steady = rollsweep::nhtsa::steady_delta_03g_deg(&v.params, args.speed_kmh);
         rows.push(rollsweep::nhtsa::Reading::new(&v, args.speed_kmh, args.rate_deg_s, d, steady));
     }
@@ -243,17 +237,12 @@ fn delta03g(args: Delta03gArgs) -> Result<ExitCode> {
 }
 
 fn handling(args: HandlingArgs) -> Result<ExitCode> {
-    let names: Vec<String> = if args.vehicle.is_empty() {
-        rollsweep::model::library::NAMES.iter().map(|n| n.to_string()).collect()
-    } else {
-        args.vehicle.clone()
-    };
     let mut rows = Vec::new();
-    for name in &names {
-        let v = rollsweep::vehicles::resolve(name, std::path::Path::new("."))?;
-        let h = rollsweep::handling::handling(&v, args.speed_kmh)
-            .map_err(|e| anyhow::anyhow!("handling of {name}: {e}"))?;
-        rows.push(h);
+    for v in rollsweep::vehicles::resolve_all(&args.vehicle, std::path::Path::new("."))? {
+        rows.push(
+            rollsweep::handling::handling(&v, args.speed_kmh)
+                .map_err(|e| anyhow::anyhow!("handling of {}: {e}", v.name))?,
+        );
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);

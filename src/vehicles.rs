@@ -153,6 +153,16 @@ pub fn resolve(reference: &str, dir: &Path) -> Result<NamedVehicle> {
     })
 }
 
+/// Resolves every reference in `references`, or the whole library if there are none (the
+/// `--vehicle` flags of the per-vehicle reports).
+pub fn resolve_all(references: &[String], dir: &Path) -> Result<Vec<NamedVehicle>> {
+    if references.is_empty() {
+        library::NAMES.iter().map(|n| resolve(n, dir)).collect()
+    } else {
+        references.iter().map(|r| resolve(r, dir)).collect()
+    }
+}
+
 /// One line of `rollsweep vehicles`.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Summary {

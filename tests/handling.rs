@@ -61,10 +61,7 @@ fn at_the_characteristic_speed_the_car_needs_twice_the_neutral_steer_angle() {
 fn roll_gradient_is_the_springs_in_series_with_the_tyres() {
     let p = VehicleParams::default();
     let h = of("sedan", p, 80.0);
-    let series = |k_s: f64, k_t: f64| k_s * k_t / (k_s + k_t);
-    let axle = |k: f64, t: f64| series(2.0 * k * t * t, 2.0 * p.tyre_vertical_stiffness_n_per_m * t * t);
-    let k_eff =
-        axle(p.spring_front_n_per_m, p.half_track_front_m) + axle(p.spring_rear_n_per_m, p.half_track_rear_m);
+    let k_eff = common::series_roll_stiffness_nm_per_rad(&p);
     let ms_h = p.sprung_mass_kg * p.height_m;
     let g = p.gravity_m_per_s2;
     let expected = (ms_h * g / (k_eff - ms_h * g)).to_degrees();

@@ -151,10 +151,7 @@ fn steady_yaw_rate_matches_the_linear_bicycle_model() {
 fn steady_roll_matches_springs_in_series_with_tyres() {
     let p = VehicleParams::default();
     let (_, roll, ay) = steady_turn(p);
-    let series = |k_s: f64, k_t: f64| k_s * k_t / (k_s + k_t);
-    let axle = |k: f64, t: f64| series(2.0 * k * t * t, 2.0 * p.tyre_vertical_stiffness_n_per_m * t * t);
-    let k_eff =
-        axle(p.spring_front_n_per_m, p.half_track_front_m) + axle(p.spring_rear_n_per_m, p.half_track_rear_m);
+    let k_eff = common::series_roll_stiffness_nm_per_rad(&p);
     let ms_h = p.sprung_mass_kg * p.height_m;
     let expected = ms_h * ay / (k_eff - ms_h * p.gravity_m_per_s2);
     assert_relative_eq!(roll, expected, max_relative = 5e-3);

@@ -1,5 +1,6 @@
-//! The linear two-degree-of-freedom bicycle model of a vehicle, the independent reference
-//! the physics, manoeuvre and handling tests compare the full model with.
+//! Independent references the physics, manoeuvre and handling tests compare the full model
+//! with: the linear two-degree-of-freedom bicycle model, and the roll stiffness of springs
+//! in series with tyres.
 #![allow(dead_code)]
 
 use rollsweep::model::params::VehicleParams;
@@ -68,4 +69,12 @@ impl Bicycle {
         let f_r = -c_r * (x[0] - b * x[1]) / v_m_per_s;
         [(f_f + f_r) / self.mass_kg - v_m_per_s * x[1], (a_f * f_f - b_r * f_r) / self.yaw_inertia_kg_m2]
     }
+}
+
+/// Roll stiffness of the suspension springs in series with the vertical tyre stiffness,
+/// both axles (N m/rad): the steady roll of a car without bars or roll centres.
+pub fn series_roll_stiffness_nm_per_rad(p: &VehicleParams) -> f64 {
+    let series = |k_s: f64, k_t: f64| k_s * k_t / (k_s + k_t);
+    let axle = |k: f64, t: f64| series(2.0 * k * t * t, 2.0 * p.tyre_vertical_stiffness_n_per_m * t * t);
+    axle(p.spring_front_n_per_m, p.half_track_front_m) + axle(p.spring_rear_n_per_m, p.half_track_rear_m)
 }
