@@ -36,6 +36,10 @@ pub struct Point {
     pub sideslip_deg: f64,
     /// Roll index.
     pub ri: f64,
+    /// The largest real part of the eigenvalues of the motion about this turn (1/s):
+    /// negative, since the diagram keeps to stable turns; its distance from zero is the
+    /// stability margin.
+    pub growth_rate_1_s: f64,
 }
 
 /// What ends the steady turns.
@@ -44,8 +48,24 @@ pub struct Point {
 pub enum Limit {
     /// The inner wheels lift (|RI| = 1): the car tips before its tyres saturate.
     Tips,
-    /// The tyres saturate: no steady turn at a higher lateral acceleration.
+    /// The tyres saturate: no steady turn at a higher lateral acceleration; more steer
+    /// gives less (the car plows, still stable).
     Slides,
+    /// The steady turn turns unstable (an eigenvalue of the linearised motion crosses
+    /// zero): the car spins out. Above an oversteering car's critical speed this is so at
+    /// 0 g already, and the limit is 0.
+    Spins,
+}
+
+impl Limit {
+    /// The name in tables and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Limit::Tips => "tips",
+            Limit::Slides => "slides",
+            Limit::Spins => "spins",
+        }
+    }
 }
 
 /// The steady-state handling of one vehicle at one speed.
@@ -71,6 +91,10 @@ pub struct Handling {
     pub steady_limit_g: f64,
     /// What sets it.
     pub limited_by: Limit,
+    /// Whether a wheel is off the ground at the limit or just past it: a car that spins
+    /// the moment its inner rear wheel lifts (the axle's cornering stiffness drops) is on
+    /// its way to tipping.
+    pub wheel_lift_at_limit: bool,
     /// The diagram, every [`STEP_G`] from 0 and at the limit.
     pub points: Vec<Point>,
 }
@@ -87,7 +111,41 @@ impl Point {
             roll_deg: t.roll_rad.to_degrees(),
             sideslip_deg: t.sideslip_rad().to_degrees(),
             ri: t.ri,
+            growth_rate_1_s: t.growth_rate_1_s,
         }
+    }
+}
+
+/// The turns a slowly increasing steer passes through: stable ones, each with more steer
+/// than the last (a solution with less is on another branch).
+struct Follow {
+    turns: Continuation,
+    /// The last turn's steer (rad).
+    delta_rad: f64,
+    /// The turn last refused (`None`: none, or no turn found): near the limit, whether it
+    /// is unstable tells spinning from sliding.
+    refused: Option<SteadyTurn>,
+    g: f64,
+}
+
+impl Follow {
+    fn step(&mut self, ay_g: f64) -> Option<SteadyTurn> {
+        let last = self.delta_rad;
+        let accept = |t: &SteadyTurn| t.growth_rate_1_s < 0.0 && t.delta_rad > last;
+        match self.turns.solve_where(Condition::LateralAcceleration { ay_m_per_s2: ay_g * self.g }, accept) {
+            Ok(t) => {
+                self.delta_rad = t.delta_rad;
+                Some(t)
+            }
+            Err(refused) => {
+                self.refused = refused;
+                None
+            }
+        }
+    }
+
+    fn unstable(&self) -> bool {
+        self.refused.is_some_and(|t| t.growth_rate_1_s >= 0.0)
     }
 }
 
@@ -108,28 +166,28 @@ pub fn handling(vehicle: &NamedVehicle, speed_kmh: f64) -> Result<Handling, Stri
     let speed = |l_over_k: f64| (l_over_k > 0.0).then(|| 3.6 * l_over_k.sqrt());
 
     // The diagram, continued in steps of STEP_G; then the limit, bisected from the last
-    // turn found (a step too far leaves the continuation where it was). The branch a
-    // slowly increasing steer follows is the one on which δ rises with a_y (dδ/da_y > 0 is
-    // the steady state's stability condition in the linear model): a solution with less
-    // steer than the last is on another branch — the unstable one, dδ/da_y < 0 — and refused.
-    let mut path = Continuation::new(p, speed_kmh);
-    let mut points = vec![Point::of(&path.solve(at(0.0)).ok_or_else(|| no_turn(0.0))?, p)];
-    let mut delta_rad = 0.0;
-    let step = |path: &mut Continuation, ay_g: f64, delta_rad: &mut f64| {
-        let t = path.solve_where(at(ay_g), |t| t.delta_rad > *delta_rad)?;
-        *delta_rad = t.delta_rad;
-        Some(t)
-    };
+    // turn found (a step too far leaves the continuation where it was). It keeps to the
+    // turns a slowly increasing steer passes through: stable ones, with more steer than
+    // the last (a solution with less is on another branch). Whether the last refusal near
+    // the limit was an unstable turn tells spinning from sliding.
+    let mut path = Follow { turns: Continuation::new(p, speed_kmh), delta_rad: 0.0, refused: None, g };
+    let straight = path.turns.solve(at(0.0)).ok_or_else(|| no_turn(0.0))?;
+    let mut points = vec![Point::of(&straight, p)];
+    let mut last_turn = straight;
+    if straight.growth_rate_1_s >= 0.0 {
+        path.refused = Some(straight);
+    }
     let mut lo = 0.0;
-    let mut hi = SEARCH_LIMIT_G;
+    let mut hi = if path.unstable() { 0.0 } else { SEARCH_LIMIT_G };
     for i in 1.. {
         let ay_g = i as f64 * STEP_G;
-        if ay_g > SEARCH_LIMIT_G {
+        if ay_g > hi {
             break;
         }
-        match step(&mut path, ay_g, &mut delta_rad) {
+        match path.step(ay_g) {
             Some(t) => {
                 points.push(Point::of(&t, p));
+                last_turn = t;
                 lo = ay_g;
             }
             None => {
@@ -141,10 +199,11 @@ pub fn handling(vehicle: &NamedVehicle, speed_kmh: f64) -> Result<Handling, Stri
     let mut at_limit = None;
     while hi - lo > LIMIT_TOLERANCE_G {
         let mid = 0.5 * (lo + hi);
-        match step(&mut path, mid, &mut delta_rad) {
+        match path.step(mid) {
             Some(t) => {
                 lo = mid;
                 at_limit = Some(t);
+                last_turn = t;
             }
             None => hi = mid,
         }
@@ -162,7 +221,17 @@ pub fn handling(vehicle: &NamedVehicle, speed_kmh: f64) -> Result<Handling, Stri
         characteristic_speed_kmh: speed(p.wheelbase_m() / k_rad_per_ms2),
         critical_speed_kmh: speed(-p.wheelbase_m() / k_rad_per_ms2),
         steady_limit_g: lo,
-        limited_by: if last.ri.abs() > 0.999 { Limit::Tips } else { Limit::Slides },
+        wheel_lift_at_limit: [Some(last_turn), path.refused]
+            .iter()
+            .flatten()
+            .any(|t| t.fz_n.iter().any(|&f| f <= 0.0)),
+        limited_by: if last.ri.abs() > 0.999 {
+            Limit::Tips
+        } else if path.unstable() {
+            Limit::Spins
+        } else {
+            Limit::Slides
+        },
         points,
     })
 }
@@ -195,9 +264,10 @@ pub fn table(rows: &[Handling]) -> String {
             h.sideslip_gradient_deg_per_g,
             speed,
             h.steady_limit_g,
-            match h.limited_by {
-                Limit::Tips => "tips",
-                Limit::Slides => "slides",
+            if h.wheel_lift_at_limit {
+                format!("{}, wheel lift", h.limited_by.name())
+            } else {
+                h.limited_by.name().to_string()
             }
         ));
     }

@@ -1,7 +1,8 @@
 //! Guards `rollsweep handling`: the steady turns of the full model against the linear
-//! bicycle model and the roll stiffness in the linear range, against a very slow ramp of
-//! the dynamic model at the limit, against the static threshold for a car that tips, and
-//! the command's table, JSON and errors.
+//! bicycle model and the roll stiffness in the linear range; the steady limit and what
+//! ends it (sliding, spinning, tipping, with or without a wheel in the air) against very
+//! slow ramps of the dynamic model and the static threshold; the command's table, JSON
+//! and errors.
 
 mod common;
 
@@ -11,7 +12,7 @@ use rollsweep::model::library;
 use rollsweep::model::manoeuvre::Manoeuvre;
 use rollsweep::model::params::VehicleParams;
 use rollsweep::model::steady::static_measures;
-use rollsweep::sim::{simulate, RunInput, SimConfig};
+use rollsweep::sim::{simulate, RunInput, RunSummary, SimConfig};
 use rollsweep::vehicles::NamedVehicle;
 use std::process::Command;
 
@@ -68,44 +69,100 @@ fn roll_gradient_is_the_springs_in_series_with_the_tyres() {
     assert_relative_eq!(h.roll_gradient_deg_per_g, expected, max_relative = 1e-3);
 }
 
+/// A 2°/s handwheel ramp of the dynamic model from t = 1 s: quasi-steady, the independent
+/// check on the steady limit.
+fn slow_ramp(p: VehicleParams, speed_kmh: f64, t_end_s: f64) -> RunSummary {
+    let m = Manoeuvre::SlowlyIncreasing {
+        start_s: 1.0,
+        rate_rad_s: (2.0 / p.steering_ratio).to_radians(),
+        amplitude_rad: (2.0 * (t_end_s - 1.0) / p.steering_ratio).to_radians(),
+    };
+    let config = SimConfig { t_end_s, ..Default::default() };
+    simulate(&RunInput { vehicle: p, manoeuvre: m, speed_kmh, config }).unwrap().summary
+}
+
 #[test]
 fn the_steady_limit_is_the_most_a_very_slow_ramp_reaches() {
-    // A 2°/s handwheel ramp of the dynamic model to 400°: quasi-steady, so its peak a_y is
-    // the steady limit.
     for name in ["paper_sedan", "vw_vanagon"] {
         let p = library_car(name);
         let h = of(name, p, 80.0);
-        let m = Manoeuvre::SlowlyIncreasing {
-            start_s: 1.0,
-            rate_rad_s: (2.0 / p.steering_ratio).to_radians(),
-            amplitude_rad: (400.0 / p.steering_ratio).to_radians(),
-        };
-        let config = SimConfig { t_end_s: 200.0, ..Default::default() };
-        let out = simulate(&RunInput { vehicle: p, manoeuvre: m, speed_kmh: 80.0, config }).unwrap();
-        let peak = out.summary.peak_ay_g;
+        let peak = slow_ramp(p, 80.0, 200.0).peak_ay_g;
         assert!(
             (h.steady_limit_g / peak - 1.0).abs() < 3e-3,
             "{name}: steady {} vs ramp {peak}",
             h.steady_limit_g
         );
-        assert_eq!(h.limited_by, Limit::Slides);
-        // The diagram follows one branch: the steer rises with a_y all the way.
+        assert_eq!((h.limited_by, h.wheel_lift_at_limit), (Limit::Slides, false));
+        // The diagram follows one branch of stable turns: the steer rises with a_y all the way.
         assert!(h
             .points
             .windows(2)
             .all(|w| w[1].road_wheel_deg > w[0].road_wheel_deg && w[1].ay_g > w[0].ay_g));
+        assert!(h.points.iter().all(|q| q.growth_rate_1_s < 0.0));
         assert!((h.points.last().unwrap().ay_g - h.steady_limit_g).abs() < 1e-12);
     }
 }
 
 #[test]
-fn a_tall_car_tips_at_the_static_rollover_threshold() {
-    let p = VehicleParams { height_m: 1.1, ..Default::default() };
-    let h = of("tall", p, 80.0);
-    let s = static_measures(&p);
-    assert_eq!(h.limited_by, Limit::Tips);
-    assert!((h.steady_limit_g - s.static_rollover_threshold_g).abs() < 1e-3, "{h:?} vs {s:?}");
-    assert!(h.points.last().unwrap().ri > 0.999);
+fn a_tall_car_tips_spins_or_slides_on_one_wheel_as_the_steady_turns_say() {
+    let tall = VehicleParams { height_m: 1.1, ..Default::default() };
+    let threshold = static_measures(&tall).static_rollover_threshold_g;
+
+    // Extra grip at 30 km/h: the turns stay stable until both inner wheels lift, at the
+    // static threshold, and the slow ramp rolls over there.
+    let mut grippy = tall;
+    grippy.tyre.friction_scale = 1.5;
+    let h = of("grippy", grippy, 30.0);
+    assert_eq!((h.limited_by, h.wheel_lift_at_limit), (Limit::Tips, true));
+    assert!((h.steady_limit_g - threshold).abs() < 1e-3, "{} vs {threshold}", h.steady_limit_g);
+    let ramp = slow_ramp(grippy, 30.0, 350.0);
+    assert!(ramp.rollover && (ramp.peak_ay_g / h.steady_limit_g - 1.0).abs() < 3e-3, "{ramp:?}");
+
+    // At 80 km/h the turn goes unstable the moment the inner rear wheel lifts (that axle's
+    // cornering stiffness drops and the car oversteers), below the static threshold; the
+    // slow ramp lifts the wheel at the same handwheel angle and rolls over soon after.
+    let h = of("tall", tall, 80.0);
+    assert_eq!((h.limited_by, h.wheel_lift_at_limit), (Limit::Spins, true));
+    assert!(h.steady_limit_g < threshold - 0.02, "{} vs {threshold}", h.steady_limit_g);
+    let ramp = slow_ramp(tall, 80.0, 200.0);
+    let lift_handwheel_deg = 2.0 * (ramp.wheel_lift_time_s.unwrap() - 1.0);
+    let limit_handwheel_deg = h.points.last().unwrap().handwheel_deg;
+    // The ramp reads a little later, by its lag (about 0.4 s near the limit: 2 %).
+    let late = lift_handwheel_deg / limit_handwheel_deg - 1.0;
+    assert!((0.0..0.03).contains(&late), "{lift_handwheel_deg} vs {limit_handwheel_deg}");
+    assert!(ramp.rollover && ramp.rollover_time_s.unwrap() < ramp.wheel_lift_time_s.unwrap() + 10.0);
+
+    // At 30 km/h with ordinary grip the tyres saturate first: the car slides with its
+    // inner rear wheel in the air, and the slow ramp does not roll over.
+    let h = of("tall", tall, 30.0);
+    assert_eq!((h.limited_by, h.wheel_lift_at_limit), (Limit::Slides, true));
+    let ramp = slow_ramp(tall, 30.0, 350.0);
+    assert!(!ramp.rollover && ramp.wheel_lift_time_s.is_some(), "{ramp:?}");
+    assert!(
+        (ramp.peak_ay_g / h.steady_limit_g - 1.0).abs() < 3e-3,
+        "{} vs {}",
+        ramp.peak_ay_g,
+        h.steady_limit_g
+    );
+}
+
+#[test]
+fn an_oversteering_car_spins_and_above_its_critical_speed_has_no_stable_turn() {
+    let p = VehicleParams { cg_to_front_axle_m: 1.75, cg_to_rear_axle_m: 0.8, ..Default::default() };
+    let h = of("oversteer", p, 60.0);
+    assert!(h.understeer_gradient_deg_per_g < 0.0 && h.characteristic_speed_kmh.is_none());
+    let critical = h.critical_speed_kmh.unwrap();
+    assert!((80.0..90.0).contains(&critical), "{critical}");
+    // The limit is where the turn loses stability: the growth rate reaches zero.
+    assert_eq!((h.limited_by, h.wheel_lift_at_limit), (Limit::Spins, false));
+    assert!(h.steady_limit_g > 0.3);
+    assert!(h.points.last().unwrap().growth_rate_1_s.abs() < 0.05, "{:?}", h.points.last());
+    // And the slow ramp spins (the understeering default car never does).
+    assert!(slow_ramp(p, 60.0, 40.0).peak_sideslip_deg.abs() > 45.0);
+    assert!(slow_ramp(VehicleParams::default(), 60.0, 200.0).peak_sideslip_deg.abs() < 10.0);
+    // Above the critical speed even straight running is unstable.
+    let fast = of("oversteer", p, 1.02 * critical);
+    assert_eq!((fast.limited_by, fast.steady_limit_g, fast.points.len()), (Limit::Spins, 0.0, 1));
 }
 
 #[test]

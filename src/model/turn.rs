@@ -15,6 +15,10 @@ use nalgebra::{SMatrix, SVector};
 use serde::Serialize;
 
 const N: usize = 10;
+/// The states whose motion decides stability: all but ψ, X and Y, which only integrate
+/// (they come last in the layout).
+const N_DYNAMIC: usize = 16;
+const _: () = assert!(ix::PSI == N_DYNAMIC && ix::R == N_DYNAMIC - 1);
 type Vec10 = SVector<f64, N>;
 type Mat10 = SMatrix<f64, N, N>;
 
@@ -62,6 +66,9 @@ pub struct SteadyTurn {
     pub fz_n: [f64; 4],
     /// Roll index of those loads.
     pub ri: f64,
+    /// The largest real part of the eigenvalues of the motion linearised about this turn
+    /// (1/s): negative for a stable turn, positive for one a car departs from.
+    pub growth_rate_1_s: f64,
 }
 
 impl SteadyTurn {
@@ -90,6 +97,25 @@ fn residual(v: &Vehicle, c: Condition, u: &Vec10) -> Vec10 {
         }
     };
     res
+}
+
+/// The largest real part of the eigenvalues of ∂ẏ/∂y over the first [`N_DYNAMIC`] states at
+/// `y` with steer `delta_rad` held (1/s), the Jacobian by central differences.
+fn growth_rate_1_s(v: &Vehicle, y: &State, delta_rad: f64) -> f64 {
+    let mut jac = SMatrix::<f64, N_DYNAMIC, N_DYNAMIC>::zeros();
+    for j in 0..N_DYNAMIC {
+        let h = 1e-7 * y[j].abs().max(1e-4);
+        let (mut yp, mut ym) = (*y, *y);
+        yp[j] += h;
+        ym[j] -= h;
+        let (mut dp, mut dm) = ([0.0; N_STATES], [0.0; N_STATES]);
+        v.derivatives(&yp, delta_rad, &mut dp);
+        v.derivatives(&ym, delta_rad, &mut dm);
+        for i in 0..N_DYNAMIC {
+            jac[(i, j)] = (dp[i] - dm[i]) / (2.0 * h);
+        }
+    }
+    jac.complex_eigenvalues().iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// Newton's method from `guess`, the Jacobian by central differences. `None` if it does
@@ -137,18 +163,24 @@ impl Continuation {
     /// the continuation stays where it was; steps small enough to stay in Newton's
     /// basin are the caller's to choose.
     pub fn solve(&mut self, c: Condition) -> Option<SteadyTurn> {
-        self.solve_where(c, |_| true)
+        self.solve_where(c, |_| true).ok()
     }
 
-    /// As [`Continuation::solve`], but a turn that `accept` refuses (one on another branch
-    /// of the solution) counts as a failure.
-    pub fn solve_where(&mut self, c: Condition, accept: impl Fn(&SteadyTurn) -> bool) -> Option<SteadyTurn> {
-        let u = newton(&self.vehicle, c, self.u)?;
+    /// As [`Continuation::solve`], but a turn that `accept` refuses (an unstable one, or
+    /// one on another branch of the solution) counts as a failure: `Err(Some(turn))`, while
+    /// `Err(None)` means Newton's method found no turn.
+    pub fn solve_where(
+        &mut self,
+        c: Condition,
+        accept: impl Fn(&SteadyTurn) -> bool,
+    ) -> Result<SteadyTurn, Option<SteadyTurn>> {
+        let u = newton(&self.vehicle, c, self.u).ok_or(None)?;
         let turn = self.turn(&u);
-        accept(&turn).then(|| {
-            self.u = u;
-            turn
-        })
+        if !accept(&turn) {
+            return Err(Some(turn));
+        }
+        self.u = u;
+        Ok(turn)
     }
 
     fn turn(&self, u: &Vec10) -> SteadyTurn {
@@ -167,6 +199,7 @@ impl Continuation {
             roll_rad: u[1],
             fz_n: fz,
             ri: roll_index(&fz),
+            growth_rate_1_s: growth_rate_1_s(&self.vehicle, &y, u[9]),
         }
     }
 }
@@ -230,6 +263,27 @@ mod tests {
         assert_relative_eq!(l.yaw_rate_rad_s, -r.yaw_rate_rad_s, max_relative = 1e-9);
         assert_relative_eq!(l.roll_rad, -r.roll_rad, max_relative = 1e-9);
         assert_relative_eq!(l.fz_n[0], r.fz_n[1], max_relative = 1e-9);
+    }
+
+    #[test]
+    fn straight_running_turns_unstable_at_the_critical_speed_of_an_oversteering_car() {
+        // Weight moved back: oversteer, K < 0, critical speed √(−L/K) from the linear range.
+        let p = VehicleParams { cg_to_front_axle_m: 1.75, cg_to_rear_axle_m: 0.8, ..Default::default() };
+        let small = steady_turn(&p, 60.0, Condition::LateralAcceleration { ay_m_per_s2: 0.01 }).unwrap();
+        let v = small.vx_m_per_s;
+        let k = small.delta_rad / 0.01 - p.wheelbase_m() / (v * v); // rad per m/s²
+        assert!(k < 0.0);
+        let critical_kmh = 3.6 * (-p.wheelbase_m() / k).sqrt();
+        let straight =
+            |kmh: f64| steady_turn(&p, kmh, Condition::RoadWheel { delta_rad: 0.0 }).unwrap().growth_rate_1_s;
+        assert!(straight(0.995 * critical_kmh) < 0.0, "{critical_kmh}");
+        assert!(straight(1.005 * critical_kmh) > 0.0, "{critical_kmh}");
+        // The default car understeers: straight running stays stable at any speed.
+        let q = VehicleParams::default();
+        for kmh in [30.0, 80.0, 200.0] {
+            let t = steady_turn(&q, kmh, Condition::RoadWheel { delta_rad: 0.0 }).unwrap();
+            assert!(t.growth_rate_1_s < 0.0, "{kmh}: {}", t.growth_rate_1_s);
+        }
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! The chart of `rollsweep handling`: the handling diagram. Top, the understeer angle
 //! δ − L/R (road wheel) against lateral acceleration — its slope is the understeer
 //! gradient, zero is neutral steer; bottom, the roll angle. One line per vehicle, its
-//! steady limit marked (● slides, × tips).
+//! steady limit marked (● slides, ○ spins, × tips).
 
 use super::render::{colour, err, extent, font, padded, series_legend, title_font, Chart};
 use crate::handling::{Handling, Limit, Point};
@@ -54,10 +54,7 @@ impl Chart for Diagram {
                 .map_err(err)?;
             for (i, h) in self.0.iter().enumerate() {
                 let c = colour(i);
-                let verdict = match h.limited_by {
-                    Limit::Tips => "tips",
-                    Limit::Slides => "slides",
-                };
+                let verdict = h.limited_by.name();
                 chart
                     .draw_series(LineSeries::new(
                         h.points.iter().map(|p| (p.ay_g, value(p))),
@@ -73,6 +70,7 @@ impl Chart for Diagram {
                     let at = (p.ay_g, value(p));
                     match h.limited_by {
                         Limit::Slides => chart.draw_series([Circle::new(at, 7, c.filled())]),
+                        Limit::Spins => chart.draw_series([Circle::new(at, 7, c.stroke_width(3))]),
                         Limit::Tips => chart.draw_series([Cross::new(at, 9, c.stroke_width(3))]),
                     }
                     .map_err(err)?;
