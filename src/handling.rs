@@ -16,6 +16,8 @@ pub const STEP_G: f64 = 0.01;
 pub const LINEAR_G: f64 = 0.01;
 /// How closely the steady limit is located (g).
 pub const LIMIT_TOLERANCE_G: f64 = 1e-4;
+/// Lowest speed of the analysis (km/h).
+pub const MIN_SPEED_KMH: f64 = 20.0;
 /// Highest lateral acceleration searched (g).
 const SEARCH_LIMIT_G: f64 = 3.0;
 
@@ -91,9 +93,8 @@ pub struct Handling {
     pub steady_limit_g: f64,
     /// What sets it.
     pub limited_by: Limit,
-    /// Whether a wheel is off the ground at the limit or just past it: a car that spins
-    /// the moment its inner rear wheel lifts (the axle's cornering stiffness drops) is on
-    /// its way to tipping.
+    /// Whether a wheel is off the ground at the limit or just past it. With `spins`, the
+    /// lift is what ended the stable turns: that axle's cornering stiffness drops.
     pub wheel_lift_at_limit: bool,
     /// The diagram, every [`STEP_G`] from 0 and at the limit.
     pub points: Vec<Point>,
@@ -154,6 +155,13 @@ pub fn handling(vehicle: &NamedVehicle, speed_kmh: f64) -> Result<Handling, Stri
     let p = &vehicle.params;
     p.validate().map_err(|e| e.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))?;
     crate::sim::validate_speed(speed_kmh).map_err(|e| e.to_string())?;
+    if speed_kmh < MIN_SPEED_KMH {
+        return Err(format!(
+            "speed_kmh = {speed_kmh}: allowed is a number in [{MIN_SPEED_KMH}, 500] km/h for steady-state \
+             handling (slower, the turns near the tyres' limit need more steer than a steering lock gives: \
+             34° road wheel for the paper's sedan at 20 km/h)"
+        ));
+    }
     let g = p.gravity_m_per_s2;
     let at = |ay_g: f64| Condition::LateralAcceleration { ay_m_per_s2: ay_g * g };
     let no_turn = |ay_g: f64| format!("no steady turn at {ay_g} g and {speed_kmh} km/h");

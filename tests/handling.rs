@@ -186,10 +186,12 @@ fn the_command_prints_a_table_json_and_clear_errors() {
     assert_eq!(json[0]["points"].as_array().unwrap().len(), h.points.len());
     assert_eq!(json[0]["points"][0]["road_wheel_deg"].as_f64().unwrap(), 0.0);
 
-    let out = bin().args(["handling", "--speed-kmh", "-3"]).output().unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("speed_kmh"), "{err}");
+    for bad in ["-3", "10"] {
+        let out = bin().args(["handling", "--speed-kmh", bad]).output().unwrap();
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("speed_kmh") && err.contains("allowed is a number in"), "{err}");
+    }
     let out = bin().args(["handling", "--vehicle", "no_such_car"]).output().unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("no_such_car"));
