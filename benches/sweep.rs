@@ -38,14 +38,7 @@ fn throughput(c: &mut Criterion) {
         let dir = std::env::temp_dir().join(format!("rollsweep-criterion-{}-{threads}", std::process::id()));
         group.bench_function(format!("{threads} thread(s)"), |b| {
             b.iter(|| {
-                let opts = Options {
-                    out_dir: dir.clone(),
-                    threads,
-                    overwrite: true,
-                    chunk_size: None,
-                    max_chunks: None,
-                    shard: None,
-                };
+                let opts = Options { overwrite: true, ..Options::new(dir.clone(), threads) };
                 rollsweep::jobs::run_plan(&plan, "bench1000.toml", SPEC, &opts, &Quiet).unwrap()
             })
         });

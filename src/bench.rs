@@ -110,14 +110,7 @@ fn scratch_dir(tag: &str) -> PathBuf {
 fn pass(plan: &Plan, threads: usize, tag: &str) -> Result<(Report, f64, u64)> {
     let dir = scratch_dir(tag);
     let _ = std::fs::remove_dir_all(&dir);
-    let opts = Options {
-        out_dir: dir.clone(),
-        threads,
-        overwrite: true,
-        chunk_size: None,
-        max_chunks: None,
-        shard: None,
-    };
+    let opts = Options { overwrite: true, ..Options::new(dir.clone(), threads) };
     let report = run_plan(plan, "<bench>", WORKLOAD, &opts, &Quiet)?;
     let (_, batches, _) = read_file(&dir.join("runs.parquet"))?;
     let (mut simulated, mut evals) = (0.0, 0u64);

@@ -73,14 +73,7 @@ const HANDLING_SPEED_KMH: f64 = 80.0;
 /// Runs (or resumes) the sweep `name` from `opts.sweeps_dir`; returns its results directory.
 fn ensure_sweep(name: &str, opts: &Options) -> Result<PathBuf> {
     let file = opts.sweeps_dir.join(format!("{name}.toml"));
-    let engine_opts = crate::engine::Options {
-        out_dir: PathBuf::new(),
-        threads: opts.threads,
-        overwrite: false,
-        chunk_size: None,
-        max_chunks: None,
-        shard: None,
-    };
+    let engine_opts = crate::engine::Options::new(PathBuf::new(), opts.threads);
     let max_runs = crate::sweep::plan::DEFAULT_MAX_RUNS;
     let (_, _, report) =
         crate::jobs::run_file(&file, max_runs, &opts.results_dir, engine_opts, opts.show_progress)?;

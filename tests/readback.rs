@@ -48,14 +48,7 @@ fn pyarrow_pandas_polars_and_duckdb_read_the_dataset() {
     let plan = rollsweep::sweep::load(&spec, DEFAULT_MAX_RUNS).unwrap();
     let job = RunJob::new(&plan, "rb.toml", "");
     let out = tmp.path().join("out");
-    let opts = Options {
-        out_dir: out.clone(),
-        threads: 2,
-        overwrite: false,
-        chunk_size: Some(2),
-        max_chunks: None,
-        shard: None,
-    };
+    let opts = Options { chunk_size: Some(2), ..Options::new(out.clone(), 2) };
     engine::run(&job, &opts, &Quiet).unwrap();
 
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/readback/read.py");

@@ -172,14 +172,7 @@ values = ["body", "paper"]
 
 fn sweep(spec: &Path, out: &Path, threads: usize) {
     let plan = rollsweep::sweep::load(spec, DEFAULT_MAX_RUNS).unwrap();
-    let opts = Options {
-        out_dir: out.to_path_buf(),
-        threads,
-        overwrite: false,
-        chunk_size: Some(1),
-        max_chunks: None,
-        shard: None,
-    };
+    let opts = Options { chunk_size: Some(1), ..Options::new(out, threads) };
     rollsweep::jobs::run_plan(&plan, "env.toml", "", &opts, &Quiet).unwrap();
 }
 
@@ -235,14 +228,7 @@ fn calibration_sweeps_write_one_row_per_combination() {
     .unwrap();
     let out = tmp.path().join("out");
     let plan = rollsweep::sweep::load(&spec, DEFAULT_MAX_RUNS).unwrap();
-    let opts = Options {
-        out_dir: out.clone(),
-        threads: 2,
-        overwrite: false,
-        chunk_size: None,
-        max_chunks: None,
-        shard: None,
-    };
+    let opts = Options::new(out.clone(), 2);
     let report = rollsweep::jobs::run_plan(&plan, "cal.toml", "", &opts, &Quiet).unwrap();
     assert_eq!(report.found, 2);
     let (_, batches, _) = rollsweep::output::parquet::read_file(&out.join("calibrations.parquet")).unwrap();
@@ -292,14 +278,7 @@ fn runs_carry_the_static_measures_of_their_vehicle() {
     .unwrap();
     let out = tmp.path().join("out");
     let plan = rollsweep::sweep::load(&spec, DEFAULT_MAX_RUNS).unwrap();
-    let opts = Options {
-        out_dir: out.clone(),
-        threads: 1,
-        overwrite: false,
-        chunk_size: None,
-        max_chunks: None,
-        shard: None,
-    };
+    let opts = Options::new(out.clone(), 1);
     rollsweep::jobs::run_plan(&plan, "s.toml", "", &opts, &Quiet).unwrap();
     let (_, batches, _) = rollsweep::output::parquet::read_file(&out.join("runs.parquet")).unwrap();
     let b = &batches[0];

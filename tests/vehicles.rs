@@ -18,14 +18,7 @@ fn sweep(dir: &Path, spec: &str) -> arrow_array::RecordBatch {
     std::fs::write(&path, spec).unwrap();
     let plan = rollsweep::sweep::load(&path, DEFAULT_MAX_RUNS).unwrap();
     let out = dir.join("out");
-    let opts = Options {
-        out_dir: out.clone(),
-        threads: 2,
-        overwrite: true,
-        chunk_size: None,
-        max_chunks: None,
-        shard: None,
-    };
+    let opts = Options { overwrite: true, ..Options::new(out.clone(), 2) };
     rollsweep::jobs::run_plan(&plan, "spec.toml", spec, &opts, &Quiet).unwrap();
     let (schema, batches, _) = rollsweep::output::parquet::read_file(&out.join("runs.parquet")).unwrap();
     arrow_select::concat::concat_batches(&schema, &batches).unwrap()

@@ -108,6 +108,21 @@ pub struct Options {
     pub shard: Option<Shard>,
 }
 
+impl Options {
+    /// Into `out_dir` on `threads` workers (0 = all cores): every chunk of the plan, one
+    /// process, refusing another spec's results.
+    pub fn new(out_dir: impl Into<PathBuf>, threads: usize) -> Self {
+        Self {
+            out_dir: out_dir.into(),
+            threads,
+            overwrite: false,
+            chunk_size: None,
+            max_chunks: None,
+            shard: None,
+        }
+    }
+}
+
 /// What a sweep did.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Report {
