@@ -54,6 +54,7 @@ impl Chart for Diagram {
                 .map_err(err)?;
             for (i, h) in self.0.iter().enumerate() {
                 let c = colour(i);
+                let lift = if h.wheel_lift_at_limit { " with a wheel lifted" } else { "" };
                 let verdict = h.limited_by.name();
                 chart
                     .draw_series(LineSeries::new(
@@ -62,7 +63,7 @@ impl Chart for Diagram {
                     ))
                     .map_err(err)?
                     .label(format!(
-                        "{}: K = {:.2} deg/g, {verdict} at {:.3} g",
+                        "{}: K = {:.2} deg/g, {verdict} at {:.3} g{lift}",
                         h.vehicle, h.understeer_gradient_deg_per_g, h.steady_limit_g
                     ))
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
