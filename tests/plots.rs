@@ -304,6 +304,14 @@ fn the_handling_diagram_draws_a_line_per_vehicle_in_both_panels() {
     {
         assert!(s.contains(label), "SVG lacks {label:?}");
     }
+    assert!(!s.contains("wheel lifted"));
+    // A car whose turns end as its inner rear wheel lifts says so in the legend.
+    let tall = f.root.join("tall.toml");
+    std::fs::write(&tall, "base = \"paper_sedan\"\nheight_m = 1.1\n").unwrap();
+    let svg = f.root.join("handling_tall.svg");
+    run_ok(bin().args(["handling", "--vehicle"]).arg(&tall).arg("--chart").arg(&svg));
+    let s = std::fs::read_to_string(&svg).unwrap();
+    assert!(s.contains("spins at 0.613 g with a wheel lifted"), "the tall car's legend");
 }
 
 #[test]
