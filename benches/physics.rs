@@ -1,13 +1,17 @@
 //! Criterion benchmarks of the physics kernels: one tyre evaluation, one right-hand-side
-//! evaluation, and one 12 s run of each paper case at the default settings.
+//! evaluation, one 12 s run of each paper case at the default settings, and the steady
+//! turns (one turn with its stability; a whole handling diagram).
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use rollsweep::handling::handling;
 use rollsweep::model::manoeuvre::Manoeuvre;
 use rollsweep::model::params::VehicleParams;
+use rollsweep::model::turn::{steady_turn, Condition};
 use rollsweep::model::tyre::MagicFormula;
 use rollsweep::model::vehicle::{ix, Kinematics, Vehicle, N_STATES};
 use rollsweep::scenario::{CASE1_AMPLITUDE_DEG, CASE2_AMPLITUDE_DEG, CASE3_AMPLITUDE_DEG};
 use rollsweep::sim::{simulate, RunInput, SimConfig};
+use rollsweep::vehicles::NamedVehicle;
 use std::hint::black_box;
 
 fn tyre(c: &mut Criterion) {
@@ -52,5 +56,17 @@ fn runs(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, tyre, rhs, runs);
+fn steady(c: &mut Criterion) {
+    let p = VehicleParams::default();
+    let ay = Condition::LateralAcceleration { ay_m_per_s2: 0.3 * 9.81 };
+    c.bench_function("steady turn: 0.3 g at 80 km/h from straight running (20 Newton solves)", |b| {
+        b.iter(|| steady_turn(black_box(&p), 80.0, ay).unwrap())
+    });
+    let sedan = NamedVehicle { name: "paper_sedan".into(), params: p };
+    c.bench_function("handling: the paper sedan's diagram at 80 km/h", |b| {
+        b.iter(|| handling(black_box(&sedan), 80.0).unwrap())
+    });
+}
+
+criterion_group!(benches, tyre, rhs, runs, steady);
 criterion_main!(benches);
