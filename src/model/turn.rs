@@ -8,6 +8,9 @@
 //! lateral acceleration a_y = r·v_x (v̇_y = 0 in a steady turn). The tyre slip angles,
 //! Magic Formula forces and aligning moments, load transfers and every extension are
 //! those of the dynamic model, so a held steer settles exactly here.
+//!
+//! The kinematics are the rigid body's (the default): the paper-literal form differs only in
+//! the side-slip rate, so its steady turns are the same, but not its stability.
 
 use super::params::VehicleParams;
 use super::vehicle::{ix, roll_index, Kinematics, State, Vehicle, N_STATES};
