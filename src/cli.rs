@@ -155,9 +155,9 @@ pub struct HandlingArgs {
     /// Vehicles (library names or vehicle files) [default: the whole library].
     #[arg(long)]
     pub vehicle: Vec<String>,
-    /// Forward speed (km/h).
-    #[arg(long, default_value_t = 80.0)]
-    pub speed_kmh: f64,
+    /// Forward speeds (km/h), repeated or comma separated: one analysis per vehicle and speed.
+    #[arg(long, value_delimiter = ',', default_value = "80")]
+    pub speed_kmh: Vec<f64>,
     /// Print as JSON, with every point of the diagram.
     #[arg(long)]
     pub json: bool,

@@ -239,10 +239,12 @@ fn delta03g(args: Delta03gArgs) -> Result<ExitCode> {
 fn handling(args: HandlingArgs) -> Result<ExitCode> {
     let mut rows = Vec::new();
     for v in rollsweep::vehicles::resolve_all(&args.vehicle, std::path::Path::new("."))? {
-        rows.push(
-            rollsweep::handling::handling(&v, args.speed_kmh)
-                .map_err(|e| anyhow::anyhow!("handling of {}: {e}", v.name))?,
-        );
+        for &speed_kmh in &args.speed_kmh {
+            rows.push(
+                rollsweep::handling::handling(&v, speed_kmh)
+                    .map_err(|e| anyhow::anyhow!("handling of {}: {e}", v.name))?,
+            );
+        }
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);

@@ -175,6 +175,11 @@ fn the_command_prints_a_table_json_and_clear_errors() {
     assert_eq!(text.lines().count(), 3, "{text}");
     assert!(text.contains("paper_sedan") && text.contains("slides"), "{text}");
 
+    let out = bin().args(["handling", "--vehicle", "paper_sedan", "--speed-kmh", "40,120"]).output().unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    let speeds: Vec<&str> = text.lines().skip(1).map(|l| l.split_whitespace().nth(1).unwrap()).collect();
+    assert_eq!(speeds, ["40.0", "120.0"], "{text}");
+
     let out =
         bin().args(["handling", "--vehicle", "bmw_320i", "--speed-kmh", "100", "--json"]).output().unwrap();
     assert!(out.status.success());

@@ -312,6 +312,15 @@ fn the_handling_diagram_draws_a_line_per_vehicle_in_both_panels() {
     run_ok(bin().args(["handling", "--vehicle"]).arg(&tall).arg("--chart").arg(&svg));
     let s = std::fs::read_to_string(&svg).unwrap();
     assert!(s.contains("spins at 0.613 g with a wheel lifted"), "the tall car's legend");
+    // Several speeds: a line each, named by speed.
+    let svg = f.root.join("handling_speeds.svg");
+    run_ok(
+        bin().args(["handling", "--vehicle", "paper_sedan", "--speed-kmh", "40,120", "--chart"]).arg(&svg),
+    );
+    let s = std::fs::read_to_string(&svg).unwrap();
+    for label in ["at 40, 120 km/h", "paper_sedan at 40 km/h: K", "paper_sedan at 120 km/h: K"] {
+        assert!(s.contains(label), "SVG lacks {label:?}");
+    }
 }
 
 #[test]

@@ -1,14 +1,14 @@
 //! The chart of `rollsweep handling`: the handling diagram. Top, the understeer angle
 //! δ − L/R (road wheel) against lateral acceleration — its slope is the understeer
-//! gradient, zero is neutral steer; bottom, the roll angle. One line per vehicle, its
-//! steady limit marked (● slides, ○ spins, × tips).
+//! gradient, zero is neutral steer; bottom, the roll angle. One line per vehicle and
+//! speed, its steady limit marked (● slides, ○ spins, × tips).
 
 use super::render::{colour, err, extent, font, padded, series_legend, title_font, Chart};
 use crate::handling::{Handling, Limit, Point};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-/// The handling diagrams of one or more vehicles at one speed.
+/// The handling diagrams of one or more vehicles at one or more speeds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Diagram(pub Vec<Handling>);
 
@@ -23,10 +23,16 @@ impl Chart for Diagram {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
         let (w, _) = root.dim_in_pixel();
         let font = |px: u32| font(w, px);
-        let speeds: Vec<String> = {
-            let mut s: Vec<String> = self.0.iter().map(|h| format!("{:.0}", h.speed_kmh)).collect();
-            s.dedup();
-            s
+        let mut speeds: Vec<String> = Vec::new();
+        for h in &self.0 {
+            let s = format!("{}", h.speed_kmh);
+            if !speeds.contains(&s) {
+                speeds.push(s);
+            }
+        }
+        let series_name = |h: &Handling| match speeds.len() {
+            1 => h.vehicle.clone(),
+            _ => format!("{} at {} km/h", h.vehicle, h.speed_kmh),
         };
         let title = format!(
             "Steady-state handling at {} km/h: every point a steady turn of the full model",
@@ -64,7 +70,9 @@ impl Chart for Diagram {
                     .map_err(err)?
                     .label(format!(
                         "{}: K = {:.2} deg/g, {verdict} at {:.3} g{lift}",
-                        h.vehicle, h.understeer_gradient_deg_per_g, h.steady_limit_g
+                        series_name(h),
+                        h.understeer_gradient_deg_per_g,
+                        h.steady_limit_g
                     ))
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
                 if let Some(p) = h.points.last() {
