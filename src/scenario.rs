@@ -639,7 +639,7 @@ impl RunDescription {
         Self {
             vehicle: vehicle.to_string(),
             manoeuvre: input.manoeuvre.kind().to_string(),
-            amplitude_deg: input.manoeuvre.amplitude_rad().to_degrees(),
+            amplitude_deg: crate::model::units::tidy(input.manoeuvre.amplitude_rad().to_degrees()),
             speed_kmh: input.speed_kmh,
             height_m: input.vehicle.height_m,
             kinematics: input.config.kinematics,

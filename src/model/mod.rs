@@ -6,7 +6,8 @@
 //! - [`vehicle`]: state layout, per-run constants and the right-hand side;
 //! - [`manoeuvre`]: steering inputs;
 //! - [`steady`]: steady-state equilibrium and the static stability measures;
-//! - [`turn`]: steady turns of the full dynamic model (every rate zero).
+//! - [`turn`]: steady turns of the full dynamic model (every rate zero);
+//! - [`units`]: reporting values as the decimals the user wrote.
 
 pub mod library;
 pub mod manoeuvre;
@@ -15,4 +16,5 @@ pub mod steady;
 pub mod steer_table;
 pub mod turn;
 pub mod tyre;
+pub mod units;
 pub mod vehicle;

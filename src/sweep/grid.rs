@@ -201,14 +201,7 @@ impl fmt::Display for Value {
     }
 }
 
-/// `x` rounded to 12 significant digits, so that 0.55 + 1·0.02 is stored as 0.57 (the
-/// double nearest to it) and compares equal to the literal in a query.
-pub fn tidy(x: f64) -> f64 {
-    if x == 0.0 || !x.is_finite() {
-        return x;
-    }
-    format!("{x:.11e}").parse().unwrap_or(x)
-}
+pub use crate::model::units::tidy;
 
 /// `n` values `start + i·step`, i = 0…n−1, with n the most that stay ≤ `stop` (allowing
 /// for rounding of a stop that falls on the grid). Each value from its index.
