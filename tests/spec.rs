@@ -92,7 +92,7 @@ count = 3
             input.vehicle.height_m,
             input.vehicle.spring_front_n_per_m,
             input.vehicle.tyre.a[2],
-            rollsweep::sweep::plan::run_id(&input),
+            rollsweep::sweep::plan::run_hash(&input),
         ));
     }
     insta::assert_snapshot!(out);
@@ -101,7 +101,7 @@ count = 3
 #[test]
 fn run_ids_are_stable_and_distinct() {
     let plan = load(&format!("{HEAD}[[axis]]\nparam = \"speed_kmh\"\nvalues = [60, 61, 60]\n")).unwrap();
-    let id = |i| rollsweep::sweep::plan::run_id(&plan.run(i).input.unwrap());
+    let id = |i| rollsweep::sweep::plan::run_hash(&plan.run(i).input.unwrap());
     assert_eq!(id(0), id(2));
     assert_ne!(id(0), id(1));
     assert_eq!(id(0).len(), 16);

@@ -18,8 +18,13 @@ use crate::sweep::plan::{Plan, PlannedRun};
 pub struct Described {
     /// Position in the plan.
     pub index: u64,
-    /// Stable id of the resolved run.
+    /// The row's key, unique within the dataset ([`crate::sweep::plan::run_id`]).
     pub run_id: String,
+    /// Content hash of the resolved run (`None` if it did not resolve).
+    pub run_hash: Option<String>,
+    /// The key of the earlier row with the same run hash, whose simulation (and trace)
+    /// this row shares; `None` for a run's first appearance.
+    pub same_as: Option<String>,
     /// Grid name.
     pub grid: String,
     /// Value of every swept parameter of the plan (`None` where it has none).
@@ -55,13 +60,11 @@ pub struct RunRow {
 fn value_in(input: &RunInput, plan: &Plan, p: Param) -> Option<Value> {
     Some(match p {
         Param::SpeedKmh => Value::Num(input.speed_kmh),
-        Param::AmplitudeDeg => Value::Num(input.manoeuvre.signed_amplitude_rad().to_degrees()),
+        Param::AmplitudeDeg => Value::Num(steer_degrees_of(input, plan, |_| None).0),
         Param::Manoeuvre => Value::Kind(crate::scenario::ManoeuvreKind::parse(input.manoeuvre.kind())?),
         Param::Kinematics => Value::Kin(input.config.kinematics),
         Param::ManoeuvreParam(name) => Value::Num(plan.base.manoeuvre.parameter(name)?),
-        Param::HandwheelAmplitudeDeg => {
-            Value::Num(input.manoeuvre.signed_amplitude_rad().to_degrees() * input.vehicle.steering_ratio)
-        }
+        Param::HandwheelAmplitudeDeg => Value::Num(steer_degrees_of(input, plan, |_| None).1),
         Param::AmplitudeXDelta03g => Value::Num(plan.base.manoeuvre.amplitude_x_delta03g?),
         Param::DtS => match input.config.method {
             Method::Rk4 { dt_s } => Value::Num(dt_s),
@@ -77,15 +80,37 @@ fn value_in(input: &RunInput, plan: &Plan, p: Param) -> Option<Value> {
     })
 }
 
+/// The road-wheel and handwheel amplitudes (deg) of a resolved run, as the user wrote
+/// them (the run's own swept value, or the spec's base value) where they give the run's
+/// angle exactly, and otherwise as the decimal the derived value names (12 significant
+/// digits): `3`, not `3.0000000000000004`.
+fn steer_degrees_of(input: &RunInput, plan: &Plan, own: impl Fn(Param) -> Option<Value>) -> (f64, f64) {
+    let num = |v: Option<Value>| match v {
+        Some(Value::Num(x)) => Some(x),
+        _ => None,
+    };
+    let m = &plan.base.manoeuvre;
+    crate::model::units::steer_degrees(
+        input.manoeuvre.signed_amplitude_rad(),
+        input.vehicle.steering_ratio,
+        num(own(Param::AmplitudeDeg)).into_iter().chain(m.amplitude_deg),
+        num(own(Param::HandwheelAmplitudeDeg)).into_iter().chain(m.handwheel_amplitude_deg),
+    )
+}
+
 impl Described {
     /// Describes `run` of `plan`, with the static measures of its vehicle.
     pub fn new(plan: &Plan, run: &PlannedRun, statics: Option<StaticMeasures>) -> Self {
         let grid = plan.grids[run.grid].name.clone();
         let own = |p: Param| run.values.iter().find(|(q, _)| q.path() == p.path()).map(|(_, v)| *v);
         match &run.input {
-            Ok(input) => Self {
+            Ok(input) => {
+                let (amplitude_deg, handwheel_amplitude_deg) = steer_degrees_of(input, plan, own);
+                Self {
                 index: run.index,
-                run_id: crate::sweep::plan::run_id(input),
+                run_id: crate::sweep::plan::run_id(&plan.spec_hash, run.index),
+                run_hash: Some(crate::sweep::plan::run_hash(input)),
+                same_as: None,
                 grid,
                 swept: plan.swept.iter().map(|p| own(*p).or_else(|| value_in(input, plan, *p))).collect(),
                 vehicle: plan.vehicle_name(&run.values).to_string(),
@@ -93,14 +118,16 @@ impl Described {
                 kinematics: input.config.kinematics.name().to_string(),
                 speed_kmh: input.speed_kmh,
                 height_m: input.vehicle.height_m,
-                amplitude_deg: input.manoeuvre.signed_amplitude_rad().to_degrees(),
-                handwheel_amplitude_deg: input.manoeuvre.signed_amplitude_rad().to_degrees()
-                    * input.vehicle.steering_ratio,
+                amplitude_deg,
+                handwheel_amplitude_deg,
                 statics,
-            },
+            }
+            }
             Err(_) => Self {
                 index: run.index,
-                run_id: format!("unresolved-{}", run.index),
+                run_id: crate::sweep::plan::run_id(&plan.spec_hash, run.index),
+                run_hash: None,
+                same_as: None,
                 grid,
                 swept: plan.swept.iter().map(|p| own(*p)).collect(),
                 vehicle: plan.vehicle_name(&run.values).to_string(),
@@ -147,6 +174,20 @@ pub fn described_columns<R: 'static>(
             Kind::Str,
             false,
             Box::new(move |r: &R| Cell::Str(Some(of(r).run_id.clone()))),
+        ));
+        cols.push(Column::new(
+            "run_hash",
+            "",
+            Kind::Str,
+            true,
+            Box::new(move |r: &R| Cell::Str(of(r).run_hash.clone())),
+        ));
+        cols.push(Column::new(
+            "same_as",
+            "",
+            Kind::Str,
+            true,
+            Box::new(move |r: &R| Cell::Str(of(r).same_as.clone())),
         ));
     }
     cols.push(Column::new(

@@ -154,7 +154,7 @@ pub fn input_columns(f: &Frame) -> Vec<String> {
         if FIRST_RESULT.contains(&name.as_str()) {
             break;
         }
-        if !["run_id", "index"].contains(&name.as_str()) {
+        if !["run_id", "run_hash", "same_as", "index"].contains(&name.as_str()) {
             out.push(name.clone());
         }
     }

@@ -166,7 +166,10 @@ pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
     let ids: Vec<String> = rows
         .iter()
         .map(|&i| {
-            f.text("run_id", i).ok_or_else(|| Error::Plot(format!("{}: rows without run_id", f.source)))
+            // A repeated run's trace is stored once, under its first appearance's key.
+            f.text("same_as", i)
+                .or_else(|| f.text("run_id", i))
+                .ok_or_else(|| Error::Plot(format!("{}: rows without run_id", f.source)))
         })
         .collect::<Result<_>>()?;
     let wanted: HashSet<String> = ids.iter().cloned().collect();

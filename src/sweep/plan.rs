@@ -856,9 +856,20 @@ pub fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
-/// A stable id of a fully resolved run: the first 64 bits of SHA-256 over every input
-/// that changes the physics (not the trace rate), as 16 hex digits.
-pub fn run_id(input: &RunInput) -> String {
+/// The key of row `index` of the sweep whose resolved spec hashes to `spec_hash`: the
+/// first 64 bits of SHA-256 over both, as 16 hex digits. Unique within a dataset (and,
+/// as it covers the spec, across datasets), and the same in every session and shard.
+pub fn run_id(spec_hash: &str, index: u64) -> String {
+    let mut h = Sha256::new();
+    h.update(spec_hash.as_bytes());
+    h.update(index.to_le_bytes());
+    hex(&h.finalize()[..8])
+}
+
+/// The content hash of a fully resolved run: the first 64 bits of SHA-256 over every
+/// input that changes the physics (not the trace rate), as 16 hex digits. Two rows with
+/// the same hash are the same simulation.
+pub fn run_hash(input: &RunInput) -> String {
     let mut h = Sha256::new();
     for f in params::FIELDS {
         h.update(f.get(&input.vehicle).to_bits().to_le_bytes());
