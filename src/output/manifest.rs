@@ -97,8 +97,7 @@ impl Manifest {
 
     /// Writes the manifest to `path` atomically (temporary name, then rename).
     pub fn write_path(&self, path: &Path) -> Result<()> {
-        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+        let tmp = super::parquet::temporary(path);
         let text = serde_json::to_string_pretty(self).expect("manifest serialises");
         std::fs::write(&tmp, text + "\n").map_err(|e| Error::io(&tmp, e))?;
         std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))

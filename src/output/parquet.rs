@@ -54,6 +54,28 @@ pub fn trace_properties(metadata: &[(String, String)]) -> WriterProperties {
         .build()
 }
 
+/// `schema` carrying `metadata` as its own (Arrow schema) metadata: pyarrow's
+/// `read_table(...).schema.metadata`, Polars and Arrow readers look there, while
+/// Parquet tools (DuckDB's `parquet_kv_metadata`) read the file's key-value metadata.
+/// Every file carries both.
+pub fn annotated(schema: &SchemaRef, metadata: &[(String, String)]) -> SchemaRef {
+    let mut meta = schema.metadata().clone();
+    meta.extend(metadata.iter().cloned());
+    std::sync::Arc::new(schema.as_ref().clone().with_metadata(meta))
+}
+
+fn props_metadata(props: &WriterProperties) -> Vec<(String, String)> {
+    props
+        .key_value_metadata()
+        .map(|kvs| kvs.iter().map(|kv| (kv.key.clone(), kv.value.clone().unwrap_or_default())).collect())
+        .unwrap_or_default()
+}
+
+/// `batch` under `schema` (the same fields, with the file's metadata).
+fn rebased(batch: &RecordBatch, schema: &SchemaRef) -> std::result::Result<RecordBatch, arrow_schema::ArrowError> {
+    batch.clone().with_schema(schema.clone())
+}
+
 /// A whole Parquet file in memory: output as a pure function of its batches, so it can
 /// be encoded on any thread and written by one.
 pub fn encode(
@@ -61,17 +83,33 @@ pub fn encode(
     batches: &[RecordBatch],
     props: WriterProperties,
 ) -> std::result::Result<Vec<u8>, parquet::errors::ParquetError> {
-    let mut w = ArrowWriter::try_new(Vec::new(), schema, Some(props))?;
+    let schema = annotated(&schema, &props_metadata(&props));
+    let mut w = ArrowWriter::try_new(Vec::new(), schema.clone(), Some(props))?;
     for b in batches {
-        w.write(b)?;
+        w.write(&rebased(b, &schema)?)?;
     }
     w.into_inner()
 }
 
+/// This machine's host name (`localhost` where it cannot be read).
+pub fn host() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .ok()
+        .map(|h| h.trim().to_string())
+        .filter(|h| !h.is_empty())
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .unwrap_or_else(|| "localhost".into())
+}
+
+/// The temporary name under which `path` is written by this process.
+pub fn temporary(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp-{}-{}", host(), std::process::id()))
+}
+
 /// Writes `bytes` to `path` under a temporary name, then renames it into place.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    let tmp = temporary(path);
     std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }
@@ -80,24 +118,26 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 pub struct AtomicParquet {
     path: PathBuf,
     tmp: PathBuf,
+    schema: SchemaRef,
     writer: Option<ArrowWriter<File>>,
 }
 
 impl AtomicParquet {
     /// Starts writing `path` (via a temporary sibling) with `schema` and `metadata`.
     pub fn create(path: &Path, schema: SchemaRef, metadata: &[(String, String)]) -> Result<Self> {
-        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+        let tmp = temporary(path);
+        let schema = annotated(&schema, metadata);
         let file = File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
-        let writer = ArrowWriter::try_new(file, schema, Some(properties(metadata)))
+        let writer = ArrowWriter::try_new(file, schema.clone(), Some(properties(metadata)))
             .map_err(|e| Error::parquet(path, e))?;
-        Ok(Self { path: path.to_path_buf(), tmp, writer: Some(writer) })
+        Ok(Self { path: path.to_path_buf(), tmp, schema, writer: Some(writer) })
     }
 
     /// Appends a batch.
     pub fn write(&mut self, batch: &RecordBatch) -> Result<()> {
+        let batch = rebased(batch, &self.schema).map_err(|e| Error::Arrow { path: self.path.clone(), cause: e })?;
         let w = self.writer.as_mut().expect("writer open until finish");
-        w.write(batch).map_err(|e| Error::parquet(&self.path, e))
+        w.write(&batch).map_err(|e| Error::parquet(&self.path, e))
     }
 
     /// Closes the file and moves it into place.
@@ -146,6 +186,6 @@ pub fn read_file(path: &Path) -> Result<(SchemaRef, Vec<RecordBatch>, HashMap<St
     let reader = builder.build().map_err(|e| Error::parquet(path, e))?;
     let batches = reader
         .collect::<std::result::Result<Vec<_>, _>>()
-        .map_err(|e| Error::Arrow { path: path.to_path_buf(), source: e })?;
+        .map_err(|e| Error::Arrow { path: path.to_path_buf(), cause: e })?;
     Ok((schema, batches, kv))
 }
