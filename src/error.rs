@@ -10,28 +10,31 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// Reading or writing a file failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {cause}", path.display())]
     Io {
         /// The file or directory.
         path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
+        /// The cause (in the message, not a separate `source()`, so that a report of the
+        /// error chain says it once).
+        cause: std::io::Error,
     },
     /// Parquet encoding or decoding failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {cause}", path.display())]
     Parquet {
         /// The file.
         path: PathBuf,
-        /// The cause.
-        source: parquet::errors::ParquetError,
+        /// The cause (in the message, not a separate `source()`, so that a report of the
+        /// error chain says it once).
+        cause: parquet::errors::ParquetError,
     },
     /// Building an Arrow record batch failed (a bug if it happens).
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {cause}", path.display())]
     Arrow {
         /// The file being written.
         path: PathBuf,
-        /// The cause.
-        source: arrow_schema::ArrowError,
+        /// The cause (in the message, not a separate `source()`, so that a report of the
+        /// error chain says it once).
+        cause: arrow_schema::ArrowError,
     },
     /// A steering table CSV is unusable.
     #[error("{}: {message}", path.display())]
@@ -107,11 +110,11 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 impl Error {
     /// An I/O error on `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io { path: path.into(), source }
+        Error::Io { path: path.into(), cause: source }
     }
 
     /// A Parquet error on `path`.
     pub fn parquet(path: impl Into<PathBuf>, source: parquet::errors::ParquetError) -> Self {
-        Error::Parquet { path: path.into(), source }
+        Error::Parquet { path: path.into(), cause: source }
     }
 }

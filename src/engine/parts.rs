@@ -49,10 +49,10 @@ pub fn encode_ipc(batch: &RecordBatch) -> std::result::Result<Vec<u8>, arrow_sch
 pub fn read_part(path: &Path) -> Result<Vec<RecordBatch>> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let reader = arrow_ipc::reader::FileReader::try_new(std::io::BufReader::new(file), None)
-        .map_err(|e| Error::Arrow { path: path.to_path_buf(), source: e })?;
+        .map_err(|e| Error::Arrow { path: path.to_path_buf(), cause: e })?;
     reader
         .collect::<std::result::Result<Vec<_>, _>>()
-        .map_err(|e| Error::Arrow { path: path.to_path_buf(), source: e })
+        .map_err(|e| Error::Arrow { path: path.to_path_buf(), cause: e })
 }
 
 /// The part files present, by chunk (a chunk with two files means two shard layouts were

@@ -33,7 +33,7 @@ pub fn batch(traces: &[(&str, &Trace)], with_run_id: bool, path: &Path) -> Resul
         columns.push(Arc::new(Float64Array::from(values)));
     }
     RecordBatch::try_new(schema(with_run_id), columns)
-        .map_err(|e| Error::Arrow { path: path.to_path_buf(), source: e })
+        .map_err(|e| Error::Arrow { path: path.to_path_buf(), cause: e })
 }
 
 /// Writes one run's trace to `path` (no `run_id` column) with `metadata`.

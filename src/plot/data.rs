@@ -254,7 +254,7 @@ pub fn read(path: &Path, only: Option<&[&str]>) -> Result<Frame> {
     let mut columns: Vec<(String, Col)> = Vec::new();
     let mut rows = 0;
     for batch in reader {
-        let batch = batch.map_err(|e| Error::Arrow { path: path.to_path_buf(), source: e })?;
+        let batch = batch.map_err(|e| Error::Arrow { path: path.to_path_buf(), cause: e })?;
         rows += batch.num_rows();
         let schema = batch.schema();
         for (i, field) in schema.fields().iter().enumerate() {
