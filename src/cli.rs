@@ -7,6 +7,15 @@ use rollsweep::scenario::{ManoeuvreKind, ManoeuvreSpec, ReversalKind, RunRequest
 use rollsweep::sim::{SimConfig, DEFAULT_DT_S, DEFAULT_H_MAX_S, DEFAULT_RTOL, DEFAULT_TRACE_RATE_HZ};
 use std::path::PathBuf;
 
+/// `--threads N`: a count of at least 1.
+fn parse_threads(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(0) => Err("0 threads cannot run anything: give 1 or more (leave --threads out for every core)".into()),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!("`{s}` is not a whole number of threads (1 or more)")),
+    }
+}
+
 /// rollsweep: where does a car roll over? Batch simulation of the 10-DOF vehicle of
 /// Nguyen & Nguyen (2023) with the 1987 Magic Formula tyre.
 #[derive(Debug, Parser)]
@@ -125,8 +134,8 @@ pub struct FiguresArgs {
     #[arg(long, default_value = "results")]
     pub results: PathBuf,
     /// Threads for the sweeps [default: all cores].
-    #[arg(long, default_value_t = 0, hide_default_value = true)]
-    pub threads: usize,
+    #[arg(long, value_name = "N", value_parser = parse_threads)]
+    pub threads: Option<usize>,
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
@@ -350,11 +359,14 @@ pub struct SweepArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Worker threads [default: all cores].
-    #[arg(long, default_value_t = 0, hide_default_value = true)]
-    pub threads: usize,
+    #[arg(long, value_name = "N", value_parser = parse_threads)]
+    pub threads: Option<usize>,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Print the final line as one JSON object (the report's fields).
+    #[arg(long)]
+    pub json: bool,
     /// Replace another sweep's results in the directory (or restart this one).
     #[arg(long)]
     pub overwrite: bool,
@@ -385,8 +397,8 @@ pub struct MergeArgs {
 #[derive(Debug, Args)]
 pub struct BenchArgs {
     /// Threads of the parallel pass [default: all cores].
-    #[arg(long, default_value_t = 0, hide_default_value = true)]
-    pub threads: usize,
+    #[arg(long, value_name = "N", value_parser = parse_threads)]
+    pub threads: Option<usize>,
     /// Write 100 Hz traces of every run too.
     #[arg(long)]
     pub traces: bool,
@@ -407,8 +419,8 @@ pub struct PlanArgs {
     #[arg(long, default_value_t = rollsweep::sweep::plan::DEFAULT_MAX_RUNS)]
     pub max_runs: u64,
     /// Threads to assume for the time estimate [default: all cores].
-    #[arg(long, default_value_t = 0, hide_default_value = true)]
-    pub threads: usize,
+    #[arg(long, value_name = "N", value_parser = parse_threads)]
+    pub threads: Option<usize>,
 }
 
 /// `rollsweep threshold`.

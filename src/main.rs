@@ -82,11 +82,18 @@ fn sim(args: SimArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn threads(n: usize) -> usize {
-    if n == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        n
+/// The worker count for `--threads`: every core by default; more threads than cores
+/// run no faster (each run is one thread's work), so a larger count is capped, with a
+/// warning.
+fn threads(n: Option<usize>) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    match n {
+        None => cores,
+        Some(n) if n > cores => {
+            eprintln!("warning: --threads {n} is more than the {cores} cores here: using {cores}");
+            cores
+        }
+        Some(n) => n,
     }
 }
 
@@ -102,15 +109,17 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
         None => rollsweep::shard::Shard::from_env(|k| std::env::var(k).ok(), args.shards)
             .map_err(anyhow::Error::msg)?,
     };
+    let stop = interrupts::install(args.out.clone());
     let mut any_failed = false;
     for file in &args.files {
         let opts = rollsweep::engine::Options {
             out_dir: args.out.clone().unwrap_or_default(),
-            threads: args.threads,
+            threads: threads(args.threads),
             overwrite: args.overwrite,
             chunk_size: args.chunk_size,
             max_chunks: None,
             shard,
+            stop: Some(stop.clone()),
         };
         let (name, unit, report) = rollsweep::jobs::run_file(
             file,
@@ -118,12 +127,74 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
             std::path::Path::new("results"),
             opts,
             !args.quiet,
-        )
-        .with_context(|| format!("sweep {}", file.display()))?;
-        println!("{}", rollsweep::report::sweep_line(&name, unit, &report));
+        )?;
+        for note in &report.notes {
+            eprintln!("note: {note}");
+        }
+        if report.interrupted {
+            let resume = resume_command(&args, file, &report);
+            eprintln!("{}", rollsweep::report::interrupted_line(&name, unit, &report, &resume));
+            return Ok(ExitCode::from(130));
+        }
+        if args.json {
+            println!("{}", serde_json::to_string(&rollsweep::report::sweep_json(&name, unit, &report))?);
+        } else {
+            println!("{}", rollsweep::report::sweep_line(&name, unit, &report));
+        }
         any_failed |= report.failed > 0;
     }
     Ok(if any_failed { ExitCode::from(3) } else { ExitCode::SUCCESS })
+}
+
+/// The command that resumes an interrupted sweep of `file`.
+fn resume_command(args: &SweepArgs, file: &std::path::Path, report: &rollsweep::engine::Report) -> String {
+    let mut cmd = format!("rollsweep sweep {} --out {}", file.display(), report.out_dir.display());
+    if let Some(s) = report.shard {
+        cmd.push_str(&format!(" --shard {s}"));
+    }
+    if args.max_runs != rollsweep::sweep::plan::DEFAULT_MAX_RUNS {
+        cmd.push_str(&format!(" --max-runs {}", args.max_runs));
+    }
+    cmd
+}
+
+/// Ctrl-C and SIGTERM during a sweep: the first asks the engine to stop after the chunks
+/// under way (they are written, so nothing computed is lost); a second exits at once,
+/// removing this process's temporary files first.
+mod interrupts {
+    use std::path::PathBuf;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+
+    /// Installs the handler; returns the flag it sets.
+    pub fn install(out: Option<PathBuf>) -> Arc<AtomicBool> {
+        let stop = Arc::new(AtomicBool::new(false));
+        let flag = stop.clone();
+        let installed = ctrlc::set_handler(move || {
+            if flag.swap(true, Ordering::SeqCst) {
+                for dir in candidate_dirs(&out) {
+                    rollsweep::engine::lock::remove_own_temporaries(&dir);
+                }
+                eprintln!("\nstopped at once: run the same command again to resume");
+                std::process::exit(130);
+            }
+            eprintln!("\ninterrupt: finishing the chunks under way (interrupt again to stop at once)");
+        });
+        if let Err(e) = installed {
+            eprintln!("warning: cannot catch interrupts ({e}); an interrupted sweep still resumes");
+        }
+        stop
+    }
+
+    /// The directories this process may be writing into.
+    fn candidate_dirs(out: &Option<PathBuf>) -> Vec<PathBuf> {
+        match out {
+            Some(d) => vec![d.clone()],
+            None => std::fs::read_dir("results")
+                .map(|r| r.flatten().map(|e| e.path()).filter(|p| p.is_dir()).collect())
+                .unwrap_or_default(),
+        }
+    }
 }
 
 fn plan(args: PlanArgs) -> Result<ExitCode> {
@@ -211,7 +282,7 @@ fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
 }
 
 fn bench(args: BenchArgs) -> Result<ExitCode> {
-    let report = rollsweep::bench::run(args.threads, args.traces, args.repeat)?;
+    let report = rollsweep::bench::run(threads(args.threads), args.traces, args.repeat)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -316,7 +387,7 @@ fn figures(args: FiguresArgs) -> Result<ExitCode> {
         sweeps_dir: args.sweeps,
         results_dir: args.results,
         out_dir: args.out_dir,
-        threads: args.threads,
+        threads: threads(args.threads),
         show_progress: !args.quiet,
     };
     for line in rollsweep::figures::regenerate(&opts)? {

@@ -141,6 +141,37 @@ pub fn sweep_line(name: &str, unit: &str, r: &crate::engine::Report) -> String {
     )
 }
 
+/// What an interrupted sweep kept, and the command that resumes it.
+pub fn interrupted_line(name: &str, unit: &str, r: &crate::engine::Report, resume: &str) -> String {
+    let kept = r.resumed + r.computed;
+    format!(
+        "{name}: interrupted; {kept} of {} {unit} are kept in {} ({} computed now), nothing computed is lost\nresume with: {resume}",
+        r.total,
+        r.out_dir.display(),
+        r.computed
+    )
+}
+
+/// `sweep --json`: the final line's facts as one object.
+pub fn sweep_json(name: &str, unit: &str, r: &crate::engine::Report) -> serde_json::Value {
+    serde_json::json!({
+        "name": name,
+        "unit": unit,
+        "out_dir": r.out_dir.display().to_string(),
+        "total": r.total,
+        "computed": r.computed,
+        "resumed": r.resumed,
+        "failed": r.failed,
+        "rollovers": r.rollovers,
+        "found": r.found,
+        "complete": r.complete,
+        "shard": r.shard.map(|s| s.to_string()),
+        "threads": r.threads,
+        "wall_s": r.wall_s,
+        "notes": r.notes,
+    })
+}
+
 /// The estimate printed by `rollsweep plan`.
 pub fn estimate_line(e: &crate::sweep::estimate::Estimate, threads: usize) -> String {
     let sims = if e.sims_per_item > 1.0 {

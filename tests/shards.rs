@@ -172,6 +172,7 @@ fn a_killed_shard_resumes_its_own_chunks() {
         chunk_size: Some(8),
         max_chunks,
         shard: Some(Shard::new(1, 2).unwrap()),
+        stop: None,
     };
     let job = rollsweep::jobs::runs::RunJob::new(&plan, "runs.toml", &text);
     let first = engine::run(&job, &opts(Some(2)), &Quiet).unwrap();

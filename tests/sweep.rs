@@ -50,6 +50,7 @@ fn run_lib(spec: &Path, out: &Path, threads: usize, max_chunks: Option<u64>) -> 
         chunk_size: Some(3),
         max_chunks,
         shard: None,
+        stop: None,
     };
     engine::run(&job, &opts, &Quiet).unwrap()
 }

@@ -59,6 +59,9 @@ pub fn merge(dir: &Path) -> Result<MergeReport> {
     if !dir.is_dir() {
         return Err(fail(dir, "is not a directory".into()));
     }
+    // No shard may still be writing: merging takes the directory alone.
+    let _lock = super::lock::DirLock::exclusive(dir)?;
+    super::lock::remove_stale_temporaries(dir, true);
     let main = Manifest::read(dir)?;
     let shards = shard_manifests(dir)?;
     let Some((_, base)) = shards.first() else {

@@ -7,6 +7,7 @@
 //! 2 ms of fixed overhead to write, an IPC file almost none, and parts are read once. Results do not depend on the thread count: every item is a pure
 //! function of its index, and the final file is written in index order.
 
+pub mod lock;
 pub mod merge;
 pub mod parts;
 
@@ -106,6 +107,9 @@ pub struct Options {
     pub max_chunks: Option<u64>,
     /// Compute only this shard's chunks, leaving parts for `rollsweep merge`.
     pub shard: Option<Shard>,
+    /// Set (by a signal handler, say) to stop: the chunks under way are finished and
+    /// written, no new one is started, and the session ends resumable.
+    pub stop: Option<std::sync::Arc<AtomicBool>>,
 }
 
 impl Options {
@@ -119,6 +123,7 @@ impl Options {
             chunk_size: None,
             max_chunks: None,
             shard: None,
+            stop: None,
         }
     }
 }
@@ -152,6 +157,10 @@ pub struct Report {
     pub threads: usize,
     /// The shard this session ran, if any (its counts are of this session's chunks).
     pub shard: Option<Shard>,
+    /// Whether the session was stopped through [`Options::stop`] before it finished.
+    pub interrupted: bool,
+    /// Things the user should know (a lock taken over, temporary files removed).
+    pub notes: Vec<String>,
 }
 
 /// Items per part file when not given: about 256 parts, of 16 to 2 048 items each (16
@@ -269,6 +278,7 @@ fn prepare(
             let foreign = std::fs::read_dir(dir)
                 .map_err(|e| Error::io(dir, e))?
                 .filter_map(|e| e.ok())
+                .filter(|e| !e.file_name().to_string_lossy().starts_with(lock::LOCK_FILE))
                 .any(|e| shard.is_none() || !ours.iter().any(|o| e.file_name() == *o));
             if foreign && !overwrite {
                 return refused(dir,
@@ -384,7 +394,7 @@ fn encode_chunk<J: Job>(
     };
     let path = dir.join(PARTS_DIR).join(part_name(job.table_name(), chunk, None));
     let rows: Vec<J::Row> = items.into_iter().map(|c| c.row).collect();
-    let arrow = |e| Error::Arrow { path: path.clone(), source: e };
+    let arrow = |e| Error::Arrow { path: path.clone(), cause: e };
     let batch = def.batch(&rows).map_err(arrow)?;
     let part = encode_ipc(&batch).map_err(arrow)?;
     Ok(Encoded { chunk, items: n, batch, part, trace, encode_s: started.elapsed().as_secs_f64() })
@@ -398,6 +408,26 @@ fn write_chunk(table: &str, dir: &Path, shard: Option<Shard>, e: &Encoded) -> Re
     crate::output::parquet::write_atomic(&dir.join(PARTS_DIR).join(part_name(table, e.chunk, shard)), &e.part)
 }
 
+/// Creates `dir` if need be and takes the session's lock on it (refusing if another
+/// writer holds it), then removes the temporary files that killed sessions left.
+fn lock_directory(dir: &Path, shard: Option<Shard>) -> Result<(lock::DirLock, Vec<String>)> {
+    if dir.exists() && !dir.is_dir() {
+        return refused(dir, "is a file, not a directory: --out names the results directory".into());
+    }
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let held = lock::DirLock::acquire(dir, shard)?;
+    let mut notes = held.notes.clone();
+    let removed = lock::remove_stale_temporaries(dir, held.alone);
+    if removed > 0 {
+        notes.push(format!(
+            "{}: removed {removed} temporary file{} left by an interrupted session",
+            dir.display(),
+            if removed == 1 { "" } else { "s" }
+        ));
+    }
+    Ok((held, notes))
+}
+
 /// Runs `job` into `opts.out_dir`, resuming what a previous invocation left. With
 /// `opts.shard`, computes only that shard's chunks and leaves them as parts for
 /// [`merge`]; without, finishes the whole sweep, including chunks shards left.
@@ -407,6 +437,7 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
     let table = job.table_name();
     let id = job.identity();
     let shard = opts.shard;
+    let (_lock, notes) = lock_directory(dir, shard)?;
     let previous = prepare(dir, id, table, opts.overwrite, shard)?;
     let total = job.total();
     let chunk_size = match (&previous, opts.chunk_size) {
@@ -493,6 +524,8 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
             complete: true,
             threads,
             shard: Some(s),
+            interrupted: false,
+            notes,
         });
     }
     if already_complete && dir.join(PARTS_DIR).exists() {
@@ -582,7 +615,8 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
             let tx = tx.clone();
             loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
-                if i >= todo.len() || cancel.load(Ordering::Relaxed) {
+                let stopped = opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed));
+                if i >= todo.len() || cancel.load(Ordering::Relaxed) || stopped {
                     break;
                 }
                 let c = todo[i];
@@ -601,6 +635,7 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
     });
     progress.end();
     let streamed = write_result?;
+    let interrupted = opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed));
 
     let now_done =
         if already_complete { BTreeMap::new() } else { part_files(&dir.join(PARTS_DIR), table, n_chunks)? };
@@ -638,6 +673,8 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
             complete: shard_complete,
             threads,
             shard,
+            interrupted: interrupted && !shard_complete,
+            notes,
         });
     }
     let complete = already_complete || now_done.len() as u64 == n_chunks;
@@ -693,5 +730,7 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
         complete,
         threads,
         shard: None,
+        interrupted: interrupted && !complete,
+        notes,
     })
 }
