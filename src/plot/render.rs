@@ -163,10 +163,14 @@ pub fn render<C: Chart>(chart: &C, path: &Path, size: (u32, u32)) -> Result<()> 
     let failed = |m: String| Error::Plot(format!("{}: {m}", path.display()));
     match format {
         Format::Png => {
-            let root = BitMapBackend::new(path, size).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| failed(err(e)))?;
-            chart.draw(&root).map_err(failed)?;
-            root.present().map_err(|e| failed(err(e)))?;
+            let mut rgb = vec![0u8; 3 * size.0 as usize * size.1 as usize];
+            {
+                let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+                root.fill(&WHITE).map_err(|e| failed(err(e)))?;
+                chart.draw(&root).map_err(failed)?;
+                root.present().map_err(|e| failed(err(e)))?;
+            }
+            write_png(path, size, &rgb).map_err(failed)?;
         }
         Format::Svg => {
             let root = SVGBackend::new(path, size).into_drawing_area();
@@ -176,6 +180,20 @@ pub fn render<C: Chart>(chart: &C, path: &Path, size: (u32, u32)) -> Result<()> 
         }
     }
     Ok(())
+}
+
+/// Encodes an RGB buffer as PNG with the `png` crate (plotters' own encoder would bring
+/// the whole `image` crate, with JPEG and BMP codecs, into the build for this alone).
+fn write_png(path: &Path, size: (u32, u32), rgb: &[u8]) -> std::result::Result<(), String> {
+    let mut bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut bytes, size.0, size.1);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut w = enc.write_header().map_err(|e| e.to_string())?;
+        w.write_image_data(rgb).map_err(|e| e.to_string())?;
+    }
+    crate::output::parquet::write_atomic(path, &bytes).map_err(|e| e.to_string())
 }
 
 /// A padded range around the values (never empty).
