@@ -197,6 +197,7 @@ pub struct RolloverTestArgs {
 
 /// Steering input kinds selectable with `--manoeuvre`.
 #[derive(Debug, Clone, Copy, ValueEnum)]
+#[value(rename_all = "snake_case")]
 pub enum ManoeuvreArg {
     /// Ramp (J-turn): --start-s, --duration-s, --amplitude-deg.
     Ramp,
@@ -205,12 +206,16 @@ pub enum ManoeuvreArg {
     /// Time/angle samples from a CSV file (--table), columns t_s, delta_deg.
     Table,
     /// NHTSA slowly increasing steer: --handwheel-rate-deg-s (13.5) to a cap (270° handwheel).
+    #[value(alias = "slowly-increasing-steer")]
     SlowlyIncreasingSteer,
     /// ISO 7401 step steer: --handwheel-rate-deg-s (500) to the amplitude, held.
+    #[value(alias = "step-steer")]
     StepSteer,
     /// FMVSS 126 sine with dwell: --frequency-hz (0.7), --dwell-s (0.5); A = 6.5 δ_0.3g (≤ 270°).
+    #[value(alias = "sine-with-dwell")]
     SineWithDwell,
     /// Open-loop double lane change: --frequency-hz (0.5), --pause-s (1).
+    #[value(alias = "double-lane-change")]
     DoubleLaneChange,
     /// NHTSA fishhook: 720°/s, --reversal roll-rate|fixed, --dwell-s, --hold-s; A = 6.5 δ_0.3g.
     Fishhook,
@@ -218,10 +223,12 @@ pub enum ManoeuvreArg {
 
 /// Fishhook reversal choices.
 #[derive(Debug, Clone, Copy, ValueEnum)]
+#[value(rename_all = "snake_case")]
 pub enum ReversalArg {
     /// After a fixed dwell (--dwell-s, default 0.25 s).
     Fixed,
     /// When the roll rate falls to --roll-rate-trigger-deg-s (default 1.5°/s).
+    #[value(alias = "roll-rate")]
     RollRate,
 }
 
@@ -454,12 +461,15 @@ pub struct ThresholdArgs {
 
 /// Threshold criteria.
 #[derive(Debug, Clone, Copy, ValueEnum)]
+#[value(rename_all = "snake_case")]
 pub enum CriterionArg {
     /// Both wheels of one side unloaded (|RI| = 1).
     Rollover,
     /// Some wheel unloaded.
+    #[value(alias = "wheel-lift")]
     WheelLift,
     /// Peak |RI| at least --ri-at-least.
+    #[value(alias = "ri-at-least")]
     RiAtLeast,
 }
 

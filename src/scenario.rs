@@ -59,12 +59,16 @@ pub enum ManoeuvreKind {
     /// A table of time/angle samples from a CSV file.
     Table,
     /// NHTSA slowly increasing steer: a 13.5°/s handwheel ramp (to 270°).
+    #[serde(alias = "slowly-increasing-steer")]
     SlowlyIncreasingSteer,
     /// ISO 7401 step steer: a fast ramp to the amplitude, held.
+    #[serde(alias = "step-steer")]
     StepSteer,
     /// FMVSS 126 sine with dwell: 0.7 Hz, 0.5 s dwell at the second peak.
+    #[serde(alias = "sine-with-dwell")]
     SineWithDwell,
     /// Open-loop double lane change: a sine period, a pause, the mirrored period.
+    #[serde(alias = "double-lane-change")]
     DoubleLaneChange,
     /// NHTSA fishhook: 720°/s to +A, a dwell or roll-rate reversal, to −A, held 3 s.
     Fishhook,
@@ -105,6 +109,7 @@ impl ManoeuvreKind {
 
     /// Parses a kind name.
     pub fn parse(s: &str) -> Option<Self> {
+        let s = s.replace('-', "_");
         Self::ALL.into_iter().find(|k| k.name() == s)
     }
 
@@ -181,6 +186,7 @@ pub enum ReversalKind {
     /// After a fixed dwell (`dwell_s`, default 0.25 s).
     Fixed,
     /// When the roll rate falls to `roll_rate_trigger_deg_s` (default 1.5°/s).
+    #[serde(alias = "roll-rate")]
     RollRate,
 }
 
@@ -201,9 +207,9 @@ impl Steering<'_> {
 }
 
 /// A steering input as a user writes it. Angles are road-wheel degrees unless their
-/// name says handwheel.
+/// name says handwheel. Unknown keys are reported by the spec reader
+/// (`sweep::keys`), every one at once.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct ManoeuvreSpec {
     /// The kind.
     pub kind: ManoeuvreKind,
@@ -582,10 +588,10 @@ impl RunRequest {
         for (path, value) in &self.overrides {
             match vehicle.set(path, *value) {
                 Ok(()) => {}
-                Err(SetError::Unknown(p)) => errors.push(FieldError::new(
-                    p,
-                    "is not a vehicle parameter (see `rollsweep params` for the list)",
-                )),
+                Err(SetError::Unknown(p)) => {
+                    let message = crate::model::params::not_a_parameter(&p);
+                    errors.push(FieldError::new(p, message))
+                }
                 Err(SetError::Range(e)) => errors.push(FieldError::range(e.field, e.value, e.allowed)),
             }
         }

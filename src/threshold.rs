@@ -31,7 +31,8 @@ impl Criterion {
 
     /// Builds a criterion from its name (and the RI level for `ri_at_least`).
     pub fn parse(name: &str, ri: Option<f64>) -> Result<Self, String> {
-        match (name, ri) {
+        let name = name.replace('-', "_");
+        match (name.as_str(), ri) {
             ("rollover", None) => Ok(Criterion::Rollover),
             ("wheel_lift", None) => Ok(Criterion::WheelLift),
             ("ri_at_least", Some(x)) if x > 0.0 && x <= 1.0 => Ok(Criterion::RiAtLeast(x)),

@@ -45,7 +45,7 @@ pub fn apply_overrides(
         }
         let key = path.split('.').fold(root.clone(), |k, s| k.key(s));
         let Some(field) = params::field(&path) else {
-            problems.push((key, "is not a vehicle parameter (`rollsweep params` lists them)".to_string()));
+            problems.push((key, params::not_a_parameter(&path)));
             continue;
         };
         let number = match &value {

@@ -171,3 +171,64 @@ fn bench_reports_the_documented_figures() {
     assert!((500.0..10_000.0).contains(&rhs), "{rhs}");
     assert!(v["write_share"].as_f64().unwrap() < 1.0);
 }
+
+/// A spec in a temporary folder.
+fn spec_file(dir: &std::path::Path, text: &str) -> std::path::PathBuf {
+    let p = dir.join("s.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn every_unknown_key_is_reported_in_one_run_with_a_suggestion() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = spec_file(
+        tmp.path(),
+        "name = \"t\"\n[vehicle]\nhieght_m = 0.6\n[manoeuvre]\nkind = \"case2\"\namplitud_deg = 3\n\
+         [sim]\nt_ends = 3\n[[axis]]\nparam = \"speed_kmh\"\nstart = 40\nstopp = 50\nstep = 10\n",
+    );
+    let out = rollsweep(&["plan", p.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    for want in ["`height_m`?", "`amplitude_deg`?", "`t_end_s`?", "`stop`?"] {
+        assert!(err.contains(&format!("did you mean {want}")), "missing {want}: {err}");
+    }
+    // Top to bottom, each with its line.
+    let lines: Vec<usize> = err
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix(&format!("{}:", p.display())))
+        .filter_map(|r| r.split(':').next()?.parse().ok())
+        .collect();
+    assert!(lines.windows(2).all(|w| w[0] <= w[1]) && lines.len() >= 4, "{err}");
+}
+
+#[test]
+fn both_spellings_of_a_multi_word_value_work_everywhere() {
+    let tmp = tempfile::tempdir().unwrap();
+    for kind in ["step_steer", "step-steer"] {
+        let out = rollsweep(&["sim", "--manoeuvre", kind, "--amplitude-deg", "3", "--json"]);
+        assert!(out.status.success(), "{kind}: {}", String::from_utf8_lossy(&out.stderr));
+        let p = spec_file(tmp.path(), &format!("name = \"t\"\n[manoeuvre]\nkind = \"{kind}\"\namplitude_deg = 3\n"));
+        let out = rollsweep(&["plan", p.to_str().unwrap()]);
+        assert!(out.status.success(), "{kind}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    let out = rollsweep(&["sim", "--manoeuvre", "stepsteer"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("step_steer") && err.contains("sine_with_dwell"), "names the allowed values: {err}");
+}
+
+#[test]
+fn threads_zero_is_refused_and_errors_are_said_once() {
+    let out = rollsweep(&["sweep", "sweeps/paper_case1.toml", "--threads", "0"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("0 threads cannot run anything"));
+    let out = rollsweep(&["sweep", "sweeps"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim(), "error: sweeps: is a directory: give a sweep spec file (.toml), such as sweeps/paper_case1.toml");
+    let out = rollsweep(&["sweep", "sweeps/paper_case1.toml", "--out", "Cargo.toml"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim(), "error: Cargo.toml: is a file, not a directory: --out names the results directory");
+    let out = rollsweep(&["plan", "no/such.toml"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.matches("No such file").count(), 1, "{err}");
+}

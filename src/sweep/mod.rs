@@ -4,6 +4,7 @@
 
 pub mod estimate;
 pub mod grid;
+pub mod keys;
 pub mod locate;
 pub mod plan;
 pub mod spec;
@@ -25,27 +26,64 @@ pub struct SpecProblem {
     pub message: String,
 }
 
-/// Reads, parses and validates a spec file into a plan. `max_runs` caps its size.
+/// Reads, parses and validates a spec file into a plan. `max_runs` caps its size. Every
+/// problem is reported at once: unknown keys (each with a suggestion) and every invalid
+/// value.
 pub fn load(path: &Path, max_runs: u64) -> Result<Plan> {
+    if path.is_dir() {
+        return Err(Error::Dataset {
+            path: path.to_path_buf(),
+            message: "is a directory: give a sweep spec file (.toml), such as sweeps/paper_case1.toml".into(),
+        });
+    }
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let (spec, inputs) = parse(path, &text)?;
-    Plan::from_spec(&spec, inputs, max_runs).map_err(|problems| located(path, &text, problems))
+    let (spec, mut problems) = read_spec(path, &text)?;
+    let inputs = read_inputs(path, &spec)?;
+    match Plan::from_spec(&spec, inputs, max_runs) {
+        Ok(plan) if problems.is_empty() => Ok(plan),
+        Ok(_) => Err(located(path, &text, problems)),
+        Err(more) => {
+            problems.extend(more);
+            Err(located(path, &text, problems))
+        }
+    }
+}
+
+/// The spec in `text`, with a problem for each unknown key; an error if it does not parse
+/// (naming the unknown keys found before that point too).
+fn read_spec(path: &Path, text: &str) -> Result<(SpecFile, Vec<Problem>)> {
+    let (spec, unknown) = keys::parse_collecting(text);
+    let problems: Vec<Problem> =
+        unknown.into_iter().map(|p| Problem::new(p.clone(), keys::unknown_message(&p))).collect();
+    match spec {
+        Ok(spec) => Ok((spec, problems)),
+        Err(e) => {
+            let Error::Spec { path, problems: mut located } = located(path, text, problems) else {
+                unreachable!("located gives a spec error")
+            };
+            let line_col = e.span().map(|s| {
+                let lc = line_col(text, s.start);
+                (lc.line, lc.col)
+            });
+            located.push(SpecProblem { key: String::new(), line_col, message: e.message().trim().to_string() });
+            Err(Error::Spec { path, problems: located })
+        }
+    }
 }
 
 /// Parses the text of a spec and reads the files it names (steering table, vehicle
-/// files), relative to the spec's folder.
+/// files), relative to the spec's folder. Unknown keys are errors.
 pub fn parse(path: &Path, text: &str) -> Result<(SpecFile, plan::Inputs)> {
-    let spec: SpecFile = toml::from_str(text).map_err(|e| {
-        let line_col = e.span().map(|s| {
-            let lc = line_col(text, s.start);
-            (lc.line, lc.col)
-        });
-        let message = e.message().trim().to_string();
-        Error::Spec {
-            path: path.to_path_buf(),
-            problems: vec![SpecProblem { key: String::new(), line_col, message }],
-        }
-    })?;
+    let (spec, problems) = read_spec(path, text)?;
+    if !problems.is_empty() {
+        return Err(located(path, text, problems));
+    }
+    let inputs = read_inputs(path, &spec)?;
+    Ok((spec, inputs))
+}
+
+/// Reads the files a spec names (steering table, vehicle files), relative to its folder.
+fn read_inputs(path: &Path, spec: &SpecFile) -> Result<plan::Inputs> {
     let table = match (&spec.manoeuvre.kind, &spec.manoeuvre.table) {
         (crate::scenario::ManoeuvreKind::Table, Some(file)) => {
             Some(crate::input::read_steer_table(&relative_to(path, file))?)
@@ -53,13 +91,13 @@ pub fn parse(path: &Path, text: &str) -> Result<(SpecFile, plan::Inputs)> {
         _ => None,
     };
     let mut vehicle_files = std::collections::BTreeMap::new();
-    for reference in vehicle_references(&spec) {
+    for reference in vehicle_references(spec) {
         if crate::vehicles::is_file(&reference) && !vehicle_files.contains_key(&reference) {
             let params = crate::vehicles::read_file(&relative_to(path, &reference))?;
             vehicle_files.insert(reference, params);
         }
     }
-    Ok((spec, plan::Inputs { table, vehicle_files }))
+    Ok(plan::Inputs { table, vehicle_files })
 }
 
 /// Every vehicle reference of a spec: its base vehicle and the values of vehicle axes.
@@ -115,7 +153,7 @@ pub fn plan_from_flags(spec: &SpecFile, inputs: plan::Inputs) -> Result<Plan> {
 
 fn located(path: &Path, text: &str, problems: Vec<Problem>) -> Error {
     let loc = Locator::new(text);
-    let problems = problems
+    let mut problems: Vec<SpecProblem> = problems
         .into_iter()
         .map(|p| SpecProblem {
             key: p.path.to_string(),
@@ -127,6 +165,8 @@ fn located(path: &Path, text: &str, problems: Vec<Problem>) -> Error {
             message: p.message,
         })
         .collect();
+    // Top to bottom, as the file reads (a stable sort keeps a line's problems in order).
+    problems.sort_by_key(|p| p.line_col);
     Error::Spec { path: path.to_path_buf(), problems }
 }
 

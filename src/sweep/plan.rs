@@ -33,7 +33,8 @@ pub struct Problem {
 }
 
 impl Problem {
-    fn new(path: KeyPath, message: impl Into<String>) -> Self {
+    /// A problem at `path`.
+    pub fn new(path: KeyPath, message: impl Into<String>) -> Self {
         Self { path, message: message.into() }
     }
 }

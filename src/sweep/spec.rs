@@ -1,4 +1,5 @@
-//! The sweep spec as written: a serde mirror of the TOML file with unknown keys rejected.
+//! The sweep spec as written: a serde mirror of the TOML file. Unknown keys are collected
+//! (all of them, with suggestions) by [`super::keys`] rather than refused one at a time.
 //! Nothing here is checked beyond TOML types; [`super::plan`] validates and resolves it.
 
 use crate::scenario::ManoeuvreSpec;
@@ -6,7 +7,6 @@ use serde::{Deserialize, Serialize};
 
 /// A sweep spec file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct SpecFile {
     /// Name of the sweep: the default output directory is `results/<name>/`.
     pub name: String,
@@ -45,7 +45,6 @@ pub struct SpecFile {
 
 /// `[threshold]`: the lowest value of `axis` in `range` where `criterion` is met.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct ThresholdSection {
     /// The searched parameter (any numeric axis parameter).
     pub axis: String,
@@ -65,7 +64,6 @@ pub struct ThresholdSection {
 
 /// `[calibrate]`: the value of `parameter` in `range` that makes `metric` equal `target`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct CalibrateSection {
     /// The calibrated parameter (any numeric axis parameter).
     pub parameter: String,
@@ -82,7 +80,6 @@ pub struct CalibrateSection {
 
 /// `[sim]`: settings of every run.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct SimSection {
     /// Simulated duration (s); default 12.
     #[serde(default)]
@@ -109,7 +106,6 @@ pub struct SimSection {
 
 /// `[trace]`: time histories.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct TraceSection {
     /// Write traces (default false).
     #[serde(default)]
@@ -121,7 +117,6 @@ pub struct TraceSection {
 
 /// `[[grid]]`: one Cartesian product of axes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct GridSpec {
     /// Name of the grid, kept in the `grid` column (default `grid<N>`).
     #[serde(default)]
@@ -133,7 +128,6 @@ pub struct GridSpec {
 
 /// `[[axis]]`: one swept parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct AxisSpec {
     /// The parameter's path: `speed_kmh`, `amplitude_deg`, `manoeuvre`, `kinematics`,
     /// `manoeuvre.<param>`, `dt_s`, `rtol`, `t_end_s`, or any vehicle parameter.
