@@ -7,6 +7,40 @@ use rollsweep::scenario::{ManoeuvreKind, ManoeuvreSpec, ReversalKind, RunRequest
 use rollsweep::sim::{SimConfig, DEFAULT_DT_S, DEFAULT_H_MAX_S, DEFAULT_RTOL, DEFAULT_TRACE_RATE_HZ};
 use std::path::PathBuf;
 
+/// `--height-m`, `--friction-scale` and `--set`: the same on every command that takes a
+/// vehicle.
+#[derive(Debug, Clone, Args)]
+pub struct VehicleTweaks {
+    /// Sprung CG to roll axis, h (m) [default: the vehicle's; 0.55 for paper_sedan].
+    #[arg(long)]
+    pub height_m: Option<f64>,
+    /// Peak-friction scale of the tyre (λμ) [default 1].
+    #[arg(long)]
+    pub friction_scale: Option<f64>,
+    /// Set any vehicle parameter by name (repeatable), e.g. --set spring_front_n_per_m=60000.
+    #[arg(long = "set", value_name = "PARAM=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl VehicleTweaks {
+    /// The changes as (parameter path, value), in the order given.
+    pub fn overrides(&self) -> Result<Vec<(String, f64)>, String> {
+        let mut overrides = Vec::new();
+        if let Some(h) = self.height_m {
+            overrides.push(("height_m".to_string(), h));
+        }
+        if let Some(f) = self.friction_scale {
+            overrides.push(("friction_scale".to_string(), f));
+        }
+        for kv in &self.set {
+            let (k, v) = kv.split_once('=').ok_or_else(|| format!("--set {kv}: expected PARAM=VALUE"))?;
+            let v: f64 = v.trim().parse().map_err(|_| format!("--set {kv}: `{v}` is not a number"))?;
+            overrides.push((k.trim().to_string(), v));
+        }
+        Ok(overrides)
+    }
+}
+
 /// `--threads N`: a count of at least 1.
 fn parse_threads(s: &str) -> Result<usize, String> {
     match s.parse::<usize>() {
@@ -47,7 +81,11 @@ pub enum Command {
     /// Measure throughput on a fixed built-in workload (the paper's cases on a speed × height grid).
     Bench(BenchArgs),
     /// List every vehicle parameter with its unit, default and allowed range.
-    Params,
+    Params {
+        /// Print as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// List the vehicle library with mass, track, h_cg, SSF and steady-state limits.
     Vehicles {
         /// Print as JSON.
@@ -125,8 +163,8 @@ pub struct PlotArgs {
 #[derive(Debug, Args)]
 pub struct FiguresArgs {
     /// Where the images go.
-    #[arg(long, default_value = "results/figures")]
-    pub out_dir: PathBuf,
+    #[arg(long, short, alias = "out-dir", default_value = "results/figures")]
+    pub out: PathBuf,
     /// The shipped sweep specs.
     #[arg(long, default_value = "sweeps")]
     pub sweeps: PathBuf,
@@ -137,14 +175,15 @@ pub struct FiguresArgs {
     #[arg(long, value_name = "N", value_parser = parse_threads)]
     pub threads: Option<usize>,
     /// No progress bars.
-    #[arg(long)]
+    #[arg(long, short)]
     pub quiet: bool,
 }
 
 /// `rollsweep delta03g`.
 #[derive(Debug, Args)]
 pub struct Delta03gArgs {
-    /// Vehicles (library names or vehicle files) [default: the whole library].
+    /// Vehicles: library names, vehicle files, or `all` for the library (repeatable)
+    /// [default: paper_sedan].
     #[arg(long)]
     pub vehicle: Vec<String>,
     /// Speed of the test (km/h).
@@ -156,12 +195,16 @@ pub struct Delta03gArgs {
     /// Print as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Changes to the vehicle(s).
+    #[command(flatten)]
+    pub tweaks: VehicleTweaks,
 }
 
 /// `rollsweep handling`.
 #[derive(Debug, Args)]
 pub struct HandlingArgs {
-    /// Vehicles (library names or vehicle files) [default: the whole library].
+    /// Vehicles: library names, vehicle files, or `all` for the library (repeatable)
+    /// [default: paper_sedan].
     #[arg(long)]
     pub vehicle: Vec<String>,
     /// Forward speeds (km/h), repeated or comma separated: one analysis per vehicle and speed.
@@ -170,16 +213,19 @@ pub struct HandlingArgs {
     /// Print as JSON, with every point of the diagram.
     #[arg(long)]
     pub json: bool,
+    /// Changes to the vehicle(s).
+    #[command(flatten)]
+    pub tweaks: VehicleTweaks,
     /// Also draw the handling diagram (.png or .svg).
-    #[arg(long)]
-    pub chart: Option<PathBuf>,
+    #[arg(long, short, alias = "chart")]
+    pub out: Option<PathBuf>,
 }
 
 /// `rollsweep rollover-test`.
 #[derive(Debug, Args)]
 pub struct RolloverTestArgs {
-    /// The vehicle (library name or vehicle file).
-    #[arg(long)]
+    /// The vehicle: a library name or a vehicle file [default: paper_sedan].
+    #[arg(long, default_value = rollsweep::vehicles::DEFAULT_VEHICLE)]
     pub vehicle: String,
     /// Fishhook amplitude as a multiple of δ_0.3g.
     #[arg(long, default_value_t = rollsweep::scenario::NHTSA_AMPLITUDE_X_DELTA03G)]
@@ -190,9 +236,12 @@ pub struct RolloverTestArgs {
     /// Print as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Changes to the vehicle(s).
+    #[command(flatten)]
+    pub tweaks: VehicleTweaks,
     /// Also draw the report as a chart (.png or .svg).
-    #[arg(long)]
-    pub chart: Option<PathBuf>,
+    #[arg(long, short, alias = "chart")]
+    pub out: Option<PathBuf>,
 }
 
 /// Steering input kinds selectable with `--manoeuvre`.
@@ -307,18 +356,12 @@ pub struct RunArgs {
     /// Forward speed (km/h).
     #[arg(long, default_value_t = 60.0)]
     pub speed_kmh: f64,
-    /// Sprung CG to roll axis, h (m) [default 0.55].
-    #[arg(long)]
-    pub height_m: Option<f64>,
     /// Lateral kinematics.
     #[arg(long, value_enum, default_value = "body")]
     pub kinematics: KinematicsArg,
-    /// Peak-friction scale of the tyre (λμ) [default 1].
-    #[arg(long)]
-    pub friction_scale: Option<f64>,
-    /// Set any vehicle parameter by name (repeatable), e.g. --set spring_front_n_per_m=60000.
-    #[arg(long = "set", value_name = "PARAM=VALUE")]
-    pub set: Vec<String>,
+    /// Changes to the vehicle.
+    #[command(flatten)]
+    pub tweaks: VehicleTweaks,
     /// Integration method [default: dopri5; rk4 if --dt-s is given].
     #[arg(long, value_enum)]
     pub integrator: Option<IntegratorArg>,
@@ -398,6 +441,9 @@ pub struct SweepArgs {
 pub struct MergeArgs {
     /// The results directory the shards wrote into.
     pub dir: PathBuf,
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `rollsweep bench`.
@@ -428,6 +474,9 @@ pub struct PlanArgs {
     /// Threads to assume for the time estimate [default: all cores].
     #[arg(long, value_name = "N", value_parser = parse_threads)]
     pub threads: Option<usize>,
+    /// Print the plan and the estimate as one JSON object.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `rollsweep threshold`.
@@ -535,18 +584,7 @@ impl RunArgs {
             pause_s: self.pause_s,
             table: self.table.as_ref().map(|p| p.display().to_string()),
         };
-        let mut overrides = Vec::new();
-        if let Some(h) = self.height_m {
-            overrides.push(("height_m".to_string(), h));
-        }
-        if let Some(f) = self.friction_scale {
-            overrides.push(("friction_scale".to_string(), f));
-        }
-        for kv in &self.set {
-            let (k, v) = kv.split_once('=').ok_or_else(|| format!("--set {kv}: expected PARAM=VALUE"))?;
-            let v: f64 = v.trim().parse().map_err(|_| format!("--set {kv}: `{v}` is not a number"))?;
-            overrides.push((k.trim().to_string(), v));
-        }
+        let overrides = self.tweaks.overrides()?;
         let integrator = self.integrator.unwrap_or(if self.dt_s.is_some() {
             IntegratorArg::Rk4
         } else {

@@ -51,8 +51,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::RolloverTest(args) => rollover_test(args),
         Command::Plot(args) => plot(args),
         Command::Figures(args) => figures(args),
-        Command::Params => {
-            print!("{}", rollsweep::model::params::parameter_table());
+        Command::Params { json } => {
+            if json {
+                println!("{}", serde_json::to_string_pretty(&rollsweep::report::params_json())?);
+            } else {
+                print!("{}", rollsweep::model::params::parameter_table());
+            }
             Ok(ExitCode::SUCCESS)
         }
     }
@@ -199,13 +203,17 @@ mod interrupts {
 
 fn plan(args: PlanArgs) -> Result<ExitCode> {
     let plan = rollsweep::sweep::load(&args.file, args.max_runs)?;
-    print!("{}", rollsweep::sweep::describe(&plan));
     let threads = threads(args.threads);
     let est = rollsweep::sweep::estimate::estimate(
         &plan,
         threads,
         rollsweep::sweep::estimate::measure_ns_per_rhs(),
     );
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&rollsweep::report::plan_json(&plan, &est, threads))?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    print!("{}", rollsweep::sweep::describe(&plan));
     println!("{}", rollsweep::report::estimate_line(&est, threads));
     Ok(ExitCode::SUCCESS)
 }
@@ -291,9 +299,17 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The vehicles of `--vehicle` (the one rule: none → paper_sedan, `all` → the library)
+/// with `--height-m`, `--friction-scale` and `--set` applied.
+fn vehicles(references: &[String], tweaks: &cli::VehicleTweaks) -> Result<Vec<rollsweep::vehicles::NamedVehicle>> {
+    let mut v = rollsweep::vehicles::resolve_all(references, std::path::Path::new("."))?;
+    rollsweep::vehicles::set_on_all(&mut v, &tweaks.overrides().map_err(anyhow::Error::msg)?)?;
+    Ok(v)
+}
+
 fn delta03g(args: Delta03gArgs) -> Result<ExitCode> {
     let mut rows = Vec::new();
-    for v in rollsweep::vehicles::resolve_all(&args.vehicle, std::path::Path::new("."))? {
+    for v in vehicles(&args.vehicle, &args.tweaks)? {
         let d = rollsweep::nhtsa::delta_03g_at(&v.params, args.speed_kmh, args.rate_deg_s)
             .map_err(|e| anyhow::anyhow!("δ_0.3g of {}: {e}", v.name))?;
         let steady = rollsweep::nhtsa::steady_delta_03g_deg(&v.params, args.speed_kmh);
@@ -309,7 +325,7 @@ fn delta03g(args: Delta03gArgs) -> Result<ExitCode> {
 
 fn handling(args: HandlingArgs) -> Result<ExitCode> {
     let mut rows = Vec::new();
-    for v in rollsweep::vehicles::resolve_all(&args.vehicle, std::path::Path::new("."))? {
+    for v in vehicles(&args.vehicle, &args.tweaks)? {
         for &speed_kmh in &args.speed_kmh {
             rows.push(
                 rollsweep::handling::handling(&v, speed_kmh)
@@ -322,7 +338,7 @@ fn handling(args: HandlingArgs) -> Result<ExitCode> {
     } else {
         print!("{}", rollsweep::handling::table(&rows));
     }
-    if let Some(path) = &args.chart {
+    if let Some(path) = &args.out {
         rollsweep::plot::render::render(&rollsweep::plot::handling::Diagram(rows), path, (1200, 1000))?;
         eprintln!("chart: {}", path.display());
     }
@@ -330,7 +346,7 @@ fn handling(args: HandlingArgs) -> Result<ExitCode> {
 }
 
 fn rollover_test(args: RolloverTestArgs) -> Result<ExitCode> {
-    let v = rollsweep::vehicles::resolve(&args.vehicle, std::path::Path::new("."))?;
+    let v = vehicles(std::slice::from_ref(&args.vehicle), &args.tweaks)?.remove(0);
     let opts = rollsweep::rollover_test::Options {
         amplitude_x_delta03g: args.amplitude_x_delta03g,
         t_end_s: args.t_end_s,
@@ -341,7 +357,7 @@ fn rollover_test(args: RolloverTestArgs) -> Result<ExitCode> {
     } else {
         print!("{}", rollsweep::rollover_test::table(&report));
     }
-    if let Some(path) = &args.chart {
+    if let Some(path) = &args.out {
         rollsweep::plot::render::render(&report, path, (1200, 800))?;
         eprintln!("chart: {}", path.display());
     }
@@ -386,7 +402,7 @@ fn figures(args: FiguresArgs) -> Result<ExitCode> {
     let opts = rollsweep::figures::Options {
         sweeps_dir: args.sweeps,
         results_dir: args.results,
-        out_dir: args.out_dir,
+        out_dir: args.out,
         threads: threads(args.threads),
         show_progress: !args.quiet,
     };
@@ -398,7 +414,9 @@ fn figures(args: FiguresArgs) -> Result<ExitCode> {
 
 fn merge(args: MergeArgs) -> Result<ExitCode> {
     let r = rollsweep::engine::merge(&args.dir)?;
-    if r.already_merged {
+    if args.json {
+        println!("{}", serde_json::to_string(&rollsweep::report::merge_json(&r))?);
+    } else if r.already_merged {
         println!("{}: merged already ({} items in {}.parquet)", r.dir.display(), r.total, r.table);
     } else {
         println!(

@@ -152,6 +152,71 @@ pub fn interrupted_line(name: &str, unit: &str, r: &crate::engine::Report, resum
     )
 }
 
+/// `params --json`: every vehicle parameter with its unit, default, allowed range and
+/// meaning.
+pub fn params_json() -> serde_json::Value {
+    use crate::model::params::{VehicleParams, FIELDS};
+    let d = VehicleParams::default();
+    FIELDS
+        .iter()
+        .map(|f| {
+            serde_json::json!({
+                "parameter": f.name,
+                "unit": f.unit,
+                "default": f.get(&d),
+                "allowed": f.allowed.to_string(),
+                "meaning": f.doc,
+            })
+        })
+        .collect()
+}
+
+/// `plan --json`: the plan's grids, their axes and sizes, and the estimate.
+pub fn plan_json(plan: &crate::sweep::plan::Plan, e: &crate::sweep::estimate::Estimate, threads: usize) -> serde_json::Value {
+    let grids: Vec<_> = plan
+        .grids
+        .iter()
+        .map(|g| {
+            let axes: Vec<_> = g
+                .dims
+                .iter()
+                .flat_map(|d| d.axes.iter())
+                .map(|a| serde_json::json!({ "param": a.param.path(), "values": a.values.len() }))
+                .collect();
+            serde_json::json!({ "name": g.name, "runs": g.len(), "axes": axes })
+        })
+        .collect();
+    serde_json::json!({
+        "name": plan.name,
+        "unit": item_unit(&plan.study),
+        "total": plan.total,
+        "spec_hash": plan.spec_hash,
+        "grids": grids,
+        "estimate": {
+            "threads": threads,
+            "simulations_per_item": e.sims_per_item,
+            "rhs_per_run": e.rhs_per_run,
+            "wall_s": e.wall_s,
+            "runs_bytes": e.runs_bytes,
+            "trace_bytes": e.trace_bytes,
+        },
+    })
+}
+
+/// `merge --json`: what the merge did.
+pub fn merge_json(r: &crate::engine::MergeReport) -> serde_json::Value {
+    serde_json::json!({
+        "dir": r.dir.display().to_string(),
+        "table": r.table,
+        "total": r.total,
+        "shards": r.shards,
+        "failed": r.failed,
+        "rollovers": r.rollovers,
+        "found": r.found,
+        "already_merged": r.already_merged,
+    })
+}
+
 /// `sweep --json`: the final line's facts as one object.
 pub fn sweep_json(name: &str, unit: &str, r: &crate::engine::Report) -> serde_json::Value {
     serde_json::json!({

@@ -153,13 +153,51 @@ pub fn resolve(reference: &str, dir: &Path) -> Result<NamedVehicle> {
     })
 }
 
-/// Resolves every reference in `references`, or the whole library if there are none (the
-/// `--vehicle` flags of the per-vehicle reports).
+/// The vehicle every command uses when none is named: the paper's car.
+pub const DEFAULT_VEHICLE: &str = "paper_sedan";
+
+/// Resolves the `--vehicle` flags of a command, by the one rule every command follows:
+/// none means [`DEFAULT_VEHICLE`], `all` means the whole library, anything else is a
+/// library name or a vehicle file.
 pub fn resolve_all(references: &[String], dir: &Path) -> Result<Vec<NamedVehicle>> {
+    let mut out = Vec::new();
     if references.is_empty() {
-        library::NAMES.iter().map(|n| resolve(n, dir)).collect()
+        out.push(resolve(DEFAULT_VEHICLE, dir)?);
+    }
+    for r in references {
+        if r == "all" {
+            for n in library::NAMES {
+                out.push(resolve(n, dir)?);
+            }
+        } else {
+            out.push(resolve(r, dir)?);
+        }
+    }
+    Ok(out)
+}
+
+/// Sets `overrides` (parameter path, value) on every vehicle, reporting every unknown
+/// name and out-of-range value at once (`--height-m`, `--friction-scale`, `--set`).
+pub fn set_on_all(vehicles: &mut [NamedVehicle], overrides: &[(String, f64)]) -> Result<()> {
+    let mut problems = Vec::new();
+    for v in vehicles.iter_mut() {
+        for (path, value) in overrides {
+            match v.params.set(path, *value) {
+                Ok(()) => {}
+                Err(params::SetError::Unknown(p)) => {
+                    problems.push(crate::scenario::FieldError::new(p.clone(), params::not_a_parameter(&p)))
+                }
+                Err(params::SetError::Range(e)) => {
+                    problems.push(crate::scenario::FieldError::range(e.field, e.value, e.allowed))
+                }
+            }
+        }
+    }
+    problems.dedup();
+    if problems.is_empty() {
+        Ok(())
     } else {
-        references.iter().map(|r| resolve(r, dir)).collect()
+        Err(Error::Fields { origin: "command line".into(), fields: problems })
     }
 }
 

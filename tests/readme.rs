@@ -54,12 +54,12 @@ fn shown_in_readme(args: &[&str]) {
 
 #[test]
 fn the_handling_table_is_the_one_the_readme_shows() {
-    shown_in_readme(&["handling"]);
+    shown_in_readme(&["handling", "--vehicle", "all"]);
 }
 
 #[test]
 fn the_delta03g_table_is_the_one_the_readme_shows() {
-    shown_in_readme(&["delta03g"]);
+    shown_in_readme(&["delta03g", "--vehicle", "all"]);
 }
 
 #[test]

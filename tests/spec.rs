@@ -137,8 +137,8 @@ fn categorical_axes_take_names() {
 fn toml_syntax_and_unknown_keys_are_located() {
     assert_eq!(
         error("name = \"t\"\nspeeed_kmh = 3\n[manoeuvre]\nkind = \"case1\"\n"),
-        "spec.toml: 1 problem\n  spec.toml:2:1: unknown field `speeed_kmh`, expected one of `name`, `description`, \
-         `speed_kmh`, `vehicle`, `manoeuvre`, `sim`, `trace`, `axis`, `grid`, `threshold`, `calibrate`"
+        "spec.toml: 1 problem\n  spec.toml:2:14: `speeed_kmh`: is not a key here: did you mean `speed_kmh`? (allowed: \
+         name, description, speed_kmh, vehicle, manoeuvre, sim, trace, axis, grid, threshold, calibrate)"
     );
     let e = error("name = \"t\"\n[manoeuvre]\nkind = \"case4\"\n");
     assert!(
@@ -203,12 +203,12 @@ values = ["case1", "zigzag"]
         "spec.toml:2:13: `speed_kmh`: 900 is out of range: allowed is a number in (0, 500] km/h",
         "spec.toml:6:12: `vehicle.height_m`: must be a number (m), not string",
         "spec.toml:4:18: `vehicle.sprung_mass_kg`: -5 is out of range: allowed is a finite number > 0",
-        "spec.toml:5:14: `vehicle.wheel_mass`: is not a vehicle parameter (`rollsweep params` lists them)",
+        "spec.toml:5:14: `vehicle.wheel_mass`: is not a vehicle parameter",
         "spec.toml:15:11: `trace.rate_hz`: 0 is out of range: allowed is a number in (0, 100000] Hz",
         "spec.toml:11:14: `sim.integrator`: `euler` is not one of: rk4, dopri5",
         "spec.toml:12:14: `sim.kinematics`: `rigid` is not one of: body, paper",
         "spec.toml:20:8: `axis[0].step`: 0 is out of range: allowed is a finite number > 0",
-        "spec.toml:22:9: `axis[1].param`: `warp_factor` is not a sweepable parameter",
+        "spec.toml:22:9: `axis[1].param`: `warp_factor` is not a parameter (allowed: speed_kmh,",
         "spec.toml:26:16: `axis[2].values[1]`: `height_m` = 12 is out of range: allowed is a number in [0, 10]",
         "spec.toml:34:7: `axis[4].zip`: zip group `z`: this axis has 2 values but axis 3 has 3; zipped axes need equal lengths",
         "spec.toml:35:1: `axis[5]`: give exactly one of `values = [...]`, `start`/`stop`/`step`, or `start`/`stop`/`count`",

@@ -226,11 +226,34 @@ pub fn ok_rows(f: &Frame) -> Frame {
     f.take(&rows)
 }
 
+/// The image a chart goes to without `--out`: named by its kind and what it shows
+/// (`plot-map-peak_ri.png`, `plot-time-roll_deg.png`), so that two charts of one
+/// directory do not overwrite each other.
+pub fn default_file(kind: Kind, req: &Request) -> String {
+    let what = match kind {
+        Kind::Map | Kind::Envelope => req.metric.clone().or_else(|| req.y.clone()),
+        Kind::Time | Kind::Steering => req.y.clone(),
+    };
+    let mut name = format!("plot-{}", kind.name());
+    if let Some(w) = what {
+        name.push('-');
+        name.extend(w.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }));
+    }
+    if let Some(x) = &req.x {
+        name.push_str("-vs-");
+        name.extend(x.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }));
+    }
+    for (k, v) in &req.filters {
+        name.push_str(&format!("-{k}_{v}").replace(|c: char| !c.is_ascii_alphanumeric() && c != '_' && c != '-', "_"));
+    }
+    name + ".png"
+}
+
 /// Draws what `req` asks for.
 pub fn plot(req: &Request) -> Result<Written> {
     let loaded = Loaded::open(&req.dirs)?;
     let kind = req.kind.unwrap_or_else(|| default_kind(&loaded));
-    let out = req.out.clone().unwrap_or_else(|| req.dirs[0].join(format!("plot-{}.png", kind.name())));
+    let out = req.out.clone().unwrap_or_else(|| req.dirs[0].join(default_file(kind, req)));
     render::Format::of(&out)?;
     let (title, items) = match kind {
         Kind::Time | Kind::Steering => {

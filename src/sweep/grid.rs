@@ -63,6 +63,43 @@ impl Param {
         })
     }
 
+    /// Every parameter path a spec may name, vehicle parameters last.
+    pub fn all_paths() -> Vec<String> {
+        let mut v: Vec<String> = [
+            "speed_kmh",
+            "amplitude_deg",
+            "handwheel_amplitude_deg",
+            "amplitude_x_delta03g",
+            "manoeuvre",
+            "kinematics",
+            "vehicle",
+            "dt_s",
+            "rtol",
+            "t_end_s",
+        ]
+        .map(String::from)
+        .to_vec();
+        v.extend(MANOEUVRE_PARAMS.iter().map(|(n, _, _)| format!("manoeuvre.{n}")));
+        v.extend(params::FIELDS.iter().map(|f| f.name.to_string()));
+        v
+    }
+
+    /// What to say of `name`, which is not a parameter: the nearest one where it is
+    /// close, and the names allowed (`numeric`: only those a search can vary).
+    pub fn unknown(name: &str, numeric: bool) -> String {
+        let all = Self::all_paths();
+        let nearest = super::keys::nearest(name, all.iter().map(String::as_str));
+        let mut listed: Vec<String> = all
+            .iter()
+            .take(10 + MANOEUVRE_PARAMS.len())
+            .filter(|p| !numeric || !["manoeuvre", "kinematics", "vehicle"].contains(&p.as_str()))
+            .cloned()
+            .collect();
+        listed.push("or a vehicle parameter (`rollsweep params`)".into());
+        let hint = nearest.map(|n| format!(": did you mean `{n}`?")).unwrap_or_default();
+        format!("`{name}` is not a parameter{hint} (allowed: {})", listed.join(", "))
+    }
+
     /// The path as written in a spec.
     pub fn path(&self) -> String {
         match self {

@@ -295,11 +295,7 @@ fn axis(
     let Some(param) = Param::parse(&spec.param) else {
         problems.push(Problem::new(
             path.key("param"),
-            format!(
-                "`{}` is not a sweepable parameter: use speed_kmh, amplitude_deg, manoeuvre, kinematics, \
-                 manoeuvre.<start_s|duration_s|frequency_hz|cycles>, dt_s, rtol, t_end_s, or a vehicle parameter",
-                spec.param
-            ),
+            Param::unknown(&spec.param, false),
         ));
         return None;
     };
@@ -533,7 +529,7 @@ fn search_param(
     let Some(param) = Param::parse(name) else {
         problems.push(Problem::new(
             at.key(key),
-            format!("`{name}` is not a parameter (see the axis parameters)"),
+            Param::unknown(name, true),
         ));
         return None;
     };
