@@ -232,3 +232,11 @@ fn threads_zero_is_refused_and_errors_are_said_once() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.matches("No such file").count(), 1, "{err}");
 }
+
+#[test]
+fn sim_echoes_the_amplitude_as_written() {
+    let out = rollsweep(&["sim", "--case", "2", "--amplitude-deg", "3", "--t-end-s", "1", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("\"amplitude_deg\": 3.0"), "{text}");
+}

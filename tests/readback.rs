@@ -123,3 +123,101 @@ fn pyarrow_pandas_polars_and_duckdb_read_the_dataset() {
     assert_eq!(seen["dataset"]["rows"], dk["trace_rows"]);
     assert_eq!(seen["dataset"]["columns"][0], "run_id");
 }
+
+/// Every axis form (values, start/stop/step, start/stop/count) and every amplitude form
+/// (road-wheel, handwheel, multiple of δ_0.3g), in two grids sharing a point.
+const EXACT_SPEC: &str = r#"name = "exact"
+speed_kmh = 60
+[manoeuvre]
+kind = "case2"
+[sim]
+t_end_s = 1.5
+[trace]
+enabled = true
+rate_hz = 20
+[[grid]]
+name = "steps"
+[[grid.axis]]
+param = "height_m"
+start = 0.55
+stop = 0.65
+step = 0.02
+[[grid.axis]]
+param = "amplitude_deg"
+start = 2
+stop = 10
+step = 1
+[[grid]]
+name = "counts"
+[[grid.axis]]
+param = "speed_kmh"
+start = 40
+stop = 80
+count = 5
+[[grid.axis]]
+param = "handwheel_amplitude_deg"
+values = [48, 100, 130.3]
+[[grid]]
+name = "delta03g"
+[[grid.axis]]
+param = "amplitude_x_delta03g"
+values = [0.7, 1.1]
+[[grid]]
+name = "shared"
+[[grid.axis]]
+param = "height_m"
+values = [0.57, 0.61]
+[[grid.axis]]
+param = "amplitude_deg"
+values = [3, 6]
+"#;
+
+#[test]
+fn equality_filters_find_the_values_the_spec_wrote_and_keys_are_unique() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("exact.toml");
+    std::fs::write(&spec, EXACT_SPEC).unwrap();
+    let plan = rollsweep::sweep::load(&spec, DEFAULT_MAX_RUNS).unwrap();
+    let out = tmp.path().join("out");
+    engine::run(&RunJob::new(&plan, "exact.toml", EXACT_SPEC), &Options::new(out.clone(), 2), &Quiet).unwrap();
+
+    // (column, literal as written, rows that hold it): 54 + 15 + 2 + 4 runs.
+    let checks = serde_json::json!([
+        ["height_m", "0.57", 9 + 2],
+        ["height_m", "0.59", 9],
+        ["height_m", "0.61", 9 + 2],
+        ["height_m", "0.63", 9],
+        ["amplitude_deg", "3", 6 + 2 + 5],
+        ["amplitude_deg", "6", 6 + 2],
+        ["amplitude_deg", "7", 6],
+        ["handwheel_amplitude_deg", "48", 6 + 2 + 5],
+        ["handwheel_amplitude_deg", "96", 6 + 2],
+        ["speed_kmh", "50", 3],
+        ["speed_kmh", "70", 3],
+        ["handwheel_amplitude_deg", "100", 5],
+        ["handwheel_amplitude_deg", "130.3", 5],
+        ["amplitude_x_delta03g", "1.1", 1],
+    ]);
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/readback/exact.py");
+    let output = Command::new(python()).arg(&script).arg(&out).arg(checks.to_string()).output().unwrap();
+    assert!(output.status.success(), "reader script failed:\n{}", String::from_utf8_lossy(&output.stderr));
+    let seen: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    for (got, want) in seen["filters"].as_array().unwrap().iter().zip(checks.as_array().unwrap()) {
+        assert_eq!(got[2], want[2], "DuckDB: WHERE {} = {}", want[0], want[1]);
+        assert_eq!(got[3], want[2], "Polars: col({}) == {}", want[0], want[1]);
+    }
+    assert_eq!(seen["rows"], plan.total);
+    assert_eq!(seen["distinct_run_id"], plan.total, "run_id is unique");
+    // The shared grid repeats four runs of the first, and 60 km/h with 48° at the
+    // handwheel is the first grid's 3° road-wheel run at h = 0.55 m.
+    assert_eq!(seen["repeats"], 5, "repeated runs are found across grids and amplitude forms");
+    assert_eq!(seen["repeats_resolved"], 5, "same_as names a row of the dataset");
+    assert_eq!(seen["trace_samples"], seen["distinct_samples"], "each sample stored once");
+    assert_eq!(seen["traced_runs"], plan.total - 5, "one trace per simulation");
+    assert_eq!(seen["untraced_first_runs"], 0);
+    assert_eq!(seen["orphan_samples"], 0);
+    let meta = &seen["schema_metadata"];
+    assert_eq!(meta["rollsweep.spec_hash"], plan.spec_hash, "metadata in the Arrow schema: {meta}");
+    assert_eq!(meta["rollsweep.sweep"], "exact");
+    assert_eq!(seen["trace_schema_metadata"], serde_json::json!(["rollsweep.spec_hash", "rollsweep.sweep", "rollsweep.table", "rollsweep.version"]));
+}
