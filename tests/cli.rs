@@ -240,3 +240,12 @@ fn sim_echoes_the_amplitude_as_written() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("\"amplitude_deg\": 3.0"), "{text}");
 }
+
+#[test]
+fn the_shipped_steering_table_runs_as_the_readme_says() {
+    let out = rollsweep(&["sim", "--manoeuvre", "table", "--table", "sweeps/steer.csv", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["peak_roll_deg"].as_f64().unwrap() > 1.0, "{v}");
+    assert_eq!(v["input"]["amplitude_deg"], 4.0, "the table's peak |δ|");
+}
