@@ -5,7 +5,9 @@
 //! run. Then a shard that fails: the merge job is cancelled, and `rollsweep merge` names
 //! the missing shard and exits non-zero. The daemons are stopped by their pid files.
 //!
-//! Skipped, with a message saying so, when Slurm is not installed or the test is not root.
+//! Where Slurm is not installed or the test is not root, `build.rs` marks the test
+//! ignored, so the summary counts it as such and names the reason. Under CI (`CI=true`)
+//! it always runs, and a missing prerequisite fails it.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -81,17 +83,18 @@ fn read(path: &Path) -> Vec<u8> {
 }
 
 #[test]
-fn a_slurm_job_array_and_its_merge_equal_a_single_machine_run() {
+#[cfg_attr(
+    not(slurm_test),
+    ignore = "SKIPPED: needs root and Slurm (Debian's slurm-wlm and munge); .ci/run installs them and runs it"
+)]
+fn cluster_slurm_array_matches_single_run() {
     let missing: Vec<&str> =
         ["sbatch", "slurmctld", "slurmd", "munged"].into_iter().filter(|b| !on_path(b)).collect();
-    if !missing.is_empty() || !is_root() {
-        eprintln!(
-            "SKIPPED: the Slurm cluster test needs root and Slurm ({}); `.ci/run` installs slurm-wlm and munge \
-             and runs it",
-            if missing.is_empty() { "not root".to_string() } else { format!("missing: {}", missing.join(", ")) }
-        );
-        return;
-    }
+    assert!(
+        missing.is_empty() && is_root(),
+        "the Slurm cluster test cannot run: {} (CI must install slurm-wlm and munge and run as root)",
+        if missing.is_empty() { "not root".to_string() } else { format!("missing {}", missing.join(", ")) }
+    );
     let dir = tempfile::tempdir().unwrap();
     let spec = dir.path().join("cluster.toml");
     std::fs::write(&spec, SPEC).unwrap();
