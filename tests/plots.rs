@@ -219,11 +219,12 @@ fn the_map_colours_peak_ri_and_draws_the_rollover_contour() {
     let img = decode(&png);
     assert_eq!((img.0, img.1), (900, 700));
     assert!(count_colour(&img, (0, 0, 0)) > 300, "no contour");
-    assert!(count_colour(&img, (253, 231, 37)) > 1000, "no rolled-over (RI = 1) cells");
+    // Rolled-over cells have their own colour, outside the scale, named in the legend.
+    assert!(count_colour(&img, (178, 24, 43)) > 1000, "no rolled-over cells");
     let svg = f.root.join("map.svg");
     plot(&f.grid, &svg, &["--kind", "map", "--x", "speed_kmh", "--y", "height_m"]);
     let s = std::fs::read_to_string(&svg).unwrap();
-    for label in ["speed (km/h)", "h (m)", "RI = 1 (rollover)", "peak |RI|"] {
+    for label in ["speed (km/h)", "h (m)", "RI = 1 (rollover)", "peak |RI|", "rolled over (run stopped"] {
         assert!(s.contains(label), "SVG lacks {label:?}");
     }
     // Another metric, with its own colour scale; the contour still marks RI = 1.
@@ -231,6 +232,28 @@ fn the_map_colours_peak_ri_and_draws_the_rollover_contour() {
     plot(&f.grid, &svg, &["--metric", "peak_roll_deg"]);
     let s = std::fs::read_to_string(&svg).unwrap();
     assert!(s.contains("peak roll (deg)") && s.contains("RI = 1 (rollover)"));
+    // A rolled-over run stopped at rollover, so its peak roll is below its neighbours':
+    // it must not take part in the colour scale. The colour bar's top is the largest
+    // peak roll of the runs that stayed up.
+    let loaded = rollsweep::plot::Loaded::open(std::slice::from_ref(&f.grid)).unwrap();
+    let req = rollsweep::plot::Request { metric: Some("peak_roll_deg".into()), ..Default::default() };
+    let map = rollsweep::plot::map::build(&loaded, &req).unwrap();
+    let (mut standing, mut all) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for (zr, rr) in map.z.iter().zip(&map.rolled) {
+        for (z, r) in zr.iter().zip(rr) {
+            all = all.max(z.unwrap_or(f64::NEG_INFINITY));
+            if !r {
+                standing = standing.max(z.unwrap_or(f64::NEG_INFINITY));
+            }
+        }
+    }
+    assert!(map.rolled.iter().flatten().any(|r| *r), "the fixture rolls over");
+    assert_eq!(map.z_range.1, standing, "the scale ends at the runs that stayed up");
+    assert!(all >= standing);
+    // The title names the filters.
+    let svg = f.root.join("map3.svg");
+    plot(&f.grid, &svg, &["--where", "kinematics=body"]);
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("[where kinematics = body]"));
     // With one height left, only speed varies: a map needs two.
     let e = run_err(bin().arg("plot").arg(&f.grid).args(["--where", "height_m=0.9"]));
     assert!(e.contains("a map needs two numeric parameters that vary (varying: speed_kmh)"), "{e}");
@@ -274,7 +297,9 @@ fn the_rollover_test_draws_its_chart() {
     let s = std::fs::read_to_string(&svg).unwrap();
     for label in [
         "entry speed (mph)",
-        "peak |RI|",
+        "nominal 35, 40, 45, 47.5 and 50",
+        "peak roll angle |φ| (deg)",
+        "two-wheel lift at (s)",
         "fixed dwell reversal",
         "roll-rate feedback reversal",
         "SSF 1.612",

@@ -369,6 +369,9 @@ pub fn axis_title(column: &str) -> String {
         "height_m" => "h (m)".into(),
         "t_s" => "time (s)".into(),
         "speed_kmh" => "speed (km/h)".into(),
+        "amplitude_deg" => "road-wheel amplitude (deg)".into(),
+        "handwheel_amplitude_deg" => "handwheel amplitude (deg)".into(),
+        "amplitude_x_delta03g" => "amplitude (× δ_0.3g, handwheel)".into(),
         _ => {
             let (name, unit) = split_unit(column);
             if unit.is_empty() {
@@ -378,6 +381,11 @@ pub fn axis_title(column: &str) -> String {
             }
         }
     }
+}
+
+/// The unit a column's name carries (`speed_kmh` → `km/h`), "" for none.
+pub fn unit_of(column: &str) -> &'static str {
+    split_unit(column).1
 }
 
 /// Splits a unit suffix off a column name: `peak_roll_deg` → (`peak_roll`, `deg`).

@@ -16,6 +16,9 @@ pub struct Point {
     pub x: f64,
     /// The threshold; `None` when not reached within the range.
     pub y: Option<f64>,
+    /// Whether the criterion was met already at the start of the range, so that `y` (the
+    /// range's start) is only an upper bound of the threshold.
+    pub bound: bool,
 }
 
 /// One line.
@@ -40,6 +43,10 @@ pub struct EnvelopeChart {
     pub groups: Vec<Group>,
     /// The top of the searched range (where "not reached" is drawn).
     pub range_top: f64,
+    /// The bottom of the searched range (where a bound is drawn).
+    pub range_bottom: f64,
+    /// The searched parameter's unit (`km/h`).
+    pub unit: String,
     /// Searches that failed (not drawn).
     pub failed: usize,
 }
@@ -104,12 +111,13 @@ pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
                 continue;
             }
         };
+        let bound = st == "found" && f.text("message", i).is_some_and(|m| m.contains("start of the range"));
         let key: Vec<Option<String>> = groups_by.iter().map(|c| f.text(c, i)).collect();
         let label =
             if groups_by.is_empty() { data::axis_title(&y_col) } else { row_label(&f, &groups_by, i) };
         match groups.iter_mut().find(|(k, _)| *k == key) {
-            Some((_, g)) => g.points.push(Point { x, y }),
-            None => groups.push((key, Group { label, points: vec![Point { x, y }] })),
+            Some((_, g)) => g.points.push(Point { x, y, bound }),
+            None => groups.push((key, Group { label, points: vec![Point { x, y, bound }] })),
         }
     }
     let mut groups: Vec<Group> = groups.into_iter().map(|(_, g)| g).collect();
@@ -127,11 +135,18 @@ pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
         .map(|v| extent(v.iter().flatten().copied()).1)
         .filter(|x| x.is_finite())
         .unwrap_or_else(|| extent(ys.iter().flatten().copied()).1);
+    let range_bottom = f
+        .num(&format!("bracket_lo_{axis}"))
+        .ok()
+        .map(|v| extent(v.iter().flatten().copied()).0)
+        .filter(|x| x.is_finite())
+        .unwrap_or_else(|| extent(ys.iter().flatten().copied()).0);
     let criterion = f.distinct_text("criterion").join(", ");
     let fixed = fixed_description(&f, &groups_by);
     let names = f.distinct_text("sweep").join(", ");
     let mut title =
         format!("{names}: lowest {} with {}", data::axis_title(&axis), criterion.replace('_', " "));
+    title.push_str(&super::filters_text(&req.filters));
     if !fixed.is_empty() {
         title.push_str(&format!(" ({fixed})"));
     }
@@ -141,6 +156,8 @@ pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
         y_title: format!("critical {}", data::axis_title(&axis)),
         groups,
         range_top,
+        range_bottom,
+        unit: data::unit_of(&axis).to_string(),
         failed,
     })
 }
@@ -191,11 +208,13 @@ impl Chart for EnvelopeChart {
             ))
             .map_err(err)?;
         let mut any_not_reached = false;
+        let mut any_bound = false;
         let mut legend = Vec::new();
         for (i, g) in self.groups.iter().enumerate() {
             let c = colour(i);
-            // Lines join neighbouring found points only: a gap is a stretch not reached.
-            for run in g.points.split(|p| p.y.is_none()).filter(|r| !r.is_empty()) {
+            // Lines join neighbouring found points only: a gap is a stretch not reached, or
+            // where only a bound is known.
+            for run in g.points.split(|p| p.y.is_none() || p.bound).filter(|r| !r.is_empty()) {
                 chart
                     .draw_series(LineSeries::new(
                         run.iter().map(|p| (p.x, p.y.unwrap_or(f64::NAN))),
@@ -205,8 +224,19 @@ impl Chart for EnvelopeChart {
             }
             chart
                 .draw_series(
-                    g.points.iter().filter_map(|p| p.y.map(|y| Circle::new((p.x, y), 4, c.filled()))),
+                    g.points
+                        .iter()
+                        .filter(|p| !p.bound)
+                        .filter_map(|p| p.y.map(|y| Circle::new((p.x, y), 4, c.filled()))),
                 )
+                .map_err(err)?;
+            let bounds: Vec<&Point> = g.points.iter().filter(|p| p.bound).collect();
+            any_bound |= !bounds.is_empty();
+            chart
+                .draw_series(bounds.iter().map(|p| {
+                    EmptyElement::at((p.x, self.range_bottom))
+                        + Polygon::new(vec![(-7, -5), (7, -5), (0, 8)], c.filled())
+                }))
                 .map_err(err)?;
             let missing: Vec<&Point> = g.points.iter().filter(|p| p.y.is_none()).collect();
             any_not_reached |= !missing.is_empty();
@@ -216,8 +246,16 @@ impl Chart for EnvelopeChart {
                 .map_err(err)?;
             legend.push((g.label.clone(), c, Mark::Line));
         }
+        let unit = if self.unit.is_empty() { String::new() } else { format!(" {}", self.unit) };
         if any_not_reached {
-            legend.push((format!("not reached up to {}", fmt_value(top)), BLACK, Mark::Triangle));
+            legend.push((format!("not reached up to {}{unit}", fmt_value(top)), BLACK, Mark::Triangle));
+        }
+        if any_bound {
+            legend.push((
+                format!("met at the range start: ≤ {}{unit}", fmt_value(self.range_bottom)),
+                BLACK,
+                Mark::Bound,
+            ));
         }
         draw_legend(&legend_area, &legend, 15.0 * text_scale(w))?;
         Ok(())

@@ -25,7 +25,11 @@ pub struct MapChart {
     pub ys: Vec<f64>,
     /// The metric at (xs[i], ys[j]) as z[j][i]; `None` where no run is.
     pub z: Vec<Vec<Option<f64>>>,
-    /// The colour scale's range.
+    /// Whether a run of cell (i, j) rolled over, as rolled[j][i]. Such a run stopped at
+    /// rollover, so its metric (a peak up to that moment) is not comparable with the
+    /// others': the cell gets its own colour and stays out of the colour scale.
+    pub rolled: Vec<Vec<bool>>,
+    /// The colour scale's range (of the cells that did not roll over).
     pub z_range: (f64, f64),
     /// Segments of the RI = 1 contour (halfway between runs that stay up and runs that roll
     /// over), in data coordinates.
@@ -38,6 +42,13 @@ impl MapChart {
         self.z.iter().flatten().filter(|v| v.is_some()).count()
     }
 }
+
+/// The colour of rolled-over cells: outside the viridis scale, so it cannot be read as a
+/// value of the metric.
+pub const ROLLED_OVER: RGBColor = RGBColor(178, 24, 43);
+
+/// The colour of cells without a run.
+pub const NO_RUN: RGBColor = RGBColor(200, 200, 200);
 
 /// The colour of `t` in [0, 1] on the viridis scale (five stops, linear between).
 pub fn viridis(t: f64) -> RGBColor {
@@ -132,6 +143,7 @@ pub fn build(l: &Loaded, req: &Request) -> Result<MapChart> {
     check_column(&f, &metric, "--metric")?;
     let (xv, yv, zv) = (f.num(&x_col)?, f.num(&y_col)?, f.num(&metric)?);
     let ri = f.num("peak_ri").ok();
+    let rollover = f.col("rollover").ok().cloned();
     let grid_of = |v: &[Option<f64>]| {
         let mut g: Vec<f64> = v.iter().flatten().copied().collect();
         g.sort_by(f64::total_cmp);
@@ -141,6 +153,7 @@ pub fn build(l: &Loaded, req: &Request) -> Result<MapChart> {
     let (xs, ys) = (grid_of(xv), grid_of(yv));
     let mut z = vec![vec![None; xs.len()]; ys.len()];
     let mut zri: Vec<Vec<Option<f64>>> = vec![vec![None; xs.len()]; ys.len()];
+    let mut rolled = vec![vec![false; xs.len()]; ys.len()];
     for r in 0..f.rows {
         let (Some(x), Some(y)) = (xv[r], yv[r]) else { continue };
         let i = xs.partition_point(|v| *v < x);
@@ -154,13 +167,17 @@ pub fn build(l: &Loaded, req: &Request) -> Result<MapChart> {
         if let Some(ri) = ri {
             max(&mut zri[j][i], ri[r]);
         }
+        if let Some(data::Col::Bool(b)) = &rollover {
+            rolled[j][i] |= b[r] == Some(true);
+        }
     }
     // Other parameters that vary are reduced by the maximum, and the title says so.
     let others = super::varying_inputs(&f, &[x_col.as_str(), y_col.as_str(), "grid"]);
     let z_range = if metric == "peak_ri" {
         (0.0, 1.0)
     } else {
-        let (lo, hi) = extent(z.iter().flatten().flatten().copied());
+        let standing = z.iter().zip(&rolled).flat_map(|(zr, rr)| zr.iter().zip(rr).filter(|(_, r)| !**r));
+        let (lo, hi) = extent(standing.filter_map(|(v, _)| *v));
         if hi > lo {
             (lo, hi)
         } else {
@@ -170,6 +187,7 @@ pub fn build(l: &Loaded, req: &Request) -> Result<MapChart> {
     let contour = contour(&xs, &ys, &zri, 1.0 - 1e-9, false);
     let names = f.distinct_text("sweep").join(", ");
     let mut title = format!("{names}: {} over {} and {}", data::axis_title(&metric), x_col, y_col);
+    title.push_str(&super::filters_text(&req.filters));
     let fixed = super::fixed_description(&f, &[x_col.clone(), y_col.clone()]);
     if !fixed.is_empty() {
         title.push_str(&format!(" ({fixed})"));
@@ -185,6 +203,7 @@ pub fn build(l: &Loaded, req: &Request) -> Result<MapChart> {
         xs,
         ys,
         z,
+        rolled,
         z_range,
         contour,
     })
@@ -231,12 +250,30 @@ impl Chart for MapChart {
         chart
             .draw_series(cells.map(|(i, j)| {
                 let style = match self.z[j][i] {
+                    _ if self.rolled[j][i] => ROLLED_OVER.filled(),
                     Some(v) => viridis((v - lo) / (hi - lo)).filled(),
-                    None => RGBColor(200, 200, 200).filled(),
+                    None => NO_RUN.filled(),
                 };
                 Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], style)
             }))
             .map_err(err)?;
+        let any_rolled = self.rolled.iter().flatten().any(|r| *r);
+        let any_missing = self.z.iter().flatten().any(|v| v.is_none());
+        if any_rolled {
+            // An empty series only for the legend entry.
+            chart
+                .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
+                .map_err(err)?
+                .label("rolled over (run stopped: not on the colour scale)")
+                .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], ROLLED_OVER.filled()));
+        }
+        if any_missing {
+            chart
+                .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
+                .map_err(err)?
+                .label("no successful run")
+                .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], NO_RUN.filled()));
+        }
         if !self.contour.is_empty() {
             chart
                 .draw_series(self.contour.iter().map(|s| PathElement::new(s.to_vec(), WHITE.stroke_width(6))))
@@ -246,6 +283,8 @@ impl Chart for MapChart {
                 .map_err(err)?
                 .label("RI = 1 (rollover)")
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(3)));
+        }
+        if any_rolled || any_missing || !self.contour.is_empty() {
             series_legend(&mut chart, SeriesLabelPosition::UpperLeft, w)?;
         }
         // The colour bar.

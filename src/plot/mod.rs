@@ -220,6 +220,16 @@ pub fn fixed_description(f: &Frame, skip: &[String]) -> String {
         .join(", ")
 }
 
+/// What `--where` kept, for a chart's title: " [where height_m = 0.9, …]" (empty without
+/// filters), so that a chart of a slice says which slice it is.
+pub fn filters_text(filters: &[(String, String)]) -> String {
+    if filters.is_empty() {
+        return String::new();
+    }
+    let parts: Vec<String> = filters.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+    format!(" [where {}]", parts.join(", "))
+}
+
 /// Only the rows whose `status` is `ok` (or that have no status).
 pub fn ok_rows(f: &Frame) -> Frame {
     let rows: Vec<usize> = (0..f.rows).filter(|&i| f.text("status", i).is_none_or(|s| s == "ok")).collect();

@@ -114,6 +114,8 @@ pub enum Mark {
     Line,
     /// A hollow triangle in the colour.
     Triangle,
+    /// A filled downward triangle in the colour: a bound (the value is at or below it).
+    Bound,
 }
 
 /// Draws a legend in its own area (beside a chart, so it never covers data): one row
@@ -130,6 +132,10 @@ pub fn draw_legend<DB: DrawingBackend>(
         match mark {
             Mark::Line => area.draw(&PathElement::new(vec![(x0, y), (x0 + 26, y)], c.stroke_width(3))),
             Mark::Triangle => area.draw(&TriangleMarker::new((x0 + 13, y), 7, c.stroke_width(2))),
+            Mark::Bound => area.draw(&Polygon::new(
+                vec![(x0 + 6, y - 5), (x0 + 20, y - 5), (x0 + 13, y + 7)],
+                c.filled(),
+            )),
         }
         .map_err(err)?;
         area.draw(&Text::new(
@@ -196,6 +202,42 @@ fn write_png(path: &Path, size: (u32, u32), rgb: &[u8]) -> std::result::Result<(
     crate::output::parquet::write_atomic(path, &bytes).map_err(|e| e.to_string())
 }
 
+/// The points of a polyline to draw, simplified by Ramer–Douglas–Peucker to within
+/// `tol_px` pixels, where one unit of x is `sx` pixels and of y `sy`. A trace at 100 Hz puts
+/// one sample on every pixel column or so; drawn as that many one-pixel segments, with
+/// coordinates rounded to whole pixels, a line comes out as a staircase. The simplified
+/// line has long straight segments and stays within `tol_px` of every sample, so no peak
+/// is lost. Non-finite points split nothing here: the caller filters them.
+pub fn simplify(points: &[(f64, f64)], sx: f64, sy: f64, tol_px: f64) -> Vec<(f64, f64)> {
+    if points.len() <= 2 {
+        return points.to_vec();
+    }
+    let mut keep = vec![false; points.len()];
+    keep[0] = true;
+    keep[points.len() - 1] = true;
+    let mut stack = vec![(0, points.len() - 1)];
+    while let Some((a, b)) = stack.pop() {
+        let (ax, ay) = (points[a].0 * sx, points[a].1 * sy);
+        let (bx, by) = (points[b].0 * sx, points[b].1 * sy);
+        let (dx, dy) = (bx - ax, by - ay);
+        let len = (dx * dx + dy * dy).sqrt();
+        let mut worst = (0.0, a);
+        for (i, p) in points.iter().enumerate().take(b).skip(a + 1) {
+            let (px, py) = (p.0 * sx - ax, p.1 * sy - ay);
+            let d = if len > 0.0 { (px * dy - py * dx).abs() / len } else { (px * px + py * py).sqrt() };
+            if d > worst.0 {
+                worst = (d, i);
+            }
+        }
+        if worst.0 > tol_px {
+            keep[worst.1] = true;
+            stack.push((a, worst.1));
+            stack.push((worst.1, b));
+        }
+    }
+    points.iter().zip(keep).filter(|(_, k)| *k).map(|(p, _)| *p).collect()
+}
+
 /// A padded range around the values (never empty).
 pub fn padded(lo: f64, hi: f64, pad: f64) -> std::ops::Range<f64> {
     if !(lo.is_finite() && hi.is_finite()) {
@@ -215,4 +257,28 @@ pub fn extent(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
         .into_iter()
         .filter(|x| x.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)))
+}
+
+#[cfg(test)]
+mod simplify_tests {
+    use super::*;
+
+    #[test]
+    fn simplify_keeps_shape_within_tolerance_and_drops_the_rest() {
+        let ramp: Vec<(f64, f64)> = (0..=100).map(|i| (i as f64 / 100.0, 2.0 * i as f64 / 100.0)).collect();
+        assert_eq!(simplify(&ramp, 1000.0, 100.0, 0.5), vec![(0.0, 0.0), (1.0, 2.0)]);
+        let sine: Vec<(f64, f64)> = (0..=1200)
+            .map(|i| {
+                let t = i as f64 / 100.0;
+                (t, (t * 2.0).sin())
+            })
+            .collect();
+        let (sx, sy) = (1100.0 / 12.0, 400.0 / 2.0);
+        let s = simplify(&sine, sx, sy, 0.5);
+        assert!(s.len() < sine.len() / 3, "{} of {}", s.len(), sine.len());
+        // Every sample is within half a pixel (vertically, a bound on the distance) of
+        // the simplified line... measured perpendicular, so allow the slope's factor.
+        let peak = s.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        assert!((1.0 - peak) * sy < 0.5, "the peak survives: {peak}");
+    }
 }

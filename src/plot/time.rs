@@ -2,7 +2,7 @@
 //! value of the swept parameter, rollover marked) and the steering inputs (its Figure 3).
 
 use super::data::{self, Col, Frame};
-use super::render::{colour, err, extent, font, padded, series_legend, title_font, Chart};
+use super::render::{simplify, colour, err, extent, font, padded, series_legend, title_font, Chart};
 use super::{check_column, fixed_description, ok_rows, row_label, varying_inputs, Loaded, Request};
 use crate::error::{Error, Result};
 use crate::sim::trace::TRACE_COLUMNS;
@@ -240,13 +240,16 @@ impl Chart for TimeChart {
                 .light_line_style(RGBColor(235, 235, 235))
                 .draw()
                 .map_err(err)?;
+            // Pixels per data unit, for drawing each line simplified to within 0.4 px.
+            let (px, py) = chart.plotting_area().get_pixel_range();
+            let (xr, yr) = (chart.x_range(), chart.y_range());
+            let sx = (px.end - px.start) as f64 / (xr.end - xr.start);
+            let sy = (py.end - py.start) as f64 / (yr.end - yr.start);
             for (i, s) in self.series.iter().enumerate() {
                 let c = colour(i);
+                let finite: Vec<(f64, f64)> = s.points[k].iter().copied().filter(|p| p.1.is_finite()).collect();
                 chart
-                    .draw_series(LineSeries::new(
-                        s.points[k].iter().copied().filter(|p| p.1.is_finite()),
-                        c.stroke_width(2),
-                    ))
+                    .draw_series(LineSeries::new(simplify(&finite, sx, sy, 0.4), c.stroke_width(2)))
                     .map_err(err)?
                     .label(match s.rollover_time_s {
                         Some(t) => format!("{} — rollover at {t:.2} s (×)", s.label),
