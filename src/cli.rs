@@ -44,7 +44,9 @@ impl VehicleTweaks {
 /// `--threads N`: a count of at least 1.
 fn parse_threads(s: &str) -> Result<usize, String> {
     match s.parse::<usize>() {
-        Ok(0) => Err("0 threads cannot run anything: give 1 or more (leave --threads out for every core)".into()),
+        Ok(0) => {
+            Err("0 threads cannot run anything: give 1 or more (leave --threads out for every core)".into())
+        }
         Ok(n) => Ok(n),
         Err(_) => Err(format!("`{s}` is not a whole number of threads (1 or more)")),
     }
@@ -406,7 +408,7 @@ pub struct SweepArgs {
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// Results directory [default: results/<name>/]; only with a single spec.
-    #[arg(long)]
+    #[arg(long, short)]
     pub out: Option<PathBuf>,
     /// Worker threads [default: all cores].
     #[arg(long, value_name = "N", value_parser = parse_threads)]

@@ -301,7 +301,10 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
 
 /// The vehicles of `--vehicle` (the one rule: none → paper_sedan, `all` → the library)
 /// with `--height-m`, `--friction-scale` and `--set` applied.
-fn vehicles(references: &[String], tweaks: &cli::VehicleTweaks) -> Result<Vec<rollsweep::vehicles::NamedVehicle>> {
+fn vehicles(
+    references: &[String],
+    tweaks: &cli::VehicleTweaks,
+) -> Result<Vec<rollsweep::vehicles::NamedVehicle>> {
     let mut v = rollsweep::vehicles::resolve_all(references, std::path::Path::new("."))?;
     rollsweep::vehicles::set_on_all(&mut v, &tweaks.overrides().map_err(anyhow::Error::msg)?)?;
     Ok(v)

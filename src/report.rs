@@ -172,7 +172,11 @@ pub fn params_json() -> serde_json::Value {
 }
 
 /// `plan --json`: the plan's grids, their axes and sizes, and the estimate.
-pub fn plan_json(plan: &crate::sweep::plan::Plan, e: &crate::sweep::estimate::Estimate, threads: usize) -> serde_json::Value {
+pub fn plan_json(
+    plan: &crate::sweep::plan::Plan,
+    e: &crate::sweep::estimate::Estimate,
+    threads: usize,
+) -> serde_json::Value {
     let grids: Vec<_> = plan
         .grids
         .iter()

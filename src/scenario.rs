@@ -592,7 +592,10 @@ impl RunRequest {
                     let message = crate::model::params::not_a_parameter(&p);
                     errors.push(FieldError::new(p, message))
                 }
-                Err(SetError::Range(e)) => errors.push(FieldError::range(e.field, e.value, e.allowed)),
+                Err(SetError::Range(e)) => {
+                    let allowed = e.allowed.with_unit(crate::model::params::unit_of(&e.field));
+                    errors.push(FieldError::range(e.field, e.value, allowed))
+                }
             }
         }
         let table = match (&self.manoeuvre.kind, &self.manoeuvre.table) {

@@ -55,7 +55,10 @@ pub fn apply_overrides(
         };
         match number {
             Some(x) if field.allowed.contains(x) => field.set(p, x),
-            Some(x) => problems.push((key, format!("{x} is out of range: allowed is {}", field.allowed))),
+            Some(x) => problems.push((
+                key,
+                format!("{x} is out of range: allowed is {}", field.allowed.with_unit(field.unit)),
+            )),
             None => {
                 problems.push((key, format!("must be a number ({}), not {}", field.unit, value.type_str())))
             }
@@ -187,9 +190,11 @@ pub fn set_on_all(vehicles: &mut [NamedVehicle], overrides: &[(String, f64)]) ->
                 Err(params::SetError::Unknown(p)) => {
                     problems.push(crate::scenario::FieldError::new(p.clone(), params::not_a_parameter(&p)))
                 }
-                Err(params::SetError::Range(e)) => {
-                    problems.push(crate::scenario::FieldError::range(e.field, e.value, e.allowed))
-                }
+                Err(params::SetError::Range(e)) => problems.push(crate::scenario::FieldError::range(
+                    e.field.clone(),
+                    e.value,
+                    e.allowed.with_unit(params::unit_of(&e.field)),
+                )),
             }
         }
     }

@@ -208,7 +208,10 @@ fn both_spellings_of_a_multi_word_value_work_everywhere() {
     for kind in ["step_steer", "step-steer"] {
         let out = rollsweep(&["sim", "--manoeuvre", kind, "--amplitude-deg", "3", "--json"]);
         assert!(out.status.success(), "{kind}: {}", String::from_utf8_lossy(&out.stderr));
-        let p = spec_file(tmp.path(), &format!("name = \"t\"\n[manoeuvre]\nkind = \"{kind}\"\namplitude_deg = 3\n"));
+        let p = spec_file(
+            tmp.path(),
+            &format!("name = \"t\"\n[manoeuvre]\nkind = \"{kind}\"\namplitude_deg = 3\n"),
+        );
         let out = rollsweep(&["plan", p.to_str().unwrap()]);
         assert!(out.status.success(), "{kind}: {}", String::from_utf8_lossy(&out.stderr));
     }
@@ -224,10 +227,16 @@ fn threads_zero_is_refused_and_errors_are_said_once() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("0 threads cannot run anything"));
     let out = rollsweep(&["sweep", "sweeps"]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.trim(), "error: sweeps: is a directory: give a sweep spec file (.toml), such as sweeps/paper_case1.toml");
+    assert_eq!(
+        err.trim(),
+        "error: sweeps: is a directory: give a sweep spec file (.toml), such as sweeps/paper_case1.toml"
+    );
     let out = rollsweep(&["sweep", "sweeps/paper_case1.toml", "--out", "Cargo.toml"]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.trim(), "error: Cargo.toml: is a file, not a directory: --out names the results directory");
+    assert_eq!(
+        err.trim(),
+        "error: Cargo.toml: is a file, not a directory: --out names the results directory"
+    );
     let out = rollsweep(&["plan", "no/such.toml"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.matches("No such file").count(), 1, "{err}");

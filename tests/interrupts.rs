@@ -135,7 +135,10 @@ fn a_second_writer_refuses_at_once_naming_the_first() {
     let second = bin().args(["sweep", "-q"]).arg(&spec).arg("--out").arg(&out).output().unwrap();
     let err = String::from_utf8_lossy(&second.stderr);
     assert_eq!(second.status.code(), Some(1), "{err}");
-    assert!(err.contains(&format!("pid {}", first.id())) && err.contains("is in use by another rollsweep"), "{err}");
+    assert!(
+        err.contains(&format!("pid {}", first.id())) && err.contains("is in use by another rollsweep"),
+        "{err}"
+    );
     assert_eq!(err.matches("error:").count(), 1, "one error, said once: {err}");
     let o = first.wait_with_output().unwrap();
     assert!(o.status.success(), "the first writer is undisturbed: {}", String::from_utf8_lossy(&o.stderr));

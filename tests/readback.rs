@@ -179,7 +179,8 @@ fn equality_filters_find_the_values_the_spec_wrote_and_keys_are_unique() {
     std::fs::write(&spec, EXACT_SPEC).unwrap();
     let plan = rollsweep::sweep::load(&spec, DEFAULT_MAX_RUNS).unwrap();
     let out = tmp.path().join("out");
-    engine::run(&RunJob::new(&plan, "exact.toml", EXACT_SPEC), &Options::new(out.clone(), 2), &Quiet).unwrap();
+    engine::run(&RunJob::new(&plan, "exact.toml", EXACT_SPEC), &Options::new(out.clone(), 2), &Quiet)
+        .unwrap();
 
     // (column, literal as written, rows that hold it): 54 + 15 + 2 + 4 runs.
     let checks = serde_json::json!([
@@ -219,5 +220,8 @@ fn equality_filters_find_the_values_the_spec_wrote_and_keys_are_unique() {
     let meta = &seen["schema_metadata"];
     assert_eq!(meta["rollsweep.spec_hash"], plan.spec_hash, "metadata in the Arrow schema: {meta}");
     assert_eq!(meta["rollsweep.sweep"], "exact");
-    assert_eq!(seen["trace_schema_metadata"], serde_json::json!(["rollsweep.spec_hash", "rollsweep.sweep", "rollsweep.table", "rollsweep.version"]));
+    assert_eq!(
+        seen["trace_schema_metadata"],
+        serde_json::json!(["rollsweep.spec_hash", "rollsweep.sweep", "rollsweep.table", "rollsweep.version"])
+    );
 }

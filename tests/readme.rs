@@ -106,7 +106,10 @@ fn every_toml_snippet_in_the_readme_is_valid() {
                 panic!("README TOML snippet {i} is not a valid spec:\n{text}\n{e}");
             }
         } else {
-            assert!(block.iter().any(|l| l.starts_with("base =")), "snippet {i} is neither a spec nor a vehicle file:\n{text}");
+            assert!(
+                block.iter().any(|l| l.starts_with("base =")),
+                "snippet {i} is neither a spec nor a vehicle file:\n{text}"
+            );
             if let Err(e) = rollsweep::vehicles::read_file(&path) {
                 panic!("README TOML snippet {i} is not a valid vehicle file:\n{text}\n{e}");
             }

@@ -196,10 +196,8 @@ impl DirLock {
             ));
         };
         if let Some(h) = holder(&mut file) {
-            self.notes.push(format!(
-                "{}: took over the lock of {h}, which is no longer running",
-                path.display()
-            ));
+            self.notes
+                .push(format!("{}: took over the lock of {h}, which is no longer running", path.display()));
         }
         claim(&mut file).map_err(|e| Error::io(path, e))?;
         self.held.push(Held { path: path.to_path_buf(), file, exclusive });

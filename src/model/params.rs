@@ -141,9 +141,24 @@ impl fmt::Display for Allowed {
     }
 }
 
+impl Allowed {
+    /// The range in words with its unit: "a number in [0, 10] m" ("" and "1" add none).
+    pub fn with_unit(&self, unit: &str) -> String {
+        match unit {
+            "" | "1" => self.to_string(),
+            u => format!("{self} {u}"),
+        }
+    }
+}
+
+/// The unit of parameter `name` ("" if it is not one).
+pub fn unit_of(name: &str) -> &'static str {
+    field(name).map_or("", |f| f.unit)
+}
+
 /// A parameter value outside its allowed range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("`{field}` = {value} is out of range: allowed is {allowed}")]
+#[error("`{field}` = {value} is out of range: allowed is {}", .allowed.with_unit(unit_of(.field)))]
 pub struct ParamError {
     /// The parameter's path, as used in sweep specs (e.g. `spring_front_n_per_m`).
     pub field: String,
@@ -311,7 +326,9 @@ pub fn not_a_parameter(name: &str) -> String {
         .filter(|(score, _)| *score > 0.8)
         .max_by(|a, b| a.0.total_cmp(&b.0));
     match nearest {
-        Some((_, n)) => format!("is not a vehicle parameter: did you mean `{n}`? (`rollsweep params` lists them)"),
+        Some((_, n)) => {
+            format!("is not a vehicle parameter: did you mean `{n}`? (`rollsweep params` lists them)")
+        }
         None => "is not a vehicle parameter (`rollsweep params` lists them)".into(),
     }
 }
@@ -449,9 +466,9 @@ mod tests {
         assert_eq!(names, ["spring_front_n_per_m", "sprung_mass_kg", "height_m"]);
         assert_eq!(
             errs[1].to_string(),
-            "`sprung_mass_kg` = 0 is out of range: allowed is a finite number > 0"
+            "`sprung_mass_kg` = 0 is out of range: allowed is a finite number > 0 kg"
         );
-        assert!(errs[2].to_string().contains("allowed is a number in [0, 10]"));
+        assert!(errs[2].to_string().contains("allowed is a number in [0, 10] m"), "the unit is stated");
     }
 
     #[test]

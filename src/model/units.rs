@@ -19,7 +19,11 @@ pub fn tidy(x: f64) -> f64 {
 /// The degrees to report for an angle the model holds as `rad`: the first of `written`
 /// whose conversion `to_rad` gives exactly `rad` (what the user wrote), else `rad` in
 /// degrees rounded by [`tidy`].
-pub fn degrees_as_written(rad: f64, written: impl IntoIterator<Item = f64>, to_rad: impl Fn(f64) -> f64) -> f64 {
+pub fn degrees_as_written(
+    rad: f64,
+    written: impl IntoIterator<Item = f64>,
+    to_rad: impl Fn(f64) -> f64,
+) -> f64 {
     written.into_iter().find(|&d| to_rad(d) == rad).unwrap_or_else(|| tidy(rad.to_degrees()))
 }
 

@@ -72,7 +72,10 @@ fn props_metadata(props: &WriterProperties) -> Vec<(String, String)> {
 }
 
 /// `batch` under `schema` (the same fields, with the file's metadata).
-fn rebased(batch: &RecordBatch, schema: &SchemaRef) -> std::result::Result<RecordBatch, arrow_schema::ArrowError> {
+fn rebased(
+    batch: &RecordBatch,
+    schema: &SchemaRef,
+) -> std::result::Result<RecordBatch, arrow_schema::ArrowError> {
     batch.clone().with_schema(schema.clone())
 }
 
@@ -135,7 +138,8 @@ impl AtomicParquet {
 
     /// Appends a batch.
     pub fn write(&mut self, batch: &RecordBatch) -> Result<()> {
-        let batch = rebased(batch, &self.schema).map_err(|e| Error::Arrow { path: self.path.clone(), cause: e })?;
+        let batch =
+            rebased(batch, &self.schema).map_err(|e| Error::Arrow { path: self.path.clone(), cause: e })?;
         let w = self.writer.as_mut().expect("writer open until finish");
         w.write(&batch).map_err(|e| Error::parquet(&self.path, e))
     }

@@ -107,21 +107,21 @@ impl Described {
             Ok(input) => {
                 let (amplitude_deg, handwheel_amplitude_deg) = steer_degrees_of(input, plan, own);
                 Self {
-                index: run.index,
-                run_id: crate::sweep::plan::run_id(&plan.spec_hash, run.index),
-                run_hash: Some(crate::sweep::plan::run_hash(input)),
-                same_as: None,
-                grid,
-                swept: plan.swept.iter().map(|p| own(*p).or_else(|| value_in(input, plan, *p))).collect(),
-                vehicle: plan.vehicle_name(&run.values).to_string(),
-                manoeuvre: input.manoeuvre.kind().to_string(),
-                kinematics: input.config.kinematics.name().to_string(),
-                speed_kmh: input.speed_kmh,
-                height_m: input.vehicle.height_m,
-                amplitude_deg,
-                handwheel_amplitude_deg,
-                statics,
-            }
+                    index: run.index,
+                    run_id: crate::sweep::plan::run_id(&plan.spec_hash, run.index),
+                    run_hash: Some(crate::sweep::plan::run_hash(input)),
+                    same_as: None,
+                    grid,
+                    swept: plan.swept.iter().map(|p| own(*p).or_else(|| value_in(input, plan, *p))).collect(),
+                    vehicle: plan.vehicle_name(&run.values).to_string(),
+                    manoeuvre: input.manoeuvre.kind().to_string(),
+                    kinematics: input.config.kinematics.name().to_string(),
+                    speed_kmh: input.speed_kmh,
+                    height_m: input.vehicle.height_m,
+                    amplitude_deg,
+                    handwheel_amplitude_deg,
+                    statics,
+                }
             }
             Err(_) => Self {
                 index: run.index,

@@ -259,20 +259,17 @@ impl Chart for MapChart {
             .map_err(err)?;
         let any_rolled = self.rolled.iter().flatten().any(|r| *r);
         let any_missing = self.z.iter().flatten().any(|v| v.is_none());
-        if any_rolled {
-            // An empty series only for the legend entry.
+        let swatches = [
+            (any_rolled, "rolled over (run stopped: not on the colour scale)", ROLLED_OVER),
+            (any_missing, "no successful run", NO_RUN),
+        ];
+        for (_, label, colour) in swatches.into_iter().filter(|(shown, _, _)| *shown) {
+            // An empty series, only for its legend entry.
             chart
                 .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
                 .map_err(err)?
-                .label("rolled over (run stopped: not on the colour scale)")
-                .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], ROLLED_OVER.filled()));
-        }
-        if any_missing {
-            chart
-                .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
-                .map_err(err)?
-                .label("no successful run")
-                .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], NO_RUN.filled()));
+                .label(label)
+                .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], colour.filled()));
         }
         if !self.contour.is_empty() {
             chart

@@ -254,7 +254,9 @@ pub fn default_file(kind: Kind, req: &Request) -> String {
         name.extend(x.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }));
     }
     for (k, v) in &req.filters {
-        name.push_str(&format!("-{k}_{v}").replace(|c: char| !c.is_ascii_alphanumeric() && c != '_' && c != '-', "_"));
+        name.push_str(
+            &format!("-{k}_{v}").replace(|c: char| !c.is_ascii_alphanumeric() && c != '_' && c != '-', "_"),
+        );
     }
     name + ".png"
 }

@@ -132,10 +132,8 @@ pub fn draw_legend<DB: DrawingBackend>(
         match mark {
             Mark::Line => area.draw(&PathElement::new(vec![(x0, y), (x0 + 26, y)], c.stroke_width(3))),
             Mark::Triangle => area.draw(&TriangleMarker::new((x0 + 13, y), 7, c.stroke_width(2))),
-            Mark::Bound => area.draw(&Polygon::new(
-                vec![(x0 + 6, y - 5), (x0 + 20, y - 5), (x0 + 13, y + 7)],
-                c.filled(),
-            )),
+            Mark::Bound => area
+                .draw(&Polygon::new(vec![(x0 + 6, y - 5), (x0 + 20, y - 5), (x0 + 13, y + 7)], c.filled())),
         }
         .map_err(err)?;
         area.draw(&Text::new(

@@ -60,7 +60,10 @@ impl RolloverTest {
             let c = colour(k);
             let runs = runs_of(self, reversal);
             chart
-                .draw_series(LineSeries::new(runs.iter().map(|r| (r.speed_mph, r.peak_roll_deg)), c.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    runs.iter().map(|r| (r.speed_mph, r.peak_roll_deg)),
+                    c.stroke_width(2),
+                ))
                 .map_err(err)?
                 .label(*name)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
@@ -70,16 +73,22 @@ impl RolloverTest {
                 if k == 0 {
                     chart.draw_series([Circle::new(at, 9, style)]).map_err(err)?;
                 } else if r.two_wheel_lift {
-                    chart.draw_series([EmptyElement::at(at) + Polygon::new(TRIANGLE.to_vec(), c.filled())]).map_err(err)?;
+                    chart
+                        .draw_series([EmptyElement::at(at) + Polygon::new(TRIANGLE.to_vec(), c.filled())])
+                        .map_err(err)?;
                 } else {
                     let outline = [TRIANGLE[0], TRIANGLE[1], TRIANGLE[2], TRIANGLE[0]];
                     chart
-                        .draw_series([EmptyElement::at(at) + PathElement::new(outline.to_vec(), c.stroke_width(2))])
+                        .draw_series([
+                            EmptyElement::at(at) + PathElement::new(outline.to_vec(), c.stroke_width(2))
+                        ])
                         .map_err(err)?;
                 }
             }
         }
-        for (text, filled) in [("filled: two-wheel lift (tip-up)", true), ("hollow: no two-wheel lift", false)] {
+        for (text, filled) in
+            [("filled: two-wheel lift (tip-up)", true), ("hollow: no two-wheel lift", false)]
+        {
             chart
                 .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
                 .map_err(err)?
@@ -118,9 +127,11 @@ impl RolloverTest {
             for r in runs_of(self, reversal) {
                 match r.two_wheel_lift_time_s {
                     Some(t) if k == 0 => chart.draw_series([Circle::new((r.speed_mph, t), 9, c.filled())]),
-                    Some(t) => chart.draw_series([
-                        EmptyElement::at((r.speed_mph, t)) + Polygon::new(TRIANGLE.to_vec(), c.filled())
-                    ]),
+                    Some(t) => {
+                        chart
+                            .draw_series([EmptyElement::at((r.speed_mph, t))
+                                + Polygon::new(TRIANGLE.to_vec(), c.filled())])
+                    }
                     None => chart.draw_series([Text::new(
                         "none",
                         (r.speed_mph - 0.4, y.start + (0.06 + 0.08 * k as f64) * (y.end - y.start)),

@@ -2,7 +2,7 @@
 //! value of the swept parameter, rollover marked) and the steering inputs (its Figure 3).
 
 use super::data::{self, Col, Frame};
-use super::render::{simplify, colour, err, extent, font, padded, series_legend, title_font, Chart};
+use super::render::{colour, err, extent, font, padded, series_legend, simplify, title_font, Chart};
 use super::{check_column, fixed_description, ok_rows, row_label, varying_inputs, Loaded, Request};
 use crate::error::{Error, Result};
 use crate::sim::trace::TRACE_COLUMNS;
@@ -247,7 +247,8 @@ impl Chart for TimeChart {
             let sy = (py.end - py.start) as f64 / (yr.end - yr.start);
             for (i, s) in self.series.iter().enumerate() {
                 let c = colour(i);
-                let finite: Vec<(f64, f64)> = s.points[k].iter().copied().filter(|p| p.1.is_finite()).collect();
+                let finite: Vec<(f64, f64)> =
+                    s.points[k].iter().copied().filter(|p| p.1.is_finite()).collect();
                 chart
                     .draw_series(LineSeries::new(simplify(&finite, sx, sy, 0.4), c.stroke_width(2)))
                     .map_err(err)?

@@ -3,7 +3,9 @@
 //! answered with the keys allowed where it stands and the nearest one as a suggestion.
 
 use super::locate::{KeyPath, Seg};
-use super::spec::{AxisSpec, CalibrateSection, GridSpec, SimSection, SpecFile, ThresholdSection, TraceSection};
+use super::spec::{
+    AxisSpec, CalibrateSection, GridSpec, SimSection, SpecFile, ThresholdSection, TraceSection,
+};
 use crate::scenario::ManoeuvreSpec;
 use serde::de::{self, Deserialize, Visitor};
 use std::fmt;
@@ -146,7 +148,10 @@ mod tests {
         let (spec, unknown) = parse_collecting(text);
         let mut paths: Vec<String> = unknown.iter().map(|p| p.to_string()).collect();
         paths.sort();
-        assert_eq!(paths, ["axis[0].stepp", "grid[0].axis[0].valuse", "manoeuvre.amplitud_deg", "nmae", "sim.t_ends"]);
+        assert_eq!(
+            paths,
+            ["axis[0].stepp", "grid[0].axis[0].valuse", "manoeuvre.amplitud_deg", "nmae", "sim.t_ends"]
+        );
         let unknown: Vec<KeyPath> = paths.iter().map(|p| KeyPath::parse(p)).collect();
         assert!(spec.is_ok(), "unknown keys are not parse errors");
         let said: Vec<String> = unknown.iter().map(unknown_message).collect();

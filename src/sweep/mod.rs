@@ -65,7 +65,11 @@ fn read_spec(path: &Path, text: &str) -> Result<(SpecFile, Vec<Problem>)> {
                 let lc = line_col(text, s.start);
                 (lc.line, lc.col)
             });
-            located.push(SpecProblem { key: String::new(), line_col, message: e.message().trim().to_string() });
+            located.push(SpecProblem {
+                key: String::new(),
+                line_col,
+                message: e.message().trim().to_string(),
+            });
             Err(Error::Spec { path, problems: located })
         }
     }

@@ -224,7 +224,12 @@ fn config(spec: &SpecFile, problems: &mut Vec<Problem>) -> SimConfig {
     let mut check = |key: &str, v: Option<f64>, default: f64, allowed: params::Allowed| {
         let x = v.unwrap_or(default);
         if !allowed.contains(x) {
-            problems.push(Problem::new(root.key(key), format!("{x} is out of range: allowed is {allowed}")));
+            // The unit is the key's own suffix (`t_end_s`, `h_max_s`, `dt_s`; rtol has none).
+            let unit = if key.ends_with("_s") { "s" } else { "" };
+            problems.push(Problem::new(
+                root.key(key),
+                format!("{x} is out of range: allowed is {}", allowed.with_unit(unit)),
+            ));
         }
         x
     };
@@ -293,10 +298,7 @@ fn axis(
     problems: &mut Vec<Problem>,
 ) -> Option<Axis> {
     let Some(param) = Param::parse(&spec.param) else {
-        problems.push(Problem::new(
-            path.key("param"),
-            Param::unknown(&spec.param, false),
-        ));
+        problems.push(Problem::new(path.key("param"), Param::unknown(&spec.param, false)));
         return None;
     };
     let forms = [spec.values.is_some(), spec.step.is_some(), spec.count.is_some()];
@@ -396,7 +398,10 @@ fn axis(
             if !(step.is_finite() && step > 0.0) {
                 return fail(
                     path.key("step"),
-                    format!("{step} is out of range: allowed is a finite number > 0"),
+                    format!(
+                        "{step} is out of range: allowed is {}",
+                        params::Allowed::Positive.with_unit(param.unit())
+                    ),
                 );
             }
             if (stop - start) / step >= MAX_AXIS_VALUES as f64 {
@@ -418,8 +423,13 @@ fn axis(
         for (i, x) in nums.iter().enumerate() {
             if !allowed.contains(*x) {
                 let at = if spec.values.is_some() { path.key("values").index(i) } else { path.key("stop") };
-                problems
-                    .push(Problem::new(at, format!("`{param}` = {x} is out of range: allowed is {allowed}")));
+                problems.push(Problem::new(
+                    at,
+                    format!(
+                        "`{param}` = {x} is out of range: allowed is {}",
+                        allowed.with_unit(param.unit())
+                    ),
+                ));
                 break;
             }
         }
@@ -527,10 +537,7 @@ fn search_param(
         problems.push(Problem::new(at.key("range"), format!("[{lo}, {hi}] must have lo < hi")));
     }
     let Some(param) = Param::parse(name) else {
-        problems.push(Problem::new(
-            at.key(key),
-            Param::unknown(name, true),
-        ));
+        problems.push(Problem::new(at.key(key), Param::unknown(name, true)));
         return None;
     };
     let Some(allowed) = param.allowed() else {
@@ -556,12 +563,22 @@ fn search_param(
 }
 
 /// Checks a search tolerance against the width of a valid range.
-fn check_tolerance(tolerance: f64, range: [f64; 2], at: KeyPath, problems: &mut Vec<Problem>) {
+/// Checks a search tolerance against the width of a valid range, in the unit of the
+/// searched parameter (`param`, when it is one).
+fn check_tolerance(
+    tolerance: f64,
+    range: [f64; 2],
+    param: Option<Param>,
+    at: KeyPath,
+    problems: &mut Vec<Problem>,
+) {
     let width = range[1] - range[0];
     if width > 0.0 && !(tolerance.is_finite() && tolerance > 0.0 && tolerance < width) {
+        let unit = param.map_or("", |p| p.unit());
+        let unit = if unit.is_empty() || unit == "1" { String::new() } else { format!(" {unit}") };
         problems.push(Problem::new(
             at,
-            format!("{tolerance} is out of range: allowed is a number in (0, {width})"),
+            format!("{tolerance} is out of range: allowed is a number in (0, {width}){unit}"),
         ));
     }
 }
@@ -586,7 +603,7 @@ fn study(spec: &SpecFile, grids: &[Grid], problems: &mut Vec<Problem>) -> Study 
             problems.push(Problem::new(at.key("criterion"), e));
             Criterion::Rollover
         });
-        check_tolerance(t.tolerance, t.range, at.key("tolerance"), problems);
+        check_tolerance(t.tolerance, t.range, axis, at.key("tolerance"), problems);
         let scan_points = t.scan_points.unwrap_or(DEFAULT_SCAN_POINTS);
         if !(2..=10_000).contains(&scan_points) {
             problems.push(Problem::new(
@@ -615,7 +632,7 @@ fn study(spec: &SpecFile, grids: &[Grid], problems: &mut Vec<Problem>) -> Study 
             problems.push(Problem::new(at.key("target"), "must be a finite number"));
         }
         let tolerance = c.tolerance.unwrap_or(1e-7 * (c.range[1] - c.range[0]).abs());
-        check_tolerance(tolerance, c.range, at.key("tolerance"), problems);
+        check_tolerance(tolerance, c.range, parameter, at.key("tolerance"), problems);
         return parameter.map_or(Study::Runs, |parameter| Study::Calibrate {
             parameter,
             metric: c.metric.clone(),
