@@ -4,8 +4,12 @@
 //! (`CI=true`, where `.ci/run` installs Slurm) it always runs, so a missing prerequisite
 //! fails it.
 
+fn path_dirs() -> Vec<std::path::PathBuf> {
+    std::env::var_os("PATH").map(|p| std::env::split_paths(&p).collect()).unwrap_or_default()
+}
+
 fn on_path(name: &str) -> bool {
-    std::env::var_os("PATH").is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(name).is_file()))
+    path_dirs().iter().any(|d| d.join(name).is_file())
 }
 
 fn is_root() -> bool {
@@ -22,6 +26,12 @@ fn main() {
     println!("cargo::rustc-check-cfg=cfg(slurm_test)");
     let ci = std::env::var("CI").is_ok_and(|v| v == "true");
     let slurm = ["sbatch", "slurmctld", "slurmd", "munged"].iter().all(|b| on_path(b));
+    if !slurm {
+        // Decide again once Slurm is installed: an install changes these folders.
+        for d in path_dirs().iter().filter(|d| d.is_dir()) {
+            println!("cargo::rerun-if-changed={}", d.display());
+        }
+    }
     if ci || (slurm && is_root()) {
         println!("cargo::rustc-cfg=slurm_test");
     }

@@ -1,10 +1,42 @@
 //! The library's error type: every variant names what it was working on (file, key, run)
 //! so the binary can print one clear line.
 
-use crate::scenario::FieldError;
 use crate::sim::SimError;
-use crate::sweep::SpecProblem;
+use std::fmt;
 use std::path::PathBuf;
+
+/// A problem with one input field, named by its key.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{key}`: {message}")]
+pub struct FieldError {
+    /// The key, as written by the user (`amplitude_deg`, `manoeuvre.frequency_hz`).
+    pub key: String,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+impl FieldError {
+    /// A field error for `key`.
+    pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { key: key.into(), message: message.into() }
+    }
+
+    /// "`value` is out of range: allowed is …".
+    pub fn range(key: impl Into<String>, value: f64, allowed: impl fmt::Display) -> Self {
+        Self::new(key, format!("{value} is out of range: allowed is {allowed}"))
+    }
+}
+
+/// A problem in a spec file, located.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpecProblem {
+    /// The key (e.g. `grid[1].axis[0].step`), empty for the file as a whole.
+    pub key: String,
+    /// 1-based line and column, where known.
+    pub line_col: Option<(usize, usize)>,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
 
 /// Errors of the library's I/O and input handling.
 #[derive(Debug, thiserror::Error)]

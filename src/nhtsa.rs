@@ -121,7 +121,7 @@ impl Reading {
     /// The line for `vehicle` read at `speed_kmh` and `rate_deg_s`, beside the steady
     /// value `steady_deg` (handwheel deg).
     pub fn new(
-        vehicle: &crate::vehicles::NamedVehicle,
+        vehicle: &crate::model::library::NamedVehicle,
         speed_kmh: f64,
         rate_deg_s: f64,
         d: Delta03g,

@@ -20,27 +20,7 @@ pub const CASE2_AMPLITUDE_DEG: f64 = 8.263338;
 /// Road-wheel amplitude (deg) of case 3 for its 5.84° peak roll at 60 km/h.
 pub const CASE3_AMPLITUDE_DEG: f64 = 6.662363;
 
-/// A problem with one input field, named by its key.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("`{key}`: {message}")]
-pub struct FieldError {
-    /// The key, as written by the user (`amplitude_deg`, `manoeuvre.frequency_hz`).
-    pub key: String,
-    /// What is wrong and what is allowed.
-    pub message: String,
-}
-
-impl FieldError {
-    /// A field error for `key`.
-    pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
-        Self { key: key.into(), message: message.into() }
-    }
-
-    /// "`value` is out of range: allowed is …".
-    pub fn range(key: impl Into<String>, value: f64, allowed: impl fmt::Display) -> Self {
-        Self::new(key, format!("{value} is out of range: allowed is {allowed}"))
-    }
-}
+pub use crate::error::FieldError;
 
 /// Manoeuvre kinds by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]

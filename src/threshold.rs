@@ -140,7 +140,7 @@ pub fn search(s: &Search, mut run: impl FnMut(f64) -> Result<RunSummary, String>
         let x = if k == n - 1 {
             s.hi
         } else {
-            crate::sweep::grid::tidy(s.lo + (s.hi - s.lo) * k as f64 / (n - 1) as f64)
+            crate::model::units::tidy(s.lo + (s.hi - s.lo) * k as f64 / (n - 1) as f64)
         };
         match eval(x) {
             Err(e) => return failed(sims, e, [s.lo, s.hi]),

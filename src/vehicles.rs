@@ -2,21 +2,14 @@
 //! parameters (`cars/my_car.toml`: an optional `base = "<library name>"` and any
 //! parameters of `rollsweep params`, checked with the same messages as a sweep spec).
 
+use crate::error::SpecProblem;
 use crate::error::{Error, Result};
+use crate::input::locate::{KeyPath, Locator};
 use crate::model::library;
 use crate::model::params::{self, VehicleParams};
-use crate::sweep::locate::{KeyPath, Locator};
-use crate::sweep::SpecProblem;
 use std::path::Path;
 
-/// A resolved vehicle and the name it goes by in outputs.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct NamedVehicle {
-    /// Library name, or the file path as written.
-    pub name: String,
-    /// Its parameters.
-    pub params: VehicleParams,
-}
+pub use crate::model::library::NamedVehicle;
 
 /// Whether a reference names a file rather than a library vehicle.
 pub fn is_file(reference: &str) -> bool {
@@ -96,7 +89,7 @@ pub fn read_file(path: &Path) -> Result<VehicleParams> {
     };
     let table: toml::Table = toml::from_str(&text).map_err(|e| {
         let line_col = e.span().map(|s| {
-            let lc = crate::sweep::locate::line_col(&text, s.start);
+            let lc = crate::input::locate::line_col(&text, s.start);
             (lc.line, lc.col)
         });
         Error::Spec {
@@ -149,7 +142,7 @@ pub fn resolve(reference: &str, dir: &Path) -> Result<NamedVehicle> {
     }
     Err(Error::Fields {
         origin: "vehicle".into(),
-        fields: vec![crate::scenario::FieldError::new(
+        fields: vec![crate::error::FieldError::new(
             "vehicle",
             format!("`{reference}` is neither a library vehicle ({}) nor a .toml file", library_names()),
         )],
@@ -188,9 +181,9 @@ pub fn set_on_all(vehicles: &mut [NamedVehicle], overrides: &[(String, f64)]) ->
             match v.params.set(path, *value) {
                 Ok(()) => {}
                 Err(params::SetError::Unknown(p)) => {
-                    problems.push(crate::scenario::FieldError::new(p.clone(), params::not_a_parameter(&p)))
+                    problems.push(crate::error::FieldError::new(p.clone(), params::not_a_parameter(&p)))
                 }
-                Err(params::SetError::Range(e)) => problems.push(crate::scenario::FieldError::range(
+                Err(params::SetError::Range(e)) => problems.push(crate::error::FieldError::range(
                     e.field.clone(),
                     e.value,
                     e.allowed.with_unit(params::unit_of(&e.field)),

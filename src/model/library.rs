@@ -22,6 +22,16 @@
 use super::params::VehicleParams;
 use super::tyre::MagicFormula;
 
+/// A resolved vehicle and the name it goes by in outputs: a library name, or a vehicle
+/// file's path as written.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct NamedVehicle {
+    /// Library name, or the file path as written.
+    pub name: String,
+    /// Its parameters.
+    pub params: VehicleParams,
+}
+
 /// Exact unit factors: 1 lbf = 4.448 221 615 260 5 N, 1 ft = 0.3048 m. (CommonRoad's own
 /// conversion of spring rates uses 0.453 592 37 kg × 9.81 per lbf, 0.034 % higher.)
 pub mod us {

@@ -5,7 +5,8 @@
 pub mod estimate;
 pub mod grid;
 pub mod keys;
-pub mod locate;
+/// Key paths and their positions in a TOML file (from [`crate::input::locate`]).
+pub use crate::input::locate;
 pub mod plan;
 pub mod spec;
 
@@ -15,16 +16,7 @@ use plan::{Plan, Problem};
 use spec::SpecFile;
 use std::path::{Path, PathBuf};
 
-/// A problem in a spec file, located.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SpecProblem {
-    /// The key (e.g. `grid[1].axis[0].step`), empty for the file as a whole.
-    pub key: String,
-    /// 1-based line and column, where known.
-    pub line_col: Option<(usize, usize)>,
-    /// What is wrong and what is allowed.
-    pub message: String,
-}
+pub use crate::error::SpecProblem;
 
 /// Reads, parses and validates a spec file into a plan. `max_runs` caps its size. Every
 /// problem is reported at once: unknown keys (each with a suggestion) and every invalid
@@ -149,7 +141,7 @@ pub fn plan_from_flags(spec: &SpecFile, inputs: plan::Inputs) -> Result<Plan> {
                     | "scan_points" | "ri_at_least" => format!("--{}", leaf.replace('_', "-")),
                     _ => key,
                 };
-                crate::scenario::FieldError::new(flag, p.message)
+                crate::error::FieldError::new(flag, p.message)
             })
             .collect(),
     })

@@ -1,5 +1,7 @@
 //! Inputs read from files: steering tables (CSV).
 
+pub mod locate;
+
 use crate::error::{Error, Result};
 use crate::model::manoeuvre::SteerTable;
 use std::path::Path;
