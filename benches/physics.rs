@@ -3,15 +3,15 @@
 //! turns (one turn with its stability; a whole handling diagram).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use rollsweep::handling::handling;
+use rollsweep::analysis::handling::handling;
 use rollsweep::model::manoeuvre::Manoeuvre;
 use rollsweep::model::params::VehicleParams;
 use rollsweep::model::turn::{steady_turn, Condition};
 use rollsweep::model::tyre::MagicFormula;
 use rollsweep::model::vehicle::{ix, Kinematics, Vehicle, N_STATES};
+use rollsweep::scenario::vehicles::NamedVehicle;
 use rollsweep::scenario::{CASE1_AMPLITUDE_DEG, CASE2_AMPLITUDE_DEG, CASE3_AMPLITUDE_DEG};
 use rollsweep::sim::{simulate, RunInput, SimConfig};
-use rollsweep::vehicles::NamedVehicle;
 use std::hint::black_box;
 
 fn tyre(c: &mut Criterion) {

@@ -6,33 +6,42 @@
 //! — sprung-mass heave, roll and pitch, four wheel masses, lateral and yaw motion — with
 //! the 1987 Magic Formula tyre, over grids of thousands of runs.
 //!
-//! Layout:
-//! - [`model`]: the physics (parameters, tyre, vehicle, steering inputs), pure numerics;
+//! Layers, from the bottom up. Each folder imports only from the ones above it in this
+//! list (there is no import circle; `docs/architecture.md` draws the graph and follows
+//! one run from the command line to the right-hand side and back to Parquet):
+//! - [`model`]: the physics (parameters, tyre, vehicle, steering inputs, steady turns),
+//!   pure numerics;
 //! - [`integrate`]: RK4 and Dormand–Prince with dense output and event location;
-//! - [`sim`]: one run, inputs → summary (+ trace).
+//! - [`sim`]: one run, inputs → summary (+ trace);
+//! - [`error`]: the library's error type, with the field and spec problems it lists;
+//! - [`scenario`]: a run as the user describes it — manoeuvres by name, the vehicle
+//!   library and vehicle files, steering tables, δ_0.3g — resolved into model inputs;
+//! - [`analysis`]: what is computed from runs — threshold searches, calibration, steady
+//!   handling, the NHTSA-style rollover test;
+//! - [`sweep`]: sweep specs, their validation and the plan of runs decoded by index;
+//! - [`output`]: Parquet schemas in one place, atomic writes, the manifest;
+//! - [`engine`]: chunks on rayon, part files, resume, locks, shards and merge;
+//! - [`jobs`]: what one item of a plan is (a run, a search, a calibration);
+//! - [`plot`]: charts;
+//! - [`cli`]: the command line — clap definitions, terminal reports, the progress bar,
+//!   the benchmark, the README's figures. The binary only parses, calls and maps errors.
+//!
+//! The main entry points: [`sim::simulate`] runs one simulation, [`sweep::load`] reads and
+//! validates a sweep spec into a [`sweep::plan::Plan`], [`jobs::run_plan`] runs a plan
+//! into a results directory, and [`scenario::vehicles::resolve`] finds a library vehicle
+//! or reads a vehicle file.
 
+pub mod analysis;
+pub mod cli;
+pub mod engine;
 pub mod error;
-pub mod input;
 pub mod integrate;
+pub mod jobs;
 pub mod model;
 pub mod output;
+pub mod plot;
 pub mod scenario;
-pub mod shard;
 pub mod sim;
+pub mod sweep;
 
 pub use error::{Error, Result};
-pub mod bench;
-pub mod cache;
-pub mod calibrate;
-pub mod engine;
-pub mod figures;
-pub mod handling;
-pub mod jobs;
-pub mod nhtsa;
-pub mod plot;
-pub mod progress;
-pub mod report;
-pub mod rollover_test;
-pub mod sweep;
-pub mod threshold;
-pub mod vehicles;

@@ -3,16 +3,14 @@
 //! Exit codes: 0 success; 1 error (bad input, I/O, a failed run); 2 usage error (from
 //! clap); 3 a sweep finished but some of its runs failed.
 
-mod cli;
-
 use anyhow::{Context, Result};
 use clap::Parser;
-use cli::{
+use rollsweep::cli::args::{
     BenchArgs, CalibrateArgs, Cli, Command, CriterionArg, Delta03gArgs, FiguresArgs, HandlingArgs, MergeArgs,
     PlanArgs, PlotArgs, PlotKindArg, RolloverTestArgs, SimArgs, SweepArgs, ThresholdArgs,
 };
+use rollsweep::cli::report::{summary_table, SimReport};
 use rollsweep::output::{self, META_VERSION, VERSION};
-use rollsweep::report::{summary_table, SimReport};
 use rollsweep::scenario::RunDescription;
 use rollsweep::sim::simulate;
 use std::process::ExitCode;
@@ -38,11 +36,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Calibrate(args) => calibrate(*args),
         Command::Bench(args) => bench(args),
         Command::Vehicles { json } => {
-            let rows = rollsweep::vehicles::library_summary();
+            let rows = rollsweep::scenario::vehicles::library_summary();
             if json {
                 println!("{}", serde_json::to_string_pretty(&rows)?);
             } else {
-                print!("{}", rollsweep::vehicles::summary_table(&rows));
+                print!("{}", rollsweep::scenario::vehicles::summary_table(&rows));
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -53,7 +51,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Figures(args) => figures(args),
         Command::Params { json } => {
             if json {
-                println!("{}", serde_json::to_string_pretty(&rollsweep::report::params_json())?);
+                println!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::params_json())?);
             } else {
                 print!("{}", rollsweep::model::params::parameter_table());
             }
@@ -110,7 +108,7 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
             anyhow::bail!("--shard {s} and --shards {} disagree", args.shards.unwrap_or(0))
         }
         Some(s) => Some(s),
-        None => rollsweep::shard::Shard::from_env(|k| std::env::var(k).ok(), args.shards)
+        None => rollsweep::engine::shard::Shard::from_env(|k| std::env::var(k).ok(), args.shards)
             .map_err(anyhow::Error::msg)?,
     };
     let stop = interrupts::install(args.out.clone());
@@ -125,7 +123,7 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
             shard,
             stop: Some(stop.clone()),
         };
-        let (name, unit, report) = rollsweep::jobs::run_file(
+        let (name, unit, report) = rollsweep::cli::run_file(
             file,
             args.max_runs,
             std::path::Path::new("results"),
@@ -137,13 +135,13 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
         }
         if report.interrupted {
             let resume = resume_command(&args, file, &report);
-            eprintln!("{}", rollsweep::report::interrupted_line(&name, unit, &report, &resume));
+            eprintln!("{}", rollsweep::cli::report::interrupted_line(&name, unit, &report, &resume));
             return Ok(ExitCode::from(130));
         }
         if args.json {
-            println!("{}", serde_json::to_string(&rollsweep::report::sweep_json(&name, unit, &report))?);
+            println!("{}", serde_json::to_string(&rollsweep::cli::report::sweep_json(&name, unit, &report))?);
         } else {
-            println!("{}", rollsweep::report::sweep_line(&name, unit, &report));
+            println!("{}", rollsweep::cli::report::sweep_line(&name, unit, &report));
         }
         any_failed |= report.failed > 0;
     }
@@ -210,17 +208,20 @@ fn plan(args: PlanArgs) -> Result<ExitCode> {
         rollsweep::sweep::estimate::measure_ns_per_rhs(),
     );
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rollsweep::report::plan_json(&plan, &est, threads))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&rollsweep::cli::report::plan_json(&plan, &est, threads))?
+        );
         return Ok(ExitCode::SUCCESS);
     }
     print!("{}", rollsweep::sweep::describe(&plan));
-    println!("{}", rollsweep::report::estimate_line(&est, threads));
+    println!("{}", rollsweep::cli::report::estimate_line(&est, threads));
     Ok(ExitCode::SUCCESS)
 }
 
 /// The one-run spec of `run`, validated first as a run so its errors name the flags.
 fn single_spec(
-    run: &cli::RunArgs,
+    run: &rollsweep::cli::args::RunArgs,
 ) -> Result<(rollsweep::sweep::spec::SpecFile, rollsweep::sweep::plan::Inputs)> {
     let request = run.request(None).map_err(anyhow::Error::msg)?;
     let input = request.resolve("command line")?;
@@ -229,8 +230,8 @@ fn single_spec(
         _ => None,
     };
     let mut vehicle_files = std::collections::BTreeMap::new();
-    if let Some(reference) = request.vehicle.as_ref().filter(|r| rollsweep::vehicles::is_file(r)) {
-        let file = rollsweep::vehicles::resolve(reference, std::path::Path::new("."))?;
+    if let Some(reference) = request.vehicle.as_ref().filter(|r| rollsweep::scenario::vehicles::is_file(r)) {
+        let file = rollsweep::scenario::vehicles::resolve(reference, std::path::Path::new("."))?;
         vehicle_files.insert(reference.clone(), file.params);
     }
     Ok((
@@ -258,12 +259,12 @@ fn threshold(args: ThresholdArgs) -> Result<ExitCode> {
     let plan = rollsweep::sweep::plan_from_flags(&spec, inputs)?;
     let row = rollsweep::jobs::studies::ThresholdJob::new(&plan, "", "").compute_row(0);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rollsweep::report::threshold_json(&plan, &row))?);
+        println!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::threshold_json(&plan, &row))?);
     } else {
-        print!("{}", rollsweep::report::threshold_text(&plan, &row));
+        print!("{}", rollsweep::cli::report::threshold_text(&plan, &row));
     }
     Ok(match row.outcome.status {
-        rollsweep::threshold::Status::Failed => ExitCode::from(1),
+        rollsweep::analysis::threshold::Status::Failed => ExitCode::from(1),
         _ => ExitCode::SUCCESS,
     })
 }
@@ -281,20 +282,20 @@ fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
     let row = rollsweep::jobs::studies::CalibrationJob::new(&plan, "", "").compute_row(0);
     match &row.result {
         Ok(c) if args.json => {
-            println!("{}", serde_json::to_string_pretty(&rollsweep::report::calibration_json(&plan, c))?)
+            println!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::calibration_json(&plan, c))?)
         }
-        Ok(c) => println!("{}", rollsweep::report::calibration_text(&plan, c)),
+        Ok(c) => println!("{}", rollsweep::cli::report::calibration_text(&plan, c)),
         Err((_, message)) => anyhow::bail!("calibration failed: {message}"),
     }
     Ok(ExitCode::SUCCESS)
 }
 
 fn bench(args: BenchArgs) -> Result<ExitCode> {
-    let report = rollsweep::bench::run(threads(args.threads), args.traces, args.repeat)?;
+    let report = rollsweep::cli::bench::run(threads(args.threads), args.traces, args.repeat)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{}", rollsweep::bench::table(&report));
+        print!("{}", rollsweep::cli::bench::table(&report));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -303,25 +304,25 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
 /// with `--height-m`, `--friction-scale` and `--set` applied.
 fn vehicles(
     references: &[String],
-    tweaks: &cli::VehicleTweaks,
-) -> Result<Vec<rollsweep::vehicles::NamedVehicle>> {
-    let mut v = rollsweep::vehicles::resolve_all(references, std::path::Path::new("."))?;
-    rollsweep::vehicles::set_on_all(&mut v, &tweaks.overrides().map_err(anyhow::Error::msg)?)?;
+    tweaks: &rollsweep::cli::args::VehicleTweaks,
+) -> Result<Vec<rollsweep::scenario::vehicles::NamedVehicle>> {
+    let mut v = rollsweep::scenario::vehicles::resolve_all(references, std::path::Path::new("."))?;
+    rollsweep::scenario::vehicles::set_on_all(&mut v, &tweaks.overrides().map_err(anyhow::Error::msg)?)?;
     Ok(v)
 }
 
 fn delta03g(args: Delta03gArgs) -> Result<ExitCode> {
     let mut rows = Vec::new();
     for v in vehicles(&args.vehicle, &args.tweaks)? {
-        let d = rollsweep::nhtsa::delta_03g_at(&v.params, args.speed_kmh, args.rate_deg_s)
+        let d = rollsweep::scenario::nhtsa::delta_03g_at(&v.params, args.speed_kmh, args.rate_deg_s)
             .map_err(|e| anyhow::anyhow!("δ_0.3g of {}: {e}", v.name))?;
-        let steady = rollsweep::nhtsa::steady_delta_03g_deg(&v.params, args.speed_kmh);
-        rows.push(rollsweep::nhtsa::Reading::new(&v, args.speed_kmh, args.rate_deg_s, d, steady));
+        let steady = rollsweep::scenario::nhtsa::steady_delta_03g_deg(&v.params, args.speed_kmh);
+        rows.push(rollsweep::scenario::nhtsa::Reading::new(&v, args.speed_kmh, args.rate_deg_s, d, steady));
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        print!("{}", rollsweep::nhtsa::table(&rows));
+        print!("{}", rollsweep::scenario::nhtsa::table(&rows));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -331,7 +332,7 @@ fn handling(args: HandlingArgs) -> Result<ExitCode> {
     for v in vehicles(&args.vehicle, &args.tweaks)? {
         for &speed_kmh in &args.speed_kmh {
             rows.push(
-                rollsweep::handling::handling(&v, speed_kmh)
+                rollsweep::analysis::handling::handling(&v, speed_kmh)
                     .map_err(|e| anyhow::anyhow!("handling of {}: {e}", v.name))?,
             );
         }
@@ -339,7 +340,7 @@ fn handling(args: HandlingArgs) -> Result<ExitCode> {
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        print!("{}", rollsweep::handling::table(&rows));
+        print!("{}", rollsweep::analysis::handling::table(&rows));
     }
     if let Some(path) = &args.out {
         rollsweep::plot::render::render(&rollsweep::plot::handling::Diagram(rows), path, (1200, 1000))?;
@@ -350,15 +351,15 @@ fn handling(args: HandlingArgs) -> Result<ExitCode> {
 
 fn rollover_test(args: RolloverTestArgs) -> Result<ExitCode> {
     let v = vehicles(std::slice::from_ref(&args.vehicle), &args.tweaks)?.remove(0);
-    let opts = rollsweep::rollover_test::Options {
+    let opts = rollsweep::analysis::rollover_test::Options {
         amplitude_x_delta03g: args.amplitude_x_delta03g,
         t_end_s: args.t_end_s,
     };
-    let report = rollsweep::rollover_test::run(&v, opts).map_err(anyhow::Error::msg)?;
+    let report = rollsweep::analysis::rollover_test::run(&v, opts).map_err(anyhow::Error::msg)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{}", rollsweep::rollover_test::table(&report));
+        print!("{}", rollsweep::analysis::rollover_test::table(&report));
     }
     if let Some(path) = &args.out {
         rollsweep::plot::render::render(&report, path, (1200, 800))?;
@@ -402,14 +403,14 @@ fn plot(args: PlotArgs) -> Result<ExitCode> {
 }
 
 fn figures(args: FiguresArgs) -> Result<ExitCode> {
-    let opts = rollsweep::figures::Options {
+    let opts = rollsweep::cli::figures::Options {
         sweeps_dir: args.sweeps,
         results_dir: args.results,
         out_dir: args.out,
         threads: threads(args.threads),
         show_progress: !args.quiet,
     };
-    for line in rollsweep::figures::regenerate(&opts)? {
+    for line in rollsweep::cli::figures::regenerate(&opts)? {
         println!("{line}");
     }
     Ok(ExitCode::SUCCESS)
@@ -418,7 +419,7 @@ fn figures(args: FiguresArgs) -> Result<ExitCode> {
 fn merge(args: MergeArgs) -> Result<ExitCode> {
     let r = rollsweep::engine::merge(&args.dir)?;
     if args.json {
-        println!("{}", serde_json::to_string(&rollsweep::report::merge_json(&r))?);
+        println!("{}", serde_json::to_string(&rollsweep::cli::report::merge_json(&r))?);
     } else if r.already_merged {
         println!("{}: merged already ({} items in {}.parquet)", r.dir.display(), r.total, r.table);
     } else {

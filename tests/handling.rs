@@ -7,13 +7,13 @@
 mod common;
 
 use approx::assert_relative_eq;
-use rollsweep::handling::{handling, Handling, Limit};
+use rollsweep::analysis::handling::{handling, Handling, Limit};
 use rollsweep::model::library;
 use rollsweep::model::manoeuvre::Manoeuvre;
 use rollsweep::model::params::VehicleParams;
 use rollsweep::model::steady::static_measures;
+use rollsweep::scenario::vehicles::NamedVehicle;
 use rollsweep::sim::{simulate, RunInput, RunSummary, SimConfig};
-use rollsweep::vehicles::NamedVehicle;
 use std::process::Command;
 
 fn bin() -> Command {

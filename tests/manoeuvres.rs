@@ -5,15 +5,15 @@
 
 mod common;
 
+use rollsweep::analysis::rollover_test;
 use rollsweep::integrate::{integrate, Method, Observer, OdeSystem, Step};
 use rollsweep::model::library;
 use rollsweep::model::manoeuvre::{Manoeuvre, Reversal};
 use rollsweep::model::params::VehicleParams;
 use rollsweep::model::vehicle::{ix, Aux, Kinematics, State, Vehicle, N_STATES};
-use rollsweep::nhtsa::{delta_03g, delta_03g_at, steady_delta_03g_deg};
-use rollsweep::rollover_test;
+use rollsweep::scenario::nhtsa::{delta_03g, delta_03g_at, steady_delta_03g_deg};
+use rollsweep::scenario::vehicles::NamedVehicle;
 use rollsweep::sim::{simulate, RunInput, RunSystem, SimConfig, DEFAULT_METHOD};
-use rollsweep::vehicles::NamedVehicle;
 use std::process::Command;
 
 fn bin() -> Command {

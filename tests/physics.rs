@@ -6,7 +6,7 @@ mod common;
 
 use approx::assert_relative_eq;
 use proptest::prelude::*;
-use rollsweep::calibrate::calibrate;
+use rollsweep::analysis::calibrate::calibrate;
 use rollsweep::integrate::Method;
 use rollsweep::model::manoeuvre::Manoeuvre;
 use rollsweep::model::params::VehicleParams;

@@ -110,7 +110,7 @@ fn every_toml_snippet_in_the_readme_is_valid() {
                 block.iter().any(|l| l.starts_with("base =")),
                 "snippet {i} is neither a spec nor a vehicle file:\n{text}"
             );
-            if let Err(e) = rollsweep::vehicles::read_file(&path) {
+            if let Err(e) = rollsweep::scenario::vehicles::read_file(&path) {
                 panic!("README TOML snippet {i} is not a valid vehicle file:\n{text}\n{e}");
             }
         }

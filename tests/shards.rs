@@ -2,8 +2,8 @@
 //! Slurm / Kubernetes environment variables) into one directory, `rollsweep merge` gives
 //! the bytes a single process writes, and what is missing, mixed or killed is named.
 
+use rollsweep::engine::shard::Shard;
 use rollsweep::engine::{self, Options, Quiet};
-use rollsweep::shard::Shard;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

@@ -4,13 +4,13 @@
 //! and the static measures reach the SSF in the rigid limit.
 
 use arrow_array::{Array, Float64Array, StringArray, UInt64Array};
+use rollsweep::analysis::threshold::{search, Criterion, Search, Status};
 use rollsweep::engine::{Options, Quiet};
 use rollsweep::model::manoeuvre::Manoeuvre;
 use rollsweep::model::params::VehicleParams;
 use rollsweep::scenario::CASE3_AMPLITUDE_DEG;
 use rollsweep::sim::{simulate, RunInput, RunSummary, SimConfig};
 use rollsweep::sweep::plan::DEFAULT_MAX_RUNS;
-use rollsweep::threshold::{search, Criterion, Search, Status};
 use std::path::Path;
 use std::process::Command;
 

@@ -11,9 +11,9 @@
 //! alone removes every temporary file in it at start; a shard removes those of its own
 //! host whose process is gone.
 
+use crate::engine::shard::Shard;
 use crate::error::{Error, Result};
 use crate::output::parquet::host;
-use crate::shard::Shard;
 use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};

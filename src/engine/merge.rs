@@ -6,10 +6,10 @@
 
 use super::parts::{self, part_files, shard_manifests, Counts, SHARDS_DIR};
 use super::{PARTS_DIR, TRACES_DIR};
+use crate::engine::shard::Shard;
 use crate::error::{Error, Result};
 use crate::output::manifest::{Manifest, Session};
 use crate::output::{META_SPEC_HASH, META_SWEEP, META_VERSION, VERSION};
-use crate::shard::Shard;
 use arrow_array::cast::AsArray;
 use arrow_array::types::UInt64Type;
 use std::path::{Path, PathBuf};

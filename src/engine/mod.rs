@@ -10,15 +10,16 @@
 pub mod lock;
 pub mod merge;
 pub mod parts;
+pub mod shard;
 
 pub use merge::{merge, MergeReport};
 
+use crate::engine::shard::Shard;
 use crate::error::{Error, Result};
 use crate::output::manifest::{Manifest, Session, MANIFEST};
 use crate::output::parquet::AtomicParquet;
 use crate::output::table::TableDef;
 use crate::output::{META_SPEC_HASH, META_SWEEP, META_VERSION, VERSION};
-use crate::shard::Shard;
 use crate::sim::Trace;
 use arrow_array::RecordBatch;
 use parts::{

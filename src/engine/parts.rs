@@ -4,10 +4,10 @@
 //! order, into the final table.
 
 use super::{PARTS_DIR, TRACES_DIR};
+use crate::engine::shard::Shard;
 use crate::error::{Error, Result};
 use crate::output::manifest::Manifest;
 use crate::output::parquet::AtomicParquet;
-use crate::shard::Shard;
 use arrow_array::{Array, BooleanArray, RecordBatch, StringArray};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

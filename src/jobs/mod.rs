@@ -13,7 +13,7 @@ use crate::sweep::plan::{Plan, Study};
 /// Static measures by vehicle: a sweep over speed and amplitude has one vehicle, so the
 /// equilibrium solves (about 0.6 ms) run once, not once per run.
 #[derive(Default)]
-pub struct StaticCache(crate::cache::PerVehicle<StaticMeasures>);
+pub struct StaticCache(crate::scenario::cache::PerVehicle<StaticMeasures>);
 
 impl StaticCache {
     /// The static measures of `p`.
@@ -51,25 +51,4 @@ pub fn run_plan(
             engine::run(&studies::CalibrationJob::new(plan, spec_file, spec_text), opts, progress)
         }
     }
-}
-
-/// Runs the sweep spec `file` into `opts.out_dir` (or `results_root/<name>/` when that is
-/// empty), with a progress bar when `show_progress`; returns the sweep's name, what one
-/// item is called (`runs`, `searches`, ...) and the report.
-pub fn run_file(
-    file: &std::path::Path,
-    max_runs: u64,
-    results_root: &std::path::Path,
-    mut opts: Options,
-    show_progress: bool,
-) -> Result<(String, &'static str, Report)> {
-    let plan = crate::sweep::load(file, max_runs)?;
-    let text = std::fs::read_to_string(file).map_err(|e| crate::error::Error::io(file, e))?;
-    if opts.out_dir.as_os_str().is_empty() {
-        opts.out_dir = results_root.join(&plan.name);
-    }
-    let unit = crate::report::item_unit(&plan.study);
-    let bar = crate::progress::Bar::new(unit, show_progress);
-    let report = run_plan(&plan, &file.display().to_string(), &text, &opts, &bar)?;
-    Ok((plan.name, unit, report))
 }

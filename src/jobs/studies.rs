@@ -3,7 +3,8 @@
 
 use super::runs::guarded;
 use super::StaticCache;
-use crate::calibrate::{calibrate, CalibrateError};
+use crate::analysis::calibrate::{calibrate, CalibrateError};
+use crate::analysis::threshold::search;
 use crate::engine::{Computed, Identity, Job};
 use crate::output::runs::Described;
 use crate::output::studies::{calibrations_table, thresholds_table, CalibrationRow, ThresholdRow};
@@ -11,7 +12,6 @@ use crate::output::table::TableDef;
 use crate::sim::RunSummary;
 use crate::sweep::grid::{Param, Value};
 use crate::sweep::plan::{Plan, PlannedRun, Study};
-use crate::threshold::search;
 
 /// Simulates combination `run` with `param` set to `x`.
 fn run_at(plan: &Plan, run: &PlannedRun, param: Param, x: f64) -> Result<RunSummary, String> {
@@ -88,8 +88,8 @@ impl ThresholdJob<'_> {
         let run = self.plan.run(index);
         let outcome = match &run.input {
             Ok(_) => search(&s, |x| run_at(self.plan, &run, axis, x)),
-            Err(e) => crate::threshold::Outcome {
-                status: crate::threshold::Status::Failed,
+            Err(e) => crate::analysis::threshold::Outcome {
+                status: crate::analysis::threshold::Status::Failed,
                 value: None,
                 bracket: [s.lo, s.hi],
                 simulations: 0,

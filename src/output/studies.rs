@@ -6,11 +6,11 @@ use super::runs::{
     described_columns, static_columns, status_columns, summary_column, Described, DescribedOf,
 };
 use super::table::{Cell, Column, Kind, TableDef};
-use crate::calibrate::Calibration;
+use crate::analysis::calibrate::Calibration;
+use crate::analysis::threshold::Outcome;
 use crate::sim::RunSummary;
 use crate::sweep::grid::Param;
 use crate::sweep::plan::Plan;
-use crate::threshold::Outcome;
 
 /// One threshold search, as stored.
 #[derive(Debug, Clone, PartialEq)]

@@ -4,7 +4,7 @@
 //! speed, its steady limit marked (● slides, ○ spins, × tips).
 
 use super::render::{colour, err, extent, font, padded, series_legend, title_font, Chart};
-use crate::handling::{Handling, Limit, Point};
+use crate::analysis::handling::{Handling, Limit, Point};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

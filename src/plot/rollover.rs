@@ -4,7 +4,7 @@
 //! tip-up has |RI| = 1, so it could not tell the runs apart.
 
 use super::render::{colour, err, extent, font, padded, series_legend, title_font, Chart};
-use crate::rollover_test::{RolloverTest, TestRun, ENTRY_SPEEDS_MPH};
+use crate::analysis::rollover_test::{RolloverTest, TestRun, ENTRY_SPEEDS_MPH};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

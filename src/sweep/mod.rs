@@ -5,8 +5,8 @@
 pub mod estimate;
 pub mod grid;
 pub mod keys;
-/// Key paths and their positions in a TOML file (from [`crate::input::locate`]).
-pub use crate::input::locate;
+/// Key paths and their positions in a TOML file (from [`crate::scenario::input::locate`]).
+pub use crate::scenario::input::locate;
 pub mod plan;
 pub mod spec;
 
@@ -82,14 +82,14 @@ pub fn parse(path: &Path, text: &str) -> Result<(SpecFile, plan::Inputs)> {
 fn read_inputs(path: &Path, spec: &SpecFile) -> Result<plan::Inputs> {
     let table = match (&spec.manoeuvre.kind, &spec.manoeuvre.table) {
         (crate::scenario::ManoeuvreKind::Table, Some(file)) => {
-            Some(crate::input::read_steer_table(&relative_to(path, file))?)
+            Some(crate::scenario::input::read_steer_table(&relative_to(path, file))?)
         }
         _ => None,
     };
     let mut vehicle_files = std::collections::BTreeMap::new();
     for reference in vehicle_references(spec) {
-        if crate::vehicles::is_file(&reference) && !vehicle_files.contains_key(&reference) {
-            let params = crate::vehicles::read_file(&relative_to(path, &reference))?;
+        if crate::scenario::vehicles::is_file(&reference) && !vehicle_files.contains_key(&reference) {
+            let params = crate::scenario::vehicles::read_file(&relative_to(path, &reference))?;
             vehicle_files.insert(reference, params);
         }
     }

@@ -4,15 +4,15 @@
 use super::grid::{arange, linspace, Axis, Dim, Grid, Param, Value, Values};
 use super::locate::KeyPath;
 use super::spec::{AxisSpec, SpecFile};
+use crate::analysis::threshold::{Criterion, Search, DEFAULT_SCAN_POINTS};
 use crate::integrate::Method;
 use crate::model::library;
 use crate::model::manoeuvre::SteerTable;
 use crate::model::params::{self, VehicleParams};
 use crate::model::vehicle::Kinematics;
+use crate::scenario::vehicles::NamedVehicle;
 use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, Steering};
 use crate::sim::{RunInput, SimConfig, DEFAULT_DT_S, DEFAULT_TRACE_RATE_HZ};
-use crate::threshold::{Criterion, Search, DEFAULT_SCAN_POINTS};
-use crate::vehicles::NamedVehicle;
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
@@ -113,7 +113,7 @@ pub struct Plan {
     /// Every vehicle of a vehicle axis, by id, with the spec's overrides applied.
     pub vehicles: Vec<NamedVehicle>,
     /// δ_0.3g (handwheel deg) of each vehicle that needs it, computed once.
-    pub delta03g: std::sync::Arc<crate::cache::PerVehicle<Result<f64, String>>>,
+    pub delta03g: std::sync::Arc<crate::scenario::cache::PerVehicle<Result<f64, String>>>,
     /// SHA-256 of the resolved spec (hex): identifies the sweep's results.
     pub spec_hash: String,
     /// The resolved spec as JSON (what the hash covers).
@@ -166,7 +166,12 @@ impl Vehicles<'_> {
         }
         let mut params = library::named(reference).or_else(|| self.files.get(reference).copied())?;
         // Problems in the overrides are reported once, for the base vehicle.
-        let _ = crate::vehicles::apply_overrides(&self.overrides, &KeyPath::root(), &["base"], &mut params);
+        let _ = crate::scenario::vehicles::apply_overrides(
+            &self.overrides,
+            &KeyPath::root(),
+            &["base"],
+            &mut params,
+        );
         self.list.push(NamedVehicle { name: reference.to_string(), params });
         Some(self.list.len() as u32 - 1)
     }
@@ -175,7 +180,7 @@ impl Vehicles<'_> {
 fn unknown_vehicle(reference: &str) -> String {
     format!(
         "`{reference}` is not a library vehicle ({}) or a vehicle file (.toml)",
-        crate::vehicles::library_names()
+        crate::scenario::vehicles::library_names()
     )
 }
 
@@ -212,7 +217,9 @@ fn base_vehicle(spec: &SpecFile, ctx: &mut Vehicles<'_>, problems: &mut Vec<Prob
             problems.push(Problem::new(at, unknown_vehicle(&reference)));
             VehicleParams::default()
         });
-    for (key, message) in crate::vehicles::apply_overrides(&ctx.overrides, &root, &["base"], &mut base) {
+    for (key, message) in
+        crate::scenario::vehicles::apply_overrides(&ctx.overrides, &root, &["base"], &mut base)
+    {
         problems.push(Problem::new(key, message));
     }
     NamedVehicle { name: reference, params: base }
@@ -817,7 +824,7 @@ impl Plan {
             }
         }
         let delta03g =
-            || self.delta03g.get(&vehicle, |v| crate::nhtsa::delta_03g(v).map(|d| d.handwheel_deg));
+            || self.delta03g.get(&vehicle, |v| crate::scenario::nhtsa::delta_03g(v).map(|d| d.handwheel_deg));
         let steering = Steering { ratio: vehicle.steering_ratio, delta03g_deg: &delta03g };
         let manoeuvre = m
             .build(b.table.as_ref(), &steering, "manoeuvre.")

@@ -6,7 +6,7 @@
 
 use crate::model::params::VehicleParams;
 use crate::model::turn::{Condition, Continuation, SteadyTurn};
-use crate::vehicles::NamedVehicle;
+use crate::scenario::vehicles::NamedVehicle;
 use serde::Serialize;
 
 /// Spacing of the diagram's points (g).

@@ -1,5 +1,15 @@
 //! A run described in a user's terms — manoeuvre kind by name, angles in degrees, speed in
 //! km/h — and its checked resolution into model inputs. The CLI and sweep specs share it.
+//!
+//! - [`vehicles`]: the vehicle library by name, and vehicle files;
+//! - [`input`]: steering tables (CSV), and where a key sits in a TOML file;
+//! - [`nhtsa`]: δ_0.3g, the unit of the NHTSA manoeuvres' amplitudes;
+//! - [`cache`]: values computed once per vehicle.
+
+pub mod cache;
+pub mod input;
+pub mod nhtsa;
+pub mod vehicles;
 
 use crate::error::{Error, Result};
 use crate::integrate::Method;
@@ -563,7 +573,7 @@ impl RunRequest {
         let mut errors = Vec::new();
         let mut vehicle = match &self.vehicle {
             None => VehicleParams::default(),
-            Some(reference) => crate::vehicles::resolve(reference, Path::new("."))?.params,
+            Some(reference) => crate::scenario::vehicles::resolve(reference, Path::new("."))?.params,
         };
         for (path, value) in &self.overrides {
             match vehicle.set(path, *value) {
@@ -579,10 +589,12 @@ impl RunRequest {
             }
         }
         let table = match (&self.manoeuvre.kind, &self.manoeuvre.table) {
-            (ManoeuvreKind::Table, Some(path)) => Some(crate::input::read_steer_table(Path::new(path))?),
+            (ManoeuvreKind::Table, Some(path)) => {
+                Some(crate::scenario::input::read_steer_table(Path::new(path))?)
+            }
             _ => None,
         };
-        let delta03g = |v: &VehicleParams| crate::nhtsa::delta_03g(v).map(|d| d.handwheel_deg);
+        let delta03g = |v: &VehicleParams| crate::scenario::nhtsa::delta_03g(v).map(|d| d.handwheel_deg);
         let steering = Steering { ratio: vehicle.steering_ratio, delta03g_deg: &|| delta03g(&vehicle) };
         let manoeuvre =
             self.manoeuvre.resolve(table.as_ref(), &steering, "").map_err(|e| errors.extend(e)).ok();

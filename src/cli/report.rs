@@ -328,11 +328,11 @@ pub fn threshold_text(plan: &crate::sweep::plan::Plan, row: &crate::output::stud
     let (axis, unit) = study_axis(plan);
     let o = &row.outcome;
     let mut out = match (o.status, o.value) {
-        (crate::threshold::Status::Found, Some(v)) => format!(
+        (crate::analysis::threshold::Status::Found, Some(v)) => format!(
             "{} threshold of {axis}: {v} {unit} (bracket [{}, {}], {} simulations)\n",
             row.criterion, o.bracket[0], o.bracket[1], o.simulations
         ),
-        (crate::threshold::Status::NotReached, _) => format!(
+        (crate::analysis::threshold::Status::NotReached, _) => format!(
             "{} not reached for {axis} in [{}, {}] {unit} ({} simulations)\n",
             row.criterion, o.bracket[0], o.bracket[1], o.simulations
         ),
@@ -347,7 +347,7 @@ pub fn threshold_text(plan: &crate::sweep::plan::Plan, row: &crate::output::stud
             s.rollover_time_s.map_or("no".to_string(), |t| format!("at {t:.4} s"))
         ));
     }
-    if let (Some(m), crate::threshold::Status::Found) = (&o.message, o.status) {
+    if let (Some(m), crate::analysis::threshold::Status::Found) = (&o.message, o.status) {
         out.push_str(&format!("  note: {m}\n"));
     }
     out.push_str(&statics_line(&row.combo.statics));
@@ -357,7 +357,7 @@ pub fn threshold_text(plan: &crate::sweep::plan::Plan, row: &crate::output::stud
 /// The JSON object of `rollsweep calibrate --json`.
 pub fn calibration_json(
     plan: &crate::sweep::plan::Plan,
-    c: &crate::calibrate::Calibration,
+    c: &crate::analysis::calibrate::Calibration,
 ) -> serde_json::Value {
     let (parameter, unit) = study_axis(plan);
     let (metric, target) = match &plan.study {
@@ -377,7 +377,10 @@ pub fn calibration_json(
 }
 
 /// The readable line of `rollsweep calibrate`.
-pub fn calibration_text(plan: &crate::sweep::plan::Plan, c: &crate::calibrate::Calibration) -> String {
+pub fn calibration_text(
+    plan: &crate::sweep::plan::Plan,
+    c: &crate::analysis::calibrate::Calibration,
+) -> String {
     let j = calibration_json(plan, c);
     format!(
         "{} = {} {} gives {} = {} (target {}; bracket [{}, {}], {} simulations)",

@@ -76,7 +76,7 @@ fn ensure_sweep(name: &str, opts: &Options) -> Result<PathBuf> {
     let engine_opts = crate::engine::Options::new(PathBuf::new(), opts.threads);
     let max_runs = crate::sweep::plan::DEFAULT_MAX_RUNS;
     let (_, _, report) =
-        crate::jobs::run_file(&file, max_runs, &opts.results_dir, engine_opts, opts.show_progress)?;
+        super::run_file(&file, max_runs, &opts.results_dir, engine_opts, opts.show_progress)?;
     Ok(report.out_dir)
 }
 
@@ -110,17 +110,18 @@ pub fn regenerate(opts: &Options) -> Result<Vec<String>> {
         lines.push(format!("{}: {}", w.path.display(), w.title));
     }
     for name in ROLLOVER_TESTS {
-        let v = crate::vehicles::resolve(name, Path::new("."))?;
-        let report = crate::rollover_test::run(&v, crate::rollover_test::Options::default())
-            .map_err(|m| Error::Plot(format!("rollover test of {name}: {m}")))?;
+        let v = crate::scenario::vehicles::resolve(name, Path::new("."))?;
+        let report =
+            crate::analysis::rollover_test::run(&v, crate::analysis::rollover_test::Options::default())
+                .map_err(|m| Error::Plot(format!("rollover test of {name}: {m}")))?;
         let path = opts.out_dir.join(format!("rollover_test_{name}.png"));
         plot::render::render(&report, &path, (1200, 800))?;
         lines.push(format!("{}: rollover test of {name}", path.display()));
     }
     let mut diagrams = Vec::new();
-    for v in crate::vehicles::resolve_all(&[], Path::new("."))? {
+    for v in crate::scenario::vehicles::resolve_all(&[], Path::new("."))? {
         diagrams.push(
-            crate::handling::handling(&v, HANDLING_SPEED_KMH)
+            crate::analysis::handling::handling(&v, HANDLING_SPEED_KMH)
                 .map_err(|m| Error::Plot(format!("handling of {}: {m}", v.name)))?,
         );
     }

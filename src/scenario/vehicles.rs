@@ -4,9 +4,9 @@
 
 use crate::error::SpecProblem;
 use crate::error::{Error, Result};
-use crate::input::locate::{KeyPath, Locator};
 use crate::model::library;
 use crate::model::params::{self, VehicleParams};
+use crate::scenario::input::locate::{KeyPath, Locator};
 use std::path::Path;
 
 pub use crate::model::library::NamedVehicle;
@@ -89,7 +89,7 @@ pub fn read_file(path: &Path) -> Result<VehicleParams> {
     };
     let table: toml::Table = toml::from_str(&text).map_err(|e| {
         let line_col = e.span().map(|s| {
-            let lc = crate::input::locate::line_col(&text, s.start);
+            let lc = crate::scenario::input::locate::line_col(&text, s.start);
             (lc.line, lc.col)
         });
         Error::Spec {
@@ -234,7 +234,7 @@ pub fn library_summary() -> Vec<Summary> {
                 track_front_m: 2.0 * p.half_track_front_m,
                 track_rear_m: 2.0 * p.half_track_rear_m,
                 statics: crate::model::steady::static_measures(&p),
-                delta_03g_deg: crate::nhtsa::delta_03g(&p).ok().map(|d| d.handwheel_deg),
+                delta_03g_deg: crate::scenario::nhtsa::delta_03g(&p).ok().map(|d| d.handwheel_deg),
                 steering_ratio: p.steering_ratio,
             }
         })

@@ -1,10 +1,11 @@
-//! Command-line definitions (clap). Only the binary uses this module.
+//! Command-line definitions (clap): every subcommand and flag, and their parsing into the
+//! library's request types. The binary parses with these; nothing else in the library uses them.
 
+use crate::integrate::Method;
+use crate::model::vehicle::Kinematics;
+use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, ReversalKind, RunRequest};
+use crate::sim::{SimConfig, DEFAULT_DT_S, DEFAULT_H_MAX_S, DEFAULT_RTOL, DEFAULT_TRACE_RATE_HZ};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use rollsweep::integrate::Method;
-use rollsweep::model::vehicle::Kinematics;
-use rollsweep::scenario::{ManoeuvreKind, ManoeuvreSpec, ReversalKind, RunRequest};
-use rollsweep::sim::{SimConfig, DEFAULT_DT_S, DEFAULT_H_MAX_S, DEFAULT_RTOL, DEFAULT_TRACE_RATE_HZ};
 use std::path::PathBuf;
 
 /// `--height-m`, `--friction-scale` and `--set`: the same on every command that takes a
@@ -148,7 +149,7 @@ pub struct PlotArgs {
     #[arg(long, default_value = "peak_ri")]
     pub metric: String,
     /// Keep only rows where COLUMN = VALUE (repeatable).
-    #[arg(long = "where", value_name = "COLUMN=VALUE", value_parser = rollsweep::plot::parse_filter)]
+    #[arg(long = "where", value_name = "COLUMN=VALUE", value_parser = crate::plot::parse_filter)]
     pub filters: Vec<(String, String)>,
     /// The grid of a multi-grid sweep (time, steering) [default: the first].
     #[arg(long)]
@@ -189,10 +190,10 @@ pub struct Delta03gArgs {
     #[arg(long)]
     pub vehicle: Vec<String>,
     /// Speed of the test (km/h).
-    #[arg(long, default_value_t = rollsweep::nhtsa::SPEED_KMH)]
+    #[arg(long, default_value_t = crate::scenario::nhtsa::SPEED_KMH)]
     pub speed_kmh: f64,
     /// Handwheel rate of the ramp (deg/s).
-    #[arg(long, default_value_t = rollsweep::nhtsa::RATE_DEG_S)]
+    #[arg(long, default_value_t = crate::scenario::nhtsa::RATE_DEG_S)]
     pub rate_deg_s: f64,
     /// Print as JSON.
     #[arg(long)]
@@ -227,10 +228,10 @@ pub struct HandlingArgs {
 #[derive(Debug, Args)]
 pub struct RolloverTestArgs {
     /// The vehicle: a library name or a vehicle file [default: paper_sedan].
-    #[arg(long, default_value = rollsweep::vehicles::DEFAULT_VEHICLE)]
+    #[arg(long, default_value = crate::scenario::vehicles::DEFAULT_VEHICLE)]
     pub vehicle: String,
     /// Fishhook amplitude as a multiple of δ_0.3g.
-    #[arg(long, default_value_t = rollsweep::scenario::NHTSA_AMPLITUDE_X_DELTA03G)]
+    #[arg(long, default_value_t = crate::scenario::NHTSA_AMPLITUDE_X_DELTA03G)]
     pub amplitude_x_delta03g: f64,
     /// Simulated duration of each run (s).
     #[arg(long, default_value_t = 12.0)]
@@ -423,15 +424,15 @@ pub struct SweepArgs {
     #[arg(long)]
     pub overwrite: bool,
     /// Refuse plans with more runs than this.
-    #[arg(long, default_value_t = rollsweep::sweep::plan::DEFAULT_MAX_RUNS)]
+    #[arg(long, default_value_t = crate::sweep::plan::DEFAULT_MAX_RUNS)]
     pub max_runs: u64,
     /// Runs per part file [default: from the plan size].
     #[arg(long)]
     pub chunk_size: Option<u64>,
     /// Compute only shard K of N (K from 0), leaving parts for `rollsweep merge`
     /// [default: from SLURM_ARRAY_TASK_ID/MIN/COUNT, or JOB_COMPLETION_INDEX with --shards].
-    #[arg(long, value_name = "K/N", value_parser = rollsweep::shard::Shard::parse)]
-    pub shard: Option<rollsweep::shard::Shard>,
+    #[arg(long, value_name = "K/N", value_parser = crate::engine::shard::Shard::parse)]
+    pub shard: Option<crate::engine::shard::Shard>,
     /// The shard count of a Kubernetes indexed job (its completions; the index comes from
     /// JOB_COMPLETION_INDEX).
     #[arg(long, value_name = "N")]
@@ -471,7 +472,7 @@ pub struct PlanArgs {
     /// The sweep spec (TOML).
     pub file: PathBuf,
     /// Refuse plans with more runs than this.
-    #[arg(long, default_value_t = rollsweep::sweep::plan::DEFAULT_MAX_RUNS)]
+    #[arg(long, default_value_t = crate::sweep::plan::DEFAULT_MAX_RUNS)]
     pub max_runs: u64,
     /// Threads to assume for the time estimate [default: all cores].
     #[arg(long, value_name = "N", value_parser = parse_threads)]
@@ -503,7 +504,7 @@ pub struct ThresholdArgs {
     #[arg(long)]
     pub ri_at_least: Option<f64>,
     /// Points of the coarse scan that brackets the first crossing.
-    #[arg(long, default_value_t = rollsweep::threshold::DEFAULT_SCAN_POINTS)]
+    #[arg(long, default_value_t = crate::analysis::threshold::DEFAULT_SCAN_POINTS)]
     pub scan_points: usize,
     /// Print the result as one JSON object.
     #[arg(long)]

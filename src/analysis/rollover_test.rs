@@ -6,10 +6,10 @@
 
 use crate::model::manoeuvre::Manoeuvre;
 use crate::model::steady::static_measures;
-use crate::nhtsa::{delta_03g, Delta03g};
+use crate::scenario::nhtsa::{delta_03g, Delta03g};
+use crate::scenario::vehicles::NamedVehicle;
 use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, ReversalKind, Steering, NHTSA_AMPLITUDE_X_DELTA03G};
 use crate::sim::{simulate, RunInput, SimConfig};
-use crate::vehicles::NamedVehicle;
 use rayon::prelude::*;
 use serde::Serialize;
 

@@ -1,0 +1,12 @@
+//! What is computed from runs, beyond one run's summary.
+//!
+//! - [`threshold`]: the lowest value of one parameter at which a criterion is met
+//!   (rollover, wheel lift, |RI| at least x), by scan and bisection;
+//! - [`calibrate`]: the value of one parameter that makes a metric equal a target;
+//! - [`handling`]: steady-state handling — gradients, the steady limit, the diagram;
+//! - [`rollover_test`]: the NHTSA-style fishhook report.
+
+pub mod calibrate;
+pub mod handling;
+pub mod rollover_test;
+pub mod threshold;
