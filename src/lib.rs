@@ -22,7 +22,7 @@
 //! - [`output`]: Parquet schemas in one place, atomic writes, the manifest;
 //! - [`engine`]: chunks on rayon, part files, resume, locks, shards and merge;
 //! - [`jobs`]: what one item of a plan is (a run, a search, a calibration);
-//! - [`plot`]: charts;
+//! - [`plot`]: the charts of results directories;
 //! - [`cli`]: the command line — clap definitions, terminal reports, the progress bar,
 //!   the benchmark, the README's figures. The binary only parses, calls and maps errors.
 //!
@@ -30,6 +30,8 @@
 //! validates a sweep spec into a [`sweep::plan::Plan`], [`jobs::run_plan`] runs a plan
 //! into a results directory, and [`scenario::vehicles::resolve`] finds a library vehicle
 //! or reads a vehicle file.
+
+#![warn(missing_docs)]
 
 pub mod analysis;
 pub mod cli;
@@ -44,4 +46,10 @@ pub mod scenario;
 pub mod sim;
 pub mod sweep;
 
+pub use engine::{Options, Report};
 pub use error::{Error, Result};
+pub use jobs::run_plan;
+pub use model::library;
+pub use scenario::vehicles::{resolve as resolve_vehicle, NamedVehicle};
+pub use sim::{simulate, RunInput, RunOutput, SimConfig};
+pub use sweep::{load as load_sweep, plan::Plan};

@@ -34,7 +34,24 @@ pub fn identity(plan: &Plan, spec_file: &str, spec_text: &str) -> Identity {
     }
 }
 
-/// Runs `plan` with the job its study calls for: runs, threshold searches or calibrations.
+/// Runs `plan` with the job its study calls for: runs, threshold searches or calibrations,
+/// into `opts.out_dir` (resuming what is there), and reports what it did.
+///
+/// ```
+/// let dir = std::env::temp_dir().join(format!("rollsweep-doctest-{}", std::process::id()));
+/// let spec = dir.join("speeds.toml");
+/// std::fs::create_dir_all(&dir).unwrap();
+/// let text = "name = \"speeds\"\n[manoeuvre]\nkind = \"case2\"\n[sim]\nt_end_s = 3\n\
+///             [[axis]]\nparam = \"speed_kmh\"\nvalues = [60, 80]\n";
+/// std::fs::write(&spec, text).unwrap();
+/// let plan = rollsweep::load_sweep(&spec, 1000).unwrap();
+/// assert_eq!(plan.total, 2);
+/// let opts = rollsweep::Options::new(dir.join("out"), 1);
+/// let report = rollsweep::run_plan(&plan, "speeds.toml", text, &opts, &rollsweep::engine::Quiet).unwrap();
+/// assert!(report.complete && report.computed == 2);
+/// assert!(dir.join("out/runs.parquet").exists());
+/// std::fs::remove_dir_all(&dir).unwrap();
+/// ```
 pub fn run_plan(
     plan: &Plan,
     spec_file: &str,

@@ -44,10 +44,16 @@ const RATE: [usize; 9] = [
 /// What fixes the turn.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Condition {
-    /// A held road-wheel angle (rad).
-    RoadWheel { delta_rad: f64 },
-    /// A lateral acceleration a_y = r·v_x (m/s², positive = left turn).
-    LateralAcceleration { ay_m_per_s2: f64 },
+    /// A held road-wheel angle.
+    RoadWheel {
+        /// The angle (rad, positive = left).
+        delta_rad: f64,
+    },
+    /// A lateral acceleration a_y = r·v_x.
+    LateralAcceleration {
+        /// The acceleration (m/s², positive = left turn).
+        ay_m_per_s2: f64,
+    },
 }
 
 /// A steady turn of the dynamic model.

@@ -128,6 +128,14 @@ pub fn read_file(path: &Path) -> Result<VehicleParams> {
 }
 
 /// Resolves a reference: a library name, or a file relative to `dir`.
+///
+/// ```
+/// let van = rollsweep::resolve_vehicle("vw_vanagon", std::path::Path::new(".")).unwrap();
+/// assert_eq!(van.name, "vw_vanagon");
+/// let sedan = rollsweep::resolve_vehicle("paper_sedan", std::path::Path::new(".")).unwrap();
+/// assert!(van.params.height_m > sedan.params.height_m, "the van is the tall one");
+/// assert!(rollsweep::resolve_vehicle("trabant", std::path::Path::new(".")).is_err());
+/// ```
 pub fn resolve(reference: &str, dir: &Path) -> Result<NamedVehicle> {
     if let Some(params) = library::named(reference) {
         return Ok(NamedVehicle { name: reference.to_string(), params });

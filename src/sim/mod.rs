@@ -334,6 +334,22 @@ pub fn check_stability(vehicle: &Vehicle, method: Method) -> Result<(), SimError
 }
 
 /// Runs one simulation.
+///
+/// ```
+/// use rollsweep::model::manoeuvre::Manoeuvre;
+/// use rollsweep::{simulate, RunInput};
+///
+/// // The paper's case 1 at 60 km/h with its calibrated 5.0498° road-wheel amplitude.
+/// let input = RunInput {
+///     vehicle: Default::default(),
+///     manoeuvre: Manoeuvre::Case1 { amplitude_rad: 5.04984_f64.to_radians() },
+///     speed_kmh: 60.0,
+///     config: Default::default(),
+/// };
+/// let out = simulate(&input).unwrap();
+/// assert!((out.summary.peak_roll_deg - 4.84).abs() < 0.01); // the paper's Figure 4
+/// assert!(!out.summary.rollover);
+/// ```
 pub fn simulate(input: &RunInput) -> Result<RunOutput, SimError> {
     input.vehicle.validate().map_err(SimError::Params)?;
     validate_config(&input.config)?;

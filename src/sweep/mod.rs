@@ -21,6 +21,20 @@ pub use crate::error::SpecProblem;
 /// Reads, parses and validates a spec file into a plan. `max_runs` caps its size. Every
 /// problem is reported at once: unknown keys (each with a suggestion) and every invalid
 /// value.
+///
+/// ```
+/// let plan = rollsweep::load_sweep(std::path::Path::new("sweeps/envelope_demo.toml"), 1_000_000).unwrap();
+/// assert_eq!(plan.total, 10 * 12 * 9 * 10);
+/// let run = plan.run(0).input.unwrap(); // runs are decoded from their index
+/// assert_eq!(run.speed_kmh, 40.0);
+///
+/// let dir = std::env::temp_dir().join(format!("rollsweep-doctest-load-{}", std::process::id()));
+/// std::fs::create_dir_all(&dir).unwrap();
+/// std::fs::write(dir.join("bad.toml"), "name = \"x\"\nspeeed_kmh = 60\n[manoeuvre]\nkind = \"case1\"\n").unwrap();
+/// let e = rollsweep::load_sweep(&dir.join("bad.toml"), 1000).unwrap_err().to_string();
+/// assert!(e.contains("did you mean `speed_kmh`?"), "{e}");
+/// std::fs::remove_dir_all(&dir).unwrap();
+/// ```
 pub fn load(path: &Path, max_runs: u64) -> Result<Plan> {
     if path.is_dir() {
         return Err(Error::Dataset {
