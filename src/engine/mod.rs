@@ -10,26 +10,27 @@
 pub mod lock;
 pub mod merge;
 pub mod parts;
+pub mod session;
 pub mod shard;
 
 pub use merge::{merge, MergeReport};
+pub use session::Lifecycle;
+use session::{Executed, Selection, Session};
 
 use crate::engine::shard::Shard;
 use crate::error::{Error, Result};
-use crate::output::manifest::{Manifest, Session, MANIFEST};
+use crate::output::manifest::{Manifest, MANIFEST};
 use crate::output::parquet::AtomicParquet;
 use crate::output::table::TableDef;
 use crate::output::{META_SPEC_HASH, META_SWEEP, META_VERSION, VERSION};
 use crate::sim::Trace;
 use arrow_array::RecordBatch;
-use parts::{
-    encode_ipc, part_files, part_name, shard_manifest_name, shard_manifests, trace_name, Counts, SHARDS_DIR,
-};
+use parts::{encode_ipc, part_name, shard_manifests, trace_name, Counts, SHARDS_DIR};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::sync_channel;
-use std::time::{Instant, SystemTime, UNIX_EPOCH};
+use std::time::Instant;
 
 /// Sub-directory of part files while a sweep is under way.
 pub const PARTS_DIR: &str = "parts";
@@ -296,10 +297,6 @@ fn prepare(
     }
 }
 
-fn now_unix_s() -> u64 {
-    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs())
-}
-
 fn metadata(id: &Identity, table: &str) -> Vec<(String, String)> {
     vec![
         (META_VERSION.into(), VERSION.into()),
@@ -433,145 +430,41 @@ fn lock_directory(dir: &Path, shard: Option<Shard>) -> Result<(lock::DirLock, Ve
 /// `opts.shard`, computes only that shard's chunks and leaves them as parts for
 /// [`merge`]; without, finishes the whole sweep, including chunks shards left.
 pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<Report> {
-    let started = Instant::now();
-    let dir = opts.out_dir.as_path();
-    let table = job.table_name();
-    let id = job.identity();
-    let shard = opts.shard;
-    let (_lock, notes) = lock_directory(dir, shard)?;
-    let previous = prepare(dir, id, table, opts.overwrite, shard)?;
-    let total = job.total();
-    let chunk_size = match (&previous, opts.chunk_size) {
-        (Some(m), Some(c)) if c != m.chunk_size => {
-            return Err(Error::Dataset {
-                path: dir.to_path_buf(),
-                message: format!(
-                    "was started with chunk size {}, not {c}; resume without --chunk-size",
-                    m.chunk_size
-                ),
-            })
-        }
-        (Some(m), _) => m.chunk_size,
-        (None, Some(c)) if c > 0 => c,
-        // Shards cut the plan as one process would, so that the merged files are the
-        // same; a shard may then get no chunk of a small sweep.
-        _ => default_chunk_size(total, job.traces()),
-    };
-    let n_chunks = total.div_ceil(chunk_size);
-    let threads = if opts.threads == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        opts.threads
-    };
-    let shard_path = shard.map(|s| dir.join(SHARDS_DIR).join(shard_manifest_name(s)));
-    // A shard's manifest starts from its own previous one; a shard's first session from
-    // whatever the directory had (another shard's), with its own counts.
-    let own_previous = match &shard_path {
-        Some(p) => Manifest::read_path(p)?,
-        None => {
-            previous.clone().filter(|m| m.shards.is_none() || Manifest::read(dir).ok().flatten().is_some())
-        }
-    };
-    let mut manifest = own_previous.unwrap_or_else(|| Manifest {
-        rollsweep_version: VERSION.into(),
-        table: table.into(),
-        name: id.name.clone(),
-        description: id.description.clone(),
-        spec_file: id.spec_file.clone(),
-        spec_text: id.spec_text.clone(),
-        spec_hash: id.spec_hash.clone(),
-        resolved: id.resolved.clone(),
-        total,
-        chunk_size,
-        chunks: n_chunks,
-        shards: shard.map(|s| s.count),
-        status: "running".into(),
-        completed: 0,
-        failed: 0,
-        found: 0,
-        rollovers: 0,
-        wall_time_s: 0.0,
-        sessions: Vec::new(),
-        files: Vec::new(),
-    });
-    let write_manifest = |m: &Manifest| match &shard_path {
-        Some(p) => {
-            let sdir = dir.join(SHARDS_DIR);
-            std::fs::create_dir_all(&sdir).map_err(|e| Error::io(&sdir, e))?;
-            m.write_path(p)
-        }
-        None => m.write(dir),
-    };
-    let final_path = dir.join(format!("{table}.parquet"));
-    // Complete if the final table holds every item — also when a kill came after the
-    // compaction but before the manifest said so.
-    let main_complete = previous.as_ref().is_some_and(|m| m.shards.is_none() || m.status == "complete")
-        && final_path.exists()
-        && (previous.as_ref().is_some_and(|m| m.status == "complete")
-            || parts::rows_in(&final_path)? == total);
-    let already_complete = main_complete && Manifest::read(dir)?.is_some();
-    if let (true, Some(s)) = (already_complete, shard) {
-        // Merged already: nothing of this shard is left to do, and nothing is written.
-        return Ok(Report {
-            out_dir: dir.to_path_buf(),
-            total,
-            resumed: total,
-            computed: 0,
-            failed: 0,
-            rollovers: 0,
-            found: 0,
-            wall_s: started.elapsed().as_secs_f64(),
-            write_s: 0.0,
-            complete: true,
-            threads,
-            shard: Some(s),
-            interrupted: false,
-            notes,
-        });
+    let mut session = Session::open(job, opts)?;
+    if let (Lifecycle::Complete, Some(_)) = (session.lifecycle, session.shard) {
+        return Ok(session.merged_already());
     }
-    if already_complete && dir.join(PARTS_DIR).exists() {
-        let p = dir.join(PARTS_DIR);
-        std::fs::remove_dir_all(&p).map_err(|e| Error::io(&p, e))?;
+    let selection = session.select(opts.max_chunks, job.traces())?;
+    let executed = execute(job, &session, &selection, opts, progress)?;
+    match session.shard {
+        Some(s) => session.finish_shard(s, &selection, executed),
+        None => session.finish(job, &selection, executed),
     }
-    let ours = |c: &u64| shard.is_none_or(|s| s.owns(*c));
-    let done: BTreeMap<u64, Vec<PathBuf>> =
-        if already_complete { BTreeMap::new() } else { part_files(&dir.join(PARTS_DIR), table, n_chunks)? };
-    let mut todo: Vec<u64> = if already_complete {
-        Vec::new()
-    } else {
-        (0..n_chunks).filter(|c| ours(c) && !done.contains_key(c)).collect()
-    };
-    if let Some(m) = opts.max_chunks {
-        todo.truncate(m as usize);
-    }
-    let items_in = |c: u64| chunk_size.min(total - c * chunk_size);
-    let resumed: u64 =
-        if already_complete { total } else { done.keys().filter(|c| ours(c)).map(|&c| items_in(c)).sum() };
-    manifest.status = if already_complete { "complete".into() } else { "running".into() };
-    write_manifest(&manifest)?;
-    for sub in [PARTS_DIR, TRACES_DIR] {
-        if (sub == PARTS_DIR && !already_complete) || (sub == TRACES_DIR && job.traces()) {
-            let p = dir.join(sub);
-            std::fs::create_dir_all(&p).map_err(|e| Error::io(&p, e))?;
-        }
-    }
+}
 
-    let meta = metadata(id, table);
+/// Step 3: computes the selected chunks on `session.threads` rayon workers, taking them in
+/// plan order from a shared counter, and writes each (one writer thread) as it arrives;
+/// streams them into the final table too when the session computes the whole dataset.
+fn execute<J: Job>(
+    job: &J,
+    session: &Session<'_>,
+    selection: &Selection,
+    opts: &Options,
+    progress: &dyn Progress,
+) -> Result<Executed> {
+    let (dir, table, shard, threads) = (session.dir, session.table, session.shard, session.threads);
+    let meta = metadata(job.identity(), table);
     let def = job.table();
-    let to_compute: u64 = todo.iter().map(|&c| items_in(c)).sum();
-    progress.begin(to_compute, resumed);
+    progress.begin(selection.to_compute, selection.resumed);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::Dataset {
         path: dir.to_path_buf(),
         message: format!("cannot start {threads} threads: {e}"),
     })?;
     let cancel = AtomicBool::new(false);
     let (tx, rx) = sync_channel::<Result<Encoded>>(2 * threads);
-    let mut write_s = 0.0;
-    let mut session_counts = Counts::default();
-    // A fresh unsharded session computes every chunk, nearly in order: it streams them
-    // straight into the final table instead of compacting the parts afterwards.
-    let stream = shard.is_none() && done.is_empty() && todo.len() as u64 == n_chunks;
-    let write_result: Result<Option<(u64, Counts)>> = std::thread::scope(|s| {
+    let stream = session.streams(selection);
+    let n_chunks = session.n_chunks;
+    let (result, write_s, counts) = std::thread::scope(|s| {
         let writer = s.spawn(|| {
             let mut first_error = None;
             let mut busy = 0.0;
@@ -617,121 +510,25 @@ pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<R
             loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let stopped = opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed));
-                if i >= todo.len() || cancel.load(Ordering::Relaxed) || stopped {
+                if i >= selection.todo.len() || cancel.load(Ordering::Relaxed) || stopped {
                     break;
                 }
-                let c = todo[i];
-                let start = c * chunk_size;
-                let items: Vec<_> = (start..start + items_in(c)).map(|i| job.compute(i)).collect();
+                let c = selection.todo[i];
+                let start = c * session.chunk_size;
+                let items: Vec<_> = (start..start + session.items_in(c)).map(|i| job.compute(i)).collect();
                 if tx.send(encode_chunk(job, &def, dir, &meta, c, items)).is_err() {
                     break;
                 }
             }
         });
         drop(tx);
-        let (result, busy, counted) = writer.join().expect("writer thread does not panic");
-        write_s = busy;
-        session_counts = counted;
-        result
+        writer.join().expect("writer thread does not panic")
     });
     progress.end();
-    let streamed = write_result?;
-    let interrupted = opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed));
-
-    let now_done =
-        if already_complete { BTreeMap::new() } else { part_files(&dir.join(PARTS_DIR), table, n_chunks)? };
-    let wall_s = started.elapsed().as_secs_f64();
-    let session = Session {
-        started_unix_s: now_unix_s(),
-        wall_time_s: wall_s,
-        computed: to_compute,
-        threads,
-        shard: shard.map(|s| s.to_string()),
-    };
-    if let Some(s) = shard {
-        // A shard records its own chunks; `merge` puts the shards together.
-        let owned_done = now_done.keys().filter(|c| s.owns(**c)).count() as u64;
-        let owned = (0..n_chunks).filter(|c| s.owns(*c)).count() as u64;
-        let shard_complete = owned_done == owned;
-        manifest.status = if shard_complete { "complete".into() } else { "running".into() };
-        manifest.completed = now_done.keys().filter(|c| s.owns(**c)).map(|&c| items_in(c)).sum();
-        manifest.failed += session_counts.failed;
-        manifest.found += session_counts.found;
-        manifest.rollovers += session_counts.rollovers;
-        manifest.wall_time_s += wall_s;
-        manifest.sessions.push(session);
-        write_manifest(&manifest)?;
-        return Ok(Report {
-            out_dir: dir.to_path_buf(),
-            total,
-            resumed,
-            computed: to_compute,
-            failed: session_counts.failed,
-            rollovers: session_counts.rollovers,
-            found: session_counts.found,
-            wall_s,
-            write_s,
-            complete: shard_complete,
-            threads,
-            shard,
-            interrupted: interrupted && !shard_complete,
-            notes,
-        });
-    }
-    let complete = already_complete || now_done.len() as u64 == n_chunks;
-    let mut counts = Counts { failed: manifest.failed, found: manifest.found, rollovers: manifest.rollovers };
-    if complete && !already_complete {
-        let t = Instant::now();
-        let (rows, c) = match streamed {
-            Some(done) => {
-                let parts = dir.join(PARTS_DIR);
-                std::fs::remove_dir_all(&parts).map_err(|e| Error::io(&parts, e))?;
-                done
-            }
-            None => parts::compact(dir, table, &now_done, def.schema(), &meta)?,
-        };
-        write_s += t.elapsed().as_secs_f64();
-        debug_assert_eq!(rows, total);
-        counts = c;
-        // Shards that worked here before are part of this dataset's history.
-        let mut history: Vec<Session> =
-            shard_manifests(dir)?.into_iter().flat_map(|(_, m)| m.sessions).collect();
-        history.sort_by_key(|s| s.started_unix_s);
-        if !history.is_empty() {
-            manifest.wall_time_s += history.iter().map(|s| s.wall_time_s).sum::<f64>();
-            manifest.sessions.splice(0..0, history);
-            let p = dir.join(SHARDS_DIR);
-            std::fs::remove_dir_all(&p).map_err(|e| Error::io(&p, e))?;
-        }
-        manifest.shards = None;
-        manifest.status = "complete".into();
-        manifest.completed = rows;
-        manifest.files = std::iter::once(format!("{table}.parquet"))
-            .chain(job.traces().then(|| format!("{TRACES_DIR}/chunk-*.parquet")))
-            .collect();
-    } else if !complete {
-        manifest.completed = now_done.keys().map(|&c| items_in(c)).sum();
-    }
-    manifest.failed = counts.failed;
-    manifest.found = counts.found;
-    manifest.rollovers = counts.rollovers;
-    manifest.wall_time_s += wall_s;
-    manifest.sessions.push(session);
-    manifest.write(dir)?;
-    Ok(Report {
-        out_dir: dir.to_path_buf(),
-        total,
-        resumed,
-        computed: to_compute,
-        failed: counts.failed,
-        rollovers: counts.rollovers,
-        found: counts.found,
-        wall_s,
+    Ok(Executed {
+        streamed: result?,
         write_s,
-        complete,
-        threads,
-        shard: None,
-        interrupted: interrupted && !complete,
-        notes,
+        counts,
+        interrupted: opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)),
     })
 }
