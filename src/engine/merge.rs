@@ -12,6 +12,7 @@ use crate::output::manifest::{Manifest, Session};
 use crate::output::{META_SPEC_HASH, META_SWEEP, META_VERSION, VERSION};
 use arrow_array::cast::AsArray;
 use arrow_array::types::UInt64Type;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// What a merge did.
@@ -54,7 +55,29 @@ fn ranges(v: &[u64]) -> String {
     out.join(", ")
 }
 
-/// Merges the shards in `dir`.
+/// How the plan is cut: items, chunk size and chunks, as the shards' manifests say.
+#[derive(Debug, Clone, Copy)]
+struct Cut {
+    total: u64,
+    chunk_size: u64,
+    chunks: u64,
+}
+
+impl Cut {
+    fn items_in(&self, c: u64) -> u64 {
+        self.chunk_size.min(self.total - c * self.chunk_size)
+    }
+
+    fn items(&self, c: u64) -> std::ops::Range<u64> {
+        c * self.chunk_size..c * self.chunk_size + self.items_in(c)
+    }
+}
+
+/// The shards' manifests, each with its path.
+type ShardManifests = Vec<(PathBuf, Manifest)>;
+
+/// Merges the shards in `dir`: checks that every planned item is there exactly once, then
+/// compacts the parts into the final table and writes the merged manifest.
 pub fn merge(dir: &Path) -> Result<MergeReport> {
     if !dir.is_dir() {
         return Err(fail(dir, "is not a directory".into()));
@@ -65,25 +88,54 @@ pub fn merge(dir: &Path) -> Result<MergeReport> {
     let main = Manifest::read(dir)?;
     let shards = shard_manifests(dir)?;
     let Some((_, base)) = shards.first() else {
-        return match main {
-            Some(m) if m.status == "complete" => Ok(MergeReport {
-                dir: dir.to_path_buf(),
-                table: m.table.clone(),
-                total: m.total,
-                shards: 0,
-                failed: m.failed,
-                rollovers: m.rollovers,
-                found: m.found,
-                already_merged: true,
-            }),
-            Some(_) => Err(fail(
-                dir,
-                "holds an unfinished unsharded sweep, not shards: resume it with `rollsweep sweep SPEC --out DIR`".into(),
-            )),
-            None => Err(fail(dir, format!("holds no shards to merge (no {SHARDS_DIR}/shard-*.json)"))),
-        };
+        return nothing_to_merge(dir, main);
     };
-    if let Some(m) = &main {
+    let n = check_shards_belong_together(dir, main.as_ref(), &shards)?;
+    let cut = Cut { total: base.total, chunk_size: base.chunk_size, chunks: base.chunks };
+    let parts = part_files(&dir.join(PARTS_DIR), &base.table, cut.chunks)?;
+    check_no_chunk_twice(dir, &parts)?;
+    check_no_chunk_missing(dir, &shards, n, cut, &parts)?;
+    let schema = check_each_part_holds_its_items(dir, cut, &parts)?;
+    check_traces(dir, cut.chunks)?;
+    let counts = write_merged(dir, base, &shards, &parts, schema)?;
+    Ok(MergeReport {
+        dir: dir.to_path_buf(),
+        table: base.table.clone(),
+        total: cut.total,
+        shards: n,
+        failed: counts.failed,
+        rollovers: counts.rollovers,
+        found: counts.found,
+        already_merged: false,
+    })
+}
+
+/// A directory without shard manifests: merged already, or not a sharded sweep.
+fn nothing_to_merge(dir: &Path, main: Option<Manifest>) -> Result<MergeReport> {
+    match main {
+        Some(m) if m.status == "complete" => Ok(MergeReport {
+            dir: dir.to_path_buf(),
+            table: m.table.clone(),
+            total: m.total,
+            shards: 0,
+            failed: m.failed,
+            rollovers: m.rollovers,
+            found: m.found,
+            already_merged: true,
+        }),
+        Some(_) => Err(fail(
+            dir,
+            "holds an unfinished unsharded sweep, not shards: resume it with `rollsweep sweep SPEC --out DIR`".into(),
+        )),
+        None => Err(fail(dir, format!("holds no shards to merge (no {SHARDS_DIR}/shard-*.json)"))),
+    }
+}
+
+/// Checks that every shard manifest is of one sweep, cut one way, by this version;
+/// returns the shard count.
+fn check_shards_belong_together(dir: &Path, main: Option<&Manifest>, shards: &ShardManifests) -> Result<u64> {
+    let base = &shards[0].1;
+    if let Some(m) = main {
         if m.spec_hash != base.spec_hash {
             return Err(fail(
                 dir,
@@ -94,7 +146,7 @@ pub fn merge(dir: &Path) -> Result<MergeReport> {
     let n = base
         .shards
         .ok_or_else(|| fail(dir, "a shard manifest does not say how many shards there are".into()))?;
-    for (path, m) in &shards {
+    for (path, m) in shards {
         let same = m.spec_hash == base.spec_hash
             && m.table == base.table
             && m.chunk_size == base.chunk_size
@@ -122,9 +174,11 @@ pub fn merge(dir: &Path) -> Result<MergeReport> {
             ));
         }
     }
-    let (table, total, chunk_size, n_chunks) = (base.table.clone(), base.total, base.chunk_size, base.chunks);
-    let items_in = |c: u64| chunk_size.min(total - c * chunk_size);
-    let parts = part_files(&dir.join(PARTS_DIR), &table, n_chunks)?;
+    Ok(n)
+}
+
+/// Checks that no chunk has a part from two shards.
+fn check_no_chunk_twice(dir: &Path, parts: &BTreeMap<u64, Vec<PathBuf>>) -> Result<()> {
     let doubled: Vec<String> = parts
         .iter()
         .filter(|(_, f)| f.len() > 1)
@@ -134,54 +188,76 @@ pub fn merge(dir: &Path) -> Result<MergeReport> {
             format!("chunk {c} ({})", names.join(", "))
         })
         .collect();
-    if !doubled.is_empty() {
-        return Err(fail(dir, format!("holds some chunks twice: {}", doubled.join("; "))));
+    if doubled.is_empty() {
+        Ok(())
+    } else {
+        Err(fail(dir, format!("holds some chunks twice: {}", doubled.join("; "))))
     }
-    // Missing chunks, by the shard that owns them.
-    let missing: Vec<u64> = (0..n_chunks).filter(|c| !parts.contains_key(c)).collect();
-    if !missing.is_empty() {
-        let mut lines = Vec::new();
-        let mut shards_missing = Vec::new();
-        for k in 0..n {
-            let s = Shard { index: k, count: n };
-            let chunks: Vec<u64> = missing.iter().copied().filter(|c| s.owns(*c)).collect();
-            if chunks.is_empty() {
-                continue;
-            }
-            shards_missing.push(s);
-            let runs: Vec<u64> =
-                chunks.iter().flat_map(|&c| c * chunk_size..c * chunk_size + items_in(c)).collect();
-            let name = parts::shard_manifest_name(s);
-            let state = match shards.iter().find(|(p, _)| p.file_name().is_some_and(|f| f == name.as_str())) {
-                None => "never started".to_string(),
-                Some((_, m)) => format!("stopped with {} of its items done", m.completed),
-            };
-            lines.push(format!(
-                "shard {s} ({state}): {} chunk{} missing ({}), items {}",
-                chunks.len(),
-                if chunks.len() == 1 { "" } else { "s" },
-                ranges(&chunks),
-                ranges(&runs)
-            ));
+}
+
+/// Checks that every chunk has a part; otherwise names, by the shard that owns them, the
+/// missing chunks and items and how far each of those shards got.
+fn check_no_chunk_missing(
+    dir: &Path,
+    shards: &ShardManifests,
+    n: u64,
+    cut: Cut,
+    parts: &BTreeMap<u64, Vec<PathBuf>>,
+) -> Result<()> {
+    let missing: Vec<u64> = (0..cut.chunks).filter(|c| !parts.contains_key(c)).collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    let mut lines = Vec::new();
+    for k in 0..n {
+        let s = Shard { index: k, count: n };
+        let chunks: Vec<u64> = missing.iter().copied().filter(|c| s.owns(*c)).collect();
+        if chunks.is_empty() {
+            continue;
         }
-        return Err(fail(
-            dir,
-            format!(
-                "is incomplete: {} of {n} shards have not finished ({} of {total} items missing)\n  {}\n  \
-                 rerun each with `rollsweep sweep SPEC --out DIR --shard K/{n}` (it resumes), then merge again",
-                shards_missing.len(),
-                missing.iter().map(|&c| items_in(c)).sum::<u64>(),
-                lines.join("\n  ")
-            ),
+        let runs: Vec<u64> = chunks.iter().flat_map(|&c| cut.items(c)).collect();
+        let name = parts::shard_manifest_name(s);
+        let state = match shards.iter().find(|(p, _)| p.file_name().is_some_and(|f| f == name.as_str())) {
+            None => "never started".to_string(),
+            Some((_, m)) => format!("stopped with {} of its items done", m.completed),
+        };
+        lines.push(format!(
+            "shard {s} ({state}): {} chunk{} missing ({}), items {}",
+            chunks.len(),
+            if chunks.len() == 1 { "" } else { "s" },
+            ranges(&chunks),
+            ranges(&runs)
         ));
     }
-    // Every part holds exactly its chunk's items, in order: each planned item once.
+    Err(fail(
+        dir,
+        format!(
+            "is incomplete: {} of {n} shards have not finished ({} of {} items missing)\n  {}\n  \
+             rerun each with `rollsweep sweep SPEC --out DIR --shard K/{n}` (it resumes), then merge again",
+            lines.len(),
+            missing.iter().map(|&c| cut.items_in(c)).sum::<u64>(),
+            cut.total,
+            lines.join("\n  ")
+        ),
+    ))
+}
+
+/// Checks that every part holds exactly its chunk's items, in order, so that each planned
+/// item is there once; returns the parts' schema.
+fn check_each_part_holds_its_items(
+    dir: &Path,
+    cut: Cut,
+    parts: &BTreeMap<u64, Vec<PathBuf>>,
+) -> Result<arrow_schema::SchemaRef> {
     let mut schema = None;
-    for (&c, files) in &parts {
+    for (&c, files) in parts {
         let batches = parts::read_part(&files[0])?;
         let rows: usize = batches.iter().map(|b| b.num_rows()).sum();
-        if rows as u64 != items_in(c) {
-            return Err(fail(dir, format!("{} holds {rows} rows, not {}", files[0].display(), items_in(c))));
+        if rows as u64 != cut.items_in(c) {
+            return Err(fail(
+                dir,
+                format!("{} holds {rows} rows, not {}", files[0].display(), cut.items_in(c)),
+            ));
         }
         let indices: Vec<u64> = batches
             .iter()
@@ -191,37 +267,54 @@ pub fn merge(dir: &Path) -> Result<MergeReport> {
             })
             .flatten()
             .collect();
-        let start = c * chunk_size;
-        if !indices.is_empty() && indices != (start..start + items_in(c)).collect::<Vec<_>>() {
+        let items = cut.items(c);
+        if !indices.is_empty() && indices != items.clone().collect::<Vec<_>>() {
             return Err(fail(
                 dir,
-                format!("{} does not hold items {}–{}", files[0].display(), start, start + items_in(c) - 1),
+                format!("{} does not hold items {}–{}", files[0].display(), items.start, items.end - 1),
             ));
         }
         if schema.is_none() {
             schema = batches.first().map(|b| b.schema());
         }
     }
+    schema.ok_or_else(|| fail(dir, "has no parts".into()))
+}
+
+/// Checks that a sweep with traces has the traces of every chunk.
+fn check_traces(dir: &Path, chunks: u64) -> Result<()> {
     let traces_dir = dir.join(TRACES_DIR);
     if traces_dir.is_dir()
         && std::fs::read_dir(&traces_dir).map_err(|e| Error::io(&traces_dir, e))?.next().is_some()
     {
-        let gaps = parts::missing_traces(dir, n_chunks);
+        let gaps = parts::missing_traces(dir, chunks);
         if !gaps.is_empty() {
             return Err(fail(dir, format!("lacks the traces of chunks {}", ranges(&gaps))));
         }
     }
+    Ok(())
+}
+
+/// Compacts the parts into the final table, writes the merged manifest (every shard's
+/// sessions in time order) and removes the shard manifests; returns the table's counts.
+fn write_merged(
+    dir: &Path,
+    base: &Manifest,
+    shards: &ShardManifests,
+    parts: &BTreeMap<u64, Vec<PathBuf>>,
+    schema: arrow_schema::SchemaRef,
+) -> Result<Counts> {
+    let table = &base.table;
     let meta = vec![
         (META_VERSION.into(), VERSION.into()),
         (META_SPEC_HASH.into(), base.spec_hash.clone()),
         (META_SWEEP.into(), base.name.clone()),
         ("rollsweep.table".into(), table.clone()),
     ];
-    let schema = schema.ok_or_else(|| fail(dir, "has no parts".into()))?;
-    let (rows, counts): (u64, Counts) = parts::compact(dir, &table, &parts, schema, &meta)?;
+    let (rows, counts): (u64, Counts) = parts::compact(dir, table, parts, schema, &meta)?;
     let mut sessions: Vec<Session> = shards.iter().flat_map(|(_, m)| m.sessions.iter().cloned()).collect();
     sessions.sort_by_key(|s| s.started_unix_s);
-    let has_traces = traces_dir.is_dir();
+    let has_traces = dir.join(TRACES_DIR).is_dir();
     let merged = Manifest {
         shards: None,
         status: "complete".into(),
@@ -239,20 +332,17 @@ pub fn merge(dir: &Path) -> Result<MergeReport> {
     merged.write(dir)?;
     let p = dir.join(SHARDS_DIR);
     std::fs::remove_dir_all(&p).map_err(|e| Error::io(&p, e))?;
-    Ok(MergeReport {
-        dir: dir.to_path_buf(),
-        table,
-        total,
-        shards: n,
-        failed: counts.failed,
-        rollovers: counts.rollovers,
-        found: counts.found,
-        already_merged: false,
-    })
+    Ok(counts)
 }
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn chunks_cut_the_plan_with_a_short_last_one() {
+        let cut = super::Cut { total: 10, chunk_size: 4, chunks: 3 };
+        assert_eq!((cut.items(0), cut.items(2), cut.items_in(2)), (0..4, 8..10, 2));
+    }
+
     #[test]
     fn ranges_are_compact() {
         assert_eq!(super::ranges(&[1, 2, 3, 7, 9, 10]), "1–3, 7, 9–10");
