@@ -309,139 +309,149 @@ fn axis(
         return None;
     };
     let forms = [spec.values.is_some(), spec.step.is_some(), spec.count.is_some()];
-    let n_forms = forms.iter().filter(|x| **x).count();
-    if n_forms != 1 {
+    if forms.iter().filter(|x| **x).count() != 1 {
         problems.push(Problem::new(
             path.clone(),
             "give exactly one of `values = [...]`, `start`/`stop`/`step`, or `start`/`stop`/`count`",
         ));
         return None;
     }
+    let values = match &spec.values {
+        Some(vals) => listed_values(spec, vals, param, path, ctx, problems)?,
+        None => range_values(spec, param, path, problems)?,
+    };
+    check_allowed(spec, param, &values, path, problems);
+    Some(Axis { param, values })
+}
+
+/// The values of an axis given as `values = [...]`: vehicles, names or numbers by the
+/// parameter's kind (each bad one a problem).
+fn listed_values(
+    spec: &AxisSpec,
+    vals: &[toml::Value],
+    param: Param,
+    path: &KeyPath,
+    ctx: &mut Vehicles<'_>,
+    problems: &mut Vec<Problem>,
+) -> Option<Values> {
+    if spec.start.is_some() || spec.stop.is_some() {
+        problems.push(Problem::new(path.key("start"), "does not go with `values`"));
+        return None;
+    }
+    if vals.is_empty() {
+        problems.push(Problem::new(path.key("values"), "is empty: an axis needs at least one value"));
+        return None;
+    }
+    let at = |i: usize| path.key("values").index(i);
+    let mut each = |check: &mut dyn FnMut(&toml::Value) -> Result<(), String>| {
+        for (i, v) in vals.iter().enumerate() {
+            if let Err(message) = check(v) {
+                problems.push(Problem::new(at(i), message));
+            }
+        }
+    };
+    Some(match param {
+        Param::Vehicle => {
+            let mut ids = Vec::new();
+            each(&mut |v| {
+                let reference = v.as_str().unwrap_or("");
+                let id = ctx.id(reference).ok_or_else(|| unknown_vehicle(&v.to_string()))?;
+                ids.push((id, reference.to_string()));
+                Ok(())
+            });
+            Values::Veh(ids)
+        }
+        Param::Manoeuvre => {
+            let mut kinds = Vec::new();
+            each(&mut |v| {
+                let k = ManoeuvreKind::parse(v.as_str().unwrap_or("")).ok_or_else(|| {
+                    format!("{v} is not a manoeuvre: use one of {}", ManoeuvreKind::names())
+                })?;
+                kinds.push(k);
+                Ok(())
+            });
+            Values::Kind(kinds)
+        }
+        Param::Kinematics => {
+            let mut kins = Vec::new();
+            each(&mut |v| {
+                let k = Kinematics::parse(v.as_str().unwrap_or(""))
+                    .ok_or_else(|| format!("{v} is not a kinematics: use body or paper"))?;
+                kins.push(k);
+                Ok(())
+            });
+            Values::Kin(kins)
+        }
+        _ => {
+            let mut nums = Vec::new();
+            each(&mut |v| {
+                nums.push(number(v).ok_or_else(|| format!("{v} is not a number"))?);
+                Ok(())
+            });
+            Values::Num(nums)
+        }
+    })
+}
+
+/// The values of an axis given as `start`/`stop` with `step` or `count`, each computed
+/// from its index.
+fn range_values(
+    spec: &AxisSpec,
+    param: Param,
+    path: &KeyPath,
+    problems: &mut Vec<Problem>,
+) -> Option<Values> {
     let mut fail = |at: KeyPath, msg: String| {
         problems.push(Problem::new(at, msg));
         None
     };
-    let values_at = |i: usize| path.key("values").index(i);
-    let values = if let Some(vals) = &spec.values {
-        if spec.start.is_some() || spec.stop.is_some() {
-            return fail(path.key("start"), "does not go with `values`".into());
-        }
-        if vals.is_empty() {
-            return fail(path.key("values"), "is empty: an axis needs at least one value".into());
-        }
-        match param {
-            Param::Vehicle => {
-                let mut ids = Vec::new();
-                for (i, v) in vals.iter().enumerate() {
-                    let reference = v.as_str().unwrap_or("");
-                    match ctx.id(reference) {
-                        Some(id) => ids.push((id, reference.to_string())),
-                        None => {
-                            fail(values_at(i), unknown_vehicle(&v.to_string()));
-                        }
-                    }
-                }
-                Values::Veh(ids)
-            }
-            Param::Manoeuvre | Param::Kinematics => {
-                let mut kinds = Vec::new();
-                let mut kins = Vec::new();
-                for (i, v) in vals.iter().enumerate() {
-                    let name = v.as_str().unwrap_or("");
-                    match param {
-                        Param::Manoeuvre => match ManoeuvreKind::parse(name) {
-                            Some(k) => kinds.push(k),
-                            None => {
-                                fail(
-                                    values_at(i),
-                                    format!("{v} is not a manoeuvre: use one of {}", ManoeuvreKind::names()),
-                                );
-                            }
-                        },
-                        _ => match Kinematics::parse(name) {
-                            Some(k) => kins.push(k),
-                            None => {
-                                fail(values_at(i), format!("{v} is not a kinematics: use body or paper"));
-                            }
-                        },
-                    }
-                }
-                if param == Param::Manoeuvre {
-                    Values::Kind(kinds)
-                } else {
-                    Values::Kin(kins)
-                }
-            }
-            _ => {
-                let mut nums = Vec::new();
-                for (i, v) in vals.iter().enumerate() {
-                    match number(v) {
-                        Some(x) => nums.push(x),
-                        None => {
-                            fail(values_at(i), format!("{v} is not a number"));
-                        }
-                    }
-                }
-                Values::Num(nums)
-            }
-        }
-    } else {
-        if param.is_categorical() {
-            return fail(
-                path.key("values"),
-                format!("`{param}` takes `values = [...]` of names, not a range"),
-            );
-        }
-        let (Some(start), Some(stop)) = (spec.start, spec.stop) else {
-            return fail(
-                path.key(if spec.start.is_none() { "start" } else { "stop" }),
-                "is required with step or count".into(),
-            );
-        };
-        if !(start.is_finite() && stop.is_finite()) || stop < start {
-            return fail(path.key("stop"), format!("{stop} must be a finite number >= start ({start})"));
-        }
-        if let Some(step) = spec.step {
-            if !(step.is_finite() && step > 0.0) {
-                return fail(
-                    path.key("step"),
-                    format!(
-                        "{step} is out of range: allowed is {}",
-                        params::Allowed::Positive.with_unit(param.unit())
-                    ),
-                );
-            }
-            if (stop - start) / step >= MAX_AXIS_VALUES as f64 {
-                return fail(path.key("step"), format!("gives more than {MAX_AXIS_VALUES} values"));
-            }
-            Values::Num(arange(start, stop, step))
-        } else {
-            let count = spec.count.unwrap_or(0);
-            if count == 0 || count > MAX_AXIS_VALUES as u64 {
-                return fail(
-                    path.key("count"),
-                    format!("{count} is out of range: allowed is 1 to {MAX_AXIS_VALUES}"),
-                );
-            }
-            Values::Num(linspace(start, stop, count as usize))
-        }
-    };
-    if let (Values::Num(nums), Some(allowed)) = (&values, param.allowed()) {
-        for (i, x) in nums.iter().enumerate() {
-            if !allowed.contains(*x) {
-                let at = if spec.values.is_some() { path.key("values").index(i) } else { path.key("stop") };
-                problems.push(Problem::new(
-                    at,
-                    format!(
-                        "`{param}` = {x} is out of range: allowed is {}",
-                        allowed.with_unit(param.unit())
-                    ),
-                ));
-                break;
-            }
-        }
+    if param.is_categorical() {
+        return fail(path.key("values"), format!("`{param}` takes `values = [...]` of names, not a range"));
     }
-    Some(Axis { param, values })
+    let (Some(start), Some(stop)) = (spec.start, spec.stop) else {
+        return fail(
+            path.key(if spec.start.is_none() { "start" } else { "stop" }),
+            "is required with step or count".into(),
+        );
+    };
+    if !(start.is_finite() && stop.is_finite()) || stop < start {
+        return fail(path.key("stop"), format!("{stop} must be a finite number >= start ({start})"));
+    }
+    if let Some(step) = spec.step {
+        if !(step.is_finite() && step > 0.0) {
+            let allowed = params::Allowed::Positive.with_unit(param.unit());
+            return fail(path.key("step"), format!("{step} is out of range: allowed is {allowed}"));
+        }
+        if (stop - start) / step >= MAX_AXIS_VALUES as f64 {
+            return fail(path.key("step"), format!("gives more than {MAX_AXIS_VALUES} values"));
+        }
+        return Some(Values::Num(arange(start, stop, step)));
+    }
+    let count = spec.count.unwrap_or(0);
+    if count == 0 || count > MAX_AXIS_VALUES as u64 {
+        return fail(
+            path.key("count"),
+            format!("{count} is out of range: allowed is 1 to {MAX_AXIS_VALUES}"),
+        );
+    }
+    Some(Values::Num(linspace(start, stop, count as usize)))
+}
+
+/// Checks an axis's numbers against the parameter's allowed range (the first one out of
+/// it is the problem).
+fn check_allowed(
+    spec: &AxisSpec,
+    param: Param,
+    values: &Values,
+    path: &KeyPath,
+    problems: &mut Vec<Problem>,
+) {
+    let (Values::Num(nums), Some(allowed)) = (values, param.allowed()) else { return };
+    if let Some((i, x)) = nums.iter().enumerate().find(|(_, x)| !allowed.contains(**x)) {
+        let at = if spec.values.is_some() { path.key("values").index(i) } else { path.key("stop") };
+        let allowed = allowed.with_unit(param.unit());
+        problems.push(Problem::new(at, format!("`{param}` = {x} is out of range: allowed is {allowed}")));
+    }
 }
 
 /// Groups the axes of one grid into dimensions (zip groups) and checks them.
