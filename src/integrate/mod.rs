@@ -385,6 +385,73 @@ fn find_event<const N: usize>(
     best
 }
 
+/// The step to try from `t`: `h`, or shorter so that it ends on the next breakpoint of the
+/// input (or `t_end`); says whether it does, and where that breakpoint is.
+#[inline]
+fn step_toward_breakpoint<const N: usize, S: OdeSystem<N>>(
+    sys: &S,
+    t: f64,
+    h: f64,
+    t_end: f64,
+) -> (f64, bool, f64) {
+    let bp = sys.next_breakpoint(t).min(t_end);
+    if t + h >= bp - time_resolution(bp) {
+        (bp - t, true, bp)
+    } else {
+        (h, false, bp)
+    }
+}
+
+/// Fires `event` = (which, rising, its time) with the integrator at (`t`, `y`): the
+/// system's action, with the stepper restarted and `f`, `aux` evaluated again (the event
+/// may have changed the input, e.g. a steering reversal).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn fire<const N: usize, S: OdeSystem<N>, M: Stepper<N>>(
+    sys: &mut S,
+    method: &mut M,
+    stats: &mut Stats,
+    (k, rising, te): (usize, bool, f64),
+    t: f64,
+    y: &[f64; N],
+    f: &mut [f64; N],
+    aux: &mut S::Aux,
+) -> Action {
+    let action = sys.on_event(k, rising, te, y);
+    method.restart();
+    *aux = sys.rhs(t, y, f);
+    stats.rhs_evals += 1;
+    action
+}
+
+/// Re-takes the step from (`t`, `y`) so that it ends on `event`'s time `te` where that
+/// lies inside it (`h_try` then becomes `te − t`, no longer ending on a breakpoint). The
+/// event stays only once the discrete
+/// solution has crossed: the dense output and the re-taken step differ by the local
+/// error, and the next (tiny) step then finds the crossing again, closer.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn retake_to_event<const N: usize, S: OdeSystem<N>, M: Stepper<N>>(
+    sys: &S,
+    method: &mut M,
+    stats: &mut Stats,
+    t: f64,
+    y: &[f64; N],
+    f: &[f64; N],
+    trial: &mut Trial<N, S::Aux>,
+    (h_try, to_bp): (&mut f64, &mut bool),
+    (k, te, rising): (usize, f64, bool),
+) -> Option<(usize, f64, bool)> {
+    if te < t + *h_try - time_resolution(t) {
+        let h_event = te - t;
+        stats.rhs_evals += method.attempt(sys, t, y, f, h_event, trial);
+        *h_try = h_event;
+        *to_bp = false;
+    }
+    let ev = sys.events()[k];
+    ((ev.value(&trial.y1) > 0.0) == rising).then_some((k, te, rising))
+}
+
 fn drive<const N: usize, S: OdeSystem<N>, M: Stepper<N>, O: Observer<N, S>>(
     sys: &mut S,
     method: &mut M,
@@ -411,13 +478,7 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Stepper<N>, O: Observer<N, S>>(
         if stats.steps >= MAX_STEPS {
             return Err(IntegrateError::TooManySteps(MAX_STEPS));
         }
-        let bp = sys.next_breakpoint(t).min(t_end);
-        let mut h_try = h;
-        let mut to_bp = false;
-        if t + h_try >= bp - time_resolution(bp) {
-            h_try = bp - t;
-            to_bp = true;
-        }
+        let (mut h_try, mut to_bp, bp) = step_toward_breakpoint(sys, t, h, t_end);
         stats.rhs_evals += method.attempt(sys, t, &y, &f, h_try, &mut trial);
         let (h_next, accepted) = method.control(h_try, trial.err);
         if !accepted {
@@ -438,30 +499,16 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Stepper<N>, O: Observer<N, S>>(
         if let Some((k, te, rising)) = event {
             if te - t <= time_resolution(t) {
                 // At the current point already (the state sits on the zero): fire here.
-                let action = sys.on_event(k, rising, t, &y);
+                let action = fire(sys, method, &mut stats, (k, rising, t), t, &y, &mut f, &mut aux);
                 just_fired = Some((k, t));
-                method.restart();
-                aux = sys.rhs(t, &y, &mut f);
-                stats.rhs_evals += 1;
                 if action == Action::Stop {
                     stopped = true;
                     break;
                 }
                 continue;
             }
-            if te < t + h_try - time_resolution(t) {
-                let h_event = te - t;
-                stats.rhs_evals += method.attempt(sys, t, &y, &f, h_event, &mut trial);
-                h_try = h_event;
-                to_bp = false;
-            }
-            // Fire only once the discrete solution has crossed: the dense output and the
-            // re-taken step differ by the local error, and the next (tiny) step then
-            // finds the crossing again, closer.
-            let ev = sys.events()[k];
-            if (ev.value(&trial.y1) > 0.0) != rising {
-                event = None;
-            }
+            let retake = (&mut h_try, &mut to_bp);
+            event = retake_to_event(sys, method, &mut stats, t, &y, &f, &mut trial, retake, (k, te, rising));
         }
         let t1 = if to_bp { bp } else { t + h_try };
         {
@@ -491,12 +538,8 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Stepper<N>, O: Observer<N, S>>(
 
         let mut action = Action::Continue;
         if let Some((k, te, rising)) = event.take() {
-            action = sys.on_event(k, rising, te, &y);
+            action = fire(sys, method, &mut stats, (k, rising, te), t, &y, &mut f, &mut aux);
             just_fired = Some((k, t));
-            method.restart();
-            // The event may have changed the input (e.g. a steering reversal): refresh f.
-            aux = sys.rhs(t, &y, &mut f);
-            stats.rhs_evals += 1;
         }
         if to_bp && action == Action::Continue {
             // δ is continuous at a kink, so f from the left is still right here.
@@ -551,6 +594,12 @@ mod tests {
 
     fn osc() -> Oscillator {
         Oscillator { omega: 2.0, events: vec![], fired: vec![], stop_after: usize::MAX }
+    }
+
+    #[test]
+    fn a_step_that_would_pass_the_end_ends_on_it() {
+        assert_eq!(step_toward_breakpoint(&osc(), 0.0, 0.5, 0.3), (0.3, true, 0.3));
+        assert_eq!(step_toward_breakpoint(&osc(), 0.0, 0.1, 3.0), (0.1, false, 3.0));
     }
 
     fn error_at(method: Method) -> f64 {
