@@ -115,6 +115,8 @@ fn cluster_slurm_array_matches_single_run() {
     let submit = |out_dir: &Path, rollsweep: &Path| {
         let mut c = cluster.command(repo("sweeps/slurm/submit.sh"));
         c.arg(&spec).arg(out_dir).arg("4").arg("--wait").current_dir(dir.path()).env("ROLLSWEEP", rollsweep);
+        // A cluster that never schedules the jobs fails the test instead of hanging it.
+        c.env("SUBMIT_WAIT_TIMEOUT_S", "600");
         c.output().unwrap()
     };
 
@@ -189,4 +191,36 @@ fn cluster_slurm_array_matches_single_run() {
         "re-merged table differs"
     );
     drop(cluster);
+}
+
+/// `submit.sh --wait` gives up after SUBMIT_WAIT_TIMEOUT_S, exits 2 and says where the
+/// jobs are, rather than hanging on a queue that never runs them. Runs without Slurm: a
+/// stand-in `sbatch` submits instantly and then waits forever.
+#[test]
+fn submit_wait_gives_up_after_its_timeout() {
+    let dir = tempfile::tempdir().unwrap();
+    let fake = dir.path().join("bin");
+    std::fs::create_dir_all(&fake).unwrap();
+    let sbatch = fake.join("sbatch");
+    std::fs::write(
+        &sbatch,
+        "#!/bin/sh\ncase \"$*\" in *--wait*) echo 42; exec sleep 600;; *) echo 41;; esac\n",
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&sbatch, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let spec = dir.path().join("s.toml");
+    std::fs::write(&spec, "name = \"s\"\n[manoeuvre]\nkind = \"case1\"\n").unwrap();
+    let path = format!("{}:{}", fake.display(), std::env::var("PATH").unwrap_or_default());
+    let out = Command::new(repo("sweeps/slurm/submit.sh"))
+        .arg(&spec)
+        .arg(dir.path().join("out"))
+        .args(["2", "--wait"])
+        .env("PATH", path)
+        .env("SUBMIT_WAIT_TIMEOUT_S", "1")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("gave up waiting after 1 s") && err.contains("squeue -j 41"), "{err}");
 }

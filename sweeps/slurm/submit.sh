@@ -5,6 +5,8 @@
 # With --wait it blocks until the merge job ends and exits with its status (if a shard
 # fails, the merge job is cancelled and this exits non-zero; run `rollsweep merge OUT_DIR`
 # to see which shards are missing, resubmit them, then merge).
+# --wait gives up after SUBMIT_WAIT_TIMEOUT_S seconds (default 86400, a day), exiting 2
+# with the jobs left running (a queue that never schedules them must not hang a script).
 # Extra sbatch options (partition, account, time) go in SBATCH_* environment variables,
 # e.g. SBATCH_PARTITION=compute.
 set -euo pipefail
@@ -21,8 +23,15 @@ array=${array%%;*}
 echo "array job $array: $N shards of $SPEC into $OUT"
 if [ "$WAIT" = "--wait" ]; then
   status=0
-  merge=$(sbatch --parsable --wait --dependency=afterok:"$array" "$HERE/merge.sbatch" "$OUT") || status=$?
+  limit=${SUBMIT_WAIT_TIMEOUT_S:-86400}
+  merge=$(timeout "$limit" sbatch --parsable --wait --dependency=afterok:"$array" "$HERE/merge.sbatch" "$OUT") \
+    || status=$?
   merge=${merge%%;*}
+  if [ "$status" = 124 ]; then
+    echo "gave up waiting after $limit s (SUBMIT_WAIT_TIMEOUT_S); the jobs are still queued or running:" \
+      "see \`squeue -j $array\`, then \`rollsweep merge $OUT\`" >&2
+    exit 2
+  fi
   # sbatch --wait exits 0 for a job cancelled before it ran (a failed shard cancels the
   # merge through DependencyParameters=kill_invalid_depend), so ask for its final state.
   state=$(scontrol show job "$merge" -o 2>/dev/null | grep -o 'JobState=[A-Z_]*' | cut -d= -f2 || true)
