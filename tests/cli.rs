@@ -258,3 +258,28 @@ fn the_shipped_steering_table_runs_as_the_readme_says() {
     assert!(v["peak_roll_deg"].as_f64().unwrap() > 1.0, "{v}");
     assert_eq!(v["input"]["amplitude_deg"], 4.0, "the table's peak |δ|");
 }
+
+#[test]
+fn a_usage_error_exits_2_on_every_subcommand() {
+    for sub in [
+        "sim",
+        "sweep",
+        "merge",
+        "plan",
+        "threshold",
+        "calibrate",
+        "bench",
+        "params",
+        "vehicles",
+        "delta03g",
+        "handling",
+        "rollover-test",
+        "plot",
+        "figures",
+    ] {
+        let out = rollsweep(&[sub, "--no-such-flag"]);
+        assert_eq!(out.status.code(), Some(2), "{sub}: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(String::from_utf8_lossy(&out.stderr).contains("--no-such-flag"), "{sub} names the flag");
+    }
+    assert_eq!(rollsweep(&["no-such-command"]).status.code(), Some(2));
+}

@@ -331,3 +331,37 @@ fn plan_prints_axes_count_and_estimate() {
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("no/such/spec.toml"));
 }
+
+#[test]
+fn overwrite_deletes_only_what_rollsweep_wrote() {
+    let tmp = tempfile::tempdir().unwrap();
+    let a =
+        write_spec(tmp.path(), "a", "name = \"a\"\n[manoeuvre]\nkind = \"case1\"\n[trace]\nenabled = true\n");
+    let b = write_spec(tmp.path(), "b", "name = \"b\"\n[manoeuvre]\nkind = \"case2\"\n");
+    let out = tmp.path().join("out");
+    let run = |spec: &Path, extra: &[&str]| {
+        let o = bin()
+            .args(["sweep", spec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    run(&a, &[]);
+    // A user's own files beside and inside rollsweep's folders, written after the sweep.
+    let mine = [out.join("notes.txt"), out.join("traces").join("my_selection.csv"), out.join("analysis.py")];
+    for f in &mine {
+        std::fs::write(f, "mine").unwrap();
+    }
+    run(&b, &["--overwrite"]);
+    for f in &mine {
+        assert_eq!(std::fs::read_to_string(f).unwrap(), "mine", "{} was deleted", f.display());
+    }
+    let traces: Vec<String> = std::fs::read_dir(out.join("traces"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(traces, ["my_selection.csv"], "a's traces are gone, the user's file stays");
+    let manifest = std::fs::read_to_string(out.join("manifest.json")).unwrap();
+    assert!(manifest.contains("\"name\": \"b\""));
+}

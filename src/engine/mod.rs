@@ -173,7 +173,9 @@ pub fn default_chunk_size(total: u64, traces: bool) -> u64 {
     total.div_ceil(256).clamp(16, cap)
 }
 
-/// Removes the files rollsweep writes (never anything else) from `dir`.
+/// Removes the files rollsweep writes (never anything else) from `dir`: its tables and
+/// manifest, and in `parts/`, `traces/` and `shards/` the files named as rollsweep names
+/// them; a sub-folder is removed only once it is empty, so a user's own file there stays.
 fn clear(dir: &Path) -> Result<()> {
     for name in [MANIFEST, "runs.parquet", "thresholds.parquet", "calibrations.parquet"] {
         let p = dir.join(name);
@@ -183,11 +185,28 @@ fn clear(dir: &Path) -> Result<()> {
     }
     for sub in [PARTS_DIR, TRACES_DIR, SHARDS_DIR] {
         let p = dir.join(sub);
-        if p.exists() {
-            std::fs::remove_dir_all(&p).map_err(|e| Error::io(&p, e))?;
+        let Ok(entries) = std::fs::read_dir(&p) else { continue };
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if e.path().is_file() && is_ours(sub, &name) {
+                std::fs::remove_file(e.path()).map_err(|err| Error::io(e.path(), err))?;
+            }
         }
+        // Left in place if it still holds something that is not rollsweep's.
+        let _ = std::fs::remove_dir(&p);
     }
     Ok(())
+}
+
+/// Whether `name` in rollsweep's sub-folder `sub` is a file rollsweep writes there.
+fn is_ours(sub: &str, name: &str) -> bool {
+    let temporary = name.starts_with('.') && name.contains(".tmp-");
+    temporary
+        || match sub {
+            PARTS_DIR => name.ends_with(parts::PART_EXT),
+            TRACES_DIR => name.starts_with("chunk-") && name.ends_with(".parquet"),
+            _ => name.starts_with("shard-") && name.ends_with(".json"),
+        }
 }
 
 /// A refusal to write into `dir`, saying why.

@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 pub const SHARDS_DIR: &str = "shards";
 
 /// Extension of part files (Arrow IPC).
-const PART_EXT: &str = ".arrow";
+pub const PART_EXT: &str = ".arrow";
 
 /// The part of `chunk`: `runs-00000012.arrow`, or `runs-00000012.shard-00002-of-00004.arrow`
 /// when a shard wrote it.
