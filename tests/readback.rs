@@ -13,8 +13,14 @@ use std::process::Command;
 /// The readers, pinned to major versions known to read arrow-rs output.
 const PACKAGES: [&str; 4] = ["pyarrow>=14", "pandas>=2", "polars>=1", "duckdb>=1"];
 
-/// A venv with the readers, created once under target/ and reused.
+/// A venv with the readers, created once under target/ and reused. The tests of this
+/// file run in parallel threads: the first to get here builds it, the others wait.
 fn python() -> PathBuf {
+    static PYTHON: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    PYTHON.get_or_init(make_venv).clone()
+}
+
+fn make_venv() -> PathBuf {
     let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join("target").join("py-readback");
     let py = venv.join("bin").join("python");
     let ready = venv.join(".rollsweep-ready");

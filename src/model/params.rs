@@ -142,10 +142,11 @@ impl fmt::Display for Allowed {
 }
 
 impl Allowed {
-    /// The range in words with its unit: "a number in [0, 10] m" ("" and "1" add none).
+    /// The range in words with its unit: "a number in [0, 10] m" ("", "1" and "-", the
+    /// marks of a ratio, add none).
     pub fn with_unit(&self, unit: &str) -> String {
         match unit {
-            "" | "1" => self.to_string(),
+            "" | "1" | "-" => self.to_string(),
             u => format!("{self} {u}"),
         }
     }
