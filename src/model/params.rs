@@ -317,23 +317,6 @@ pub fn field(name: &str) -> Option<&'static Field> {
     FIELDS.iter().find(|f| f.name == name)
 }
 
-/// What to say of `name`, which is not a parameter: the nearest parameter's name as a
-/// suggestion where one is close (a likely typo), and where the list is.
-pub fn not_a_parameter(name: &str) -> String {
-    let leaf = name.rsplit('.').next().unwrap_or(name);
-    let nearest = FIELDS
-        .iter()
-        .map(|f| (strsim::jaro_winkler(name, f.name).max(strsim::jaro_winkler(leaf, f.name)), f.name))
-        .filter(|(score, _)| *score > 0.8)
-        .max_by(|a, b| a.0.total_cmp(&b.0));
-    match nearest {
-        Some((_, n)) => {
-            format!("is not a vehicle parameter: did you mean `{n}`? (`rollsweep params` lists them)")
-        }
-        None => "is not a vehicle parameter (`rollsweep params` lists them)".into(),
-    }
-}
-
 impl VehicleParams {
     /// Checks every field against its allowed range and returns all violations at once.
     pub fn validate(&self) -> Result<(), Vec<ParamError>> {

@@ -579,7 +579,7 @@ impl RunRequest {
             match vehicle.set(path, *value) {
                 Ok(()) => {}
                 Err(SetError::Unknown(p)) => {
-                    let message = crate::model::params::not_a_parameter(&p);
+                    let message = vehicles::not_a_parameter(&p);
                     errors.push(FieldError::new(p, message))
                 }
                 Err(SetError::Range(e)) => {

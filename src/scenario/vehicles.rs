@@ -6,10 +6,21 @@ use crate::error::SpecProblem;
 use crate::error::{Error, Result};
 use crate::model::library;
 use crate::model::params::{self, VehicleParams};
-use crate::scenario::input::locate::{KeyPath, Locator};
+use crate::scenario::input::locate::{nearest, KeyPath, Locator};
 use std::path::Path;
 
 pub use crate::model::library::NamedVehicle;
+
+/// What to say of `name`, which is not a vehicle parameter: the nearest parameter's name
+/// (by the whole path or its last part) as a suggestion where one is close, and where the
+/// list is.
+pub fn not_a_parameter(name: &str) -> String {
+    let leaf = name.rsplit('.').next().unwrap_or(name);
+    match nearest(&[name, leaf], params::FIELDS.iter().map(|f| f.name)) {
+        Some(n) => format!("is not a vehicle parameter: did you mean `{n}`? (`rollsweep params` lists them)"),
+        None => "is not a vehicle parameter (`rollsweep params` lists them)".into(),
+    }
+}
 
 /// Whether a reference names a file rather than a library vehicle.
 pub fn is_file(reference: &str) -> bool {
@@ -38,7 +49,7 @@ pub fn apply_overrides(
         }
         let key = path.split('.').fold(root.clone(), |k, s| k.key(s));
         let Some(field) = params::field(&path) else {
-            problems.push((key, params::not_a_parameter(&path)));
+            problems.push((key, not_a_parameter(&path)));
             continue;
         };
         let number = match &value {
@@ -189,7 +200,7 @@ pub fn set_on_all(vehicles: &mut [NamedVehicle], overrides: &[(String, f64)]) ->
             match v.params.set(path, *value) {
                 Ok(()) => {}
                 Err(params::SetError::Unknown(p)) => {
-                    problems.push(crate::error::FieldError::new(p.clone(), params::not_a_parameter(&p)))
+                    problems.push(crate::error::FieldError::new(p.clone(), not_a_parameter(&p)))
                 }
                 Err(params::SetError::Range(e)) => problems.push(crate::error::FieldError::range(
                     e.field.clone(),

@@ -88,7 +88,7 @@ impl Param {
     /// close, and the names allowed (`numeric`: only those a search can vary).
     pub fn unknown(name: &str, numeric: bool) -> String {
         let all = Self::all_paths();
-        let nearest = super::keys::nearest(name, all.iter().map(String::as_str));
+        let nearest = super::locate::nearest(&[name], all.iter().map(String::as_str));
         let mut listed: Vec<String> = all
             .iter()
             .take(10 + MANOEUVRE_PARAMS.len())

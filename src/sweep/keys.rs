@@ -2,7 +2,7 @@
 //! which reports each key no field takes instead of stopping at the first, and each is
 //! answered with the keys allowed where it stands and the nearest one as a suggestion.
 
-use super::locate::{KeyPath, Seg};
+use super::locate::{nearest, KeyPath, Seg};
 use super::spec::{
     AxisSpec, CalibrateSection, GridSpec, SimSection, SpecFile, ThresholdSection, TraceSection,
 };
@@ -26,21 +26,11 @@ pub fn unknown_message(path: &KeyPath) -> String {
         return "is not a key of the spec".into();
     };
     let allowed = known.join(", ");
-    match nearest(word, known.iter().copied()) {
+    match nearest(&[word.as_str()], known.iter().copied()) {
         Some(s) => format!("is not a key here: did you mean `{s}`? (allowed: {allowed})"),
         None if known.is_empty() => "is not a key of the spec".into(),
         None => format!("is not a key here (allowed: {allowed})"),
     }
-}
-
-/// The candidate closest to `word`, if one is close enough to be a likely typo.
-pub fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    candidates
-        .into_iter()
-        .map(|c| (strsim::jaro_winkler(word, c), c))
-        .filter(|(score, _)| *score > 0.8)
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, c)| c)
 }
 
 fn key_path(p: &serde_ignored::Path<'_>) -> KeyPath {

@@ -1,5 +1,5 @@
 //! Finding where a key sits in a TOML file, so that validation errors found after parsing
-//! can still say `file:line:column`.
+//! can still say `file:line:column`, and which known key a mistyped one most likely meant.
 
 use std::fmt;
 use toml::de::{DeTable, DeValue};
@@ -128,6 +128,18 @@ impl<'a> Locator<'a> {
         }
         best.map(|p| line_col(self.text, p))
     }
+}
+
+/// The candidate closest to `word` (a key or name as written; any of its `spellings`,
+/// such as the whole dotted path and its last part, may match), if one is close enough
+/// to be a likely typo: Jaro–Winkler similarity above 0.8.
+pub fn nearest<'a>(spellings: &[&str], candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    candidates
+        .into_iter()
+        .map(|c| (spellings.iter().map(|w| strsim::jaro_winkler(w, c)).fold(0.0, f64::max), c))
+        .filter(|(score, _)| *score > 0.8)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, c)| c)
 }
 
 #[cfg(test)]
