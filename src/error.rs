@@ -1,139 +1,36 @@
-//! The library's error type: every variant names what it was working on (file, key, run)
-//! so the binary can print one clear line.
+//! The library's top-level error: each layer's error converts into it (`#[from]`), so a
+//! caller of several layers (the command line, a user of the crate) handles one type.
+//! Every message names what it was working on (file, key, run), for one clear line.
+//!
+//! The layers' own errors, from the bottom up: [`crate::sim::SimError`] (one run),
+//! [`crate::scenario::Error`] (a user's inputs), [`crate::sweep::Error`] (a spec),
+//! [`crate::output::Error`] (results files), [`crate::engine::Error`] (running and
+//! merging), [`crate::plot::Error`] (charts).
 
-use crate::sim::SimError;
-use std::fmt;
+use crate::{engine, output, plot, scenario, sim, sweep};
 use std::path::PathBuf;
 
-/// A problem with one input field, named by its key.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("`{key}`: {message}")]
-pub struct FieldError {
-    /// The key, as written by the user (`amplitude_deg`, `manoeuvre.frequency_hz`).
-    pub key: String,
-    /// What is wrong and what is allowed.
-    pub message: String,
-}
-
-impl FieldError {
-    /// A field error for `key`.
-    pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
-        Self { key: key.into(), message: message.into() }
-    }
-
-    /// "`value` is out of range: allowed is …".
-    pub fn range(key: impl Into<String>, value: f64, allowed: impl fmt::Display) -> Self {
-        Self::new(key, format!("{value} is out of range: allowed is {allowed}"))
-    }
-}
-
-/// A problem in a spec file, located.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SpecProblem {
-    /// The key (e.g. `grid[1].axis[0].step`), empty for the file as a whole.
-    pub key: String,
-    /// 1-based line and column, where known.
-    pub line_col: Option<(usize, usize)>,
-    /// What is wrong and what is allowed.
-    pub message: String,
-}
-
-/// Errors of the library's I/O and input handling.
+/// Any error of the library.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// Reading or writing a file failed.
-    #[error("{}: {cause}", path.display())]
-    Io {
-        /// The file or directory.
-        path: PathBuf,
-        /// The cause (in the message, not a separate `source()`, so that a report of the
-        /// error chain says it once).
-        cause: std::io::Error,
-    },
-    /// Parquet encoding or decoding failed.
-    #[error("{}: {cause}", path.display())]
-    Parquet {
-        /// The file.
-        path: PathBuf,
-        /// The cause (in the message, not a separate `source()`, so that a report of the
-        /// error chain says it once).
-        cause: parquet::errors::ParquetError,
-    },
-    /// Building an Arrow record batch failed (a bug if it happens).
-    #[error("{}: {cause}", path.display())]
-    Arrow {
-        /// The file being written.
-        path: PathBuf,
-        /// The cause (in the message, not a separate `source()`, so that a report of the
-        /// error chain says it once).
-        cause: arrow_schema::ArrowError,
-    },
-    /// A steering table CSV is unusable.
-    #[error("{}: {message}", path.display())]
-    Table {
-        /// The CSV file.
-        path: PathBuf,
-        /// What is wrong (with the row where known).
-        message: String,
-    },
-    /// Input values are out of range; every problem is listed.
-    #[error("{}", format_fields(origin, fields))]
-    Fields {
-        /// Where they came from (a file, or `command line`).
-        origin: String,
-        /// The problems.
-        fields: Vec<FieldError>,
-    },
-    /// A sweep spec is invalid; every problem is listed with its key and position.
-    #[error("{}", format_spec(path, problems))]
-    Spec {
-        /// The spec file.
-        path: PathBuf,
-        /// The problems.
-        problems: Vec<SpecProblem>,
-    },
     /// A run could not be done.
     #[error(transparent)]
-    Sim(#[from] SimError),
-    /// A chart cannot be drawn as asked (unknown column, nothing selected, ...).
-    #[error("plot: {0}")]
-    Plot(String),
-    /// A results directory or file is not what was expected.
-    #[error("{}: {message}", path.display())]
-    Dataset {
-        /// The directory or file.
-        path: PathBuf,
-        /// What is wrong and what to do.
-        message: String,
-    },
-}
-
-fn format_fields(origin: &str, fields: &[FieldError]) -> String {
-    let mut s =
-        format!("{origin}: {} invalid value{}", fields.len(), if fields.len() == 1 { "" } else { "s" });
-    for f in fields {
-        s.push_str("\n  ");
-        s.push_str(&f.to_string());
-    }
-    s
-}
-
-fn format_spec(path: &std::path::Path, problems: &[SpecProblem]) -> String {
-    let n = problems.len();
-    let mut s = format!("{}: {n} problem{}", path.display(), if n == 1 { "" } else { "s" });
-    for p in problems {
-        s.push_str("\n  ");
-        s.push_str(&path.display().to_string());
-        if let Some((line, col)) = p.line_col {
-            s.push_str(&format!(":{line}:{col}"));
-        }
-        s.push_str(": ");
-        if !p.key.is_empty() {
-            s.push_str(&format!("`{}`: ", p.key));
-        }
-        s.push_str(&p.message);
-    }
-    s
+    Sim(#[from] sim::SimError),
+    /// An input (a vehicle file, a steering table, a value) is invalid.
+    #[error(transparent)]
+    Input(#[from] scenario::Error),
+    /// A sweep spec is invalid.
+    #[error(transparent)]
+    Spec(#[from] sweep::Error),
+    /// Reading or writing results failed.
+    #[error(transparent)]
+    Output(#[from] output::Error),
+    /// A job could not run into its directory, or shards could not be merged.
+    #[error(transparent)]
+    Engine(#[from] engine::Error),
+    /// A chart could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] plot::Error),
 }
 
 /// Result with the library's [`Error`].
@@ -142,11 +39,35 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 impl Error {
     /// An I/O error on `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io { path: path.into(), cause: source }
+        output::Error::io(path, source).into()
     }
 
-    /// A Parquet error on `path`.
-    pub fn parquet(path: impl Into<PathBuf>, source: parquet::errors::ParquetError) -> Self {
-        Error::Parquet { path: path.into(), cause: source }
+    /// `path` is not what was expected: `message` says why.
+    pub fn dataset(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        output::Error::dataset(path, message).into()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    /// A lower layer's error reaches the top with its message unchanged, through every
+    /// layer it crosses.
+    #[test]
+    fn messages_survive_the_conversions() {
+        let io = || std::io::Error::new(std::io::ErrorKind::NotFound, "gone");
+        let from_output: Error = engine::Error::from(output::Error::io("a/runs.parquet", io())).into();
+        assert_eq!(from_output.to_string(), "a/runs.parquet: gone");
+        assert!(matches!(from_output, Error::Engine(engine::Error::Output(output::Error::Io { .. }))));
+
+        let from_input: Error = sweep::Error::from(scenario::Error::io("car.toml", io())).into();
+        assert_eq!(from_input.to_string(), "car.toml: gone");
+        assert!(matches!(from_input, Error::Spec(sweep::Error::Input(scenario::Error::Io { .. }))));
+
+        let chart: Error = plot::Error::Chart("no run matches".into()).into();
+        assert_eq!(chart.to_string(), "plot: no run matches");
+        assert_eq!(Error::dataset(Path::new("r"), "is empty").to_string(), "r: is empty");
     }
 }

@@ -13,7 +13,6 @@
 //!   pure numerics;
 //! - [`integrate`]: RK4 and Dormand–Prince with dense output and event location;
 //! - [`sim`]: one run, inputs → summary (+ trace);
-//! - [`error`]: the library's error type, with the field and spec problems it lists;
 //! - [`scenario`]: a run as the user describes it — manoeuvres by name, the vehicle
 //!   library and vehicle files, steering tables, δ_0.3g — resolved into model inputs;
 //! - [`analysis`]: what is computed from runs — threshold searches, calibration, steady
@@ -23,6 +22,9 @@
 //! - [`engine`]: chunks on rayon, part files, resume, locks, shards and merge;
 //! - [`jobs`]: what one item of a plan is (a run, a search, a calibration);
 //! - [`plot`]: the charts of results directories;
+//! - [`error`]: the library's top-level error, into which each layer's own error
+//!   converts (`#[from]`): [`sim::SimError`], [`scenario::Error`], [`sweep::Error`],
+//!   [`output::Error`], [`engine::Error`], [`plot::Error`];
 //! - [`cli`]: the command line — clap definitions, terminal reports, the progress bar,
 //!   the benchmark, the README's figures. The binary only parses, calls and maps errors.
 //!

@@ -408,7 +408,7 @@ pub struct SweepArgs {
     /// Sweep specs (TOML), run one after the other.
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
-    /// Results directory [default: results/<name>/]; only with a single spec.
+    /// Results directory [default: results/NAME/]; only with a single spec.
     #[arg(long, short)]
     pub out: Option<PathBuf>,
     /// Worker threads [default: all cores].

@@ -97,10 +97,8 @@ pub fn workload_plan(traces: bool) -> Result<Plan> {
     };
     let path = Path::new("<built-in bench workload>");
     let (spec, inputs) = crate::sweep::parse(path, &text)?;
-    Plan::from_spec(&spec, inputs, u64::MAX).map_err(|_| Error::Dataset {
-        path: path.to_path_buf(),
-        message: "the built-in workload does not validate (a bug)".into(),
-    })
+    Plan::from_spec(&spec, inputs, u64::MAX)
+        .map_err(|_| Error::dataset(path, "the built-in workload does not validate (a bug)"))
 }
 
 fn scratch_dir(tag: &str) -> PathBuf {

@@ -2,7 +2,7 @@
 //! each sweep is run into its results directory (or resumed there, so a finished one costs
 //! nothing), then charted into `results/figures/`.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::plot::{self, Kind, Request};
 use std::path::{Path, PathBuf};
 
@@ -113,7 +113,7 @@ pub fn regenerate(opts: &Options) -> Result<Vec<String>> {
         let v = crate::scenario::vehicles::resolve(name, Path::new("."))?;
         let report =
             crate::analysis::rollover_test::run(&v, crate::analysis::rollover_test::Options::default())
-                .map_err(|m| Error::Plot(format!("rollover test of {name}: {m}")))?;
+                .map_err(|m| crate::plot::Error::Chart(format!("rollover test of {name}: {m}")))?;
         let path = opts.out_dir.join(format!("rollover_test_{name}.png"));
         plot::render::render(&report, &path, (1200, 800))?;
         lines.push(format!("{}: rollover test of {name}", path.display()));
@@ -122,7 +122,7 @@ pub fn regenerate(opts: &Options) -> Result<Vec<String>> {
     for v in crate::scenario::vehicles::resolve_all(&[], Path::new("."))? {
         diagrams.push(
             crate::analysis::handling::handling(&v, HANDLING_SPEED_KMH)
-                .map_err(|m| Error::Plot(format!("handling of {}: {m}", v.name)))?,
+                .map_err(|m| crate::plot::Error::Chart(format!("handling of {}: {m}", v.name)))?,
         );
     }
     let path = opts.out_dir.join("handling_library.png");

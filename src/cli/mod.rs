@@ -3,7 +3,7 @@
 //! - [`args`]: the clap definitions of every subcommand;
 //! - [`report`]: terminal tables and JSON of runs, sweeps, plans and merges;
 //! - [`progress`]: the indicatif progress bar;
-//! - [`bench`]: `rollsweep bench`, the fixed throughput workload;
+//! - [`bench`](mod@bench): `rollsweep bench`, the fixed throughput workload;
 //! - [`figures`]: `rollsweep figures`, the README's charts.
 
 pub mod args;

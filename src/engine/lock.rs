@@ -12,7 +12,7 @@
 //! host whose process is gone.
 
 use crate::engine::shard::Shard;
-use crate::error::{Error, Result};
+use crate::engine::{Error, Result};
 use crate::output::parquet::host;
 use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Read, Seek, Write};
@@ -95,7 +95,7 @@ pub struct DirLock {
 }
 
 fn refused(dir: &Path, message: String) -> Error {
-    Error::Dataset { path: dir.to_path_buf(), message }
+    Error::Refused { path: dir.to_path_buf(), message }
 }
 
 /// Opens `path` and locks it, retrying if the file was removed meanwhile (its last holder

@@ -7,7 +7,7 @@
 use super::parts::{self, part_files, shard_manifests, Counts, SHARDS_DIR};
 use super::{PARTS_DIR, TRACES_DIR};
 use crate::engine::shard::Shard;
-use crate::error::{Error, Result};
+use crate::engine::{Error, Result};
 use crate::output::manifest::{Manifest, Session};
 use crate::output::{META_SPEC_HASH, META_SWEEP, META_VERSION, VERSION};
 use arrow_array::cast::AsArray;
@@ -37,7 +37,7 @@ pub struct MergeReport {
 }
 
 fn fail(dir: &Path, message: String) -> Error {
-    Error::Dataset { path: dir.to_path_buf(), message }
+    Error::Merge { path: dir.to_path_buf(), message }
 }
 
 /// `a–b` ranges of consecutive numbers: [1, 2, 3, 7] → "1–3, 7".

@@ -7,6 +7,7 @@
 //! 2 ms of fixed overhead to write, an IPC file almost none, and parts are read once. Results do not depend on the thread count: every item is a pure
 //! function of its index, and the final file is written in index order.
 
+pub mod error;
 pub mod lock;
 pub mod merge;
 pub mod parts;
@@ -18,13 +19,13 @@ pub use session::Lifecycle;
 use session::{Executed, Selection, Session};
 
 use crate::engine::shard::Shard;
-use crate::error::{Error, Result};
 use crate::output::manifest::{Manifest, MANIFEST};
 use crate::output::parquet::AtomicParquet;
 use crate::output::table::TableDef;
 use crate::output::{META_SPEC_HASH, META_SWEEP, META_VERSION, VERSION};
 use crate::sim::Trace;
 use arrow_array::RecordBatch;
+pub use error::{Error, Result};
 use parts::{encode_ipc, part_name, shard_manifests, trace_name, Counts, SHARDS_DIR};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -211,7 +212,7 @@ fn is_ours(sub: &str, name: &str) -> bool {
 
 /// A refusal to write into `dir`, saying why.
 fn refused<T>(dir: &Path, message: String) -> Result<T> {
-    Err(Error::Dataset { path: dir.to_path_buf(), message })
+    Err(Error::Refused { path: dir.to_path_buf(), message })
 }
 
 /// Checks that `dir` may receive this sweep's results; returns the previous manifest
@@ -341,7 +342,7 @@ impl Streamer {
         let path = dir.join(format!("{table}.parquet"));
         let (writer, error) = match AtomicParquet::create(&path, schema, meta) {
             Ok(w) => (Some(w), None),
-            Err(e) => (None, Some(e)),
+            Err(e) => (None, Some(e.into())),
         };
         Self { writer, pending: BTreeMap::new(), next: 0, rows: 0, counts: Counts::default(), error }
     }
@@ -411,7 +412,7 @@ fn encode_chunk<J: Job>(
     };
     let path = dir.join(PARTS_DIR).join(part_name(job.table_name(), chunk, None));
     let rows: Vec<J::Row> = items.into_iter().map(|c| c.row).collect();
-    let arrow = |e| Error::Arrow { path: path.clone(), cause: e };
+    let arrow = |e| Error::arrow(&path, e);
     let batch = def.batch(&rows).map_err(arrow)?;
     let part = encode_ipc(&batch).map_err(arrow)?;
     Ok(Encoded { chunk, items: n, batch, part, trace, encode_s: started.elapsed().as_secs_f64() })
@@ -422,7 +423,11 @@ fn write_chunk(table: &str, dir: &Path, shard: Option<Shard>, e: &Encoded) -> Re
     if let Some(bytes) = &e.trace {
         crate::output::parquet::write_atomic(&dir.join(TRACES_DIR).join(trace_name(e.chunk)), bytes)?;
     }
-    crate::output::parquet::write_atomic(&dir.join(PARTS_DIR).join(part_name(table, e.chunk, shard)), &e.part)
+    crate::output::parquet::write_atomic(
+        &dir.join(PARTS_DIR).join(part_name(table, e.chunk, shard)),
+        &e.part,
+    )?;
+    Ok(())
 }
 
 /// Creates `dir` if need be and takes the session's lock on it (refusing if another
@@ -447,7 +452,7 @@ fn lock_directory(dir: &Path, shard: Option<Shard>) -> Result<(lock::DirLock, Ve
 
 /// Runs `job` into `opts.out_dir`, resuming what a previous invocation left. With
 /// `opts.shard`, computes only that shard's chunks and leaves them as parts for
-/// [`merge`]; without, finishes the whole sweep, including chunks shards left.
+/// [`merge()`]; without, finishes the whole sweep, including chunks shards left.
 pub fn run<J: Job>(job: &J, opts: &Options, progress: &dyn Progress) -> Result<Report> {
     let mut session = Session::open(job, opts)?;
     if let (Lifecycle::Complete, Some(_)) = (session.lifecycle, session.shard) {
@@ -475,9 +480,10 @@ fn execute<J: Job>(
     let meta = metadata(job.identity(), table);
     let def = job.table();
     progress.begin(selection.to_compute, selection.resumed);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::Dataset {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::Threads {
         path: dir.to_path_buf(),
-        message: format!("cannot start {threads} threads: {e}"),
+        threads,
+        cause: e.to_string(),
     })?;
     let cancel = AtomicBool::new(false);
     let (tx, rx) = sync_channel::<Result<Encoded>>(2 * threads);

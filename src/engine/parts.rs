@@ -5,7 +5,7 @@
 
 use super::{PARTS_DIR, TRACES_DIR};
 use crate::engine::shard::Shard;
-use crate::error::{Error, Result};
+use crate::engine::{Error, Result};
 use crate::output::manifest::Manifest;
 use crate::output::parquet::AtomicParquet;
 use arrow_array::{Array, BooleanArray, RecordBatch, StringArray};
@@ -49,14 +49,12 @@ pub fn encode_ipc(batch: &RecordBatch) -> std::result::Result<Vec<u8>, arrow_sch
 pub fn read_part(path: &Path) -> Result<Vec<RecordBatch>> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let reader = arrow_ipc::reader::FileReader::try_new(std::io::BufReader::new(file), None)
-        .map_err(|e| Error::Arrow { path: path.to_path_buf(), cause: e })?;
-    reader
-        .collect::<std::result::Result<Vec<_>, _>>()
-        .map_err(|e| Error::Arrow { path: path.to_path_buf(), cause: e })
+        .map_err(|e| Error::arrow(path, e))?;
+    reader.collect::<std::result::Result<Vec<_>, _>>().map_err(|e| Error::arrow(path, e))
 }
 
 /// The part files present, by chunk (a chunk with two files means two shard layouts were
-/// mixed: [`super::merge`] refuses that).
+/// mixed: [`super::merge()`] refuses that).
 pub fn part_files(parts: &Path, table: &str, n_chunks: u64) -> Result<BTreeMap<u64, Vec<PathBuf>>> {
     let mut done: BTreeMap<u64, Vec<PathBuf>> = BTreeMap::new();
     let entries = match std::fs::read_dir(parts) {

@@ -1,6 +1,6 @@
 //! One session of work on a results directory, as a sequence of named steps: open the
 //! dataset (lock it, check it, find where it stands), select the chunks to compute,
-//! execute them (in [`super::execute`]), and finish: compact the parts when the dataset is
+//! execute them (in the engine's `execute`), and finish: compact the parts when the dataset is
 //! complete, and record the session in the manifest.
 
 use super::lock::DirLock;
@@ -9,7 +9,7 @@ use super::shard::Shard;
 use super::{
     default_chunk_size, lock_directory, prepare, Identity, Job, Options, Report, PARTS_DIR, TRACES_DIR,
 };
-use crate::error::{Error, Result};
+use crate::engine::{Error, Result};
 use crate::output::manifest::{Manifest, Session as SessionRecord};
 use crate::output::VERSION;
 use std::collections::BTreeMap;
@@ -82,7 +82,7 @@ fn chunk_size(
     traces: bool,
 ) -> Result<u64> {
     match (previous, asked) {
-        (Some(m), Some(c)) if c != m.chunk_size => Err(Error::Dataset {
+        (Some(m), Some(c)) if c != m.chunk_size => Err(Error::Refused {
             path: dir.to_path_buf(),
             message: format!(
                 "was started with chunk size {}, not {c}; resume without --chunk-size",
@@ -241,10 +241,11 @@ impl<'a> Session<'a> {
             Some(p) => {
                 let sdir = self.dir.join(SHARDS_DIR);
                 std::fs::create_dir_all(&sdir).map_err(|e| Error::io(&sdir, e))?;
-                self.manifest.write_path(p)
+                self.manifest.write_path(p)?;
             }
-            None => self.manifest.write(self.dir),
+            None => self.manifest.write(self.dir)?,
         }
+        Ok(())
     }
 
     fn record(&self, computed: u64) -> SessionRecord {

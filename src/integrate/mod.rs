@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 /// Most event functions a system may have active at once.
 pub const MAX_EVENTS: usize = 8;
 
-/// An event function g(t) = `scale` · y[`component`] + `offset`, linear in one state
+/// An event function g(t) = `scale` · y\[`component`\] + `offset`, linear in one state
 /// component so that it can be evaluated on the dense output at no cost.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EventFn {

@@ -4,8 +4,8 @@
 pub mod runs;
 pub mod studies;
 
+use crate::engine::Result;
 use crate::engine::{self, Identity, Options, Progress, Report};
-use crate::error::Result;
 use crate::model::params::VehicleParams;
 use crate::model::steady::{static_measures, StaticMeasures};
 use crate::sweep::plan::{Plan, Study};

@@ -2,7 +2,7 @@
 //! its hash, the rollsweep version, counts and wall time. It is written when a sweep
 //! starts (so a killed sweep can be recognised and resumed) and when it ends.
 
-use crate::error::{Error, Result};
+use crate::output::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 

@@ -3,12 +3,15 @@
 //! - [`parquet`]: field helpers, writer properties and the atomic writer;
 //! - [`trace`]: the time-history schema and batches.
 
+pub mod error;
 pub mod manifest;
 pub mod parquet;
 pub mod runs;
 pub mod studies;
 pub mod table;
 pub mod trace;
+
+pub use error::{Error, Result};
 
 /// Key-value metadata key holding the rollsweep version that wrote a file.
 pub const META_VERSION: &str = "rollsweep.version";

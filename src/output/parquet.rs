@@ -2,7 +2,7 @@
 //! carry units as field metadata, zstd writer properties, and an atomic write (temp
 //! file, then rename) so that a killed process never leaves a half-written file.
 
-use crate::error::{Error, Result};
+use crate::output::{Error, Result};
 use arrow_array::RecordBatch;
 use arrow_schema::{DataType, Field, SchemaRef};
 use parquet::arrow::ArrowWriter;

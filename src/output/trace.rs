@@ -2,7 +2,7 @@
 //! metadata), optionally led by a `run_id` column when traces of many runs share a file.
 
 use super::parquet::field;
-use crate::error::{Error, Result};
+use crate::output::{Error, Result};
 use crate::sim::trace::{Trace, TRACE_COLUMNS};
 use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray};
 use arrow_schema::{DataType, Schema, SchemaRef};

@@ -2,7 +2,7 @@
 //! `thresholds.parquet`, traces) as columns of numbers, strings or flags, with filters and
 //! the paper-style labels of values (`v = 60 km/h`, `h = 550 mm`).
 
-use crate::error::{Error, Result};
+use crate::plot::{Error, Result};
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, Int64Type, UInt64Type};
 use arrow_array::{Array, ArrayRef};
@@ -76,7 +76,7 @@ impl Frame {
     pub fn col(&self, name: &str) -> Result<&Col> {
         self.columns.iter().find(|(n, _)| n == name).map(|(_, c)| c).ok_or_else(|| {
             let names: Vec<&str> = self.columns.iter().map(|(n, _)| n.as_str()).collect();
-            Error::Plot(format!("{}: no column `{name}` (columns: {})", self.source, names.join(", ")))
+            Error::Chart(format!("{}: no column `{name}` (columns: {})", self.source, names.join(", ")))
         })
     }
 
@@ -89,7 +89,7 @@ impl Frame {
     pub fn num(&self, name: &str) -> Result<&[Option<f64>]> {
         match self.col(name)? {
             Col::Num(v) => Ok(v),
-            _ => Err(Error::Plot(format!("{}: column `{name}` is not numeric", self.source))),
+            _ => Err(Error::Chart(format!("{}: column `{name}` is not numeric", self.source))),
         }
     }
 
@@ -114,7 +114,7 @@ impl Frame {
             match self.columns.iter_mut().find(|(k, _)| *k == name) {
                 Some((_, mine)) => {
                     if !mine.extend(col) {
-                        return Err(Error::Plot(format!(
+                        return Err(Error::Chart(format!(
                             "column `{name}` has different types in {} and {}",
                             self.source, other.source
                         )));
@@ -163,7 +163,7 @@ impl Frame {
             });
             if keep.is_empty() {
                 let values = self.distinct_text(name);
-                return Err(Error::Plot(format!(
+                return Err(Error::Chart(format!(
                     "{}: no row has {name} = {want} (values: {})",
                     self.source,
                     values.join(", ")
@@ -254,7 +254,7 @@ pub fn read(path: &Path, only: Option<&[&str]>) -> Result<Frame> {
     let mut columns: Vec<(String, Col)> = Vec::new();
     let mut rows = 0;
     for batch in reader {
-        let batch = batch.map_err(|e| Error::Arrow { path: path.to_path_buf(), cause: e })?;
+        let batch = batch.map_err(|e| Error::arrow(path, e))?;
         rows += batch.num_rows();
         let schema = batch.schema();
         for (i, field) in schema.fields().iter().enumerate() {
@@ -289,7 +289,7 @@ impl Dataset {
     /// Looks at `dir`; an error if it holds no results.
     pub fn open(dir: &Path) -> Result<Dataset> {
         if !dir.is_dir() {
-            return Err(Error::Dataset { path: dir.to_path_buf(), message: "is not a directory".into() });
+            return Err(Error::dataset(dir, "is not a directory"));
         }
         let file = |name: &str| Some(dir.join(name)).filter(|p| p.is_file());
         let mut traces: Vec<PathBuf> = match std::fs::read_dir(dir.join("traces")) {
@@ -312,12 +312,11 @@ impl Dataset {
             traces,
         };
         if d.runs.is_none() && d.thresholds.is_none() {
-            return Err(Error::Dataset {
-                path: dir.to_path_buf(),
-                message: "holds no results (no runs.parquet or thresholds.parquet): run `rollsweep sweep` into it first, \
-                          or finish an interrupted sweep by running it again"
-                    .into(),
-            });
+            return Err(Error::dataset(
+                dir,
+                "holds no results (no runs.parquet or thresholds.parquet): run `rollsweep sweep` into it first, \
+                 or finish an interrupted sweep by running it again",
+            ));
         }
         Ok(d)
     }

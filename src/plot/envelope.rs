@@ -5,7 +5,7 @@
 use super::data::{self, Frame};
 use super::render::{colour, draw_legend, err, extent, font, padded, text_scale, title_font, Chart, Mark};
 use super::{check_column, fixed_description, input_columns, row_label, varying_inputs, Loaded, Request};
-use crate::error::{Error, Result};
+use crate::plot::{Error, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -58,13 +58,13 @@ fn threshold_column(f: &Frame) -> Result<String> {
         .map(|(n, _)| n)
         .find(|n| n.starts_with("threshold_") && *n != "threshold_axis")
         .cloned()
-        .ok_or_else(|| Error::Plot(format!("{}: no threshold_* column", f.source)))
+        .ok_or_else(|| Error::Chart(format!("{}: no threshold_* column", f.source)))
 }
 
 /// Builds the envelope of the thresholds of `l`.
 pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
     let all = l.thresholds.as_ref().ok_or_else(|| {
-        Error::Plot(format!(
+        Error::Chart(format!(
             "{}: an envelope chart needs thresholds.parquet (a sweep with a [threshold] table)",
             l.dirs_text()
         ))
@@ -86,7 +86,7 @@ pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
             .into_iter()
             .filter(|c| f.num(c).is_ok() && f.varies(c))
             .max_by_key(|c| f.distinct_text(c).len())
-            .ok_or_else(|| Error::Plot(format!("{}: no numeric parameter varies: choose --x", f.source)))?,
+            .ok_or_else(|| Error::Chart(format!("{}: no numeric parameter varies: choose --x", f.source)))?,
     };
     let xs = f.num(&x_col)?;
     let ys = f.num(&y_col)?;
@@ -125,7 +125,7 @@ pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
         g.points.sort_by(|a, b| a.x.total_cmp(&b.x));
     }
     if groups.is_empty() {
-        return Err(Error::Plot(format!("{}: no threshold search to draw", f.source)));
+        return Err(Error::Chart(format!("{}: no threshold search to draw", f.source)));
     }
     let axis = y_col.strip_prefix("threshold_").unwrap_or(&y_col).to_string();
     let hi_col = format!("bracket_hi_{axis}");

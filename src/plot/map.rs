@@ -4,7 +4,7 @@
 use super::data;
 use super::render::{err, extent, font, series_legend, text_scale, title_font, Chart};
 use super::{check_column, input_columns, ok_rows, Loaded, Request};
-use crate::error::{Error, Result};
+use crate::plot::{Error, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -23,9 +23,9 @@ pub struct MapChart {
     pub xs: Vec<f64>,
     /// Grid values of y, increasing.
     pub ys: Vec<f64>,
-    /// The metric at (xs[i], ys[j]) as z[j][i]; `None` where no run is.
+    /// The metric at (xs\[i\], ys\[j\]) as z\[j\]\[i\]; `None` where no run is.
     pub z: Vec<Vec<Option<f64>>>,
-    /// Whether a run of cell (i, j) rolled over, as rolled[j][i]. Such a run stopped at
+    /// Whether a run of cell (i, j) rolled over, as rolled\[j\]\[i\]. Such a run stopped at
     /// rollover, so its metric (a peak up to that moment) is not comparable with the
     /// others': the cell gets its own colour and stays out of the colour scale.
     pub rolled: Vec<Vec<bool>>,
@@ -110,7 +110,7 @@ pub fn build(l: &Loaded, req: &Request) -> Result<MapChart> {
     let runs = l.runs(super::Kind::Map)?;
     let f = ok_rows(&runs.filter(&req.filters)?);
     if f.rows == 0 {
-        return Err(Error::Plot(format!("{}: no successful run matches", l.dirs_text())));
+        return Err(Error::Chart(format!("{}: no successful run matches", l.dirs_text())));
     }
     let numeric_axes: Vec<String> = {
         let mut v: Vec<String> =
@@ -126,7 +126,7 @@ pub fn build(l: &Loaded, req: &Request) -> Result<MapChart> {
                 Ok(c.clone())
             }
             None => numeric_axes.iter().find(|c| Some(*c) != other).cloned().ok_or_else(|| {
-                Error::Plot(format!(
+                Error::Chart(format!(
                     "{}: a map needs two numeric parameters that vary (varying: {}): choose {flag}",
                     f.source,
                     numeric_axes.join(", ")
@@ -137,7 +137,7 @@ pub fn build(l: &Loaded, req: &Request) -> Result<MapChart> {
     let x_col = pick(&req.x, "--x", req.y.as_ref())?;
     let y_col = pick(&req.y, "--y", Some(&x_col))?;
     if x_col == y_col {
-        return Err(Error::Plot(format!("--x and --y are both `{x_col}`")));
+        return Err(Error::Chart(format!("--x and --y are both `{x_col}`")));
     }
     let metric = req.metric.clone().unwrap_or_else(|| "peak_ri".into());
     check_column(&f, &metric, "--metric")?;

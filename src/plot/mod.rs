@@ -5,14 +5,15 @@
 
 pub mod data;
 pub mod envelope;
+pub mod error;
 pub mod handling;
 pub mod map;
 pub mod render;
 pub mod rollover;
 pub mod time;
 
-use crate::error::{Error, Result};
 use data::{Dataset, Frame};
+pub use error::{Error, Result};
 use std::path::PathBuf;
 
 /// Chart kinds.
@@ -93,7 +94,7 @@ impl Loaded {
     /// Opens every directory and reads its tables.
     pub fn open(dirs: &[PathBuf]) -> Result<Loaded> {
         if dirs.is_empty() {
-            return Err(Error::Plot("no results directory given".into()));
+            return Err(Error::Chart("no results directory given".into()));
         }
         let datasets = dirs.iter().map(|d| Dataset::open(d)).collect::<Result<Vec<_>>>()?;
         let mut runs: Option<Frame> = None;
@@ -120,7 +121,7 @@ impl Loaded {
     /// The runs table, or an error saying which chart kinds need it.
     pub fn runs(&self, kind: Kind) -> Result<&Frame> {
         self.runs.as_ref().ok_or_else(|| {
-            Error::Plot(format!(
+            Error::Chart(format!(
                 "{}: a {} chart needs runs.parquet (a sweep without [threshold]); these hold only thresholds",
                 self.dirs_text(),
                 kind.name()
@@ -300,7 +301,7 @@ pub fn check_column(f: &Frame, column: &str, what: &str) -> Result<()> {
         Ok(())
     } else {
         let names: Vec<&str> = f.columns.iter().map(|(n, _)| n.as_str()).collect();
-        Err(Error::Plot(format!(
+        Err(Error::Chart(format!(
             "{what} `{column}` is not a column of {} (columns: {})",
             f.source,
             names.join(", ")

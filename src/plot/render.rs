@@ -2,7 +2,7 @@
 //! binary (DejaVu Sans, Bitstream Vera licence: `assets/fonts/`), so charts render the same
 //! on a machine with no system fonts.
 
-use crate::error::{Error, Result};
+use crate::plot::{Error, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -62,7 +62,7 @@ impl Format {
         match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
             Some("png") => Ok(Format::Png),
             Some("svg") => Ok(Format::Svg),
-            _ => Err(Error::Plot(format!("{}: the output must end in .png or .svg", path.display()))),
+            _ => Err(Error::Chart(format!("{}: the output must end in .png or .svg", path.display()))),
         }
     }
 }
@@ -155,7 +155,7 @@ pub fn err<E: std::fmt::Display>(e: E) -> String {
 pub fn render<C: Chart>(chart: &C, path: &Path, size: (u32, u32)) -> Result<()> {
     let format = Format::of(path)?;
     if !(100..=10_000).contains(&size.0) || !(100..=10_000).contains(&size.1) {
-        return Err(Error::Plot(format!(
+        return Err(Error::Chart(format!(
             "size {}x{}: allowed is 100 to 10000 pixels each way",
             size.0, size.1
         )));
@@ -164,7 +164,7 @@ pub fn render<C: Chart>(chart: &C, path: &Path, size: (u32, u32)) -> Result<()> 
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
     }
-    let failed = |m: String| Error::Plot(format!("{}: {m}", path.display()));
+    let failed = |m: String| Error::Chart(format!("{}: {m}", path.display()));
     match format {
         Format::Png => {
             let mut rgb = vec![0u8; 3 * size.0 as usize * size.1 as usize];

@@ -4,7 +4,7 @@
 use super::data::{self, Col, Frame};
 use super::render::{colour, err, extent, font, padded, series_legend, simplify, title_font, Chart};
 use super::{check_column, fixed_description, ok_rows, row_label, varying_inputs, Loaded, Request};
-use crate::error::{Error, Result};
+use crate::plot::{Error, Result};
 use crate::sim::trace::TRACE_COLUMNS;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -47,7 +47,7 @@ fn read_traces(
     for file in files {
         let f = data::read(file, Some(&names))?;
         let Col::Str(ids) = f.col("run_id")? else {
-            return Err(Error::Plot(format!("{}: run_id is not a string column", file.display())));
+            return Err(Error::Chart(format!("{}: run_id is not a string column", file.display())));
         };
         let cols: Vec<&[Option<f64>]> = std::iter::once("t_s")
             .chain(columns.iter().map(String::as_str))
@@ -77,7 +77,7 @@ fn read_traces(
 fn select(l: &Loaded, req: &Request, kind: super::Kind) -> Result<(Frame, Option<String>)> {
     let runs = l.runs(kind)?;
     if !l.has_traces() {
-        return Err(Error::Plot(format!(
+        return Err(Error::Chart(format!(
             "{}: a {} chart needs traces: run the sweep with [trace] enabled = true",
             l.dirs_text(),
             kind.name()
@@ -91,13 +91,13 @@ fn select(l: &Loaded, req: &Request, kind: super::Kind) -> Result<(Frame, Option
             None => f.distinct_text("grid")[0].clone(),
         };
         f = f.filter(&[("grid".to_string(), g.clone())]).map_err(|e| match e {
-            Error::Plot(m) => Error::Plot(format!("--grid: {m}")),
+            Error::Chart(m) => Error::Chart(format!("--grid: {m}")),
             e => e,
         })?;
         grid = Some(g);
     }
     if f.rows == 0 {
-        return Err(Error::Plot(format!("{}: no successful run matches", l.dirs_text())));
+        return Err(Error::Chart(format!("{}: no successful run matches", l.dirs_text())));
     }
     Ok((f, grid))
 }
@@ -114,7 +114,7 @@ pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
     for p in &panels {
         if !TRACE_COLUMNS.iter().any(|(n, _)| n == p) || p == "t_s" {
             let names: Vec<&str> = TRACE_COLUMNS.iter().map(|(n, _)| *n).filter(|n| *n != "t_s").collect();
-            return Err(Error::Plot(format!(
+            return Err(Error::Chart(format!(
                 "--y: `{p}` is not a trace column (trace columns: {})",
                 names.join(", ")
             )));
@@ -156,7 +156,7 @@ pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
         ((0..f.rows).collect(), legend)
     };
     if rows.len() > MAX_SERIES {
-        return Err(Error::Plot(format!(
+        return Err(Error::Chart(format!(
             "{} runs selected; a time-history chart draws at most {MAX_SERIES}: narrow them with --where COLUMN=VALUE \
              (varying: {})",
             rows.len(),
@@ -169,7 +169,7 @@ pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
             // A repeated run's trace is stored once, under its first appearance's key.
             f.text("same_as", i)
                 .or_else(|| f.text("run_id", i))
-                .ok_or_else(|| Error::Plot(format!("{}: rows without run_id", f.source)))
+                .ok_or_else(|| Error::Chart(format!("{}: rows without run_id", f.source)))
         })
         .collect::<Result<_>>()?;
     let wanted: HashSet<String> = ids.iter().cloned().collect();
@@ -179,7 +179,7 @@ pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
     let mut series = Vec::new();
     for (&i, id) in rows.iter().zip(&ids) {
         let Some(cols) = traces.get(id) else {
-            return Err(Error::Plot(format!("run {id} has no trace in {}", l.dirs_text())));
+            return Err(Error::Chart(format!("run {id} has no trace in {}", l.dirs_text())));
         };
         let label = if legend.is_empty() {
             row_label(&f, &["manoeuvre".into(), "speed_kmh".into()], i)

@@ -7,17 +7,18 @@
 //! - [`cache`]: values computed once per vehicle.
 
 pub mod cache;
+pub mod error;
 pub mod input;
 pub mod nhtsa;
 pub mod vehicles;
 
-use crate::error::{Error, Result};
 use crate::integrate::Method;
 use crate::model::manoeuvre::{Manoeuvre, Reversal, SteerTable};
 use crate::model::params::Allowed;
 use crate::model::params::{SetError, VehicleParams};
 use crate::model::vehicle::Kinematics;
 use crate::sim::{validate_config, validate_speed, RunInput, SimConfig, SimError};
+pub use error::{Error, FieldError, Result};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
@@ -29,8 +30,6 @@ pub const CASE1_AMPLITUDE_DEG: f64 = 5.049840;
 pub const CASE2_AMPLITUDE_DEG: f64 = 8.263338;
 /// Road-wheel amplitude (deg) of case 3 for its 5.84° peak roll at 60 km/h.
 pub const CASE3_AMPLITUDE_DEG: f64 = 6.662363;
-
-pub use crate::error::FieldError;
 
 /// Manoeuvre kinds by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]

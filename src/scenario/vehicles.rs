@@ -2,11 +2,11 @@
 //! parameters (`cars/my_car.toml`: an optional `base = "<library name>"` and any
 //! parameters of `rollsweep params`, checked with the same messages as a sweep spec).
 
-use crate::error::SpecProblem;
-use crate::error::{Error, Result};
 use crate::model::library;
 use crate::model::params::{self, VehicleParams};
+use crate::scenario::error::SpecProblem;
 use crate::scenario::input::locate::{nearest, KeyPath, Locator};
+use crate::scenario::{Error, Result};
 use std::path::Path;
 
 pub use crate::model::library::NamedVehicle;
@@ -86,7 +86,7 @@ pub fn read_file(path: &Path) -> Result<VehicleParams> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let located = |problems: Vec<(KeyPath, String)>| {
         let loc = Locator::new(&text);
-        Error::Spec {
+        Error::VehicleFile {
             path: path.to_path_buf(),
             problems: problems
                 .into_iter()
@@ -103,7 +103,7 @@ pub fn read_file(path: &Path) -> Result<VehicleParams> {
             let lc = crate::scenario::input::locate::line_col(&text, s.start);
             (lc.line, lc.col)
         });
-        Error::Spec {
+        Error::VehicleFile {
             path: path.to_path_buf(),
             problems: vec![SpecProblem {
                 key: String::new(),
@@ -161,7 +161,7 @@ pub fn resolve(reference: &str, dir: &Path) -> Result<NamedVehicle> {
     }
     Err(Error::Fields {
         origin: "vehicle".into(),
-        fields: vec![crate::error::FieldError::new(
+        fields: vec![crate::scenario::FieldError::new(
             "vehicle",
             format!("`{reference}` is neither a library vehicle ({}) nor a .toml file", library_names()),
         )],
@@ -200,9 +200,9 @@ pub fn set_on_all(vehicles: &mut [NamedVehicle], overrides: &[(String, f64)]) ->
             match v.params.set(path, *value) {
                 Ok(()) => {}
                 Err(params::SetError::Unknown(p)) => {
-                    problems.push(crate::error::FieldError::new(p.clone(), not_a_parameter(&p)))
+                    problems.push(crate::scenario::FieldError::new(p.clone(), not_a_parameter(&p)))
                 }
-                Err(params::SetError::Range(e)) => problems.push(crate::error::FieldError::range(
+                Err(params::SetError::Range(e)) => problems.push(crate::scenario::FieldError::range(
                     e.field.clone(),
                     e.value,
                     e.allowed.with_unit(params::unit_of(&e.field)),

@@ -2,6 +2,7 @@
 //! decoded from their index ([`grid`]). Every problem is reported with its file, key path,
 //! line and column ([`locate`]).
 
+pub mod error;
 pub mod estimate;
 pub mod grid;
 pub mod keys;
@@ -10,13 +11,13 @@ pub use crate::scenario::input::locate;
 pub mod plan;
 pub mod spec;
 
-use crate::error::{Error, Result};
+pub use error::{Error, Result};
 use locate::{line_col, KeyPath, Locator};
 use plan::{Plan, Problem};
 use spec::SpecFile;
 use std::path::{Path, PathBuf};
 
-pub use crate::error::SpecProblem;
+pub use crate::scenario::error::SpecProblem;
 
 /// Reads, parses and validates a spec file into a plan. `max_runs` caps its size. Every
 /// problem is reported at once: unknown keys (each with a suggestion) and every invalid
@@ -37,7 +38,7 @@ pub use crate::error::SpecProblem;
 /// ```
 pub fn load(path: &Path, max_runs: u64) -> Result<Plan> {
     if path.is_dir() {
-        return Err(Error::Dataset {
+        return Err(Error::NotASpec {
             path: path.to_path_buf(),
             message: "is a directory: give a sweep spec file (.toml), such as sweeps/paper_case1.toml".into(),
         });
@@ -143,21 +144,24 @@ pub fn relative_to(spec_path: &Path, file: &str) -> PathBuf {
 /// Validates a spec built from command-line flags (see [`SpecFile::single`]); problems
 /// name the flag they came from (`threshold.range` → `--range`).
 pub fn plan_from_flags(spec: &SpecFile, inputs: plan::Inputs) -> Result<Plan> {
-    Plan::from_spec(spec, inputs, 1).map_err(|problems| Error::Fields {
-        origin: "command line".into(),
-        fields: problems
-            .into_iter()
-            .map(|p| {
-                let key = p.path.to_string();
-                let leaf = key.rsplit('.').next().unwrap_or(&key).to_string();
-                let flag = match leaf.as_str() {
-                    "axis" | "parameter" | "metric" | "target" | "range" | "tolerance" | "criterion"
-                    | "scan_points" | "ri_at_least" => format!("--{}", leaf.replace('_', "-")),
-                    _ => key,
-                };
-                crate::error::FieldError::new(flag, p.message)
-            })
-            .collect(),
+    Plan::from_spec(spec, inputs, 1).map_err(|problems| {
+        crate::scenario::Error::Fields {
+            origin: "command line".into(),
+            fields: problems
+                .into_iter()
+                .map(|p| {
+                    let key = p.path.to_string();
+                    let leaf = key.rsplit('.').next().unwrap_or(&key).to_string();
+                    let flag = match leaf.as_str() {
+                        "axis" | "parameter" | "metric" | "target" | "range" | "tolerance" | "criterion"
+                        | "scan_points" | "ri_at_least" => format!("--{}", leaf.replace('_', "-")),
+                        _ => key,
+                    };
+                    crate::scenario::FieldError::new(flag, p.message)
+                })
+                .collect(),
+        }
+        .into()
     })
 }
 

@@ -2,8 +2,8 @@
 
 pub mod locate;
 
-use crate::error::{Error, Result};
 use crate::model::manoeuvre::SteerTable;
+use crate::scenario::{Error, Result};
 use std::path::Path;
 
 /// Reads a steering table: a CSV file with a header row holding `t_s` (time, s) and

@@ -1,0 +1,60 @@
+//! Errors of the engine layer: a results directory it will not write into, shards it
+//! cannot merge, and the output layer's file errors, which convert into these.
+
+use crate::output;
+use std::path::PathBuf;
+
+/// Errors of running a job into a results directory, and of merging shards.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The directory may not receive these results (another process holds it, it holds
+    /// another sweep, the chunk size differs from the one it was started with, ...).
+    #[error("{}: {message}", path.display())]
+    Refused {
+        /// The results directory.
+        path: PathBuf,
+        /// Why, and what to do.
+        message: String,
+    },
+    /// The shards of a sweep cannot be merged.
+    #[error("{}: {message}", path.display())]
+    Merge {
+        /// The results directory.
+        path: PathBuf,
+        /// What is missing or inconsistent, and what to do.
+        message: String,
+    },
+    /// The worker threads could not be started.
+    #[error("{}: cannot start {threads} threads: {cause}", path.display())]
+    Threads {
+        /// The results directory.
+        path: PathBuf,
+        /// The thread count asked for.
+        threads: usize,
+        /// Rayon's reason.
+        cause: String,
+    },
+    /// Reading or writing a file failed.
+    #[error(transparent)]
+    Output(#[from] output::Error),
+}
+
+/// Result with the engine layer's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        output::Error::io(path, source).into()
+    }
+
+    /// A Parquet error on `path`.
+    pub fn parquet(path: impl Into<PathBuf>, source: parquet::errors::ParquetError) -> Self {
+        output::Error::parquet(path, source).into()
+    }
+
+    /// An Arrow error on `path`.
+    pub fn arrow(path: impl Into<PathBuf>, source: arrow_schema::ArrowError) -> Self {
+        output::Error::arrow(path, source).into()
+    }
+}
