@@ -402,55 +402,26 @@ fn step_toward_breakpoint<const N: usize, S: OdeSystem<N>>(
     }
 }
 
-/// Fires `event` = (which, rising, its time) with the integrator at (`t`, `y`): the
-/// system's action, with the stepper restarted and `f`, `aux` evaluated again (the event
-/// may have changed the input, e.g. a steering reversal).
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn fire<const N: usize, S: OdeSystem<N>, M: Stepper<N>>(
-    sys: &mut S,
-    method: &mut M,
-    stats: &mut Stats,
-    (k, rising, te): (usize, bool, f64),
+/// The integration loop's state: the systems it drives and the accepted point
+/// (`t`, `y`, `f` = y′(t), `aux`), with the next step size and the trial step's buffers.
+struct Driver<'a, const N: usize, S: OdeSystem<N>, M: Stepper<N>, O: Observer<N, S>> {
+    sys: &'a mut S,
+    method: &'a mut M,
+    obs: &'a mut O,
     t: f64,
-    y: &[f64; N],
-    f: &mut [f64; N],
-    aux: &mut S::Aux,
-) -> Action {
-    let action = sys.on_event(k, rising, te, y);
-    method.restart();
-    *aux = sys.rhs(t, y, f);
-    stats.rhs_evals += 1;
-    action
+    y: [f64; N],
+    f: [f64; N],
+    aux: S::Aux,
+    /// The step size to try next (s).
+    h: f64,
+    trial: Trial<N, S::Aux>,
+    /// The event fired last and its time, so that the same crossing is not found twice.
+    just_fired: Option<(usize, f64)>,
+    stats: Stats,
 }
 
-/// Re-takes the step from (`t`, `y`) so that it ends on `event`'s time `te` where that
-/// lies inside it (`h_try` then becomes `te − t`, no longer ending on a breakpoint). The
-/// event stays only once the discrete
-/// solution has crossed: the dense output and the re-taken step differ by the local
-/// error, and the next (tiny) step then finds the crossing again, closer.
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn retake_to_event<const N: usize, S: OdeSystem<N>, M: Stepper<N>>(
-    sys: &S,
-    method: &mut M,
-    stats: &mut Stats,
-    t: f64,
-    y: &[f64; N],
-    f: &[f64; N],
-    trial: &mut Trial<N, S::Aux>,
-    (h_try, to_bp): (&mut f64, &mut bool),
-    (k, te, rising): (usize, f64, bool),
-) -> Option<(usize, f64, bool)> {
-    if te < t + *h_try - time_resolution(t) {
-        let h_event = te - t;
-        stats.rhs_evals += method.attempt(sys, t, y, f, h_event, trial);
-        *h_try = h_event;
-        *to_bp = false;
-    }
-    let ev = sys.events()[k];
-    ((ev.value(&trial.y1) > 0.0) == rising).then_some((k, te, rising))
-}
+/// An event inside a trial step: its index, time (s) and direction.
+type Crossing = (usize, f64, bool);
 
 fn drive<const N: usize, S: OdeSystem<N>, M: Stepper<N>, O: Observer<N, S>>(
     sys: &mut S,
@@ -460,98 +431,164 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Stepper<N>, O: Observer<N, S>>(
     t_end: f64,
     obs: &mut O,
 ) -> Result<Outcome<N>, IntegrateError> {
-    let mut stats = Stats::default();
-    let mut t = t0;
-    let mut y = y0;
-    let mut f = [0.0; N];
-    let mut aux = sys.rhs(t, &y, &mut f);
-    stats.rhs_evals += 1;
-    obs.start(sys, t, &y, &f, &aux);
-    let (mut h, evals) = method.first_step(sys, t, &y, &f);
-    stats.rhs_evals += evals;
-    let mut trial =
-        Trial { y1: y, f1: f, aux1: aux, dense: Dense::hermite(t, 1.0, &y, &f, &y, &f), err: 0.0 };
-    let mut just_fired: Option<(usize, f64)> = None;
+    let mut d = Driver::start(sys, method, obs, t0, y0);
     let mut stopped = false;
-
-    while t < t_end - time_resolution(t) {
-        if stats.steps >= MAX_STEPS {
-            return Err(IntegrateError::TooManySteps(MAX_STEPS));
-        }
-        let (mut h_try, mut to_bp, bp) = step_toward_breakpoint(sys, t, h, t_end);
-        stats.rhs_evals += method.attempt(sys, t, &y, &f, h_try, &mut trial);
-        let (h_next, accepted) = method.control(h_try, trial.err);
-        if !accepted {
-            stats.rejected += 1;
-            if h_next < time_resolution(t) {
-                return Err(IntegrateError::StepUnderflow { t_s: t, h_s: h_next });
-            }
-            h = h_next;
-            continue;
-        }
-        if let Some(c) = first_non_finite(&trial.y1) {
-            return Err(IntegrateError::NonFinite { t_s: t, component: c });
-        }
-
-        // An event inside the step: re-take the step so that it ends on the event.
-        let mut event =
-            find_event(sys.events(), &trial.dense, [(&y, &f), (&trial.y1, &trial.f1)], just_fired);
-        if let Some((k, te, rising)) = event {
-            if te - t <= time_resolution(t) {
-                // At the current point already (the state sits on the zero): fire here.
-                let action = fire(sys, method, &mut stats, (k, rising, t), t, &y, &mut f, &mut aux);
-                just_fired = Some((k, t));
-                if action == Action::Stop {
-                    stopped = true;
-                    break;
-                }
-                continue;
-            }
-            let retake = (&mut h_try, &mut to_bp);
-            event = retake_to_event(sys, method, &mut stats, t, &y, &f, &mut trial, retake, (k, te, rising));
-        }
-        let t1 = if to_bp { bp } else { t + h_try };
-        {
-            let step = Step {
-                t0: t,
-                t1,
-                y0: &y,
-                y1: &trial.y1,
-                f0: &f,
-                f1: &trial.f1,
-                aux0: &aux,
-                aux1: &trial.aux1,
-                dense: &trial.dense,
-            };
-            obs.step(sys, &step);
-        }
-        stats.steps += 1;
-        if let Some(reason) = sys.out_of_domain(t1, &trial.y1) {
-            return Err(IntegrateError::OutOfDomain { t_s: t1, reason });
-        }
-        t = t1;
-        y = trial.y1;
-        f = trial.f1;
-        aux = trial.aux1;
-        h = h_next;
-        just_fired = None;
-
-        let mut action = Action::Continue;
-        if let Some((k, te, rising)) = event.take() {
-            action = fire(sys, method, &mut stats, (k, rising, te), t, &y, &mut f, &mut aux);
-            just_fired = Some((k, t));
-        }
-        if to_bp && action == Action::Continue {
-            // δ is continuous at a kink, so f from the left is still right here.
-            action = sys.on_breakpoint(t, &y);
-            method.restart();
-        }
-        if action == Action::Stop {
+    while d.t < t_end - time_resolution(d.t) {
+        if d.step(t_end)? == Action::Stop {
             stopped = true;
             break;
         }
     }
-    Ok(Outcome { t, y, stopped, stats })
+    Ok(Outcome { t: d.t, y: d.y, stopped, stats: d.stats })
+}
+
+impl<'a, const N: usize, S: OdeSystem<N>, M: Stepper<N>, O: Observer<N, S>> Driver<'a, N, S, M, O> {
+    /// Evaluates y′(t0), tells the observer, and has the method choose the first step.
+    fn start(sys: &'a mut S, method: &'a mut M, obs: &'a mut O, t0: f64, y0: [f64; N]) -> Self {
+        let mut stats = Stats::default();
+        let mut f = [0.0; N];
+        let aux = sys.rhs(t0, &y0, &mut f);
+        stats.rhs_evals += 1;
+        obs.start(sys, t0, &y0, &f, &aux);
+        let (h, evals) = method.first_step(sys, t0, &y0, &f);
+        stats.rhs_evals += evals;
+        let trial =
+            Trial { y1: y0, f1: f, aux1: aux, dense: Dense::hermite(t0, 1.0, &y0, &f, &y0, &f), err: 0.0 };
+        Driver { sys, method, obs, t: t0, y: y0, f, aux, h, trial, just_fired: None, stats }
+    }
+
+    /// One step toward `t_end`: a trial step, rejected (smaller `h`) or accepted; an
+    /// accepted step ends on the first event inside it, or on the input's next breakpoint.
+    fn step(&mut self, t_end: f64) -> Result<Action, IntegrateError> {
+        if self.stats.steps >= MAX_STEPS {
+            return Err(IntegrateError::TooManySteps(MAX_STEPS));
+        }
+        let (mut h_try, mut to_bp, bp) = step_toward_breakpoint(self.sys, self.t, self.h, t_end);
+        self.stats.rhs_evals +=
+            self.method.attempt(self.sys, self.t, &self.y, &self.f, h_try, &mut self.trial);
+        let (h_next, accepted) = self.method.control(h_try, self.trial.err);
+        if !accepted {
+            return self.reject(h_next);
+        }
+        if let Some(c) = first_non_finite(&self.trial.y1) {
+            return Err(IntegrateError::NonFinite { t_s: self.t, component: c });
+        }
+        // An event inside the step: re-take the step so that it ends on the event.
+        let mut event = self.event_in_trial();
+        if let Some((k, te, rising)) = event {
+            if te - self.t <= time_resolution(self.t) {
+                // At the current point already (the state sits on the zero): fire here.
+                return Ok(self.fire_now(k, rising));
+            }
+            event = self.retake_to_event(&mut h_try, &mut to_bp, (k, te, rising));
+        }
+        let t1 = if to_bp { bp } else { self.t + h_try };
+        self.accept(t1, h_next)?;
+        Ok(self.after_accept(event, to_bp))
+    }
+
+    /// A rejected trial: retry with `h_next`, unless that is below the time resolution.
+    fn reject(&mut self, h_next: f64) -> Result<Action, IntegrateError> {
+        self.stats.rejected += 1;
+        if h_next < time_resolution(self.t) {
+            return Err(IntegrateError::StepUnderflow { t_s: self.t, h_s: h_next });
+        }
+        self.h = h_next;
+        Ok(Action::Continue)
+    }
+
+    /// The earliest event crossing inside the trial step.
+    fn event_in_trial(&self) -> Option<Crossing> {
+        let ends = [(&self.y, &self.f), (&self.trial.y1, &self.trial.f1)];
+        find_event(self.sys.events(), &self.trial.dense, ends, self.just_fired)
+    }
+
+    /// Fires event `k` at the current point, where the state already sits on its zero.
+    fn fire_now(&mut self, k: usize, rising: bool) -> Action {
+        let action = self.fire((k, rising, self.t));
+        self.just_fired = Some((k, self.t));
+        action
+    }
+
+    /// Shows the trial step to the observer and moves to its end `t1`, with `h_next` the
+    /// step to try next; an error if the new state is outside the system's domain.
+    fn accept(&mut self, t1: f64, h_next: f64) -> Result<(), IntegrateError> {
+        let trial = &self.trial;
+        let step = Step {
+            t0: self.t,
+            t1,
+            y0: &self.y,
+            y1: &trial.y1,
+            f0: &self.f,
+            f1: &trial.f1,
+            aux0: &self.aux,
+            aux1: &trial.aux1,
+            dense: &trial.dense,
+        };
+        self.obs.step(self.sys, &step);
+        self.stats.steps += 1;
+        if let Some(reason) = self.sys.out_of_domain(t1, &trial.y1) {
+            return Err(IntegrateError::OutOfDomain { t_s: t1, reason });
+        }
+        self.t = t1;
+        self.y = trial.y1;
+        self.f = trial.f1;
+        self.aux = trial.aux1;
+        self.h = h_next;
+        self.just_fired = None;
+        Ok(())
+    }
+
+    /// After a step that ended on an event or a breakpoint: the system's action there.
+    fn after_accept(&mut self, event: Option<Crossing>, to_bp: bool) -> Action {
+        let mut action = Action::Continue;
+        if let Some((k, te, rising)) = event {
+            action = self.fire((k, rising, te));
+            self.just_fired = Some((k, self.t));
+        }
+        if to_bp && action == Action::Continue {
+            // δ is continuous at a kink, so f from the left is still right here.
+            action = self.sys.on_breakpoint(self.t, &self.y);
+            self.method.restart();
+        }
+        action
+    }
+
+    /// Fires `event` = (which, rising, its time) at the current point: the system's
+    /// action, with the stepper restarted and `f`, `aux` evaluated again (the event may
+    /// have changed the input, e.g. a steering reversal).
+    #[inline]
+    fn fire(&mut self, (k, rising, te): (usize, bool, f64)) -> Action {
+        let action = self.sys.on_event(k, rising, te, &self.y);
+        self.method.restart();
+        self.aux = self.sys.rhs(self.t, &self.y, &mut self.f);
+        self.stats.rhs_evals += 1;
+        action
+    }
+
+    /// Re-takes the step so that it ends on the event's time `te` where that lies inside
+    /// it (`h_try` then becomes `te − t`, no longer ending on a breakpoint). The event
+    /// stays only once the discrete solution has crossed: the dense output and the
+    /// re-taken step differ by the local error, and the next (tiny) step then finds the
+    /// crossing again, closer.
+    #[inline]
+    fn retake_to_event(
+        &mut self,
+        h_try: &mut f64,
+        to_bp: &mut bool,
+        (k, te, rising): Crossing,
+    ) -> Option<Crossing> {
+        let t = self.t;
+        if te < t + *h_try - time_resolution(t) {
+            let h_event = te - t;
+            self.stats.rhs_evals +=
+                self.method.attempt(self.sys, t, &self.y, &self.f, h_event, &mut self.trial);
+            *h_try = h_event;
+            *to_bp = false;
+        }
+        let ev = self.sys.events()[k];
+        ((ev.value(&self.trial.y1) > 0.0) == rising).then_some((k, te, rising))
+    }
 }
 
 #[cfg(test)]
@@ -616,11 +653,13 @@ mod tests {
         assert!((14.0..18.0).contains(&ratio), "error ratio {ratio}");
     }
 
+    /// The global error after about one period is the tolerance asked for: measured
+    /// 0.86–1.41 × rtol from 1e-5 to 1e-10.
     #[test]
     fn dopri5_meets_its_tolerance() {
-        for rtol in [1e-5, 1e-8] {
+        for rtol in [1e-5, 1e-6, 1e-8, 1e-10] {
             let e = error_at(Method::Dopri5 { rtol, h_max_s: 1.0 });
-            assert!(e < 50.0 * rtol, "rtol {rtol}: error {e}");
+            assert!(e < 2.0 * rtol, "rtol {rtol}: error {e}");
         }
     }
 
@@ -643,7 +682,72 @@ mod tests {
                 assert_eq!(*rising, i % 2 == 1);
             }
             assert_relative_eq!(out.t, expect[2], epsilon = 1e-6);
+            // Located on the discrete solution to the time resolution (1e-12 s per second
+            // of t, at least 1e-12 s): x(t_e) / ẋ(t_e) is the distance to the zero.
+            let off_s = (out.y[0] / out.y[1]).abs();
+            assert!(off_s <= time_resolution(out.t), "{method:?}: {off_s:e} s from the zero");
         }
+        // At a tight tolerance the located times are the exact ones, to the global error.
+        let mut sys = osc();
+        sys.events = vec![EventFn { component: 0, scale: 1.0, offset: 0.0 }];
+        sys.stop_after = 1;
+        let out = integrate(
+            &mut sys,
+            Method::Dopri5 { rtol: 1e-12, h_max_s: 0.5 },
+            0.0,
+            [1.0, 0.0],
+            10.0,
+            &mut Null,
+        )
+        .unwrap();
+        assert!((sys.fired[0].0 - std::f64::consts::FRAC_PI_4).abs() < 1e-12, "{:e}", sys.fired[0].0);
+        assert!((out.y[0] / out.y[1]).abs() <= time_resolution(out.t));
+    }
+
+    /// ẏ = 1 until `nan_after_s`, NaN after it: a model whose state stops being a number.
+    struct TurnsNan {
+        nan_after_s: f64,
+    }
+
+    impl OdeSystem<1> for TurnsNan {
+        type Aux = ();
+        fn rhs(&self, t: f64, _y: &[f64; 1], dy: &mut [f64; 1]) {
+            dy[0] = if t > self.nan_after_s { f64::NAN } else { 1.0 };
+        }
+    }
+
+    fn run_nan(method: Method, t_end: f64) -> Result<Outcome<1>, IntegrateError> {
+        struct Null1;
+        impl Observer<1, TurnsNan> for Null1 {
+            fn start(&mut self, _: &TurnsNan, _: f64, _: &[f64; 1], _: &[f64; 1], _: &()) {}
+            fn step(&mut self, _: &TurnsNan, _: &Step<'_, 1, ()>) {}
+        }
+        integrate(&mut TurnsNan { nan_after_s: 0.5 }, method, 0.0, [0.0], t_end, &mut Null1)
+    }
+
+    #[test]
+    fn a_state_that_is_not_a_number_fails_with_the_time_and_component() {
+        let e = run_nan(Method::Rk4 { dt_s: 0.01 }, 1.0).unwrap_err();
+        let IntegrateError::NonFinite { t_s, component } = e else { panic!("{e:?}") };
+        assert_eq!(component, 0);
+        assert!((0.49..0.51).contains(&t_s), "{t_s}");
+        assert!(e.to_string().contains("non-finite"), "{e}");
+    }
+
+    #[test]
+    fn an_adaptive_step_that_cannot_pass_underflows_instead_of_spinning() {
+        // Dormand–Prince rejects every step into the NaN region and shrinks toward it.
+        let e = run_nan(Method::Dopri5 { rtol: 1e-6, h_max_s: 0.1 }, 1.0).unwrap_err();
+        let IntegrateError::StepUnderflow { t_s, h_s } = e else { panic!("{e:?}") };
+        assert!((t_s - 0.5).abs() < 1e-9 && h_s < time_resolution(t_s), "{t_s} {h_s}");
+        assert!(e.to_string().contains("step size underflow"), "{e}");
+    }
+
+    #[test]
+    fn a_run_that_needs_too_many_steps_stops_at_the_cap() {
+        let e = run_nan(Method::Rk4 { dt_s: 1e-9 }, 0.4).unwrap_err();
+        assert_eq!(e, IntegrateError::TooManySteps(MAX_STEPS));
+        assert!(e.to_string().contains("steps"), "{e}");
     }
 
     #[test]
