@@ -30,7 +30,7 @@ use parts::{encode_ipc, part_name, shard_manifests, trace_name, Counts, SHARDS_D
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::mpsc::sync_channel;
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::time::Instant;
 
 /// Sub-directory of part files while a sweep is under way.
@@ -232,89 +232,100 @@ fn prepare(
             return Ok(None);
         }
     }
-    let same_version = |m: &Manifest| {
-        if m.rollsweep_version != VERSION {
-            return refused(
-                dir,
-                format!(
-                    "holds results of this sweep written by rollsweep {}, not {VERSION}; \
-                 use --overwrite to recompute them",
-                    m.rollsweep_version
-                ),
-            );
-        }
-        Ok(())
-    };
-    let main = Manifest::read(dir)?;
-    let shards = if main.is_none() { shard_manifests(dir)? } else { Vec::new() };
-    if let (None, Some((_, m))) = (&main, shards.first()) {
-        if m.spec_hash == id.spec_hash && m.table == table && !overwrite {
-            same_version(m)?;
-            if let (Some(s), Some(n)) = (shard, m.shards) {
-                if s.count != n {
-                    return refused(
-                        dir,
-                        format!(
-                        "holds {n} shards of this sweep, not {}: run the same shard count (--shard K/{n}), \
-                         or finish the sweep unsharded",
-                        s.count
-                    ),
-                    );
-                }
-            }
-            return Ok(Some(m.clone()));
-        }
-        if !overwrite {
-            return refused(dir, format!(
-                "holds shards of another sweep (`{}`, spec hash {}…), not of this spec (`{}`, spec hash {}…); \
-                 use --overwrite to replace them, or --out to choose another directory",
-                m.name,
-                &m.spec_hash[..12.min(m.spec_hash.len())],
-                id.name,
-                &id.spec_hash[..12]
-            ));
-        }
-        clear(dir)?;
-        return Ok(None);
-    }
-    match main {
-        Some(m) if !overwrite && m.spec_hash == id.spec_hash && m.table == table => {
-            same_version(&m)?;
+    let same_sweep = |m: &Manifest| m.spec_hash == id.spec_hash && m.table == table;
+    match Manifest::read(dir)? {
+        Some(m) if !overwrite && same_sweep(&m) => {
+            check_version(dir, &m)?;
             Ok(Some(m))
         }
-        Some(m) if !overwrite => refused(dir, format!(
-            "holds the results of another sweep (`{}`, spec hash {}…), not of this spec (`{}`, spec hash {}…); \
+        Some(m) if !overwrite => Err(another_sweep(dir, "the results", &m, id)),
+        Some(_) => {
+            clear(dir)?;
+            Ok(None)
+        }
+        None => match shard_manifests(dir)?.into_iter().next() {
+            Some((_, m)) if !overwrite && same_sweep(&m) => {
+                check_version(dir, &m)?;
+                check_shard_count(dir, &m, shard)?;
+                Ok(Some(m))
+            }
+            Some((_, m)) if !overwrite => Err(another_sweep(dir, "shards", &m, id)),
+            Some(_) => {
+                clear(dir)?;
+                Ok(None)
+            }
+            None => prepare_unclaimed(dir, overwrite, shard),
+        },
+    }
+}
+
+/// Results of this sweep by another version of rollsweep are not resumed.
+fn check_version(dir: &Path, m: &Manifest) -> Result<()> {
+    if m.rollsweep_version != VERSION {
+        return refused(
+            dir,
+            format!(
+                "holds results of this sweep written by rollsweep {}, not {VERSION}; \
+                 use --overwrite to recompute them",
+                m.rollsweep_version
+            ),
+        );
+    }
+    Ok(())
+}
+
+/// A shard joins shards of this sweep only with the same shard count.
+fn check_shard_count(dir: &Path, m: &Manifest, shard: Option<Shard>) -> Result<()> {
+    match (shard, m.shards) {
+        (Some(s), Some(n)) if s.count != n => refused(
+            dir,
+            format!(
+                "holds {n} shards of this sweep, not {}: run the same shard count (--shard K/{n}), \
+                 or finish the sweep unsharded",
+                s.count
+            ),
+        ),
+        _ => Ok(()),
+    }
+}
+
+/// The refusal to write over `what` ("the results", "shards") of another sweep.
+fn another_sweep(dir: &Path, what: &str, m: &Manifest, id: &Identity) -> Error {
+    Error::Refused {
+        path: dir.to_path_buf(),
+        message: format!(
+            "holds {what} of another sweep (`{}`, spec hash {}…), not of this spec (`{}`, spec hash {}…); \
              use --overwrite to replace them, or --out to choose another directory",
             m.name,
             &m.spec_hash[..12.min(m.spec_hash.len())],
             id.name,
             &id.spec_hash[..12]
-        )),
-        Some(_) => {
-            clear(dir)?;
-            Ok(None)
-        }
-        None => {
-            // Another shard may have just created the directories it writes into.
-            let ours = [PARTS_DIR, TRACES_DIR, SHARDS_DIR];
-            let foreign = std::fs::read_dir(dir)
-                .map_err(|e| Error::io(dir, e))?
-                .filter_map(|e| e.ok())
-                .filter(|e| !e.file_name().to_string_lossy().starts_with(lock::LOCK_FILE))
-                .any(|e| shard.is_none() || !ours.iter().any(|o| e.file_name() == *o));
-            if foreign && !overwrite {
-                return refused(dir,
-                    "is not empty and holds no manifest.json, so it is not a rollsweep results directory; \
-                     choose another --out, or pass --overwrite to write into it anyway"
-                        .into(),
-                );
-            }
-            if shard.is_none() || overwrite {
-                clear(dir)?;
-            }
-            Ok(None)
-        }
+        ),
     }
+}
+
+/// A directory with no manifest, its own or a shard's: refused if it holds anything
+/// rollsweep did not write (unless `overwrite`), cleared otherwise.
+fn prepare_unclaimed(dir: &Path, overwrite: bool, shard: Option<Shard>) -> Result<Option<Manifest>> {
+    // Another shard may have just created the directories it writes into.
+    let ours = [PARTS_DIR, TRACES_DIR, SHARDS_DIR];
+    let foreign = std::fs::read_dir(dir)
+        .map_err(|e| Error::io(dir, e))?
+        .filter_map(|e| e.ok())
+        .filter(|e| !e.file_name().to_string_lossy().starts_with(lock::LOCK_FILE))
+        .any(|e| shard.is_none() || !ours.iter().any(|o| e.file_name() == *o));
+    if foreign && !overwrite {
+        return refused(
+            dir,
+            "is not empty and holds no manifest.json, so it is not a rollsweep results directory; \
+             choose another --out, or pass --overwrite to write into it anyway"
+                .into(),
+        );
+    }
+    if shard.is_none() || overwrite {
+        clear(dir)?;
+    }
+    Ok(None)
 }
 
 fn metadata(id: &Identity, table: &str) -> Vec<(String, String)> {
@@ -476,8 +487,8 @@ fn execute<J: Job>(
     opts: &Options,
     progress: &dyn Progress,
 ) -> Result<Executed> {
-    let (dir, table, shard, threads) = (session.dir, session.table, session.shard, session.threads);
-    let meta = metadata(job.identity(), table);
+    let (dir, threads) = (session.dir, session.threads);
+    let meta = metadata(job.identity(), session.table);
     let def = job.table();
     progress.begin(selection.to_compute, selection.resumed);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::Threads {
@@ -487,65 +498,12 @@ fn execute<J: Job>(
     })?;
     let cancel = AtomicBool::new(false);
     let (tx, rx) = sync_channel::<Result<Encoded>>(2 * threads);
-    let stream = session.streams(selection);
-    let n_chunks = session.n_chunks;
+    let streamer = session.streams(selection).then(|| Streamer::new(dir, session.table, def.schema(), &meta));
     let (result, write_s, counts) = std::thread::scope(|s| {
-        let writer = s.spawn(|| {
-            let mut first_error = None;
-            let mut busy = 0.0;
-            let mut counted = Counts::default();
-            let mut streamer =
-                if stream { Some(Streamer::new(dir, table, def.schema(), &meta)) } else { None };
-            for encoded in rx {
-                if first_error.is_some() {
-                    continue; // keep draining so no worker blocks
-                }
-                let t = Instant::now();
-                let written = encoded.and_then(|e| {
-                    busy += e.encode_s;
-                    write_chunk(table, dir, shard, &e)?;
-                    counted.add(&e.batch);
-                    if let Some(st) = streamer.as_mut() {
-                        st.push(e.chunk, e.batch)?;
-                    }
-                    Ok(e.items)
-                });
-                match written {
-                    Ok(n) => progress.advance(n),
-                    Err(e) => {
-                        first_error = Some(e);
-                        cancel.store(true, Ordering::Relaxed);
-                    }
-                }
-                busy += t.elapsed().as_secs_f64();
-            }
-            let t = Instant::now();
-            let streamed = match (first_error.is_none(), streamer) {
-                (true, Some(st)) => st.finish(n_chunks),
-                _ => Ok(None),
-            };
-            busy += t.elapsed().as_secs_f64();
-            (first_error.map_or(streamed, Err), busy, counted)
-        });
-        // Workers take chunks in plan order from a shared counter, so they finish nearly
-        // in order and the writer's reorder buffer stays a few chunks long.
+        let writer = s.spawn(|| write_all(rx, session, streamer, &cancel, progress));
         let next = AtomicUsize::new(0);
-        pool.broadcast(|_| {
-            let tx = tx.clone();
-            loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let stopped = opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed));
-                if i >= selection.todo.len() || cancel.load(Ordering::Relaxed) || stopped {
-                    break;
-                }
-                let c = selection.todo[i];
-                let start = c * session.chunk_size;
-                let items: Vec<_> = (start..start + session.items_in(c)).map(|i| job.compute(i)).collect();
-                if tx.send(encode_chunk(job, &def, dir, &meta, c, items)).is_err() {
-                    break;
-                }
-            }
-        });
+        let work = Work { job, def: &def, session, selection, meta: &meta, stop: opts.stop.as_deref(), next };
+        pool.broadcast(|_| work.compute_chunks(tx.clone(), &cancel));
         drop(tx);
         writer.join().expect("writer thread does not panic")
     });
@@ -556,4 +514,84 @@ fn execute<J: Job>(
         counts,
         interrupted: opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)),
     })
+}
+
+/// What the workers share: the job, the chunks to compute and when to stop.
+struct Work<'a, J: Job> {
+    job: &'a J,
+    def: &'a TableDef<J::Row>,
+    session: &'a Session<'a>,
+    selection: &'a Selection,
+    meta: &'a [(String, String)],
+    stop: Option<&'a AtomicBool>,
+    /// The position in `selection.todo` of the next chunk to take.
+    next: AtomicUsize,
+}
+
+impl<J: Job> Work<'_, J> {
+    /// One worker's loop: it takes chunks in plan order from a shared counter (so
+    /// workers finish nearly in order and the writer's reorder buffer stays a few chunks
+    /// long), computes and encodes each, and sends it to the writer, until none is left,
+    /// the writer failed (`cancel`) or an interrupt asks to stop.
+    fn compute_chunks(&self, tx: SyncSender<Result<Encoded>>, cancel: &AtomicBool) {
+        let (session, todo) = (self.session, &self.selection.todo);
+        loop {
+            let i = self.next.fetch_add(1, Ordering::Relaxed);
+            let stopped = self.stop.is_some_and(|s| s.load(Ordering::Relaxed));
+            if i >= todo.len() || cancel.load(Ordering::Relaxed) || stopped {
+                break;
+            }
+            let c = todo[i];
+            let start = c * session.chunk_size;
+            let items: Vec<_> = (start..start + session.items_in(c)).map(|i| self.job.compute(i)).collect();
+            if tx.send(encode_chunk(self.job, self.def, session.dir, self.meta, c, items)).is_err() {
+                break;
+            }
+        }
+    }
+}
+
+/// The writer thread: writes each encoded chunk (traces, then its part) and streams it
+/// into the final table when `streamer` is given. After the first error it sets `cancel`
+/// and only drains the channel, so that no worker blocks. Returns the streamed table's
+/// row count and counts (if it was completed), the time spent writing (s) and the counts
+/// of what was written.
+fn write_all(
+    rx: Receiver<Result<Encoded>>,
+    session: &Session<'_>,
+    mut streamer: Option<Streamer>,
+    cancel: &AtomicBool,
+    progress: &dyn Progress,
+) -> (Result<Option<(u64, Counts)>>, f64, Counts) {
+    let (mut first_error, mut busy, mut counted) = (None, 0.0, Counts::default());
+    for encoded in rx {
+        if first_error.is_some() {
+            continue;
+        }
+        let t = Instant::now();
+        let written = encoded.and_then(|e| {
+            busy += e.encode_s;
+            write_chunk(session.table, session.dir, session.shard, &e)?;
+            counted.add(&e.batch);
+            if let Some(st) = streamer.as_mut() {
+                st.push(e.chunk, e.batch)?;
+            }
+            Ok(e.items)
+        });
+        match written {
+            Ok(n) => progress.advance(n),
+            Err(e) => {
+                first_error = Some(e);
+                cancel.store(true, Ordering::Relaxed);
+            }
+        }
+        busy += t.elapsed().as_secs_f64();
+    }
+    let t = Instant::now();
+    let streamed = match (first_error.is_none(), streamer) {
+        (true, Some(st)) => st.finish(session.n_chunks),
+        _ => Ok(None),
+    };
+    busy += t.elapsed().as_secs_f64();
+    (first_error.map_or(streamed, Err), busy, counted)
 }
