@@ -661,6 +661,80 @@ fn study(spec: &SpecFile, grids: &[Grid], problems: &mut Vec<Problem>) -> Study 
     Study::Runs
 }
 
+/// The base speed (default 60 km/h), checked.
+fn speed(spec: &SpecFile, problems: &mut Vec<Problem>) -> f64 {
+    let speed_kmh = spec.speed_kmh.unwrap_or(60.0);
+    if !Param::SpeedKmh.allowed().is_some_and(|a| a.contains(speed_kmh)) {
+        problems.push(Problem::new(
+            KeyPath::root().key("speed_kmh"),
+            format!("{speed_kmh} is out of range: allowed is a number in (0, 500] km/h"),
+        ));
+    }
+    speed_kmh
+}
+
+/// The grids: the top-level `[[axis]]` tables as one grid named `main`, or each
+/// `[[grid]]` (named `gridI` unless it has a name); not both.
+fn grids(spec: &SpecFile, ctx: &mut Vehicles<'_>, problems: &mut Vec<Problem>) -> Vec<Grid> {
+    let mut grids = Vec::new();
+    if !spec.axis.is_empty() && !spec.grid.is_empty() {
+        problems.push(Problem::new(
+            KeyPath::root().key("grid"),
+            "use either top-level [[axis]] or [[grid]] tables, not both",
+        ));
+    }
+    if spec.grid.is_empty() {
+        grids.push(grid("main".into(), &spec.axis, &KeyPath::root().key("axis"), ctx, problems));
+    }
+    for (i, g) in spec.grid.iter().enumerate() {
+        let path = KeyPath::root().key("grid").index(i);
+        let name = g.name.clone().unwrap_or_else(|| format!("grid{i}"));
+        grids.push(grid(name, &g.axis, &path.key("axis"), ctx, problems));
+    }
+    grids
+}
+
+/// A `dt_s` axis needs RK4, an `rtol` axis Dormand–Prince.
+fn check_integrator_axes(spec: &SpecFile, base: &Base, grids: &[Grid], problems: &mut Vec<Problem>) {
+    for (i, g) in grids.iter().enumerate() {
+        let uses = |p: Param| g.axes().any(|a| a.param == p);
+        let at = if spec.grid.is_empty() {
+            KeyPath::root().key("axis")
+        } else {
+            KeyPath::root().key("grid").index(i)
+        };
+        if uses(Param::DtS) && !matches!(base.config.method, Method::Rk4 { .. }) {
+            problems.push(Problem::new(at.clone(), "a `dt_s` axis needs sim.integrator = \"rk4\""));
+        }
+        if uses(Param::Rtol) && !matches!(base.config.method, Method::Dopri5 { .. }) {
+            problems.push(Problem::new(at, "an `rtol` axis needs sim.integrator = \"dopri5\""));
+        }
+    }
+}
+
+/// The index of each grid's first run.
+fn offsets(grids: &[Grid]) -> Vec<u64> {
+    grids
+        .iter()
+        .scan(0u64, |acc, g| {
+            let first = *acc;
+            *acc += g.len();
+            Some(first)
+        })
+        .collect()
+}
+
+/// The swept parameters, each once, in the order they first appear.
+fn swept(grids: &[Grid]) -> Vec<Param> {
+    let mut swept: Vec<Param> = Vec::new();
+    for a in grids.iter().flat_map(|g| g.axes()) {
+        if !swept.iter().any(|p| p.path() == a.param.path()) {
+            swept.push(a.param);
+        }
+    }
+    swept
+}
+
 fn check_name(name: &str, problems: &mut Vec<Problem>) {
     let ok = !name.is_empty()
         && name != "."
@@ -682,13 +756,7 @@ impl Plan {
         let mut ctx = Vehicles { files: &vehicle_files, overrides: toml::Table::new(), list: Vec::new() };
         let mut problems = Vec::new();
         check_name(&spec.name, &mut problems);
-        let speed_kmh = spec.speed_kmh.unwrap_or(60.0);
-        if !Param::SpeedKmh.allowed().is_some_and(|a| a.contains(speed_kmh)) {
-            problems.push(Problem::new(
-                KeyPath::root().key("speed_kmh"),
-                format!("{speed_kmh} is out of range: allowed is a number in (0, 500] km/h"),
-            ));
-        }
+        let speed_kmh = speed(spec, &mut problems);
         let base_vehicle = base_vehicle(spec, &mut ctx, &mut problems);
         let base = Base {
             vehicle_name: base_vehicle.name,
@@ -698,43 +766,10 @@ impl Plan {
             config: config(spec, &mut problems),
             table,
         };
-        let mut grids = Vec::new();
-        if !spec.axis.is_empty() && !spec.grid.is_empty() {
-            problems.push(Problem::new(
-                KeyPath::root().key("grid"),
-                "use either top-level [[axis]] or [[grid]] tables, not both",
-            ));
-        }
-        if spec.grid.is_empty() {
-            grids.push(grid(
-                "main".into(),
-                &spec.axis,
-                &KeyPath::root().key("axis"),
-                &mut ctx,
-                &mut problems,
-            ));
-        }
-        for (i, g) in spec.grid.iter().enumerate() {
-            let path = KeyPath::root().key("grid").index(i);
-            let name = g.name.clone().unwrap_or_else(|| format!("grid{i}"));
-            grids.push(grid(name, &g.axis, &path.key("axis"), &mut ctx, &mut problems));
-        }
+        let grids = grids(spec, &mut ctx, &mut problems);
         check_manoeuvres(&base, &grids, &mut problems);
         let study = study(spec, &grids, &mut problems);
-        for (i, g) in grids.iter().enumerate() {
-            let uses = |p: Param| g.axes().any(|a| a.param == p);
-            let at = if spec.grid.is_empty() {
-                KeyPath::root().key("axis")
-            } else {
-                KeyPath::root().key("grid").index(i)
-            };
-            if uses(Param::DtS) && !matches!(base.config.method, Method::Rk4 { .. }) {
-                problems.push(Problem::new(at.clone(), "a `dt_s` axis needs sim.integrator = \"rk4\""));
-            }
-            if uses(Param::Rtol) && !matches!(base.config.method, Method::Dopri5 { .. }) {
-                problems.push(Problem::new(at, "an `rtol` axis needs sim.integrator = \"dopri5\""));
-            }
-        }
+        check_integrator_axes(spec, &base, &grids, &mut problems);
         let total = grids.iter().fold(0u64, |n, g| n.saturating_add(g.len()));
         if total > max_runs {
             problems.push(Problem::new(
@@ -747,29 +782,17 @@ impl Plan {
         if !problems.is_empty() {
             return Err(problems);
         }
-        let mut offsets = Vec::new();
-        let mut acc = 0;
-        for g in &grids {
-            offsets.push(acc);
-            acc += g.len();
-        }
-        let mut swept: Vec<Param> = Vec::new();
-        for a in grids.iter().flat_map(|g| g.axes()) {
-            if !swept.iter().any(|p| p.path() == a.param.path()) {
-                swept.push(a.param);
-            }
-        }
         let vehicles = ctx.list;
         let resolved = resolved_json(spec, &base, &grids, &study, &vehicles);
         let spec_hash = hex(&Sha256::digest(serde_json::to_vec(&resolved).expect("JSON of plain data")));
         Ok(Plan {
             name: spec.name.clone(),
             description: spec.description.clone(),
+            offsets: offsets(&grids),
+            swept: swept(&grids),
             base,
             grids,
-            offsets,
             total,
-            swept,
             study,
             vehicles,
             delta03g: Default::default(),
@@ -928,4 +951,63 @@ pub fn run_hash(input: &RunInput) -> String {
     h.update(c.kinematics.name().as_bytes());
     h.update([c.stop_at_rollover as u8]);
     hex(&h.finalize()[..8])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(text: &str) -> Result<Plan, Vec<Problem>> {
+        let spec: SpecFile = toml::from_str(text).unwrap();
+        Plan::from_spec(&spec, Inputs::default(), 1_000_000)
+    }
+
+    const TWO_GRIDS: &str = "name = \"t\"\n[manoeuvre]\nkind = \"case1\"\n\
+        [[grid]]\n[[grid.axis]]\nparam = \"speed_kmh\"\nvalues = [40, 60, 80]\n\
+        [[grid]]\nname = \"tall\"\n[[grid.axis]]\nparam = \"height_m\"\nvalues = [0.5, 0.9]\n\
+        [[grid.axis]]\nparam = \"speed_kmh\"\nvalues = [50, 70]\n";
+
+    #[test]
+    fn grids_are_numbered_in_order_and_runs_located_in_them() {
+        let p = plan(TWO_GRIDS).unwrap();
+        assert_eq!(p.total, 3 + 4);
+        assert_eq!(p.offsets, vec![0, 3]);
+        assert_eq!(p.grids[0].name, "grid0");
+        assert_eq!(p.grids[1].name, "tall");
+        assert_eq!((p.locate(2), p.locate(3), p.locate(6)), ((0, 2), (1, 0), (1, 3)));
+        // Each swept parameter once, in the order it first appears.
+        let paths: Vec<String> = p.swept.iter().map(|s| s.path()).collect();
+        assert_eq!(paths, ["speed_kmh", "height_m"]);
+    }
+
+    #[test]
+    fn every_problem_is_reported_at_once() {
+        let text = "name = \"a b\"\nspeed_kmh = 900\n[manoeuvre]\nkind = \"case1\"\n[sim]\nintegrator = \"dopri5\"\n\
+            [[axis]]\nparam = \"dt_s\"\nvalues = [0.001]\n[[grid]]\n[[grid.axis]]\nparam = \"speed_kmh\"\nvalues = [40]\n";
+        let keys: Vec<String> = plan(text).unwrap_err().iter().map(|p| p.path.to_string()).collect();
+        for key in ["name", "speed_kmh", "grid"] {
+            assert!(keys.iter().any(|k| k == key), "{key} missing in {keys:?}");
+        }
+    }
+
+    #[test]
+    fn an_integrator_axis_needs_its_integrator() {
+        let text = "name = \"r\"\n[manoeuvre]\nkind = \"case1\"\n[sim]\nintegrator = \"rk4\"\n\
+            [[axis]]\nparam = \"rtol\"\nvalues = [1e-6, 1e-8]\n";
+        let problems = plan(text).unwrap_err();
+        assert!(
+            problems.iter().any(|p| p.message.contains("needs sim.integrator = \"dopri5\"")),
+            "{problems:?}"
+        );
+    }
+
+    #[test]
+    fn the_run_cap_is_a_problem_with_the_way_out() {
+        let spec: SpecFile = toml::from_str(TWO_GRIDS).unwrap();
+        let problems = Plan::from_spec(&spec, Inputs::default(), 6).unwrap_err();
+        assert!(
+            problems[0].message.contains("7 runs, more than the cap of 6 (use --max-runs"),
+            "{problems:?}"
+        );
+    }
 }
