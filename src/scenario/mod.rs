@@ -464,13 +464,24 @@ impl ManoeuvreSpec {
         prefix: &str,
     ) -> Result<Manoeuvre, Vec<FieldError>> {
         let mut c = Check { errors: Vec::new(), prefix: prefix.to_string() };
-        let k = self.kind;
         let a = self.amplitude(&mut c, steering).to_radians();
-        let ratio = steering.ratio;
-        let start = c.num("start_s", self.start_s, 1.0, Allowed::Between(0.0, 3600.0));
-        let duration = c.num("duration_s", self.duration_s, 1.0, Allowed::Between(0.0, 3600.0));
+        let t = self.timing(&mut c, steering.ratio);
+        let m = self.assemble(a, &t, table, &mut c);
+        if c.errors.is_empty() {
+            Ok(m)
+        } else {
+            Err(c.errors)
+        }
+    }
+
+    /// The timing parameters, checked, with the kind's defaults where not given.
+    fn timing(&self, c: &mut Check, ratio: f64) -> Timing {
+        let k = self.kind;
+        let start_s = c.num("start_s", self.start_s, 1.0, Allowed::Between(0.0, 3600.0));
+        let duration_s = c.num("duration_s", self.duration_s, 1.0, Allowed::Between(0.0, 3600.0));
         let default_freq = if k == ManoeuvreKind::SineWithDwell { 0.7 } else { 0.5 };
-        let freq = c.num("frequency_hz", self.frequency_hz, default_freq, Allowed::AboveUpTo(0.0, 100.0));
+        let frequency_hz =
+            c.num("frequency_hz", self.frequency_hz, default_freq, Allowed::AboveUpTo(0.0, 100.0));
         let cycles = c.num("cycles", self.cycles, 1.0, Allowed::AboveUpTo(0.0, 1000.0));
         let default_rate = match k {
             ManoeuvreKind::SlowlyIncreasingSteer => 13.5,
@@ -483,71 +494,96 @@ impl ManoeuvreSpec {
             default_rate,
             Allowed::AboveUpTo(0.0, 10_000.0),
         );
-        let rate_rad_s = (rate / ratio).to_radians();
         let default_dwell = if k == ManoeuvreKind::SineWithDwell { 0.5 } else { 0.25 };
-        let dwell = c.num("dwell_s", self.dwell_s, default_dwell, Allowed::Between(0.0, 60.0));
+        let dwell_s = c.num("dwell_s", self.dwell_s, default_dwell, Allowed::Between(0.0, 60.0));
         let trigger =
             c.num("roll_rate_trigger_deg_s", self.roll_rate_trigger_deg_s, 1.5, Allowed::Between(0.0, 100.0));
-        let hold = c.num("hold_s", self.hold_s, 3.0, Allowed::Between(0.0, 3600.0));
-        let pause = c.num("pause_s", self.pause_s, 1.0, Allowed::Between(0.0, 3600.0));
-        let m = match k {
+        Timing {
+            start_s,
+            duration_s,
+            frequency_hz,
+            cycles,
+            rate_rad_s: (rate / ratio).to_radians(),
+            dwell_s,
+            trigger_rad_s: trigger.to_radians(),
+            hold_s: c.num("hold_s", self.hold_s, 3.0, Allowed::Between(0.0, 3600.0)),
+            pause_s: c.num("pause_s", self.pause_s, 1.0, Allowed::Between(0.0, 3600.0)),
+        }
+    }
+
+    /// The manoeuvre of this kind with road-wheel amplitude `a` (rad) and timing `t`.
+    fn assemble(&self, a: f64, t: &Timing, table: Option<&SteerTable>, c: &mut Check) -> Manoeuvre {
+        let start_s = t.start_s;
+        match self.kind {
             ManoeuvreKind::Case1 => Manoeuvre::Case1 { amplitude_rad: a },
             ManoeuvreKind::Case2 => Manoeuvre::Case2 { amplitude_rad: a },
             ManoeuvreKind::Case3 => Manoeuvre::Case3 { amplitude_rad: a },
-            ManoeuvreKind::Ramp => Manoeuvre::Ramp { start_s: start, duration_s: duration, amplitude_rad: a },
+            ManoeuvreKind::Ramp => Manoeuvre::Ramp { start_s, duration_s: t.duration_s, amplitude_rad: a },
             ManoeuvreKind::Sine => {
-                Manoeuvre::Sine { start_s: start, frequency_hz: freq, cycles, amplitude_rad: a }
+                Manoeuvre::Sine { start_s, frequency_hz: t.frequency_hz, cycles: t.cycles, amplitude_rad: a }
             }
             ManoeuvreKind::SlowlyIncreasingSteer => {
-                Manoeuvre::SlowlyIncreasing { start_s: start, rate_rad_s, amplitude_rad: a }
+                Manoeuvre::SlowlyIncreasing { start_s, rate_rad_s: t.rate_rad_s, amplitude_rad: a }
             }
-            ManoeuvreKind::StepSteer => Manoeuvre::StepSteer { start_s: start, rate_rad_s, amplitude_rad: a },
+            ManoeuvreKind::StepSteer => {
+                Manoeuvre::StepSteer { start_s, rate_rad_s: t.rate_rad_s, amplitude_rad: a }
+            }
             ManoeuvreKind::SineWithDwell => Manoeuvre::SineWithDwell {
-                start_s: start,
-                frequency_hz: freq,
-                dwell_s: dwell,
+                start_s,
+                frequency_hz: t.frequency_hz,
+                dwell_s: t.dwell_s,
                 amplitude_rad: a,
             },
             ManoeuvreKind::DoubleLaneChange => Manoeuvre::DoubleLaneChange {
-                start_s: start,
-                frequency_hz: freq,
-                pause_s: pause,
+                start_s,
+                frequency_hz: t.frequency_hz,
+                pause_s: t.pause_s,
                 amplitude_rad: a,
             },
             ManoeuvreKind::Fishhook => Manoeuvre::Fishhook {
-                start_s: start,
-                rate_rad_s,
+                start_s,
+                rate_rad_s: t.rate_rad_s,
                 amplitude_rad: a,
                 reversal: match self.reversal.unwrap_or(ReversalKind::RollRate) {
-                    ReversalKind::Fixed => Reversal::Dwell { dwell_s: dwell },
-                    ReversalKind::RollRate => Reversal::RollRate { trigger_rad_s: trigger.to_radians() },
+                    ReversalKind::Fixed => Reversal::Dwell { dwell_s: t.dwell_s },
+                    ReversalKind::RollRate => Reversal::RollRate { trigger_rad_s: t.trigger_rad_s },
                 },
-                hold_s: hold,
+                hold_s: t.hold_s,
             },
-            ManoeuvreKind::Table => match table {
-                Some(t) => {
-                    let m = Manoeuvre::Table(t.clone());
-                    if self.amplitude_deg.is_some()
-                        || self.handwheel_amplitude_deg.is_some()
-                        || self.amplitude_x_delta03g.is_some()
-                    {
-                        m.with_amplitude_rad(a)
-                    } else {
-                        m
-                    }
-                }
-                None => {
-                    c.fail("table", "is required for manoeuvre table (a CSV file)");
-                    Manoeuvre::Case1 { amplitude_rad: 0.0 }
-                }
-            },
-        };
-        if c.errors.is_empty() {
-            Ok(m)
-        } else {
-            Err(c.errors)
+            ManoeuvreKind::Table => self.table_manoeuvre(a, table, c),
         }
     }
+
+    /// The steering table, scaled to amplitude `a` (rad) when one is given.
+    fn table_manoeuvre(&self, a: f64, table: Option<&SteerTable>, c: &mut Check) -> Manoeuvre {
+        let Some(t) = table else {
+            c.fail("table", "is required for manoeuvre table (a CSV file)");
+            return Manoeuvre::Case1 { amplitude_rad: 0.0 };
+        };
+        let m = Manoeuvre::Table(t.clone());
+        let scaled = self.amplitude_deg.is_some()
+            || self.handwheel_amplitude_deg.is_some()
+            || self.amplitude_x_delta03g.is_some();
+        if scaled {
+            m.with_amplitude_rad(a)
+        } else {
+            m
+        }
+    }
+}
+
+/// A manoeuvre's timing parameters, checked: times (s), frequency (Hz), rates (rad/s at
+/// the road wheel).
+struct Timing {
+    start_s: f64,
+    duration_s: f64,
+    frequency_hz: f64,
+    cycles: f64,
+    rate_rad_s: f64,
+    dwell_s: f64,
+    trigger_rad_s: f64,
+    hold_s: f64,
+    pause_s: f64,
 }
 
 /// One run requested in user terms (CLI flags): resolved by [`RunRequest::resolve`].
