@@ -6,6 +6,7 @@ use super::data::{self, Frame};
 use super::render::{colour, draw_legend, err, extent, font, padded, text_scale, title_font, Chart, Mark};
 use super::{check_column, fixed_description, input_columns, row_label, varying_inputs, Loaded, Request};
 use crate::plot::{Error, Result};
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -70,26 +71,7 @@ pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
         ))
     })?;
     let f = all.filter(&req.filters)?;
-    let y_col = match &req.y {
-        Some(y) => {
-            check_column(&f, y, "--y")?;
-            y.clone()
-        }
-        None => threshold_column(&f)?,
-    };
-    let x_col = match &req.x {
-        Some(x) => {
-            check_column(&f, x, "--x")?;
-            x.clone()
-        }
-        None => input_columns(&f)
-            .into_iter()
-            .filter(|c| f.num(c).is_ok() && f.varies(c))
-            .max_by_key(|c| f.distinct_text(c).len())
-            .ok_or_else(|| Error::Chart(format!("{}: no numeric parameter varies: choose --x", f.source)))?,
-    };
-    let xs = f.num(&x_col)?;
-    let ys = f.num(&y_col)?;
+    let (x_col, y_col) = columns(&f, req)?;
     let groups_by: Vec<String> = match &req.colour_by {
         Some(c) => {
             check_column(&f, c, "--colour-by")?;
@@ -97,6 +79,52 @@ pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
         }
         None => varying_inputs(&f, &[x_col.as_str()]),
     };
+    let (groups, failed) = groups(&f, (&x_col, &y_col), &groups_by)?;
+    if groups.is_empty() {
+        return Err(Error::Chart(format!("{}: no threshold search to draw", f.source)));
+    }
+    let axis = y_col.strip_prefix("threshold_").unwrap_or(&y_col).to_string();
+    let (range_bottom, range_top) = search_range(&f, &axis, f.num(&y_col)?);
+    Ok(EnvelopeChart {
+        title: title(&f, req, &axis, &groups_by),
+        x_title: data::axis_title(&x_col),
+        y_title: format!("critical {}", data::axis_title(&axis)),
+        groups,
+        range_top,
+        range_bottom,
+        unit: data::unit_of(&axis).to_string(),
+        failed,
+    })
+}
+
+/// The x column (`--x`, or the numeric input that varies most) and the y column (`--y`,
+/// or the threshold).
+fn columns(f: &Frame, req: &Request) -> Result<(String, String)> {
+    let y_col = match &req.y {
+        Some(y) => {
+            check_column(f, y, "--y")?;
+            y.clone()
+        }
+        None => threshold_column(f)?,
+    };
+    let x_col = match &req.x {
+        Some(x) => {
+            check_column(f, x, "--x")?;
+            x.clone()
+        }
+        None => input_columns(f)
+            .into_iter()
+            .filter(|c| f.num(c).is_ok() && f.varies(c))
+            .max_by_key(|c| f.distinct_text(c).len())
+            .ok_or_else(|| Error::Chart(format!("{}: no numeric parameter varies: choose --x", f.source)))?,
+    };
+    Ok((x_col, y_col))
+}
+
+/// One group of points per distinct value of the `groups_by` columns, sorted by x; and
+/// the number of failed searches, which are not drawn.
+fn groups(f: &Frame, (x_col, y_col): (&str, &str), groups_by: &[String]) -> Result<(Vec<Group>, usize)> {
+    let (xs, ys) = (f.num(x_col)?, f.num(y_col)?);
     let status = |i: usize| f.text("status", i).unwrap_or_else(|| "found".into());
     let mut groups: Vec<(Vec<Option<String>>, Group)> = Vec::new();
     let mut failed = 0;
@@ -113,8 +141,7 @@ pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
         };
         let bound = st == "found" && f.text("message", i).is_some_and(|m| m.contains("start of the range"));
         let key: Vec<Option<String>> = groups_by.iter().map(|c| f.text(c, i)).collect();
-        let label =
-            if groups_by.is_empty() { data::axis_title(&y_col) } else { row_label(&f, &groups_by, i) };
+        let label = if groups_by.is_empty() { data::axis_title(y_col) } else { row_label(f, groups_by, i) };
         match groups.iter_mut().find(|(k, _)| *k == key) {
             Some((_, g)) => g.points.push(Point { x, y, bound }),
             None => groups.push((key, Group { label, points: vec![Point { x, y, bound }] })),
@@ -124,42 +151,34 @@ pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
     for g in &mut groups {
         g.points.sort_by(|a, b| a.x.total_cmp(&b.x));
     }
-    if groups.is_empty() {
-        return Err(Error::Chart(format!("{}: no threshold search to draw", f.source)));
-    }
-    let axis = y_col.strip_prefix("threshold_").unwrap_or(&y_col).to_string();
-    let hi_col = format!("bracket_hi_{axis}");
-    let range_top = f
-        .num(&hi_col)
-        .ok()
-        .map(|v| extent(v.iter().flatten().copied()).1)
-        .filter(|x| x.is_finite())
-        .unwrap_or_else(|| extent(ys.iter().flatten().copied()).1);
-    let range_bottom = f
-        .num(&format!("bracket_lo_{axis}"))
-        .ok()
-        .map(|v| extent(v.iter().flatten().copied()).0)
-        .filter(|x| x.is_finite())
-        .unwrap_or_else(|| extent(ys.iter().flatten().copied()).0);
+    Ok((groups, failed))
+}
+
+/// The searched range of `axis` (bottom, top): the brackets' extent where stored, else
+/// that of the thresholds `ys`.
+fn search_range(f: &Frame, axis: &str, ys: &[Option<f64>]) -> (f64, f64) {
+    let bracket = |col: String, end: fn((f64, f64)) -> f64| {
+        f.num(&col)
+            .ok()
+            .map(|v| end(extent(v.iter().flatten().copied())))
+            .filter(|x| x.is_finite())
+            .unwrap_or_else(|| end(extent(ys.iter().flatten().copied())))
+    };
+    (bracket(format!("bracket_lo_{axis}"), |e| e.0), bracket(format!("bracket_hi_{axis}"), |e| e.1))
+}
+
+/// "SWEEP: lowest AXIS with CRITERION [filters] (fixed inputs)".
+fn title(f: &Frame, req: &Request, axis: &str, groups_by: &[String]) -> String {
     let criterion = f.distinct_text("criterion").join(", ");
-    let fixed = fixed_description(&f, &groups_by);
+    let fixed = fixed_description(f, groups_by);
     let names = f.distinct_text("sweep").join(", ");
     let mut title =
-        format!("{names}: lowest {} with {}", data::axis_title(&axis), criterion.replace('_', " "));
+        format!("{names}: lowest {} with {}", data::axis_title(axis), criterion.replace('_', " "));
     title.push_str(&super::filters_text(&req.filters));
     if !fixed.is_empty() {
         title.push_str(&format!(" ({fixed})"));
     }
-    Ok(EnvelopeChart {
-        title,
-        x_title: data::axis_title(&x_col),
-        y_title: format!("critical {}", data::axis_title(&axis)),
-        groups,
-        range_top,
-        range_bottom,
-        unit: data::unit_of(&axis).to_string(),
-        failed,
-    })
+    title
 }
 
 impl Chart for EnvelopeChart {
@@ -212,38 +231,9 @@ impl Chart for EnvelopeChart {
         let mut legend = Vec::new();
         for (i, g) in self.groups.iter().enumerate() {
             let c = colour(i);
-            // Lines join neighbouring found points only: a gap is a stretch not reached, or
-            // where only a bound is known.
-            for run in g.points.split(|p| p.y.is_none() || p.bound).filter(|r| !r.is_empty()) {
-                chart
-                    .draw_series(LineSeries::new(
-                        run.iter().map(|p| (p.x, p.y.unwrap_or(f64::NAN))),
-                        c.stroke_width(2),
-                    ))
-                    .map_err(err)?;
-            }
-            chart
-                .draw_series(
-                    g.points
-                        .iter()
-                        .filter(|p| !p.bound)
-                        .filter_map(|p| p.y.map(|y| Circle::new((p.x, y), 4, c.filled()))),
-                )
-                .map_err(err)?;
-            let bounds: Vec<&Point> = g.points.iter().filter(|p| p.bound).collect();
-            any_bound |= !bounds.is_empty();
-            chart
-                .draw_series(bounds.iter().map(|p| {
-                    EmptyElement::at((p.x, self.range_bottom))
-                        + Polygon::new(vec![(-7, -5), (7, -5), (0, 8)], c.filled())
-                }))
-                .map_err(err)?;
-            let missing: Vec<&Point> = g.points.iter().filter(|p| p.y.is_none()).collect();
-            any_not_reached |= !missing.is_empty();
-            let row = top + step * (i as f64 + 1.0);
-            chart
-                .draw_series(missing.iter().map(|p| TriangleMarker::new((p.x, row), 6, c.stroke_width(2))))
-                .map_err(err)?;
+            let (bound, not_reached) = self.draw_group(&mut chart, g, c, top + step * (i as f64 + 1.0))?;
+            any_bound |= bound;
+            any_not_reached |= not_reached;
             legend.push((g.label.clone(), c, Mark::Line));
         }
         let unit = if self.unit.is_empty() { String::new() } else { format!(" {}", self.unit) };
@@ -259,6 +249,53 @@ impl Chart for EnvelopeChart {
         }
         draw_legend(&legend_area, &legend, 15.0 * text_scale(w))?;
         Ok(())
+    }
+}
+
+impl EnvelopeChart {
+    /// Draws one group: lines through neighbouring found points, a dot at each, a
+    /// downward marker at the range's bottom where only a bound is known, and a triangle
+    /// in the band row `not_reached_y` where the criterion was not reached. Says whether
+    /// it drew bounds and not-reached markers, for the legend.
+    fn draw_group<DB: DrawingBackend>(
+        &self,
+        chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+        g: &Group,
+        c: RGBColor,
+        not_reached_y: f64,
+    ) -> std::result::Result<(bool, bool), String> {
+        // Lines join neighbouring found points only: a gap is a stretch not reached, or
+        // where only a bound is known.
+        for run in g.points.split(|p| p.y.is_none() || p.bound).filter(|r| !r.is_empty()) {
+            chart
+                .draw_series(LineSeries::new(
+                    run.iter().map(|p| (p.x, p.y.unwrap_or(f64::NAN))),
+                    c.stroke_width(2),
+                ))
+                .map_err(err)?;
+        }
+        chart
+            .draw_series(
+                g.points
+                    .iter()
+                    .filter(|p| !p.bound)
+                    .filter_map(|p| p.y.map(|y| Circle::new((p.x, y), 4, c.filled()))),
+            )
+            .map_err(err)?;
+        let bounds: Vec<&Point> = g.points.iter().filter(|p| p.bound).collect();
+        chart
+            .draw_series(bounds.iter().map(|p| {
+                EmptyElement::at((p.x, self.range_bottom))
+                    + Polygon::new(vec![(-7, -5), (7, -5), (0, 8)], c.filled())
+            }))
+            .map_err(err)?;
+        let missing: Vec<&Point> = g.points.iter().filter(|p| p.y.is_none()).collect();
+        chart
+            .draw_series(
+                missing.iter().map(|p| TriangleMarker::new((p.x, not_reached_y), 6, c.stroke_width(2))),
+            )
+            .map_err(err)?;
+        Ok((!bounds.is_empty(), !missing.is_empty()))
     }
 }
 

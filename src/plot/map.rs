@@ -1,7 +1,7 @@
 //! A map of a run metric (peak |RI| by default) over two swept parameters, with the
 //! RI = 1 contour (where rollover begins) traced by marching squares between grid nodes.
 
-use super::data;
+use super::data::{self, Frame};
 use super::render::{err, extent, font, series_legend, text_scale, title_font, Chart};
 use super::{check_column, input_columns, ok_rows, Loaded, Request};
 use crate::plot::{Error, Result};
@@ -112,16 +112,38 @@ pub fn build(l: &Loaded, req: &Request) -> Result<MapChart> {
     if f.rows == 0 {
         return Err(Error::Chart(format!("{}: no successful run matches", l.dirs_text())));
     }
+    let (x_col, y_col) = axes(&f, req)?;
+    let metric = req.metric.clone().unwrap_or_else(|| "peak_ri".into());
+    check_column(&f, &metric, "--metric")?;
+    let cells = Cells::of(&f, &x_col, &y_col, &metric)?;
+    let z_range = z_range(&metric, &cells);
+    let contour = contour(&cells.xs, &cells.ys, &cells.ri, 1.0 - 1e-9, false);
+    Ok(MapChart {
+        title: title(&f, req, &metric, (&x_col, &y_col)),
+        x_title: data::axis_title(&x_col),
+        y_title: data::axis_title(&y_col),
+        z_title: data::axis_title(&metric),
+        xs: cells.xs,
+        ys: cells.ys,
+        z: cells.z,
+        rolled: cells.rolled,
+        z_range,
+        contour,
+    })
+}
+
+/// The x and y columns: `--x` and `--y`, or the numeric inputs that vary most.
+fn axes(f: &Frame, req: &Request) -> Result<(String, String)> {
     let numeric_axes: Vec<String> = {
         let mut v: Vec<String> =
-            input_columns(&f).into_iter().filter(|c| f.num(c).is_ok() && f.varies(c)).collect();
+            input_columns(f).into_iter().filter(|c| f.num(c).is_ok() && f.varies(c)).collect();
         v.sort_by_key(|c| std::cmp::Reverse(f.distinct_text(c).len()));
         v
     };
     let pick = |given: &Option<String>, flag: &str, other: Option<&String>| -> Result<String> {
         match given {
             Some(c) => {
-                check_column(&f, c, flag)?;
+                check_column(f, c, flag)?;
                 f.num(c)?;
                 Ok(c.clone())
             }
@@ -139,74 +161,89 @@ pub fn build(l: &Loaded, req: &Request) -> Result<MapChart> {
     if x_col == y_col {
         return Err(Error::Chart(format!("--x and --y are both `{x_col}`")));
     }
-    let metric = req.metric.clone().unwrap_or_else(|| "peak_ri".into());
-    check_column(&f, &metric, "--metric")?;
-    let (xv, yv, zv) = (f.num(&x_col)?, f.num(&y_col)?, f.num(&metric)?);
-    let ri = f.num("peak_ri").ok();
-    let rollover = f.col("rollover").ok().cloned();
-    let grid_of = |v: &[Option<f64>]| {
-        let mut g: Vec<f64> = v.iter().flatten().copied().collect();
-        g.sort_by(f64::total_cmp);
-        g.dedup();
-        g
-    };
-    let (xs, ys) = (grid_of(xv), grid_of(yv));
-    let mut z = vec![vec![None; xs.len()]; ys.len()];
-    let mut zri: Vec<Vec<Option<f64>>> = vec![vec![None; xs.len()]; ys.len()];
-    let mut rolled = vec![vec![false; xs.len()]; ys.len()];
-    for r in 0..f.rows {
-        let (Some(x), Some(y)) = (xv[r], yv[r]) else { continue };
-        let i = xs.partition_point(|v| *v < x);
-        let j = ys.partition_point(|v| *v < y);
-        let max = |cell: &mut Option<f64>, v: Option<f64>| {
-            if let Some(v) = v {
-                *cell = Some(cell.map_or(v, |c: f64| c.max(v)));
-            }
+    Ok((x_col, y_col))
+}
+
+/// The map's cells: the metric, peak RI and rollover at each (x, y) of the grid, each
+/// `[j][i]` for (xs\[i\], ys\[j\]); runs that share a cell are reduced by the maximum.
+struct Cells {
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    z: Vec<Vec<Option<f64>>>,
+    ri: Vec<Vec<Option<f64>>>,
+    rolled: Vec<Vec<bool>>,
+}
+
+impl Cells {
+    fn of(f: &Frame, x_col: &str, y_col: &str, metric: &str) -> Result<Cells> {
+        let (xv, yv, zv) = (f.num(x_col)?, f.num(y_col)?, f.num(metric)?);
+        let ri = f.num("peak_ri").ok();
+        let rollover = f.col("rollover").ok().cloned();
+        let grid_of = |v: &[Option<f64>]| {
+            let mut g: Vec<f64> = v.iter().flatten().copied().collect();
+            g.sort_by(f64::total_cmp);
+            g.dedup();
+            g
         };
-        max(&mut z[j][i], zv[r]);
-        if let Some(ri) = ri {
-            max(&mut zri[j][i], ri[r]);
+        let (xs, ys) = (grid_of(xv), grid_of(yv));
+        let mut c = Cells {
+            z: vec![vec![None; xs.len()]; ys.len()],
+            ri: vec![vec![None; xs.len()]; ys.len()],
+            rolled: vec![vec![false; xs.len()]; ys.len()],
+            xs,
+            ys,
+        };
+        for r in 0..f.rows {
+            let (Some(x), Some(y)) = (xv[r], yv[r]) else { continue };
+            let i = c.xs.partition_point(|v| *v < x);
+            let j = c.ys.partition_point(|v| *v < y);
+            let max = |cell: &mut Option<f64>, v: Option<f64>| {
+                if let Some(v) = v {
+                    *cell = Some(cell.map_or(v, |c: f64| c.max(v)));
+                }
+            };
+            max(&mut c.z[j][i], zv[r]);
+            if let Some(ri) = ri {
+                max(&mut c.ri[j][i], ri[r]);
+            }
+            if let Some(data::Col::Bool(b)) = &rollover {
+                c.rolled[j][i] |= b[r] == Some(true);
+            }
         }
-        if let Some(data::Col::Bool(b)) = &rollover {
-            rolled[j][i] |= b[r] == Some(true);
-        }
+        Ok(c)
     }
-    // Other parameters that vary are reduced by the maximum, and the title says so.
-    let others = super::varying_inputs(&f, &[x_col.as_str(), y_col.as_str(), "grid"]);
-    let z_range = if metric == "peak_ri" {
-        (0.0, 1.0)
+}
+
+/// The colour scale: 0…1 for RI, else the extent of the cells that did not roll over
+/// (rolled-over cells are drawn apart, out of scale).
+fn z_range(metric: &str, c: &Cells) -> (f64, f64) {
+    if metric == "peak_ri" {
+        return (0.0, 1.0);
+    }
+    let standing = c.z.iter().zip(&c.rolled).flat_map(|(zr, rr)| zr.iter().zip(rr).filter(|(_, r)| !**r));
+    let (lo, hi) = extent(standing.filter_map(|(v, _)| *v));
+    if hi > lo {
+        (lo, hi)
     } else {
-        let standing = z.iter().zip(&rolled).flat_map(|(zr, rr)| zr.iter().zip(rr).filter(|(_, r)| !**r));
-        let (lo, hi) = extent(standing.filter_map(|(v, _)| *v));
-        if hi > lo {
-            (lo, hi)
-        } else {
-            (lo - 0.5, hi + 0.5)
-        }
-    };
-    let contour = contour(&xs, &ys, &zri, 1.0 - 1e-9, false);
+        (lo - 0.5, hi + 0.5)
+    }
+}
+
+/// "SWEEP: METRIC over X and Y [filters] (fixed inputs) — max over the others".
+fn title(f: &Frame, req: &Request, metric: &str, (x_col, y_col): (&str, &str)) -> String {
+    // Other parameters that vary are reduced by the maximum, and the title says so.
+    let others = super::varying_inputs(f, &[x_col, y_col, "grid"]);
     let names = f.distinct_text("sweep").join(", ");
-    let mut title = format!("{names}: {} over {} and {}", data::axis_title(&metric), x_col, y_col);
+    let mut title = format!("{names}: {} over {} and {}", data::axis_title(metric), x_col, y_col);
     title.push_str(&super::filters_text(&req.filters));
-    let fixed = super::fixed_description(&f, &[x_col.clone(), y_col.clone()]);
+    let fixed = super::fixed_description(f, &[x_col.to_string(), y_col.to_string()]);
     if !fixed.is_empty() {
         title.push_str(&format!(" ({fixed})"));
     }
     if !others.is_empty() {
         title.push_str(&format!(" — max over {}", others.join(", ")));
     }
-    Ok(MapChart {
-        title,
-        x_title: data::axis_title(&x_col),
-        y_title: data::axis_title(&y_col),
-        z_title: data::axis_title(&metric),
-        xs,
-        ys,
-        z,
-        rolled,
-        z_range,
-        contour,
-    })
+    title
 }
 
 /// Cell edges around grid values: midpoints between neighbours, half a step outside the ends.

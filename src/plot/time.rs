@@ -106,6 +106,23 @@ fn select(l: &Loaded, req: &Request, kind: super::Kind) -> Result<(Frame, Option
 pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
     let kind = if steering { super::Kind::Steering } else { super::Kind::Time };
     let (f, grid) = select(l, req, kind)?;
+    let panels = panels(req, steering)?;
+    let (rows, legend) = if steering { steering_rows(&f, req)? } else { run_rows(&f, req)? };
+    if rows.len() > MAX_SERIES {
+        return Err(Error::Chart(format!(
+            "{} runs selected; a time-history chart draws at most {MAX_SERIES}: narrow them with --where COLUMN=VALUE \
+             (varying: {})",
+            rows.len(),
+            varying_inputs(&f, &["grid"]).join(", ")
+        )));
+    }
+    let series = series(l, &f, (&rows, &legend), &panels, steering)?;
+    let title = title(&f.take(&rows), grid, &legend, &panels, steering);
+    Ok(TimeChart { title, panels, series })
+}
+
+/// The trace columns to draw, one panel each: `--y`, or the chart's defaults.
+fn panels(req: &Request, steering: bool) -> Result<Vec<String>> {
     let panels: Vec<String> = match (&req.y, steering) {
         (Some(y), _) => y.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect(),
         (None, true) => vec!["delta_deg".into()],
@@ -120,49 +137,56 @@ pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
             )));
         }
     }
-    // The rows to draw and what tells them apart.
-    let (rows, legend): (Vec<usize>, Vec<String>) = if steering {
-        let mut key_cols: Vec<String> = ["sweep", "manoeuvre", "amplitude_deg", "handwheel_amplitude_deg"]
-            .iter()
-            .map(|s| s.to_string())
-            .chain(f.columns.iter().map(|(n, _)| n.clone()).filter(|n| n.starts_with("manoeuvre_")))
-            .filter(|c| f.has(c))
-            .collect();
-        if let Some(c) = &req.colour_by {
-            check_column(&f, c, "--colour-by")?;
-            key_cols = vec![c.clone()];
-        }
-        let mut seen = HashSet::new();
-        let rows: Vec<usize> = (0..f.rows)
-            .filter(|&i| seen.insert(key_cols.iter().map(|c| f.text(c, i)).collect::<Vec<_>>()))
-            .collect();
-        let picked = f.take(&rows);
-        let mut legend = varying_inputs(&picked, &["grid", "speed_kmh", "height_m"]);
-        if req.colour_by.is_some() {
-            legend = key_cols;
-        } else if legend.iter().any(|c| c == "manoeuvre") && picked.has("amplitude_deg") {
-            legend.retain(|c| c == "manoeuvre");
-            legend.push("amplitude_deg".into());
-        }
-        (rows, legend)
-    } else {
-        let legend = match &req.colour_by {
-            Some(c) => {
-                check_column(&f, c, "--colour-by")?;
-                vec![c.clone()]
-            }
-            None => varying_inputs(&f, &["grid"]),
-        };
-        ((0..f.rows).collect(), legend)
-    };
-    if rows.len() > MAX_SERIES {
-        return Err(Error::Chart(format!(
-            "{} runs selected; a time-history chart draws at most {MAX_SERIES}: narrow them with --where COLUMN=VALUE \
-             (varying: {})",
-            rows.len(),
-            varying_inputs(&f, &["grid"]).join(", ")
-        )));
+    Ok(panels)
+}
+
+/// Rows and legend columns of a steering chart: one row per distinct steering input.
+fn steering_rows(f: &Frame, req: &Request) -> Result<(Vec<usize>, Vec<String>)> {
+    let mut key_cols: Vec<String> = ["sweep", "manoeuvre", "amplitude_deg", "handwheel_amplitude_deg"]
+        .iter()
+        .map(|s| s.to_string())
+        .chain(f.columns.iter().map(|(n, _)| n.clone()).filter(|n| n.starts_with("manoeuvre_")))
+        .filter(|c| f.has(c))
+        .collect();
+    if let Some(c) = &req.colour_by {
+        check_column(f, c, "--colour-by")?;
+        key_cols = vec![c.clone()];
     }
+    let mut seen = HashSet::new();
+    let rows: Vec<usize> = (0..f.rows)
+        .filter(|&i| seen.insert(key_cols.iter().map(|c| f.text(c, i)).collect::<Vec<_>>()))
+        .collect();
+    let picked = f.take(&rows);
+    let mut legend = varying_inputs(&picked, &["grid", "speed_kmh", "height_m"]);
+    if req.colour_by.is_some() {
+        legend = key_cols;
+    } else if legend.iter().any(|c| c == "manoeuvre") && picked.has("amplitude_deg") {
+        legend.retain(|c| c == "manoeuvre");
+        legend.push("amplitude_deg".into());
+    }
+    Ok((rows, legend))
+}
+
+/// Rows and legend columns of a time-history chart: every selected run.
+fn run_rows(f: &Frame, req: &Request) -> Result<(Vec<usize>, Vec<String>)> {
+    let legend = match &req.colour_by {
+        Some(c) => {
+            check_column(f, c, "--colour-by")?;
+            vec![c.clone()]
+        }
+        None => varying_inputs(f, &["grid"]),
+    };
+    Ok(((0..f.rows).collect(), legend))
+}
+
+/// One series per row, its points read from the traces.
+fn series(
+    l: &Loaded,
+    f: &Frame,
+    (rows, legend): (&[usize], &[String]),
+    panels: &[String],
+    steering: bool,
+) -> Result<Vec<Series>> {
     let ids: Vec<String> = rows
         .iter()
         .map(|&i| {
@@ -174,7 +198,7 @@ pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
         .collect::<Result<_>>()?;
     let wanted: HashSet<String> = ids.iter().cloned().collect();
     let files: Vec<std::path::PathBuf> = l.datasets.iter().flat_map(|d| d.traces.iter().cloned()).collect();
-    let traces = read_traces(&files, &wanted, &panels)?;
+    let traces = read_traces(&files, &wanted, panels)?;
     let rollover_times = f.num("rollover_time_s").ok();
     let mut series = Vec::new();
     for (&i, id) in rows.iter().zip(&ids) {
@@ -182,16 +206,26 @@ pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
             return Err(Error::Chart(format!("run {id} has no trace in {}", l.dirs_text())));
         };
         let label = if legend.is_empty() {
-            row_label(&f, &["manoeuvre".into(), "speed_kmh".into()], i)
+            row_label(f, &["manoeuvre".into(), "speed_kmh".into()], i)
         } else {
-            row_label(&f, &legend, i)
+            row_label(f, legend, i)
         };
         let points =
             (1..cols.len()).map(|k| cols[0].iter().copied().zip(cols[k].iter().copied()).collect()).collect();
         let rollover_time_s = if steering { None } else { rollover_times.and_then(|r| r[i]) };
         series.push(Series { label, points, rollover_time_s });
     }
-    let picked = f.take(&rows);
+    Ok(series)
+}
+
+/// "SWEEP, GRID grid: SUBJECT (the inputs held fixed)".
+fn title(
+    picked: &Frame,
+    grid: Option<String>,
+    legend: &[String],
+    panels: &[String],
+    steering: bool,
+) -> String {
     let mut what = Vec::new();
     let names = picked.distinct_text("sweep").join(", ");
     if !names.is_empty() {
@@ -200,7 +234,7 @@ pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
     if let Some(g) = grid {
         what.push(format!("{g} grid"));
     }
-    let fixed = fixed_description(&picked, &legend);
+    let fixed = fixed_description(picked, legend);
     let subject = if steering {
         "steering inputs".to_string()
     } else {
@@ -210,7 +244,7 @@ pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
     if !fixed.is_empty() && !steering {
         title.push_str(&format!(" ({fixed})"));
     }
-    Ok(TimeChart { title, panels, series })
+    title
 }
 
 impl Chart for TimeChart {
