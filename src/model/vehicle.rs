@@ -284,14 +284,32 @@ impl Vehicle {
     }
 
     /// Right-hand side ẏ = f(t, y) with steering input `delta_rad` (road-wheel angle).
-    /// Pure and allocation-free.
+    /// Pure and allocation-free: the suspension, the tyres, the lateral motion, then the
+    /// body's and the wheels' accelerations.
     #[inline]
     pub fn derivatives(&self, y: &State, delta_rad: f64, dy: &mut State) -> Aux {
+        let (fb, fz) = self.suspension_forces(y);
+        let (fy_axle, yaw_moment) = self.tyre_forces(y, delta_rad, &fz);
+        let lateral_force = fy_axle[0] + fy_axle[1] + self.crosswind;
+        let ay = lateral_force / self.mass;
+        self.body_accelerations(y, ay, &fb, dy);
+        self.wheel_accelerations(y, ay, &fb, &fz, &fy_axle, dy);
+        let (vy, r) = (y[ix::VY], y[ix::R]);
+        dy[ix::VY] = self.vy_dot(vy, r, ay);
+        dy[ix::R] = yaw_moment * self.inv_yaw_inertia;
+        let (sin_psi, cos_psi) = y[ix::PSI].sin_cos();
+        dy[ix::PSI] = r;
+        dy[ix::X] = self.vx * cos_psi - vy * sin_psi;
+        dy[ix::Y] = self.vx * sin_psi + vy * cos_psi;
+        Aux { delta_rad, ay_m_per_s2: ay, fy_axle_n: fy_axle }
+    }
+
+    /// Suspension and anti-roll-bar forces on the body at each corner, F_b (N, up on the
+    /// body), and the tyre loads F_z (N, ≥ 0).
+    #[inline(always)]
+    fn suspension_forces(&self, y: &State) -> ([f64; 4], [f64; 4]) {
         let (phi, theta) = (y[ix::PHI], y[ix::THETA]);
         let (phi_d, theta_d) = (y[ix::PHI_DOT], y[ix::THETA_DOT]);
-        let (vy, r) = (y[ix::VY], y[ix::R]);
-
-        // Suspension and anti-roll-bar forces on the body at each corner.
         let mut fb = [0.0; 4];
         let mut fz = [0.0; 4];
         for k in 0..4 {
@@ -312,8 +330,15 @@ impl Vehicle {
                 fb[rr] += pair;
             }
         }
+        (fb, fz)
+    }
 
-        // Tyre forces: slip angle per wheel, Magic Formula, then body axes.
+    /// Tyre forces: the slip angle per wheel, the Magic Formula, then body axes. Returns
+    /// the lateral force per axle (N, body y) and the yaw moment (N·m) of the tyres and
+    /// the crosswind.
+    #[inline(always)]
+    fn tyre_forces(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> ([f64; 2], f64) {
+        let (vy, r) = (y[ix::VY], y[ix::R]);
         let (sin_d, cos_d) = delta_rad.sin_cos();
         let mut fy_axle = [0.0; 2];
         let mut yaw_moment = self.crosswind_arm * self.crosswind;
@@ -329,18 +354,26 @@ impl Vehicle {
             fy_axle[k / 2] += f_yb;
             yaw_moment += self.corners.x[k] * f_yb - SIDE[k] * self.corners.tw[k] * f_xb + mz;
         }
-        let lateral_force = fy_axle[0] + fy_axle[1] + self.crosswind;
-        let ay = lateral_force / self.mass;
-        let vy_dot = match self.kinematics {
+        (fy_axle, yaw_moment)
+    }
+
+    /// v̇_y (m/s²) from the lateral acceleration `ay`, by the kinematics chosen.
+    #[inline(always)]
+    fn vy_dot(&self, vy: f64, r: f64, ay: f64) -> f64 {
+        match self.kinematics {
             Kinematics::Body => ay - r * self.vx,
             Kinematics::Paper => {
                 // m v̇_y + m (β̇ + r) v_x = ΣF_Y with β̇ = v̇_y v_x / (v_x² + v_y²).
                 let v2 = self.vx * self.vx;
                 (ay - r * self.vx) / (1.0 + v2 / (v2 + vy * vy))
             }
-        };
+        }
+    }
 
-        // Sprung mass.
+    /// The sprung mass: heave, roll and pitch rates and accelerations.
+    #[inline(always)]
+    fn body_accelerations(&self, y: &State, ay: f64, fb: &[f64; 4], dy: &mut State) {
+        let phi = y[ix::PHI];
         let heave: f64 = fb.iter().sum();
         let (sin_phi, cos_phi) = phi.sin_cos();
         let mut roll = self.ms_h * (ay * cos_phi + self.g * sin_phi);
@@ -349,8 +382,26 @@ impl Vehicle {
             roll += SIDE[k] * self.corners.tw[k] * fb[k];
             pitch += self.corners.x[k] * fb[k];
         }
+        dy[ix::ZS] = y[ix::ZS_DOT];
+        dy[ix::PHI] = y[ix::PHI_DOT];
+        dy[ix::THETA] = y[ix::THETA_DOT];
+        dy[ix::ZS_DOT] = heave * self.inv_ms;
+        dy[ix::PHI_DOT] = roll * self.inv_roll_inertia;
+        dy[ix::THETA_DOT] = pitch * self.inv_pitch_inertia;
+    }
 
-        // Wheels, with the roll-centre and unsprung-mass force pairs.
+    /// The wheels' vertical rates and accelerations, with the roll-centre and
+    /// unsprung-mass force pairs.
+    #[inline(always)]
+    fn wheel_accelerations(
+        &self,
+        y: &State,
+        ay: f64,
+        fb: &[f64; 4],
+        fz: &[f64; 4],
+        fy_axle: &[f64; 2],
+        dy: &mut State,
+    ) {
         for k in 0..4 {
             let axle = k / 2;
             let q_geo = SIDE[k] * fy_axle[axle] * self.corners.rc[axle] / (2.0 * self.corners.tw[k]);
@@ -363,20 +414,6 @@ impl Vehicle {
             dy[ix::ZU[k]] = y[ix::ZU_DOT[k]];
             dy[ix::ZU_DOT[k]] = ((fz[k] - self.corners.fz0[k]) - fb[k] + q_geo + q_u) * self.inv_mu[k];
         }
-        dy[ix::ZS] = y[ix::ZS_DOT];
-        dy[ix::PHI] = phi_d;
-        dy[ix::THETA] = theta_d;
-        dy[ix::ZS_DOT] = heave * self.inv_ms;
-        dy[ix::PHI_DOT] = roll * self.inv_roll_inertia;
-        dy[ix::THETA_DOT] = pitch * self.inv_pitch_inertia;
-        dy[ix::VY] = vy_dot;
-        dy[ix::R] = yaw_moment * self.inv_yaw_inertia;
-        let psi = y[ix::PSI];
-        let (sin_psi, cos_psi) = psi.sin_cos();
-        dy[ix::PSI] = r;
-        dy[ix::X] = self.vx * cos_psi - vy * sin_psi;
-        dy[ix::Y] = self.vx * sin_psi + vy * cos_psi;
-        Aux { delta_rad, ay_m_per_s2: ay, fy_axle_n: fy_axle }
     }
 
     /// Right-hand side with the steering taken from `manoeuvre` at time `t_s`.
