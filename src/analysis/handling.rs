@@ -153,6 +153,50 @@ impl Follow {
 /// The handling diagram and gradients of `vehicle` at `speed_kmh`.
 pub fn handling(vehicle: &NamedVehicle, speed_kmh: f64) -> Result<Handling, String> {
     let p = &vehicle.params;
+    check_inputs(p, speed_kmh)?;
+    let g = p.gravity_m_per_s2;
+    let no_turn = |ay_g: f64| format!("no steady turn at {ay_g} g and {speed_kmh} km/h");
+
+    // Linear range: a_y → 0, where δ, φ and β are proportional to a_y.
+    let small = Continuation::new(p, speed_kmh)
+        .solve(Condition::LateralAcceleration { ay_m_per_s2: LINEAR_G * g })
+        .ok_or_else(|| no_turn(LINEAR_G))?;
+    let linear = Point::of(&small, p);
+    let understeer = (linear.road_wheel_deg - linear.ackermann_deg) / LINEAR_G;
+    let k_rad_per_ms2 = understeer.to_radians() / g;
+    let speed = |l_over_k: f64| (l_over_k > 0.0).then(|| 3.6 * l_over_k.sqrt());
+
+    let mut path = Follow { turns: Continuation::new(p, speed_kmh), delta_rad: 0.0, refused: None, g };
+    let straight =
+        path.turns.solve(Condition::LateralAcceleration { ay_m_per_s2: 0.0 }).ok_or_else(|| no_turn(0.0))?;
+    let walk = walk_to_limit(&mut path, straight, p);
+    let last = walk.points.last().expect("the straight-running point");
+    Ok(Handling {
+        vehicle: vehicle.name.clone(),
+        speed_kmh,
+        understeer_gradient_deg_per_g: understeer,
+        roll_gradient_deg_per_g: linear.roll_deg / LINEAR_G,
+        sideslip_gradient_deg_per_g: linear.sideslip_deg / LINEAR_G,
+        characteristic_speed_kmh: speed(p.wheelbase_m() / k_rad_per_ms2),
+        critical_speed_kmh: speed(-p.wheelbase_m() / k_rad_per_ms2),
+        steady_limit_g: walk.limit_g,
+        wheel_lift_at_limit: [Some(walk.last_turn), path.refused]
+            .iter()
+            .flatten()
+            .any(|t| t.fz_n.iter().any(|&f| f <= 0.0)),
+        limited_by: if last.ri.abs() > 0.999 {
+            Limit::Tips
+        } else if path.unstable() {
+            Limit::Spins
+        } else {
+            Limit::Slides
+        },
+        points: walk.points,
+    })
+}
+
+/// The vehicle is valid and the speed within the steady-state range.
+fn check_inputs(p: &VehicleParams, speed_kmh: f64) -> Result<(), String> {
     p.validate().map_err(|e| e.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))?;
     crate::sim::validate_speed(speed_kmh).map_err(|e| e.to_string())?;
     if speed_kmh < MIN_SPEED_KMH {
@@ -162,24 +206,23 @@ pub fn handling(vehicle: &NamedVehicle, speed_kmh: f64) -> Result<Handling, Stri
              34° road wheel for the paper's sedan at 20 km/h)"
         ));
     }
-    let g = p.gravity_m_per_s2;
-    let at = |ay_g: f64| Condition::LateralAcceleration { ay_m_per_s2: ay_g * g };
-    let no_turn = |ay_g: f64| format!("no steady turn at {ay_g} g and {speed_kmh} km/h");
+    Ok(())
+}
 
-    // Linear range: a_y → 0, where δ, φ and β are proportional to a_y.
-    let small = Continuation::new(p, speed_kmh).solve(at(LINEAR_G)).ok_or_else(|| no_turn(LINEAR_G))?;
-    let linear = Point::of(&small, p);
-    let understeer = (linear.road_wheel_deg - linear.ackermann_deg) / LINEAR_G;
-    let k_rad_per_ms2 = understeer.to_radians() / g;
-    let speed = |l_over_k: f64| (l_over_k > 0.0).then(|| 3.6 * l_over_k.sqrt());
+/// The diagram's points from straight running to the limit, the last turn found, and
+/// the limit (g).
+struct Walk {
+    points: Vec<Point>,
+    last_turn: SteadyTurn,
+    limit_g: f64,
+}
 
-    // The diagram, continued in steps of STEP_G; then the limit, bisected from the last
-    // turn found (a step too far leaves the continuation where it was). It keeps to the
-    // turns a slowly increasing steer passes through: stable ones, with more steer than
-    // the last (a solution with less is on another branch). Whether the last refusal near
-    // the limit was an unstable turn tells spinning from sliding.
-    let mut path = Follow { turns: Continuation::new(p, speed_kmh), delta_rad: 0.0, refused: None, g };
-    let straight = path.turns.solve(at(0.0)).ok_or_else(|| no_turn(0.0))?;
+/// The diagram, continued from `straight` in steps of STEP_G; then the limit, bisected
+/// from the last turn found (a step too far leaves the continuation where it was). It
+/// keeps to the turns a slowly increasing steer passes through: stable ones, with more
+/// steer than the last (a solution with less is on another branch). Whether the last
+/// refusal near the limit was an unstable turn tells spinning from sliding.
+fn walk_to_limit(path: &mut Follow, straight: SteadyTurn, p: &VehicleParams) -> Walk {
     let mut points = vec![Point::of(&straight, p)];
     let mut last_turn = straight;
     if straight.growth_rate_1_s >= 0.0 {
@@ -219,29 +262,7 @@ pub fn handling(vehicle: &NamedVehicle, speed_kmh: f64) -> Result<Handling, Stri
     if let Some(t) = at_limit {
         points.push(Point::of(&t, p));
     }
-    let last = points.last().expect("the straight-running point");
-    Ok(Handling {
-        vehicle: vehicle.name.clone(),
-        speed_kmh,
-        understeer_gradient_deg_per_g: understeer,
-        roll_gradient_deg_per_g: linear.roll_deg / LINEAR_G,
-        sideslip_gradient_deg_per_g: linear.sideslip_deg / LINEAR_G,
-        characteristic_speed_kmh: speed(p.wheelbase_m() / k_rad_per_ms2),
-        critical_speed_kmh: speed(-p.wheelbase_m() / k_rad_per_ms2),
-        steady_limit_g: lo,
-        wheel_lift_at_limit: [Some(last_turn), path.refused]
-            .iter()
-            .flatten()
-            .any(|t| t.fz_n.iter().any(|&f| f <= 0.0)),
-        limited_by: if last.ri.abs() > 0.999 {
-            Limit::Tips
-        } else if path.unstable() {
-            Limit::Spins
-        } else {
-            Limit::Slides
-        },
-        points,
-    })
+    Walk { points, last_turn, limit_g: lo }
 }
 
 /// The gradients and limits as a table, one line per vehicle.
