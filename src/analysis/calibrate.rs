@@ -72,36 +72,51 @@ pub fn calibrate<E>(
         evaluations += 1;
         metric(x).map(|m| m - target).map_err(|source| CalibrateError::Eval { at: x, source })
     };
-    // Bracket: the ends, else the first sign change of a uniform scan.
-    let (mut a, mut fa) = (lo, eval(lo)?);
-    let (mut b, mut fb) = (hi, eval(hi)?);
-    let (mut min, mut max) = (fa.min(fb), fa.max(fb));
-    if fa.signum() == fb.signum() && fa != 0.0 && fb != 0.0 {
-        let mut found = false;
-        let (mut xp, mut fp) = (lo, fa);
-        for i in 1..DEFAULT_SCAN_POINTS {
-            let x = lo + (hi - lo) * i as f64 / DEFAULT_SCAN_POINTS as f64;
-            let fx = eval(x)?;
-            min = min.min(fx);
-            max = max.max(fx);
-            if fx.signum() != fp.signum() || fx == 0.0 {
-                (a, fa, b, fb) = (xp, fp, x, fx);
-                found = true;
-                break;
-            }
-            (xp, fp) = (x, fx);
-        }
-        if !found {
-            return Err(CalibrateError::NotBracketed {
-                target,
-                lo,
-                hi,
-                min: min + target,
-                max: max + target,
-            });
-        }
+    let start = bracket(&mut eval, target, lo, hi)?;
+    let [(a, fa), (b, fb)] = illinois(&mut eval, start, tolerance)?;
+    // The bracket end closest to the target, evaluated afresh (Illinois scales f values).
+    let x = if fa.abs() <= fb.abs() { a } else { b };
+    let fx = eval(x)?;
+    Ok(Calibration { value: x, metric_value: fx + target, bracket: [a, b], evaluations })
+}
+
+/// Two points (x, f(x) − target) whose values differ in sign or are zero.
+type Bracket = [(f64, f64); 2];
+
+/// The range's ends if they bracket the target, else the first sign change of a
+/// uniform scan; `NotBracketed`, with the metric's range seen, if there is none.
+fn bracket<E>(
+    eval: &mut impl FnMut(f64) -> Result<f64, CalibrateError<E>>,
+    target: f64,
+    lo: f64,
+    hi: f64,
+) -> Result<Bracket, CalibrateError<E>> {
+    let (fa, fb) = (eval(lo)?, eval(hi)?);
+    if fa.signum() != fb.signum() || fa == 0.0 || fb == 0.0 {
+        return Ok([(lo, fa), (hi, fb)]);
     }
-    // Illinois iterations with a bisection safeguard.
+    let (mut min, mut max) = (fa.min(fb), fa.max(fb));
+    let (mut xp, mut fp) = (lo, fa);
+    for i in 1..DEFAULT_SCAN_POINTS {
+        let x = lo + (hi - lo) * i as f64 / DEFAULT_SCAN_POINTS as f64;
+        let fx = eval(x)?;
+        min = min.min(fx);
+        max = max.max(fx);
+        if fx.signum() != fp.signum() || fx == 0.0 {
+            return Ok([(xp, fp), (x, fx)]);
+        }
+        (xp, fp) = (x, fx);
+    }
+    Err(CalibrateError::NotBracketed { target, lo, hi, min: min + target, max: max + target })
+}
+
+/// Illinois regula falsi iterations with a bisection safeguard, until the bracket is
+/// narrower than `tolerance` or an end hits the target.
+fn illinois<E>(
+    eval: &mut impl FnMut(f64) -> Result<f64, CalibrateError<E>>,
+    [(mut a, mut fa), (mut b, mut fb)]: Bracket,
+    tolerance: f64,
+) -> Result<Bracket, CalibrateError<E>> {
     let mut side = 0i8;
     while b - a > tolerance && fa != 0.0 && fb != 0.0 {
         let width = b - a;
@@ -111,8 +126,7 @@ pub fn calibrate<E>(
         }
         let fx = eval(x)?;
         if fx == 0.0 {
-            (a, fa, b, fb) = (x, fx, x, fx);
-            break;
+            return Ok([(x, fx), (x, fx)]);
         }
         if fx.signum() == fa.signum() {
             (a, fa) = (x, fx);
@@ -139,10 +153,7 @@ pub fn calibrate<E>(
             side = 0;
         }
     }
-    // The bracket end closest to the target, evaluated afresh (Illinois scales f values).
-    let x = if fa.abs() <= fb.abs() { a } else { b };
-    let fx = eval(x)?;
-    Ok(Calibration { value: x, metric_value: fx + target, bracket: [a, b], evaluations })
+    Ok([(a, fa), (b, fb)])
 }
 
 #[cfg(test)]
