@@ -227,7 +227,8 @@ fn steady_axle_load_transfer_matches_the_exact_expression() {
         let m_q = aux.fy_axle_n[axle] * rc + 2.0 * mu * ay * (p.wheel_centre_height_m - rc);
         let delta_fz = (fz[2 * axle + 1] - fz[2 * axle]) / 2.0;
         let expected = k_eff * phi + k_t / (k_s + k_t) * m_q;
-        assert_relative_eq!(2.0 * t * delta_fz, expected, max_relative = 5e-3);
+        // Settled at rtol 1e-10 the two agree to 1e-10 (measured 0.8–1.1e-10).
+        assert_relative_eq!(2.0 * t * delta_fz, expected, max_relative = 1e-8);
         // The naive sum K_eff φ + M_Q overshoots: the pairs act through compliant tyres.
         let naive = k_eff * phi + m_q;
         assert!((naive - 2.0 * t * delta_fz).abs() > (expected - 2.0 * t * delta_fz).abs());
@@ -259,22 +260,45 @@ proptest! {
 
 #[test]
 fn the_rigid_limit_reaches_the_ssf_with_the_whole_vehicle_cg() {
-    let mut p = extended();
-    for k in [&mut p.spring_front_n_per_m, &mut p.spring_rear_n_per_m, &mut p.tyre_vertical_stiffness_n_per_m]
-    {
-        *k *= 1000.0;
-    }
-    p.anti_roll_front_nm_per_rad *= 1000.0;
-    p.anti_roll_rear_nm_per_rad *= 1000.0;
-    let s = static_measures(&p);
-    let h_rc = (p.cg_to_rear_axle_m * 0.08 + p.cg_to_front_axle_m * 0.14) / p.wheelbase_m();
-    let h_cg = (p.sprung_mass_kg * (p.height_m + h_rc) + 2.0 * (45.0 + 38.0) * 0.31) / p.total_mass_kg();
-    assert_relative_eq!(s.h_cg_m, h_cg, max_relative = 1e-12);
-    assert_relative_eq!(
-        s.static_rollover_threshold_g,
-        (p.half_track_front_m + p.half_track_rear_m) / (2.0 * h_cg),
-        max_relative = 1e-2
-    );
+    // A rigid car tips when its outer wheels carry everything: at a_y/g = t_eff / h_cg,
+    // with t_eff the half tracks weighted by the axle loads. The SSF uses the mean track,
+    // which differs from t_eff by 0.04 % for this car's 1.61/1.63 m tracks. The
+    // compliance's share falls with the stiffness, to the solver's resolution
+    // (measured: 1.45e-4 at 1000×, 8.1e-5 at 10 000×).
+    let stiffer = |factor: f64| {
+        let mut p = extended();
+        for k in [
+            &mut p.spring_front_n_per_m,
+            &mut p.spring_rear_n_per_m,
+            &mut p.tyre_vertical_stiffness_n_per_m,
+            &mut p.anti_roll_front_nm_per_rad,
+            &mut p.anti_roll_rear_nm_per_rad,
+        ] {
+            *k *= factor;
+        }
+        p
+    };
+    // (1 − threshold / SSF, 1 − threshold / rigid limit)
+    let off = |factor: f64| {
+        let p = stiffer(factor);
+        let s = static_measures(&p);
+        let h_rc = (p.cg_to_rear_axle_m * 0.08 + p.cg_to_front_axle_m * 0.14) / p.wheelbase_m();
+        let h_cg = (p.sprung_mass_kg * (p.height_m + h_rc) + 2.0 * (45.0 + 38.0) * 0.31) / p.total_mass_kg();
+        assert_relative_eq!(s.h_cg_m, h_cg, max_relative = 1e-12);
+        let ssf = (p.half_track_front_m + p.half_track_rear_m) / (2.0 * h_cg);
+        assert_relative_eq!(s.ssf, ssf, max_relative = 1e-12);
+        let l = p.wheelbase_m();
+        let front = p.sprung_mass_kg * p.cg_to_rear_axle_m / l + 2.0 * 45.0;
+        let rear = p.sprung_mass_kg * p.cg_to_front_axle_m / l + 2.0 * 38.0;
+        let t_eff = (front * p.half_track_front_m + rear * p.half_track_rear_m) / (front + rear);
+        let x = s.static_rollover_threshold_g;
+        (1.0 - x / ssf, 1.0 - x / (t_eff / h_cg))
+    };
+    let ((ssf_1e3, rigid_1e3), (_, rigid_1e4)) = (off(1e3), off(1e4));
+    assert!(ssf_1e3 > 0.0 && ssf_1e3 < 6e-4, "{ssf_1e3:e}");
+    assert!(rigid_1e3 > 0.0 && rigid_1e3 < 2e-4, "{rigid_1e3:e}");
+    assert!(rigid_1e4 > 0.0 && rigid_1e4 < 0.6 * rigid_1e3, "{rigid_1e4:e} vs {rigid_1e3:e}");
     // The compliant car tips lower than its SSF.
-    assert!(static_measures(&extended()).static_rollover_threshold_g < 0.97 * s.ssf);
+    let s = static_measures(&extended());
+    assert!(s.static_rollover_threshold_g < 0.97 * s.ssf);
 }

@@ -160,9 +160,12 @@ fn an_oversteering_car_spins_and_above_its_critical_speed_has_no_stable_turn() {
     // And the slow ramp spins (the understeering default car never does).
     assert!(slow_ramp(p, 60.0, 40.0).peak_sideslip_deg.abs() > 45.0);
     assert!(slow_ramp(VehicleParams::default(), 60.0, 200.0).peak_sideslip_deg.abs() < 10.0);
-    // Above the critical speed even straight running is unstable.
-    let fast = of("oversteer", p, 1.02 * critical);
+    // The eigenvalues turn straight running unstable at the critical speed, to the
+    // README's 0.5 %: stable just below, unstable just above.
+    let fast = of("oversteer", p, 1.005 * critical);
     assert_eq!((fast.limited_by, fast.steady_limit_g, fast.points.len()), (Limit::Spins, 0.0, 1));
+    let below = of("oversteer", p, 0.995 * critical);
+    assert!(below.points[0].growth_rate_1_s < 0.0 && below.steady_limit_g > 0.0, "{:?}", below.points[0]);
 }
 
 #[test]

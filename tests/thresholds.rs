@@ -291,3 +291,48 @@ fn runs_carry_the_static_measures_of_their_vehicle() {
         b.column_by_name("steady_state_limit").unwrap().as_any().downcast_ref::<StringArray>().unwrap();
     assert_eq!((limit.value(0), limit.value(1)), ("slides", "tips"));
 }
+
+/// The README's "The paper's cases": each calibration command re-derives the shipped
+/// amplitude to its six decimals; the value it found, simulated again, gives the peak it
+/// reported bit for bit; and the shipped amplitude gives the target peak to 1e-6°.
+#[test]
+fn the_shipped_case_amplitudes_are_re_derived_and_re_simulated() {
+    use rollsweep::scenario::{CASE1_AMPLITUDE_DEG, CASE2_AMPLITUDE_DEG};
+    let json = |args: &[&str]| -> serde_json::Value {
+        let out = rollsweep(args);
+        assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let peak = |case: &str, amplitude: f64| -> f64 {
+        let a = format!("{amplitude}");
+        json(&["sim", "--case", case, "--amplitude-deg", &a, "--json"])["peak_roll_deg"].as_f64().unwrap()
+    };
+    for (case, target, shipped) in [
+        ("1", "4.84", CASE1_AMPLITUDE_DEG),
+        ("2", "5.47", CASE2_AMPLITUDE_DEG),
+        ("3", "5.84", CASE3_AMPLITUDE_DEG),
+    ] {
+        let v = json(&[
+            "calibrate",
+            "--case",
+            case,
+            "--parameter",
+            "amplitude_deg",
+            "--metric",
+            "peak_roll_deg",
+            "--target",
+            target,
+            "--range",
+            "1",
+            "15",
+            "--json",
+        ]);
+        let (value, metric) = (v["value"].as_f64().unwrap(), v["metric_value"].as_f64().unwrap());
+        assert_eq!(format!("{value:.6}"), format!("{shipped:.6}"), "case {case}: {v}");
+        assert_eq!(peak(case, value).to_bits(), metric.to_bits(), "case {case}: re-simulated");
+        let target: f64 = target.parse().unwrap();
+        let at_shipped = peak(case, shipped);
+        assert!((at_shipped - target).abs() < 1e-6, "case {case}: {at_shipped} at {shipped}");
+        assert!((metric - target).abs() < 1e-9, "case {case}: {metric}");
+    }
+}

@@ -264,7 +264,8 @@ mod tests {
         p.anti_roll_front_nm_per_rad *= 1000.0;
         p.anti_roll_rear_nm_per_rad *= 1000.0;
         let s = static_measures(&p);
-        assert_relative_eq!(s.static_rollover_threshold_g, s.ssf, max_relative = 1e-2);
+        // 0.023 % here (the README: within 0.06 %).
+        assert_relative_eq!(s.static_rollover_threshold_g, s.ssf, max_relative = 3e-4);
         // h_cg = (m_s (h + h_rc,cg) + 4 m_u r_w) / m with the roll axis at the CG.
         let h_rc = (1.36 * 0.1 + 1.19 * 0.15) / 2.55;
         assert_relative_eq!(s.h_cg_m, (1740.0 * (0.55 + h_rc) + 164.0 * 0.3) / 1904.0, max_relative = 1e-12);
@@ -274,8 +275,9 @@ mod tests {
     fn the_paper_car_slides_long_before_it_could_tip() {
         let s = static_measures(&VehicleParams::default());
         assert_relative_eq!(s.ssf, 1.612, max_relative = 1e-3);
-        assert!((1.3..1.6).contains(&s.static_rollover_threshold_g), "{s:?}");
-        assert!((0.8..0.95).contains(&s.friction_limit_g), "{s:?}");
+        // The README's 1.462 g and 0.863 g, to the digits it prints.
+        assert!((s.static_rollover_threshold_g - 1.462).abs() < 5e-4, "{s:?}");
+        assert!((s.friction_limit_g - 0.863).abs() < 5e-4, "{s:?}");
         assert!(!s.tips_before_sliding);
     }
 }

@@ -27,7 +27,7 @@ use std::path::Path;
 /// 60 km/h, h = 0.55 m, body kinematics (reproduce: README, "Calibration").
 pub const CASE1_AMPLITUDE_DEG: f64 = 5.049840;
 /// Road-wheel amplitude (deg) of case 2 for its 5.47° peak roll at 60 km/h.
-pub const CASE2_AMPLITUDE_DEG: f64 = 8.263338;
+pub const CASE2_AMPLITUDE_DEG: f64 = 8.263358;
 /// Road-wheel amplitude (deg) of case 3 for its 5.84° peak roll at 60 km/h.
 pub const CASE3_AMPLITUDE_DEG: f64 = 6.662363;
 
