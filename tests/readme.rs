@@ -116,3 +116,121 @@ fn every_toml_snippet_in_the_readme_is_valid() {
         }
     }
 }
+
+/// The README's markdown table whose header row starts with `header`: the header's
+/// cells, then each row's cells (trimmed), without the separator row.
+fn markdown_table(header: &str) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let cells = |l: &str| -> Vec<String> {
+        l.trim().trim_matches('|').split('|').map(|c| c.trim().to_string()).collect()
+    };
+    let mut lines = text.lines().skip_while(|l| !l.starts_with(header));
+    let head = cells(lines.next().unwrap_or_else(|| panic!("no README table starts with {header}")));
+    let rows = lines.skip(1).take_while(|l| l.starts_with('|')).map(cells).collect();
+    (head, rows)
+}
+
+/// Runs a shipped sweep into a fresh directory and returns its `table` (`runs`, `thresholds`).
+fn shipped_sweep(name: &str, table: &str) -> (tempfile::TempDir, arrow_array::RecordBatch) {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = format!("{}/sweeps/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    let out = Command::new(env!("CARGO_BIN_EXE_rollsweep"))
+        .args(["sweep", &spec, "--out", dir.path().to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+    let (schema, batches, _) =
+        rollsweep::output::parquet::read_file(&dir.path().join(format!("{table}.parquet"))).unwrap();
+    let batch = arrow_select::concat::concat_batches(&schema, &batches).unwrap();
+    (dir, batch)
+}
+
+fn text_col<'a>(b: &'a arrow_array::RecordBatch, name: &str) -> &'a arrow_array::StringArray {
+    b.column_by_name(name).unwrap_or_else(|| panic!("no column {name}")).as_any().downcast_ref().unwrap()
+}
+
+fn num_col<'a>(b: &'a arrow_array::RecordBatch, name: &str) -> &'a arrow_array::Float64Array {
+    b.column_by_name(name).unwrap_or_else(|| panic!("no column {name}")).as_any().downcast_ref().unwrap()
+}
+
+/// A threshold as the README's envelope tables print it: the critical speed to 0.1 km/h,
+/// `—` where not reached, `≤ LO` where met already at the range's start.
+fn critical_cell(b: &arrow_array::RecordBatch, row: usize) -> String {
+    use arrow_array::Array;
+    let message = text_col(b, "message");
+    match text_col(b, "status").value(row) {
+        "not_reached" => "—".into(),
+        "found" if !message.is_null(row) && message.value(row).contains("start of the range") => {
+            format!("≤ {}", num_col(b, "threshold_speed_kmh").value(row))
+        }
+        "found" => format!("{:.1}", num_col(b, "threshold_speed_kmh").value(row)),
+        other => panic!("row {row}: status {other}"),
+    }
+}
+
+/// The row of `b` whose `key` columns hold these texts and whose numeric column `x` is `value`.
+fn find_row(b: &arrow_array::RecordBatch, key: &[(&str, &str)], x: &str, value: f64) -> usize {
+    (0..b.num_rows())
+        .find(|&i| {
+            key.iter().all(|(c, v)| text_col(b, c).value(i) == *v)
+                && (num_col(b, x).value(i) - value).abs() < 1e-9
+        })
+        .unwrap_or_else(|| panic!("no row with {key:?} and {x} = {value}"))
+}
+
+/// A header cell's number: `h = 0.70` → 0.70, `3°` → 3, `1.10 m` → 1.10.
+fn header_number(cell: &str) -> f64 {
+    let digits: String = cell.chars().filter(|c| c.is_ascii_digit() || *c == '.').collect();
+    digits.parse().unwrap_or_else(|_| panic!("header cell {cell}"))
+}
+
+#[test]
+fn the_envelope_table_is_what_the_shipped_sweep_finds() {
+    let (_dir, b) = shipped_sweep("envelope_speed_height", "thresholds");
+    let (head, rows) = markdown_table("| case | kinematics | h = ");
+    assert_eq!(rows.len(), 6);
+    for row in rows {
+        let case = format!("case{}", row[0]);
+        for (cell, h) in row[2..].iter().zip(&head[2..]) {
+            let i =
+                find_row(&b, &[("manoeuvre", &case), ("kinematics", &row[1])], "height_m", header_number(h));
+            assert_eq!(*cell, critical_cell(&b, i), "{case}, {} kinematics, h = {h}", row[1]);
+        }
+    }
+}
+
+#[test]
+fn the_vehicle_envelope_table_is_what_the_shipped_sweep_finds() {
+    let (_dir, b) = shipped_sweep("vehicles_envelope", "thresholds");
+    let (head, rows) = markdown_table("| vehicle | 2° |");
+    assert_eq!(rows.len(), 4);
+    for row in rows {
+        for (cell, a) in row[1..].iter().zip(&head[1..]) {
+            let i = find_row(&b, &[("vehicle", &row[0])], "amplitude_deg", header_number(a));
+            assert_eq!(*cell, critical_cell(&b, i), "{} at {a}", row[0]);
+        }
+    }
+}
+
+#[test]
+fn the_results_against_the_paper_are_what_the_shipped_sweeps_give() {
+    let (head, rows) = markdown_table("| case | quantity | 60 |");
+    let ours: Vec<&Vec<String>> = rows.iter().filter(|r| r[1].ends_with(", rollsweep")).collect();
+    assert_eq!(ours.len(), 6, "{rows:?}");
+    for case in ["1", "2", "3"] {
+        let (_dir, b) = shipped_sweep(&format!("paper_case{case}"), "runs");
+        for row in ours.iter().filter(|r| r[0] == case) {
+            let (column, decimals) = match row[1].trim_end_matches(", rollsweep") {
+                "peak roll (deg)" => ("peak_roll_deg", 2),
+                "peak RI" => ("peak_ri", 3),
+                "peak a_y (g)" => ("peak_ay_g", 3),
+                other => panic!("quantity {other}"),
+            };
+            for (cell, v) in row[2..].iter().zip(&head[2..]) {
+                let i = find_row(&b, &[("grid", "speed")], "speed_kmh", header_number(v));
+                let value = num_col(&b, column).value(i);
+                assert_eq!(*cell, format!("{value:.decimals$}"), "case {case}, {column} at {v} km/h");
+            }
+        }
+    }
+}
