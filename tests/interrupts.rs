@@ -1,7 +1,9 @@
 //! Guards what happens when a sweep is stopped or doubled, with real processes: Ctrl-C
 //! (SIGINT) and SIGTERM stop cleanly (exit 130, what was kept, the command that resumes,
 //! no temporary file), `kill -9` at any point is resumed and its leftovers removed, and a
-//! second writer on the same directory refuses at once, naming the first. Every outcome
+//! second writer on the same directory refuses at once, naming the first. A sweep, and
+//! a shard, ended abruptly just before each of its file operations in turn (every N, by
+//! the test hook `ROLLSWEEP_EXIT_AT_FILE_OP`) is finished by the next run. Every outcome
 //! is compared byte for byte with an uninterrupted run. No test decides on timing: they
 //! wait for a file to appear, then act.
 
@@ -144,4 +146,97 @@ fn a_second_writer_refuses_at_once_naming_the_first() {
     assert!(o.status.success(), "the first writer is undisturbed: {}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(std::fs::read(out.join("runs.parquet")).unwrap(), want);
     assert!(!out.join("parts").exists() && temporaries(&out).is_empty());
+}
+
+/// A small sweep with traces: 8 runs in 4 chunks, so that every kind of file operation
+/// (parts, traces, the streamed table, compaction, the manifest, the lock) comes up.
+const SMALL: &str = "name = \"crash\"\n[manoeuvre]\nkind = \"case3\"\n[sim]\nt_end_s = 4\n\
+    [trace]\nenabled = true\nrate_hz = 20\n\
+    [[axis]]\nparam = \"speed_kmh\"\nvalues = [50, 80]\n\
+    [[axis]]\nparam = \"height_m\"\nvalues = [0.5, 0.6, 0.7, 0.8]\n";
+
+/// Every file under `dir` (relative path → bytes), the manifest aside (it records wall
+/// times and sessions).
+fn files(dir: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
+    let mut found = std::collections::BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let path = e.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if e.file_name() != "manifest.json" {
+                found.insert(path.strip_prefix(dir).unwrap().to_path_buf(), std::fs::read(&path).unwrap());
+            }
+        }
+    }
+    found
+}
+
+fn sweep_small(spec: &Path, out: &Path, extra: &[&str], exit_at: Option<u64>) -> Output {
+    let mut c = bin();
+    c.args(["sweep", "-q", "--chunk-size", "2", "--threads", "2"])
+        .args(extra)
+        .arg(spec)
+        .arg("--out")
+        .arg(out);
+    if let Some(n) = exit_at {
+        c.env("ROLLSWEEP_EXIT_AT_FILE_OP", n.to_string());
+    }
+    c.output().unwrap()
+}
+
+/// Ends `args`' run before its N-th file operation for N = 1, 2, ... until a run gets
+/// through; after each, runs again without the hook and hands the directory to `check`.
+/// Returns how many operations were interrupted.
+fn exit_at_every_file_op(spec: &Path, root: &Path, args: &[&str], check: impl Fn(&Path)) -> u64 {
+    for n in 1.. {
+        let out = root.join(format!("at-{n}"));
+        let cut = sweep_small(spec, &out, args, Some(n));
+        if cut.status.success() {
+            return n - 1;
+        }
+        assert_eq!(cut.status.code(), Some(137), "op {n}: {}", String::from_utf8_lossy(&cut.stderr));
+        let again = sweep_small(spec, &out, args, None);
+        assert!(again.status.success(), "op {n}: {}", String::from_utf8_lossy(&again.stderr));
+        assert!(temporaries(&out).is_empty(), "op {n}: left {:?}", temporaries(&out));
+        check(&out);
+        std::fs::remove_dir_all(&out).unwrap();
+    }
+    unreachable!()
+}
+
+#[test]
+fn ended_before_any_file_operation_the_next_run_finishes_identically() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("crash.toml");
+    std::fs::write(&spec, SMALL).unwrap();
+    let reference = tmp.path().join("reference");
+    assert!(sweep_small(&spec, &reference, &[], None).status.success());
+    let expected = files(&reference);
+    assert!(expected.keys().any(|p| p.starts_with("traces")), "{:?}", expected.keys());
+    let ops = exit_at_every_file_op(&spec, tmp.path(), &[], |out| {
+        let got = files(out);
+        assert_eq!(got.keys().collect::<Vec<_>>(), expected.keys().collect::<Vec<_>>());
+        for (path, bytes) in &got {
+            assert!(bytes == &expected[path], "{} differs", path.display());
+        }
+        let manifest = std::fs::read_to_string(out.join("manifest.json")).unwrap();
+        assert!(manifest.contains("\"status\": \"complete\""), "{manifest}");
+    });
+    // The lock, 4 chunks x (trace, part: write and rename; a streamed batch), the
+    // table's close and rename, the manifest, the parts' removal: some thirty.
+    assert!(ops >= 25, "only {ops} file operations were interrupted");
+
+    // A shard, too: it resumes its own chunks, and the merged result is the reference.
+    let shard_ops = exit_at_every_file_op(&spec, tmp.path(), &["--shard", "1/2"], |out| {
+        assert!(sweep_small(&spec, out, &["--shard", "0/2"], None).status.success());
+        let merged = bin().arg("merge").arg(out).output().unwrap();
+        assert!(merged.status.success(), "{}", String::from_utf8_lossy(&merged.stderr));
+        let got = files(out);
+        for (path, bytes) in &expected {
+            assert!(got.get(path) == Some(bytes), "{} differs after the merge", path.display());
+        }
+    });
+    assert!(shard_ops >= 15, "only {shard_ops} file operations of the shard were interrupted");
 }

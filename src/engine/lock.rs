@@ -102,6 +102,7 @@ fn refused(dir: &Path, message: String) -> Error {
 /// releasing it). `None` if another process holds it.
 fn lock_file(path: &Path, exclusive: bool) -> Result<Option<File>> {
     for _ in 0..100 {
+        crate::output::fault::file_op();
         let file = OpenOptions::new()
             .read(true)
             .write(true)
@@ -212,6 +213,7 @@ impl Drop for DirLock {
         // process's lock land on the removed file, which it notices and retries.
         for h in self.held.iter_mut().rev() {
             if h.exclusive || h.file.try_lock().is_ok() {
+                crate::output::fault::file_op();
                 let _ = std::fs::remove_file(&h.path);
             }
             let _ = h.file.unlock();

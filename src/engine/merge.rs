@@ -331,6 +331,7 @@ fn write_merged(
     };
     merged.write(dir)?;
     let p = dir.join(SHARDS_DIR);
+    crate::output::fault::file_op();
     std::fs::remove_dir_all(&p).map_err(|e| Error::io(&p, e))?;
     Ok(counts)
 }

@@ -181,6 +181,7 @@ fn clear(dir: &Path) -> Result<()> {
     for name in [MANIFEST, "runs.parquet", "thresholds.parquet", "calibrations.parquet"] {
         let p = dir.join(name);
         if p.exists() {
+            crate::output::fault::file_op();
             std::fs::remove_file(&p).map_err(|e| Error::io(&p, e))?;
         }
     }
@@ -190,6 +191,7 @@ fn clear(dir: &Path) -> Result<()> {
         for e in entries.flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
             if e.path().is_file() && is_ours(sub, &name) {
+                crate::output::fault::file_op();
                 std::fs::remove_file(e.path()).map_err(|err| Error::io(e.path(), err))?;
             }
         }
@@ -227,6 +229,7 @@ fn prepare(
 ) -> Result<Option<Manifest>> {
     if !dir.exists() {
         // Shards of one sweep may start at once: creating an existing directory is fine.
+        crate::output::fault::file_op();
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         if shard.is_none() {
             return Ok(None);
@@ -447,6 +450,7 @@ fn lock_directory(dir: &Path, shard: Option<Shard>) -> Result<(lock::DirLock, Ve
     if dir.exists() && !dir.is_dir() {
         return refused(dir, "is a file, not a directory: --out names the results directory".into());
     }
+    crate::output::fault::file_op();
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let held = lock::DirLock::acquire(dir, shard)?;
     let mut notes = held.notes.clone();

@@ -153,6 +153,7 @@ pub fn compact(
     }
     writer.finish()?;
     let p = dir.join(PARTS_DIR);
+    crate::output::fault::file_op();
     std::fs::remove_dir_all(&p).map_err(|e| Error::io(&p, e))?;
     Ok((rows, counts))
 }

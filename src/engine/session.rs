@@ -201,6 +201,7 @@ impl<'a> Session<'a> {
         let complete = self.lifecycle == Lifecycle::Complete;
         if complete && self.dir.join(PARTS_DIR).exists() {
             let p = self.dir.join(PARTS_DIR);
+            crate::output::fault::file_op();
             std::fs::remove_dir_all(&p).map_err(|e| Error::io(&p, e))?;
         }
         let mut todo: Vec<u64> = if complete {
@@ -221,6 +222,7 @@ impl<'a> Session<'a> {
         for sub in [PARTS_DIR, TRACES_DIR] {
             if (sub == PARTS_DIR && !complete) || (sub == TRACES_DIR && traces) {
                 let p = self.dir.join(sub);
+                crate::output::fault::file_op();
                 std::fs::create_dir_all(&p).map_err(|e| Error::io(&p, e))?;
             }
         }
@@ -240,6 +242,7 @@ impl<'a> Session<'a> {
         match &self.shard_path {
             Some(p) => {
                 let sdir = self.dir.join(SHARDS_DIR);
+                crate::output::fault::file_op();
                 std::fs::create_dir_all(&sdir).map_err(|e| Error::io(&sdir, e))?;
                 self.manifest.write_path(p)?;
             }
@@ -366,6 +369,7 @@ impl<'a> Session<'a> {
         let (rows, counts) = match streamed {
             Some(done) => {
                 let parts = self.dir.join(PARTS_DIR);
+                crate::output::fault::file_op();
                 std::fs::remove_dir_all(&parts).map_err(|e| Error::io(&parts, e))?;
                 done
             }
@@ -387,6 +391,7 @@ impl<'a> Session<'a> {
             self.manifest.wall_time_s += history.iter().map(|s| s.wall_time_s).sum::<f64>();
             self.manifest.sessions.splice(0..0, history);
             let p = self.dir.join(SHARDS_DIR);
+            crate::output::fault::file_op();
             std::fs::remove_dir_all(&p).map_err(|e| Error::io(&p, e))?;
         }
         Ok(())

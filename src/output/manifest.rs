@@ -99,7 +99,9 @@ impl Manifest {
     pub fn write_path(&self, path: &Path) -> Result<()> {
         let tmp = super::parquet::temporary(path);
         let text = serde_json::to_string_pretty(self).expect("manifest serialises");
+        super::fault::file_op();
         std::fs::write(&tmp, text + "\n").map_err(|e| Error::io(&tmp, e))?;
+        super::fault::file_op();
         std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
     }
 }

@@ -4,6 +4,7 @@
 //! - [`trace`]: the time-history schema and batches.
 
 pub mod error;
+pub mod fault;
 pub mod manifest;
 pub mod parquet;
 pub mod runs;

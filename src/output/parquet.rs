@@ -113,7 +113,9 @@ pub fn temporary(path: &Path) -> PathBuf {
 /// Writes `bytes` to `path` under a temporary name, then renames it into place.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = temporary(path);
+    super::fault::file_op();
     std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
+    super::fault::file_op();
     std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }
 
@@ -130,6 +132,7 @@ impl AtomicParquet {
     pub fn create(path: &Path, schema: SchemaRef, metadata: &[(String, String)]) -> Result<Self> {
         let tmp = temporary(path);
         let schema = annotated(&schema, metadata);
+        super::fault::file_op();
         let file = File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
         let writer = ArrowWriter::try_new(file, schema.clone(), Some(properties(metadata)))
             .map_err(|e| Error::parquet(path, e))?;
@@ -141,13 +144,16 @@ impl AtomicParquet {
         let batch =
             rebased(batch, &self.schema).map_err(|e| Error::Arrow { path: self.path.clone(), cause: e })?;
         let w = self.writer.as_mut().expect("writer open until finish");
+        super::fault::file_op();
         w.write(&batch).map_err(|e| Error::parquet(&self.path, e))
     }
 
     /// Closes the file and moves it into place.
     pub fn finish(mut self) -> Result<()> {
         let w = self.writer.take().expect("writer open until finish");
+        super::fault::file_op();
         w.close().map_err(|e| Error::parquet(&self.path, e))?;
+        super::fault::file_op();
         std::fs::rename(&self.tmp, &self.path).map_err(|e| Error::io(&self.path, e))
     }
 }
