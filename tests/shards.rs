@@ -1,6 +1,7 @@
 //! Guards sharding without a scheduler: shards run one after the other (or from the
 //! Slurm / Kubernetes environment variables) into one directory, `rollsweep merge` gives
-//! the bytes a single process writes, and what is missing, mixed or killed is named.
+//! the bytes a single process writes (every table, traces, any thread count), and what
+//! is missing, mixed or stopped is named.
 
 use rollsweep::engine::shard::Shard;
 use rollsweep::engine::{self, Options, Quiet};
@@ -48,6 +49,37 @@ param = "height_m"
 values = [0.7, 0.8, 0.9, 1.0, 1.1]
 "#;
 
+const CALIBRATIONS: &str = r#"name = "sharded_calibrations"
+[manoeuvre]
+kind = "case1"
+[calibrate]
+parameter = "amplitude_deg"
+metric = "peak_roll_deg"
+target = 4.0
+range = [1, 15]
+[[axis]]
+param = "speed_kmh"
+values = [50, 60, 70]
+[[axis]]
+param = "height_m"
+values = [0.5, 0.55, 0.6, 0.65, 0.7]
+"#;
+
+/// Runs with 50 Hz traces.
+const TRACED: &str = r#"name = "sharded_traces"
+[manoeuvre]
+kind = "case3"
+[trace]
+enabled = true
+rate_hz = 50
+[[axis]]
+param = "speed_kmh"
+values = [50, 70, 90]
+[[axis]]
+param = "height_m"
+values = [0.6, 0.7, 0.8, 0.9, 1.0, 1.1]
+"#;
+
 struct Dirs {
     _tmp: tempfile::TempDir,
     root: PathBuf,
@@ -58,6 +90,8 @@ fn dirs() -> Dirs {
     let root = tmp.path().to_path_buf();
     std::fs::write(root.join("runs.toml"), RUNS).unwrap();
     std::fs::write(root.join("thresholds.toml"), THRESHOLDS).unwrap();
+    std::fs::write(root.join("calibrations.toml"), CALIBRATIONS).unwrap();
+    std::fs::write(root.join("traced.toml"), TRACED).unwrap();
     Dirs { _tmp: tmp, root }
 }
 
@@ -71,22 +105,51 @@ fn bytes(p: &Path) -> Vec<u8> {
     std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
+/// Every file under `dir` but the manifest (relative path → bytes).
+fn files(dir: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
+    let mut found = std::collections::BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            if e.path().is_dir() {
+                stack.push(e.path());
+            } else if e.file_name() != "manifest.json" {
+                found.insert(e.path().strip_prefix(dir).unwrap().to_path_buf(), bytes(&e.path()));
+            }
+        }
+    }
+    found
+}
+
+/// Each table, traces included, merged from three shards that run at 3, 4 and 2 threads
+/// is byte for byte what one process writes at one thread.
 #[test]
-fn merged_shards_equal_a_single_process_for_runs_and_thresholds() {
+fn merged_shards_equal_a_single_process_for_every_table_and_thread_count() {
     let d = dirs();
-    for (spec, table) in [("runs.toml", "runs.parquet"), ("thresholds.toml", "thresholds.parquet")] {
+    for (spec, table) in [
+        ("runs.toml", "runs.parquet"),
+        ("thresholds.toml", "thresholds.parquet"),
+        ("calibrations.toml", "calibrations.parquet"),
+        ("traced.toml", "runs.parquet"),
+    ] {
         let spec = d.root.join(spec);
-        let single = d.root.join(format!("single-{table}"));
-        ok(sweep(&spec, &single, &[]).output().unwrap());
-        let sharded = d.root.join(format!("sharded-{table}"));
-        for k in [2, 0, 1] {
-            let text = ok(sweep(&spec, &sharded, &["--shard", &format!("{k}/3")]).output().unwrap());
+        let stem = spec.file_stem().unwrap().to_string_lossy().into_owned();
+        let single = d.root.join(format!("single-{stem}"));
+        ok(sweep(&spec, &single, &["--threads", "1"]).output().unwrap());
+        let sharded = d.root.join(format!("sharded-{stem}"));
+        for (k, threads) in [(2, "3"), (0, "4"), (1, "2")] {
+            let text = ok(sweep(&spec, &sharded, &["--shard", &format!("{k}/3"), "--threads", threads])
+                .output()
+                .unwrap());
             assert!(text.contains(&format!("shard {k}/3 done")), "{text}");
         }
         assert!(!sharded.join(table).exists(), "shards do not write the final table");
         let text = ok(bin().arg("merge").arg(&sharded).output().unwrap());
         assert!(text.contains("merged 3 shards"), "{text}");
         assert!(bytes(&sharded.join(table)) == bytes(&single.join(table)), "{table} differs");
+        let (got, expected) = (files(&sharded), files(&single));
+        assert_eq!(got.keys().collect::<Vec<_>>(), expected.keys().collect::<Vec<_>>(), "{}", spec.display());
+        assert!(got == expected, "{}: a file differs", spec.display());
         assert!(!sharded.join("parts").exists() && !sharded.join("shards").exists());
         let m: serde_json::Value = serde_json::from_slice(&bytes(&sharded.join("manifest.json"))).unwrap();
         assert_eq!(m["status"], "complete");
@@ -158,13 +221,15 @@ fn merge_names_what_is_missing_and_mixing_is_refused() {
     assert!(e.contains("holds no shards to merge"), "{e}");
 }
 
+/// A shard stopped after two chunks resumes only its own. (A shard ended abruptly
+/// before each of its file operations is resumed in `tests/interrupts.rs`.)
 #[test]
-fn a_killed_shard_resumes_its_own_chunks() {
+fn a_stopped_shard_resumes_its_own_chunks() {
     let d = dirs();
     let spec = d.root.join("runs.toml");
     let text = std::fs::read_to_string(&spec).unwrap();
     let plan = rollsweep::sweep::load(&spec, 1_000_000).unwrap();
-    let out = d.root.join("killed");
+    let out = d.root.join("stopped");
     let opts = |max_chunks| Options {
         out_dir: out.clone(),
         threads: 2,
