@@ -1,7 +1,9 @@
 //! Guards what happens when a sweep is stopped or doubled, with real processes: Ctrl-C
 //! (SIGINT) and SIGTERM stop cleanly (exit 130, what was kept, the command that resumes,
-//! no temporary file), `kill -9` at any point is resumed and its leftovers removed, and a
-//! second writer on the same directory refuses at once, naming the first. A sweep, and
+//! no temporary file), `kill -9` is resumed and its leftovers removed, and a second
+//! writer on the same directory refuses at once, naming the first and touching nothing.
+//! The last two act on a sweep paused at a known file operation
+//! (`ROLLSWEEP_PAUSE_AT_FILE_OP`), not at a time. A sweep, and
 //! a shard, ended abruptly just before each of its file operations in turn (every N, by
 //! the test hook `ROLLSWEEP_EXIT_AT_FILE_OP`) is finished by the next run. Every outcome
 //! is compared byte for byte with an uninterrupted run. No test decides on timing: they
@@ -79,6 +81,31 @@ fn reference(tmp: &Path, spec: &Path) -> Vec<u8> {
     std::fs::read(out.join("runs.parquet")).unwrap()
 }
 
+/// Starts the sweep paused (for good) before its `n`-th file operation, and returns once
+/// it says so: whatever the test does next happens at that point, not at a time.
+fn start_paused(spec: &Path, out: &Path, n: u64) -> Child {
+    use std::io::BufRead;
+    let mut child = bin()
+        .args(["sweep", "-q", "--chunk-size", "12", "--threads", "1"])
+        .arg(spec)
+        .arg("--out")
+        .arg(out)
+        .env("ROLLSWEEP_PAUSE_AT_FILE_OP", n.to_string())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+    for line in stderr.lines() {
+        let line = line.unwrap();
+        if line.starts_with("rollsweep: paused before file operation") {
+            return child;
+        }
+    }
+    let status = child.wait().unwrap();
+    panic!("the sweep ended ({status}) without pausing at file operation {n}");
+}
+
 fn first_part(out: &Path) -> PathBuf {
     out.join("parts").join("runs-00000000.arrow")
 }
@@ -113,8 +140,10 @@ fn kill_9_leftovers_are_removed_at_the_next_start() {
     let spec = spec(tmp.path());
     let want = reference(tmp.path(), &spec);
     let out = tmp.path().join("out");
-    let mut child = start(&spec, &out);
-    wait_for(&mut child, &first_part(&out));
+    // Paused before its 12th file operation, some parts are written and the table is
+    // being streamed.
+    let mut child = start_paused(&spec, &out, 12);
+    assert!(first_part(&out).exists());
     signal(&child, "-KILL");
     child.wait().unwrap();
     let left = temporaries(&out);
@@ -132,8 +161,8 @@ fn a_second_writer_refuses_at_once_naming_the_first() {
     let spec = spec(tmp.path());
     let want = reference(tmp.path(), &spec);
     let out = tmp.path().join("out");
-    let mut first = start(&spec, &out);
-    wait_for(&mut first, &first_part(&out));
+    let mut first = start_paused(&spec, &out, 12);
+    let before = files_with_manifest(&out);
     let second = bin().args(["sweep", "-q"]).arg(&spec).arg("--out").arg(&out).output().unwrap();
     let err = String::from_utf8_lossy(&second.stderr);
     assert_eq!(second.status.code(), Some(1), "{err}");
@@ -142,8 +171,11 @@ fn a_second_writer_refuses_at_once_naming_the_first() {
         "{err}"
     );
     assert_eq!(err.matches("error:").count(), 1, "one error, said once: {err}");
-    let o = first.wait_with_output().unwrap();
-    assert!(o.status.success(), "the first writer is undisturbed: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(files_with_manifest(&out) == before, "the second writer touched nothing");
+    // The first, ended where it was, is resumed into the uninterrupted result.
+    signal(&first, "-KILL");
+    first.wait().unwrap();
+    finish(&spec, &out);
     assert_eq!(std::fs::read(out.join("runs.parquet")).unwrap(), want);
     assert!(!out.join("parts").exists() && temporaries(&out).is_empty());
 }
@@ -154,6 +186,15 @@ const SMALL: &str = "name = \"crash\"\n[manoeuvre]\nkind = \"case3\"\n[sim]\nt_e
     [trace]\nenabled = true\nrate_hz = 20\n\
     [[axis]]\nparam = \"speed_kmh\"\nvalues = [50, 80]\n\
     [[axis]]\nparam = \"height_m\"\nvalues = [0.5, 0.6, 0.7, 0.8]\n";
+
+/// Every file under `dir` (relative path → bytes), the manifest included.
+fn files_with_manifest(dir: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
+    let mut all = files(dir);
+    if let Ok(m) = std::fs::read(dir.join("manifest.json")) {
+        all.insert("manifest.json".into(), m);
+    }
+    all
+}
 
 /// Every file under `dir` (relative path → bytes), the manifest aside (it records wall
 /// times and sessions).
