@@ -1,7 +1,8 @@
 //! The `rollsweep` binary: parse arguments, call the library, report errors.
 //!
-//! Exit codes: 0 success; 1 error (bad input, I/O, a failed run); 2 usage error (from
-//! clap); 3 a sweep finished but some of its runs failed.
+//! Exit codes: 0 success; 1 error (bad input, I/O, a failed `sim`); 2 usage error (from
+//! clap); 3 the work finished but its answer is a failure: some runs of a sweep or of
+//! `rollover-test` failed, a `threshold` search failed, or `calibrate` found no value.
 
 use anyhow::{Context, Result};
 use clap::Parser;
@@ -264,7 +265,7 @@ fn threshold(args: ThresholdArgs) -> Result<ExitCode> {
         print!("{}", rollsweep::cli::report::threshold_text(&plan, &row));
     }
     Ok(match row.outcome.status {
-        rollsweep::analysis::threshold::Status::Failed => ExitCode::from(1),
+        rollsweep::analysis::threshold::Status::Failed => ExitCode::from(3),
         _ => ExitCode::SUCCESS,
     })
 }
@@ -285,7 +286,23 @@ fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
             println!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::calibration_json(&plan, c))?)
         }
         Ok(c) => println!("{}", rollsweep::cli::report::calibration_text(&plan, c)),
-        Err((_, message)) => anyhow::bail!("calibration failed: {message}"),
+        Err((status, message)) => {
+            if args.json {
+                let failed = serde_json::json!({
+                    "status": status,
+                    "message": message,
+                    "parameter": args.parameter,
+                    "metric": args.metric,
+                    "target": args.target,
+                });
+                println!("{}", serde_json::to_string_pretty(&failed)?);
+            }
+            eprintln!(
+                "calibration {}: {message}",
+                if *status == "failed" { "failed" } else { "not reached" }
+            );
+            return Ok(ExitCode::from(3));
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -103,6 +103,23 @@ fn threshold_command_prints_the_documented_json() {
     let none = rollsweep(&["threshold", "--case", "1", "--range", "40", "200", "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&none.stdout).unwrap();
     assert_eq!((v["status"].as_str(), v["value"].is_null()), (Some("not_reached"), true));
+    assert_eq!(none.status.code(), Some(0), "not reached is an answer");
+    // A search whose run fails (past rollover the body rolls over 90°) is exit 3.
+    let failed = rollsweep(&[
+        "threshold",
+        "--case",
+        "2",
+        "--amplitude-deg",
+        "8",
+        "--height-m",
+        "0.9",
+        "--continue-after-rollover",
+        "--range",
+        "84",
+        "86",
+    ]);
+    assert_eq!(failed.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&failed.stdout).contains("search failed: at 84"));
 
     let bad = rollsweep(&["threshold", "--case", "1", "--axis", "colour", "--range", "200", "40"]);
     assert_eq!(bad.status.code(), Some(1));
@@ -148,8 +165,33 @@ fn calibration_hits_its_target() {
         "1",
         "15",
     ]);
-    assert_eq!(unreachable.status.code(), Some(1));
+    assert_eq!(unreachable.status.code(), Some(3), "finished, with no value");
     assert!(String::from_utf8_lossy(&unreachable.stderr).contains("target 30 is not reached in [1, 15]"));
+    // A failed run is exit 3 too; with --json the status and reason are on stdout.
+    let failed = rollsweep(&[
+        "calibrate",
+        "--case",
+        "2",
+        "--amplitude-deg",
+        "8",
+        "--speed-kmh",
+        "85",
+        "--continue-after-rollover",
+        "--parameter",
+        "height_m",
+        "--metric",
+        "peak_roll_deg",
+        "--target",
+        "20",
+        "--range",
+        "0.85",
+        "0.95",
+        "--json",
+    ]);
+    assert_eq!(failed.status.code(), Some(3));
+    let v: serde_json::Value = serde_json::from_slice(&failed.stdout).unwrap();
+    assert_eq!(v["status"], "failed");
+    assert!(v["message"].as_str().unwrap().contains("rolled past 90 deg"), "{v}");
 }
 
 const ENVELOPE: &str = r#"
