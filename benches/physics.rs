@@ -4,11 +4,12 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rollsweep::analysis::handling::handling;
+use rollsweep::model::lanes::F4;
 use rollsweep::model::manoeuvre::Manoeuvre;
 use rollsweep::model::params::VehicleParams;
 use rollsweep::model::turn::{steady_turn, Condition};
 use rollsweep::model::tyre::MagicFormula;
-use rollsweep::model::vehicle::{ix, Kinematics, Vehicle, N_STATES};
+use rollsweep::model::vehicle::{ix, Kernel, Kinematics, Vehicle, N_STATES};
 use rollsweep::scenario::vehicles::NamedVehicle;
 use rollsweep::scenario::{CASE1_AMPLITUDE_DEG, CASE2_AMPLITUDE_DEG, CASE3_AMPLITUDE_DEG};
 use rollsweep::sim::{simulate, RunInput, SimConfig};
@@ -19,6 +20,18 @@ fn tyre(c: &mut Criterion) {
     c.bench_function("tyre: F_y and M_z at one load and slip", |b| {
         b.iter(|| mf.lateral_and_aligning(black_box(4.2), black_box(3.1), 0.0))
     });
+    let (fz, alpha) = ([4.9, 2.1, 4.4, 1.6], [3.1, 2.7, 1.9, 1.5]);
+    let mut group = c.benchmark_group("tyre: four wheels");
+    group.bench_function("scalar (libm), one wheel at a time", |b| {
+        b.iter(|| {
+            let (fz, alpha) = (black_box(fz), black_box(alpha));
+            [0, 1, 2, 3].map(|k| mf.lateral_and_aligning(fz[k], alpha[k], 0.0))
+        })
+    });
+    group.bench_function("simd, four lanes", |b| {
+        b.iter(|| mf.lateral_and_aligning4(F4::from_array(black_box(fz)), F4::from_array(black_box(alpha))))
+    });
+    group.finish();
 }
 
 fn rhs(c: &mut Criterion) {
@@ -34,6 +47,10 @@ fn rhs(c: &mut Criterion) {
     let mut dy = [0.0; N_STATES];
     c.bench_function("vehicle: one right-hand-side evaluation", |b| {
         b.iter(|| vehicle.derivatives(black_box(&y), black_box(0.09), &mut dy))
+    });
+    let scalar = vehicle.clone().with_kernel(Kernel::Scalar);
+    c.bench_function("vehicle: one right-hand-side evaluation, scalar kernel", |b| {
+        b.iter(|| scalar.derivatives(black_box(&y), black_box(0.09), &mut dy))
     });
 }
 

@@ -308,7 +308,8 @@ fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
 }
 
 fn bench(args: BenchArgs) -> Result<ExitCode> {
-    let report = rollsweep::cli::bench::run(threads(args.threads), args.traces, args.repeat)?;
+    let report =
+        rollsweep::cli::bench::run(threads(args.threads), args.traces, args.repeat, args.kernel.kernel())?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {

@@ -160,6 +160,9 @@ fn bench_reports_the_documented_figures() {
         "write_share",
         "peak_rss_mb",
         "threads",
+        "speedup_vs_scalar",
+        "kernel_speedup_vs_scalar",
+        "ns_per_rhs_kernel_scalar",
     ] {
         assert!(v[key].as_f64().is_some_and(|x| x > 0.0), "{key}: {}", v[key]);
     }
@@ -170,6 +173,12 @@ fn bench_reports_the_documented_figures() {
     let rhs = v["rhs_per_run"].as_f64().unwrap();
     assert!((500.0..10_000.0).contains(&rhs), "{rhs}");
     assert!(v["write_share"].as_f64().unwrap() < 1.0);
+    assert_eq!(v["kernel"], "simd");
+    // The scalar kernel alone has nothing to compare with.
+    let out = rollsweep(&["bench", "--json", "--repeat", "1", "--threads", "1", "--kernel", "scalar"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!((v["kernel"].as_str(), v["speedup_vs_scalar"].is_null()), (Some("scalar"), true));
 }
 
 /// A spec in a temporary folder.

@@ -9,7 +9,7 @@ use rollsweep::integrate::{integrate, Method, Observer, OdeSystem, Step};
 use rollsweep::model::manoeuvre::Manoeuvre;
 use rollsweep::model::params::VehicleParams;
 use rollsweep::model::steady::static_measures;
-use rollsweep::model::vehicle::{ix, Kinematics, State, Vehicle, FRONT, N_STATES, SIDE};
+use rollsweep::model::vehicle::{ix, Kernel, Kinematics, State, Vehicle, FRONT, N_STATES, SIDE};
 use rollsweep::sim::{simulate, RunInput, SimConfig};
 
 /// The paper's equations (MODEL.md, eqs. 1–20) with none of the extension terms, written
@@ -112,10 +112,17 @@ proptest! {
         let p = VehicleParams { height_m: h, ..Default::default() };
         let y = state(&v);
         let mut dy = [0.0; N_STATES];
-        Vehicle::new(&p, speed, kin).derivatives(&y, delta, &mut dy);
+        Vehicle::new(&p, speed, kin).with_kernel(Kernel::Scalar).derivatives(&y, delta, &mut dy);
         let oracle = paper_rhs(&p, speed, kin, &y, delta);
         for i in 0..N_STATES {
             prop_assert!(dy[i] == oracle[i], "component {}: {} vs {}", i, dy[i], oracle[i]);
+        }
+        // The vectorised kernel differs only by its polynomial atan, sin and exp (2 ulp).
+        let mut simd = [0.0; N_STATES];
+        Vehicle::new(&p, speed, kin).with_kernel(Kernel::Simd).derivatives(&y, delta, &mut simd);
+        for i in 0..N_STATES {
+            let tol = 1e-12 * oracle[i].abs().max(1.0);
+            prop_assert!((simd[i] - oracle[i]).abs() <= tol, "component {}: {} vs {}", i, simd[i], oracle[i]);
         }
     }
 }
@@ -136,7 +143,7 @@ impl<S: OdeSystem<N_STATES>> Observer<N_STATES, S> for Last {
 #[test]
 fn a_whole_run_with_extensions_at_defaults_equals_the_plain_model_bit_for_bit() {
     let p = VehicleParams::default();
-    let v = Vehicle::new(&p, 75.0 / 3.6, Kinematics::Body);
+    let v = Vehicle::new(&p, 75.0 / 3.6, Kinematics::Body).with_kernel(Kernel::Scalar);
     let m = Manoeuvre::Case3 { amplitude_rad: 6.0f64.to_radians() };
     let method = Method::Dopri5 { rtol: 1e-6, h_max_s: 0.1 };
     let library = integrate(

@@ -293,6 +293,25 @@ pub enum KinematicsArg {
     Paper,
 }
 
+/// Right-hand-side kernels.
+#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
+pub enum KernelArg {
+    /// The four wheels as SIMD lanes (default).
+    Simd,
+    /// One wheel at a time with libm: the reference.
+    Scalar,
+}
+
+impl KernelArg {
+    /// The model's kernel.
+    pub fn kernel(self) -> crate::sim::Kernel {
+        match self {
+            KernelArg::Simd => crate::sim::Kernel::Simd,
+            KernelArg::Scalar => crate::sim::Kernel::Scalar,
+        }
+    }
+}
+
 /// Integrators.
 #[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
 pub enum IntegratorArg {
@@ -362,6 +381,9 @@ pub struct RunArgs {
     /// Lateral kinematics.
     #[arg(long, value_enum, default_value = "body")]
     pub kinematics: KinematicsArg,
+    /// How the tyres are evaluated.
+    #[arg(long, value_enum, default_value = "simd")]
+    pub kernel: KernelArg,
     /// Changes to the vehicle.
     #[command(flatten)]
     pub tweaks: VehicleTweaks,
@@ -461,6 +483,10 @@ pub struct BenchArgs {
     /// Passes per thread count (the median pass of each is reported).
     #[arg(long, default_value_t = 3)]
     pub repeat: usize,
+    /// The right-hand-side kernel; with simd the one-thread passes alternate with the
+    /// scalar kernel's, for `speedup_vs_scalar`.
+    #[arg(long, value_enum, default_value = "simd")]
+    pub kernel: KernelArg,
     /// Print the figures as one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -617,6 +643,7 @@ impl RunArgs {
                 kinematics,
                 stop_at_rollover: !self.continue_after_rollover,
                 trace_rate_hz,
+                kernel: self.kernel.kernel(),
             },
         })
     }

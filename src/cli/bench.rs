@@ -7,7 +7,8 @@ use crate::engine::{Options, Quiet, Report};
 use crate::error::{Error, Result};
 use crate::jobs::run_plan;
 use crate::output::parquet::read_file;
-use crate::sweep::estimate::measure_ns_per_rhs;
+use crate::sim::Kernel;
+use crate::sweep::estimate::measure_ns_per_rhs_with;
 use crate::sweep::plan::Plan;
 use arrow_array::{Array, Float64Array, UInt64Array};
 use serde::Serialize;
@@ -62,6 +63,15 @@ pub struct BenchReport {
     pub write_share: f64,
     /// Peak resident memory of the process (MB).
     pub peak_rss_mb: f64,
+    /// The right-hand-side kernel of the passes (`simd` or `scalar`).
+    pub kernel: String,
+    /// One-thread wall time of the scalar kernel's passes over the vector kernel's, the
+    /// two alternating in this process (null when the kernel is `scalar`).
+    pub speedup_vs_scalar: Option<f64>,
+    /// The same for the bare right-hand side (null when the kernel is `scalar`).
+    pub kernel_speedup_vs_scalar: Option<f64>,
+    /// The bare scalar right-hand side (ns; null when the kernel is `scalar`).
+    pub ns_per_rhs_kernel_scalar: Option<f64>,
 }
 
 /// The workload's description.
@@ -88,13 +98,12 @@ pub fn peak_rss_mb() -> f64 {
         .map_or(0.0, |kb| kb / 1024.0)
 }
 
-/// The workload's plan, with traces at 100 Hz if asked.
-pub fn workload_plan(traces: bool) -> Result<Plan> {
-    let text = if traces {
-        format!("{WORKLOAD}[trace]\nenabled = true\nrate_hz = 100\n")
-    } else {
-        WORKLOAD.to_string()
-    };
+/// The workload's plan on `kernel`, with traces at 100 Hz if asked.
+pub fn workload_plan(traces: bool, kernel: Kernel) -> Result<Plan> {
+    let mut text = format!("{WORKLOAD}[sim]\nkernel = \"{}\"\n", kernel.name());
+    if traces {
+        text.push_str("[trace]\nenabled = true\nrate_hz = 100\n");
+    }
     let path = Path::new("<built-in bench workload>");
     let (spec, inputs) = crate::sweep::parse(path, &text)?;
     Plan::from_spec(&spec, inputs, u64::MAX)
@@ -105,7 +114,7 @@ fn scratch_dir(tag: &str) -> PathBuf {
     std::env::temp_dir().join(format!("rollsweep-bench-{}-{tag}", std::process::id()))
 }
 
-fn pass(plan: &Plan, threads: usize, tag: &str) -> Result<(Report, f64, u64)> {
+fn pass(plan: &Plan, threads: usize, tag: &str) -> Result<Pass> {
     let dir = scratch_dir(tag);
     let _ = std::fs::remove_dir_all(&dir);
     let opts = Options { overwrite: true, ..Options::new(dir.clone(), threads) };
@@ -125,22 +134,63 @@ fn pass(plan: &Plan, threads: usize, tag: &str) -> Result<(Report, f64, u64)> {
     Ok((report, simulated, evals))
 }
 
-/// The pass with the median wall time of `repeat` passes (machines here are shared and
-/// noisy; the median of each keeps the ratio between them honest).
-fn median_pass(plan: &Plan, threads: usize, repeat: usize, tag: &str) -> Result<(Report, f64, u64)> {
-    let mut passes =
-        (0..repeat.max(1)).map(|i| pass(plan, threads, &format!("{tag}-{i}"))).collect::<Result<Vec<_>>>()?;
+/// One pass: the engine's report, the simulated seconds and the evaluations.
+type Pass = (Report, f64, u64);
+
+/// The pass with the median wall time of `passes` (machines here are shared and noisy;
+/// the median of each keeps the ratio between them honest).
+fn median(mut passes: Vec<Pass>) -> Pass {
     passes.sort_by(|a, b| a.0.wall_s.total_cmp(&b.0.wall_s));
-    Ok(passes.swap_remove(passes.len() / 2))
+    passes.swap_remove(passes.len() / 2)
 }
 
-/// Runs the benchmark on one thread and on `threads`, `repeat` passes each.
-pub fn run(threads: usize, traces: bool, repeat: usize) -> Result<BenchReport> {
-    let plan = workload_plan(traces)?;
+fn median_pass(plan: &Plan, threads: usize, repeat: usize, tag: &str) -> Result<Pass> {
+    let passes =
+        (0..repeat.max(1)).map(|i| pass(plan, threads, &format!("{tag}-{i}"))).collect::<Result<Vec<_>>>()?;
+    Ok(median(passes))
+}
+
+/// `repeat` one-thread passes of `plan`, alternating with as many of `scalar` when
+/// given: the median of each.
+fn one_thread_passes(plan: &Plan, scalar: Option<&Plan>, repeat: usize) -> Result<(Pass, Option<Pass>)> {
+    let (mut ours, mut theirs) = (Vec::new(), Vec::new());
+    for i in 0..repeat.max(1) {
+        ours.push(pass(plan, 1, &format!("1-{i}"))?);
+        if let Some(s) = scalar {
+            theirs.push(pass(s, 1, &format!("1s-{i}"))?);
+        }
+    }
+    Ok((median(ours), (!theirs.is_empty()).then(|| median(theirs))))
+}
+
+/// The bare right-hand side of `kernel` and of the scalar kernel (ns), measured in
+/// alternation, five rounds, the median of each.
+fn kernel_costs(kernel: Kernel) -> (f64, Option<f64>) {
+    let mut ours = Vec::new();
+    let mut scalar = Vec::new();
+    for _ in 0..5 {
+        ours.push(measure_ns_per_rhs_with(kernel));
+        if kernel != Kernel::Scalar {
+            scalar.push(measure_ns_per_rhs_with(Kernel::Scalar));
+        }
+    }
+    let mid = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    (mid(ours), (!scalar.is_empty()).then(|| mid(scalar)))
+}
+
+/// Runs the benchmark on `kernel`, on one thread and on `threads`, `repeat` passes each;
+/// with the vector kernel, the one-thread passes alternate with the scalar kernel's.
+pub fn run(threads: usize, traces: bool, repeat: usize, kernel: Kernel) -> Result<BenchReport> {
+    let plan = workload_plan(traces, kernel)?;
+    let scalar = if kernel == Kernel::Scalar { None } else { Some(workload_plan(traces, Kernel::Scalar)?) };
     let threads =
         if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
-    let (one, simulated, evals) = median_pass(&plan, 1, repeat, "1")?;
+    let ((one, simulated, evals), one_scalar) = one_thread_passes(&plan, scalar.as_ref(), repeat)?;
     let (many, _, _) = median_pass(&plan, threads, repeat, "n")?;
+    let (ns_kernel, ns_kernel_scalar) = kernel_costs(kernel);
     let runs = plan.total as f64;
     let integrator = match plan.base.config.method {
         crate::integrate::Method::Rk4 { dt_s } => format!("rk4, dt = {dt_s} s"),
@@ -165,16 +215,26 @@ pub fn run(threads: usize, traces: bool, repeat: usize) -> Result<BenchReport> {
         rtf_per_core: simulated / one.wall_s,
         rhs_per_run: evals as f64 / runs,
         ns_per_rhs: one.wall_s * 1e9 / evals as f64,
-        ns_per_rhs_kernel: measure_ns_per_rhs(),
+        ns_per_rhs_kernel: ns_kernel,
         parallel_efficiency: rate_n / (threads as f64 * rate_1),
         write_share: many.write_s / (many.wall_s * threads as f64),
         peak_rss_mb: peak_rss_mb(),
+        kernel: kernel.name().to_string(),
+        speedup_vs_scalar: one_scalar.map(|(s, _, _)| s.wall_s / one.wall_s),
+        kernel_speedup_vs_scalar: ns_kernel_scalar.map(|s| s / ns_kernel),
+        ns_per_rhs_kernel_scalar: ns_kernel_scalar,
     })
 }
 
 /// The benchmark as a table.
 pub fn table(r: &BenchReport) -> String {
-    let rows: [(&str, String); 9] = [
+    let kernel = match (r.speedup_vs_scalar, r.kernel_speedup_vs_scalar) {
+        (Some(run), Some(rhs)) => {
+            format!("{}: {run:.2}x the scalar kernel per run, {rhs:.2}x per bare evaluation", r.kernel)
+        }
+        _ => r.kernel.clone(),
+    };
+    let rows: [(&str, String); 10] = [
         (
             "workload",
             format!(
@@ -194,6 +254,7 @@ pub fn table(r: &BenchReport) -> String {
             "runs/s",
             format!("{:.0} on {} threads, {:.0} on 1", r.runs_per_s, r.threads, r.runs_per_s_1_thread),
         ),
+        ("kernel", kernel),
         ("real-time factor per core", format!("{:.0}x", r.rtf_per_core)),
         ("rhs evaluations per run", format!("{:.0}", r.rhs_per_run)),
         (

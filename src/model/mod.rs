@@ -9,6 +9,7 @@
 //! - [`turn`]: steady turns of the full dynamic model (every rate zero);
 //! - [`units`]: reporting values as the decimals the user wrote.
 
+pub mod lanes;
 pub mod library;
 pub mod manoeuvre;
 pub mod params;

@@ -21,6 +21,7 @@
 //! m (v̇_y + r v_x) = Σ F_Y,ij + F_w,    J_ψ ṙ = Σ (x_i F_Y,ij − s_j t_wi F_X,ij + M_z,ij) + c_w F_w
 //! ```
 
+use super::lanes::{self, F4};
 use super::manoeuvre::Manoeuvre;
 use super::params::VehicleParams;
 use super::tyre::MagicFormula;
@@ -92,6 +93,35 @@ impl Kinematics {
     }
 }
 
+/// How the right-hand side evaluates the tyres.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Kernel {
+    /// One wheel at a time with libm's `atan`, `sin`, `exp`: the reference.
+    Scalar,
+    /// The four wheels as four SIMD lanes with the polynomial functions of
+    /// [`crate::model::lanes`] (within 2 ulp of libm): the default.
+    #[default]
+    Simd,
+}
+
+impl Kernel {
+    /// The name in specs and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kernel::Scalar => "scalar",
+            Kernel::Simd => "simd",
+        }
+    }
+}
+
+/// `x` with the sign of `s`, lane by lane.
+#[inline(always)]
+fn with_sign(x: F4, s: F4) -> F4 {
+    let m = F4::splat(-0.0).to_bits();
+    F4::from_bits((x.to_bits() & !m) | (s.to_bits() & m))
+}
+
 /// Side sign s_j per corner (FL, FR, RL, RR).
 pub const SIDE: [f64; 4] = [1.0, -1.0, 1.0, -1.0];
 /// Whether each corner is on the front axle.
@@ -160,6 +190,7 @@ impl Corners {
 #[derive(Debug, Clone)]
 pub struct Vehicle {
     params: VehicleParams,
+    kernel: Kernel,
     tyre: MagicFormula,
     kinematics: Kinematics,
     vx: f64,
@@ -187,6 +218,7 @@ impl Vehicle {
         let corners = Corners::of(p);
         Self {
             params: *p,
+            kernel: Kernel::default(),
             tyre: p.tyre,
             kinematics,
             vx: vx_m_per_s,
@@ -208,6 +240,17 @@ impl Vehicle {
             crosswind: p.crosswind_n,
             crosswind_arm: p.crosswind_arm_m,
         }
+    }
+
+    /// The same vehicle evaluated with `kernel`.
+    pub fn with_kernel(mut self, kernel: Kernel) -> Self {
+        self.kernel = kernel;
+        self
+    }
+
+    /// The kernel its right-hand side runs on.
+    pub fn kernel(&self) -> Kernel {
+        self.kernel
     }
 
     /// The parameters this vehicle was built from.
@@ -289,7 +332,10 @@ impl Vehicle {
     #[inline]
     pub fn derivatives(&self, y: &State, delta_rad: f64, dy: &mut State) -> Aux {
         let (fb, fz) = self.suspension_forces(y);
-        let (fy_axle, yaw_moment) = self.tyre_forces(y, delta_rad, &fz);
+        let (fy_axle, yaw_moment) = match self.kernel {
+            Kernel::Scalar => self.tyre_forces(y, delta_rad, &fz),
+            Kernel::Simd => self.tyre_forces4(y, delta_rad, &fz),
+        };
         let lateral_force = fy_axle[0] + fy_axle[1] + self.crosswind;
         let ay = lateral_force / self.mass;
         self.body_accelerations(y, ay, &fb, dy);
@@ -353,6 +399,34 @@ impl Vehicle {
             let (f_yb, f_xb) = if FRONT[k] { (fy * cos_d, -fy * sin_d) } else { (fy, 0.0) };
             fy_axle[k / 2] += f_yb;
             yaw_moment += self.corners.x[k] * f_yb - SIDE[k] * self.corners.tw[k] * f_xb + mz;
+        }
+        (fy_axle, yaw_moment)
+    }
+
+    /// [`Vehicle::tyre_forces`] with the four wheels as four lanes: slip angles and the
+    /// Magic Formula vectorised, the sums over wheels in the scalar kernel's order.
+    #[inline(always)]
+    fn tyre_forces4(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> ([f64; 2], f64) {
+        let (vy, r) = (y[ix::VY], y[ix::R]);
+        let (sin_d, cos_d) = delta_rad.sin_cos();
+        let k = F4::splat;
+        let side_t = F4::from_array([0, 1, 2, 3].map(|i| SIDE[i] * self.corners.tw[i]));
+        let u = k(self.vx) - side_t * k(r);
+        let w = k(vy) + F4::from_array(self.corners.x) * k(r);
+        let steer = F4::from_array([delta_rad, delta_rad, 0.0, 0.0]);
+        // u = v_x − s t r > 0 at any speed the model runs at; otherwise atan2's quadrant.
+        let towards = lanes::atan(w / u);
+        let behind = towards + with_sign(k(std::f64::consts::PI), w);
+        let slip = u.simd_lt(k(0.0)).select(behind, towards);
+        let alpha_deg = (steer - slip) * k(1f64.to_degrees());
+        let (fy, mz) = self.tyre.lateral_and_aligning4(F4::from_array(*fz) * k(1e-3), alpha_deg);
+        let (fy, mz) = (fy.to_array(), mz.to_array());
+        let mut fy_axle = [0.0; 2];
+        let mut yaw_moment = self.crosswind_arm * self.crosswind;
+        for k in 0..4 {
+            let (f_yb, f_xb) = if FRONT[k] { (fy[k] * cos_d, -fy[k] * sin_d) } else { (fy[k], 0.0) };
+            fy_axle[k / 2] += f_yb;
+            yaw_moment += self.corners.x[k] * f_yb - SIDE[k] * self.corners.tw[k] * f_xb + mz[k];
         }
         (fy_axle, yaw_moment)
     }

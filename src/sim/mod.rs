@@ -11,6 +11,7 @@ pub mod trace;
 use crate::integrate::{self, Action, EventFn, IntegrateError, Method, OdeSystem};
 use crate::model::manoeuvre::{Manoeuvre, Progress, RollRateTrigger};
 use crate::model::params::{ParamError, VehicleParams};
+pub use crate::model::vehicle::Kernel;
 use crate::model::vehicle::{ix, Aux, Kinematics, State, Vehicle, N_STATES};
 use serde::{Deserialize, Serialize};
 pub use summary::RunSummary;
@@ -48,6 +49,10 @@ pub struct SimConfig {
     pub stop_at_rollover: bool,
     /// Record a trace at this rate (Hz), or none.
     pub trace_rate_hz: Option<f64>,
+    /// How the tyres are evaluated: the vectorised kernel (default) or the scalar
+    /// reference. The two agree to about 1e-13 relative in each evaluation.
+    #[serde(default)]
+    pub kernel: Kernel,
 }
 
 impl Default for SimConfig {
@@ -58,6 +63,7 @@ impl Default for SimConfig {
             kinematics: Kinematics::Body,
             stop_at_rollover: true,
             trace_rate_hz: None,
+            kernel: Kernel::default(),
         }
     }
 }
@@ -355,7 +361,7 @@ pub fn simulate(input: &RunInput) -> Result<RunOutput, SimError> {
     validate_config(&input.config)?;
     validate_speed(input.speed_kmh)?;
     let cfg = &input.config;
-    let vehicle = Vehicle::new(&input.vehicle, input.speed_kmh / 3.6, cfg.kinematics);
+    let vehicle = Vehicle::new(&input.vehicle, input.speed_kmh / 3.6, cfg.kinematics).with_kernel(cfg.kernel);
     check_stability(&vehicle, cfg.method)?;
     let mut system = RunSystem::new(&vehicle, &input.manoeuvre, cfg.stop_at_rollover);
     let mut observer = summary::Tracker::new(&vehicle, cfg.trace_rate_hz, cfg.t_end_s);

@@ -3,7 +3,7 @@
 
 use super::plan::Plan;
 use crate::integrate::Method;
-use crate::model::vehicle::{ix, Kinematics, Vehicle, N_STATES};
+use crate::model::vehicle::{ix, Kernel, Kinematics, Vehicle, N_STATES};
 use std::time::Instant;
 
 /// Dormand–Prince evaluations per simulated second at rtol = 1e-6, measured on the paper's
@@ -26,9 +26,15 @@ pub struct Estimate {
     pub trace_bytes: f64,
 }
 
-/// Measures the cost of one right-hand-side evaluation on this machine (ns).
+/// Measures the cost of one right-hand-side evaluation on this machine (ns), with the
+/// default kernel.
 pub fn measure_ns_per_rhs() -> f64 {
-    let v = Vehicle::new(&Default::default(), 70.0 / 3.6, Kinematics::Body);
+    measure_ns_per_rhs_with(Kernel::default())
+}
+
+/// Measures the cost of one right-hand-side evaluation with `kernel` (ns).
+pub fn measure_ns_per_rhs_with(kernel: Kernel) -> f64 {
+    let v = Vehicle::new(&Default::default(), 70.0 / 3.6, Kinematics::Body).with_kernel(kernel);
     let mut y = v.initial_state();
     y[ix::PHI] = 0.05;
     y[ix::R] = 0.2;

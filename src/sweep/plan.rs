@@ -9,7 +9,7 @@ use crate::integrate::Method;
 use crate::model::library;
 use crate::model::manoeuvre::SteerTable;
 use crate::model::params::{self, VehicleParams};
-use crate::model::vehicle::Kinematics;
+use crate::model::vehicle::{Kernel, Kinematics};
 use crate::scenario::vehicles::NamedVehicle;
 use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, Steering};
 use crate::sim::{RunInput, SimConfig, DEFAULT_DT_S, DEFAULT_TRACE_RATE_HZ};
@@ -288,12 +288,21 @@ fn config(spec: &SpecFile, problems: &mut Vec<Problem>) -> SimConfig {
     } else {
         None
     };
+    let kernel = match s.kernel.as_deref() {
+        None | Some("simd") => Kernel::Simd,
+        Some("scalar") => Kernel::Scalar,
+        Some(k) => {
+            problems.push(Problem::new(root.key("kernel"), format!("`{k}` is not one of: simd, scalar")));
+            Kernel::Simd
+        }
+    };
     SimConfig {
         t_end_s,
         method,
         kinematics,
         stop_at_rollover: s.stop_at_rollover.unwrap_or(true),
         trace_rate_hz,
+        kernel,
     }
 }
 

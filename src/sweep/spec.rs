@@ -102,6 +102,9 @@ pub struct SimSection {
     /// Stop each run at rollover (default true).
     #[serde(default)]
     pub stop_at_rollover: Option<bool>,
+    /// `simd` (default) or `scalar`: how the tyres are evaluated.
+    #[serde(default)]
+    pub kernel: Option<String>,
 }
 
 /// `[trace]`: time histories.
@@ -183,6 +186,7 @@ impl SpecFile {
                 h_max_s,
                 kinematics: Some(c.kinematics.name().to_string()),
                 stop_at_rollover: Some(c.stop_at_rollover),
+                kernel: Some(c.kernel.name().to_string()),
             },
             trace: TraceSection::default(),
             axis: Vec::new(),

@@ -1,0 +1,66 @@
+//! Guards the vectorised right-hand side against the scalar reference: the two kernels
+//! give the same peaks to 1e-9 relative on the paper's three cases and on every library
+//! vehicle, and a sweep's rows with the vector kernel are the same at any thread count
+//! (tests/sweep.rs, tests/shards.rs run it, the default).
+
+use rollsweep::model::library;
+use rollsweep::model::manoeuvre::Manoeuvre;
+use rollsweep::scenario::{CASE1_AMPLITUDE_DEG, CASE2_AMPLITUDE_DEG, CASE3_AMPLITUDE_DEG};
+use rollsweep::sim::{simulate, Kernel, RunInput, SimConfig};
+
+fn peaks(input: &RunInput, kernel: Kernel) -> (f64, f64, Option<f64>) {
+    let config = SimConfig { kernel, ..input.config };
+    let s = simulate(&RunInput { config, ..input.clone() }).unwrap().summary;
+    (s.peak_roll_deg, s.peak_ri, s.rollover_time_s)
+}
+
+fn assert_kernels_agree(label: &str, input: &RunInput) {
+    let (roll_s, ri_s, tip_s) = peaks(input, Kernel::Scalar);
+    let (roll_v, ri_v, tip_v) = peaks(input, Kernel::Simd);
+    let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(1e-12);
+    assert!(rel(roll_s, roll_v) < 1e-9, "{label}: peak roll {roll_s} vs {roll_v}");
+    assert!(rel(ri_s, ri_v) < 1e-9, "{label}: peak RI {ri_s} vs {ri_v}");
+    match (tip_s, tip_v) {
+        (Some(a), Some(b)) => assert!((a - b).abs() < 1e-9, "{label}: rollover at {a} vs {b}"),
+        (None, None) => {}
+        other => panic!("{label}: rollover {other:?}"),
+    }
+}
+
+#[test]
+fn the_vector_kernel_gives_the_scalar_peaks_on_the_paper_cases() {
+    let cases = [
+        Manoeuvre::Case1 { amplitude_rad: CASE1_AMPLITUDE_DEG.to_radians() },
+        Manoeuvre::Case2 { amplitude_rad: CASE2_AMPLITUDE_DEG.to_radians() },
+        Manoeuvre::Case3 { amplitude_rad: CASE3_AMPLITUDE_DEG.to_radians() },
+    ];
+    for (i, manoeuvre) in cases.iter().enumerate() {
+        for speed_kmh in [60.0, 85.0] {
+            for height_m in [0.55, 0.9] {
+                let vehicle = rollsweep::model::params::VehicleParams { height_m, ..Default::default() };
+                let input = RunInput {
+                    vehicle,
+                    manoeuvre: manoeuvre.clone(),
+                    speed_kmh,
+                    config: SimConfig::default(),
+                };
+                assert_kernels_agree(&format!("case {} at {speed_kmh} km/h, h = {height_m}", i + 1), &input);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_vector_kernel_gives_the_scalar_peaks_for_every_library_vehicle() {
+    for name in library::NAMES {
+        for amplitude_deg in [3.0, 6.0] {
+            let input = RunInput {
+                vehicle: library::named(name).unwrap(),
+                manoeuvre: Manoeuvre::Case3 { amplitude_rad: f64::to_radians(amplitude_deg) },
+                speed_kmh: 80.0,
+                config: SimConfig::default(),
+            };
+            assert_kernels_agree(&format!("{name} at {amplitude_deg} deg"), &input);
+        }
+    }
+}
