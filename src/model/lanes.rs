@@ -102,6 +102,13 @@ pub fn atan(a: F4) -> F4 {
 /// sine, lane by lane, for |x| ≤ 2^20 (the tyre's arguments stay within ±4).
 #[inline]
 pub fn sin(a: F4) -> F4 {
+    sin_cos(a).0
+}
+
+/// sine and cosine together, lane by lane, for |x| ≤ 2^20: one reduction, both
+/// polynomials, each picked by the quadrant.
+#[inline]
+pub fn sin_cos(a: F4) -> (F4, F4) {
     const S: [f64; 6] = [
         1.589_623_015_765_465_680_60e-10,
         -2.505_074_776_285_780_728_66e-8,
@@ -128,14 +135,18 @@ pub fn sin(a: F4) -> F4 {
     let zz = r * r;
     let s = r + r * (zz * poly(zz, S));
     let c = (F4::splat(1.0) - F4::splat(0.5) * zz) + zz * zz * poly(zz, C);
-    // The quadrant n mod 4: 0 → sin r, 1 → cos r, 2 → −sin r, 3 → −cos r.
+    // The quadrant n mod 4: sin is s, c, −s, −c and cos is c, −s, −c, s for 0, 1, 2, 3.
     let q = n - F4::splat(4.0) * round((n - F4::splat(1.5)) * F4::splat(0.25));
     let odd = (q - F4::splat(2.0) * round((q - F4::splat(0.5)) * F4::splat(0.5))).simd_gt(F4::splat(0.5));
-    let negative = q.simd_gt(F4::splat(1.5));
-    let v = select(odd, c, s);
-    let v = select(negative, -v, v);
-    // sin is odd: the sign of a, flipped where the quadrant made it negative.
-    F4::from_bits(v.to_bits() ^ (a.to_bits() & F4::splat(-0.0).to_bits()))
+    let sin_negative = q.simd_gt(F4::splat(1.5));
+    let cos_negative = q.simd_gt(F4::splat(0.5)) & q.simd_lt(F4::splat(2.5));
+    let sine = select(odd, c, s);
+    let sine = select(sin_negative, -sine, sine);
+    let cosine = select(odd, s, c);
+    let cosine = select(cos_negative, -cosine, cosine);
+    // sin is odd: the sign of a, flipped where the quadrant made it negative; cos is even.
+    let sine = F4::from_bits(sine.to_bits() ^ (a.to_bits() & F4::splat(-0.0).to_bits()));
+    (sine, cosine)
 }
 
 /// e^x, lane by lane, for |x| ≤ 700 (beyond, the result is that of ±700).
@@ -223,6 +234,14 @@ mod tests {
         let worst = max_ulp(spread(-1000.0, 1000.0, 100_001), sin, f64::sin);
         assert!(worst.0 <= 2, "sin, ±1000: {} ulp at {}", worst.0, worst.1);
         assert_eq!(sin(F4::from_array([0.0, -0.0, 0.0, 0.0])).to_array()[..2], [0.0, -0.0]);
+    }
+
+    #[test]
+    fn cos_is_within_two_ulp_of_libm() {
+        let worst = max_ulp(spread(-8.0, 8.0, 400_001), |x| sin_cos(x).1, f64::cos);
+        assert!(worst.0 <= 2, "cos: {} ulp at {}", worst.0, worst.1);
+        let worst = max_ulp(spread(-1000.0, 1000.0, 100_001), |x| sin_cos(x).1, f64::cos);
+        assert!(worst.0 <= 2, "cos, ±1000: {} ulp at {}", worst.0, worst.1);
     }
 
     #[test]
