@@ -8,7 +8,6 @@
 //! merging), [`crate::plot::Error`] (charts).
 
 use crate::{engine, output, plot, scenario, sim, sweep};
-use std::path::PathBuf;
 
 /// Any error of the library.
 #[derive(Debug, thiserror::Error)]
@@ -36,17 +35,7 @@ pub enum Error {
 /// Result with the library's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
-impl Error {
-    /// An I/O error on `path`.
-    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        output::Error::io(path, source).into()
-    }
-
-    /// `path` is not what was expected: `message` says why.
-    pub fn dataset(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
-        output::Error::dataset(path, message).into()
-    }
-}
+crate::output::error::output_error_builders!(Error);
 
 #[cfg(test)]
 mod tests {

@@ -42,19 +42,4 @@ pub enum Error {
 /// Result with the engine layer's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
-impl Error {
-    /// An I/O error on `path`.
-    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        output::Error::io(path, source).into()
-    }
-
-    /// A Parquet error on `path`.
-    pub fn parquet(path: impl Into<PathBuf>, source: parquet::errors::ParquetError) -> Self {
-        output::Error::parquet(path, source).into()
-    }
-
-    /// An Arrow error on `path`.
-    pub fn arrow(path: impl Into<PathBuf>, source: arrow_schema::ArrowError) -> Self {
-        output::Error::arrow(path, source).into()
-    }
-}
+crate::output::error::output_error_builders!(Error);

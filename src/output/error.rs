@@ -66,3 +66,36 @@ impl Error {
         Error::Dataset { path: path.into(), message: message.into() }
     }
 }
+
+/// The output layer's error builders (`io`, `parquet`, `arrow`, `dataset`) on an error
+/// type of a higher layer that wraps [`Error`] (`From<output::Error>`), so that its code
+/// writes `Error::io(path, e)` in its own type.
+macro_rules! output_error_builders {
+    ($t:ty) => {
+        impl $t {
+            /// An I/O error on `path`.
+            pub fn io(path: impl Into<std::path::PathBuf>, source: std::io::Error) -> Self {
+                $crate::output::Error::io(path, source).into()
+            }
+
+            /// A Parquet error on `path`.
+            pub fn parquet(
+                path: impl Into<std::path::PathBuf>,
+                source: parquet::errors::ParquetError,
+            ) -> Self {
+                $crate::output::Error::parquet(path, source).into()
+            }
+
+            /// An Arrow error on `path`.
+            pub fn arrow(path: impl Into<std::path::PathBuf>, source: arrow_schema::ArrowError) -> Self {
+                $crate::output::Error::arrow(path, source).into()
+            }
+
+            /// `path` is not a results directory or file as expected: `message` says why.
+            pub fn dataset(path: impl Into<std::path::PathBuf>, message: impl Into<String>) -> Self {
+                $crate::output::Error::dataset(path, message).into()
+            }
+        }
+    };
+}
+pub(crate) use output_error_builders;
