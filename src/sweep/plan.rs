@@ -3,7 +3,7 @@
 
 use super::grid::{arange, linspace, Axis, Dim, Grid, Param, Value, Values};
 use super::locate::KeyPath;
-use super::spec::{AxisSpec, SpecFile};
+use super::spec::{AxisSpec, SimSection, SpecFile};
 use crate::analysis::threshold::{Criterion, Search, DEFAULT_SCAN_POINTS};
 use crate::integrate::Method;
 use crate::model::library;
@@ -225,6 +225,7 @@ fn base_vehicle(spec: &SpecFile, ctx: &mut Vehicles<'_>, problems: &mut Vec<Prob
     NamedVehicle { name: reference, params: base }
 }
 
+/// The `[sim]` and `[trace]` settings, checked.
 fn config(spec: &SpecFile, problems: &mut Vec<Problem>) -> SimConfig {
     let s = &spec.sim;
     let root = KeyPath::root().key("sim");
@@ -245,9 +246,22 @@ fn config(spec: &SpecFile, problems: &mut Vec<Problem>) -> SimConfig {
     let rtol = check("rtol", s.rtol, crate::sim::DEFAULT_RTOL, params::Allowed::Between(1e-14, 1e-2));
     let h_max_s =
         check("h_max_s", s.h_max_s, crate::sim::DEFAULT_H_MAX_S, params::Allowed::AboveUpTo(0.0, 1.0));
-    // Dormand–Prince unless a step is given; `dt_s` alone means RK4.
+    SimConfig {
+        t_end_s,
+        method: method(s, (dt_s, rtol, h_max_s), problems),
+        kinematics: kinematics(s, problems),
+        stop_at_rollover: s.stop_at_rollover.unwrap_or(true),
+        trace_rate_hz: trace_rate(spec, problems),
+        kernel: kernel(s, problems),
+    }
+}
+
+/// The integrator: Dormand–Prince unless a step is given (`dt_s` alone means RK4), and
+/// only the settings that apply to it.
+fn method(s: &SimSection, (dt_s, rtol, h_max_s): (f64, f64, f64), problems: &mut Vec<Problem>) -> Method {
+    let root = KeyPath::root().key("sim");
     let default = if s.dt_s.is_some() { "rk4" } else { "dopri5" };
-    let method = match s.integrator.as_deref().unwrap_or(default) {
+    match s.integrator.as_deref().unwrap_or(default) {
         "rk4" => {
             for (k, set) in [("rtol", s.rtol.is_some()), ("h_max_s", s.h_max_s.is_some())] {
                 if set {
@@ -268,41 +282,46 @@ fn config(spec: &SpecFile, problems: &mut Vec<Problem>) -> SimConfig {
                 .push(Problem::new(root.key("integrator"), format!("`{other}` is not one of: rk4, dopri5")));
             Method::Rk4 { dt_s }
         }
-    };
-    let kinematics = match s.kinematics.as_deref() {
+    }
+}
+
+/// `sim.kinematics`: body (default) or paper.
+fn kinematics(s: &SimSection, problems: &mut Vec<Problem>) -> Kinematics {
+    match s.kinematics.as_deref() {
         None => Kinematics::Body,
         Some(k) => Kinematics::parse(k).unwrap_or_else(|| {
-            problems.push(Problem::new(root.key("kinematics"), format!("`{k}` is not one of: body, paper")));
+            let at = KeyPath::root().key("sim").key("kinematics");
+            problems.push(Problem::new(at, format!("`{k}` is not one of: body, paper")));
             Kinematics::Body
         }),
-    };
-    let trace_rate_hz = if spec.trace.enabled {
-        let r = spec.trace.rate_hz.unwrap_or(DEFAULT_TRACE_RATE_HZ);
-        if !(r.is_finite() && r > 0.0 && r <= 100_000.0) {
-            problems.push(Problem::new(
-                KeyPath::root().key("trace").key("rate_hz"),
-                format!("{r} is out of range: allowed is a number in (0, 100000] Hz"),
-            ));
-        }
-        Some(r)
-    } else {
-        None
-    };
-    let kernel = match s.kernel.as_deref() {
+    }
+}
+
+/// The trace rate (Hz) when `[trace]` is enabled.
+fn trace_rate(spec: &SpecFile, problems: &mut Vec<Problem>) -> Option<f64> {
+    if !spec.trace.enabled {
+        return None;
+    }
+    let r = spec.trace.rate_hz.unwrap_or(DEFAULT_TRACE_RATE_HZ);
+    if !(r.is_finite() && r > 0.0 && r <= 100_000.0) {
+        problems.push(Problem::new(
+            KeyPath::root().key("trace").key("rate_hz"),
+            format!("{r} is out of range: allowed is a number in (0, 100000] Hz"),
+        ));
+    }
+    Some(r)
+}
+
+/// `sim.kernel`: simd (default) or scalar.
+fn kernel(s: &SimSection, problems: &mut Vec<Problem>) -> Kernel {
+    match s.kernel.as_deref() {
         None | Some("simd") => Kernel::Simd,
         Some("scalar") => Kernel::Scalar,
         Some(k) => {
-            problems.push(Problem::new(root.key("kernel"), format!("`{k}` is not one of: simd, scalar")));
+            let at = KeyPath::root().key("sim").key("kernel");
+            problems.push(Problem::new(at, format!("`{k}` is not one of: simd, scalar")));
             Kernel::Simd
         }
-    };
-    SimConfig {
-        t_end_s,
-        method,
-        kinematics,
-        stop_at_rollover: s.stop_at_rollover.unwrap_or(true),
-        trace_rate_hz,
-        kernel,
     }
 }
 
@@ -1008,6 +1027,24 @@ mod tests {
             problems.iter().any(|p| p.message.contains("needs sim.integrator = \"dopri5\"")),
             "{problems:?}"
         );
+    }
+
+    #[test]
+    fn sim_settings_are_checked_each_with_its_key() {
+        let text = "name = \"k\"\n[manoeuvre]\nkind = \"case1\"\n[sim]\nkernel = \"avx\"\nkinematics = \"sideways\"\n\
+            integrator = \"rk4\"\nrtol = 1e-8\n";
+        let problems = plan(text).unwrap_err();
+        let said: Vec<String> = problems.iter().map(|p| format!("{}: {}", p.path, p.message)).collect();
+        assert_eq!(
+            said,
+            [
+                "sim.rtol: does not apply to integrator rk4 (use dt_s)",
+                "sim.kinematics: `sideways` is not one of: body, paper",
+                "sim.kernel: `avx` is not one of: simd, scalar",
+            ]
+        );
+        let ok = plan("name = \"k\"\n[manoeuvre]\nkind = \"case1\"\n[sim]\nkernel = \"scalar\"\n").unwrap();
+        assert_eq!(ok.base.config.kernel, Kernel::Scalar);
     }
 
     #[test]
