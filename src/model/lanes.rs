@@ -39,7 +39,7 @@ fn select(mask: F4, t: F4, f: F4) -> F4 {
 
 /// Lanes of `x` with the signs of `sign`.
 #[inline(always)]
-fn with_sign_of(x: F4, sign: F4) -> F4 {
+pub fn with_sign_of(x: F4, sign: F4) -> F4 {
     let s = F4::splat(-0.0);
     F4::from_bits((x.to_bits() & !s.to_bits()) | (sign.to_bits() & s.to_bits()))
 }
@@ -173,12 +173,6 @@ pub fn exp(a: F4) -> F4 {
     let k = (n + m).to_bits() - m.to_bits();
     let two_n = F4::from_bits((k + u64x4::splat(1023)) << 52);
     e * two_n
-}
-
-/// Lanes below `than` (`x < than`), as a select mask.
-#[inline(always)]
-pub fn lt(x: F4, than: F4) -> F4 {
-    x.simd_lt(than)
 }
 
 #[cfg(test)]

@@ -115,13 +115,6 @@ impl Kernel {
     }
 }
 
-/// `x` with the sign of `s`, lane by lane.
-#[inline(always)]
-fn with_sign(x: F4, s: F4) -> F4 {
-    let m = F4::splat(-0.0).to_bits();
-    F4::from_bits((x.to_bits() & !m) | (s.to_bits() & m))
-}
-
 /// Side sign s_j per corner (FL, FR, RL, RR).
 pub const SIDE: [f64; 4] = [1.0, -1.0, 1.0, -1.0];
 /// Whether each corner is on the front axle.
@@ -385,20 +378,31 @@ impl Vehicle {
     #[inline(always)]
     fn tyre_forces(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> ([f64; 2], f64) {
         let (vy, r) = (y[ix::VY], y[ix::R]);
-        let (sin_d, cos_d) = delta_rad.sin_cos();
-        let mut fy_axle = [0.0; 2];
-        let mut yaw_moment = self.crosswind_arm * self.crosswind;
-        for k in 0..4 {
+        let wheel = |k: usize| {
             let u = self.vx - SIDE[k] * self.corners.tw[k] * r;
             let w = vy + self.corners.x[k] * r;
             let steer = if FRONT[k] { delta_rad } else { 0.0 };
             // u = v_x − s t r > 0 at any speed the model runs at; atan2 only as a guard.
             let slip = if u > 0.0 { (w / u).atan() } else { w.atan2(u) };
             let alpha_deg = (steer - slip).to_degrees();
-            let (fy, mz) = self.tyre.lateral_and_aligning(fz[k] * 1e-3, alpha_deg, 0.0);
-            let (f_yb, f_xb) = if FRONT[k] { (fy * cos_d, -fy * sin_d) } else { (fy, 0.0) };
+            self.tyre.lateral_and_aligning(fz[k] * 1e-3, alpha_deg, 0.0)
+        };
+        let forces = [0, 1, 2, 3].map(wheel);
+        self.in_body_axes(forces.map(|f| f.0), forces.map(|f| f.1), delta_rad)
+    }
+
+    /// The wheels' lateral forces `fy` (N, wheel axes) and aligning moments `mz` (N·m) as
+    /// the lateral force per axle (N, body y) and the yaw moment (N·m) of the tyres and
+    /// the crosswind, summed wheel by wheel.
+    #[inline(always)]
+    fn in_body_axes(&self, fy: [f64; 4], mz: [f64; 4], delta_rad: f64) -> ([f64; 2], f64) {
+        let (sin_d, cos_d) = delta_rad.sin_cos();
+        let mut fy_axle = [0.0; 2];
+        let mut yaw_moment = self.crosswind_arm * self.crosswind;
+        for k in 0..4 {
+            let (f_yb, f_xb) = if FRONT[k] { (fy[k] * cos_d, -fy[k] * sin_d) } else { (fy[k], 0.0) };
             fy_axle[k / 2] += f_yb;
-            yaw_moment += self.corners.x[k] * f_yb - SIDE[k] * self.corners.tw[k] * f_xb + mz;
+            yaw_moment += self.corners.x[k] * f_yb - SIDE[k] * self.corners.tw[k] * f_xb + mz[k];
         }
         (fy_axle, yaw_moment)
     }
@@ -408,7 +412,6 @@ impl Vehicle {
     #[inline(always)]
     fn tyre_forces4(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> ([f64; 2], f64) {
         let (vy, r) = (y[ix::VY], y[ix::R]);
-        let (sin_d, cos_d) = delta_rad.sin_cos();
         let k = F4::splat;
         let side_t = F4::from_array([0, 1, 2, 3].map(|i| SIDE[i] * self.corners.tw[i]));
         let u = k(self.vx) - side_t * k(r);
@@ -416,19 +419,11 @@ impl Vehicle {
         let steer = F4::from_array([delta_rad, delta_rad, 0.0, 0.0]);
         // u = v_x − s t r > 0 at any speed the model runs at; otherwise atan2's quadrant.
         let towards = lanes::atan(w / u);
-        let behind = towards + with_sign(k(std::f64::consts::PI), w);
+        let behind = towards + lanes::with_sign_of(k(std::f64::consts::PI), w);
         let slip = u.simd_lt(k(0.0)).select(behind, towards);
         let alpha_deg = (steer - slip) * k(1f64.to_degrees());
         let (fy, mz) = self.tyre.lateral_and_aligning4(F4::from_array(*fz) * k(1e-3), alpha_deg);
-        let (fy, mz) = (fy.to_array(), mz.to_array());
-        let mut fy_axle = [0.0; 2];
-        let mut yaw_moment = self.crosswind_arm * self.crosswind;
-        for k in 0..4 {
-            let (f_yb, f_xb) = if FRONT[k] { (fy[k] * cos_d, -fy[k] * sin_d) } else { (fy[k], 0.0) };
-            fy_axle[k / 2] += f_yb;
-            yaw_moment += self.corners.x[k] * f_yb - SIDE[k] * self.corners.tw[k] * f_xb + mz[k];
-        }
-        (fy_axle, yaw_moment)
+        self.in_body_axes(fy.to_array(), mz.to_array(), delta_rad)
     }
 
     /// v̇_y (m/s²) from the lateral acceleration `ay`, by the kinematics chosen.
