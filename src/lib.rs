@@ -46,6 +46,7 @@ pub mod output;
 pub mod plot;
 pub mod scenario;
 pub mod sim;
+pub mod stats;
 pub mod sweep;
 
 pub use engine::{Options, Report};
