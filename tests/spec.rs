@@ -138,7 +138,7 @@ fn toml_syntax_and_unknown_keys_are_located() {
     assert_eq!(
         error("name = \"t\"\nspeeed_kmh = 3\n[manoeuvre]\nkind = \"case1\"\n"),
         "spec.toml: 1 problem\n  spec.toml:2:14: `speeed_kmh`: is not a key here: did you mean `speed_kmh`? (allowed: \
-         name, description, speed_kmh, vehicle, manoeuvre, sim, trace, axis, grid, threshold, calibrate)"
+         name, description, speed_kmh, vehicle, manoeuvre, sim, trace, axis, grid, threshold, calibrate, sample, sensitivity)"
     );
     let e = error("name = \"t\"\n[manoeuvre]\nkind = \"case4\"\n");
     assert!(

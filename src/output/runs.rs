@@ -7,9 +7,10 @@
 //! calibration tables ([`super::studies`]).
 
 use super::table::{Cell, Column, Kind, TableDef};
-use crate::integrate::Method;
+use crate::integrate::Method as Integrator;
 use crate::model::steady::StaticMeasures;
 use crate::sim::{RunInput, RunSummary};
+use crate::stats::design::Method;
 use crate::sweep::grid::{Param, Value};
 use crate::sweep::plan::{Plan, PlannedRun};
 
@@ -27,6 +28,8 @@ pub struct Described {
     pub same_as: Option<String>,
     /// Grid name.
     pub grid: String,
+    /// The row's block of a Saltelli design (`A`, `AB_3`, ..., `B`).
+    pub sample_block: Option<String>,
     /// Value of every swept parameter of the plan (`None` where it has none).
     pub swept: Vec<Option<Value>>,
     /// Vehicle: library name or file.
@@ -67,12 +70,12 @@ fn value_in(input: &RunInput, plan: &Plan, p: Param) -> Option<Value> {
         Param::HandwheelAmplitudeDeg => Value::Num(steer_degrees_of(input, plan, |_| None).1),
         Param::AmplitudeXDelta03g => Value::Num(plan.base.manoeuvre.amplitude_x_delta03g?),
         Param::DtS => match input.config.method {
-            Method::Rk4 { dt_s } => Value::Num(dt_s),
-            Method::Dopri5 { .. } => return None,
+            Integrator::Rk4 { dt_s } => Value::Num(dt_s),
+            Integrator::Dopri5 { .. } => return None,
         },
         Param::Rtol => match input.config.method {
-            Method::Dopri5 { rtol, .. } => Value::Num(rtol),
-            Method::Rk4 { .. } => return None,
+            Integrator::Dopri5 { rtol, .. } => Value::Num(rtol),
+            Integrator::Rk4 { .. } => return None,
         },
         Param::TEndS => Value::Num(input.config.t_end_s),
         Param::VehicleParam(f) => Value::Num(f.get(&input.vehicle)),
@@ -112,6 +115,7 @@ impl Described {
                     run_hash: Some(crate::sweep::plan::run_hash(input)),
                     same_as: None,
                     grid,
+                    sample_block: run.block.map(|b| b.to_string()),
                     swept: plan.swept.iter().map(|p| own(*p).or_else(|| value_in(input, plan, *p))).collect(),
                     vehicle: plan.vehicle_name(&run.values).to_string(),
                     manoeuvre: input.manoeuvre.kind().to_string(),
@@ -129,6 +133,7 @@ impl Described {
                 run_hash: None,
                 same_as: None,
                 grid,
+                sample_block: run.block.map(|b| b.to_string()),
                 swept: plan.swept.iter().map(|p| own(*p)).collect(),
                 vehicle: plan.vehicle_name(&run.values).to_string(),
                 manoeuvre: String::new(),
@@ -204,6 +209,19 @@ pub fn described_columns<R: 'static>(
         false,
         Box::new(move |r: &R| Cell::Str(Some(of(r).grid.clone()))),
     ));
+    if plan
+        .grids
+        .iter()
+        .any(|g| g.sample.as_ref().is_some_and(|s| matches!(s.design.method, Method::Saltelli { .. })))
+    {
+        cols.push(Column::new(
+            "sample_block",
+            "",
+            Kind::Str,
+            false,
+            Box::new(move |r: &R| Cell::Str(of(r).sample_block.clone())),
+        ));
+    }
     let always: [Column<R>; 7] = [
         Column::new(
             "vehicle",

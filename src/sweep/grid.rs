@@ -4,6 +4,8 @@
 use crate::model::params::{self, Allowed, Field};
 use crate::model::vehicle::Kinematics;
 use crate::scenario::ManoeuvreKind;
+use crate::stats::design::{Block, Design};
+use crate::stats::distribution::Distribution;
 use serde::Serialize;
 use std::fmt;
 
@@ -286,18 +288,61 @@ impl Dim {
     }
 }
 
-/// A Cartesian product of dimensions; the last dimension varies fastest.
+/// A sampled parameter: which one, and how its values are distributed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SampledParam {
+    /// The parameter.
+    #[serde(serialize_with = "param_path")]
+    pub param: Param,
+    /// Its distribution.
+    #[serde(flatten)]
+    pub distribution: Distribution,
+}
+
+fn param_path<S: serde::Serializer>(p: &Param, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(&p.path())
+}
+
+/// A sampling design over parameters: row i is the design's point i, each coordinate
+/// mapped through its parameter's distribution.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sample {
+    /// The design on the unit cube.
+    pub design: Design,
+    /// The parameters, one per dimension of the design.
+    pub params: Vec<SampledParam>,
+}
+
+impl Sample {
+    /// The values of row `i` (< `design.len()`), and its Saltelli block.
+    pub fn decode(&self, i: u64, out: &mut Vec<(Param, Value)>) -> Option<Block> {
+        let mut unit = vec![0.0; self.params.len()];
+        let block = self.design.point(i, &mut unit);
+        out.clear();
+        out.extend(
+            self.params.iter().zip(unit).map(|(p, u)| (p.param, Value::Num(p.distribution.quantile(u)))),
+        );
+        block
+    }
+}
+
+/// A Cartesian product of dimensions, the last varying fastest; or a sampling design.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grid {
     /// Name, written into the `grid` column.
     pub name: String,
-    /// Dimensions, outermost first.
+    /// Dimensions, outermost first (none for a sample).
     pub dims: Vec<Dim>,
+    /// The sampling design whose points are the rows, instead of dimensions.
+    pub sample: Option<Sample>,
 }
 
 impl Grid {
     /// Number of runs (1 for a grid without axes), saturating at `u64::MAX`.
     pub fn len(&self) -> u64 {
+        if let Some(s) = &self.sample {
+            return s.design.len();
+        }
         self.dims.iter().fold(1u64, |n, d| n.saturating_mul(d.len() as u64))
     }
 
@@ -306,8 +351,12 @@ impl Grid {
         self.len() == 0
     }
 
-    /// The values of every axis at local index `i` (< `len()`), in axis order.
-    pub fn decode(&self, mut i: u64, out: &mut Vec<(Param, Value)>) {
+    /// The values of every axis (or sampled parameter) at local index `i` (< `len()`), in
+    /// axis order, and the row's Saltelli block if it has one.
+    pub fn decode(&self, mut i: u64, out: &mut Vec<(Param, Value)>) -> Option<Block> {
+        if let Some(s) = &self.sample {
+            return s.decode(i, out);
+        }
         out.clear();
         let mut pos = vec![0usize; self.dims.len()];
         for (d, dim) in self.dims.iter().enumerate().rev() {
@@ -320,11 +369,18 @@ impl Grid {
                 out.push((axis.param, axis.values.get(pos[d])));
             }
         }
+        None
     }
 
     /// Every axis of the grid, outermost first.
     pub fn axes(&self) -> impl Iterator<Item = &Axis> {
         self.dims.iter().flat_map(|d| d.axes.iter())
+    }
+
+    /// Every parameter the grid varies: its axes', or its sample's.
+    pub fn varied(&self) -> Vec<Param> {
+        let sampled = self.sample.iter().flat_map(|s| s.params.iter().map(|p| p.param));
+        self.axes().map(|a| a.param).chain(sampled).collect()
     }
 }
 
@@ -373,7 +429,7 @@ mod tests {
                 }],
             })
             .collect();
-        Grid { name: "g".into(), dims }
+        Grid { name: "g".into(), dims, sample: None }
     }
 
     #[test]

@@ -4,7 +4,8 @@
 
 use super::locate::{nearest, KeyPath, Seg};
 use super::spec::{
-    AxisSpec, CalibrateSection, GridSpec, SimSection, SpecFile, ThresholdSection, TraceSection,
+    AxisSpec, CalibrateSection, GridSpec, SampleParamSpec, SampleSection, SensitivitySection, SimSection,
+    SpecFile, ThresholdSection, TraceSection,
 };
 use crate::scenario::ManoeuvreSpec;
 use serde::de::{self, Deserialize, Visitor};
@@ -68,6 +69,9 @@ fn known_at(path: &KeyPath) -> &'static [&'static str] {
         [s] if key(s, "threshold") => fields_of::<ThresholdSection>(),
         [s] if key(s, "calibrate") => fields_of::<CalibrateSection>(),
         [s] if key(s, "manoeuvre") => fields_of::<ManoeuvreSpec>(),
+        [s] if key(s, "sample") => fields_of::<SampleSection>(),
+        [s] if key(s, "sensitivity") => fields_of::<SensitivitySection>(),
+        [s, p, i] if key(s, "sample") && key(p, "param") && index(i) => fields_of::<SampleParamSpec>(),
         [a, i] if key(a, "axis") && index(i) => fields_of::<AxisSpec>(),
         [g, i] if key(g, "grid") && index(i) => fields_of::<GridSpec>(),
         [g, i, a, j] if key(g, "grid") && index(i) && key(a, "axis") && index(j) => fields_of::<AxisSpec>(),

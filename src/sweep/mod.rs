@@ -9,6 +9,7 @@ pub mod keys;
 /// Key paths and their positions in a TOML file (from [`crate::scenario::input::locate`]).
 pub use crate::scenario::input::locate;
 pub mod plan;
+pub mod sample;
 pub mod spec;
 
 pub use error::{Error, Result};
@@ -219,7 +220,10 @@ pub fn describe(plan: &Plan) -> String {
             );
         }
     }
-    for (g, grid) in plan.grids.iter().enumerate() {
+    for s in plan.grids.iter().filter_map(|g| g.sample.as_ref()) {
+        describe_sample(&mut out, s, items);
+    }
+    for (g, grid) in plan.grids.iter().enumerate().filter(|(_, g)| g.sample.is_none()) {
         let _ = writeln!(
             out,
             "  grid `{}` (items {}..{}): {} {items}",
@@ -259,4 +263,44 @@ pub fn describe(plan: &Plan) -> String {
         }
     );
     out
+}
+
+/// The lines of a sampling design: method, size, seed, and each parameter's distribution.
+fn describe_sample(out: &mut String, s: &grid::Sample, items: &str) {
+    use crate::stats::design::Method;
+    use crate::stats::distribution::Distribution;
+    use std::fmt::Write;
+    let d = &s.design;
+    let how = match d.method {
+        Method::Saltelli { second_order } => format!(
+            "{} base points x {} rows ({}){}",
+            d.n,
+            d.rows_per_point(),
+            if second_order { "A, AB_j, BA_j, B" } else { "A, AB_j, B" },
+            if second_order { ", second order" } else { "" }
+        ),
+        Method::Morris { levels } => {
+            format!("{} trajectories of {} points, {levels} levels", d.n, d.rows_per_point())
+        }
+        _ => format!("{} points", d.n),
+    };
+    let _ = writeln!(out, "  sample `{}`: {how}, seed {}: {} {items}", d.method.name(), d.seed, d.len());
+    for p in &s.params {
+        let unit = p.param.unit();
+        let dist = match p.distribution {
+            Distribution::Uniform { lo, hi } => format!("uniform [{lo}, {hi}] {unit}"),
+            Distribution::Normal { mean, sd, lo, hi } => {
+                let cut = match (lo, hi) {
+                    (None, None) => String::new(),
+                    (l, h) => format!(
+                        ", truncated to [{}, {}]",
+                        l.map_or("-inf".into(), |x| x.to_string()),
+                        h.map_or("inf".into(), |x| x.to_string())
+                    ),
+                };
+                format!("normal mean {mean} sd {sd} {unit}{cut}")
+            }
+        };
+        let _ = writeln!(out, "    {:<28} {dist}", p.param.path());
+    }
 }

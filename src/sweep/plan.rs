@@ -13,6 +13,7 @@ use crate::model::vehicle::{Kernel, Kinematics};
 use crate::scenario::vehicles::NamedVehicle;
 use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, Steering};
 use crate::sim::{RunInput, SimConfig, DEFAULT_DT_S, DEFAULT_TRACE_RATE_HZ};
+use crate::stats::design::Block;
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
@@ -110,6 +111,8 @@ pub struct Plan {
     pub swept: Vec<Param>,
     /// What each combination is.
     pub study: Study,
+    /// The indices to compute once a sampled sweep is complete.
+    pub sensitivity: Option<super::sample::Sensitivity>,
     /// Every vehicle of a vehicle axis, by id, with the spec's overrides applied.
     pub vehicles: Vec<NamedVehicle>,
     /// δ_0.3g (handwheel deg) of each vehicle that needs it, computed once.
@@ -129,6 +132,8 @@ pub struct PlannedRun {
     pub grid: usize,
     /// The swept values, in the grid's axis order.
     pub values: Vec<(Param, Value)>,
+    /// The row's block of a Saltelli design (`A`, `AB_j`, `BA_j`, `B`).
+    pub block: Option<Block>,
     /// The resolved run, or why it could not be resolved.
     pub input: Result<RunInput, String>,
 }
@@ -523,7 +528,7 @@ fn grid(
             None => dims.push((spec.zip.clone(), Dim { axes: vec![ax] }, vec![i])),
         }
     }
-    Grid { name, dims: dims.into_iter().map(|(_, d, _)| d).collect() }
+    Grid { name, dims: dims.into_iter().map(|(_, d, _)| d).collect(), sample: None }
 }
 
 fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<Problem>) {
@@ -534,11 +539,10 @@ fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<Problem>) {
             if let Values::Kind(ks) = &a.values {
                 kinds.extend(ks.iter().copied());
             }
-            amplitude_swept |= matches!(
-                a.param,
-                Param::AmplitudeDeg | Param::HandwheelAmplitudeDeg | Param::AmplitudeXDelta03g
-            );
         }
+        amplitude_swept |= g.varied().iter().any(|p| {
+            matches!(p, Param::AmplitudeDeg | Param::HandwheelAmplitudeDeg | Param::AmplitudeXDelta03g)
+        });
     }
     kinds.sort();
     kinds.dedup();
@@ -592,10 +596,10 @@ fn search_param(
         ));
         return None;
     };
-    if grids.iter().any(|g| g.axes().any(|a| a.param.path() == param.path())) {
+    if grids.iter().any(|g| g.varied().iter().any(|p| p.path() == param.path())) {
         problems.push(Problem::new(
             at.key(key),
-            format!("`{name}` is also an axis; the search varies it itself"),
+            format!("`{name}` is also an axis or sampled; the search varies it itself"),
         ));
     }
     if range_ok && (!allowed.contains(lo) || !allowed.contains(hi)) {
@@ -702,8 +706,19 @@ fn speed(spec: &SpecFile, problems: &mut Vec<Problem>) -> f64 {
 }
 
 /// The grids: the top-level `[[axis]]` tables as one grid named `main`, or each
-/// `[[grid]]` (named `gridI` unless it has a name); not both.
+/// `[[grid]]` (named `gridI` unless it has a name); not both. A `[sample]` instead is one
+/// grid named `sample`, whose rows are the design's points.
 fn grids(spec: &SpecFile, ctx: &mut Vehicles<'_>, problems: &mut Vec<Problem>) -> Vec<Grid> {
+    if let Some(s) = &spec.sample {
+        if !spec.axis.is_empty() || !spec.grid.is_empty() {
+            let key = if spec.axis.is_empty() { "grid" } else { "axis" };
+            problems.push(Problem::new(
+                KeyPath::root().key(key),
+                "a spec has either a [sample] or axes and grids, not both",
+            ));
+        }
+        return super::sample::grid(s, problems).into_iter().collect();
+    }
     let mut grids = Vec::new();
     if !spec.axis.is_empty() && !spec.grid.is_empty() {
         problems.push(Problem::new(
@@ -725,7 +740,7 @@ fn grids(spec: &SpecFile, ctx: &mut Vehicles<'_>, problems: &mut Vec<Problem>) -
 /// A `dt_s` axis needs RK4, an `rtol` axis Dormand–Prince.
 fn check_integrator_axes(spec: &SpecFile, base: &Base, grids: &[Grid], problems: &mut Vec<Problem>) {
     for (i, g) in grids.iter().enumerate() {
-        let uses = |p: Param| g.axes().any(|a| a.param == p);
+        let uses = |p: Param| g.varied().contains(&p);
         let at = if spec.grid.is_empty() {
             KeyPath::root().key("axis")
         } else {
@@ -755,9 +770,9 @@ fn offsets(grids: &[Grid]) -> Vec<u64> {
 /// The swept parameters, each once, in the order they first appear.
 fn swept(grids: &[Grid]) -> Vec<Param> {
     let mut swept: Vec<Param> = Vec::new();
-    for a in grids.iter().flat_map(|g| g.axes()) {
-        if !swept.iter().any(|p| p.path() == a.param.path()) {
-            swept.push(a.param);
+    for p in grids.iter().flat_map(|g| g.varied()) {
+        if !swept.iter().any(|q| q.path() == p.path()) {
+            swept.push(p);
         }
     }
     swept
@@ -797,6 +812,7 @@ impl Plan {
         let grids = grids(spec, &mut ctx, &mut problems);
         check_manoeuvres(&base, &grids, &mut problems);
         let study = study(spec, &grids, &mut problems);
+        let sensitivity = super::sample::sensitivity(spec, &grids, &study, &mut problems);
         check_integrator_axes(spec, &base, &grids, &mut problems);
         let total = grids.iter().fold(0u64, |n, g| n.saturating_add(g.len()));
         if total > max_runs {
@@ -811,7 +827,8 @@ impl Plan {
             return Err(problems);
         }
         let vehicles = ctx.list;
-        let resolved = resolved_json(spec, &base, &grids, &study, &vehicles);
+        let mut resolved = resolved_json(spec, &base, &grids, &study, &vehicles);
+        add_sample(&mut resolved, &grids, sensitivity.as_ref());
         let spec_hash = hex(&Sha256::digest(serde_json::to_vec(&resolved).expect("JSON of plain data")));
         Ok(Plan {
             name: spec.name.clone(),
@@ -822,6 +839,7 @@ impl Plan {
             grids,
             total,
             study,
+            sensitivity,
             vehicles,
             delta03g: Default::default(),
             spec_hash,
@@ -839,9 +857,9 @@ impl Plan {
     pub fn run(&self, index: u64) -> PlannedRun {
         let (g, local) = self.locate(index);
         let mut values = Vec::new();
-        self.grids[g].decode(local, &mut values);
+        let block = self.grids[g].decode(local, &mut values);
         let input = self.resolve(&values);
-        PlannedRun { index, grid: g, values, input }
+        PlannedRun { index, grid: g, values, block, input }
     }
 
     /// The vehicle name of a run with these swept values.
@@ -931,6 +949,21 @@ fn resolved_json(
         "study": study,
         "vehicles": vehicles,
     })
+}
+
+/// Adds the sampling design and the sensitivity settings to the resolved spec, where the
+/// spec has them (so the hash of a spec without them is what it always was).
+fn add_sample(
+    resolved: &mut serde_json::Value,
+    grids: &[Grid],
+    sensitivity: Option<&super::sample::Sensitivity>,
+) {
+    if let Some(sample) = grids.iter().find_map(|g| g.sample.as_ref()) {
+        resolved["sample"] = serde_json::to_value(sample).expect("JSON of plain data");
+    }
+    if let Some(s) = sensitivity {
+        resolved["sensitivity"] = serde_json::to_value(s).expect("JSON of plain data");
+    }
 }
 
 /// Lower-case hex of `bytes`.

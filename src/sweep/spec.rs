@@ -41,6 +41,69 @@ pub struct SpecFile {
     /// A calibration for every combination of the axes (instead of single runs).
     #[serde(default)]
     pub calibrate: Option<CalibrateSection>,
+    /// A sampling design (instead of axes or grids).
+    #[serde(default)]
+    pub sample: Option<SampleSection>,
+    /// Sensitivity indices computed when a sampled sweep is complete.
+    #[serde(default)]
+    pub sensitivity: Option<SensitivitySection>,
+}
+
+/// `[sample]`: the rows are the points of a sampling design over `[[sample.param]]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SampleSection {
+    /// `saltelli` (for Sobol' indices), `sobol`, `lhs`, `random` or `morris`.
+    pub method: String,
+    /// Base points (a power of 2 for sobol and saltelli), or trajectories for morris.
+    pub n: u64,
+    /// Seed of the scrambling, permutations and random numbers (default 0).
+    #[serde(default)]
+    pub seed: Option<u32>,
+    /// saltelli: also the BA blocks, for second-order indices (default false).
+    #[serde(default)]
+    pub second_order: Option<bool>,
+    /// morris: grid levels p (even; default 4).
+    #[serde(default)]
+    pub levels: Option<u32>,
+    /// The sampled parameters.
+    #[serde(default)]
+    pub param: Vec<SampleParamSpec>,
+}
+
+/// `[[sample.param]]`: one sampled parameter and its distribution.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SampleParamSpec {
+    /// Any numeric parameter an axis can sweep.
+    pub name: String,
+    /// `uniform` (default; needs lo and hi) or `normal` (needs mean and sd).
+    #[serde(default)]
+    pub distribution: Option<String>,
+    /// Lower bound (a normal is truncated to it, if given).
+    #[serde(default)]
+    pub lo: Option<f64>,
+    /// Upper bound (a normal is truncated to it, if given).
+    #[serde(default)]
+    pub hi: Option<f64>,
+    /// Mean of a normal.
+    #[serde(default)]
+    pub mean: Option<f64>,
+    /// Standard deviation of a normal.
+    #[serde(default)]
+    pub sd: Option<f64>,
+}
+
+/// `[sensitivity]`: indices of a sampled sweep, computed when it completes.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct SensitivitySection {
+    /// The metrics (`peak_roll_deg`, `peak_ri`, a search's `value`, ...).
+    #[serde(default)]
+    pub metrics: Vec<String>,
+    /// Bootstrap resamples for the confidence intervals (default 1000).
+    #[serde(default)]
+    pub resamples: Option<usize>,
+    /// Confidence level of the intervals (default 0.95).
+    #[serde(default)]
+    pub confidence: Option<f64>,
 }
 
 /// `[threshold]`: the lowest value of `axis` in `range` where `criterion` is met.
@@ -193,6 +256,8 @@ impl SpecFile {
             grid: Vec::new(),
             threshold: None,
             calibrate: None,
+            sample: None,
+            sensitivity: None,
         }
     }
 }
