@@ -5,9 +5,9 @@
 //! The layers' own errors, from the bottom up: [`crate::sim::SimError`] (one run),
 //! [`crate::scenario::Error`] (a user's inputs), [`crate::sweep::Error`] (a spec),
 //! [`crate::output::Error`] (results files), [`crate::engine::Error`] (running and
-//! merging), [`crate::plot::Error`] (charts).
+//! merging), [`crate::sensitivity::Error`] (indices of a dataset), [`crate::plot::Error`] (charts).
 
-use crate::{engine, output, plot, scenario, sim, sweep};
+use crate::{engine, output, plot, scenario, sensitivity, sim, sweep};
 
 /// Any error of the library.
 #[derive(Debug, thiserror::Error)]
@@ -30,6 +30,9 @@ pub enum Error {
     /// A chart could not be drawn.
     #[error(transparent)]
     Plot(#[from] plot::Error),
+    /// Sensitivity indices could not be computed.
+    #[error(transparent)]
+    Sensitivity(#[from] sensitivity::Error),
 }
 
 /// Result with the library's [`Error`].

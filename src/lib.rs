@@ -45,6 +45,7 @@ pub mod model;
 pub mod output;
 pub mod plot;
 pub mod scenario;
+pub mod sensitivity;
 pub mod sim;
 pub mod stats;
 pub mod sweep;

@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use clap::Parser;
 use rollsweep::cli::args::{
     BenchArgs, CalibrateArgs, Cli, Command, CriterionArg, Delta03gArgs, FiguresArgs, HandlingArgs, MergeArgs,
-    PlanArgs, PlotArgs, PlotKindArg, RolloverTestArgs, SimArgs, SweepArgs, ThresholdArgs,
+    PlanArgs, PlotArgs, PlotKindArg, RolloverTestArgs, SensitivityArgs, SimArgs, SweepArgs, ThresholdArgs,
 };
 use rollsweep::cli::report::{summary_table, SimReport};
 use rollsweep::output::{self, META_VERSION, VERSION};
@@ -33,6 +33,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Sweep(args) => sweep(args),
         Command::Plan(args) => plan(args),
         Command::Merge(args) => merge(args),
+        Command::Sensitivity(args) => sensitivity(args),
         Command::Threshold(args) => threshold(*args),
         Command::Calibrate(args) => calibrate(*args),
         Command::Bench(args) => bench(args),
@@ -139,12 +140,23 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
             eprintln!("{}", rollsweep::cli::report::interrupted_line(&name, unit, &report, &resume));
             return Ok(ExitCode::from(130));
         }
+        let indices = configured_sensitivity(&report);
         if args.json {
-            println!("{}", serde_json::to_string(&rollsweep::cli::report::sweep_json(&name, unit, &report))?);
+            let mut json = rollsweep::cli::report::sweep_json(&name, unit, &report);
+            if let Some(Ok(a)) = &indices {
+                json["sensitivity"] = rollsweep::cli::sensitivity::json(a);
+            }
+            println!("{}", serde_json::to_string(&json)?);
         } else {
             println!("{}", rollsweep::cli::report::sweep_line(&name, unit, &report));
+            if let Some(Ok(a)) = &indices {
+                print!("{}", rollsweep::cli::sensitivity::table(a));
+            }
         }
-        any_failed |= report.failed > 0;
+        if let Some(Err(e)) = &indices {
+            eprintln!("error: {e}");
+        }
+        any_failed |= report.failed > 0 || matches!(indices, Some(Err(_)));
     }
     Ok(if any_failed { ExitCode::from(3) } else { ExitCode::SUCCESS })
 }
@@ -430,6 +442,42 @@ fn figures(args: FiguresArgs) -> Result<ExitCode> {
     };
     for line in rollsweep::cli::figures::regenerate(&opts)? {
         println!("{line}");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The indices a finished (unsharded or merged) sampled sweep's spec asks for in its
+/// `[sensitivity]` table, computed into its directory; `None` if it asks for none.
+fn configured_sensitivity(
+    report: &rollsweep::engine::Report,
+) -> Option<Result<rollsweep::sensitivity::Analysis, rollsweep::sensitivity::Error>> {
+    if !report.complete || report.shard.is_some() {
+        return None;
+    }
+    match rollsweep::sensitivity::configured(&report.out_dir) {
+        Ok(Some(s)) => Some(rollsweep::sensitivity::run(&report.out_dir, Some(s))),
+        Ok(None) => None,
+        Err(e) => Some(Err(e)),
+    }
+}
+
+fn sensitivity(args: SensitivityArgs) -> Result<ExitCode> {
+    let configured = rollsweep::sensitivity::configured(&args.dir)?;
+    let metrics = match (&configured, args.metrics.is_empty()) {
+        (Some(c), true) => c.metrics.clone(),
+        _ => args.metrics,
+    };
+    let request = rollsweep::sensitivity::request(
+        metrics,
+        args.resamples.or(configured.as_ref().map(|c| c.resamples)),
+        args.confidence.or(configured.as_ref().map(|c| c.confidence)),
+    );
+    let a = rollsweep::sensitivity::run(&args.dir, Some(request))?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&rollsweep::cli::sensitivity::json(&a))?);
+    } else {
+        print!("{}", rollsweep::cli::sensitivity::table(&a));
+        eprintln!("indices: {}", args.dir.join(rollsweep::sensitivity::SENSITIVITY).display());
     }
     Ok(ExitCode::SUCCESS)
 }

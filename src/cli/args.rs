@@ -73,6 +73,9 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Merge the shards of a sweep in DIR into its final table, checking every run is there once.
     Merge(MergeArgs),
+    /// Sobol' indices (saltelli) or Morris statistics (morris) of a finished sampled sweep
+    /// in DIR, written to DIR/sensitivity.parquet and shown as a table.
+    Sensitivity(SensitivityArgs),
     /// Validate a sweep spec and print its axes, run count and estimated cost, without running.
     Plan(PlanArgs),
     /// Find one rollover threshold: the lowest value of --axis where --criterion is met.
@@ -467,6 +470,26 @@ pub struct MergeArgs {
     /// The results directory the shards wrote into.
     pub dir: PathBuf,
     /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `rollsweep sensitivity`.
+#[derive(Debug, Args)]
+pub struct SensitivityArgs {
+    /// The results directory of a complete sampled sweep.
+    pub dir: PathBuf,
+    /// A metric (a numeric column such as peak_roll_deg, or `value` for a search's result);
+    /// repeat for several [default: the spec's [sensitivity] metrics].
+    #[arg(long = "metric", value_name = "M")]
+    pub metrics: Vec<String>,
+    /// Bootstrap resamples of the confidence intervals [default: the spec's, else 1000].
+    #[arg(long, value_name = "N")]
+    pub resamples: Option<usize>,
+    /// Confidence level of the intervals, in (0, 1) [default: the spec's, else 0.95].
+    #[arg(long, value_name = "C")]
+    pub confidence: Option<f64>,
+    /// Print the indices as JSON.
     #[arg(long)]
     pub json: bool,
 }

@@ -178,7 +178,9 @@ pub fn default_chunk_size(total: u64, traces: bool) -> u64 {
 /// manifest, and in `parts/`, `traces/` and `shards/` the files named as rollsweep names
 /// them; a sub-folder is removed only once it is empty, so a user's own file there stays.
 fn clear(dir: &Path) -> Result<()> {
-    for name in [MANIFEST, "runs.parquet", "thresholds.parquet", "calibrations.parquet"] {
+    for name in
+        [MANIFEST, "runs.parquet", "thresholds.parquet", "calibrations.parquet", "sensitivity.parquet"]
+    {
         let p = dir.join(name);
         if p.exists() {
             crate::output::fault::file_op();

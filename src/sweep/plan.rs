@@ -598,7 +598,8 @@ fn search_param(
     };
     if let Some(g) = grids.iter().find(|g| g.varied().iter().any(|p| p.path() == param.path())) {
         let what = if g.sample.is_some() { "sampled" } else { "an axis" };
-        problems.push(Problem::new(at.key(key), format!("`{name}` is also {what}; the search varies it itself")));
+        problems
+            .push(Problem::new(at.key(key), format!("`{name}` is also {what}; the search varies it itself")));
     }
     if range_ok && (!allowed.contains(lo) || !allowed.contains(hi)) {
         problems.push(Problem::new(
