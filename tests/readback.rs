@@ -10,35 +10,8 @@ use rollsweep::sweep::plan::DEFAULT_MAX_RUNS;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The readers, pinned to major versions known to read arrow-rs output.
-const PACKAGES: [&str; 4] = ["pyarrow>=14", "pandas>=2", "polars>=1", "duckdb>=1"];
-
-/// A venv with the readers, created once under target/ and reused. The tests of this
-/// file run in parallel threads: the first to get here builds it, the others wait.
-fn python() -> PathBuf {
-    static PYTHON: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
-    PYTHON.get_or_init(make_venv).clone()
-}
-
-fn make_venv() -> PathBuf {
-    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join("target").join("py-readback");
-    let py = venv.join("bin").join("python");
-    let ready = venv.join(".rollsweep-ready");
-    if ready.exists() {
-        return py;
-    }
-    let system = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
-    let ok = Command::new(&system).args(["-m", "venv"]).arg(&venv).status().expect("python3 runs");
-    assert!(ok.success(), "could not create a venv at {}", venv.display());
-    let ok = Command::new(&py)
-        .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check"])
-        .args(PACKAGES)
-        .status()
-        .expect("pip runs");
-    assert!(ok.success(), "pip install {PACKAGES:?} failed (PyPI must be reachable)");
-    std::fs::write(&ready, PACKAGES.join("\n")).unwrap();
-    py
-}
+mod venv;
+use venv::python;
 
 #[test]
 fn pyarrow_pandas_polars_and_duckdb_read_the_dataset() {

@@ -16,7 +16,7 @@ pub fn table(a: &Analysis) -> String {
         };
         let _ = writeln!(
             out,
-            "{}{unit}: {what} from {} runs, {} % intervals ({} resamples)",
+            "{}{unit}: {what} from {} samples, {} % intervals ({} resamples)",
             m.metric,
             m.runs,
             a.confidence * 100.0,
