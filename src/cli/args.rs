@@ -125,6 +125,8 @@ pub enum PlotKindArg {
     Envelope,
     /// A metric (peak |RI|) over two parameters, with the RI = 1 contour.
     Map,
+    /// Sensitivity indices: S1 and ST (or Morris μ* and σ) bars with their intervals, per metric.
+    Sensitivity,
 }
 
 /// `rollsweep plot`.
@@ -148,9 +150,10 @@ pub struct PlotArgs {
     /// The column whose values make the lines (time, steering, envelope).
     #[arg(long)]
     pub colour_by: Option<String>,
-    /// The run metric a map colours.
-    #[arg(long, default_value = "peak_ri")]
-    pub metric: String,
+    /// The run metric a map colours [default: peak_ri], or the one metric of a sensitivity
+    /// chart [default: every metric].
+    #[arg(long)]
+    pub metric: Option<String>,
     /// Keep only rows where COLUMN = VALUE (repeatable).
     #[arg(long = "where", value_name = "COLUMN=VALUE", value_parser = crate::plot::parse_filter)]
     pub filters: Vec<(String, String)>,

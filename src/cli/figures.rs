@@ -36,7 +36,7 @@ const fn fig(file: &'static str, sweeps: &'static [&'static str], kind: Kind) ->
 }
 
 /// The README's figures.
-const FIGURES: [Figure; 11] = [
+const FIGURES: [Figure; 13] = [
     fig("paper_fig3_steering.png", &["paper_case1", "paper_case2", "paper_case3"], Kind::Steering),
     Figure { grid: Some("speed"), ..fig("paper_case1_speed.png", &["paper_case1"], Kind::Time) },
     Figure { grid: Some("height"), ..fig("paper_case1_height.png", &["paper_case1"], Kind::Time) },
@@ -62,6 +62,8 @@ const FIGURES: [Figure; 11] = [
         x: Some("speed_kmh"),
         ..fig("envelope_demo_map_amplitude.png", &["envelope_demo"], Kind::Map)
     },
+    fig("sensitivity_case3.png", &["sensitivity_case3"], Kind::Sensitivity),
+    fig("sensitivity_critical_speed.png", &["sensitivity_critical_speed"], Kind::Sensitivity),
 ];
 
 /// The vehicles whose NHTSA-style rollover report is a figure.
@@ -96,6 +98,10 @@ pub fn regenerate(opts: &Options) -> Result<Vec<String>> {
                 }
             };
             dirs.push(dir);
+        }
+        if f.kind == Kind::Sensitivity {
+            // The indices its spec's [sensitivity] table asks for, from the dataset as it is.
+            crate::sensitivity::run(&dirs[0], None)?;
         }
         let request = Request {
             dirs,

@@ -10,6 +10,7 @@ pub mod handling;
 pub mod map;
 pub mod render;
 pub mod rollover;
+pub mod sensitivity;
 pub mod time;
 
 use data::{Dataset, Frame};
@@ -27,6 +28,9 @@ pub enum Kind {
     Envelope,
     /// A metric (peak |RI|) over two axes with the RI = 1 contour (needs runs.parquet).
     Map,
+    /// Sensitivity indices per metric, S1 and ST (or μ* and σ) bars with intervals (needs
+    /// sensitivity.parquet).
+    Sensitivity,
 }
 
 impl Kind {
@@ -37,6 +41,7 @@ impl Kind {
             Kind::Steering => "steering",
             Kind::Envelope => "envelope",
             Kind::Map => "map",
+            Kind::Sensitivity => "sensitivity",
         }
     }
 }
@@ -242,7 +247,7 @@ pub fn ok_rows(f: &Frame) -> Frame {
 /// directory do not overwrite each other.
 pub fn default_file(kind: Kind, req: &Request) -> String {
     let what = match kind {
-        Kind::Map | Kind::Envelope => req.metric.clone().or_else(|| req.y.clone()),
+        Kind::Map | Kind::Envelope | Kind::Sensitivity => req.metric.clone().or_else(|| req.y.clone()),
         Kind::Time | Kind::Steering => req.y.clone(),
     };
     let mut name = format!("plot-{}", kind.name());
@@ -264,6 +269,9 @@ pub fn default_file(kind: Kind, req: &Request) -> String {
 
 /// Draws what `req` asks for.
 pub fn plot(req: &Request) -> Result<Written> {
+    if req.kind == Some(Kind::Sensitivity) {
+        return plot_sensitivity(req);
+    }
     let loaded = Loaded::open(&req.dirs)?;
     let kind = req.kind.unwrap_or_else(|| default_kind(&loaded));
     let out = req.out.clone().unwrap_or_else(|| req.dirs[0].join(default_file(kind, req)));
@@ -285,8 +293,22 @@ pub fn plot(req: &Request) -> Result<Written> {
             render::render(&chart, &out, req.size.unwrap_or((1200, 900)))?;
             (chart.title.clone(), chart.cells())
         }
+        Kind::Sensitivity => unreachable!("drawn by plot_sensitivity"),
     };
     Ok(Written { path: out, kind, items, title })
+}
+
+/// The sensitivity chart of one directory (`--metric` picks one metric's panel).
+fn plot_sensitivity(req: &Request) -> Result<Written> {
+    let [dir] = req.dirs.as_slice() else {
+        return Err(Error::Chart("a sensitivity chart is of one results directory".into()));
+    };
+    let name = Dataset::open(dir).map(|d| d.name).unwrap_or_else(|_| dir.display().to_string());
+    let chart = sensitivity::build(dir, req.metric.as_deref(), &name)?;
+    let out = req.out.clone().unwrap_or_else(|| dir.join(default_file(Kind::Sensitivity, req)));
+    render::Format::of(&out)?;
+    render::render(&chart, &out, req.size.unwrap_or((1200, chart.height_px())))?;
+    Ok(Written { path: out, kind: Kind::Sensitivity, items: chart.bars(), title: chart.title.clone() })
 }
 
 /// Parses `column=value` filters.
