@@ -7,7 +7,7 @@ use arrow_array::{Array, Float64Array, StringArray};
 use rollsweep::engine::{self, Options, Quiet};
 use rollsweep::jobs::runs::RunJob;
 use rollsweep::sweep::plan::DEFAULT_MAX_RUNS;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 mod venv;

@@ -147,7 +147,7 @@ impl Design {
                 }
             }
             Method::Morris { levels } => {
-                if levels < 2 || levels % 2 != 0 || levels > 1000 {
+                if levels < 2 || !levels.is_multiple_of(2) || levels > 1000 {
                     out.push((
                         "levels",
                         format!("{levels} is out of range: allowed is an even number from 2 to 1000"),
@@ -403,7 +403,7 @@ mod tests {
         let delta = morris_delta(4);
         for t in 0..20 {
             let traj = &r[t * 6..t * 6 + 6];
-            let mut moved = vec![false; 5];
+            let mut moved = [false; 5];
             for w in traj.windows(2) {
                 let changed: Vec<usize> = (0..5).filter(|&k| w[0][k] != w[1][k]).collect();
                 assert_eq!(changed.len(), 1);

@@ -145,7 +145,7 @@ fn pairs(d: usize) -> impl Iterator<Item = (usize, usize)> {
 /// design, a non-finite output, an output that does not vary).
 pub fn indices(y: &[f64], dims: usize, second_order: bool, boot: Bootstrap) -> Result<SobolIndices, String> {
     let step = if second_order { 2 * dims + 2 } else { dims + 2 };
-    if dims == 0 || y.is_empty() || y.len() % step != 0 {
+    if dims == 0 || y.is_empty() || !y.len().is_multiple_of(step) {
         return Err(format!(
             "{} outputs do not fill a Saltelli design of {dims} parameters ({step} rows per base point)",
             y.len()

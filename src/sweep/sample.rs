@@ -129,7 +129,7 @@ fn param(
                     "is required for a normal distribution".into(),
                 );
             };
-            if !(sd.is_finite() && sd > 0.0) || !mean.is_finite() {
+            if !sd.is_finite() || sd <= 0.0 || !mean.is_finite() {
                 return fail("sd", format!("mean {mean} and sd {sd} must be finite, with sd > 0"));
             }
             if matches!(method, Method::Morris { .. }) && (p.lo.is_none() || p.hi.is_none()) {
@@ -140,7 +140,7 @@ fn param(
         other => return fail("distribution", format!("`{other}` is not one of: uniform, normal")),
     };
     let (lo, hi) = distribution.bounds();
-    if !(lo < hi) {
+    if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less) {
         return fail("hi", format!("[{lo}, {hi}] must have lo < hi"));
     }
     for (key, x) in [("lo", lo), ("hi", hi)] {
