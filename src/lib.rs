@@ -6,7 +6,8 @@
 //! — sprung-mass heave, roll and pitch, four wheel masses, lateral and yaw motion — with
 //! the 1987 Magic Formula tyre, over grids of thousands of runs.
 //!
-//! Layers, from the bottom up. Each folder imports only from the ones above it in this
+//! Layers, from the bottom up ([`stats`], sampling designs and sensitivity estimators,
+//! sits beside [`model`] at the bottom). Each folder imports only from the ones above it in this
 //! list (there is no import circle; `docs/architecture.md` draws the graph and follows
 //! one run from the command line to the right-hand side and back to Parquet):
 //! - [`model`]: the physics (parameters, tyre, vehicle, steering inputs, steady turns),
@@ -21,6 +22,7 @@
 //! - [`output`]: Parquet schemas in one place, atomic writes, the manifest;
 //! - [`engine`]: chunks on rayon, part files, resume, locks, shards and merge;
 //! - [`jobs`]: what one item of a plan is (a run, a search, a calibration);
+//! - [`sensitivity`]: Sobol' and Morris indices of a finished sampled dataset;
 //! - [`plot`]: the charts of results directories;
 //! - [`error`]: the library's top-level error, into which each layer's own error
 //!   converts (`#[from]`): [`sim::SimError`], [`scenario::Error`], [`sweep::Error`],
