@@ -483,7 +483,7 @@ pub struct SensitivityArgs {
     /// The results directory of a complete sampled sweep.
     pub dir: PathBuf,
     /// A metric (a numeric column such as peak_roll_deg, or `value` for a search's result);
-    /// repeat for several [default: the spec's [sensitivity] metrics].
+    /// repeat for several [default: the spec's `[sensitivity]` metrics].
     #[arg(long = "metric", value_name = "M")]
     pub metrics: Vec<String>,
     /// Bootstrap resamples of the confidence intervals [default: the spec's, else 1000].
