@@ -4,7 +4,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rollsweep::analysis::handling::handling;
-use rollsweep::model::lanes::F4;
+use rollsweep::model::lanes::{Path, F4};
 use rollsweep::model::manoeuvre::Manoeuvre;
 use rollsweep::model::params::VehicleParams;
 use rollsweep::model::turn::{steady_turn, Condition};
@@ -48,6 +48,13 @@ fn rhs(c: &mut Criterion) {
     c.bench_function("vehicle: one right-hand-side evaluation", |b| {
         b.iter(|| vehicle.derivatives(black_box(&y), black_box(0.09), &mut dy))
     });
+    // The vector kernel on each instruction set this CPU has (the same bits on each).
+    for path in Path::all_supported() {
+        let on = vehicle.clone().with_path(path);
+        c.bench_function(&format!("vehicle: one right-hand-side evaluation, simd on {}", path.name()), |b| {
+            b.iter(|| on.derivatives(black_box(&y), black_box(0.09), &mut dy))
+        });
+    }
     let scalar = vehicle.clone().with_kernel(Kernel::Scalar);
     c.bench_function("vehicle: one right-hand-side evaluation, scalar kernel", |b| {
         b.iter(|| scalar.derivatives(black_box(&y), black_box(0.09), &mut dy))

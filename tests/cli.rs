@@ -174,6 +174,8 @@ fn bench_reports_the_documented_figures() {
     assert!((500.0..10_000.0).contains(&rhs), "{rhs}");
     assert!(v["write_share"].as_f64().unwrap() < 1.0);
     assert_eq!(v["kernel"], "simd");
+    let path = v["simd_path"].as_str().unwrap();
+    assert!(["sse2", "avx2"].contains(&path), "{path}");
     // The scalar kernel alone has nothing to compare with.
     let out = rollsweep(&["bench", "--json", "--repeat", "1", "--threads", "1", "--kernel", "scalar"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

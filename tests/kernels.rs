@@ -64,3 +64,59 @@ fn the_vector_kernel_gives_the_scalar_peaks_for_every_library_vehicle() {
         }
     }
 }
+
+/// Every input of a run's output, as bits: the summary's numbers, the final state and
+/// the trace.
+fn bits(out: &rollsweep::RunOutput) -> Vec<u64> {
+    let s = &out.summary;
+    let mut v: Vec<u64> = [s.peak_roll_deg, s.peak_ri, s.peak_ay_g, s.peak_roll_time_s, s.t_final_s]
+        .iter()
+        .chain(&s.min_fz_n)
+        .map(|x| x.to_bits())
+        .collect();
+    v.push(s.rhs_evals);
+    v.extend(out.final_state.iter().map(|x| x.to_bits()));
+    if let Some(t) = &out.trace {
+        v.extend(t.columns.iter().flatten().map(|x| x.to_bits()));
+    }
+    v
+}
+
+#[test]
+fn every_simd_path_this_cpu_has_gives_the_same_bits() {
+    use rollsweep::sim::{simulate_on, Path};
+    let paths = Path::all_supported();
+    eprintln!("SIMD paths on this CPU: {paths:?}");
+    let mut inputs = Vec::new();
+    for (i, amplitude_deg) in
+        [CASE1_AMPLITUDE_DEG, CASE2_AMPLITUDE_DEG, CASE3_AMPLITUDE_DEG].into_iter().enumerate()
+    {
+        let a = amplitude_deg.to_radians();
+        let manoeuvre = [
+            Manoeuvre::Case1 { amplitude_rad: a },
+            Manoeuvre::Case2 { amplitude_rad: a },
+            Manoeuvre::Case3 { amplitude_rad: a },
+        ][i]
+            .clone();
+        for name in library::NAMES {
+            for height_m in [None, Some(0.95)] {
+                let mut vehicle = library::named(name).unwrap();
+                if let Some(h) = height_m {
+                    vehicle.height_m = h;
+                }
+                let config = SimConfig { trace_rate_hz: Some(100.0), ..SimConfig::default() };
+                inputs.push(RunInput { vehicle, manoeuvre: manoeuvre.clone(), speed_kmh: 80.0, config });
+            }
+        }
+    }
+    for input in &inputs {
+        let reference = bits(&simulate_on(input, Path::Sse2).unwrap());
+        for &path in &paths[1..] {
+            assert_eq!(
+                bits(&simulate_on(input, path).unwrap()),
+                reference,
+                "{path:?} differs from sse2 on {input:?}"
+            );
+        }
+    }
+}

@@ -65,6 +65,9 @@ pub struct BenchReport {
     pub peak_rss_mb: f64,
     /// The right-hand-side kernel of the passes (`simd` or `scalar`).
     pub kernel: String,
+    /// The instructions the vector kernel ran on (`sse2` or `avx2`: the widest this CPU
+    /// has, or `ROLLSWEEP_SIMD`); every path gives the same bits.
+    pub simd_path: String,
     /// One-thread wall time of the scalar kernel's passes over the vector kernel's, the
     /// two alternating in this process (null when the kernel is `scalar`).
     pub speedup_vs_scalar: Option<f64>,
@@ -220,6 +223,7 @@ pub fn run(threads: usize, traces: bool, repeat: usize, kernel: Kernel) -> Resul
         write_share: many.write_s / (many.wall_s * threads as f64),
         peak_rss_mb: peak_rss_mb(),
         kernel: kernel.name().to_string(),
+        simd_path: crate::sim::Path::chosen().name().to_string(),
         speedup_vs_scalar: one_scalar.map(|(s, _, _)| s.wall_s / one.wall_s),
         kernel_speedup_vs_scalar: ns_kernel_scalar.map(|s| s / ns_kernel),
         ns_per_rhs_kernel_scalar: ns_kernel_scalar,
@@ -230,7 +234,10 @@ pub fn run(threads: usize, traces: bool, repeat: usize, kernel: Kernel) -> Resul
 pub fn table(r: &BenchReport) -> String {
     let kernel = match (r.speedup_vs_scalar, r.kernel_speedup_vs_scalar) {
         (Some(run), Some(rhs)) => {
-            format!("{}: {run:.2}x the scalar kernel per run, {rhs:.2}x per bare evaluation", r.kernel)
+            format!(
+                "{} on {}: {run:.2}x the scalar kernel per run, {rhs:.2}x per bare evaluation",
+                r.kernel, r.simd_path
+            )
         }
         _ => r.kernel.clone(),
     };

@@ -1,8 +1,10 @@
 //! Four lanes of f64 — one per wheel — and the transcendental functions the tyre needs
 //! on them, for the vectorised right-hand side.
 //!
-//! The vectors are `wide::f64x4` (two SSE2 registers on the portable baseline, one AVX
-//! register where the build enables it). Its own `atan`, `sin` and `exp` are documented
+//! The functions are generic over [`Lanes`], implemented twice: by `wide::f64x4` ([`F4`],
+//! two SSE2 registers on the portable baseline) and, on x86-64, by [`avx2::Avx4`] (one
+//! 256-bit register), the kernel compiled for AVX2 and chosen at start-up where the CPU
+//! has it ([`Path`]). `wide`'s own `atan`, `sin` and `exp` are documented
 //! as non-deterministic (they may use FMA where a CPU has it), so the functions here are
 //! written with nothing but IEEE-exact lane operations — `+ − × ÷`, comparisons, selects
 //! and bit moves — in a fixed order, and no fused multiply–add. Every lane of every
@@ -17,56 +19,214 @@
 // The coefficients are written as Cephes publishes them (more digits than an f64 holds).
 #![allow(clippy::excessive_precision)]
 
+use std::ops::{Add, BitAnd, Div, Mul, Neg, Sub};
 use wide::{f64x4, u64x4};
 
-/// Four f64 lanes.
+/// Four f64 lanes on the portable baseline (`wide::f64x4`: two SSE2 registers).
 pub type F4 = f64x4;
+
+/// Which instructions the vector kernel runs on. Every path gives the same bits: the
+/// same IEEE operations in the same order, no FMA.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Path {
+    /// `wide::f64x4` compiled for the x86-64 baseline (two SSE2 registers per vector).
+    #[default]
+    Sse2,
+    /// One 256-bit AVX register per vector ([`avx2::Avx4`]), where the CPU has AVX2.
+    Avx2,
+}
+
+impl Path {
+    /// The path's name (`sse2`, `avx2`), as `ROLLSWEEP_SIMD` takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Path::Sse2 => "sse2",
+            Path::Avx2 => "avx2",
+        }
+    }
+
+    /// Whether this CPU can run the path.
+    pub fn supported(self) -> bool {
+        match self {
+            Path::Sse2 => true,
+            #[cfg(target_arch = "x86_64")]
+            Path::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(not(target_arch = "x86_64"))]
+            Path::Avx2 => false,
+        }
+    }
+
+    /// Every path this CPU can run, the baseline first.
+    pub fn all_supported() -> Vec<Path> {
+        [Path::Sse2, Path::Avx2].into_iter().filter(|p| p.supported()).collect()
+    }
+
+    /// The path a run uses: `ROLLSWEEP_SIMD` (`sse2` or `avx2`) where set and supported,
+    /// else the widest this CPU has. Read once per process.
+    pub fn chosen() -> Path {
+        static CHOSEN: std::sync::OnceLock<Path> = std::sync::OnceLock::new();
+        *CHOSEN.get_or_init(|| {
+            let forced = std::env::var("ROLLSWEEP_SIMD").ok();
+            match forced.as_deref() {
+                Some("sse2") => Path::Sse2,
+                Some("avx2") if Path::Avx2.supported() => Path::Avx2,
+                _ if Path::Avx2.supported() => Path::Avx2,
+                _ => Path::Sse2,
+            }
+        })
+    }
+}
+
+/// What the vector kernel needs of four f64 lanes: IEEE arithmetic, comparisons giving
+/// all-ones or all-zeros masks, selects and sign-bit moves. Implemented by [`F4`] and,
+/// on x86-64, by [`avx2::Avx4`], with the same semantics lane for lane (NaN included).
+pub trait Lanes:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + BitAnd<Output = Self>
+{
+    /// Every lane `x`.
+    fn splat(x: f64) -> Self;
+    /// The lanes of `a`.
+    fn from_array(a: [f64; 4]) -> Self;
+    /// The lanes as an array.
+    fn to_array(self) -> [f64; 4];
+    /// |x| (the sign bit cleared).
+    fn abs(self) -> Self;
+    /// self > o (ordered: false with NaN).
+    fn simd_gt(self, o: Self) -> Self;
+    /// self < o (ordered).
+    fn simd_lt(self, o: Self) -> Self;
+    /// self ≠ o (unordered: true with NaN).
+    fn simd_ne(self, o: Self) -> Self;
+    /// Neither infinite nor NaN.
+    fn is_finite(self) -> Self;
+    /// `self ? t : f`, self a mask.
+    fn select(self, t: Self, f: Self) -> Self;
+    /// max(self, o); `self` where `o` is NaN (wide's definition).
+    fn max(self, o: Self) -> Self;
+    /// min(self, o); `self` where `o` is NaN.
+    fn min(self, o: Self) -> Self;
+    /// Lanes of self with the sign bits of `sign`.
+    fn with_sign_of(self, sign: Self) -> Self;
+    /// Lanes of self with the sign flipped where `sign`'s sign bit is set.
+    fn flip_sign_by(self, sign: Self) -> Self;
+    /// 2^n, for lanes holding integers n in [−1022, 1023].
+    fn pow2(n: Self) -> Self;
+}
+
+impl Lanes for F4 {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        f64x4::splat(x)
+    }
+    #[inline(always)]
+    fn from_array(a: [f64; 4]) -> Self {
+        f64x4::from(a)
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; 4] {
+        f64x4::to_array(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64x4::abs(self)
+    }
+    #[inline(always)]
+    fn simd_gt(self, o: Self) -> Self {
+        f64x4::simd_gt(self, o)
+    }
+    #[inline(always)]
+    fn simd_lt(self, o: Self) -> Self {
+        f64x4::simd_lt(self, o)
+    }
+    #[inline(always)]
+    fn simd_ne(self, o: Self) -> Self {
+        f64x4::simd_ne(self, o)
+    }
+    #[inline(always)]
+    fn is_finite(self) -> Self {
+        f64x4::is_finite(self)
+    }
+    #[inline(always)]
+    fn select(self, t: Self, f: Self) -> Self {
+        f64x4::select(self, t, f)
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        f64x4::max(self, o)
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        f64x4::min(self, o)
+    }
+    #[inline(always)]
+    fn with_sign_of(self, sign: Self) -> Self {
+        let s = f64x4::splat(-0.0);
+        f64x4::from_bits((self.to_bits() & !s.to_bits()) | (sign.to_bits() & s.to_bits()))
+    }
+    #[inline(always)]
+    fn flip_sign_by(self, sign: Self) -> Self {
+        f64x4::from_bits(self.to_bits() ^ (sign.to_bits() & f64x4::splat(-0.0).to_bits()))
+    }
+    #[inline(always)]
+    fn pow2(n: Self) -> Self {
+        // n sits in the low mantissa bits of n + MAGIC.
+        let m = f64x4::splat(MAGIC);
+        let k = (n + m).to_bits() - m.to_bits();
+        f64x4::from_bits((k + u64x4::splat(1023)) << 52)
+    }
+}
 
 const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52: x + MAGIC − MAGIC rounds x to an integer
 
 /// Rounds each lane to the nearest integer (ties to even), for |x| < 2^51.
 #[inline(always)]
-fn round(x: F4) -> F4 {
-    let m = F4::splat(MAGIC);
+fn round<L: Lanes>(x: L) -> L {
+    let m = L::splat(MAGIC);
     (x + m) - m
 }
 
 /// `mask ? t : f`, lane by lane (`mask` from a comparison: all ones or all zeros).
 #[inline(always)]
-fn select(mask: F4, t: F4, f: F4) -> F4 {
+fn select<L: Lanes>(mask: L, t: L, f: L) -> L {
     mask.select(t, f)
 }
 
 /// Lanes of `x` with the signs of `sign`.
 #[inline(always)]
-pub fn with_sign_of(x: F4, sign: F4) -> F4 {
-    let s = F4::splat(-0.0);
-    F4::from_bits((x.to_bits() & !s.to_bits()) | (sign.to_bits() & s.to_bits()))
+pub fn with_sign_of<L: Lanes>(x: L, sign: L) -> L {
+    x.with_sign_of(sign)
 }
 
 /// p[0] x^(n−1) + … + p[n−1] (Horner, highest power first).
 #[inline(always)]
-fn poly<const N: usize>(x: F4, p: [f64; N]) -> F4 {
-    let mut y = F4::splat(p[0]);
+fn poly<L: Lanes, const N: usize>(x: L, p: [f64; N]) -> L {
+    let mut y = L::splat(p[0]);
     for c in &p[1..] {
-        y = y * x + F4::splat(*c);
+        y = y * x + L::splat(*c);
     }
     y
 }
 
 /// x^N + q[0] x^(N−1) + … + q[N−1] (the leading coefficient 1).
 #[inline(always)]
-fn poly1<const N: usize>(x: F4, q: [f64; N]) -> F4 {
-    let mut y = x + F4::splat(q[0]);
+fn poly1<L: Lanes, const N: usize>(x: L, q: [f64; N]) -> L {
+    let mut y = x + L::splat(q[0]);
     for c in &q[1..] {
-        y = y * x + F4::splat(*c);
+        y = y * x + L::splat(*c);
     }
     y
 }
 
 /// arctan, lane by lane, for every x (±∞ → ±π/2, NaN → NaN).
-#[inline]
-pub fn atan(a: F4) -> F4 {
+#[inline(always)]
+pub fn atan<L: Lanes>(a: L) -> L {
     const P: [f64; 5] = [
         -8.750_608_600_031_904_122_785e-1,
         -1.615_753_718_733_365_076_637e1,
@@ -84,31 +244,31 @@ pub fn atan(a: F4) -> F4 {
     const MOREBITS: f64 = 6.123_233_995_736_765_886_130e-17; // π/2 − fl(π/2)
     const T3P8: f64 = 2.414_213_562_373_095_048_80; // tan(3π/8)
     let x = a.abs();
-    let big = x.simd_gt(F4::splat(T3P8));
-    let mid = x.simd_gt(F4::splat(0.66));
-    let one = F4::splat(1.0);
+    let big = x.simd_gt(L::splat(T3P8));
+    let mid = x.simd_gt(L::splat(0.66));
+    let one = L::splat(1.0);
     let xr = select(big, -one / x, select(mid, (x - one) / (x + one), x));
     let base = select(
         big,
-        F4::splat(std::f64::consts::FRAC_PI_2),
-        select(mid, F4::splat(std::f64::consts::FRAC_PI_4), F4::splat(0.0)),
+        L::splat(std::f64::consts::FRAC_PI_2),
+        select(mid, L::splat(std::f64::consts::FRAC_PI_4), L::splat(0.0)),
     );
-    let tail = select(big, F4::splat(MOREBITS), select(mid, F4::splat(0.5 * MOREBITS), F4::splat(0.0)));
+    let tail = select(big, L::splat(MOREBITS), select(mid, L::splat(0.5 * MOREBITS), L::splat(0.0)));
     let z = xr * xr;
     let r = xr * (z * poly(z, P) / poly1(z, Q)) + xr;
     with_sign_of(base + (r + tail), a)
 }
 
 /// sine, lane by lane, for |x| ≤ 2^20 (the tyre's arguments stay within ±4).
-#[inline]
-pub fn sin(a: F4) -> F4 {
+#[inline(always)]
+pub fn sin<L: Lanes>(a: L) -> L {
     sin_cos(a).0
 }
 
 /// sine and cosine together, lane by lane, for |x| ≤ 2^20: one reduction, both
 /// polynomials, each picked by the quadrant.
-#[inline]
-pub fn sin_cos(a: F4) -> (F4, F4) {
+#[inline(always)]
+pub fn sin_cos<L: Lanes>(a: L) -> (L, L) {
     const S: [f64; 6] = [
         1.589_623_015_765_465_680_60e-10,
         -2.505_074_776_285_780_728_66e-8,
@@ -130,28 +290,28 @@ pub fn sin_cos(a: F4) -> (F4, F4) {
     const DP2: f64 = 7.549_789_415_861_596_353_36e-8;
     const DP3: f64 = 5.390_302_858_158_119_049_1e-15;
     let x = a.abs();
-    let n = round(x * F4::splat(std::f64::consts::FRAC_2_PI));
-    let r = ((x - n * F4::splat(DP1)) - n * F4::splat(DP2)) - n * F4::splat(DP3);
+    let n = round(x * L::splat(std::f64::consts::FRAC_2_PI));
+    let r = ((x - n * L::splat(DP1)) - n * L::splat(DP2)) - n * L::splat(DP3);
     let zz = r * r;
     let s = r + r * (zz * poly(zz, S));
-    let c = (F4::splat(1.0) - F4::splat(0.5) * zz) + zz * zz * poly(zz, C);
+    let c = (L::splat(1.0) - L::splat(0.5) * zz) + zz * zz * poly(zz, C);
     // The quadrant n mod 4: sin is s, c, −s, −c and cos is c, −s, −c, s for 0, 1, 2, 3.
-    let q = n - F4::splat(4.0) * round((n - F4::splat(1.5)) * F4::splat(0.25));
-    let odd = (q - F4::splat(2.0) * round((q - F4::splat(0.5)) * F4::splat(0.5))).simd_gt(F4::splat(0.5));
-    let sin_negative = q.simd_gt(F4::splat(1.5));
-    let cos_negative = q.simd_gt(F4::splat(0.5)) & q.simd_lt(F4::splat(2.5));
+    let q = n - L::splat(4.0) * round((n - L::splat(1.5)) * L::splat(0.25));
+    let odd = (q - L::splat(2.0) * round((q - L::splat(0.5)) * L::splat(0.5))).simd_gt(L::splat(0.5));
+    let sin_negative = q.simd_gt(L::splat(1.5));
+    let cos_negative = q.simd_gt(L::splat(0.5)) & q.simd_lt(L::splat(2.5));
     let sine = select(odd, c, s);
     let sine = select(sin_negative, -sine, sine);
     let cosine = select(odd, s, c);
     let cosine = select(cos_negative, -cosine, cosine);
     // sin is odd: the sign of a, flipped where the quadrant made it negative; cos is even.
-    let sine = F4::from_bits(sine.to_bits() ^ (a.to_bits() & F4::splat(-0.0).to_bits()));
+    let sine = sine.flip_sign_by(a);
     (sine, cosine)
 }
 
 /// e^x, lane by lane, for |x| ≤ 700 (beyond, the result is that of ±700).
-#[inline]
-pub fn exp(a: F4) -> F4 {
+#[inline(always)]
+pub fn exp<L: Lanes>(a: L) -> L {
     const P: [f64; 3] =
         [1.261_771_930_748_105_908_78e-4, 3.029_944_077_074_419_613_00e-2, 9.999_999_999_999_999_999_10e-1];
     const Q: [f64; 4] = [
@@ -162,17 +322,133 @@ pub fn exp(a: F4) -> F4 {
     ];
     const C1: f64 = 6.931_457_519_531_25e-1;
     const C2: f64 = 1.428_606_820_309_417_232_12e-6;
-    let x = a.max(F4::splat(-700.0)).min(F4::splat(700.0));
-    let n = round(x * F4::splat(std::f64::consts::LOG2_E));
-    let r = (x - n * F4::splat(C1)) - n * F4::splat(C2);
+    let x = a.max(L::splat(-700.0)).min(L::splat(700.0));
+    let n = round(x * L::splat(std::f64::consts::LOG2_E));
+    let r = (x - n * L::splat(C1)) - n * L::splat(C2);
     let rr = r * r;
     let px = r * poly(rr, P);
-    let e = F4::splat(1.0) + F4::splat(2.0) * (px / (poly(rr, Q) - px));
-    // 2^n from its bits: n sits in the low mantissa bits of n + MAGIC.
-    let m = F4::splat(MAGIC);
-    let k = (n + m).to_bits() - m.to_bits();
-    let two_n = F4::from_bits((k + u64x4::splat(1023)) << 52);
-    e * two_n
+    let e = L::splat(1.0) + L::splat(2.0) * (px / (poly(rr, Q) - px));
+    e * L::pow2(n)
+}
+
+/// Four f64 lanes in one 256-bit AVX register, for the [`Path::Avx2`] kernel.
+#[cfg(target_arch = "x86_64")]
+pub mod avx2 {
+    // SAFETY (every `unsafe` block of this module): the intrinsics need AVX or AVX2. An
+    // `Avx4` is only ever made inside functions compiled with `#[target_feature(enable =
+    // "avx2")]`, which are entered only after `Path::Avx2.supported()` said the CPU has it
+    // (see `Vehicle::tyre_forces4_avx2`); these methods are `#[inline(always)]`, so they are
+    // compiled into those functions.
+    use super::{Lanes, MAGIC};
+    use std::arch::x86_64::*;
+    use std::ops::{Add, BitAnd, Div, Mul, Neg, Sub};
+
+    /// Four f64 lanes, one `__m256d`.
+    #[derive(Clone, Copy, Debug)]
+    pub struct Avx4(__m256d);
+
+    macro_rules! binary {
+        ($tr:ident, $f:ident, $op:ident) => {
+            impl $tr for Avx4 {
+                type Output = Avx4;
+                #[inline(always)]
+                fn $f(self, o: Avx4) -> Avx4 {
+                    unsafe { Avx4($op(self.0, o.0)) }
+                }
+            }
+        };
+    }
+    binary!(Add, add, _mm256_add_pd);
+    binary!(Sub, sub, _mm256_sub_pd);
+    binary!(Mul, mul, _mm256_mul_pd);
+    binary!(Div, div, _mm256_div_pd);
+    binary!(BitAnd, bitand, _mm256_and_pd);
+
+    impl Neg for Avx4 {
+        type Output = Avx4;
+        /// The sign bit flipped (as `wide` negates).
+        #[inline(always)]
+        fn neg(self) -> Avx4 {
+            unsafe { Avx4(_mm256_xor_pd(self.0, _mm256_set1_pd(-0.0))) }
+        }
+    }
+
+    impl Lanes for Avx4 {
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            unsafe { Avx4(_mm256_set1_pd(x)) }
+        }
+        #[inline(always)]
+        fn from_array(a: [f64; 4]) -> Self {
+            unsafe { Avx4(_mm256_loadu_pd(a.as_ptr())) }
+        }
+        #[inline(always)]
+        fn to_array(self) -> [f64; 4] {
+            let mut a = [0.0; 4];
+            unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
+            a
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            unsafe { Avx4(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
+        }
+        #[inline(always)]
+        fn simd_gt(self, o: Self) -> Self {
+            unsafe { Avx4(_mm256_cmp_pd::<_CMP_GT_OQ>(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn simd_lt(self, o: Self) -> Self {
+            unsafe { Avx4(_mm256_cmp_pd::<_CMP_LT_OQ>(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn simd_ne(self, o: Self) -> Self {
+            unsafe { Avx4(_mm256_cmp_pd::<_CMP_NEQ_UQ>(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn is_finite(self) -> Self {
+            // The exponent bits not all ones, as wide tests it: (bits << 1) & mask ≠ mask.
+            unsafe {
+                let mask = _mm256_set1_epi64x(0xFFE0_0000_0000_0000u64 as i64);
+                let shifted = _mm256_slli_epi64::<1>(_mm256_castpd_si256(self.0));
+                let all_ones = _mm256_cmpeq_epi64(_mm256_and_si256(shifted, mask), mask);
+                Avx4(_mm256_castsi256_pd(_mm256_xor_si256(all_ones, _mm256_set1_epi64x(-1))))
+            }
+        }
+        #[inline(always)]
+        fn select(self, t: Self, f: Self) -> Self {
+            unsafe { Avx4(_mm256_blendv_pd(f.0, t.0, self.0)) }
+        }
+        #[inline(always)]
+        fn max(self, o: Self) -> Self {
+            let nan = unsafe { Avx4(_mm256_cmp_pd::<_CMP_UNORD_Q>(o.0, o.0)) };
+            nan.select(self, unsafe { Avx4(_mm256_max_pd(self.0, o.0)) })
+        }
+        #[inline(always)]
+        fn min(self, o: Self) -> Self {
+            let nan = unsafe { Avx4(_mm256_cmp_pd::<_CMP_UNORD_Q>(o.0, o.0)) };
+            nan.select(self, unsafe { Avx4(_mm256_min_pd(self.0, o.0)) })
+        }
+        #[inline(always)]
+        fn with_sign_of(self, sign: Self) -> Self {
+            unsafe {
+                let s = _mm256_set1_pd(-0.0);
+                Avx4(_mm256_or_pd(_mm256_andnot_pd(s, self.0), _mm256_and_pd(sign.0, s)))
+            }
+        }
+        #[inline(always)]
+        fn flip_sign_by(self, sign: Self) -> Self {
+            unsafe { Avx4(_mm256_xor_pd(self.0, _mm256_and_pd(sign.0, _mm256_set1_pd(-0.0)))) }
+        }
+        #[inline(always)]
+        fn pow2(n: Self) -> Self {
+            unsafe {
+                let m = _mm256_set1_pd(MAGIC);
+                let k = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(n.0, m)), _mm256_castpd_si256(m));
+                let e = _mm256_slli_epi64::<52>(_mm256_add_epi64(k, _mm256_set1_epi64x(1023)));
+                Avx4(_mm256_castsi256_pd(e))
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -254,6 +530,65 @@ mod tests {
             let all = f(F4::from_array(xs)).to_array();
             for (i, x) in xs.iter().enumerate() {
                 assert_eq!(f(F4::splat(*x)).to_array()[0].to_bits(), all[i].to_bits());
+            }
+        }
+    }
+
+    #[test]
+    fn the_avx2_lanes_give_the_sse2_bits_on_every_input() {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if !Path::Avx2.supported() {
+                return;
+            }
+            #[target_feature(enable = "avx2")]
+            fn on_avx2(x: [f64; 4]) -> [[f64; 4]; 5] {
+                use avx2::Avx4;
+                let v = Avx4::from_array(x);
+                let (s, c) = sin_cos(v);
+                let clamp = v.max(Avx4::splat(-1.0)).min(Avx4::splat(1.0));
+                [
+                    atan(v).to_array(),
+                    s.to_array(),
+                    c.to_array(),
+                    exp(clamp * Avx4::splat(30.0)).to_array(),
+                    (v.is_finite() & v.simd_ne(Avx4::splat(0.5))).select(v.abs(), -v).to_array(),
+                ]
+            }
+            fn on_sse2(x: [f64; 4]) -> [[f64; 4]; 5] {
+                let v = F4::from_array(x);
+                let (s, c) = sin_cos(v);
+                let clamp = Lanes::max(v, F4::splat(-1.0)).min(F4::splat(1.0));
+                [
+                    atan(v).to_array(),
+                    s.to_array(),
+                    c.to_array(),
+                    exp(clamp * F4::splat(30.0)).to_array(),
+                    (Lanes::is_finite(v) & Lanes::simd_ne(v, F4::splat(0.5)))
+                        .select(Lanes::abs(v), -v)
+                        .to_array(),
+                ]
+            }
+            let mut xs: Vec<f64> = spread(-40.0, 40.0, 4001).collect();
+            xs.extend([
+                0.0,
+                -0.0,
+                0.5,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NAN,
+                1e-300,
+                -1e300,
+                2.414213562373095,
+                0.66,
+            ]);
+            for chunk in xs.chunks(4) {
+                let mut x = [0.25; 4];
+                x[..chunk.len()].copy_from_slice(chunk);
+                // SAFETY: AVX2 was detected above.
+                let (a, b) = (unsafe { on_avx2(x) }, on_sse2(x));
+                let bits = |r: [[f64; 4]; 5]| r.map(|l| l.map(f64::to_bits));
+                assert_eq!(bits(a), bits(b), "inputs {x:?}");
             }
         }
     }

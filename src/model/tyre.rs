@@ -6,7 +6,7 @@
 //! N·m. Every function returns 0 (or the vertical shift S_v) where the load is not
 //! positive, so a lifted wheel carries no force.
 
-use crate::model::lanes::{self, F4};
+use crate::model::lanes::{self, Lanes};
 use serde::{Deserialize, Serialize};
 
 /// Shape factor C of the lateral force F_y (dimensionless).
@@ -96,14 +96,14 @@ impl Curve {
 /// [`Curve::new`] then [`Curve::eval`] on four lanes at zero camber (S_h = S_v = 0):
 /// y = D sin(C arctan(B κ)), or 0 where B has no value.
 #[inline(always)]
-fn curve4(c: f64, d: F4, bcd: F4, e: F4, x: F4) -> F4 {
-    let zero = F4::splat(0.0);
+fn curve4<L: Lanes>(c: f64, d: L, bcd: L, e: L, x: L) -> L {
+    let zero = L::splat(0.0);
     let defined = d.simd_ne(zero) & bcd.simd_ne(zero) & d.is_finite() & bcd.is_finite();
-    let b = defined.select(bcd / (F4::splat(c) * d), zero);
+    let b = defined.select(bcd / (L::splat(c) * d), zero);
     // Curve::eval adds S_h = a8·0 = +0 first: x + 0 turns −0 into +0, as here.
     let bx = b * (x + zero);
-    let b_kappa = (F4::splat(1.0) - e) * bx + e * lanes::atan(bx);
-    let y = d * lanes::sin(F4::splat(c) * lanes::atan(b_kappa)) + zero;
+    let b_kappa = (L::splat(1.0) - e) * bx + e * lanes::atan(bx);
+    let y = d * lanes::sin(L::splat(c) * lanes::atan(b_kappa)) + zero;
     (defined & b.is_finite()).select(y, zero)
 }
 
@@ -202,12 +202,12 @@ impl MagicFormula {
     /// same expressions in the same order, lane by lane, with the vector `atan`, `sin`
     /// and `exp` of [`crate::model::lanes`] (within 2 ulp of libm). Lanes whose load is
     /// not positive (or NaN) carry no force.
-    #[inline]
-    pub fn lateral_and_aligning4(&self, fz_kn: F4, alpha_deg: F4) -> (F4, F4) {
-        let loaded = fz_kn.simd_gt(F4::splat(0.0));
-        let fz = loaded.select(fz_kn, F4::splat(1.0)); // keeps unloaded lanes finite
+    #[inline(always)]
+    pub fn lateral_and_aligning4<L: Lanes>(&self, fz_kn: L, alpha_deg: L) -> (L, L) {
+        let loaded = fz_kn.simd_gt(L::splat(0.0));
+        let fz = loaded.select(fz_kn, L::splat(1.0)); // keeps unloaded lanes finite
         let fz2 = fz * fz;
-        let k = |c: f64| F4::splat(c);
+        let k = |c: f64| L::splat(c);
         let a = &self.a;
         let d = (k(a[0]) * fz2 + k(a[1]) * fz) * k(self.friction_scale);
         let bcd = k(a[2]) * lanes::sin(k(a[3]) * lanes::atan(k(a[4]) * fz));
@@ -218,7 +218,7 @@ impl MagicFormula {
         let bcd = (k(c[2]) * fz2 + k(c[3]) * fz) * lanes::exp(-k(c[4]) * fz);
         let e = k(c[5]) * fz2 + k(c[6]) * fz + k(c[7]);
         let mz = curve4(C_ALIGNING, d, bcd, e, alpha_deg);
-        (loaded.select(fy, F4::splat(0.0)), loaded.select(mz, F4::splat(0.0)))
+        (loaded.select(fy, L::splat(0.0)), loaded.select(mz, L::splat(0.0)))
     }
 
     /// Cornering stiffness dF_y/dα at α = 0, zero camber (N/deg) at load `fz_kn` (kN).

@@ -21,7 +21,7 @@
 //! m (v̇_y + r v_x) = Σ F_Y,ij + F_w,    J_ψ ṙ = Σ (x_i F_Y,ij − s_j t_wi F_X,ij + M_z,ij) + c_w F_w
 //! ```
 
-use super::lanes::{self, F4};
+use super::lanes::{self, Lanes, Path, F4};
 use super::manoeuvre::Manoeuvre;
 use super::params::VehicleParams;
 use super::tyre::MagicFormula;
@@ -184,6 +184,7 @@ impl Corners {
 pub struct Vehicle {
     params: VehicleParams,
     kernel: Kernel,
+    path: Path,
     tyre: MagicFormula,
     kinematics: Kinematics,
     vx: f64,
@@ -191,6 +192,8 @@ pub struct Vehicle {
     inv_ms: f64,
     inv_mu: [f64; 4],
     corners: Corners,
+    /// s_j t_wi per corner (m): the lateral position of each wheel.
+    side_tw: [f64; 4],
     c: [f64; 4],
     inv_roll_inertia: f64,
     inv_pitch_inertia: f64,
@@ -212,12 +215,14 @@ impl Vehicle {
         Self {
             params: *p,
             kernel: Kernel::default(),
+            path: Path::chosen(),
             tyre: p.tyre,
             kinematics,
             vx: vx_m_per_s,
             mass: p.total_mass_kg(),
             inv_ms: 1.0 / p.sprung_mass_kg,
             inv_mu: corners.mu.map(|m| 1.0 / m),
+            side_tw: [0, 1, 2, 3].map(|i| SIDE[i] * corners.tw[i]),
             corners,
             c: [
                 p.damper_front_ns_per_m,
@@ -244,6 +249,22 @@ impl Vehicle {
     /// The kernel its right-hand side runs on.
     pub fn kernel(&self) -> Kernel {
         self.kernel
+    }
+
+    /// The same vehicle with its vector kernel on `path` (by default [`Path::chosen`]).
+    /// Every path gives the same bits; the tests run each one the CPU supports.
+    ///
+    /// # Panics
+    /// If this CPU cannot run `path` ([`Path::supported`]).
+    pub fn with_path(mut self, path: Path) -> Self {
+        assert!(path.supported(), "this CPU cannot run the {} kernel", path.name());
+        self.path = path;
+        self
+    }
+
+    /// The instructions its vector kernel runs on.
+    pub fn path(&self) -> Path {
+        self.path
     }
 
     /// The parameters this vehicle was built from.
@@ -327,7 +348,7 @@ impl Vehicle {
         let (fb, fz) = self.suspension_forces(y);
         let (fy_axle, yaw_moment) = match self.kernel {
             Kernel::Scalar => self.tyre_forces(y, delta_rad, &fz),
-            Kernel::Simd => self.tyre_forces4(y, delta_rad, &fz),
+            Kernel::Simd => self.tyre_forces_vector(y, delta_rad, &fz),
         };
         let lateral_force = fy_axle[0] + fy_axle[1] + self.crosswind;
         let ay = lateral_force / self.mass;
@@ -407,22 +428,45 @@ impl Vehicle {
         (fy_axle, yaw_moment)
     }
 
+    /// The vector kernel on the vehicle's path.
+    #[inline(always)]
+    fn tyre_forces_vector(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> ([f64; 2], f64) {
+        match self.path {
+            Path::Sse2 => self.tyre_forces4::<F4>(y, delta_rad, fz),
+            // SAFETY: `with_path` and `Path::chosen` only ever pick Avx2 on a CPU with AVX2.
+            #[cfg(target_arch = "x86_64")]
+            Path::Avx2 => unsafe { self.tyre_forces4_avx2(y, delta_rad, fz) },
+            #[cfg(not(target_arch = "x86_64"))]
+            Path::Avx2 => self.tyre_forces4::<F4>(y, delta_rad, fz),
+        }
+    }
+
+    /// [`Vehicle::tyre_forces4`] on 256-bit AVX registers, compiled with AVX2 enabled.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn tyre_forces4_avx2(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> ([f64; 2], f64) {
+        self.tyre_forces4::<lanes::avx2::Avx4>(y, delta_rad, fz)
+    }
+
     /// [`Vehicle::tyre_forces`] with the four wheels as four lanes: slip angles and the
     /// Magic Formula vectorised, the sums over wheels in the scalar kernel's order.
     #[inline(always)]
-    fn tyre_forces4(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> ([f64; 2], f64) {
+    fn tyre_forces4<L: Lanes>(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> ([f64; 2], f64) {
         let (vy, r) = (y[ix::VY], y[ix::R]);
-        let k = F4::splat;
-        let side_t = F4::from_array([0, 1, 2, 3].map(|i| SIDE[i] * self.corners.tw[i]));
+        let k = L::splat;
+        let side_t = L::from_array(self.side_tw);
         let u = k(self.vx) - side_t * k(r);
-        let w = k(vy) + F4::from_array(self.corners.x) * k(r);
-        let steer = F4::from_array([delta_rad, delta_rad, 0.0, 0.0]);
+        let w = k(vy) + L::from_array(self.corners.x) * k(r);
+        let steer = L::from_array([delta_rad, delta_rad, 0.0, 0.0]);
         // u = v_x − s t r > 0 at any speed the model runs at; otherwise atan2's quadrant.
         let towards = lanes::atan(w / u);
         let behind = towards + lanes::with_sign_of(k(std::f64::consts::PI), w);
         let slip = u.simd_lt(k(0.0)).select(behind, towards);
         let alpha_deg = (steer - slip) * k(1f64.to_degrees());
-        let (fy, mz) = self.tyre.lateral_and_aligning4(F4::from_array(*fz) * k(1e-3), alpha_deg);
+        let (fy, mz) = self.tyre.lateral_and_aligning4(L::from_array(*fz) * k(1e-3), alpha_deg);
         self.in_body_axes(fy.to_array(), mz.to_array(), delta_rad)
     }
 

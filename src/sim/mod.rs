@@ -9,6 +9,7 @@ pub mod summary;
 pub mod trace;
 
 use crate::integrate::{self, Action, EventFn, IntegrateError, Method, OdeSystem};
+pub use crate::model::lanes::Path;
 use crate::model::manoeuvre::{Manoeuvre, Progress, RollRateTrigger};
 use crate::model::params::{ParamError, VehicleParams};
 pub use crate::model::vehicle::Kernel;
@@ -357,11 +358,23 @@ pub fn check_stability(vehicle: &Vehicle, method: Method) -> Result<(), SimError
 /// assert!(!out.summary.rollover);
 /// ```
 pub fn simulate(input: &RunInput) -> Result<RunOutput, SimError> {
+    simulate_on(input, Path::chosen())
+}
+
+/// [`simulate`] with the vector kernel on `path` rather than the one chosen for the
+/// process (`ROLLSWEEP_SIMD`, else the widest this CPU has). Every path gives the same
+/// bits; this is how the tests prove it.
+///
+/// # Panics
+/// If this CPU cannot run `path` ([`Path::supported`]).
+pub fn simulate_on(input: &RunInput, path: Path) -> Result<RunOutput, SimError> {
     input.vehicle.validate().map_err(SimError::Params)?;
     validate_config(&input.config)?;
     validate_speed(input.speed_kmh)?;
     let cfg = &input.config;
-    let vehicle = Vehicle::new(&input.vehicle, input.speed_kmh / 3.6, cfg.kinematics).with_kernel(cfg.kernel);
+    let vehicle = Vehicle::new(&input.vehicle, input.speed_kmh / 3.6, cfg.kinematics)
+        .with_kernel(cfg.kernel)
+        .with_path(path);
     check_stability(&vehicle, cfg.method)?;
     let mut system = RunSystem::new(&vehicle, &input.manoeuvre, cfg.stop_at_rollover);
     let mut observer = summary::Tracker::new(&vehicle, cfg.trace_rate_hz, cfg.t_end_s);
