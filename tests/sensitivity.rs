@@ -212,6 +212,14 @@ fn a_bad_sample_lists_every_problem_with_its_key() {
         [[sample.param]]\nname = \"height_m\"\nlo = 0.5\nhi = 0.6\n\
         [sensitivity]\nmetrics = [\"peak_roll\"]\nconfidence = 1.5\n";
     let spec = write(tmp.path(), "bad.toml", text);
+    // A good one first: plan --json states the design.
+    let good = write(tmp.path(), "good.toml", SECOND_ORDER);
+    let (code, stdout, _) = run(bin().args(["plan", "--json"]).arg(&good));
+    assert_eq!(code, 0);
+    let plan: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(plan["total"], 64 * 8);
+    assert_eq!(plan["grids"][0]["sample"]["design"]["method"], "saltelli");
+    assert_eq!(plan["grids"][0]["sample"]["params"][2]["param"], "anti_roll_front_nm_per_rad");
     let (code, _, stderr) = run(bin().arg("plan").arg(&spec));
     assert_eq!(code, 1);
     for want in [

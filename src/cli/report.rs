@@ -187,7 +187,11 @@ pub fn plan_json(
                 .flat_map(|d| d.axes.iter())
                 .map(|a| serde_json::json!({ "param": a.param.path(), "values": a.values.len() }))
                 .collect();
-            serde_json::json!({ "name": g.name, "runs": g.len(), "axes": axes })
+            let mut grid = serde_json::json!({ "name": g.name, "runs": g.len(), "axes": axes });
+            if let Some(s) = &g.sample {
+                grid["sample"] = serde_json::to_value(s).expect("JSON of plain data");
+            }
+            grid
         })
         .collect();
     serde_json::json!({
