@@ -4,16 +4,15 @@
 //! clap); 3 the work finished but its answer is a failure: some runs of a sweep or of
 //! `rollover-test` failed, a `threshold` search failed, or `calibrate` found no value.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Parser;
 use rollsweep::cli::args::{
     BenchArgs, CalibrateArgs, Cli, Command, CriterionArg, Delta03gArgs, FiguresArgs, HandlingArgs, MergeArgs,
     PlanArgs, PlotArgs, PlotKindArg, RolloverTestArgs, SensitivityArgs, SimArgs, SweepArgs, ThresholdArgs,
 };
-use rollsweep::cli::report::{summary_table, SimReport};
+use rollsweep::cli::report::summary_table;
 use rollsweep::output::{self, META_VERSION, VERSION};
 use rollsweep::scenario::RunDescription;
-use rollsweep::sim::simulate;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -64,10 +63,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
 
 fn sim(args: SimArgs) -> Result<ExitCode> {
     let rate = args.trace.as_ref().map(|_| args.trace_rate_hz);
-    let request = args.run.request(rate).map_err(anyhow::Error::msg)?;
-    let input = request.resolve("command line")?;
-    let vehicle = request.vehicle.as_deref().unwrap_or("paper_sedan");
-    let out = simulate(&input).context("simulation failed")?;
+    let (input, vehicle, out) =
+        rollsweep::cli::simulate_flags(&args.run, rate).map_err(anyhow::Error::msg)?;
+    let vehicle = vehicle.as_str();
     if let (Some(path), Some(trace)) = (&args.trace, &out.trace) {
         let description = serde_json::to_string(&RunDescription::of(&input, vehicle))?;
         let meta =
@@ -78,8 +76,7 @@ fn sim(args: SimArgs) -> Result<ExitCode> {
         }
     }
     if args.json {
-        let report = SimReport { summary: &out.summary, input: RunDescription::of(&input, vehicle) };
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        println!("{}", serde_json::to_string_pretty(&rollsweep::cli::sim_json(&input, vehicle, &out))?);
     } else {
         print!("{}", summary_table(&input, vehicle, &out.summary));
     }

@@ -365,3 +365,27 @@ fn overwrite_deletes_only_what_rollsweep_wrote() {
     let manifest = std::fs::read_to_string(out.join("manifest.json")).unwrap();
     assert!(manifest.contains("\"name\": \"b\""));
 }
+
+#[test]
+fn a_sweep_collected_in_memory_is_the_table_the_directory_gets() {
+    let spec = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/paper_case1.toml");
+    let plan = rollsweep::sweep::load(&spec, 1_000_000).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let opts = rollsweep::Options::new(tmp.path().join("out"), 2);
+    rollsweep::run_plan(&plan, "paper_case1.toml", "", &opts, &rollsweep::engine::Quiet).unwrap();
+    let (schema, batches, _) =
+        rollsweep::output::parquet::read_file(&tmp.path().join("out/runs.parquet")).unwrap();
+    let on_disk = arrow_select::concat::concat_batches(&schema, &batches).unwrap();
+    let got =
+        rollsweep::jobs::collect_plan(&plan, "paper_case1.toml", "", 2, None, &rollsweep::engine::Quiet)
+            .unwrap();
+    assert!(!got.interrupted);
+    assert_eq!(got.batch.num_rows(), on_disk.num_rows());
+    assert_eq!(got.batch.schema().fields(), on_disk.schema().fields());
+    for (a, b) in got.batch.columns().iter().zip(on_disk.columns()) {
+        assert_eq!(a.to_data(), b.to_data());
+    }
+    for key in ["rollsweep.spec_hash", "rollsweep.table"] {
+        assert_eq!(got.batch.schema().metadata()[key], on_disk.schema().metadata()[key]);
+    }
+}

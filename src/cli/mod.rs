@@ -33,3 +33,30 @@ pub fn run_file(
     let report = crate::jobs::run_plan(&plan, &file.display().to_string(), &text, &opts, &bar)?;
     Ok((plan.name, unit, report))
 }
+
+/// One simulation as `rollsweep sim` runs it: the run its flags describe (`trace_rate_hz`
+/// adds a trace), resolved and simulated. Returns the input, the vehicle's name and the
+/// output; errors are the command line's messages.
+pub fn simulate_flags(
+    run: &args::RunArgs,
+    trace_rate_hz: Option<f64>,
+) -> Result<(crate::sim::RunInput, String, crate::sim::RunOutput), String> {
+    let request = run.request(trace_rate_hz)?;
+    let input = request.resolve("command line").map_err(|e| e.to_string())?;
+    let vehicle = request.vehicle.clone().unwrap_or_else(|| "paper_sedan".into());
+    let out = crate::sim::simulate(&input).map_err(|e| format!("simulation failed: {e}"))?;
+    Ok((input, vehicle, out))
+}
+
+/// What `rollsweep sim --json` prints for a run: its summary and description.
+pub fn sim_json(
+    input: &crate::sim::RunInput,
+    vehicle: &str,
+    out: &crate::sim::RunOutput,
+) -> serde_json::Value {
+    let report = report::SimReport {
+        summary: &out.summary,
+        input: crate::scenario::RunDescription::of(input, vehicle),
+    };
+    serde_json::to_value(&report).expect("JSON of plain data")
+}

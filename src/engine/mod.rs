@@ -9,6 +9,7 @@
 
 pub mod error;
 pub mod lock;
+pub mod memory;
 pub mod merge;
 pub mod parts;
 pub mod session;

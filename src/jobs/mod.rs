@@ -69,3 +69,26 @@ pub fn run_plan(
         }
     }
 }
+
+/// [`run_plan`] into memory: every item of `plan` computed on `threads` threads (0: every
+/// core), the main table returned with the schema and values its Parquet file would have.
+/// Traces are not kept (a sweep with traces runs into a directory).
+pub fn collect_plan(
+    plan: &Plan,
+    spec_file: &str,
+    spec_text: &str,
+    threads: usize,
+    stop: Option<&std::sync::atomic::AtomicBool>,
+    progress: &dyn Progress,
+) -> Result<engine::memory::Collected> {
+    use engine::memory::collect;
+    match &plan.study {
+        Study::Runs => collect(&runs::RunJob::new(plan, spec_file, spec_text), threads, stop, progress),
+        Study::Threshold { .. } => {
+            collect(&studies::ThresholdJob::new(plan, spec_file, spec_text), threads, stop, progress)
+        }
+        Study::Calibrate { .. } => {
+            collect(&studies::CalibrationJob::new(plan, spec_file, spec_text), threads, stop, progress)
+        }
+    }
+}
