@@ -45,14 +45,20 @@ pub fn load(path: &Path, max_runs: u64) -> Result<Plan> {
         });
     }
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let (spec, mut problems) = read_spec(path, &text)?;
+    load_text(path, &text, max_runs)
+}
+
+/// [`load`] of a spec's `text`, as if read from `path` (which names it in messages; files
+/// the spec names are read relative to its folder).
+pub fn load_text(path: &Path, text: &str, max_runs: u64) -> Result<Plan> {
+    let (spec, mut problems) = read_spec(path, text)?;
     let inputs = read_inputs(path, &spec)?;
     match Plan::from_spec(&spec, inputs, max_runs) {
         Ok(plan) if problems.is_empty() => Ok(plan),
-        Ok(_) => Err(located(path, &text, problems)),
+        Ok(_) => Err(located(path, text, problems)),
         Err(more) => {
             problems.extend(more);
-            Err(located(path, &text, problems))
+            Err(located(path, text, problems))
         }
     }
 }

@@ -1,0 +1,70 @@
+"""rollsweep: vehicle rollover maps from Python.
+
+The engine itself (the 10-DOF vehicle with the 1987 Magic Formula tyre, parallel sweeps,
+threshold searches, sampling designs and sensitivity indices), with the command line's
+semantics: options are the CLI's flags with underscores, specs are the same TOML, errors
+carry the same messages. Tables are pyarrow.Table objects handed over through the Arrow C
+stream interface, without a copy: `.to_pandas()` and `polars.from_arrow(...)` take them as
+they are. Simulations run with the GIL released, on every core.
+"""
+
+from os import PathLike
+from typing import Any, Mapping
+
+import pyarrow
+
+__version__: str
+
+class SpecError(ValueError):
+    """A sweep spec is invalid: every problem at once, each with its key, line and allowed range."""
+
+class RollsweepError(RuntimeError):
+    """The engine could not do what was asked (I/O, a locked or foreign results directory, ...)."""
+
+def sim(*, trace: bool = False, **options: Any) -> dict[str, Any]:
+    """One simulation; the same keys and values as `rollsweep sim --json`.
+
+    Options are the `sim` flags with underscores: `case=2`, `manoeuvre="fishhook"`,
+    `speed_kmh=70`, `height_m=0.6`, `vehicle="bmw_320i"` (or a vehicle file),
+    `set={"spring_front_n_per_m": 40000}`, `integrator="rk4"`, `dt_s=0.002`,
+    `kinematics="paper"`, `t_end_s=8`, `continue_after_rollover=True`, ...
+    `trace=True` adds the time history under "trace" as a pyarrow.Table, at
+    `trace_rate_hz` (default 100). A bad option raises ValueError naming it and its
+    allowed range.
+    """
+
+def sweep(
+    spec: str | PathLike[str] | Mapping[str, Any],
+    out: str | PathLike[str] | None = None,
+    threads: int | None = None,
+    progress: bool = True,
+    max_runs: int = 10_000_000,
+) -> pyarrow.Table:
+    """Runs a sweep spec: a path to a TOML file, TOML text, or a dict with the TOML's structure.
+
+    With `out`, the dataset is written exactly as `rollsweep sweep --out` writes it
+    (resumable: calling again continues) and its main table (runs, thresholds or
+    calibrations) is returned. Without it everything stays in memory (traces are not
+    kept). `threads` defaults to every core; `progress` shows the bar on a terminal.
+    Ctrl-C stops after the chunks under way and raises KeyboardInterrupt; with `out`, what
+    was written stays on disk. A bad spec raises SpecError with every problem.
+    """
+
+def sensitivity(
+    dir: str | PathLike[str],
+    metrics: list[str] | None = None,
+    resamples: int | None = None,
+    confidence: float | None = None,
+) -> pyarrow.Table:
+    """Sobol' indices (saltelli) or Morris statistics (morris) of a finished sampled dataset.
+
+    As `rollsweep sensitivity DIR`: writes DIR/sensitivity.parquet and returns its rows
+    (metric, parameter, s1, s1_conf, st, st_conf, s2, ..., mu_star, sigma, runs,
+    censored). Defaults come from the spec's [sensitivity] table.
+    """
+
+def vehicles() -> pyarrow.Table:
+    """The vehicle library: mass, track, h_cg, SSF, steady-state limits, δ_0.3g and source."""
+
+def params() -> pyarrow.Table:
+    """Every vehicle parameter with its unit, default, allowed range and meaning."""

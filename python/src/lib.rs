@@ -1,0 +1,396 @@
+//! `import rollsweep`: the engine from Python, a thin layer over the library. Every
+//! function takes what the command line takes and means the same (its flags are parsed
+//! by the same clap definitions, its specs by the same loader); tables come back as
+//! `pyarrow.Table`s through the Arrow C stream interface, without a copy. Simulations run
+//! with the GIL released, and Ctrl-C stops a sweep between chunks.
+
+use arrow_array::ffi_stream::FFI_ArrowArrayStream;
+use arrow_array::{ArrayRef, BooleanArray, Float64Array, RecordBatch, RecordBatchIterator, StringArray};
+use arrow_schema::{DataType, Field, Schema};
+use clap::Parser;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyCapsule, PyDict};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+pyo3::create_exception!(
+    rollsweep,
+    SpecError,
+    PyValueError,
+    "A sweep spec is invalid: every problem, with its key and allowed range."
+);
+pyo3::create_exception!(
+    rollsweep,
+    RollsweepError,
+    PyRuntimeError,
+    "The engine could not do what was asked (I/O, a failed run, a locked directory, ...)."
+);
+
+/// A library error as the Python exception that fits it, with the CLI's message.
+fn py_err(e: rsw::Error) -> PyErr {
+    match e {
+        rsw::Error::Spec(e) => SpecError::new_err(e.to_string()),
+        rsw::Error::Input(e) => PyValueError::new_err(e.to_string()),
+        other => RollsweepError::new_err(other.to_string()),
+    }
+}
+
+/// `batch` as a `pyarrow.Table`: exported through the Arrow C stream interface, so pyarrow
+/// takes the buffers as they are.
+fn to_table(py: Python<'_>, batch: RecordBatch) -> PyResult<Py<PyAny>> {
+    let schema = batch.schema();
+    let reader = RecordBatchIterator::new(vec![Ok(batch)], schema);
+    let stream = FFI_ArrowArrayStream::new(Box::new(reader));
+    let capsule = PyCapsule::new_with_value(py, stream, c"arrow_array_stream")?;
+    let reader = py
+        .import("pyarrow")?
+        .getattr("RecordBatchReader")?
+        .call_method1("_import_from_c_capsule", (capsule,))?;
+    Ok(reader.call_method0("read_all")?.unbind())
+}
+
+/// JSON rows (objects with the same keys) as a record batch: numbers as float64, flags as
+/// booleans, the rest as text.
+fn rows_to_batch(rows: &[serde_json::Value]) -> PyResult<RecordBatch> {
+    let Some(first) = rows.first().and_then(|r| r.as_object()) else {
+        return Err(RollsweepError::new_err("no rows"));
+    };
+    let mut fields = Vec::new();
+    let mut columns: Vec<ArrayRef> = Vec::new();
+    for (key, sample) in first {
+        let cells = rows.iter().map(|r| r.get(key).cloned().unwrap_or(serde_json::Value::Null));
+        match sample {
+            serde_json::Value::Number(_) => {
+                fields.push(Field::new(key, DataType::Float64, true));
+                columns.push(Arc::new(cells.map(|v| v.as_f64()).collect::<Float64Array>()));
+            }
+            serde_json::Value::Bool(_) => {
+                fields.push(Field::new(key, DataType::Boolean, true));
+                columns.push(Arc::new(cells.map(|v| v.as_bool()).collect::<BooleanArray>()));
+            }
+            _ => {
+                fields.push(Field::new(key, DataType::Utf8, true));
+                let text = cells.map(|v| match v {
+                    serde_json::Value::Null => None,
+                    serde_json::Value::String(s) => Some(s),
+                    other => Some(other.to_string()),
+                });
+                columns.push(Arc::new(text.collect::<StringArray>()));
+            }
+        }
+    }
+    RecordBatch::try_new(Arc::new(Schema::new(fields)), columns)
+        .map_err(|e| RollsweepError::new_err(e.to_string()))
+}
+
+/// A Python value as JSON (through Python's own `json`, so every type it knows works).
+fn to_json(py: Python<'_>, v: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
+    let text: String = py.import("json")?.call_method1("dumps", (v,))?.extract()?;
+    serde_json::from_str(&text).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// JSON as a Python object (floats exactly: Rust prints the shortest round-trip digits).
+fn from_json(py: Python<'_>, v: &serde_json::Value) -> PyResult<Py<PyAny>> {
+    Ok(py.import("json")?.call_method1("loads", (v.to_string(),))?.unbind())
+}
+
+/// Keyword arguments as command-line flags: `speed_kmh=70` → `--speed-kmh 70`, `True` →
+/// the bare flag, `False`/`None` → nothing, `set={"height_m": 0.6}` → `--set height_m=0.6`.
+fn flags(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
+    let mut out = Vec::new();
+    let Some(kwargs) = kwargs else { return Ok(out) };
+    for (k, v) in kwargs.iter() {
+        let key: String = k.extract()?;
+        let flag = format!("--{}", key.replace('_', "-"));
+        match to_json(py, &v)? {
+            serde_json::Value::Null | serde_json::Value::Bool(false) => {}
+            serde_json::Value::Bool(true) => out.push(flag),
+            serde_json::Value::Object(m) => {
+                for (name, value) in m {
+                    out.push(flag.clone());
+                    out.push(format!("{name}={}", plain(&value)));
+                }
+            }
+            serde_json::Value::Array(items) => {
+                out.push(flag);
+                out.extend(items.iter().map(plain));
+            }
+            other => {
+                out.push(flag);
+                out.push(plain(&other));
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn plain(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// Parses `rollsweep <command> <args>` with the binary's own definitions; a bad flag is a
+/// `ValueError` with clap's message.
+fn parse(command: &str, args: Vec<String>) -> PyResult<rsw::cli::args::Command> {
+    let argv = ["rollsweep".to_string(), command.to_string()].into_iter().chain(args);
+    rsw::cli::args::Cli::try_parse_from(argv)
+        .map(|c| c.command)
+        .map_err(|e| PyValueError::new_err(e.render().to_string().trim().to_string()))
+}
+
+/// Runs `work` with the GIL released on its own thread, checking for Ctrl-C every 100 ms;
+/// on an interrupt it sets `stop`, waits for the work to wind down and raises
+/// `KeyboardInterrupt` with `resume`.
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    stop: &AtomicBool,
+    resume: &str,
+    work: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    let done = AtomicBool::new(false);
+    std::thread::scope(|s| {
+        let handle = s.spawn(|| {
+            let r = work();
+            done.store(true, Ordering::SeqCst);
+            r
+        });
+        let mut interrupted = None;
+        while !done.load(Ordering::SeqCst) {
+            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(100)));
+            if interrupted.is_none() {
+                if let Err(e) = py.check_signals() {
+                    stop.store(true, Ordering::SeqCst);
+                    interrupted = Some(e);
+                }
+            }
+        }
+        let result =
+            py.detach(|| handle.join()).map_err(|_| RollsweepError::new_err("the sweep panicked"))?;
+        match interrupted {
+            Some(e) if e.is_instance_of::<PyKeyboardInterrupt>(py) => Err(PyKeyboardInterrupt::new_err(
+                format!("interrupted: the chunks under way were finished and kept; {resume}"),
+            )),
+            Some(e) => Err(e),
+            None => Ok(result),
+        }
+    })
+}
+
+/// `sim(**options) -> dict`: one simulation, the same keys and values as `rollsweep sim
+/// --json`. Options are the `sim` flags with underscores (`case=2`, `speed_kmh=70`,
+/// `height_m=0.6`, `vehicle="bmw_320i"`, `manoeuvre="fishhook"`, `set={...}`,
+/// `integrator="rk4"`, ...). `trace=True` adds the time history under "trace" as a
+/// pyarrow.Table (at `trace_rate_hz`, default 100).
+#[pyfunction]
+#[pyo3(signature = (*, trace=false, **options))]
+fn sim(py: Python<'_>, trace: bool, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
+    let rsw::cli::args::Command::Sim(args) = parse("sim", flags(py, options)?)? else { unreachable!() };
+    let rate = trace.then_some(args.trace_rate_hz);
+    let (input, vehicle, out) =
+        py.detach(|| rsw::cli::simulate_flags(&args.run, rate)).map_err(PyValueError::new_err)?;
+    let json = rsw::cli::sim_json(&input, &vehicle, &out);
+    let result = from_json(py, &json)?;
+    if let Some(t) = &out.trace {
+        let batch = rsw::output::trace::batch(&[("", t)], false, Path::new("trace"))
+            .map_err(|e| RollsweepError::new_err(e.to_string()))?;
+        result.bind(py).set_item("trace", to_table(py, batch)?)?;
+    }
+    Ok(result)
+}
+
+/// The spec as (label, text): a path to a TOML file, TOML text, or a dict with the TOML's
+/// structure.
+fn spec_text(py: Python<'_>, spec: &Bound<'_, PyAny>) -> PyResult<(PathBuf, String)> {
+    if let Ok(s) = spec.extract::<String>() {
+        let p = PathBuf::from(&s);
+        if !s.contains('\n') && p.is_file() {
+            let text = std::fs::read_to_string(&p)
+                .map_err(|e| PyValueError::new_err(format!("{}: {e}", p.display())))?;
+            return Ok((p, text));
+        }
+        if !s.contains('\n') && !s.contains('=') {
+            return Err(PyValueError::new_err(format!(
+                "{s}: no such spec file (give a path, TOML text or a dict)"
+            )));
+        }
+        return Ok((PathBuf::from("<spec>"), s));
+    }
+    if let Ok(os) = spec.extract::<PathBuf>() {
+        let text = std::fs::read_to_string(&os)
+            .map_err(|e| PyValueError::new_err(format!("{}: {e}", os.display())))?;
+        return Ok((os, text));
+    }
+    let json = to_json(py, spec)?;
+    let value: toml::Value =
+        serde_json::from_value(json).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let text = toml::to_string(&value)
+        .map_err(|e| PyValueError::new_err(format!("the dict is not a TOML table: {e}")))?;
+    Ok((PathBuf::from("<spec>"), text))
+}
+
+/// `sweep(spec, out=None, threads=None, progress=True, max_runs=10_000_000) -> pyarrow.Table`:
+/// a sweep spec (a path, TOML text, or a dict with the TOML's structure) run on every core
+/// (or `threads`). With `out`, the dataset is written exactly as `rollsweep sweep --out`
+/// writes it, resumable, and its main table returned; without it everything stays in
+/// memory (no traces). Ctrl-C stops between chunks (what was written stays on disk).
+#[pyfunction]
+#[pyo3(signature = (spec, out=None, threads=None, progress=true, max_runs=10_000_000))]
+fn sweep(
+    py: Python<'_>,
+    spec: &Bound<'_, PyAny>,
+    out: Option<PathBuf>,
+    threads: Option<usize>,
+    progress: bool,
+    max_runs: u64,
+) -> PyResult<Py<PyAny>> {
+    let (path, text) = spec_text(py, spec)?;
+    let plan = rsw::sweep::load_text(&path, &text, max_runs).map_err(|e| py_err(e.into()))?;
+    let label = path.display().to_string();
+    let stop = AtomicBool::new(false);
+    let unit = rsw::cli::report::item_unit(&plan.study);
+    let bar = rsw::cli::progress::Bar::new(unit, progress);
+    let threads = threads.unwrap_or(0);
+    match out {
+        Some(dir) => {
+            let resume = format!("call sweep again with out={:?} to resume", dir.display().to_string());
+            let report = interruptible(py, &stop, &resume, || {
+                let opts = rsw::Options {
+                    stop: Some(Arc::new(AtomicBool::new(false))),
+                    ..rsw::Options::new(dir.clone(), threads)
+                };
+                run_stoppable(&plan, &label, &text, opts, &stop, &bar)
+            })?
+            .map_err(py_err)?;
+            let table = dir.join(format!("{}.parquet", table_name(&plan)));
+            if !report.complete {
+                return Err(RollsweepError::new_err(format!("{}: the sweep is not complete", dir.display())));
+            }
+            let (schema, batches, _) =
+                rsw::output::parquet::read_file(&table).map_err(|e| py_err(e.into()))?;
+            let batch = arrow_select_concat(&schema, &batches)?;
+            to_table(py, batch)
+        }
+        None => {
+            let collected =
+                interruptible(py, &stop, "nothing was written (give out= to keep partial results)", || {
+                    rsw::jobs::collect_plan(&plan, &label, &text, threads, Some(&stop), &bar)
+                })?
+                .map_err(|e| py_err(e.into()))?;
+            to_table(py, collected.batch)
+        }
+    }
+}
+
+/// Runs `plan` into `opts.out_dir`, relaying `stop` to the engine's own flag.
+fn run_stoppable(
+    plan: &rsw::Plan,
+    label: &str,
+    text: &str,
+    opts: rsw::engine::Options,
+    stop: &AtomicBool,
+    bar: &dyn rsw::engine::Progress,
+) -> Result<rsw::Report, rsw::Error> {
+    let flag = opts.stop.clone().expect("set by the caller");
+    std::thread::scope(|s| {
+        let watcher = s.spawn(|| {
+            while !flag.load(Ordering::SeqCst) && !stop.load(Ordering::SeqCst) {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            if stop.load(Ordering::SeqCst) {
+                flag.store(true, Ordering::SeqCst);
+            }
+        });
+        let r = rsw::run_plan(plan, label, text, &opts, bar).map_err(rsw::Error::from);
+        flag.store(true, Ordering::SeqCst);
+        let _ = watcher.join();
+        r
+    })
+}
+
+fn table_name(plan: &rsw::Plan) -> &'static str {
+    match plan.study {
+        rsw::sweep::plan::Study::Runs => "runs",
+        rsw::sweep::plan::Study::Threshold { .. } => "thresholds",
+        rsw::sweep::plan::Study::Calibrate { .. } => "calibrations",
+    }
+}
+
+/// The batches of a file as one (a single batch is taken as it is).
+fn arrow_select_concat(schema: &arrow_schema::SchemaRef, batches: &[RecordBatch]) -> PyResult<RecordBatch> {
+    match batches {
+        [one] => one.clone().with_schema(schema.clone()).map_err(|e| RollsweepError::new_err(e.to_string())),
+        _ => arrow_array::RecordBatch::try_new(
+            schema.clone(),
+            (0..schema.fields().len())
+                .map(|i| {
+                    let parts: Vec<&dyn arrow_array::Array> =
+                        batches.iter().map(|b| b.column(i).as_ref()).collect();
+                    arrow_select::concat::concat(&parts)
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| RollsweepError::new_err(e.to_string()))?,
+        )
+        .map_err(|e| RollsweepError::new_err(e.to_string())),
+    }
+}
+
+/// `sensitivity(dir, metrics=None, resamples=None, confidence=None) -> pyarrow.Table`: the
+/// Sobol' or Morris indices of a finished sampled dataset, as `rollsweep sensitivity`
+/// computes them (and writes `dir/sensitivity.parquet`); defaults from the spec's
+/// `[sensitivity]` table.
+#[pyfunction]
+#[pyo3(signature = (dir, metrics=None, resamples=None, confidence=None))]
+fn sensitivity(
+    py: Python<'_>,
+    dir: PathBuf,
+    metrics: Option<Vec<String>>,
+    resamples: Option<usize>,
+    confidence: Option<f64>,
+) -> PyResult<Py<PyAny>> {
+    let configured = rsw::sensitivity::configured(&dir).map_err(|e| py_err(e.into()))?;
+    let metrics = metrics.or(configured.as_ref().map(|c| c.metrics.clone())).unwrap_or_default();
+    let request = rsw::sensitivity::request(
+        metrics,
+        resamples.or(configured.as_ref().map(|c| c.resamples)),
+        confidence.or(configured.as_ref().map(|c| c.confidence)),
+    );
+    let analysis = py.detach(|| rsw::sensitivity::run(&dir, Some(request))).map_err(|e| py_err(e.into()))?;
+    let rows = rsw::sensitivity::table::rows(&analysis);
+    let batch = rsw::sensitivity::table::definition()
+        .batch(&rows)
+        .map_err(|e| RollsweepError::new_err(e.to_string()))?;
+    to_table(py, batch)
+}
+
+/// `vehicles() -> pyarrow.Table`: the vehicle library, as `rollsweep vehicles --json`.
+#[pyfunction]
+fn vehicles(py: Python<'_>) -> PyResult<Py<PyAny>> {
+    let rows = serde_json::to_value(rsw::scenario::vehicles::library_summary()).expect("JSON of plain data");
+    to_table(py, rows_to_batch(rows.as_array().expect("a list"))?)
+}
+
+/// `params() -> pyarrow.Table`: every vehicle parameter with its unit, default and allowed
+/// range, as `rollsweep params --json`.
+#[pyfunction]
+fn params(py: Python<'_>) -> PyResult<Py<PyAny>> {
+    let rows = rsw::cli::report::params_json();
+    to_table(py, rows_to_batch(rows.as_array().expect("a list"))?)
+}
+
+/// The module.
+#[pymodule]
+fn rollsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("SpecError", m.py().get_type::<SpecError>())?;
+    m.add("RollsweepError", m.py().get_type::<RollsweepError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(sim, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sensitivity, m)?)?;
+    m.add_function(wrap_pyfunction!(vehicles, m)?)?;
+    m.add_function(wrap_pyfunction!(params, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,152 @@
+"""The Python API against the command line: the same answers, bit for bit, and tables
+that cross without a copy. Run by .ci/run after `cargo test`, in a venv it prepares."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+import rollsweep
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = ROOT / "target" / "release" / "rollsweep"
+
+
+def cli(*args):
+    return subprocess.run([str(BIN), *args], check=True, capture_output=True, text=True).stdout
+
+
+def test_sim_equals_the_cli_key_for_key_and_bit_for_bit():
+    ours = rollsweep.sim(case=3, speed_kmh=75, height_m=0.62, set={"spring_front_n_per_m": 40000})
+    theirs = json.loads(cli("sim", "--case", "3", "--speed-kmh", "75", "--height-m", "0.62",
+                            "--set", "spring_front_n_per_m=40000", "--json"))
+    assert ours == theirs
+    for key, value in theirs.items():
+        if isinstance(value, float):
+            assert ours[key].hex() == value.hex(), key
+
+
+def test_a_trace_comes_as_a_table():
+    r = rollsweep.sim(case=1, trace=True, trace_rate_hz=50)
+    t = r["trace"]
+    assert isinstance(t, pa.Table)
+    assert t.num_rows == 601 and "roll_deg" in t.column_names
+    assert t.schema.field("roll_deg").metadata[b"unit"] == b"deg"
+
+
+def test_sweep_equals_the_cli_runs_parquet_row_for_row(tmp_path):
+    spec = ROOT / "sweeps" / "paper_case1.toml"
+    cli("sweep", str(spec), "--out", str(tmp_path / "cli"), "--quiet")
+    theirs = pq.read_table(tmp_path / "cli" / "runs.parquet")
+    in_memory = rollsweep.sweep(spec, progress=False)
+    on_disk = rollsweep.sweep(spec, out=tmp_path / "py", progress=False)
+    for ours in (in_memory, on_disk):
+        assert ours.schema.remove_metadata() == theirs.schema.remove_metadata()
+        assert ours.to_pylist() == theirs.to_pylist()
+        assert ours.schema.metadata[b"rollsweep.spec_hash"] == theirs.schema.metadata[b"rollsweep.spec_hash"]
+    # The directory is the CLI's, byte for byte.
+    assert (tmp_path / "py" / "runs.parquet").read_bytes() == (tmp_path / "cli" / "runs.parquet").read_bytes()
+    # pandas and Polars take it as it comes.
+    assert len(in_memory.to_pandas()) == 12
+    pl = pytest.importorskip("polars")
+    assert pl.from_arrow(in_memory).height == 12
+
+
+def test_a_spec_as_text_or_dict_is_the_same_sweep():
+    text = 'name = "d"\n[manoeuvre]\nkind = "case2"\n[sim]\nt_end_s = 3\n[[axis]]\nparam = "speed_kmh"\nvalues = [50, 70]\n'
+    as_dict = {"name": "d", "manoeuvre": {"kind": "case2"}, "sim": {"t_end_s": 3},
+               "axis": [{"param": "speed_kmh", "values": [50, 70]}]}
+    a, b = rollsweep.sweep(text, progress=False), rollsweep.sweep(as_dict, progress=False)
+    assert a.column("peak_roll_deg").to_pylist() == b.column("peak_roll_deg").to_pylist()
+
+
+def test_tables_cross_without_a_copy():
+    spec = {"name": "big", "manoeuvre": {"kind": "case2"}, "sim": {"t_end_s": 1},
+            "axis": [{"param": "speed_kmh", "start": 40, "stop": 120, "count": 4000}]}
+    before = pa.total_allocated_bytes()
+    t = rollsweep.sweep(spec, progress=False)
+    assert t.nbytes > 1_000_000
+    # The buffers are Rust's: pyarrow's own pool allocated (almost) nothing for them.
+    assert pa.total_allocated_bytes() - before < 10_000
+
+
+def test_a_bad_spec_raises_with_every_problem():
+    with pytest.raises(rollsweep.SpecError) as e:
+        rollsweep.sweep('name = "x"\nspeeed_kmh = 3\n[manoeuvre]\nkind = "case1"\n')
+    assert "did you mean `speed_kmh`?" in str(e.value)
+    with pytest.raises(ValueError, match=r"`speed_kmh`: -3 is out of range: allowed is a number in \(0, 500\] km/h"):
+        rollsweep.sim(speed_kmh=-3)
+    with pytest.raises(ValueError, match="--wingspan"):
+        rollsweep.sim(wingspan=3)
+
+
+def test_vehicles_and_params_are_tables():
+    v = rollsweep.vehicles()
+    assert v.column("name").to_pylist() == ["paper_sedan", "ford_escort", "bmw_320i", "vw_vanagon"]
+    p = rollsweep.params()
+    assert "height_m" in p.column("parameter").to_pylist()
+
+
+def test_sensitivity_of_a_sampled_dataset(tmp_path):
+    spec = {"name": "s", "speed_kmh": 70, "manoeuvre": {"kind": "case3", "amplitude_deg": 6.662363},
+            "sim": {"t_end_s": 6}, "sample": {"method": "saltelli", "n": 16, "seed": 1,
+            "param": [{"name": "height_m", "lo": 0.45, "hi": 0.85},
+                      {"name": "sprung_mass_kg", "lo": 1392, "hi": 2088}]}}
+    rollsweep.sweep(spec, out=tmp_path / "s", progress=False)
+    t = rollsweep.sensitivity(tmp_path / "s", metrics=["peak_roll_deg"], resamples=100)
+    assert t.column("parameter").to_pylist() == ["height_m", "sprung_mass_kg"]
+    assert (tmp_path / "s" / "sensitivity.parquet").exists()
+
+
+def test_calls_from_several_threads_at_once_are_safe():
+    want = [rollsweep.sim(case=2, speed_kmh=s)["peak_roll_deg"] for s in (50, 60, 70, 80)]
+    got = [None] * 4
+
+    def work(i, s):
+        got[i] = rollsweep.sim(case=2, speed_kmh=s)["peak_roll_deg"]
+
+    threads = [threading.Thread(target=work, args=(i, s)) for i, s in enumerate((50, 60, 70, 80))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert got == want
+
+
+def test_ctrl_c_leaves_a_resumable_directory(tmp_path):
+    spec = tmp_path / "long.toml"
+    spec.write_text(textwrap.dedent("""\
+        name = "long"
+        [manoeuvre]
+        kind = "case3"
+        [[axis]]
+        param = "speed_kmh"
+        start = 40
+        stop = 120
+        count = 20000
+        """))
+    out = tmp_path / "out"
+    script = f"import rollsweep\nrollsweep.sweep({str(spec)!r}, out={str(out)!r}, threads=1, progress=False)\n"
+    p = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while not (out / "manifest.json").exists() and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(1.0)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode != 0
+    assert "KeyboardInterrupt" in err and "to resume" in err, err
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["status"] == "running" and 0 < manifest["completed"] < 20000
+    assert not list(out.rglob("*.tmp*")), "a temporary file was left"
+    # Resuming finishes it, keeping what was done.
+    t = rollsweep.sweep(spec, out=out, progress=False)
+    assert t.num_rows == 20000
