@@ -33,6 +33,24 @@ def sim(*, trace: bool = False, **options: Any) -> dict[str, Any]:
     allowed range.
     """
 
+def threshold(**options: Any) -> dict[str, Any]:
+    """One threshold search; the same keys and values as `rollsweep threshold --json`.
+
+    Options are the `threshold` flags with underscores: the `sim` options for the fixed
+    parameters, and `axis="speed_kmh"`, `range=[40, 200]`, `tolerance=0.05`,
+    `criterion="rollover" | "wheel_lift" | "ri_at_least"`, `ri_at_least=0.9`,
+    `scan_points=17`. The result has `status` (found / not_reached / failed), `value`,
+    `bracket`, `simulations`, the peaks at the threshold and the static measures.
+    """
+
+def calibrate(**options: Any) -> dict[str, Any]:
+    """The value of `parameter` in `range` that makes a run's `metric` equal `target`.
+
+    The same keys and values as `rollsweep calibrate --json`, e.g.
+    `calibrate(case=2, parameter="amplitude_deg", metric="peak_roll_deg", target=5.47,
+    range=[1, 15])`; when no value is found, `status` and `message` say why.
+    """
+
 def sweep(
     spec: str | PathLike[str] | Mapping[str, Any],
     out: str | PathLike[str] | None = None,

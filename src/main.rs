@@ -7,8 +7,8 @@
 use anyhow::Result;
 use clap::Parser;
 use rollsweep::cli::args::{
-    BenchArgs, CalibrateArgs, Cli, Command, CriterionArg, Delta03gArgs, FiguresArgs, HandlingArgs, MergeArgs,
-    PlanArgs, PlotArgs, PlotKindArg, RolloverTestArgs, SensitivityArgs, SimArgs, SweepArgs, ThresholdArgs,
+    BenchArgs, CalibrateArgs, Cli, Command, Delta03gArgs, FiguresArgs, HandlingArgs, MergeArgs, PlanArgs,
+    PlotArgs, PlotKindArg, RolloverTestArgs, SensitivityArgs, SimArgs, SweepArgs, ThresholdArgs,
 };
 use rollsweep::cli::report::summary_table;
 use rollsweep::output::{self, META_VERSION, VERSION};
@@ -229,45 +229,8 @@ fn plan(args: PlanArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The one-run spec of `run`, validated first as a run so its errors name the flags.
-fn single_spec(
-    run: &rollsweep::cli::args::RunArgs,
-) -> Result<(rollsweep::sweep::spec::SpecFile, rollsweep::sweep::plan::Inputs)> {
-    let request = run.request(None).map_err(anyhow::Error::msg)?;
-    let input = request.resolve("command line")?;
-    let table = match &input.manoeuvre {
-        rollsweep::model::manoeuvre::Manoeuvre::Table(t) => Some(t.clone()),
-        _ => None,
-    };
-    let mut vehicle_files = std::collections::BTreeMap::new();
-    if let Some(reference) = request.vehicle.as_ref().filter(|r| rollsweep::scenario::vehicles::is_file(r)) {
-        let file = rollsweep::scenario::vehicles::resolve(reference, std::path::Path::new("."))?;
-        vehicle_files.insert(reference.clone(), file.params);
-    }
-    Ok((
-        rollsweep::sweep::spec::SpecFile::single("cli", &request),
-        rollsweep::sweep::plan::Inputs { table, vehicle_files },
-    ))
-}
-
 fn threshold(args: ThresholdArgs) -> Result<ExitCode> {
-    let (mut spec, inputs) = single_spec(&args.run)?;
-    let (lo, hi) = (args.range[0], args.range[1]);
-    let criterion = match (args.criterion, args.ri_at_least) {
-        (CriterionArg::Rollover, Some(_)) | (CriterionArg::RiAtLeast, _) => "ri_at_least",
-        (CriterionArg::Rollover, None) => "rollover",
-        (CriterionArg::WheelLift, _) => "wheel_lift",
-    };
-    spec.threshold = Some(rollsweep::sweep::spec::ThresholdSection {
-        axis: args.axis.clone(),
-        range: [lo, hi],
-        tolerance: args.tolerance.unwrap_or((hi - lo).abs() / 1000.0),
-        criterion: criterion.to_string(),
-        ri_at_least: args.ri_at_least,
-        scan_points: Some(args.scan_points),
-    });
-    let plan = rollsweep::sweep::plan_from_flags(&spec, inputs)?;
-    let row = rollsweep::jobs::studies::ThresholdJob::new(&plan, "", "").compute_row(0);
+    let (plan, row) = rollsweep::cli::searches::threshold(&args).map_err(anyhow::Error::msg)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::threshold_json(&plan, &row))?);
     } else {
@@ -280,32 +243,15 @@ fn threshold(args: ThresholdArgs) -> Result<ExitCode> {
 }
 
 fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
-    let (mut spec, inputs) = single_spec(&args.run)?;
-    spec.calibrate = Some(rollsweep::sweep::spec::CalibrateSection {
-        parameter: args.parameter.clone(),
-        metric: args.metric.clone(),
-        target: args.target,
-        range: [args.range[0], args.range[1]],
-        tolerance: args.tolerance,
-    });
-    let plan = rollsweep::sweep::plan_from_flags(&spec, inputs)?;
-    let row = rollsweep::jobs::studies::CalibrationJob::new(&plan, "", "").compute_row(0);
+    let (plan, row) = rollsweep::cli::searches::calibrate(&args).map_err(anyhow::Error::msg)?;
+    if args.json {
+        let json = rollsweep::cli::searches::calibration_json(&args, &plan, &row);
+        println!("{}", serde_json::to_string_pretty(&json)?);
+    }
     match &row.result {
-        Ok(c) if args.json => {
-            println!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::calibration_json(&plan, c))?)
-        }
-        Ok(c) => println!("{}", rollsweep::cli::report::calibration_text(&plan, c)),
+        Ok(c) if !args.json => println!("{}", rollsweep::cli::report::calibration_text(&plan, c)),
+        Ok(_) => {}
         Err((status, message)) => {
-            if args.json {
-                let failed = serde_json::json!({
-                    "status": status,
-                    "message": message,
-                    "parameter": args.parameter,
-                    "metric": args.metric,
-                    "target": args.target,
-                });
-                println!("{}", serde_json::to_string_pretty(&failed)?);
-            }
             eprintln!(
                 "calibration {}: {message}",
                 if *status == "failed" { "failed" } else { "not reached" }

@@ -202,6 +202,34 @@ fn sim(py: Python<'_>, trace: bool, options: Option<&Bound<'_, PyDict>>) -> PyRe
     Ok(result)
 }
 
+/// `threshold(**options) -> dict`: one threshold search, the same keys and values as
+/// `rollsweep threshold --json`. Options are the `threshold` flags with underscores: the
+/// `sim` options for the fixed parameters, and `axis="speed_kmh"`, `range=[40, 200]`,
+/// `tolerance=0.05`, `criterion="rollover"`, `ri_at_least=0.9`, `scan_points=17`.
+#[pyfunction]
+#[pyo3(signature = (**options))]
+fn threshold(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
+    let rsw::cli::args::Command::Threshold(args) = parse("threshold", flags(py, options)?)? else {
+        unreachable!()
+    };
+    let (plan, row) = py.detach(|| rsw::cli::searches::threshold(&args)).map_err(PyValueError::new_err)?;
+    from_json(py, &rsw::cli::report::threshold_json(&plan, &row))
+}
+
+/// `calibrate(**options) -> dict`: the value of `parameter` in `range` that makes a run's
+/// `metric` equal `target`, the same keys and values as `rollsweep calibrate --json`
+/// (with `status` and `message` when none is found). Options are the `calibrate` flags
+/// with underscores.
+#[pyfunction]
+#[pyo3(signature = (**options))]
+fn calibrate(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
+    let rsw::cli::args::Command::Calibrate(args) = parse("calibrate", flags(py, options)?)? else {
+        unreachable!()
+    };
+    let (plan, row) = py.detach(|| rsw::cli::searches::calibrate(&args)).map_err(PyValueError::new_err)?;
+    from_json(py, &rsw::cli::searches::calibration_json(&args, &plan, &row))
+}
+
 /// The spec as (label, text): a path to a TOML file, TOML text, or a dict with the TOML's
 /// structure.
 fn spec_text(py: Python<'_>, spec: &Bound<'_, PyAny>) -> PyResult<(PathBuf, String)> {
@@ -389,6 +417,8 @@ fn rollsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(sim, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(threshold, m)?)?;
+    m.add_function(wrap_pyfunction!(calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(sensitivity, m)?)?;
     m.add_function(wrap_pyfunction!(vehicles, m)?)?;
     m.add_function(wrap_pyfunction!(params, m)?)?;

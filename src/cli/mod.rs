@@ -11,6 +11,7 @@ pub mod bench;
 pub mod figures;
 pub mod progress;
 pub mod report;
+pub mod searches;
 pub mod sensitivity;
 
 /// Runs the sweep spec `file` into `opts.out_dir` (or `results_root/<name>/` when that is

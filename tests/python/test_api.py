@@ -34,6 +34,18 @@ def test_sim_equals_the_cli_key_for_key_and_bit_for_bit():
             assert ours[key].hex() == value.hex(), key
 
 
+def test_threshold_and_calibrate_equal_the_cli():
+    ours = rollsweep.threshold(case=2, amplitude_deg=8, height_m=0.9, axis="speed_kmh", range=[40, 200], tolerance=0.5)
+    theirs = json.loads(cli("threshold", "--case", "2", "--amplitude-deg", "8", "--height-m", "0.9",
+                            "--axis", "speed_kmh", "--range", "40", "200", "--tolerance", "0.5", "--json"))
+    assert ours == theirs and ours["status"] == "found"
+    ours = rollsweep.calibrate(case=1, speed_kmh=60, parameter="amplitude_deg", metric="peak_roll_deg",
+                               target=4.84, range=[1, 15])
+    theirs = json.loads(cli("calibrate", "--case", "1", "--speed-kmh", "60", "--parameter", "amplitude_deg",
+                            "--metric", "peak_roll_deg", "--target", "4.84", "--range", "1", "15", "--json"))
+    assert ours == theirs
+
+
 def test_a_trace_comes_as_a_table():
     r = rollsweep.sim(case=1, trace=True, trace_rate_hz=50)
     t = r["trace"]

@@ -1,0 +1,77 @@
+//! `rollsweep threshold` and `rollsweep calibrate` as library calls: the one-run spec their
+//! flags describe, validated (problems named by flag), searched, and reported as the
+//! command prints it with `--json`. The binary and the Python API both call these.
+
+use super::args::{CalibrateArgs, CriterionArg, RunArgs, ThresholdArgs};
+use crate::jobs::studies::{CalibrationJob, ThresholdJob};
+use crate::output::studies::{CalibrationRow, ThresholdRow};
+use crate::sweep::plan::{Inputs, Plan};
+use crate::sweep::spec::{CalibrateSection, SpecFile, ThresholdSection};
+
+/// The one-run spec of `run`, validated first as a run so its errors name the flags.
+fn single_spec(run: &RunArgs) -> Result<(SpecFile, Inputs), String> {
+    let request = run.request(None)?;
+    let input = request.resolve("command line").map_err(|e| e.to_string())?;
+    let table = match &input.manoeuvre {
+        crate::model::manoeuvre::Manoeuvre::Table(t) => Some(t.clone()),
+        _ => None,
+    };
+    let mut vehicle_files = std::collections::BTreeMap::new();
+    if let Some(reference) = request.vehicle.as_ref().filter(|r| crate::scenario::vehicles::is_file(r)) {
+        let file = crate::scenario::vehicles::resolve(reference, std::path::Path::new("."))
+            .map_err(|e| e.to_string())?;
+        vehicle_files.insert(reference.clone(), file.params);
+    }
+    Ok((SpecFile::single("cli", &request), Inputs { table, vehicle_files }))
+}
+
+/// The threshold search `args` describe, run: its plan and its row.
+pub fn threshold(args: &ThresholdArgs) -> Result<(Plan, ThresholdRow), String> {
+    let (mut spec, inputs) = single_spec(&args.run)?;
+    let (lo, hi) = (args.range[0], args.range[1]);
+    let criterion = match (args.criterion, args.ri_at_least) {
+        (CriterionArg::Rollover, Some(_)) | (CriterionArg::RiAtLeast, _) => "ri_at_least",
+        (CriterionArg::Rollover, None) => "rollover",
+        (CriterionArg::WheelLift, _) => "wheel_lift",
+    };
+    spec.threshold = Some(ThresholdSection {
+        axis: args.axis.clone(),
+        range: [lo, hi],
+        tolerance: args.tolerance.unwrap_or((hi - lo).abs() / 1000.0),
+        criterion: criterion.to_string(),
+        ri_at_least: args.ri_at_least,
+        scan_points: Some(args.scan_points),
+    });
+    let plan = crate::sweep::plan_from_flags(&spec, inputs).map_err(|e| e.to_string())?;
+    let row = ThresholdJob::new(&plan, "", "").compute_row(0);
+    Ok((plan, row))
+}
+
+/// The calibration `args` describe, run: its plan and its row.
+pub fn calibrate(args: &CalibrateArgs) -> Result<(Plan, CalibrationRow), String> {
+    let (mut spec, inputs) = single_spec(&args.run)?;
+    spec.calibrate = Some(CalibrateSection {
+        parameter: args.parameter.clone(),
+        metric: args.metric.clone(),
+        target: args.target,
+        range: [args.range[0], args.range[1]],
+        tolerance: args.tolerance,
+    });
+    let plan = crate::sweep::plan_from_flags(&spec, inputs).map_err(|e| e.to_string())?;
+    let row = CalibrationJob::new(&plan, "", "").compute_row(0);
+    Ok((plan, row))
+}
+
+/// What `calibrate --json` prints: the calibration, or its status and message.
+pub fn calibration_json(args: &CalibrateArgs, plan: &Plan, row: &CalibrationRow) -> serde_json::Value {
+    match &row.result {
+        Ok(c) => super::report::calibration_json(plan, c),
+        Err((status, message)) => serde_json::json!({
+            "status": status,
+            "message": message,
+            "parameter": args.parameter,
+            "metric": args.metric,
+            "target": args.target,
+        }),
+    }
+}
