@@ -162,3 +162,12 @@ def test_ctrl_c_leaves_a_resumable_directory(tmp_path):
     # Resuming finishes it, keeping what was done.
     t = rollsweep.sweep(spec, out=out, progress=False)
     assert t.num_rows == 20000
+
+
+def test_every_function_has_a_docstring_and_a_stub():
+    stub = Path(rollsweep.__file__).with_name("__init__.pyi")
+    text = stub.read_text()
+    for name in ("sim", "sweep", "threshold", "calibrate", "sensitivity", "vehicles", "params"):
+        assert getattr(rollsweep, name).__doc__, name
+        assert f"def {name}(" in text, name
+    assert (stub.parent / "py.typed").exists()
