@@ -170,15 +170,22 @@ fn failed_runs_refuse_the_indices_and_say_how_many() {
     let tmp = tempfile::tempdir().unwrap();
     let text = "name = \"fail\"\n[manoeuvre]\nkind = \"case2\"\n[sim]\nintegrator = \"rk4\"\nt_end_s = 4\n\
         [sample]\nmethod = \"saltelli\"\nn = 4\n[[sample.param]]\nname = \"dt_s\"\nlo = 0.001\nhi = 0.09\n\
-        [sensitivity]\nmetrics = [\"peak_roll_deg\"]\n";
+        [[sample.param]]\nname = \"height_m\"\nlo = 0.5\nhi = 0.6\n[sensitivity]\nmetrics = [\"peak_roll_deg\"]\n";
     let spec = write(tmp.path(), "fail.toml", text);
     let out = tmp.path().join("fail");
     let (code, _, stderr) = sweep(&spec, &out, &[]);
     assert_eq!(code, 3, "{stderr}");
-    assert!(stderr.contains("8 of 12 rows have no `peak_roll_deg`"), "{stderr}");
+    assert!(stderr.contains("10 of 16 rows have no `peak_roll_deg`"), "{stderr}");
     assert!(stderr.contains("indices are not computed on a shortened sample"), "{stderr}");
     assert!(!out.join("sensitivity.parquet").exists());
     assert!(out.join("runs.parquet").exists(), "the runs computed are kept");
+    // A failed row keeps the value it was to run with.
+    let (_, batches, _) = rollsweep::output::parquet::read_file(&out.join("runs.parquet")).unwrap();
+    for column in ["dt_s", "height_m"] {
+        let c = batches[0].column_by_name(column).unwrap();
+        let c = c.as_any().downcast_ref::<arrow_array::Float64Array>().unwrap();
+        assert!((0..c.len()).all(|i| c.value(i) > 0.0), "{column}: {c:?}");
+    }
 }
 
 #[test]
@@ -233,5 +240,28 @@ fn a_bad_sample_lists_every_problem_with_its_key() {
         "`sensitivity.confidence`: 1.5 is out of range",
     ] {
         assert!(stderr.contains(want), "missing {want:?} in:\n{stderr}");
+    }
+}
+
+#[test]
+fn a_row_that_cannot_resolve_keeps_its_sampled_inputs() {
+    // With 0.1–0.2 of the tyres' grip the car never reaches 0.3 g, so the fishhook's
+    // 6.5 δ_0.3g cannot be resolved: every row fails, each with the h it was given.
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "name = \"grip\"\n[manoeuvre]\nkind = \"fishhook\"\n[sample]\nmethod = \"random\"\nn = 3\n\
+        [[sample.param]]\nname = \"friction_scale\"\nlo = 0.1\nhi = 0.2\n\
+        [[sample.param]]\nname = \"height_m\"\nlo = 0.5\nhi = 0.6\n";
+    let spec = write(tmp.path(), "grip.toml", text);
+    let out = tmp.path().join("grip");
+    assert_eq!(sweep(&spec, &out, &[]).0, 3);
+    let (_, batches, _) = rollsweep::output::parquet::read_file(&out.join("runs.parquet")).unwrap();
+    let b = &batches[0];
+    let status = b.column_by_name("status").unwrap();
+    let status = status.as_any().downcast_ref::<arrow_array::StringArray>().unwrap();
+    let h = b.column_by_name("height_m").unwrap();
+    let h = h.as_any().downcast_ref::<arrow_array::Float64Array>().unwrap();
+    for i in 0..3 {
+        assert_eq!(status.value(i), "failed");
+        assert!((0.5..=0.6).contains(&h.value(i)), "row {i}: h = {}", h.value(i));
     }
 }

@@ -106,6 +106,10 @@ impl Described {
     pub fn new(plan: &Plan, run: &PlannedRun, statics: Option<StaticMeasures>) -> Self {
         let grid = plan.grids[run.grid].name.clone();
         let own = |p: Param| run.values.iter().find(|(q, _)| q.path() == p.path()).map(|(_, v)| *v);
+        let own_number = |p: Param| match own(p) {
+            Some(Value::Num(x)) => x,
+            _ => f64::NAN,
+        };
         match &run.input {
             Ok(input) => {
                 let (amplitude_deg, handwheel_amplitude_deg) = steer_degrees_of(input, plan, own);
@@ -138,10 +142,12 @@ impl Described {
                 vehicle: plan.vehicle_name(&run.values).to_string(),
                 manoeuvre: String::new(),
                 kinematics: String::new(),
-                speed_kmh: f64::NAN,
-                height_m: f64::NAN,
-                amplitude_deg: f64::NAN,
-                handwheel_amplitude_deg: f64::NAN,
+                // What the row was to be run with, where it was swept (a failed row keeps
+                // its inputs); NaN where it never resolved.
+                speed_kmh: own_number(Param::SpeedKmh),
+                height_m: Param::parse("height_m").map_or(f64::NAN, &own_number),
+                amplitude_deg: own_number(Param::AmplitudeDeg),
+                handwheel_amplitude_deg: own_number(Param::HandwheelAmplitudeDeg),
                 statics,
             },
         }

@@ -72,11 +72,18 @@ pub fn delta_03g_at(vehicle: &VehicleParams, speed_kmh: f64, rate_deg_s: f64) ->
     let mut sys = RunSystem::new(&v, &m, false);
     let mut obs = FirstAy { level: LEVEL_G * vehicle.gravity_m_per_s2, found: None };
     let t_end = START_S + cap_deg / rate_deg_s;
-    integrate(&mut sys, DEFAULT_METHOD, 0.0, v.initial_state(), t_end, &mut obs)
-        .map_err(|e| e.to_string())?;
-    let t = obs.found.ok_or_else(|| {
-        format!("the lateral acceleration never reached {LEVEL_G} g below {cap_deg} deg of handwheel")
-    })?;
+    // The ramp goes on past 0.3 g to its cap; a tall car may tip over on the way there,
+    // which ends the integration with an error. The crossing before that is the answer.
+    let run = integrate(&mut sys, DEFAULT_METHOD, 0.0, v.initial_state(), t_end, &mut obs);
+    let t = match (obs.found, run) {
+        (Some(t), _) => t,
+        (None, Err(e)) => return Err(e.to_string()),
+        (None, Ok(_)) => {
+            return Err(format!(
+                "the lateral acceleration never reached {LEVEL_G} g below {cap_deg} deg of handwheel"
+            ))
+        }
+    };
     Ok(Delta03g { handwheel_deg: rate_deg_s * (t - START_S), time_s: t })
 }
 
@@ -172,4 +179,20 @@ pub fn table(rows: &[Reading]) -> String {
         ));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_car_that_tips_later_in_the_ramp_still_has_its_delta_03g() {
+        // A Vanagon 0.15 m taller with more grip reaches 0.3 g, then rolls over further up
+        // the ramp: δ_0.3g is the crossing before that, not an error.
+        let mut v = crate::model::library::named("vw_vanagon").unwrap();
+        v.height_m = 0.95;
+        v.tyre.friction_scale = 1.17;
+        let d = delta_03g(&v).unwrap();
+        assert!((15.0..25.0).contains(&d.handwheel_deg), "{d:?}");
+    }
 }
