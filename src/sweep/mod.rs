@@ -9,6 +9,7 @@ pub mod keys;
 /// Key paths and their positions in a TOML file (from [`crate::scenario::input::locate`]).
 pub use crate::scenario::input::locate;
 pub mod plan;
+pub mod problem;
 pub mod sample;
 pub mod spec;
 

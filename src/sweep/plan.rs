@@ -24,21 +24,7 @@ pub const DEFAULT_MAX_RUNS: u64 = 10_000_000;
 /// Most values one axis may have.
 pub const MAX_AXIS_VALUES: usize = 1_000_000;
 
-/// A problem found in a spec, at a key path.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Problem {
-    /// Where.
-    pub path: KeyPath,
-    /// What is wrong and what is allowed.
-    pub message: String,
-}
-
-impl Problem {
-    /// A problem at `path`.
-    pub fn new(path: KeyPath, message: impl Into<String>) -> Self {
-        Self { path, message: message.into() }
-    }
-}
+pub use super::problem::Problem;
 
 /// Everything every run shares before the axes are applied.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -692,6 +678,17 @@ fn study(spec: &SpecFile, grids: &[Grid], problems: &mut Vec<Problem>) -> Study 
     Study::Runs
 }
 
+/// The metrics a sensitivity analysis may name for a study.
+pub fn metrics_of(study: &Study) -> Vec<&'static str> {
+    match study {
+        Study::Runs => crate::sim::summary::METRICS.to_vec(),
+        Study::Threshold { .. } => {
+            vec!["value", "peak_ri_at_threshold", "peak_roll_deg_at_threshold", "peak_ay_g_at_threshold"]
+        }
+        Study::Calibrate { .. } => vec!["value", "metric_value"],
+    }
+}
+
 /// The base speed (default 60 km/h), checked.
 fn speed(spec: &SpecFile, problems: &mut Vec<Problem>) -> f64 {
     let speed_kmh = spec.speed_kmh.unwrap_or(60.0);
@@ -811,7 +808,7 @@ impl Plan {
         let grids = grids(spec, &mut ctx, &mut problems);
         check_manoeuvres(&base, &grids, &mut problems);
         let study = study(spec, &grids, &mut problems);
-        let sensitivity = super::sample::sensitivity(spec, &grids, &study, &mut problems);
+        let sensitivity = super::sample::sensitivity(spec, &grids, &metrics_of(&study), &mut problems);
         check_integrator_axes(spec, &base, &grids, &mut problems);
         let total = grids.iter().fold(0u64, |n, g| n.saturating_add(g.len()));
         if total > max_runs {

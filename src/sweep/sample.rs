@@ -3,7 +3,7 @@
 
 use super::grid::{Grid, Param, Sample, SampledParam};
 use super::locate::KeyPath;
-use super::plan::{Problem, Study};
+use super::problem::Problem;
 use super::spec::{SampleParamSpec, SampleSection, SensitivitySection, SpecFile};
 use crate::stats::design::{Design, Method};
 use crate::stats::distribution::Distribution;
@@ -168,22 +168,11 @@ fn check_repeats(s: &SampleSection, at: &KeyPath, problems: &mut Vec<Problem>) {
     }
 }
 
-/// The metrics a sensitivity analysis may name for a study.
-pub fn metrics_of(study: &Study) -> Vec<&'static str> {
-    match study {
-        Study::Runs => crate::sim::summary::METRICS.to_vec(),
-        Study::Threshold { .. } => {
-            vec!["value", "peak_ri_at_threshold", "peak_roll_deg_at_threshold", "peak_ay_g_at_threshold"]
-        }
-        Study::Calibrate { .. } => vec!["value", "metric_value"],
-    }
-}
-
-/// `[sensitivity]`, checked against the design and the study.
+/// `[sensitivity]`, checked against the design and the metrics the study has (`allowed`).
 pub fn sensitivity(
     spec: &SpecFile,
     grids: &[Grid],
-    study: &Study,
+    allowed: &[&str],
     problems: &mut Vec<Problem>,
 ) -> Option<Sensitivity> {
     let s: &SensitivitySection = spec.sensitivity.as_ref()?;
@@ -199,7 +188,6 @@ pub fn sensitivity(
             .push(Problem::new(at.clone(), "indices need a [sample] table (method saltelli or morris)")),
         None => {}
     }
-    let allowed = metrics_of(study);
     if s.metrics.is_empty() {
         problems.push(Problem::new(
             at.key("metrics"),
