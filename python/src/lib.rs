@@ -278,7 +278,7 @@ fn sweep(
     let (path, text) = spec_text(py, spec)?;
     let plan = rsw::sweep::load_text(&path, &text, max_runs).map_err(|e| py_err(e.into()))?;
     let label = path.display().to_string();
-    let stop = AtomicBool::new(false);
+    let stop = Arc::new(AtomicBool::new(false));
     let unit = rsw::cli::report::item_unit(&plan.study);
     let bar = rsw::cli::progress::Bar::new(unit, progress);
     let threads = threads.unwrap_or(0);
@@ -286,20 +286,23 @@ fn sweep(
         Some(dir) => {
             let resume = format!("call sweep again with out={:?} to resume", dir.display().to_string());
             let report = interruptible(py, &stop, &resume, || {
-                let opts = rsw::Options {
-                    stop: Some(Arc::new(AtomicBool::new(false))),
-                    ..rsw::Options::new(dir.clone(), threads)
-                };
-                run_stoppable(&plan, &label, &text, opts, &stop, &bar)
+                let opts =
+                    rsw::Options { stop: Some(stop.clone()), ..rsw::Options::new(dir.clone(), threads) };
+                rsw::run_plan(&plan, &label, &text, &opts, &bar)
             })?
-            .map_err(py_err)?;
-            let table = dir.join(format!("{}.parquet", table_name(&plan)));
+            .map_err(|e| py_err(e.into()))?;
             if !report.complete {
                 return Err(RollsweepError::new_err(format!("{}: the sweep is not complete", dir.display())));
             }
+            // The table the engine wrote, as its manifest names it.
+            let manifest = rsw::output::manifest::Manifest::read(&dir)
+                .map_err(|e| py_err(e.into()))?
+                .ok_or_else(|| RollsweepError::new_err(format!("{}: no manifest.json", dir.display())))?;
+            let table = dir.join(format!("{}.parquet", manifest.table));
             let (schema, batches, _) =
                 rsw::output::parquet::read_file(&table).map_err(|e| py_err(e.into()))?;
-            let batch = arrow_select_concat(&schema, &batches)?;
+            let batch = arrow_select::concat::concat_batches(&schema, &batches)
+                .map_err(|e| RollsweepError::new_err(e.to_string()))?;
             to_table(py, batch)
         }
         None => {
@@ -310,59 +313,6 @@ fn sweep(
                 .map_err(|e| py_err(e.into()))?;
             to_table(py, collected.batch)
         }
-    }
-}
-
-/// Runs `plan` into `opts.out_dir`, relaying `stop` to the engine's own flag.
-fn run_stoppable(
-    plan: &rsw::Plan,
-    label: &str,
-    text: &str,
-    opts: rsw::engine::Options,
-    stop: &AtomicBool,
-    bar: &dyn rsw::engine::Progress,
-) -> Result<rsw::Report, rsw::Error> {
-    let flag = opts.stop.clone().expect("set by the caller");
-    std::thread::scope(|s| {
-        let watcher = s.spawn(|| {
-            while !flag.load(Ordering::SeqCst) && !stop.load(Ordering::SeqCst) {
-                std::thread::sleep(std::time::Duration::from_millis(20));
-            }
-            if stop.load(Ordering::SeqCst) {
-                flag.store(true, Ordering::SeqCst);
-            }
-        });
-        let r = rsw::run_plan(plan, label, text, &opts, bar).map_err(rsw::Error::from);
-        flag.store(true, Ordering::SeqCst);
-        let _ = watcher.join();
-        r
-    })
-}
-
-fn table_name(plan: &rsw::Plan) -> &'static str {
-    match plan.study {
-        rsw::sweep::plan::Study::Runs => "runs",
-        rsw::sweep::plan::Study::Threshold { .. } => "thresholds",
-        rsw::sweep::plan::Study::Calibrate { .. } => "calibrations",
-    }
-}
-
-/// The batches of a file as one (a single batch is taken as it is).
-fn arrow_select_concat(schema: &arrow_schema::SchemaRef, batches: &[RecordBatch]) -> PyResult<RecordBatch> {
-    match batches {
-        [one] => one.clone().with_schema(schema.clone()).map_err(|e| RollsweepError::new_err(e.to_string())),
-        _ => arrow_array::RecordBatch::try_new(
-            schema.clone(),
-            (0..schema.fields().len())
-                .map(|i| {
-                    let parts: Vec<&dyn arrow_array::Array> =
-                        batches.iter().map(|b| b.column(i).as_ref()).collect();
-                    arrow_select::concat::concat(&parts)
-                })
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(|e| RollsweepError::new_err(e.to_string()))?,
-        )
-        .map_err(|e| RollsweepError::new_err(e.to_string())),
     }
 }
 

@@ -33,9 +33,7 @@ pub fn table(a: &Analysis) -> String {
 
 fn sobol_lines(out: &mut String, a: &Analysis, s: &crate::stats::sobol::SobolIndices) {
     let _ = writeln!(out, "  {:<28} {:>17} {:>17}", "parameter", "S1 (alone)", "ST (with interactions)");
-    let mut order: Vec<usize> = (0..a.params.len()).collect();
-    order.sort_by(|&i, &j| s.st[j].total_cmp(&s.st[i]));
-    for j in order {
+    for j in largest_first(&s.st) {
         let _ = writeln!(
             out,
             "  {:<28} {:>8.3} ± {:<6.3} {:>8.3} ± {:<6.3}",
@@ -53,15 +51,20 @@ fn sobol_lines(out: &mut String, a: &Analysis, s: &crate::stats::sobol::SobolInd
 
 fn morris_lines(out: &mut String, a: &Analysis, s: &crate::stats::morris::MorrisIndices) {
     let _ = writeln!(out, "  {:<28} {:>21} {:>10} {:>10}", "parameter", "mu* (per step Δ)", "mu", "sigma");
-    let mut order: Vec<usize> = (0..a.params.len()).collect();
-    order.sort_by(|&i, &j| s.mu_star[j].total_cmp(&s.mu_star[i]));
-    for j in order {
+    for j in largest_first(&s.mu_star) {
         let _ = writeln!(
             out,
             "  {:<28} {:>10.4} ± {:<8.4} {:>10.4} {:>10.4}",
             a.params[j].0, s.mu_star[j], s.mu_star_conf[j], s.mu[j], s.sigma[j]
         );
     }
+}
+
+/// The parameters' positions, the largest `effect` first.
+fn largest_first(effect: &[f64]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..effect.len()).collect();
+    order.sort_by(|&i, &j| effect[j].total_cmp(&effect[i]));
+    order
 }
 
 fn censored_line(out: &mut String, m: &MetricIndices) {

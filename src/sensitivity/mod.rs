@@ -83,11 +83,9 @@ pub fn analyze(dir: &Path, request: Option<Sensitivity>) -> Result<Analysis> {
             ))
         }
     };
-    if !(settings.confidence > 0.0 && settings.confidence < 1.0) || settings.resamples < 2 {
-        return Err(refuse(format!(
-            "confidence {} must lie in (0, 1) and resamples {} be at least 2",
-            settings.confidence, settings.resamples
-        )));
+    let bad: Vec<String> = settings.problems().into_iter().map(|(key, m)| format!("{key}: {m}")).collect();
+    if !bad.is_empty() {
+        return Err(refuse(bad.join("; ")));
     }
     let design = data.sampled.design;
     let boot = Bootstrap {

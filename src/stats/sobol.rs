@@ -170,9 +170,7 @@ pub fn indices(y: &[f64], dims: usize, second_order: bool, boot: Bootstrap) -> R
 
 /// (y − mean)/sd with numpy's population sd, as SALib standardises; `None` if y is constant.
 fn standardised(y: &[f64]) -> Option<Vec<f64>> {
-    let n = y.len() as f64;
-    let mean = y.iter().sum::<f64>() / n;
-    let sd = (y.iter().map(|v| (v - mean).abs().powi(2)).sum::<f64>() / n).sqrt();
+    let (mean, sd) = (super::mean(y.iter().copied()), super::std(y, 0));
     (sd > 0.0).then(|| y.iter().map(|v| (v - mean) / sd).collect())
 }
 

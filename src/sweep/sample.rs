@@ -26,6 +26,24 @@ pub struct Sensitivity {
     pub confidence: f64,
 }
 
+impl Sensitivity {
+    /// What is wrong with the bootstrap settings, each with its key: resamples 2 to
+    /// 100 000, confidence in (0, 1).
+    pub fn problems(&self) -> Vec<(&'static str, String)> {
+        let mut out = Vec::new();
+        if !(2..=100_000).contains(&self.resamples) {
+            out.push(("resamples", format!("{} is out of range: allowed is 2 to 100000", self.resamples)));
+        }
+        if !(self.confidence > 0.0 && self.confidence < 1.0) {
+            out.push((
+                "confidence",
+                format!("{} is out of range: allowed is a number in (0, 1)", self.confidence),
+            ));
+        }
+        out
+    }
+}
+
 /// The grid of a `[sample]` table, or `None` (with the problems) if it cannot be built.
 pub fn grid(s: &SampleSection, problems: &mut Vec<Problem>) -> Option<Grid> {
     let at = KeyPath::root().key("sample");
@@ -38,14 +56,12 @@ pub fn grid(s: &SampleSection, problems: &mut Vec<Problem>) -> Option<Grid> {
         .collect();
     check_repeats(s, &at, problems);
     let design = Design { method, n: s.n, dims: s.param.len(), seed: s.seed.unwrap_or(0) };
-    for (key, message) in design.problems() {
+    let design_problems = design.problems();
+    let ok = params.len() == s.param.len() && design_problems.is_empty();
+    for (key, message) in design_problems {
         problems.push(Problem::new(at.key(key), message));
     }
-    (params.len() == s.param.len() && design.problems().is_empty()).then(|| Grid {
-        name: "sample".into(),
-        dims: Vec::new(),
-        sample: Some(Sample { design, params }),
-    })
+    ok.then(|| Grid { name: "sample".into(), dims: Vec::new(), sample: Some(Sample { design, params }) })
 }
 
 /// The design method, with only the options that apply to it.
@@ -105,14 +121,10 @@ fn param(
     };
     let distribution = match p.distribution.as_deref().unwrap_or("uniform") {
         "uniform" => {
-            for key in ["mean", "sd"].into_iter().filter(|k| {
-                if *k == "mean" {
-                    p.mean.is_some()
-                } else {
-                    p.sd.is_some()
+            for (key, given) in [("mean", p.mean.is_some()), ("sd", p.sd.is_some())] {
+                if given {
+                    fail(key, "does not apply to a uniform distribution (give lo and hi)".into());
                 }
-            }) {
-                fail(key, "does not apply to a uniform distribution (give lo and hi)".into());
             }
             let (Some(lo), Some(hi)) = (p.lo, p.hi) else {
                 return fail(
@@ -202,19 +214,13 @@ pub fn sensitivity(
             ));
         }
     }
-    let resamples = s.resamples.unwrap_or(DEFAULT_RESAMPLES);
-    if !(2..=100_000).contains(&resamples) {
-        problems.push(Problem::new(
-            at.key("resamples"),
-            format!("{resamples} is out of range: allowed is 2 to 100000"),
-        ));
+    let settings = Sensitivity {
+        metrics: s.metrics.clone(),
+        resamples: s.resamples.unwrap_or(DEFAULT_RESAMPLES),
+        confidence: s.confidence.unwrap_or(DEFAULT_CONFIDENCE),
+    };
+    for (key, message) in settings.problems() {
+        problems.push(Problem::new(at.key(key), message));
     }
-    let confidence = s.confidence.unwrap_or(DEFAULT_CONFIDENCE);
-    if !(confidence > 0.0 && confidence < 1.0) {
-        problems.push(Problem::new(
-            at.key("confidence"),
-            format!("{confidence} is out of range: allowed is a number in (0, 1)"),
-        ));
-    }
-    Some(Sensitivity { metrics: s.metrics.clone(), resamples, confidence })
+    Some(settings)
 }
