@@ -48,6 +48,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Delta03g(args) => delta03g(args),
         Command::Handling(args) => handling(args),
         Command::RolloverTest(args) => rollover_test(args),
+        Command::LaneChange(args) => lane_change(args),
         Command::Plot(args) => plot(args),
         Command::Figures(args) => figures(args),
         Command::Params { json } => {
@@ -339,6 +340,20 @@ fn rollover_test(args: RolloverTestArgs) -> Result<ExitCode> {
         eprintln!("chart: {}", path.display());
     }
     Ok(if report.runs.iter().any(|r| r.error.is_some()) { ExitCode::from(3) } else { ExitCode::SUCCESS })
+}
+
+fn lane_change(args: rollsweep::cli::args::LaneChangeArgs) -> Result<ExitCode> {
+    let report = rollsweep::cli::searches::lane_change(&args).map_err(anyhow::Error::msg)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", report.table());
+    }
+    if let Some(path) = &args.out {
+        rollsweep::plot::render::render(&report, path, (1400, 900))?;
+        eprintln!("chart: {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn plot(args: PlotArgs) -> Result<ExitCode> {

@@ -4,9 +4,11 @@
 //!   (rollover, wheel lift, |RI| at least x), by scan and bisection;
 //! - [`calibrate`]: the value of one parameter that makes a metric equal a target;
 //! - [`handling`]: steady-state handling — gradients, the steady limit, the diagram;
-//! - [`rollover_test`]: the NHTSA-style fishhook report.
+//! - [`rollover_test`]: the NHTSA-style fishhook report;
+//! - [`lane_change`]: the highest speed that passes an ISO 3888 track, closed loop.
 
 pub mod calibrate;
 pub mod handling;
+pub mod lane_change;
 pub mod rollover_test;
 pub mod threshold;

@@ -17,6 +17,10 @@ pub enum Criterion {
     WheelLift,
     /// Peak |RI| at least this value.
     RiAtLeast(f64),
+    /// A closed-loop lane change that fails: a cone struck, or a rollover. The search
+    /// then finds the lowest speed that fails; the bracket's lower end is the highest
+    /// speed seen to pass.
+    ConeStrike,
 }
 
 impl Criterion {
@@ -26,6 +30,7 @@ impl Criterion {
             Criterion::Rollover => s.rollover,
             Criterion::WheelLift => s.wheel_lift_time_s.is_some(),
             Criterion::RiAtLeast(x) => s.peak_ri >= *x,
+            Criterion::ConeStrike => s.lane.is_none_or(|l| !l.passed),
         }
     }
 
@@ -35,17 +40,18 @@ impl Criterion {
         match (name.as_str(), ri) {
             ("rollover", None) => Ok(Criterion::Rollover),
             ("wheel_lift", None) => Ok(Criterion::WheelLift),
+            ("cone_strike", None) => Ok(Criterion::ConeStrike),
             ("ri_at_least", Some(x)) if x > 0.0 && x <= 1.0 => Ok(Criterion::RiAtLeast(x)),
             ("ri_at_least", Some(x)) => {
                 Err(format!("ri_at_least = {x} is out of range: allowed is a number in (0, 1]"))
             }
             ("ri_at_least", None) => Err("criterion ri_at_least needs the level: ri_at_least = x".into()),
-            ("rollover" | "wheel_lift", Some(_)) => {
+            ("rollover" | "wheel_lift" | "cone_strike", Some(_)) => {
                 Err(format!("ri_at_least does not go with criterion {name}"))
             }
-            (other, _) => {
-                Err(format!("`{other}` is not a criterion: use rollover, wheel_lift or ri_at_least"))
-            }
+            (other, _) => Err(format!(
+                "`{other}` is not a criterion: use rollover, wheel_lift, ri_at_least or cone_strike"
+            )),
         }
     }
 }
@@ -56,6 +62,7 @@ impl fmt::Display for Criterion {
             Criterion::Rollover => f.write_str("rollover"),
             Criterion::WheelLift => f.write_str("wheel_lift"),
             Criterion::RiAtLeast(x) => write!(f, "ri_at_least {x}"),
+            Criterion::ConeStrike => f.write_str("cone_strike"),
         }
     }
 }
@@ -211,6 +218,7 @@ mod tests {
             t_final_s: 0.0,
             rhs_evals: 0,
             steps: 0,
+            lane: None,
         }
     }
 
@@ -272,7 +280,9 @@ mod tests {
         assert!(Criterion::parse("ri_at_least", Some(1.5)).unwrap_err().contains("(0, 1]"));
         assert!(Criterion::parse("tipping", None)
             .unwrap_err()
-            .contains("use rollover, wheel_lift or ri_at_least"));
+            .contains("use rollover, wheel_lift, ri_at_least or cone_strike"));
         assert!(Criterion::RiAtLeast(0.9).met(&summary(0.95)));
+        assert_eq!(Criterion::parse("cone-strike", None), Ok(Criterion::ConeStrike));
+        assert!(Criterion::ConeStrike.met(&summary(0.5)), "an open-loop run has no lane to pass");
     }
 }

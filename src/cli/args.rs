@@ -107,6 +107,9 @@ pub enum Command {
     Handling(HandlingArgs),
     /// NHTSA-style rollover report: the fishhook (both reversals) at 35–50 mph, with the SSF.
     RolloverTest(RolloverTestArgs),
+    /// ISO 3888 closed loop: the highest entry speed at which the driver gets the vehicle
+    /// through the cones without a strike or a rollover, and the path through them.
+    LaneChange(LaneChangeArgs),
     /// Draw a chart (PNG or SVG) of one or more results directories.
     #[command(allow_negative_numbers = true)]
     Plot(PlotArgs),
@@ -253,6 +256,46 @@ pub struct RolloverTestArgs {
     pub out: Option<PathBuf>,
 }
 
+/// The two ISO 3888 tracks.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum StandardArg {
+    /// ISO 3888-1, the double lane change.
+    #[value(name = "iso3888-1", alias = "iso3888_1")]
+    Iso3888_1,
+    /// ISO 3888-2, the obstacle avoidance ("moose") test.
+    #[value(name = "iso3888-2", alias = "iso3888_2")]
+    Iso3888_2,
+}
+
+/// `rollsweep lane-change`.
+#[derive(Debug, Args)]
+pub struct LaneChangeArgs {
+    /// The track.
+    #[arg(long, value_enum)]
+    pub standard: StandardArg,
+    /// The vehicle: a library name or a vehicle file [default: paper_sedan].
+    #[arg(long, default_value = crate::scenario::vehicles::DEFAULT_VEHICLE)]
+    pub vehicle: String,
+    /// The driver (and --direction).
+    #[command(flatten)]
+    pub driver: DriverArgs,
+    /// Entry speeds searched (km/h).
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"], default_values_t = crate::analysis::lane_change::DEFAULT_RANGE_KMH)]
+    pub range_kmh: Vec<f64>,
+    /// Bracket width to stop at (km/h).
+    #[arg(long, default_value_t = crate::analysis::lane_change::DEFAULT_TOLERANCE_KMH)]
+    pub tolerance_kmh: f64,
+    /// Print as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Changes to the vehicle.
+    #[command(flatten)]
+    pub tweaks: VehicleTweaks,
+    /// Also draw the path through the cones (.png or .svg).
+    #[arg(long, short, alias = "chart")]
+    pub out: Option<PathBuf>,
+}
+
 /// Steering input kinds selectable with `--manoeuvre`.
 #[derive(Debug, Clone, Copy, ValueEnum)]
 #[value(rename_all = "snake_case")]
@@ -277,6 +320,67 @@ pub enum ManoeuvreArg {
     DoubleLaneChange,
     /// NHTSA fishhook: 720°/s, --reversal roll-rate|fixed, --dwell-s, --hold-s; A = 6.5 δ_0.3g.
     Fishhook,
+    /// ISO 3888-1 double lane change, closed loop: a driver steers (--preview-time-s, ...).
+    #[value(name = "iso3888-1", alias = "iso3888_1")]
+    Iso3888_1,
+    /// ISO 3888-2 obstacle avoidance ("moose"), closed loop: a driver steers.
+    #[value(name = "iso3888-2", alias = "iso3888_2")]
+    Iso3888_2,
+}
+
+/// Which way an ISO 3888 track turns first.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum DirectionArg {
+    /// The standard's layout.
+    Left,
+    /// Its mirror image.
+    Right,
+}
+
+/// The closed-loop driver of the ISO 3888 manoeuvres (defaults in the README).
+#[derive(Debug, Args, Default)]
+pub struct DriverArgs {
+    /// ISO 3888: the first lane change's direction [default: left].
+    #[arg(long, value_enum)]
+    pub direction: Option<DirectionArg>,
+    /// ISO 3888 driver: preview time (s) [default: 0.5].
+    #[arg(long)]
+    pub preview_time_s: Option<f64>,
+    /// ISO 3888 driver: gain on the steady-turn preview gain [default: 1].
+    #[arg(long)]
+    pub driver_gain: Option<f64>,
+    /// ISO 3888 driver: lead time on the preview error (s) [default: 0.2].
+    #[arg(long)]
+    pub lead_time_s: Option<f64>,
+    /// ISO 3888 driver: steering lag (s) [default: 0.05].
+    #[arg(long)]
+    pub steer_lag_s: Option<f64>,
+    /// ISO 3888 driver: largest handwheel rate (deg/s) [default: 1000].
+    #[arg(long)]
+    pub handwheel_rate_limit_deg_s: Option<f64>,
+    /// ISO 3888 driver: largest handwheel angle (deg) [default: 540].
+    #[arg(long)]
+    pub handwheel_limit_deg: Option<f64>,
+    /// ISO 3888 driver: reaction delay (s) [default: 0].
+    #[arg(long)]
+    pub reaction_delay_s: Option<f64>,
+}
+
+impl DriverArgs {
+    /// Writes the flags given into `spec`.
+    pub fn apply(&self, spec: &mut ManoeuvreSpec) {
+        spec.direction = self.direction.map(|d| match d {
+            DirectionArg::Left => crate::scenario::Direction::Left,
+            DirectionArg::Right => crate::scenario::Direction::Right,
+        });
+        spec.preview_time_s = self.preview_time_s;
+        spec.driver_gain = self.driver_gain;
+        spec.lead_time_s = self.lead_time_s;
+        spec.steer_lag_s = self.steer_lag_s;
+        spec.handwheel_rate_limit_deg_s = self.handwheel_rate_limit_deg_s;
+        spec.handwheel_limit_deg = self.handwheel_limit_deg;
+        spec.reaction_delay_s = self.reaction_delay_s;
+    }
 }
 
 /// Fishhook reversal choices.
@@ -378,6 +482,9 @@ pub struct RunArgs {
     /// The double lane change's pause (s) [default: 1].
     #[arg(long)]
     pub pause_s: Option<f64>,
+    /// The ISO 3888 driver.
+    #[command(flatten)]
+    pub driver: DriverArgs,
     /// The vehicle: paper_sedan (default), ford_escort, bmw_320i, vw_vanagon, or a .toml file.
     #[arg(long)]
     pub vehicle: Option<String>,
@@ -575,6 +682,10 @@ pub enum CriterionArg {
     /// Peak |RI| at least --ri-at-least.
     #[value(alias = "ri-at-least")]
     RiAtLeast,
+    /// An ISO 3888 run that strikes a cone or rolls over: the search gives the highest
+    /// entry speed that passes (the bracket's lower end).
+    #[value(name = "cone-strike", alias = "cone_strike")]
+    ConeStrike,
 }
 
 /// `rollsweep calibrate`.
@@ -617,9 +728,11 @@ impl RunArgs {
             (_, Some(ManoeuvreArg::SineWithDwell)) => ManoeuvreKind::SineWithDwell,
             (_, Some(ManoeuvreArg::DoubleLaneChange)) => ManoeuvreKind::DoubleLaneChange,
             (_, Some(ManoeuvreArg::Fishhook)) => ManoeuvreKind::Fishhook,
+            (_, Some(ManoeuvreArg::Iso3888_1)) => ManoeuvreKind::Iso3888_1,
+            (_, Some(ManoeuvreArg::Iso3888_2)) => ManoeuvreKind::Iso3888_2,
             _ => ManoeuvreKind::Case1,
         };
-        let manoeuvre = ManoeuvreSpec {
+        let mut manoeuvre = ManoeuvreSpec {
             kind,
             amplitude_deg: self.amplitude_deg,
             handwheel_amplitude_deg: self.handwheel_amplitude_deg,
@@ -638,7 +751,9 @@ impl RunArgs {
             hold_s: self.hold_s,
             pause_s: self.pause_s,
             table: self.table.as_ref().map(|p| p.display().to_string()),
+            ..ManoeuvreSpec::of_kind(kind)
         };
+        self.driver.apply(&mut manoeuvre);
         let overrides = self.tweaks.overrides()?;
         let integrator = self.integrator.unwrap_or(if self.dt_s.is_some() {
             IntegratorArg::Rk4

@@ -1,5 +1,6 @@
 //! Human-readable and JSON reports of single runs.
 
+use crate::model::manoeuvre::{Manoeuvre, Target};
 use crate::scenario::RunDescription;
 use crate::sim::{RunInput, RunSummary};
 use serde::Serialize;
@@ -28,13 +29,24 @@ pub fn summary_table(input: &RunInput, vehicle: &str, s: &RunSummary) -> String 
         crate::integrate::Method::Rk4 { dt_s } => format!("rk4, dt = {} ms", dt_s * 1e3),
         crate::integrate::Method::Dopri5 { rtol, .. } => format!("dopri5, rtol = {rtol:e}"),
     };
+    let steer = match &input.manoeuvre {
+        Manoeuvre::ClosedLoop { target: Target::Track { left_first, .. }, driver } => format!(
+            "closed loop, first lane change {}, preview {} s, lead {} s",
+            if *left_first { "left" } else { "right" },
+            driver.preview_time_s,
+            driver.lead_time_s
+        ),
+        _ => format!(
+            "A = {:.4} deg road wheel, {:.2} deg handwheel",
+            d.amplitude_deg,
+            d.amplitude_deg * input.vehicle.steering_ratio
+        ),
+    };
     let _ = writeln!(
         out,
-        "{}: {} (A = {:.4} deg road wheel, {:.2} deg handwheel) at {} km/h, h = {} m, kinematics {}, {}, {} s",
+        "{}: {} ({steer}) at {} km/h, h = {} m, kinematics {}, {}, {} s",
         d.vehicle,
         d.manoeuvre,
-        d.amplitude_deg,
-        d.amplitude_deg * input.vehicle.steering_ratio,
         d.speed_kmh,
         d.height_m,
         d.kinematics.name(),
@@ -61,7 +73,27 @@ pub fn summary_table(input: &RunInput, vehicle: &str, s: &RunSummary) -> String 
     for (k, v) in rows {
         let _ = writeln!(out, "  {k:<22} {v}");
     }
+    if let Some(l) = &s.lane {
+        for (k, v) in lane_rows(l) {
+            let _ = writeln!(out, "  {k:<22} {v}");
+        }
+    }
     out
+}
+
+/// The lines of a closed-loop run's results.
+fn lane_rows(l: &crate::sim::LaneSummary) -> [(&'static str, String); 5] {
+    let first = match (l.first_strike_gate, l.first_strike_time_s) {
+        (Some(g), Some(t)) => format!(", the first at gate {g}, {t:.3} s"),
+        _ => String::new(),
+    };
+    [
+        ("passed", if l.passed { "yes".into() } else { "NO".into() }),
+        ("cone strikes", format!("{}{first}", l.cone_strikes)),
+        ("max path error", format!("{:.3} m", l.max_path_error_m)),
+        ("peak |handwheel|", format!("{:.1} deg", l.peak_handwheel_deg)),
+        ("peak |handwheel rate|", format!("{:.0} deg/s", l.peak_handwheel_rate_deg_s)),
+    ]
 }
 
 fn human_bytes(b: f64) -> String {

@@ -2,7 +2,7 @@
 //! flags describe, validated (problems named by flag), searched, and reported as the
 //! command prints it with `--json`. The binary and the Python API both call these.
 
-use super::args::{CalibrateArgs, CriterionArg, RunArgs, ThresholdArgs};
+use super::args::{CalibrateArgs, CriterionArg, LaneChangeArgs, RunArgs, StandardArg, ThresholdArgs};
 use crate::jobs::studies::{CalibrationJob, ThresholdJob};
 use crate::output::studies::{CalibrationRow, ThresholdRow};
 use crate::sweep::plan::{Inputs, Plan};
@@ -33,6 +33,7 @@ pub fn threshold(args: &ThresholdArgs) -> Result<(Plan, ThresholdRow), String> {
         (CriterionArg::Rollover, Some(_)) | (CriterionArg::RiAtLeast, _) => "ri_at_least",
         (CriterionArg::Rollover, None) => "rollover",
         (CriterionArg::WheelLift, _) => "wheel_lift",
+        (CriterionArg::ConeStrike, _) => "cone_strike",
     };
     spec.threshold = Some(ThresholdSection {
         axis: args.axis.clone(),
@@ -74,4 +75,47 @@ pub fn calibration_json(args: &CalibrateArgs, plan: &Plan, row: &CalibrationRow)
             "target": args.target,
         }),
     }
+}
+
+/// The `lane-change` search `args` describe, run. Problems are named by flag.
+pub fn lane_change(args: &LaneChangeArgs) -> Result<crate::analysis::lane_change::LaneChange, String> {
+    use crate::analysis::lane_change::{run, Options};
+    use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, Steering};
+    let mut vehicles = crate::scenario::vehicles::resolve_all(
+        std::slice::from_ref(&args.vehicle),
+        std::path::Path::new("."),
+    )
+    .map_err(|e| e.to_string())?;
+    crate::scenario::vehicles::set_on_all(&mut vehicles, &args.tweaks.overrides()?)
+        .map_err(|e| e.to_string())?;
+    let vehicle = vehicles.remove(0);
+    let kind = match args.standard {
+        StandardArg::Iso3888_1 => ManoeuvreKind::Iso3888_1,
+        StandardArg::Iso3888_2 => ManoeuvreKind::Iso3888_2,
+    };
+    let mut spec = ManoeuvreSpec::of_kind(kind);
+    args.driver.apply(&mut spec);
+    let flag = |key: &str| format!("--{}", key.replace('_', "-"));
+    let manoeuvre =
+        spec.resolve(None, &Steering::without_delta03g(vehicle.params.steering_ratio), "").map_err(|e| {
+            e.iter().map(|e| format!("{}: {}", flag(&e.key), e.message)).collect::<Vec<_>>().join("\n")
+        })?;
+    let [lo, hi] = [args.range_kmh[0], args.range_kmh[1]];
+    let mut problems = Vec::new();
+    if !(lo > 0.0 && hi > lo && hi <= 500.0) {
+        problems.push(format!("--range-kmh {lo} {hi}: allowed is 0 < LO < HI <= 500 km/h"));
+    }
+    if !(args.tolerance_kmh > 0.0 && args.tolerance_kmh.is_finite()) {
+        problems.push(format!("--tolerance-kmh {}: allowed is a number > 0 km/h", args.tolerance_kmh));
+    }
+    if !problems.is_empty() {
+        return Err(problems.join("\n"));
+    }
+    let opts = Options {
+        manoeuvre,
+        range_kmh: [lo, hi],
+        tolerance_kmh: args.tolerance_kmh,
+        config: crate::sim::SimConfig::default(),
+    };
+    run(&vehicle, &opts)
 }

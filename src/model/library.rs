@@ -14,7 +14,8 @@
 //! Not used: their tyre is the 2002 Magic Formula (Pacejka coefficients p_*, r_*), which
 //! this model does not implement; the 1987 tyre is kept, with `friction_scale` set so
 //! that its peak friction at the vehicle's static front load equals their μ_y = p_dy1 =
-//! 1.0489. Also unused: body dimensions, steering and longitudinal limits, the compliant
+//! 1.0489. Their body length and width (l, w) are the outline for cone strikes. Unused:
+//! steering and longitudinal limits, the compliant
 //! pin joint (K_ras, K_rad), camber kinematics (D, E), unsprung roll inertias, I_xz,
 //! lateral compliance K_lt, wheel inertia and torque split, and their total h_cg (ours is
 //! derived from the masses and heights).
@@ -95,6 +96,8 @@ struct DotSet {
     h_raf: f64,
     h_rar: f64,
     r_w_m: f64,
+    /// Their body length l and width w (m).
+    body_m: (f64, f64),
 }
 
 const FORD_ESCORT: DotSet = DotSet {
@@ -119,6 +122,7 @@ const FORD_ESCORT: DotSet = DotSet {
     h_raf: 0.0,
     h_rar: 0.0,
     r_w_m: 0.344,
+    body_m: (4.298, 1.674),
 };
 
 const BMW_320I: DotSet = DotSet {
@@ -143,6 +147,7 @@ const BMW_320I: DotSet = DotSet {
     h_raf: 0.0,
     h_rar: 0.0,
     r_w_m: 0.344,
+    body_m: (4.508, 1.610),
 };
 
 const VW_VANAGON: DotSet = DotSet {
@@ -167,6 +172,7 @@ const VW_VANAGON: DotSet = DotSet {
     h_raf: 0.0,
     h_rar: 0.0,
     r_w_m: 0.344,
+    body_m: (4.569, 1.844),
 };
 
 fn from_dot(d: &DotSet) -> VehicleParams {
@@ -194,6 +200,8 @@ fn from_dot(d: &DotSet) -> VehicleParams {
         roll_centre_front_m: ft_to_m(d.h_raf),
         roll_centre_rear_m: ft_to_m(d.h_rar),
         wheel_centre_height_m: d.r_w_m,
+        length_m: Some(d.body_m.0),
+        width_m: Some(d.body_m.1),
         ..VehicleParams::default()
     };
     p.tyre = MagicFormula { friction_scale: matched_friction_scale(&p), ..MagicFormula::default() };

@@ -20,7 +20,12 @@
 //! - sine with dwell (FMVSS 126): A·sin(2π f (t − t₀)) to its trough −A (¾ period), held
 //!   for the dwell, then the last quarter back to 0;
 //! - double lane change (open loop): one sine period, a pause, then the mirrored period.
+//!
+//! A closed-loop input ([`Manoeuvre::ClosedLoop`]: the ISO 3888 lane changes) has no δ(t):
+//! a driver ([`super::driver`]) steers, and δ is a state of the run.
 
+pub use super::course::Target;
+pub use super::driver::DriverParams;
 pub use super::steer_table::{SteerTable, TableError};
 use std::f64::consts::PI;
 
@@ -155,6 +160,14 @@ pub enum Manoeuvre {
         /// Time held at −A (s).
         hold_s: f64,
     },
+    /// Closed loop: a driver steers along the target at constant speed. δ is then a state
+    /// of the run, not a function of time: [`Manoeuvre::angle`] gives 0.
+    ClosedLoop {
+        /// What the driver follows.
+        target: Target,
+        /// The driver.
+        driver: DriverParams,
+    },
 }
 
 fn ramp(t: f64, start: f64, duration: f64, a: f64) -> f64 {
@@ -204,6 +217,7 @@ impl Manoeuvre {
             Manoeuvre::SineWithDwell { .. } => "sine_with_dwell",
             Manoeuvre::DoubleLaneChange { .. } => "double_lane_change",
             Manoeuvre::Fishhook { .. } => "fishhook",
+            Manoeuvre::ClosedLoop { target, .. } => target.name(),
         }
     }
 
@@ -281,6 +295,7 @@ impl Manoeuvre {
                 }
                 corners(t, &Self::fishhook_corners(start_s, rate_rad_s, amplitude_rad, t_rev, hold_s))
             }
+            Manoeuvre::ClosedLoop { .. } => 0.0,
         }
     }
 
@@ -304,7 +319,7 @@ impl Manoeuvre {
             Manoeuvre::Sine { start_s, frequency_hz, cycles, .. } => {
                 set(&[start_s, start_s + cycles / frequency_hz])
             }
-            Manoeuvre::Table(_) => {}
+            Manoeuvre::Table(_) | Manoeuvre::ClosedLoop { .. } => {}
             Manoeuvre::SlowlyIncreasing { start_s, rate_rad_s, amplitude_rad }
             | Manoeuvre::StepSteer { start_s, rate_rad_s, amplitude_rad } => {
                 set(&[start_s, start_s + amplitude_rad.abs() / rate_rad_s])
@@ -373,7 +388,7 @@ impl Manoeuvre {
             | Manoeuvre::SineWithDwell { amplitude_rad, .. }
             | Manoeuvre::DoubleLaneChange { amplitude_rad, .. }
             | Manoeuvre::Fishhook { amplitude_rad, .. } => Some(amplitude_rad),
-            Manoeuvre::Table(_) => None,
+            Manoeuvre::Table(_) | Manoeuvre::ClosedLoop { .. } => None,
         }
     }
 
@@ -384,6 +399,7 @@ impl Manoeuvre {
             Manoeuvre::Table(t) => {
                 t.angles_rad.iter().fold(0.0, |m: f64, a| if a.abs() > m.abs() { *a } else { m })
             }
+            Manoeuvre::ClosedLoop { .. } => 0.0,
             other => *other.clone().amplitude_mut().expect("every other kind has an amplitude"),
         }
     }
@@ -393,7 +409,13 @@ impl Manoeuvre {
         self.signed_amplitude_rad().abs()
     }
 
-    /// The same manoeuvre with its amplitude replaced (tables are rescaled to that peak).
+    /// Whether a driver steers (δ is a state of the run).
+    pub fn is_closed_loop(&self) -> bool {
+        matches!(self, Manoeuvre::ClosedLoop { .. })
+    }
+
+    /// The same manoeuvre with its amplitude replaced (tables are rescaled to that peak;
+    /// a closed-loop input, which has none, is returned as it is).
     pub fn with_amplitude_rad(&self, a: f64) -> Manoeuvre {
         let mut m = self.clone();
         match m.amplitude_mut() {
@@ -442,6 +464,10 @@ impl Manoeuvre {
                 };
                 push(&[start_s, rate_rad_s, amplitude_rad, hold_s, tag, x])
             }
+            Manoeuvre::ClosedLoop { target, driver } => {
+                push(&target.numbers());
+                push(&driver.values());
+            }
         }
     }
 
@@ -452,6 +478,9 @@ impl Manoeuvre {
                 times_s: t.times_s.clone(),
                 angles_rad: t.angles_rad.iter().map(|a| -a).collect::<Vec<_>>().into(),
             }),
+            Manoeuvre::ClosedLoop { target, driver } => {
+                Manoeuvre::ClosedLoop { target: target.mirrored(), driver: *driver }
+            }
             other => {
                 let a = other.signed_amplitude_rad();
                 other.with_amplitude_rad(-a)

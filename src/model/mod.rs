@@ -5,10 +5,13 @@
 //! - [`tyre`]: the 1987 Magic Formula;
 //! - [`vehicle`]: state layout, per-run constants and the right-hand side;
 //! - [`manoeuvre`]: steering inputs;
+//! - [`course`], [`driver`]: the ISO 3888 tracks and the path-following driver;
 //! - [`steady`]: steady-state equilibrium and the static stability measures;
 //! - [`turn`]: steady turns of the full dynamic model (every rate zero);
 //! - [`units`]: reporting values as the decimals the user wrote.
 
+pub mod course;
+pub mod driver;
 pub mod lanes;
 pub mod library;
 pub mod manoeuvre;

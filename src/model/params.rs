@@ -64,7 +64,26 @@ pub struct VehicleParams {
     pub crosswind_arm_m: f64,
     /// The Magic Formula tyre, identical on all four wheels.
     pub tyre: MagicFormula,
+    /// Overall body width W (m), for cone strikes and the ISO 3888 gate widths; `None`
+    /// means the wider track plus one tyre width ([`ASSUMED_TYRE_WIDTH_M`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub width_m: Option<f64>,
+    /// Overall body length (m), for cone strikes; `None` means the wheelbase plus
+    /// [`ASSUMED_OVERHANGS_M`]. The body is centred on the wheelbase.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub length_m: Option<f64>,
 }
+
+/// The tyre section width assumed where a vehicle gives no body width (m): a 205 tyre.
+pub const ASSUMED_TYRE_WIDTH_M: f64 = 0.205;
+
+/// Front plus rear overhang assumed where a vehicle gives no body length (m): a
+/// mid-size saloon's (4.55 m long on the paper sedan's 2.55 m wheelbase).
+pub const ASSUMED_OVERHANGS_M: f64 = 2.0;
+
+/// The parameters that only shape the body outline (cone strikes, gate widths): they
+/// change no open-loop run, so only closed-loop runs hash them.
+pub const OUTLINE_FIELDS: [&str; 2] = ["width_m", "length_m"];
 
 impl Default for VehicleParams {
     fn default() -> Self {
@@ -96,6 +115,8 @@ impl Default for VehicleParams {
             crosswind_n: 0.0,
             crosswind_arm_m: 0.0,
             tyre: MagicFormula::default(),
+            width_m: None,
+            length_m: None,
         }
     }
 }
@@ -273,6 +294,22 @@ pub static FIELDS: &[Field] = &[
     field!(crosswind_n, "N", "crosswind force, positive to the left", Allowed::Finite),
     field!(crosswind_arm_m, "m", "crosswind point of action ahead of the CG", Allowed::Finite),
     Field {
+        name: "width_m",
+        unit: "m",
+        doc: "overall body width (default: wider track + 0.205 m tyre)",
+        allowed: Allowed::AboveUpTo(0.0, 5.0),
+        get: |p| p.body_width_m(),
+        set: |p, v| p.width_m = Some(v),
+    },
+    Field {
+        name: "length_m",
+        unit: "m",
+        doc: "overall body length, centred on the wheelbase (default: wheelbase + 2 m)",
+        allowed: Allowed::AboveUpTo(0.0, 30.0),
+        get: |p| p.body_length_m(),
+        set: |p, v| p.length_m = Some(v),
+    },
+    Field {
         name: "friction_scale",
         unit: "-",
         doc: "peak-friction scale lambda_mu on D of F_y and F_x",
@@ -353,6 +390,18 @@ impl VehicleParams {
     /// Reads the parameter at `path`.
     pub fn get(&self, path: &str) -> Option<f64> {
         field(path).map(|f| f.get(self))
+    }
+
+    /// Overall body width W (m): as given, else the wider track plus one tyre width.
+    pub fn body_width_m(&self) -> f64 {
+        self.width_m.unwrap_or_else(|| {
+            2.0 * self.half_track_front_m.max(self.half_track_rear_m) + ASSUMED_TYRE_WIDTH_M
+        })
+    }
+
+    /// Overall body length (m): as given, else the wheelbase plus the assumed overhangs.
+    pub fn body_length_m(&self) -> f64 {
+        self.length_m.unwrap_or_else(|| self.wheelbase_m() + ASSUMED_OVERHANGS_M)
     }
 
     /// Wheelbase L = a₁ + a₂ (m).

@@ -312,10 +312,7 @@ impl Vehicle {
                     (rate, format!("{:.1} Hz {name} wheel-hop mode", omega / (2.0 * std::f64::consts::PI)));
             }
         }
-        // Cornering stiffness per axle (N/rad) at the static loads.
-        let per_rad = 180.0 / std::f64::consts::PI;
-        let c_f = 2.0 * self.tyre.cornering_stiffness_n_per_deg(self.corners.fz0[0] * 1e-3) * per_rad;
-        let c_r = 2.0 * self.tyre.cornering_stiffness_n_per_deg(self.corners.fz0[2] * 1e-3) * per_rad;
+        let [c_f, c_r] = self.axle_cornering_stiffness_n_per_rad();
         let lateral = (c_f + c_r) / (self.mass * self.vx);
         let yaw = (self.corners.x[0].powi(2) * c_f + self.corners.x[2].powi(2) * c_r) * self.inv_yaw_inertia
             / self.vx;
@@ -323,6 +320,20 @@ impl Vehicle {
             best = (lateral.max(yaw), format!("tyre lateral/yaw response at {:.1} km/h", self.vx * 3.6));
         }
         best
+    }
+
+    /// Cornering stiffness of each axle, front and rear (N/rad), at the static loads.
+    pub fn axle_cornering_stiffness_n_per_rad(&self) -> [f64; 2] {
+        let per_rad = 180.0 / std::f64::consts::PI;
+        [0, 2].map(|k| 2.0 * self.tyre.cornering_stiffness_n_per_deg(self.corners.fz0[k] * 1e-3) * per_rad)
+    }
+
+    /// The linear understeer gradient K_us = (m / L)(a₂ / C_f − a₁ / C_r) (rad per m/s²):
+    /// the steer a steady turn needs beyond Ackermann's L / R, per unit of a_y.
+    pub fn understeer_gradient_rad_per_m_s2(&self) -> f64 {
+        let [c_f, c_r] = self.axle_cornering_stiffness_n_per_rad();
+        let p = &self.params;
+        p.total_mass_kg() / p.wheelbase_m() * (p.cg_to_rear_axle_m / c_f - p.cg_to_front_axle_m / c_r)
     }
 
     /// The state at rest: static equilibrium moving straight ahead.

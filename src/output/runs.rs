@@ -9,7 +9,7 @@
 use super::table::{Cell, Column, Kind, TableDef};
 use crate::integrate::Method as Integrator;
 use crate::model::steady::StaticMeasures;
-use crate::sim::{RunInput, RunSummary};
+use crate::sim::{LaneSummary, RunInput, RunSummary};
 use crate::stats::design::Method;
 use crate::sweep::grid::{Param, Value};
 use crate::sweep::plan::{Plan, PlannedRun};
@@ -393,11 +393,54 @@ pub fn table(plan: &Plan) -> TableDef<RunRow> {
         ),
         Column::new("steps", "", Kind::U64, true, Box::new(|r: &RunRow| Cell::U64(ok(r).map(|s| s.steps)))),
     ]);
+    if plan.has_lane_changes() {
+        cols.extend(lane_columns(ok));
+    }
     cols.extend(static_columns(of));
     cols.extend(status_columns(|r: &RunRow| {
         (if r.result.is_ok() { "ok" } else { "failed" }, r.result.as_ref().err().cloned())
     }));
     TableDef::new(cols)
+}
+
+/// The closed-loop lane change's columns (null for other manoeuvres): `passed`,
+/// `cone_strikes`, `first_strike_gate`, `first_strike_time_s`, `max_path_error_m`,
+/// `peak_handwheel_deg`, `peak_handwheel_rate_deg_s`.
+pub fn lane_columns<R: 'static>(get: fn(&R) -> Option<&RunSummary>) -> Vec<Column<R>> {
+    let lane = move |r: &R| get(r).and_then(|s| s.lane);
+    let f = |name: &str, unit: &'static str, f: fn(&LaneSummary) -> Option<f64>| {
+        Column::new(
+            name,
+            unit,
+            Kind::F64,
+            true,
+            Box::new(move |r: &R| Cell::F64(lane(r).as_ref().and_then(f))),
+        )
+    };
+    let u = |name: &str, f: fn(&LaneSummary) -> Option<u32>| {
+        Column::new(
+            name,
+            "",
+            Kind::U64,
+            true,
+            Box::new(move |r: &R| Cell::U64(lane(r).as_ref().and_then(f).map(u64::from))),
+        )
+    };
+    vec![
+        Column::new(
+            "passed",
+            "",
+            Kind::Bool,
+            true,
+            Box::new(move |r: &R| Cell::Bool(lane(r).map(|l| l.passed))),
+        ),
+        u("cone_strikes", |l| Some(l.cone_strikes)),
+        u("first_strike_gate", |l| l.first_strike_gate),
+        f("first_strike_time_s", "s", |l| l.first_strike_time_s),
+        f("max_path_error_m", "m", |l| Some(l.max_path_error_m)),
+        f("peak_handwheel_deg", "deg", |l| Some(l.peak_handwheel_deg)),
+        f("peak_handwheel_rate_deg_s", "deg/s", |l| Some(l.peak_handwheel_rate_deg_s)),
+    ]
 }
 
 /// `status` and `message`, from a function giving both.

@@ -7,6 +7,7 @@ pub mod data;
 pub mod envelope;
 pub mod error;
 pub mod handling;
+pub mod lane_change;
 pub mod map;
 pub mod render;
 pub mod rollover;

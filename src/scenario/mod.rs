@@ -13,6 +13,8 @@ pub mod nhtsa;
 pub mod vehicles;
 
 use crate::integrate::Method;
+use crate::model::course::{Standard, Target};
+use crate::model::driver::{self, DriverParams};
 use crate::model::manoeuvre::{Manoeuvre, Reversal, SteerTable};
 use crate::model::params::Allowed;
 use crate::model::params::{SetError, VehicleParams};
@@ -61,11 +63,29 @@ pub enum ManoeuvreKind {
     DoubleLaneChange,
     /// NHTSA fishhook: 720°/s to +A, a dwell or roll-rate reversal, to −A, held 3 s.
     Fishhook,
+    /// ISO 3888-1 double lane change, closed loop: a driver steers through the cones.
+    #[serde(rename = "iso3888_1", alias = "iso3888-1")]
+    Iso3888_1,
+    /// ISO 3888-2 obstacle avoidance ("moose" test), closed loop.
+    #[serde(rename = "iso3888_2", alias = "iso3888-2")]
+    Iso3888_2,
 }
+
+/// The parameters of the closed-loop kinds: the direction, then the driver's.
+const DRIVER_KEYS: [&str; 8] = [
+    "direction",
+    driver::DEFAULTS[0].0,
+    driver::DEFAULTS[1].0,
+    driver::DEFAULTS[2].0,
+    driver::DEFAULTS[3].0,
+    driver::DEFAULTS[4].0,
+    driver::DEFAULTS[5].0,
+    driver::DEFAULTS[6].0,
+];
 
 impl ManoeuvreKind {
     /// Every kind, in a fixed order.
-    pub const ALL: [ManoeuvreKind; 11] = [
+    pub const ALL: [ManoeuvreKind; 13] = [
         ManoeuvreKind::Case1,
         ManoeuvreKind::Case2,
         ManoeuvreKind::Case3,
@@ -77,6 +97,8 @@ impl ManoeuvreKind {
         ManoeuvreKind::SineWithDwell,
         ManoeuvreKind::DoubleLaneChange,
         ManoeuvreKind::Fishhook,
+        ManoeuvreKind::Iso3888_1,
+        ManoeuvreKind::Iso3888_2,
     ];
 
     /// The kind's name in specs, flags and columns.
@@ -93,6 +115,17 @@ impl ManoeuvreKind {
             ManoeuvreKind::SineWithDwell => "sine_with_dwell",
             ManoeuvreKind::DoubleLaneChange => "double_lane_change",
             ManoeuvreKind::Fishhook => "fishhook",
+            ManoeuvreKind::Iso3888_1 => "iso3888_1",
+            ManoeuvreKind::Iso3888_2 => "iso3888_2",
+        }
+    }
+
+    /// The ISO 3888 track of a closed-loop kind.
+    pub fn standard(self) -> Option<Standard> {
+        match self {
+            ManoeuvreKind::Iso3888_1 => Some(Standard::Iso3888_1),
+            ManoeuvreKind::Iso3888_2 => Some(Standard::Iso3888_2),
+            _ => None,
         }
     }
 
@@ -128,6 +161,7 @@ impl ManoeuvreKind {
                 "roll_rate_trigger_deg_s",
                 "hold_s",
             ],
+            ManoeuvreKind::Iso3888_1 | ManoeuvreKind::Iso3888_2 => &DRIVER_KEYS,
         }
     }
 
@@ -150,7 +184,7 @@ impl fmt::Display for ManoeuvreKind {
 
 /// The numeric manoeuvre parameters a sweep axis can set (`manoeuvre.<name>`), with
 /// their units and allowed values.
-pub const MANOEUVRE_PARAMETERS: [(&str, &str, Allowed); 9] = [
+pub const MANOEUVRE_PARAMETERS: [(&str, &str, Allowed); 16] = [
     ("start_s", "s", Allowed::Between(0.0, 3600.0)),
     ("duration_s", "s", Allowed::Between(0.0, 3600.0)),
     ("frequency_hz", "Hz", Allowed::AboveUpTo(0.0, 100.0)),
@@ -160,7 +194,29 @@ pub const MANOEUVRE_PARAMETERS: [(&str, &str, Allowed); 9] = [
     ("roll_rate_trigger_deg_s", "deg/s", Allowed::Between(0.0, 100.0)),
     ("hold_s", "s", Allowed::Between(0.0, 3600.0)),
     ("pause_s", "s", Allowed::Between(0.0, 3600.0)),
+    driver_parameter(0),
+    driver_parameter(1),
+    driver_parameter(2),
+    driver_parameter(3),
+    driver_parameter(4),
+    driver_parameter(5),
+    driver_parameter(6),
 ];
+
+const fn driver_parameter(i: usize) -> (&'static str, &'static str, Allowed) {
+    let (name, unit, allowed, _, _) = driver::DEFAULTS[i];
+    (name, unit, allowed)
+}
+
+/// Which way an ISO 3888 track turns first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Direction {
+    /// First lane change to the left (the standard's layout).
+    Left,
+    /// The mirror image.
+    Right,
+}
 
 /// NHTSA's default amplitude of the fishhook and the sine with dwell: 6.5 × δ_0.3g.
 pub const NHTSA_AMPLITUDE_X_DELTA03G: f64 = 6.5;
@@ -246,6 +302,30 @@ pub struct ManoeuvreSpec {
     /// Path of the CSV table (columns `t_s`, `delta_deg`), for kind `table`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub table: Option<String>,
+    /// ISO 3888: the first lane change's direction; default left.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub direction: Option<Direction>,
+    /// ISO 3888 driver: preview time (s); default 0.5.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preview_time_s: Option<f64>,
+    /// ISO 3888 driver: gain on the steady-turn preview gain; default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub driver_gain: Option<f64>,
+    /// ISO 3888 driver: lead time on the preview error (s); default 0.2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lead_time_s: Option<f64>,
+    /// ISO 3888 driver: steering lag (s); default 0.05.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steer_lag_s: Option<f64>,
+    /// ISO 3888 driver: largest handwheel rate (deg/s); default 1000.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub handwheel_rate_limit_deg_s: Option<f64>,
+    /// ISO 3888 driver: largest handwheel angle (deg); default 540.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub handwheel_limit_deg: Option<f64>,
+    /// ISO 3888 driver: reaction delay (s); default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reaction_delay_s: Option<f64>,
 }
 
 /// A numeric manoeuvre parameter: its name and allowed values.
@@ -296,6 +376,14 @@ impl ManoeuvreSpec {
             hold_s: None,
             pause_s: None,
             table: None,
+            direction: None,
+            preview_time_s: None,
+            driver_gain: None,
+            lead_time_s: None,
+            steer_lag_s: None,
+            handwheel_rate_limit_deg_s: None,
+            handwheel_limit_deg: None,
+            reaction_delay_s: None,
         }
     }
 
@@ -313,6 +401,14 @@ impl ManoeuvreSpec {
             ("hold_s", self.hold_s.is_some()),
             ("pause_s", self.pause_s.is_some()),
             ("table", self.table.is_some()),
+            ("direction", self.direction.is_some()),
+            ("preview_time_s", self.preview_time_s.is_some()),
+            ("driver_gain", self.driver_gain.is_some()),
+            ("lead_time_s", self.lead_time_s.is_some()),
+            ("steer_lag_s", self.steer_lag_s.is_some()),
+            ("handwheel_rate_limit_deg_s", self.handwheel_rate_limit_deg_s.is_some()),
+            ("handwheel_limit_deg", self.handwheel_limit_deg.is_some()),
+            ("reaction_delay_s", self.reaction_delay_s.is_some()),
         ]
         .into_iter()
         .filter_map(|(name, set)| set.then_some(name))
@@ -346,6 +442,13 @@ impl ManoeuvreSpec {
             "roll_rate_trigger_deg_s" => &mut self.roll_rate_trigger_deg_s,
             "hold_s" => &mut self.hold_s,
             "pause_s" => &mut self.pause_s,
+            "preview_time_s" => &mut self.preview_time_s,
+            "driver_gain" => &mut self.driver_gain,
+            "lead_time_s" => &mut self.lead_time_s,
+            "steer_lag_s" => &mut self.steer_lag_s,
+            "handwheel_rate_limit_deg_s" => &mut self.handwheel_rate_limit_deg_s,
+            "handwheel_limit_deg" => &mut self.handwheel_limit_deg,
+            "reaction_delay_s" => &mut self.reaction_delay_s,
             other => unreachable!("not a manoeuvre parameter: {other}"),
         }
     }
@@ -414,6 +517,18 @@ impl ManoeuvreSpec {
             }
         };
         let kind = self.kind;
+        if kind.standard().is_some() {
+            for (key, set) in [
+                ("amplitude_deg", self.amplitude_deg.is_some()),
+                ("handwheel_amplitude_deg", self.handwheel_amplitude_deg.is_some()),
+                ("amplitude_x_delta03g", self.amplitude_x_delta03g.is_some()),
+            ] {
+                if set {
+                    c.fail(key, format!("does not apply to manoeuvre {kind}: its driver steers"));
+                }
+            }
+            return 0.0;
+        }
         let handwheel = if let Some(a) = self.amplitude_deg {
             return c.num("amplitude_deg", Some(a), 0.0, Allowed::Between(-90.0, 90.0));
         } else if let Some(h) = self.handwheel_amplitude_deg {
@@ -551,6 +666,20 @@ impl ManoeuvreSpec {
                 hold_s: t.hold_s,
             },
             ManoeuvreKind::Table => self.table_manoeuvre(a, table, c),
+            ManoeuvreKind::Iso3888_1 | ManoeuvreKind::Iso3888_2 => self.closed_loop(c),
+        }
+    }
+
+    /// An ISO 3888 run: the track and the driver, each setting checked.
+    fn closed_loop(&self, c: &mut Check) -> Manoeuvre {
+        let standard = self.kind.standard().expect("a closed-loop kind");
+        let mut values = [0.0; 7];
+        for (v, (name, _, allowed, default, _)) in values.iter_mut().zip(driver::DEFAULTS) {
+            *v = c.num(name, self.parameter(name), default, allowed);
+        }
+        Manoeuvre::ClosedLoop {
+            target: Target::Track { standard, left_first: self.direction != Some(Direction::Right) },
+            driver: DriverParams::from_values(values),
         }
     }
 
@@ -680,7 +809,7 @@ impl RunDescription {
             height_m: input.vehicle.height_m,
             kinematics: input.config.kinematics,
             method: input.config.method,
-            t_end_s: input.config.t_end_s,
+            t_end_s: crate::sim::duration_s(input),
         }
     }
 }

@@ -5,15 +5,18 @@
 //! rollover (|RI| = 1), where the run stops unless told to continue. Peaks are refined
 //! between steps on the dense output (see [`summary`]).
 
+pub mod lane;
 pub mod summary;
 pub mod trace;
 
 use crate::integrate::{self, Action, EventFn, IntegrateError, Method, OdeSystem};
+use crate::model::driver::{Driver, DELAY, DELTA, N_CLOSED};
 pub use crate::model::lanes::Path;
 use crate::model::manoeuvre::{Manoeuvre, Progress, RollRateTrigger};
 use crate::model::params::{ParamError, VehicleParams};
 pub use crate::model::vehicle::Kernel;
 use crate::model::vehicle::{ix, Aux, Kinematics, State, Vehicle, N_STATES};
+pub use lane::LaneSummary;
 use serde::{Deserialize, Serialize};
 pub use summary::RunSummary;
 pub use trace::Trace;
@@ -127,9 +130,16 @@ pub struct RunOutput {
     pub final_state: State,
 }
 
+/// The vehicle part of a state of `N` ≥ [`N_STATES`] components.
+#[inline]
+pub fn body<const N: usize>(y: &[f64; N]) -> &State {
+    y.first_chunk::<N_STATES>().expect("a run's state holds the vehicle's")
+}
+
 /// The vehicle as an ODE system with wheel-lift events (and, for a fishhook with roll-rate
-/// feedback, the reversal trigger).
-pub struct RunSystem<'a> {
+/// feedback, the reversal trigger). With `N` = [`N_CLOSED`] a driver steers: δ and the
+/// driver's delay state follow the vehicle's nineteen.
+pub struct RunSystem<'a, const N: usize = N_STATES> {
     /// Per-run constants.
     pub vehicle: &'a Vehicle,
     /// Steering input.
@@ -148,9 +158,23 @@ pub struct RunSystem<'a> {
     pub first_lift_s: Option<f64>,
     /// Time of rollover (s).
     pub rollover_s: Option<f64>,
+    /// The driver, for a closed-loop run.
+    pub driver: Option<&'a Driver>,
 }
 
-impl<'a> RunSystem<'a> {
+impl<'a> RunSystem<'a, N_CLOSED> {
+    /// Wraps `vehicle` steered by `driver` (`manoeuvre` is the closed-loop input).
+    pub fn closed_loop(
+        vehicle: &'a Vehicle,
+        manoeuvre: &'a Manoeuvre,
+        driver: &'a Driver,
+        stop_at_rollover: bool,
+    ) -> Self {
+        Self { driver: Some(driver), ..Self::new(vehicle, manoeuvre, stop_at_rollover) }
+    }
+}
+
+impl<'a, const N: usize> RunSystem<'a, N> {
     /// Wraps `vehicle` driven by `manoeuvre`.
     pub fn new(vehicle: &'a Vehicle, manoeuvre: &'a Manoeuvre, stop_at_rollover: bool) -> Self {
         // g_k = K_T z_u,k − F_z0,k, exactly the negated unclipped tyre load (IEEE
@@ -180,16 +204,36 @@ impl<'a> RunSystem<'a> {
             stop_at_rollover,
             first_lift_s: None,
             rollover_s: None,
+            driver: None,
+        }
+    }
+
+    /// The road-wheel angle δ (rad) at time `t` in state `y`: the driver's state in a
+    /// closed-loop run, else the input's.
+    #[inline]
+    pub fn steer_rad(&self, t: f64, y: &[f64; N]) -> f64 {
+        match self.driver {
+            Some(_) => y[DELTA],
+            None => self.manoeuvre.angle(t, &self.progress),
         }
     }
 }
 
-impl OdeSystem<N_STATES> for RunSystem<'_> {
+impl<const N: usize> OdeSystem<N> for RunSystem<'_, N> {
     type Aux = Aux;
 
     #[inline]
-    fn rhs(&self, t: f64, y: &State, dy: &mut State) -> Aux {
-        self.vehicle.derivatives(y, self.manoeuvre.angle(t, &self.progress), dy)
+    fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) -> Aux {
+        let delta = self.steer_rad(t, y);
+        let (dbody, driver_rates) =
+            dy.split_first_chunk_mut::<N_STATES>().expect("a run's state holds the vehicle's");
+        let aux = self.vehicle.derivatives(body(y), delta, dbody);
+        if let Some(d) = self.driver {
+            let (d_delta, dq) = d.rates(body(y), dbody, y[DELTA], y[DELAY]);
+            driver_rates[0] = d_delta;
+            driver_rates[1] = dq;
+        }
+        aux
     }
 
     fn next_breakpoint(&self, t: f64) -> f64 {
@@ -201,7 +245,7 @@ impl OdeSystem<N_STATES> for RunSystem<'_> {
         }
     }
 
-    fn on_breakpoint(&mut self, t: f64, y: &State) -> Action {
+    fn on_breakpoint(&mut self, t: f64, y: &[f64; N]) -> Action {
         if let Some(tr) = self.trigger {
             if self.progress.reversal_s.is_none()
                 && (t - tr.arm_s).abs() <= 1e-9 * t.max(1.0)
@@ -221,7 +265,7 @@ impl OdeSystem<N_STATES> for RunSystem<'_> {
         &self.events[..self.active_events]
     }
 
-    fn on_event(&mut self, which: usize, rising: bool, t: f64, _y: &State) -> Action {
+    fn on_event(&mut self, which: usize, rising: bool, t: f64, _y: &[f64; N]) -> Action {
         if which == 4 {
             if !rising {
                 self.progress.reversal_s = Some(t);
@@ -246,7 +290,7 @@ impl OdeSystem<N_STATES> for RunSystem<'_> {
         Action::Continue
     }
 
-    fn out_of_domain(&self, _t: f64, y: &State) -> Option<String> {
+    fn out_of_domain(&self, _t: f64, y: &[f64; N]) -> Option<String> {
         (y[ix::PHI].abs() > std::f64::consts::FRAC_PI_2).then(|| {
             "the body rolled past 90 deg: the vehicle is on its side and the model no longer applies"
                 .to_string()
@@ -268,8 +312,8 @@ impl OdeSystem<N_STATES> for RunSystem<'_> {
     /// weight it took most of the error budget. Measured on the 720 runs of the built-in
     /// benchmark against RK4 at 0.1 ms: worst peak error 2.3e-6 relative (4.5e-7 at equal
     /// weights) for 15 % fewer evaluations.
-    fn error_scale(&self) -> [f64; N_STATES] {
-        let mut s = [0.0; N_STATES];
+    fn error_scale(&self) -> [f64; N] {
+        let mut s = [0.0; N];
         s[ix::ZS] = 0.01; // m
         for i in ix::ZU {
             s[i] = 0.1; // m
@@ -284,7 +328,15 @@ impl OdeSystem<N_STATES> for RunSystem<'_> {
         s[ix::THETA_DOT] = 0.03; // rad/s
         s[ix::VY] = 0.5; // m/s
         s[ix::R] = 0.2; // rad/s
-        s // ψ, X, Y: left out (pure integrals that feed nothing back)
+        if self.driver.is_some() {
+            // A closed loop feeds ψ, X and Y back through the driver.
+            s[ix::PSI] = 0.01; // rad
+            s[ix::X] = 1.0; // m
+            s[ix::Y] = 0.05; // m
+            s[DELTA] = 0.005; // rad
+            s[DELAY] = 0.005; // rad
+        }
+        s // open loop: ψ, X, Y left out (pure integrals that feed nothing back)
     }
 }
 
@@ -376,16 +428,49 @@ pub fn simulate_on(input: &RunInput, path: Path) -> Result<RunOutput, SimError> 
         .with_kernel(cfg.kernel)
         .with_path(path);
     check_stability(&vehicle, cfg.method)?;
-    let mut system = RunSystem::new(&vehicle, &input.manoeuvre, cfg.stop_at_rollover);
-    let mut observer = summary::Tracker::new(&vehicle, cfg.trace_rate_hz, cfg.t_end_s);
-    let outcome = integrate::integrate(
-        &mut system,
-        cfg.method,
-        0.0,
-        vehicle.initial_state(),
-        cfg.t_end_s,
-        &mut observer,
-    )?;
+    let tracker = |t_end_s| summary::Tracker::new(&vehicle, cfg.trace_rate_hz, t_end_s);
+    match &input.manoeuvre {
+        Manoeuvre::ClosedLoop { target, driver } => {
+            let p = &input.vehicle;
+            let route = target.route(p.body_width_m());
+            let vx = vehicle.vx_m_per_s();
+            let driver = Driver::new(driver, route, p, vx, vehicle.understeer_gradient_rad_per_m_s2());
+            let t_end_s = duration_s(input);
+            let system = RunSystem::closed_loop(&vehicle, &input.manoeuvre, &driver, cfg.stop_at_rollover);
+            let observer = tracker(t_end_s).with_lane(lane::Watch::new(&driver, p));
+            run(system, observer, &vehicle, cfg.method, t_end_s)
+        }
+        _ => {
+            let system = RunSystem::<N_STATES>::new(&vehicle, &input.manoeuvre, cfg.stop_at_rollover);
+            run(system, tracker(cfg.t_end_s), &vehicle, cfg.method, cfg.t_end_s)
+        }
+    }
+}
+
+/// How long `input` runs (s): an ISO 3888 run until the car has cleared the last gate
+/// ([`lane::run_duration_s`]), any other its `t_end_s`.
+pub fn duration_s(input: &RunInput) -> f64 {
+    match &input.manoeuvre {
+        Manoeuvre::ClosedLoop { target, .. } => {
+            let route = target.route(input.vehicle.body_width_m());
+            lane::run_duration_s(&route, &input.vehicle, input.speed_kmh / 3.6)
+                .unwrap_or(input.config.t_end_s)
+        }
+        _ => input.config.t_end_s,
+    }
+}
+
+/// Integrates `system` from rest to `t_end_s` under `observer`.
+fn run<'a, const N: usize>(
+    mut system: RunSystem<'a, N>,
+    mut observer: summary::Tracker<'a>,
+    vehicle: &Vehicle,
+    method: Method,
+    t_end_s: f64,
+) -> Result<RunOutput, SimError> {
+    let mut y0 = [0.0; N];
+    y0[..N_STATES].copy_from_slice(&vehicle.initial_state());
+    let outcome = integrate::integrate(&mut system, method, 0.0, y0, t_end_s, &mut observer)?;
     let (summary, trace) = observer.finish(&system, &outcome);
-    Ok(RunOutput { summary, trace, final_state: outcome.y })
+    Ok(RunOutput { summary, trace, final_state: *body(&outcome.y) })
 }

@@ -6,11 +6,12 @@
 //! the state itself (φ̇, ż_u are states), so no extra evaluation is needed. The lateral
 //! acceleration, which has no state rate, is refined by a parabola through three steps.
 
+use super::lane::{LaneSummary, Watch};
 use super::trace::{Trace, TraceRecorder};
 use super::RunSystem;
 use crate::integrate::roots::first_crossing;
 use crate::integrate::{Dense, Observer, Outcome, Step};
-use crate::model::vehicle::{ix, load_transfer_ratios, roll_index, Aux, State, Vehicle, N_STATES};
+use crate::model::vehicle::{ix, load_transfer_ratios, roll_index, Aux, State, Vehicle};
 use serde::{Deserialize, Serialize};
 
 /// Everything a run reports, in the units its names say.
@@ -50,6 +51,9 @@ pub struct RunSummary {
     pub rhs_evals: u64,
     /// Accepted integration steps.
     pub steps: u64,
+    /// How a closed-loop lane change went (cone strikes, path error, the driver's steer).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lane: Option<LaneSummary>,
 }
 
 /// Names of the numeric metrics a calibration can target.
@@ -157,14 +161,14 @@ impl Loads<'_> {
     }
 
     #[inline]
-    fn wheels_of(y: &State) -> ([f64; 4], [f64; 4]) {
+    fn wheels_of<const N: usize>(y: &[f64; N]) -> ([f64; 4], [f64; 4]) {
         let [a, b, c, d] = ix::ZU;
         let [e, f, g, h] = ix::ZU_DOT;
         ([y[a], y[b], y[c], y[d]], [y[e], y[f], y[g], y[h]])
     }
 
     #[inline]
-    fn wheels_at(dense: &Dense<N_STATES>, t: f64) -> ([f64; 4], [f64; 4]) {
+    fn wheels_at<const N: usize>(dense: &Dense<N>, t: f64) -> ([f64; 4], [f64; 4]) {
         let v = |i: usize| dense.value(i, t);
         let [a, b, c, d] = ix::ZU;
         let [e, f, g, h] = ix::ZU_DOT;
@@ -188,6 +192,7 @@ pub struct Tracker<'a> {
     /// The last two (t, a_y) points, for the parabola.
     ay_hist: [(f64, f64); 2],
     trace: Option<TraceRecorder>,
+    lane: Option<Watch>,
 }
 
 impl<'a> Tracker<'a> {
@@ -206,7 +211,13 @@ impl<'a> Tracker<'a> {
             index_rates: [0.0; 3],
             ay_hist: [(f64::NAN, f64::NAN); 2],
             trace: trace_rate_hz.map(|r| TraceRecorder::new(r, t_end_s)),
+            lane: None,
         }
+    }
+
+    /// The same tracker also judging a closed-loop lane change.
+    pub fn with_lane(self, watch: Watch) -> Self {
+        Self { lane: Some(watch), ..self }
     }
 
     /// Offers the interior stationary point of a quantity whose rate changes sign.
@@ -248,7 +259,11 @@ impl<'a> Tracker<'a> {
     }
 
     /// Builds the summary at the end of the run.
-    pub fn finish(self, sys: &RunSystem<'_>, out: &Outcome<N_STATES>) -> (RunSummary, Option<Trace>) {
+    pub fn finish<const N: usize>(
+        self,
+        sys: &RunSystem<'_, N>,
+        out: &Outcome<N>,
+    ) -> (RunSummary, Option<Trace>) {
         let rollover = sys.rollover_s.is_some();
         let mut ri = self.indices[0];
         if let Some(t) = sys.rollover_s {
@@ -273,12 +288,13 @@ impl<'a> Tracker<'a> {
             t_final_s: out.t,
             rhs_evals: out.stats.rhs_evals,
             steps: out.stats.steps,
+            lane: self.lane.as_ref().map(|w| w.finish(rollover)),
         };
         (summary, self.trace.map(TraceRecorder::finish))
     }
 
     /// Offers the values at a step end; returns the load indices' rates there.
-    fn offer_point(&mut self, t: f64, y: &State) -> [f64; 3] {
+    fn offer_point<const N: usize>(&mut self, t: f64, y: &[f64; N]) -> [f64; 3] {
         self.roll.offer(t, y[ix::PHI]);
         self.yaw_rate.offer(t, y[ix::R]);
         self.vy.offer(t, y[ix::VY]);
@@ -295,17 +311,20 @@ impl<'a> Tracker<'a> {
     }
 }
 
-impl<'a> Observer<N_STATES, RunSystem<'a>> for Tracker<'a> {
-    fn start(&mut self, sys: &RunSystem<'a>, t: f64, y: &State, _f: &State, aux: &Aux) {
+impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
+    fn start(&mut self, sys: &RunSystem<'a, N>, t: f64, y: &[f64; N], f: &[f64; N], aux: &Aux) {
         self.index_rates = self.offer_point(t, y);
         self.ay_hist[1] = (t, aux.ay_m_per_s2);
         self.ay.offer(t, aux.ay_m_per_s2);
         if let Some(tr) = &mut self.trace {
             tr.sample(sys, t, y, aux);
         }
+        if let Some(w) = &mut self.lane {
+            w.start(t, y, f);
+        }
     }
 
-    fn step(&mut self, sys: &RunSystem<'a>, s: &Step<'_, N_STATES, Aux>) {
+    fn step(&mut self, sys: &RunSystem<'a, N>, s: &Step<'_, N, Aux>) {
         let d = s.dense;
         let (t0, t1) = (s.t0, s.t1);
         Self::refine(
@@ -372,6 +391,9 @@ impl<'a> Observer<N_STATES, RunSystem<'a>> for Tracker<'a> {
         self.offer_ay(t1, s.aux1.ay_m_per_s2);
         if let Some(tr) = &mut self.trace {
             tr.record_step(sys, s);
+        }
+        if let Some(w) = &mut self.lane {
+            w.record_step(s.dense, t1);
         }
     }
 }

@@ -1,12 +1,12 @@
 //! Time histories at a fixed output rate, sampled on each step's dense output (not on the
 //! integration grid), so the trace rate is independent of the step size.
 
-use super::RunSystem;
+use super::{body, RunSystem};
 use crate::integrate::{OdeSystem, Step};
-use crate::model::vehicle::{ix, load_transfer_ratios, roll_index, Aux, State, N_STATES};
+use crate::model::vehicle::{ix, load_transfer_ratios, roll_index, Aux};
 
 /// Name and unit of each trace column, in order. Names carry their units.
-pub const TRACE_COLUMNS: [(&str, &str); 18] = [
+pub const TRACE_COLUMNS: [(&str, &str); 19] = [
     ("t_s", "s"),
     ("delta_deg", "deg"),
     ("roll_deg", "deg"),
@@ -25,6 +25,7 @@ pub const TRACE_COLUMNS: [(&str, &str); 18] = [
     ("vy_m_s", "m/s"),
     ("x_m", "m"),
     ("y_m", "m"),
+    ("yaw_deg", "deg"),
 ];
 
 /// Number of trace columns.
@@ -74,8 +75,8 @@ impl TraceRecorder {
     }
 
     /// Appends one sample of state `y` at time `t` with outputs `aux`.
-    pub fn sample(&mut self, sys: &RunSystem<'_>, t: f64, y: &State, aux: &Aux) {
-        let fz = sys.vehicle.tyre_loads_n(y);
+    pub fn sample<const N: usize>(&mut self, sys: &RunSystem<'_, N>, t: f64, y: &[f64; N], aux: &Aux) {
+        let fz = sys.vehicle.tyre_loads_n(body(y));
         let ltr = load_transfer_ratios(&fz);
         let g = sys.vehicle.params().gravity_m_per_s2;
         let row: [f64; N_TRACE_COLUMNS] = [
@@ -97,6 +98,7 @@ impl TraceRecorder {
             y[ix::VY],
             y[ix::X],
             y[ix::Y],
+            y[ix::PSI].to_degrees(),
         ];
         for (c, v) in self.columns.iter_mut().zip(row) {
             c.push(v);
@@ -105,7 +107,7 @@ impl TraceRecorder {
     }
 
     /// Samples every output instant inside the step (t₀, t₁].
-    pub fn record_step(&mut self, sys: &RunSystem<'_>, s: &Step<'_, N_STATES, Aux>) {
+    pub fn record_step<const N: usize>(&mut self, sys: &RunSystem<'_, N>, s: &Step<'_, N, Aux>) {
         let tol = 1e-9 * s.t1.abs().max(1.0);
         loop {
             let t = self.time_of(self.next);
@@ -115,9 +117,9 @@ impl TraceRecorder {
             if (t - s.t1).abs() <= tol {
                 self.sample(sys, t, s.y1, s.aux1);
             } else {
-                let mut y = [0.0; N_STATES];
+                let mut y = [0.0; N];
                 s.dense.state(t, &mut y);
-                let mut dy = [0.0; N_STATES];
+                let mut dy = [0.0; N];
                 let aux = sys.rhs(t, &y, &mut dy);
                 self.sample(sys, t, &y, &aux);
             }

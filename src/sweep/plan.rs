@@ -517,21 +517,56 @@ fn grid(
     Grid { name, dims: dims.into_iter().map(|(_, d, _)| d).collect(), sample: None }
 }
 
-fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<Problem>) {
-    let mut kinds = vec![base.manoeuvre.kind];
-    let mut amplitude_swept = false;
-    for g in grids {
-        for a in g.axes() {
-            if let Values::Kind(ks) = &a.values {
-                kinds.extend(ks.iter().copied());
+/// Removes the body outline from every vehicle in a resolved spec: it changes no
+/// open-loop run, so a sweep without lane changes keeps the hash it had before vehicles
+/// had an outline (as [`run_hash`] leaves it out of such runs).
+fn strip_outline(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(map) => {
+            if map.contains_key("steering_ratio") {
+                for key in params::OUTLINE_FIELDS {
+                    map.remove(key);
+                }
             }
+            map.values_mut().for_each(strip_outline);
         }
-        amplitude_swept |= g.varied().iter().any(|p| {
-            matches!(p, Param::AmplitudeDeg | Param::HandwheelAmplitudeDeg | Param::AmplitudeXDelta03g)
-        });
+        serde_json::Value::Array(items) => items.iter_mut().for_each(strip_outline),
+        _ => {}
+    }
+}
+
+/// Every manoeuvre kind a plan's runs can have: the base's and the axes', sorted, once.
+fn manoeuvre_kinds(base: &Base, grids: &[Grid]) -> Vec<ManoeuvreKind> {
+    let mut kinds = vec![base.manoeuvre.kind];
+    for a in grids.iter().flat_map(|g| g.axes()) {
+        if let Values::Kind(ks) = &a.values {
+            kinds.extend(ks.iter().copied());
+        }
     }
     kinds.sort();
     kinds.dedup();
+    kinds
+}
+
+impl Plan {
+    /// Every manoeuvre kind its runs can have.
+    pub fn manoeuvre_kinds(&self) -> Vec<ManoeuvreKind> {
+        manoeuvre_kinds(&self.base, &self.grids)
+    }
+
+    /// Whether some of its runs are closed-loop lane changes.
+    pub fn has_lane_changes(&self) -> bool {
+        self.manoeuvre_kinds().iter().any(|k| k.standard().is_some())
+    }
+}
+
+fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<Problem>) {
+    let kinds = manoeuvre_kinds(base, grids);
+    let amplitude_swept = grids.iter().any(|g| {
+        g.varied().iter().any(|p| {
+            matches!(p, Param::AmplitudeDeg | Param::HandwheelAmplitudeDeg | Param::AmplitudeXDelta03g)
+        })
+    });
     let root = KeyPath::root().key("manoeuvre");
     for e in base.manoeuvre.check_applicable(&kinds, "") {
         problems.push(Problem::new(root.key(&e.key), e.message));
@@ -614,6 +649,22 @@ fn check_tolerance(
             at,
             format!("{tolerance} is out of range: allowed is a number in (0, {width}){unit}"),
         ));
+    }
+}
+
+/// A `cone_strike` search needs every run to be a lane change.
+fn check_cone_strike(study: &Study, kinds: &[ManoeuvreKind], problems: &mut Vec<Problem>) {
+    let open: Vec<_> = kinds.iter().filter(|k| k.standard().is_none()).map(|k| k.name()).collect();
+    if let Study::Threshold { search, .. } = study {
+        if search.criterion == Criterion::ConeStrike && !open.is_empty() {
+            problems.push(Problem::new(
+                KeyPath::root().key("threshold").key("criterion"),
+                format!(
+                    "cone_strike needs a closed-loop manoeuvre (iso3888_1, iso3888_2), not {}",
+                    open.join(", ")
+                ),
+            ));
+        }
     }
 }
 
@@ -808,6 +859,7 @@ impl Plan {
         let grids = grids(spec, &mut ctx, &mut problems);
         check_manoeuvres(&base, &grids, &mut problems);
         let study = study(spec, &grids, &mut problems);
+        check_cone_strike(&study, &manoeuvre_kinds(&base, &grids), &mut problems);
         let sensitivity = super::sample::sensitivity(spec, &grids, &metrics_of(&study), &mut problems);
         check_integrator_axes(spec, &base, &grids, &mut problems);
         let total = grids.iter().fold(0u64, |n, g| n.saturating_add(g.len()));
@@ -824,6 +876,9 @@ impl Plan {
         }
         let vehicles = ctx.list;
         let mut resolved = resolved_json(spec, &base, &grids, &study, &vehicles);
+        if !manoeuvre_kinds(&base, &grids).iter().any(|k| k.standard().is_some()) {
+            strip_outline(&mut resolved);
+        }
         add_sample(&mut resolved, &grids, sensitivity.as_ref());
         let spec_hash = hex(&Sha256::digest(serde_json::to_vec(&resolved).expect("JSON of plain data")));
         Ok(Plan {
@@ -982,7 +1037,10 @@ pub fn run_id(spec_hash: &str, index: u64) -> String {
 /// the same hash are the same simulation.
 pub fn run_hash(input: &RunInput) -> String {
     let mut h = Sha256::new();
-    for f in params::FIELDS {
+    // The body outline changes only closed-loop runs; leaving it out keeps every
+    // open-loop hash what it was before the outline existed.
+    let closed = input.manoeuvre.is_closed_loop();
+    for f in params::FIELDS.iter().filter(|f| closed || !params::OUTLINE_FIELDS.contains(&f.name)) {
         h.update(f.get(&input.vehicle).to_bits().to_le_bytes());
     }
     let mut bits = Vec::new();

@@ -1,0 +1,227 @@
+//! `rollsweep lane-change`: the highest entry speed at which the closed-loop driver takes
+//! a vehicle through an ISO 3888 track without striking a cone or rolling over, found by
+//! the threshold search with the `cone_strike` criterion (a scan that brackets the first
+//! failing speed, then bisection), and the two runs either side of it with their paths.
+
+use super::threshold::{search, Criterion, Search, Status};
+use crate::model::course::{Course, Standard};
+use crate::model::library::NamedVehicle;
+use crate::model::manoeuvre::{DriverParams, Manoeuvre, Target};
+use crate::sim::lane::{LaneSummary, Outline};
+use crate::sim::{simulate, RunInput, RunSummary, SimConfig, Trace};
+use serde::Serialize;
+
+/// Default search range (km/h).
+pub const DEFAULT_RANGE_KMH: [f64; 2] = [20.0, 160.0];
+
+/// Default bracket width (km/h).
+pub const DEFAULT_TOLERANCE_KMH: f64 = 0.1;
+
+/// Scan points over the default range: one every 5 km/h.
+pub const SCAN_POINTS: usize = 29;
+
+/// Trace rate of the two runs drawn (Hz).
+pub const TRACE_RATE_HZ: f64 = 100.0;
+
+/// One of the two runs either side of the highest passing speed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Drive {
+    /// Entry speed (km/h).
+    pub speed_kmh: f64,
+    /// How the lane change went.
+    pub lane: LaneSummary,
+    /// Every boundary struck, in order.
+    pub strikes: Vec<crate::sim::lane::Strike>,
+    /// Peak |φ| (deg).
+    pub peak_roll_deg: f64,
+    /// Peak |RI|.
+    pub peak_ri: f64,
+    /// Peak |a_y| (g).
+    pub peak_ay_g: f64,
+    /// Both wheels of a side lifted.
+    pub rollover: bool,
+    /// The path (x_m, y_m, yaw_deg, ...), for the chart.
+    #[serde(skip)]
+    pub trace: Trace,
+}
+
+/// The whole result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LaneChange {
+    /// The vehicle as referenced.
+    pub vehicle: String,
+    /// `iso3888_1` or `iso3888_2`.
+    pub standard: &'static str,
+    /// Whether the first lane change is to the left.
+    pub left_first: bool,
+    /// Body width (m) that sets the gate widths.
+    pub width_m: f64,
+    /// Body length (m).
+    pub length_m: f64,
+    /// The driver's settings.
+    pub driver: DriverParams,
+    /// The gates.
+    pub course: Course,
+    /// How the search ended.
+    pub status: Status,
+    /// The highest entry speed seen to pass (km/h): the bracket's lower end, or the
+    /// range's upper end when every speed passed; `None` when the lowest failed.
+    pub highest_passing_kmh: Option<f64>,
+    /// The lowest speed seen to fail (km/h).
+    pub first_failing_kmh: Option<f64>,
+    /// Search range (km/h).
+    pub range_kmh: [f64; 2],
+    /// Simulations of the search.
+    pub simulations: u32,
+    /// The run at the highest passing speed.
+    pub passing: Option<Drive>,
+    /// The run at the first failing speed.
+    pub failing: Option<Drive>,
+    /// The body outline (for the chart).
+    #[serde(skip)]
+    pub outline: Outline,
+}
+
+/// What the search needs besides the vehicle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// The closed-loop input (an ISO 3888 track and its driver).
+    pub manoeuvre: Manoeuvre,
+    /// Search range (km/h).
+    pub range_kmh: [f64; 2],
+    /// Bracket width (km/h).
+    pub tolerance_kmh: f64,
+    /// Settings of every run (the duration is the track's).
+    pub config: SimConfig,
+}
+
+fn drive(vehicle: &NamedVehicle, opts: &Options, speed_kmh: f64) -> Result<Drive, String> {
+    let config = SimConfig { trace_rate_hz: Some(TRACE_RATE_HZ), ..opts.config };
+    let input = RunInput { vehicle: vehicle.params, manoeuvre: opts.manoeuvre.clone(), speed_kmh, config };
+    let out = simulate(&input).map_err(|e| format!("at {speed_kmh} km/h: {e}"))?;
+    let s = out.summary;
+    let lane = s.lane.ok_or("not a closed-loop run")?;
+    Ok(Drive {
+        speed_kmh,
+        strikes: lane.strikes.iter().flatten().copied().collect(),
+        lane,
+        peak_roll_deg: s.peak_roll_deg,
+        peak_ri: s.peak_ri,
+        peak_ay_g: s.peak_ay_g,
+        rollover: s.rollover,
+        trace: out.trace.unwrap_or_default(),
+    })
+}
+
+/// Searches `vehicle`'s highest passing speed and runs both sides of it again with
+/// traces. Sequential and deterministic.
+pub fn run(vehicle: &NamedVehicle, opts: &Options) -> Result<LaneChange, String> {
+    let Manoeuvre::ClosedLoop { target: Target::Track { standard, left_first }, driver } = opts.manoeuvre
+    else {
+        return Err("lane-change needs an ISO 3888 manoeuvre".into());
+    };
+    let [lo, hi] = opts.range_kmh;
+    let s = Search {
+        lo,
+        hi,
+        tolerance: opts.tolerance_kmh,
+        scan_points: SCAN_POINTS,
+        criterion: Criterion::ConeStrike,
+    };
+    let at = |speed_kmh: f64| -> Result<RunSummary, String> {
+        let input = RunInput {
+            vehicle: vehicle.params,
+            manoeuvre: opts.manoeuvre.clone(),
+            speed_kmh,
+            config: opts.config,
+        };
+        simulate(&input).map(|o| o.summary).map_err(|e| e.to_string())
+    };
+    let outcome = search(&s, at);
+    let (passing, failing) = match outcome.status {
+        Status::Failed => return Err(outcome.message.unwrap_or_default()),
+        Status::NotReached => (Some(hi), None),
+        Status::Found if outcome.message.is_some() => (None, Some(lo)), // failed at the range's start
+        Status::Found => (Some(outcome.bracket[0]), Some(outcome.bracket[1])),
+    };
+    let p = &vehicle.params;
+    Ok(LaneChange {
+        vehicle: vehicle.name.clone(),
+        standard: standard.name(),
+        left_first,
+        width_m: p.body_width_m(),
+        length_m: p.body_length_m(),
+        driver,
+        course: Course::new(standard, p.body_width_m(), left_first),
+        status: outcome.status,
+        highest_passing_kmh: passing,
+        first_failing_kmh: failing,
+        range_kmh: opts.range_kmh,
+        simulations: outcome.simulations,
+        passing: passing.map(|v| drive(vehicle, opts, v)).transpose()?,
+        failing: failing.map(|v| drive(vehicle, opts, v)).transpose()?,
+        outline: Outline::of(p),
+    })
+}
+
+impl LaneChange {
+    /// Its title: the standard, the vehicle and the verdict.
+    pub fn title(&self) -> String {
+        let std = Standard::parse(self.standard).map_or(self.standard, Standard::title);
+        let verdict = match (self.highest_passing_kmh, self.first_failing_kmh) {
+            (Some(v), Some(f)) => format!("passes up to {v:.1} km/h, fails at {f:.1} km/h"),
+            (Some(v), None) => format!("passes at every speed up to {v:.1} km/h"),
+            (None, _) => format!("fails already at {:.1} km/h", self.range_kmh[0]),
+        };
+        format!("{std}, {}: {verdict}", self.vehicle)
+    }
+
+    /// The result as text.
+    pub fn table(&self) -> String {
+        let mut out = format!(
+            "{}\n  body {:.3} m wide, {:.3} m long; first lane change to the {}; driver preview {} s, lead {} s\n",
+            self.title(),
+            self.width_m,
+            self.length_m,
+            if self.left_first { "left" } else { "right" },
+            self.driver.preview_time_s,
+            self.driver.lead_time_s
+        );
+        for (g, gate) in self.course.gates.iter().enumerate() {
+            out.push_str(&format!(
+                "  gate {}: x {:.2} to {:.2} m, width {:.3} m, y {:.3} to {:.3} m\n",
+                g + 1,
+                gate.x_start_m,
+                gate.x_end_m,
+                gate.width_m(),
+                gate.y_right_m,
+                gate.y_left_m
+            ));
+        }
+        for (name, d) in [("passing", &self.passing), ("failing", &self.failing)] {
+            let Some(d) = d else { continue };
+            let first = d.strikes.first().map_or(String::new(), |s| {
+                format!(
+                    ", first at gate {} ({}) at {:.3} s",
+                    s.gate,
+                    if s.left { "left" } else { "right" },
+                    s.time_s
+                )
+            });
+            out.push_str(&format!(
+                "  {name:<8} {:>6.1} km/h: {} cone strike(s){first}; path error {:.3} m; peak handwheel {:.0} deg, \
+                 {:.0} deg/s; roll {:.2} deg, |RI| {:.3}{}\n",
+                d.speed_kmh,
+                d.lane.cone_strikes,
+                d.lane.max_path_error_m,
+                d.lane.peak_handwheel_deg,
+                d.lane.peak_handwheel_rate_deg_s,
+                d.peak_roll_deg,
+                d.peak_ri,
+                if d.rollover { ", ROLLOVER" } else { "" }
+            ));
+        }
+        out.push_str(&format!("  {} simulations\n", self.simulations));
+        out
+    }
+}
