@@ -169,8 +169,8 @@ impl LaneChange {
     pub fn title(&self) -> String {
         let std = Standard::parse(self.standard).map_or(self.standard, Standard::title);
         let verdict = match (self.highest_passing_kmh, self.first_failing_kmh) {
-            (Some(v), Some(f)) => format!("passes up to {v:.1} km/h, fails at {f:.1} km/h"),
-            (Some(v), None) => format!("passes at every speed up to {v:.1} km/h"),
+            (Some(v), Some(f)) => format!("passes up to {v:.2} km/h, fails at {f:.2} km/h"),
+            (Some(v), None) => format!("passes at every speed up to {v:.2} km/h"),
             (None, _) => format!("fails already at {:.1} km/h", self.range_kmh[0]),
         };
         format!("{std}, {}: {verdict}", self.vehicle)
@@ -209,7 +209,7 @@ impl LaneChange {
                 )
             });
             out.push_str(&format!(
-                "  {name:<8} {:>6.1} km/h: {} cone strike(s){first}; path error {:.3} m; peak handwheel {:.0} deg, \
+                "  {name:<8} {:>6.2} km/h: {} cone strike(s){first}; path error {:.3} m; peak handwheel {:.0} deg, \
                  {:.0} deg/s; roll {:.2} deg, |RI| {:.3}{}\n",
                 d.speed_kmh,
                 d.lane.cone_strikes,

@@ -343,7 +343,7 @@ pub struct DriverArgs {
     /// ISO 3888: the first lane change's direction [default: left].
     #[arg(long, value_enum)]
     pub direction: Option<DirectionArg>,
-    /// ISO 3888 driver: preview time (s) [default: 0.5].
+    /// ISO 3888 driver: preview time (s) [default: 0.45].
     #[arg(long)]
     pub preview_time_s: Option<f64>,
     /// ISO 3888 driver: gain on the steady-turn preview gain [default: 1].

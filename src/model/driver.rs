@@ -65,7 +65,7 @@ impl Default for DriverParams {
 /// Each setting: name, unit, allowed values, default, meaning. One table for the spec,
 /// the CLI and the docs.
 pub const DEFAULTS: [(&str, &str, Allowed, f64, &str); 7] = [
-    ("preview_time_s", "s", Allowed::AboveUpTo(0.0, 5.0), 0.5, "preview time T_p"),
+    ("preview_time_s", "s", Allowed::AboveUpTo(0.0, 5.0), 0.45, "preview time T_p"),
     ("driver_gain", "1", Allowed::AboveUpTo(0.0, 10.0), 1.0, "gain k on the steady-turn preview gain"),
     ("lead_time_s", "s", Allowed::Between(0.0, 2.0), 0.2, "lead T_L on the preview error"),
     ("steer_lag_s", "s", Allowed::AboveUpTo(0.0, 1.0), 0.05, "steering lag T_n"),

@@ -55,7 +55,7 @@ impl LaneChange {
                 if drive.lane.cone_strikes == 1 { "boundary" } else { "boundaries" }
             )
         };
-        let caption = format!("{:.1} km/h: {verdict}", drive.speed_kmh);
+        let caption = format!("{:.2} km/h: {verdict}", drive.speed_kmh);
         let mut chart = ChartBuilder::on(area)
             .margin(12)
             .caption(caption, font(w, 18))

@@ -305,7 +305,7 @@ pub struct ManoeuvreSpec {
     /// ISO 3888: the first lane change's direction; default left.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub direction: Option<Direction>,
-    /// ISO 3888 driver: preview time (s); default 0.5.
+    /// ISO 3888 driver: preview time (s); default 0.45.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub preview_time_s: Option<f64>,
     /// ISO 3888 driver: gain on the steady-turn preview gain; default 1.
