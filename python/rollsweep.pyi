@@ -28,6 +28,10 @@ def sim(*, trace: bool = False, **options: Any) -> dict[str, Any]:
     `speed_kmh=70`, `height_m=0.6`, `vehicle="bmw_320i"` (or a vehicle file),
     `set={"spring_front_n_per_m": 40000}`, `integrator="rk4"`, `dt_s=0.002`,
     `kinematics="paper"`, `t_end_s=8`, `continue_after_rollover=True`, ...
+    `manoeuvre="iso3888-2"` is the closed-loop lane change: a driver steers
+    (`preview_time_s`, `lead_time_s`, `driver_gain`, `steer_lag_s`,
+    `handwheel_rate_limit_deg_s`, `handwheel_limit_deg`, `reaction_delay_s`,
+    `direction="right"`), and the result has "lane" (passed, cone_strikes, ...).
     `trace=True` adds the time history under "trace" as a pyarrow.Table, at
     `trace_rate_hz` (default 100). A bad option raises ValueError naming it and its
     allowed range.
@@ -38,9 +42,21 @@ def threshold(**options: Any) -> dict[str, Any]:
 
     Options are the `threshold` flags with underscores: the `sim` options for the fixed
     parameters, and `axis="speed_kmh"`, `range=[40, 200]`, `tolerance=0.05`,
-    `criterion="rollover" | "wheel_lift" | "ri_at_least"`, `ri_at_least=0.9`,
+    `criterion="rollover" | "wheel_lift" | "ri_at_least" | "cone_strike"`, `ri_at_least=0.9`,
     `scan_points=17`. The result has `status` (found / not_reached / failed), `value`,
     `bracket`, `simulations`, the peaks at the threshold and the static measures.
+    """
+
+def lane_change(standard: str, **options: Any) -> dict[str, Any]:
+    """The highest entry speed that passes an ISO 3888 track; as `rollsweep lane-change --json`.
+
+    `standard` is "iso3888-1" or "iso3888-2". Options are the `lane-change` flags with
+    underscores: `vehicle="vw_vanagon"`, `set={"friction_scale": 0.8}`, the driver's
+    (`preview_time_s=0.45`, `lead_time_s=0.2`, ...), `direction="right"`,
+    `range_kmh=[20, 160]`, `tolerance_kmh=0.1`, and `chart="path.png"` to draw the path
+    through the cones. The result has `highest_passing_kmh`, `first_failing_kmh`, the
+    gates under `course`, and the runs either side under `passing` and `failing`, each
+    with its path as a pyarrow.Table under "trace".
     """
 
 def calibrate(**options: Any) -> dict[str, Any]:

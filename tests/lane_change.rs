@@ -294,6 +294,27 @@ mod cli {
         ] {
             assert!(err.contains(needle), "missing {needle:?} in\n{err}");
         }
+        let out = rollsweep(&[
+            "lane-change",
+            "--standard",
+            "iso3888-1",
+            "--preview-time-s",
+            "-1",
+            "--steer-lag-s",
+            "0",
+            "--range-kmh",
+            "50",
+            "40",
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success());
+        for needle in [
+            "--preview-time-s: -1 is out of range: allowed is a number in (0, 5] s",
+            "--steer-lag-s: 0 is out of range",
+            "--range-kmh 50 40: allowed is 0 < LO < HI <= 500 km/h",
+        ] {
+            assert!(err.contains(needle), "missing {needle:?} in\n{err}");
+        }
         let open = rollsweep(&["sim", "--case", "1", "--preview-time-s", "0.5"]);
         assert!(String::from_utf8_lossy(&open.stderr)
             .contains("`preview_time_s`: does not apply to manoeuvre case1"));

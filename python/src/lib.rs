@@ -230,6 +230,33 @@ fn calibrate(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py
     from_json(py, &rsw::cli::searches::calibration_json(&args, &plan, &row))
 }
 
+/// `lane_change(standard, **options) -> dict`: the highest entry speed at which the
+/// closed-loop driver takes the vehicle through the ISO 3888 track (`"iso3888-1"` or
+/// `"iso3888-2"`) without a cone strike or a rollover, with the runs either side of it,
+/// the same keys as `rollsweep lane-change --json`. Each side's path comes as a
+/// `pyarrow.Table` under `passing["trace"]` and `failing["trace"]`. `chart="x.png"` also
+/// draws the path through the cones. Options are the `lane-change` flags with underscores.
+#[pyfunction]
+#[pyo3(signature = (standard, **options))]
+fn lane_change(py: Python<'_>, standard: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
+    let mut argv = vec!["--standard".to_string(), standard.to_string()];
+    argv.extend(flags(py, options)?);
+    let rsw::cli::args::Command::LaneChange(args) = parse("lane-change", argv)? else { unreachable!() };
+    let report = py.detach(|| rsw::cli::searches::lane_change(&args)).map_err(PyValueError::new_err)?;
+    if let Some(path) = &args.out {
+        rsw::plot::render::render(&report, path, (1400, 900)).map_err(|e| py_err(e.into()))?;
+    }
+    let result = from_json(py, &serde_json::to_value(&report).expect("JSON of plain data"))?;
+    for (key, drive) in [("passing", &report.passing), ("failing", &report.failing)] {
+        if let Some(d) = drive {
+            let batch = rsw::output::trace::batch(&[("", &d.trace)], false, Path::new("trace"))
+                .map_err(|e| RollsweepError::new_err(e.to_string()))?;
+            result.bind(py).get_item(key)?.set_item("trace", to_table(py, batch)?)?;
+        }
+    }
+    Ok(result)
+}
+
 /// The spec as (label, text): a path to a TOML file, TOML text, or a dict with the TOML's
 /// structure.
 fn spec_text(py: Python<'_>, spec: &Bound<'_, PyAny>) -> PyResult<(PathBuf, String)> {
@@ -369,6 +396,7 @@ fn rollsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(threshold, m)?)?;
     m.add_function(wrap_pyfunction!(calibrate, m)?)?;
+    m.add_function(wrap_pyfunction!(lane_change, m)?)?;
     m.add_function(wrap_pyfunction!(sensitivity, m)?)?;
     m.add_function(wrap_pyfunction!(vehicles, m)?)?;
     m.add_function(wrap_pyfunction!(params, m)?)?;

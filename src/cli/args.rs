@@ -109,6 +109,7 @@ pub enum Command {
     RolloverTest(RolloverTestArgs),
     /// ISO 3888 closed loop: the highest entry speed at which the driver gets the vehicle
     /// through the cones without a strike or a rollover, and the path through them.
+    #[command(allow_negative_numbers = true)]
     LaneChange(LaneChangeArgs),
     /// Draw a chart (PNG or SVG) of one or more results directories.
     #[command(allow_negative_numbers = true)]

@@ -96,21 +96,22 @@ pub fn lane_change(args: &LaneChangeArgs) -> Result<crate::analysis::lane_change
     let mut spec = ManoeuvreSpec::of_kind(kind);
     args.driver.apply(&mut spec);
     let flag = |key: &str| format!("--{}", key.replace('_', "-"));
-    let manoeuvre =
-        spec.resolve(None, &Steering::without_delta03g(vehicle.params.steering_ratio), "").map_err(|e| {
-            e.iter().map(|e| format!("{}: {}", flag(&e.key), e.message)).collect::<Vec<_>>().join("\n")
-        })?;
+    let resolved = spec.resolve(None, &Steering::without_delta03g(vehicle.params.steering_ratio), "");
+    let mut problems: Vec<String> = match &resolved {
+        Ok(_) => Vec::new(),
+        Err(e) => e.iter().map(|e| format!("{}: {}", flag(&e.key), e.message)).collect(),
+    };
     let [lo, hi] = [args.range_kmh[0], args.range_kmh[1]];
-    let mut problems = Vec::new();
     if !(lo > 0.0 && hi > lo && hi <= 500.0) {
         problems.push(format!("--range-kmh {lo} {hi}: allowed is 0 < LO < HI <= 500 km/h"));
     }
     if !(args.tolerance_kmh > 0.0 && args.tolerance_kmh.is_finite()) {
         problems.push(format!("--tolerance-kmh {}: allowed is a number > 0 km/h", args.tolerance_kmh));
     }
-    if !problems.is_empty() {
-        return Err(problems.join("\n"));
-    }
+    let manoeuvre = match resolved {
+        Ok(m) if problems.is_empty() => m,
+        _ => return Err(problems.join("\n")),
+    };
     let opts = Options {
         manoeuvre,
         range_kmh: [lo, hi],

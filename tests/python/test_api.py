@@ -46,6 +46,24 @@ def test_threshold_and_calibrate_equal_the_cli():
     assert ours == theirs
 
 
+def test_lane_change_equals_the_cli_and_hands_over_both_paths(tmp_path):
+    chart = tmp_path / "path.png"
+    ours = rollsweep.lane_change("iso3888-2", vehicle="ford_escort", set={"friction_scale": 0.9}, chart=str(chart))
+    theirs = json.loads(cli("lane-change", "--standard", "iso3888-2", "--vehicle", "ford_escort",
+                            "--set", "friction_scale=0.9", "--json"))
+    for side in ("passing", "failing"):
+        trace = ours[side].pop("trace")
+        assert isinstance(trace, pa.Table) and {"x_m", "y_m", "yaw_deg"} <= set(trace.column_names)
+    assert ours == theirs
+    assert ours["passing"]["lane"]["passed"] and not ours["failing"]["lane"]["passed"]
+    assert chart.read_bytes()[1:4] == b"PNG"
+    run = rollsweep.sim(manoeuvre="iso3888-2", vehicle="ford_escort", set={"friction_scale": 0.9},
+                        speed_kmh=ours["first_failing_kmh"])
+    assert run["lane"]["cone_strikes"] > 0 or run["rollover"]
+    with pytest.raises(ValueError, match="--preview-time-s: -1 is out of range"):
+        rollsweep.lane_change("iso3888-1", preview_time_s=-1)
+
+
 def test_a_trace_comes_as_a_table():
     r = rollsweep.sim(case=1, trace=True, trace_rate_hz=50)
     t = r["trace"]
@@ -167,7 +185,7 @@ def test_ctrl_c_leaves_a_resumable_directory(tmp_path):
 def test_every_function_has_a_docstring_and_a_stub():
     stub = Path(rollsweep.__file__).with_name("__init__.pyi")
     text = stub.read_text()
-    for name in ("sim", "sweep", "threshold", "calibrate", "sensitivity", "vehicles", "params"):
+    for name in ("sim", "sweep", "threshold", "calibrate", "lane_change", "sensitivity", "vehicles", "params"):
         assert getattr(rollsweep, name).__doc__, name
         assert f"def {name}(" in text, name
     assert (stub.parent / "py.typed").exists()
