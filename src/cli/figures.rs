@@ -36,7 +36,7 @@ const fn fig(file: &'static str, sweeps: &'static [&'static str], kind: Kind) ->
 }
 
 /// The README's figures.
-const FIGURES: [Figure; 13] = [
+const FIGURES: [Figure; 14] = [
     fig("paper_fig3_steering.png", &["paper_case1", "paper_case2", "paper_case3"], Kind::Steering),
     Figure { grid: Some("speed"), ..fig("paper_case1_speed.png", &["paper_case1"], Kind::Time) },
     Figure { grid: Some("height"), ..fig("paper_case1_height.png", &["paper_case1"], Kind::Time) },
@@ -64,6 +64,16 @@ const FIGURES: [Figure; 13] = [
     },
     fig("sensitivity_case3.png", &["sensitivity_case3"], Kind::Sensitivity),
     fig("sensitivity_critical_speed.png", &["sensitivity_critical_speed"], Kind::Sensitivity),
+    Figure {
+        x: Some("friction_scale"),
+        ..fig("lane_change_friction.png", &["lane_change_friction"], Kind::Envelope)
+    },
+];
+
+/// The ISO 3888 runs whose path through the cones is a figure: (track, vehicle).
+const LANE_CHANGES: [(crate::model::course::Standard, &str); 2] = [
+    (crate::model::course::Standard::Iso3888_2, "paper_sedan"),
+    (crate::model::course::Standard::Iso3888_1, "vw_vanagon"),
 ];
 
 /// The vehicles whose NHTSA-style rollover report is a figure.
@@ -71,6 +81,33 @@ const ROLLOVER_TESTS: [&str; 2] = ["paper_sedan", "vw_vanagon"];
 
 /// Speed of the library's handling diagram (km/h): the NHTSA tests' 80 km/h.
 const HANDLING_SPEED_KMH: f64 = 80.0;
+
+/// The highest passing speed of `name` on `standard` and its path through the cones.
+fn lane_change_figure(
+    standard: crate::model::course::Standard,
+    name: &str,
+    opts: &Options,
+) -> Result<String> {
+    use crate::analysis::lane_change::{
+        run, Options as LaneOptions, DEFAULT_RANGE_KMH, DEFAULT_TOLERANCE_KMH,
+    };
+    use crate::model::manoeuvre::{DriverParams, Manoeuvre, Target};
+    let v = crate::scenario::vehicles::resolve(name, Path::new("."))?;
+    let lane = LaneOptions {
+        manoeuvre: Manoeuvre::ClosedLoop {
+            target: Target::Track { standard, left_first: true },
+            driver: DriverParams::default(),
+        },
+        range_kmh: DEFAULT_RANGE_KMH,
+        tolerance_kmh: DEFAULT_TOLERANCE_KMH,
+        config: crate::sim::SimConfig::default(),
+    };
+    let report =
+        run(&v, &lane).map_err(|m| crate::plot::Error::Chart(format!("lane change of {name}: {m}")))?;
+    let path = opts.out_dir.join(format!("lane_change_{}_{name}.png", standard.name()));
+    plot::render::render(&report, &path, (1400, 900))?;
+    Ok(format!("{}: {}", path.display(), report.title()))
+}
 
 /// Runs (or resumes) the sweep `name` from `opts.sweeps_dir`; returns its results directory.
 fn ensure_sweep(name: &str, opts: &Options) -> Result<PathBuf> {
@@ -123,6 +160,9 @@ pub fn regenerate(opts: &Options) -> Result<Vec<String>> {
         let path = opts.out_dir.join(format!("rollover_test_{name}.png"));
         plot::render::render(&report, &path, (1200, 800))?;
         lines.push(format!("{}: rollover test of {name}", path.display()));
+    }
+    for (standard, name) in LANE_CHANGES {
+        lines.push(lane_change_figure(standard, name, opts)?);
     }
     let mut diagrams = Vec::new();
     for v in crate::scenario::vehicles::resolve_all(&[], Path::new("."))? {

@@ -202,7 +202,8 @@ mod tests {
     fn the_gain_is_the_steady_turn_that_reaches_the_preview_point() {
         let d = driver(DriverParams::default());
         let l = VehicleParams::default().wheelbase_m();
-        assert_relative_eq!(d.gain_rad_per_m, 2.0 * l / (10.0 * 10.0), max_relative = 1e-12);
+        let preview_m = 20.0 * 0.45;
+        assert_relative_eq!(d.gain_rad_per_m, 2.0 * l / (preview_m * preview_m), max_relative = 1e-12);
         let y = [0.0; super::super::vehicle::N_STATES];
         assert_eq!(d.preview_error(&y, &y), (1.0, 0.0));
     }

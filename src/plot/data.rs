@@ -340,9 +340,10 @@ pub fn value_label(column: &str, text: &str) -> String {
         ("amplitude_deg", Some(x)) => format!("A = {}°", short(x)),
         ("handwheel_amplitude_deg", Some(x)) => format!("A = {}° handwheel", short(x)),
         ("amplitude_x_delta03g", Some(x)) => format!("A = {} δ0.3g", short(x)),
-        ("manoeuvre", _) => match text.strip_prefix("case") {
-            Some(n) => format!("case {n}"),
-            None => text.replace('_', " "),
+        ("manoeuvre", _) => match (text.strip_prefix("case"), text.strip_prefix("iso3888_")) {
+            (Some(n), _) => format!("case {n}"),
+            (_, Some(part)) => format!("ISO 3888-{part}"),
+            _ => text.replace('_', " "),
         },
         ("kinematics", _) => format!("{text} kinematics"),
         ("vehicle", _) | ("sweep", _) => text.to_string(),

@@ -169,7 +169,12 @@ fn search_range(f: &Frame, axis: &str, ys: &[Option<f64>]) -> (f64, f64) {
 
 /// "SWEEP: lowest AXIS with CRITERION [filters] (fixed inputs)".
 fn title(f: &Frame, req: &Request, axis: &str, groups_by: &[String]) -> String {
-    let criterion = f.distinct_text("criterion").join(", ");
+    let criterion = f
+        .distinct_text("criterion")
+        .iter()
+        .map(|c| if c == "cone_strike" { "a cone strike or rollover".to_string() } else { c.clone() })
+        .collect::<Vec<_>>()
+        .join(", ");
     let fixed = fixed_description(f, groups_by);
     let names = f.distinct_text("sweep").join(", ");
     let mut title =
@@ -218,14 +223,17 @@ impl Chart for EnvelopeChart {
             .draw()
             .map_err(err)?;
         let top = self.range_top;
-        chart
-            .draw_series(DashedLineSeries::new(
-                [(padded(x0, x1, 0.04).start, top), (padded(x0, x1, 0.04).end, top)],
-                8,
-                5,
-                BLACK.mix(0.5).stroke_width(1),
-            ))
-            .map_err(err)?;
+        // The search range's top, where "not reached" points sit: drawn only when some do.
+        if self.groups.iter().any(|g| g.points.iter().any(|p| p.y.is_none())) {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(padded(x0, x1, 0.04).start, top), (padded(x0, x1, 0.04).end, top)],
+                    8,
+                    5,
+                    BLACK.mix(0.5).stroke_width(1),
+                ))
+                .map_err(err)?;
+        }
         let mut any_not_reached = false;
         let mut any_bound = false;
         let mut legend = Vec::new();

@@ -1,8 +1,8 @@
 //! The chart of `rollsweep lane-change`: the track seen from above, once for the run at
 //! the highest passing speed and once for the first failing speed. Each panel has the
 //! gates (boundary lines, cones at their ends and middles), the driver's reference line
-//! (dashed), the CG's path, the body outline every half second and every struck
-//! boundary marked with a cross where the corner crossed it. The lateral axis is
+//! (dashed), the CG's path, the body outline every half second, and at every struck
+//! boundary the body in black where it struck, with a cross on the corner that did. The lateral axis is
 //! stretched to make a 3 m lane change visible over 60–110 m; the factor is on the axis
 //! label, and the outlines are stretched with it.
 
@@ -86,6 +86,11 @@ impl LaneChange {
             chart.draw_series([PathElement::new(ring.to_vec(), c.stroke_width(1))]).map_err(err)?;
         }
         for s in &drive.strikes {
+            // The body where it struck, and the corner that did.
+            let [x, y, psi] = s.pose;
+            let c = self.outline.corners(x, y, psi);
+            let ring = [c[0], c[1], c[3], c[2], c[0]];
+            chart.draw_series([PathElement::new(ring.to_vec(), BLACK.stroke_width(2))]).map_err(err)?;
             chart.draw_series([Cross::new((s.x_m, s.y_m), 9, BLACK.stroke_width(3))]).map_err(err)?;
         }
         Ok(())

@@ -219,8 +219,11 @@ pub fn row_label(f: &Frame, columns: &[String], i: usize) -> String {
 /// What is the same in every row, among the columns a reader cares about: `case 1, h = 550 mm`.
 pub fn fixed_description(f: &Frame, skip: &[String]) -> String {
     let wanted = ["vehicle", "manoeuvre", "kinematics", "speed_kmh", "height_m", "amplitude_deg"];
+    // A closed-loop lane change has no amplitude: its driver steers.
+    let closed_loop = f.distinct_text("manoeuvre").iter().all(|m| m.starts_with("iso3888"));
     wanted
         .iter()
+        .filter(|c| !(closed_loop && **c == "amplitude_deg"))
         .filter(|c| f.has(c) && !skip.iter().any(|s| s == *c) && f.distinct_text(c).len() == 1)
         .filter_map(|c| f.text(c, 0).map(|t| data::value_label(c, &t)))
         .collect::<Vec<_>>()

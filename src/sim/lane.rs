@@ -57,6 +57,8 @@ pub struct Strike {
     pub x_m: f64,
     /// Where the corner was (m).
     pub y_m: f64,
+    /// The CG's position and the heading then: (X m, Y m, ψ rad).
+    pub pose: [f64; 3],
 }
 
 /// The body outline about the CG (m).
@@ -154,7 +156,9 @@ impl Watch {
                     let seen =
                         self.strikes[..self.count].iter().flatten().any(|s| s.gate == gate && s.left == left);
                     if out && !seen {
-                        self.strikes[self.count] = Some(Strike { gate, left, time_s: t, x_m: cx, y_m: cy });
+                        let pose = [x, y, psi];
+                        self.strikes[self.count] =
+                            Some(Strike { gate, left, time_s: t, x_m: cx, y_m: cy, pose });
                         self.count += 1;
                     }
                 }
