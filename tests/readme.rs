@@ -234,3 +234,42 @@ fn the_results_against_the_paper_are_what_the_shipped_sweeps_give() {
         }
     }
 }
+
+#[test]
+fn the_lane_change_report_is_the_one_the_readme_shows() {
+    shown_in_readme(&["lane-change", "--standard", "iso3888-2"]);
+}
+
+/// The README's table of highest passing ISO 3888 speeds, row by row, with what failed.
+#[test]
+fn the_lane_change_table_is_what_lane_change_finds() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let header = "| vehicle | ISO 3888-1 | fails by | ISO 3888-2 | fails by |";
+    let rows: Vec<&str> =
+        text.lines().skip_while(|l| *l != header).skip(2).take_while(|l| l.starts_with('|')).collect();
+    assert_eq!(rows.len(), 4, "the README's lane-change table was not found");
+    for row in rows {
+        let cells: Vec<&str> = row.trim_matches('|').split('|').map(str::trim).collect();
+        for (k, standard) in ["iso3888-1", "iso3888-2"].iter().enumerate() {
+            let out = Command::new(env!("CARGO_BIN_EXE_rollsweep"))
+                .args(["lane-change", "--standard", standard, "--vehicle", cells[0], "--json"])
+                .output()
+                .unwrap();
+            let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            let speed = format!("{:.1} km/h", v["highest_passing_kmh"].as_f64().unwrap());
+            let failing = &v["failing"];
+            let why = if failing["rollover"] == true {
+                "rollover".to_string()
+            } else {
+                let s = &failing["strikes"][0];
+                format!("gate {} {}", s["gate"], if s["left"] == true { "left" } else { "right" })
+            };
+            assert_eq!(
+                (cells[1 + 2 * k], cells[2 + 2 * k]),
+                (speed.as_str(), why.as_str()),
+                "{} on {standard}",
+                cells[0]
+            );
+        }
+    }
+}
