@@ -144,6 +144,21 @@ impl<const N: usize> Dense<N> {
         dth / self.h
     }
 
+    /// Bounds [lo, hi] that component `i` stays within over the whole step, from its
+    /// coefficients: y = r₁ + θ r₂ + θ(1−θ) r₃ + θ²(1−θ) r₄ + θ²(1−θ)² r₅ with the three
+    /// weights in [0, ¼], [0, 4/27] and [0, 1/16]. Loose but safe (widened by 1e-12 of
+    /// the coefficients' size for rounding): an observer can tell from them that a step
+    /// cannot hold a new extreme without searching it.
+    #[inline]
+    pub fn bounds(&self, i: usize) -> (f64, f64) {
+        let r = &self.r;
+        let (c0, c1, c2, c3, c4) = (r[0][i], r[1][i], r[2][i], r[3][i], r[4][i]);
+        let hi = c0 + c1.max(0.0) + 0.25 * c2.max(0.0) + (4.0 / 27.0) * c3.max(0.0) + 0.0625 * c4.max(0.0);
+        let lo = c0 + c1.min(0.0) + 0.25 * c2.min(0.0) + (4.0 / 27.0) * c3.min(0.0) + 0.0625 * c4.min(0.0);
+        let slack = 1e-12 * (c0.abs() + c1.abs() + c2.abs() + c3.abs() + c4.abs()) + f64::MIN_POSITIVE;
+        (lo - slack, hi + slack)
+    }
+
     /// The whole state at time `t`.
     #[inline]
     pub fn state(&self, t: f64, out: &mut [f64; N]) {
@@ -660,6 +675,26 @@ mod tests {
         for rtol in [1e-5, 1e-6, 1e-8, 1e-10] {
             let e = error_at(Method::Dopri5 { rtol, h_max_s: 1.0 });
             assert!(e < 2.0 * rtol, "rtol {rtol}: error {e}");
+        }
+    }
+
+    proptest::proptest! {
+        /// The bounds of a step's dense output hold every value inside the step.
+        #[test]
+        fn dense_bounds_hold_the_whole_step(
+            r in proptest::array::uniform5(-1e3f64..1e3),
+            scale in -6i32..6,
+        ) {
+            let k = 10f64.powi(scale);
+            let mut d = Dense::<1> { t0: 2.0, h: 0.05, r: [[0.0]; 5] };
+            for (row, v) in d.r.iter_mut().zip(r) {
+                row[0] = v * k;
+            }
+            let (lo, hi) = d.bounds(0);
+            for j in 0..=200 {
+                let v = d.value(0, 2.0 + 0.05 * j as f64 / 200.0);
+                proptest::prop_assert!(lo <= v && v <= hi, "{} not in [{}, {}]", v, lo, hi);
+            }
         }
     }
 

@@ -167,6 +167,40 @@ impl Loads<'_> {
         ([y[a], y[b], y[c], y[d]], [y[e], y[f], y[g], y[h]])
     }
 
+    /// Bounds on each tyre load over a step, from the bounds of the wheel displacements.
+    #[inline]
+    fn fz_bounds<const N: usize>(&self, dense: &Dense<N>) -> ([f64; 4], [f64; 4]) {
+        let fz0 = self.vehicle.static_loads_n();
+        let kt = self.vehicle.tyre_stiffness_n_per_m();
+        let mut lo = [0.0; 4];
+        let mut hi = [0.0; 4];
+        for k in 0..4 {
+            let (z_lo, z_hi) = dense.bounds(ix::ZU[k]);
+            lo[k] = (fz0[k] - kt * z_hi).max(0.0);
+            hi[k] = (fz0[k] - kt * z_lo).max(0.0);
+        }
+        (lo, hi)
+    }
+
+    /// The largest |(r − l)/(r + l)| with l in [l_lo, l_hi] and r in [r_lo, r_hi]: the
+    /// ratio rises with r and falls with l, so its extremes are at two corners.
+    #[inline]
+    fn ratio_bound(l: (f64, f64), r: (f64, f64)) -> f64 {
+        let q = |l: f64, r: f64| if l + r > 0.0 { (r - l) / (r + l) } else { 0.0 };
+        q(l.0, r.1).abs().max(q(l.1, r.0).abs()) + 1e-12
+    }
+
+    /// Bounds on |RI|, |LTR_front| and |LTR_rear| over a step.
+    #[inline]
+    fn index_bounds<const N: usize>(&self, dense: &Dense<N>) -> [f64; 3] {
+        let (lo, hi) = self.fz_bounds(dense);
+        [
+            Self::ratio_bound((lo[0] + lo[2], hi[0] + hi[2]), (lo[1] + lo[3], hi[1] + hi[3])),
+            Self::ratio_bound((lo[0], hi[0]), (lo[1], hi[1])),
+            Self::ratio_bound((lo[2], hi[2]), (lo[3], hi[3])),
+        ]
+    }
+
     #[inline]
     fn wheels_at<const N: usize>(dense: &Dense<N>, t: f64) -> ([f64; 4], [f64; 4]) {
         let v = |i: usize| dense.value(i, t);
@@ -358,7 +392,14 @@ impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
         let rates0 = self.index_rates;
         let rates1 = self.offer_point(t1, s.y1);
         self.index_rates = rates1;
+        // A step whose indices cannot pass their peaks is not searched (the bounds are
+        // safe, so the peaks are the same as if it were).
+        let turns = (0..3).any(|j| (rates0[j] > 0.0) != (rates1[j] > 0.0));
+        let reach = if turns { self.loads.index_bounds(d) } else { [0.0; 3] };
         for j in 0..3 {
+            if reach[j] <= self.indices[j].value {
+                continue;
+            }
             let loads = &self.loads;
             Self::refine(
                 &mut self.indices[j],
@@ -381,7 +422,8 @@ impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
         let kt = self.loads.vehicle.tyre_stiffness_n_per_m();
         for (k, min_fz) in self.min_fz.iter_mut().enumerate() {
             let c = ix::ZU_DOT[k];
-            if s.y0[c] > 0.0 && s.y1[c] <= 0.0 {
+            // Searched only if the step's highest z_u could give a new smallest load.
+            if s.y0[c] > 0.0 && s.y1[c] <= 0.0 && fz0[k] - kt * d.bounds(ix::ZU[k]).1 < *min_fz {
                 if let Some((t, _)) = first_crossing(&|t| d.value(c, t), t0, t1) {
                     *min_fz = min_fz.min((fz0[k] - kt * d.value(ix::ZU[k], t)).max(0.0));
                 }
