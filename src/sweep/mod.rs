@@ -257,13 +257,17 @@ pub fn describe(plan: &Plan) -> String {
     let b = &plan.base;
     let _ = writeln!(
         out,
-        "  base: {}, manoeuvre {}, {} km/h, h = {} m, kinematics {}, {} s, {}",
+        "  base: {}, manoeuvre {}, {} km/h, h = {} m, kinematics {}, {}, {}",
         b.vehicle_name,
         b.manoeuvre.kind,
         b.speed_kmh,
         b.vehicle.height_m,
         b.config.kinematics.name(),
-        b.config.t_end_s,
+        if plan.has_lane_changes() {
+            format!("{} s (ISO 3888 runs: until the car clears the last gate)", b.config.t_end_s)
+        } else {
+            format!("{} s", b.config.t_end_s)
+        },
         match b.config.method {
             crate::integrate::Method::Rk4 { dt_s } => format!("rk4 dt = {dt_s} s"),
             crate::integrate::Method::Dopri5 { rtol, .. } => format!("dopri5 rtol = {rtol:e}"),
