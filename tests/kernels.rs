@@ -120,3 +120,67 @@ fn every_simd_path_this_cpu_has_gives_the_same_bits() {
         }
     }
 }
+
+/// glibc picks its `sin`, `cos`, `pow`, `atan` for the CPU: an FMA variant where the CPU
+/// has FMA, another where it has not, and their last bits differ. A sweep merged from
+/// nodes of both kinds must still be one dataset, so nothing on the default kernel's path
+/// may call them. `GLIBC_TUNABLES` makes glibc choose as on a CPU without FMA; the
+/// scalar kernel (the libm reference) changes under it, which shows the switch worked,
+/// and the default kernel's Parquet must not.
+#[test]
+fn the_default_kernel_gives_the_same_bytes_whichever_libm_glibc_picks() {
+    let cpuinfo = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    if !cpuinfo.split_whitespace().any(|w| w == "fma") {
+        eprintln!("this CPU has no FMA: glibc has only one variant here, nothing to compare");
+        return;
+    }
+    const NO_FMA: &str = "glibc.cpu.hwcaps=-AVX2,-FMA,-AVX2_Usable,-FMA_Usable";
+    let bin = env!("CARGO_BIN_EXE_rollsweep");
+    let run = |args: &[&str], no_fma: bool| {
+        let mut c = std::process::Command::new(bin);
+        c.args(args);
+        if no_fma {
+            c.env("GLIBC_TUNABLES", NO_FMA);
+        }
+        let out = c.output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        out.stdout
+    };
+    let scalar = ["sim", "--case", "3", "--speed-kmh", "90", "--kernel", "scalar", "--json"];
+    assert_ne!(run(&scalar, false), run(&scalar, true), "the tunable did not change glibc's choice");
+
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("spec.toml");
+    std::fs::write(
+        &spec,
+        r#"
+name = "libm"
+[manoeuvre]
+kind = "case3"
+[trace]
+enabled = true
+rate_hz = 50
+[[axis]]
+param = "manoeuvre"
+values = ["case3", "fishhook", "sine_with_dwell", "iso3888_2"]
+[[axis]]
+param = "speed_kmh"
+values = [60, 95]
+"#,
+    )
+    .unwrap();
+    let mut files = Vec::new();
+    for (tag, no_fma) in [("fma", false), ("no_fma", true)] {
+        let out = dir.path().join(tag);
+        run(&["sweep", spec.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"], no_fma);
+        let mut traces: Vec<_> =
+            std::fs::read_dir(out.join("traces")).unwrap().map(|e| e.unwrap().path()).collect();
+        traces.sort();
+        let traces: Vec<_> = traces.into_iter().map(|p| std::fs::read(p).unwrap()).collect();
+        files.push((std::fs::read(out.join("runs.parquet")).unwrap(), traces));
+    }
+    assert!(files[0].0 == files[1].0, "runs.parquet differs with glibc's other libm");
+    assert!(files[0].1 == files[1].1, "the traces differ with glibc's other libm");
+    let json = ["lane-change", "--standard", "iso3888-1", "--vehicle", "vw_vanagon", "--json"];
+    assert_eq!(run(&json, false), run(&json, true));
+}

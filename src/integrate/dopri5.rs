@@ -2,6 +2,7 @@
 //! control, and the fourth-order continuous extension as dense output.
 
 use super::{OdeSystem, Stepper, Trial};
+use crate::model::lanes::{exp1, ln, pow};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -53,14 +54,18 @@ pub(crate) struct Dopri5<const N: usize> {
     h_max: f64,
     scale: [f64; N],
     active: f64,
-    facold: f64,
+    /// facold^β of Hairer's PI controller (facold: the last accepted error, at least 1e-4).
+    facold_beta: f64,
+    /// (1e-4)^β, where facold starts.
+    floor_beta: f64,
     last_rejected: bool,
 }
 
 impl<const N: usize> Dopri5<N> {
     pub fn new(rtol: f64, h_max: f64, scale: [f64; N]) -> Self {
         let active = scale.iter().filter(|s| **s > 0.0).count().max(1) as f64;
-        Self { rtol, h_max, scale, active, facold: 1e-4, last_rejected: false }
+        let floor_beta = pow(1e-4, BETA);
+        Self { rtol, h_max, scale, active, facold_beta: floor_beta, floor_beta, last_rejected: false }
     }
 
     /// Weighted RMS of `v` against `y` (components with scale 0 left out).
@@ -96,7 +101,7 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
         }
         let der2 = self.norm(&diff, y0, y0) / h;
         let der12 = der2.max(dnf);
-        let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(0.2) };
+        let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { pow(0.01 / der12, 0.2) };
         ((100.0 * h).min(h1).min(self.h_max), 1)
     }
 
@@ -165,24 +170,27 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
 
     fn control(&mut self, h: f64, err: f64) -> (f64, bool) {
         if err <= 1.0 {
-            let fac11 = err.powf(EXPO1);
-            let fac = (fac11 / self.facold.powf(BETA) / SAFE).clamp(FAC_MAX_GROW, FAC_MAX_SHRINK);
+            // err^EXPO1 and the next step's facold^β from one logarithm (the powers are
+            // the deterministic e^(e·ln x) of `lanes::pow`, bit for bit).
+            let ln_err = ln(err);
+            let fac11 = if err == 0.0 { 0.0 } else { exp1(EXPO1 * ln_err) };
+            let fac = (fac11 / self.facold_beta / SAFE).clamp(FAC_MAX_GROW, FAC_MAX_SHRINK);
             let mut h_new = h / fac;
             if self.last_rejected {
                 h_new = h_new.min(h);
             }
-            self.facold = err.max(1e-4);
+            self.facold_beta = if err >= 1e-4 { exp1(BETA * ln_err) } else { self.floor_beta };
             self.last_rejected = false;
             (h_new.min(self.h_max), true)
         } else {
-            let fac11 = if err.is_finite() { err.powf(EXPO1) } else { f64::INFINITY };
+            let fac11 = if err.is_finite() { pow(err, EXPO1) } else { f64::INFINITY };
             self.last_rejected = true;
             (h / FAC_MAX_SHRINK.min(fac11 / SAFE), false)
         }
     }
 
     fn restart(&mut self) {
-        self.facold = 1e-4;
+        self.facold_beta = self.floor_beta;
         self.last_rejected = false;
     }
 }

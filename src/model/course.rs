@@ -302,7 +302,7 @@ pub fn body_corners(
     rear_m: f64,
     half_width_m: f64,
 ) -> [(f64, f64); 4] {
-    let (s, c) = psi_rad.sin_cos();
+    let (s, c) = super::lanes::sin_cos1(psi_rad);
     let at = |dx: f64, dy: f64| (x_m + c * dx - s * dy, y_m + s * dx + c * dy);
     [
         at(front_m, half_width_m),

@@ -162,7 +162,7 @@ impl Driver {
     /// rate ė (m/s) given the state's rates `dy`.
     #[inline]
     pub fn preview_error(&self, y: &State, dy: &State) -> (f64, f64) {
-        let (s, c) = y[ix::PSI].sin_cos();
+        let (s, c) = super::lanes::sin_cos1(y[ix::PSI]);
         let (vy, r, vy_dot) = (y[ix::VY], y[ix::R], dy[ix::VY]);
         let (v, tp) = (self.vx, self.preview_s);
         // Ground-frame velocity and acceleration of the CG.

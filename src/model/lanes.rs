@@ -331,6 +331,78 @@ pub fn exp<L: Lanes>(a: L) -> L {
     e * L::pow2(n)
 }
 
+/// The natural logarithm of one value, from IEEE-exact operations only (Cephes' `log`:
+/// x = m·2^e with m in [√½, √2), log(1 + z) by its rational form): the same bits on
+/// every CPU, unlike glibc's `log` and `pow`, whose variants differ between CPUs with and
+/// without FMA. Within 1 ulp of libm for normal x (tested); ln 0 = −∞, ln ∞ = ∞, NaN
+/// for x < 0 or NaN.
+pub fn ln(x: f64) -> f64 {
+    const P: [f64; 6] = [
+        1.018_756_638_045_809_317_96e-4,
+        4.974_949_949_767_470_014_25e-1,
+        4.705_791_198_788_817_258_54e0,
+        1.449_892_253_416_109_308_46e1,
+        1.793_686_785_078_198_163_13e1,
+        7.708_387_337_558_853_916_66e0,
+    ];
+    const Q: [f64; 5] = [
+        1.128_735_871_891_674_505_90e1,
+        4.522_791_458_375_322_211_05e1,
+        8.298_752_669_127_766_032_11e1,
+        7.115_447_506_185_638_944_66e1,
+        2.312_516_201_267_653_405_83e1,
+    ];
+    if x.is_nan() || x < 0.0 {
+        return f64::NAN;
+    }
+    if x == 0.0 {
+        return f64::NEG_INFINITY;
+    }
+    if x.is_infinite() {
+        return x;
+    }
+    // Subnormals: scale into the normal range first (2^54 is exact).
+    let (x, bias) = if x < f64::MIN_POSITIVE { (x * 18_014_398_509_481_984.0, -54.0) } else { (x, 0.0) };
+    let bits = x.to_bits();
+    let mut e = ((bits >> 52) & 0x7ff) as f64 - 1022.0 + bias;
+    let mut m = f64::from_bits((bits & !(0x7ff << 52)) | (1022 << 52)); // in [0.5, 1)
+    if m < std::f64::consts::FRAC_1_SQRT_2 {
+        e -= 1.0;
+        m = m + m;
+    }
+    let z = m - 1.0;
+    let zz = z * z;
+    let lane = F4::splat(z);
+    let ratio = (poly(lane, P) / poly1(lane, Q)).to_array()[0];
+    let y = z * (zz * ratio) - e * 2.121_944_400_546_905_827_679e-4 - 0.5 * zz;
+    (z + y) + e * 0.693_359_375
+}
+
+/// eˣ of one value, from [`exp`] on one lane: the same bits on every CPU.
+pub fn exp1(x: f64) -> f64 {
+    exp(F4::splat(x)).to_array()[0]
+}
+
+/// xᵉ for x ≥ 0 as e^(e · ln x), deterministic (see [`ln`]); within a few ulp of libm.
+pub fn pow(x: f64, e: f64) -> f64 {
+    if x == 0.0 {
+        return if e > 0.0 { 0.0 } else { f64::INFINITY };
+    }
+    exp1(e * ln(x))
+}
+
+/// (sin x, cos x) of one value, from [`sin_cos`] on one lane: the same bits on every
+/// CPU. For |x| ≤ 2^20.
+pub fn sin_cos1(x: f64) -> (f64, f64) {
+    let (s, c) = sin_cos(F4::splat(x));
+    (s.to_array()[0], c.to_array()[0])
+}
+
+/// arctan of one value, from [`atan`] on one lane: the same bits on every CPU.
+pub fn atan1(x: f64) -> f64 {
+    atan(F4::splat(x)).to_array()[0]
+}
+
 /// Four f64 lanes in one 256-bit AVX register, for the [`Path::Avx2`] kernel.
 #[cfg(target_arch = "x86_64")]
 pub mod avx2 {
@@ -453,6 +525,35 @@ pub mod avx2 {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn scalar_ln_pow_sin_cos_atan_match_libm() {
+        let mut worst = 0.0f64;
+        let mut x = 1e-300;
+        while x < 1e300 {
+            for v in [x, x * 1.37, x * 0.77] {
+                let ulp =
+                    (super::ln(v) - v.ln()).abs() / (v.ln().abs() * f64::EPSILON).max(f64::MIN_POSITIVE);
+                worst = worst.max(ulp);
+            }
+            x *= 3.1;
+        }
+        assert!(worst <= 2.0, "ln: {worst} ulp");
+        assert_eq!(super::ln(1.0), 0.0);
+        assert_eq!(super::ln(0.0), f64::NEG_INFINITY);
+        assert!(super::ln(-1.0).is_nan());
+        assert!((super::ln(5e-320) - 5e-320f64.ln()).abs() < 1e-12);
+        for (b, e) in [(0.3, 0.17), (1e-4, 0.04), (0.9999, 0.17), (123.0, 0.2), (1e-12, 0.2)] {
+            let p = super::pow(b, e);
+            assert!((p / b.powf(e) - 1.0).abs() < 1e-14, "pow({b}, {e}) = {p}");
+        }
+        assert_eq!(super::pow(0.0, 0.17), 0.0);
+        for x in [-3.0, -0.4, 0.0, 1e-9, 0.7, 2.5, 40.0, 1000.0] {
+            let (s, c) = super::sin_cos1(x);
+            assert!((s - x.sin()).abs() < 4e-16 && (c - x.cos()).abs() < 4e-16, "{x}");
+            assert!((super::atan1(x) - x.atan()).abs() <= 2.0 * f64::EPSILON * x.atan().abs().max(1e-300));
+        }
+    }
+
     use super::*;
 
     /// The largest distance in ulp between `f` on lanes and `reference` over `xs`.

@@ -170,6 +170,12 @@ pub enum Manoeuvre {
     },
 }
 
+/// sin x from IEEE-exact operations ([`super::lanes::sin_cos1`]): the same bits on every
+/// CPU, where libm's `sin` is picked by glibc per CPU.
+fn sin(x: f64) -> f64 {
+    super::lanes::sin_cos1(x).0
+}
+
 fn ramp(t: f64, start: f64, duration: f64, a: f64) -> f64 {
     if t <= start {
         0.0
@@ -184,7 +190,7 @@ fn sine(t: f64, start: f64, freq: f64, cycles: f64, a: f64) -> f64 {
     if t <= start || t >= start + cycles / freq {
         0.0
     } else {
-        a * (2.0 * PI * freq * (t - start)).sin()
+        a * sin(2.0 * PI * freq * (t - start))
     }
 }
 
@@ -276,11 +282,11 @@ impl Manoeuvre {
                 if tt <= 0.0 || tt >= period + dwell_s {
                     0.0
                 } else if tt <= 0.75 * period {
-                    amplitude_rad * (2.0 * PI * frequency_hz * tt).sin()
+                    amplitude_rad * sin(2.0 * PI * frequency_hz * tt)
                 } else if tt <= 0.75 * period + dwell_s {
                     -amplitude_rad
                 } else {
-                    amplitude_rad * (2.0 * PI * frequency_hz * (tt - dwell_s)).sin()
+                    amplitude_rad * sin(2.0 * PI * frequency_hz * (tt - dwell_s))
                 }
             }
             Manoeuvre::DoubleLaneChange { start_s, frequency_hz, pause_s, amplitude_rad } => {

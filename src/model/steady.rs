@@ -89,7 +89,8 @@ impl Model {
         }
         let mut res = Vec7::zeros();
         res[0] = fb.iter().sum();
-        res[1] = self.ms_h * (ay * phi.cos() + self.g * phi.sin());
+        let (sin_phi, cos_phi) = super::lanes::sin_cos1(phi);
+        res[1] = self.ms_h * (ay * cos_phi + self.g * sin_phi);
         for k in 0..4 {
             res[1] += SIDE[k] * self.corners.tw[k] * fb[k];
             res[2] += self.corners.x[k] * fb[k];

@@ -131,6 +131,9 @@ pub struct Aux {
     pub fy_axle_n: [f64; 2],
 }
 
+/// Each wheel's lateral force (N, wheel axes) and aligning moment (N·m), FL FR RL RR.
+type WheelForces = ([f64; 4], [f64; 4]);
+
 /// The per-corner constants of a vehicle (FL, FR, RL, RR; per axle front, rear), shared
 /// by the dynamic model and the steady-state solver so that both stand on the same loads.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -356,19 +359,20 @@ impl Vehicle {
     /// body's and the wheels' accelerations.
     #[inline]
     pub fn derivatives(&self, y: &State, delta_rad: f64, dy: &mut State) -> Aux {
+        let [phi_sc, delta_sc, (sin_psi, cos_psi)] = self.angles_sin_cos(y[ix::PHI], delta_rad, y[ix::PSI]);
         let (fb, fz) = self.suspension_forces(y);
-        let (fy_axle, yaw_moment) = match self.kernel {
+        let wheels = match self.kernel {
             Kernel::Scalar => self.tyre_forces(y, delta_rad, &fz),
             Kernel::Simd => self.tyre_forces_vector(y, delta_rad, &fz),
         };
+        let (fy_axle, yaw_moment) = self.in_body_axes(wheels, delta_sc);
         let lateral_force = fy_axle[0] + fy_axle[1] + self.crosswind;
         let ay = lateral_force / self.mass;
-        self.body_accelerations(y, ay, &fb, dy);
+        self.body_accelerations(y, phi_sc, ay, &fb, dy);
         self.wheel_accelerations(y, ay, &fb, &fz, &fy_axle, dy);
         let (vy, r) = (y[ix::VY], y[ix::R]);
         dy[ix::VY] = self.vy_dot(vy, r, ay);
         dy[ix::R] = yaw_moment * self.inv_yaw_inertia;
-        let (sin_psi, cos_psi) = y[ix::PSI].sin_cos();
         dy[ix::PSI] = r;
         dy[ix::X] = self.vx * cos_psi - vy * sin_psi;
         dy[ix::Y] = self.vx * sin_psi + vy * cos_psi;
@@ -404,11 +408,10 @@ impl Vehicle {
         (fb, fz)
     }
 
-    /// Tyre forces: the slip angle per wheel, the Magic Formula, then body axes. Returns
-    /// the lateral force per axle (N, body y) and the yaw moment (N·m) of the tyres and
-    /// the crosswind.
+    /// Tyre forces: the slip angle per wheel, then the Magic Formula. Returns each
+    /// wheel's lateral force (N, wheel axes) and aligning moment (N·m).
     #[inline(always)]
-    fn tyre_forces(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> ([f64; 2], f64) {
+    fn tyre_forces(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> WheelForces {
         let (vy, r) = (y[ix::VY], y[ix::R]);
         let wheel = |k: usize| {
             let u = self.vx - SIDE[k] * self.corners.tw[k] * r;
@@ -420,15 +423,14 @@ impl Vehicle {
             self.tyre.lateral_and_aligning(fz[k] * 1e-3, alpha_deg, 0.0)
         };
         let forces = [0, 1, 2, 3].map(wheel);
-        self.in_body_axes(forces.map(|f| f.0), forces.map(|f| f.1), delta_rad)
+        (forces.map(|f| f.0), forces.map(|f| f.1))
     }
 
     /// The wheels' lateral forces `fy` (N, wheel axes) and aligning moments `mz` (N·m) as
     /// the lateral force per axle (N, body y) and the yaw moment (N·m) of the tyres and
     /// the crosswind, summed wheel by wheel.
     #[inline(always)]
-    fn in_body_axes(&self, fy: [f64; 4], mz: [f64; 4], delta_rad: f64) -> ([f64; 2], f64) {
-        let (sin_d, cos_d) = delta_rad.sin_cos();
+    fn in_body_axes(&self, (fy, mz): WheelForces, (sin_d, cos_d): (f64, f64)) -> ([f64; 2], f64) {
         let mut fy_axle = [0.0; 2];
         let mut yaw_moment = self.crosswind_arm * self.crosswind;
         for k in 0..4 {
@@ -441,7 +443,7 @@ impl Vehicle {
 
     /// The vector kernel on the vehicle's path.
     #[inline(always)]
-    fn tyre_forces_vector(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> ([f64; 2], f64) {
+    fn tyre_forces_vector(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> WheelForces {
         match self.path {
             Path::Sse2 => self.tyre_forces4::<F4>(y, delta_rad, fz),
             // SAFETY: `with_path` and `Path::chosen` only ever pick Avx2 on a CPU with AVX2.
@@ -458,14 +460,14 @@ impl Vehicle {
     /// The CPU must have AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn tyre_forces4_avx2(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> ([f64; 2], f64) {
+    unsafe fn tyre_forces4_avx2(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> WheelForces {
         self.tyre_forces4::<lanes::avx2::Avx4>(y, delta_rad, fz)
     }
 
     /// [`Vehicle::tyre_forces`] with the four wheels as four lanes: slip angles and the
     /// Magic Formula vectorised, the sums over wheels in the scalar kernel's order.
     #[inline(always)]
-    fn tyre_forces4<L: Lanes>(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> ([f64; 2], f64) {
+    fn tyre_forces4<L: Lanes>(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> WheelForces {
         let (vy, r) = (y[ix::VY], y[ix::R]);
         let k = L::splat;
         let side_t = L::from_array(self.side_tw);
@@ -478,7 +480,24 @@ impl Vehicle {
         let slip = u.simd_lt(k(0.0)).select(behind, towards);
         let alpha_deg = (steer - slip) * k(1f64.to_degrees());
         let (fy, mz) = self.tyre.lateral_and_aligning4(L::from_array(*fz) * k(1e-3), alpha_deg);
-        self.in_body_axes(fy.to_array(), mz.to_array(), delta_rad)
+        (fy.to_array(), mz.to_array())
+    }
+
+    /// (sin, cos) of the roll angle, the road-wheel angle and the yaw angle. The vector
+    /// kernel takes all three from one four-lane [`lanes::sin_cos`], built from IEEE-exact
+    /// operations: libm's `sincos` is picked by glibc for the CPU (an FMA variant where
+    /// there is FMA) and its last bits differ between CPUs. The scalar kernel, the libm
+    /// reference, keeps libm.
+    #[inline(always)]
+    fn angles_sin_cos(&self, phi: f64, delta: f64, psi: f64) -> [(f64, f64); 3] {
+        match self.kernel {
+            Kernel::Scalar => [phi.sin_cos(), delta.sin_cos(), psi.sin_cos()],
+            Kernel::Simd => {
+                let (s, c) = lanes::sin_cos(F4::from_array([phi, delta, psi, 0.0]));
+                let (s, c) = (s.to_array(), c.to_array());
+                [(s[0], c[0]), (s[1], c[1]), (s[2], c[2])]
+            }
+        }
     }
 
     /// v̇_y (m/s²) from the lateral acceleration `ay`, by the kinematics chosen.
@@ -496,10 +515,15 @@ impl Vehicle {
 
     /// The sprung mass: heave, roll and pitch rates and accelerations.
     #[inline(always)]
-    fn body_accelerations(&self, y: &State, ay: f64, fb: &[f64; 4], dy: &mut State) {
-        let phi = y[ix::PHI];
+    fn body_accelerations(
+        &self,
+        y: &State,
+        (sin_phi, cos_phi): (f64, f64),
+        ay: f64,
+        fb: &[f64; 4],
+        dy: &mut State,
+    ) {
         let heave: f64 = fb.iter().sum();
-        let (sin_phi, cos_phi) = phi.sin_cos();
         let mut roll = self.ms_h * (ay * cos_phi + self.g * sin_phi);
         let mut pitch = 0.0;
         for k in 0..4 {

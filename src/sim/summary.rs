@@ -317,7 +317,7 @@ impl<'a> Tracker<'a> {
             rollover_time_s: sys.rollover_s,
             peak_ay_g: self.ay.value / self.g,
             peak_yaw_rate_deg_s: self.yaw_rate.value.to_degrees(),
-            peak_sideslip_deg: (self.vy.value / self.vx).atan().to_degrees(),
+            peak_sideslip_deg: crate::model::lanes::atan1(self.vy.value / self.vx).to_degrees(),
             reversal_time_s: sys.manoeuvre.reversal_time_s(&sys.progress).filter(|t| *t <= out.t),
             t_final_s: out.t,
             rhs_evals: out.stats.rhs_evals,
