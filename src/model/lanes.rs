@@ -1,5 +1,7 @@
 //! Four lanes of f64 — one per wheel — and the transcendental functions the tyre needs
-//! on them, for the vectorised right-hand side.
+//! on them, for the vectorised right-hand side; and their one-value forms ([`sin_cos1`],
+//! [`atan1`], [`exp1`], [`ln`], [`pow`]) for everything else a run computes, so that no
+//! glibc transcendental (whose variant, and last bits, depend on the CPU) is on its path.
 //!
 //! The functions are generic over [`Lanes`], implemented twice: by `wide::f64x4` ([`F4`],
 //! two SSE2 registers on the portable baseline) and, on x86-64, by [`avx2::Avx4`] (one
