@@ -280,9 +280,7 @@ fn vehicles(
     references: &[String],
     tweaks: &rollsweep::cli::args::VehicleTweaks,
 ) -> Result<Vec<rollsweep::scenario::vehicles::NamedVehicle>> {
-    let mut v = rollsweep::scenario::vehicles::resolve_all(references, std::path::Path::new("."))?;
-    rollsweep::scenario::vehicles::set_on_all(&mut v, &tweaks.overrides().map_err(anyhow::Error::msg)?)?;
-    Ok(v)
+    tweaks.vehicles(references).map_err(anyhow::Error::msg)
 }
 
 fn delta03g(args: Delta03gArgs) -> Result<ExitCode> {

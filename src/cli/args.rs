@@ -24,6 +24,18 @@ pub struct VehicleTweaks {
 }
 
 impl VehicleTweaks {
+    /// The vehicles of `references` (the one rule: none → paper_sedan, `all` → the
+    /// library), library names or files, with these changes applied.
+    pub fn vehicles(
+        &self,
+        references: &[String],
+    ) -> Result<Vec<crate::scenario::vehicles::NamedVehicle>, String> {
+        let mut v = crate::scenario::vehicles::resolve_all(references, std::path::Path::new("."))
+            .map_err(|e| e.to_string())?;
+        crate::scenario::vehicles::set_on_all(&mut v, &self.overrides()?).map_err(|e| e.to_string())?;
+        Ok(v)
+    }
+
     /// The changes as (parameter path, value), in the order given.
     pub fn overrides(&self) -> Result<Vec<(String, f64)>, String> {
         let mut overrides = Vec::new();

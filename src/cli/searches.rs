@@ -81,14 +81,7 @@ pub fn calibration_json(args: &CalibrateArgs, plan: &Plan, row: &CalibrationRow)
 pub fn lane_change(args: &LaneChangeArgs) -> Result<crate::analysis::lane_change::LaneChange, String> {
     use crate::analysis::lane_change::{run, Options};
     use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, Steering};
-    let mut vehicles = crate::scenario::vehicles::resolve_all(
-        std::slice::from_ref(&args.vehicle),
-        std::path::Path::new("."),
-    )
-    .map_err(|e| e.to_string())?;
-    crate::scenario::vehicles::set_on_all(&mut vehicles, &args.tweaks.overrides()?)
-        .map_err(|e| e.to_string())?;
-    let vehicle = vehicles.remove(0);
+    let vehicle = args.tweaks.vehicles(std::slice::from_ref(&args.vehicle))?.remove(0);
     let kind = match args.standard {
         StandardArg::Iso3888_1 => ManoeuvreKind::Iso3888_1,
         StandardArg::Iso3888_2 => ManoeuvreKind::Iso3888_2,

@@ -187,19 +187,11 @@ impl Route {
     /// How far the route lies to the left of the point (x, y) (m), measured across it:
     /// the driver's preview error at that point.
     pub fn lateral_error_m(&self, x_m: f64, y_m: f64) -> f64 {
-        match *self {
-            Route::Track(course) => course.reference(x_m).0 - y_m,
-            Route::Straight { offset_m } => offset_m - y_m,
-            Route::Circle { radius_m } => {
-                // Centre at (0, R); a left circle lies to the left of points outside it.
-                let r = radius_m.abs();
-                let d = (x_m * x_m + (y_m - radius_m) * (y_m - radius_m)).sqrt();
-                (d - r) * radius_m.signum()
-            }
-        }
+        self.lateral_error_with_gradient(x_m, y_m).0
     }
 
-    /// [`Route::lateral_error_m`] and its gradient (∂e/∂x, ∂e/∂y).
+    /// [`Route::lateral_error_m`] and its gradient (∂e/∂x, ∂e/∂y). A circle's centre is
+    /// at (0, R): a left circle lies to the left of points outside it.
     pub fn lateral_error_with_gradient(&self, x_m: f64, y_m: f64) -> (f64, f64, f64) {
         match *self {
             Route::Track(course) => {

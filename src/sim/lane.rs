@@ -139,13 +139,12 @@ impl Watch {
     fn check(&mut self, t: f64, [x, y, psi]: [f64; 3], delta_rad: f64, rate_rad_s: f64) {
         self.peak_delta_rad = self.peak_delta_rad.max(delta_rad.abs());
         self.peak_rate_rad_s = self.peak_rate_rad_s.max(rate_rad_s.abs());
-        let Some(gates) = self.gates().copied() else {
-            self.max_error_m = self.max_error_m.max(self.route.lateral_error_m(x, y).abs());
-            return;
-        };
-        if x >= gates[0].x_start_m && x <= gates[2].x_end_m {
+        // The path error counts inside the course (anywhere, for other routes).
+        let gates = self.gates().copied();
+        if gates.is_none_or(|g| x >= g[0].x_start_m && x <= g[2].x_end_m) {
             self.max_error_m = self.max_error_m.max(self.route.lateral_error_m(x, y).abs());
         }
+        let Some(gates) = gates else { return };
         for (cx, cy) in self.outline.corners(x, y, psi) {
             for (g, gate) in gates.iter().enumerate() {
                 if cx < gate.x_start_m || cx > gate.x_end_m {
