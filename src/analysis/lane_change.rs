@@ -95,10 +95,17 @@ pub struct Options {
     pub config: SimConfig,
 }
 
+impl Options {
+    /// The run of `vehicle` at `speed_kmh` with `config`.
+    fn input(&self, vehicle: &NamedVehicle, speed_kmh: f64, config: SimConfig) -> RunInput {
+        RunInput { vehicle: vehicle.params, manoeuvre: self.manoeuvre.clone(), speed_kmh, config }
+    }
+}
+
 fn drive(vehicle: &NamedVehicle, opts: &Options, speed_kmh: f64) -> Result<Drive, String> {
     let config = SimConfig { trace_rate_hz: Some(TRACE_RATE_HZ), ..opts.config };
-    let input = RunInput { vehicle: vehicle.params, manoeuvre: opts.manoeuvre.clone(), speed_kmh, config };
-    let out = simulate(&input).map_err(|e| format!("at {speed_kmh} km/h: {e}"))?;
+    let out =
+        simulate(&opts.input(vehicle, speed_kmh, config)).map_err(|e| format!("at {speed_kmh} km/h: {e}"))?;
     let s = out.summary;
     let lane = s.lane.ok_or("not a closed-loop run")?;
     Ok(Drive {
@@ -129,13 +136,7 @@ pub fn run(vehicle: &NamedVehicle, opts: &Options) -> Result<LaneChange, String>
         criterion: Criterion::ConeStrike,
     };
     let at = |speed_kmh: f64| -> Result<RunSummary, String> {
-        let input = RunInput {
-            vehicle: vehicle.params,
-            manoeuvre: opts.manoeuvre.clone(),
-            speed_kmh,
-            config: opts.config,
-        };
-        simulate(&input).map(|o| o.summary).map_err(|e| e.to_string())
+        simulate(&opts.input(vehicle, speed_kmh, opts.config)).map(|o| o.summary).map_err(|e| e.to_string())
     };
     let outcome = search(&s, at);
     let (passing, failing) = match outcome.status {
