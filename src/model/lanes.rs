@@ -411,7 +411,7 @@ pub mod avx2 {
     // SAFETY (every `unsafe` block of this module): the intrinsics need AVX or AVX2. An
     // `Avx4` is only ever made inside functions compiled with `#[target_feature(enable =
     // "avx2")]`, which are entered only after `Path::Avx2.supported()` said the CPU has it
-    // (see `Vehicle::tyre_forces4_avx2`); these methods are `#[inline(always)]`, so they are
+    // (see `Vehicle::derivatives_avx2`); these methods are `#[inline(always)]`, so they are
     // compiled into those functions.
     use super::{Lanes, MAGIC};
     use std::arch::x86_64::*;

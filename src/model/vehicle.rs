@@ -357,13 +357,39 @@ impl Vehicle {
     /// Right-hand side ẏ = f(t, y) with steering input `delta_rad` (road-wheel angle).
     /// Pure and allocation-free: the suspension, the tyres, the lateral motion, then the
     /// body's and the wheels' accelerations.
+    ///
+    /// The vector kernel is compiled once per [`Path`], the whole evaluation with it (not
+    /// just the tyres), so that on AVX2 the body angles' sine and cosine are one 256-bit
+    /// vector too; the scalar kernel runs on the baseline.
     #[inline]
     pub fn derivatives(&self, y: &State, delta_rad: f64, dy: &mut State) -> Aux {
-        let [phi_sc, delta_sc, (sin_psi, cos_psi)] = self.angles_sin_cos(y[ix::PHI], delta_rad, y[ix::PSI]);
+        match (self.kernel, self.path) {
+            // SAFETY: `with_path` and `Path::chosen` only ever pick Avx2 on a CPU with AVX2.
+            #[cfg(target_arch = "x86_64")]
+            (Kernel::Simd, Path::Avx2) => unsafe { self.derivatives_avx2(y, delta_rad, dy) },
+            _ => self.derivatives_on::<F4>(y, delta_rad, dy),
+        }
+    }
+
+    /// [`Vehicle::derivatives_on`] on 256-bit AVX registers, compiled with AVX2 enabled.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn derivatives_avx2(&self, y: &State, delta_rad: f64, dy: &mut State) -> Aux {
+        self.derivatives_on::<lanes::avx2::Avx4>(y, delta_rad, dy)
+    }
+
+    /// The right-hand side with the vector kernel's lanes `L`.
+    #[inline(always)]
+    fn derivatives_on<L: Lanes>(&self, y: &State, delta_rad: f64, dy: &mut State) -> Aux {
+        let [phi_sc, delta_sc, (sin_psi, cos_psi)] =
+            self.angles_sin_cos::<L>(y[ix::PHI], delta_rad, y[ix::PSI]);
         let (fb, fz) = self.suspension_forces(y);
         let wheels = match self.kernel {
             Kernel::Scalar => self.tyre_forces(y, delta_rad, &fz),
-            Kernel::Simd => self.tyre_forces_vector(y, delta_rad, &fz),
+            Kernel::Simd => self.tyre_forces4::<L>(y, delta_rad, &fz),
         };
         let (fy_axle, yaw_moment) = self.in_body_axes(wheels, delta_sc);
         let lateral_force = fy_axle[0] + fy_axle[1] + self.crosswind;
@@ -441,29 +467,6 @@ impl Vehicle {
         (fy_axle, yaw_moment)
     }
 
-    /// The vector kernel on the vehicle's path.
-    #[inline(always)]
-    fn tyre_forces_vector(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> WheelForces {
-        match self.path {
-            Path::Sse2 => self.tyre_forces4::<F4>(y, delta_rad, fz),
-            // SAFETY: `with_path` and `Path::chosen` only ever pick Avx2 on a CPU with AVX2.
-            #[cfg(target_arch = "x86_64")]
-            Path::Avx2 => unsafe { self.tyre_forces4_avx2(y, delta_rad, fz) },
-            #[cfg(not(target_arch = "x86_64"))]
-            Path::Avx2 => self.tyre_forces4::<F4>(y, delta_rad, fz),
-        }
-    }
-
-    /// [`Vehicle::tyre_forces4`] on 256-bit AVX registers, compiled with AVX2 enabled.
-    ///
-    /// # Safety
-    /// The CPU must have AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn tyre_forces4_avx2(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> WheelForces {
-        self.tyre_forces4::<lanes::avx2::Avx4>(y, delta_rad, fz)
-    }
-
     /// [`Vehicle::tyre_forces`] with the four wheels as four lanes: slip angles and the
     /// Magic Formula vectorised, the sums over wheels in the scalar kernel's order.
     #[inline(always)]
@@ -489,11 +492,11 @@ impl Vehicle {
     /// there is FMA) and its last bits differ between CPUs. The scalar kernel, the libm
     /// reference, keeps libm.
     #[inline(always)]
-    fn angles_sin_cos(&self, phi: f64, delta: f64, psi: f64) -> [(f64, f64); 3] {
+    fn angles_sin_cos<L: Lanes>(&self, phi: f64, delta: f64, psi: f64) -> [(f64, f64); 3] {
         match self.kernel {
             Kernel::Scalar => [phi.sin_cos(), delta.sin_cos(), psi.sin_cos()],
             Kernel::Simd => {
-                let (s, c) = lanes::sin_cos(F4::from_array([phi, delta, psi, 0.0]));
+                let (s, c) = lanes::sin_cos(L::from_array([phi, delta, psi, 0.0]));
                 let (s, c) = (s.to_array(), c.to_array());
                 [(s[0], c[0]), (s[1], c[1]), (s[2], c[2])]
             }
