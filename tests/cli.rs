@@ -163,6 +163,7 @@ fn bench_reports_the_documented_figures() {
         "speedup_vs_scalar",
         "kernel_speedup_vs_scalar",
         "ns_per_rhs_kernel_scalar",
+        "ns_per_rhs_integrator",
     ] {
         assert!(v[key].as_f64().is_some_and(|x| x > 0.0), "{key}: {}", v[key]);
     }
@@ -173,6 +174,8 @@ fn bench_reports_the_documented_figures() {
     let rhs = v["rhs_per_run"].as_f64().unwrap();
     assert!((500.0..10_000.0).contains(&rhs), "{rhs}");
     assert!(v["write_share"].as_f64().unwrap() < 1.0);
+    // The integrator's share is part of an evaluation's cost in a run, not more than it.
+    assert!(v["ns_per_rhs_integrator"].as_f64().unwrap() < v["ns_per_rhs"].as_f64().unwrap());
     assert_eq!(v["kernel"], "simd");
     let path = v["simd_path"].as_str().unwrap();
     assert!(["sse2", "avx2"].contains(&path), "{path}");

@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::jobs::run_plan;
 use crate::output::parquet::read_file;
 use crate::sim::Kernel;
-use crate::sweep::estimate::measure_ns_per_rhs_with;
+use crate::sweep::estimate::{measure_integrator_ns_per_rhs, measure_ns_per_rhs_with};
 use crate::sweep::plan::Plan;
 use arrow_array::{Array, Float64Array, UInt64Array};
 use serde::Serialize;
@@ -56,6 +56,9 @@ pub struct BenchReport {
     pub ns_per_rhs: f64,
     /// Time of the bare right-hand side alone (ns).
     pub ns_per_rhs_kernel: f64,
+    /// The integrator's own cost per evaluation (ns): the workload's method on as many
+    /// states with a nearly free right-hand side, less that right-hand side's time.
+    pub ns_per_rhs_integrator: f64,
     /// Throughput on `threads` threads over `threads` × the one-thread throughput.
     pub parallel_efficiency: f64,
     /// Share of the parallel pass's capacity (wall time × threads) spent on output:
@@ -194,6 +197,7 @@ pub fn run(threads: usize, traces: bool, repeat: usize, kernel: Kernel) -> Resul
     let ((one, simulated, evals), one_scalar) = one_thread_passes(&plan, scalar.as_ref(), repeat)?;
     let (many, _, _) = median_pass(&plan, threads, repeat, "n")?;
     let (ns_kernel, ns_kernel_scalar) = kernel_costs(kernel);
+    let ns_integrator = measure_integrator_ns_per_rhs(plan.base.config.method);
     let runs = plan.total as f64;
     let integrator = match plan.base.config.method {
         crate::integrate::Method::Rk4 { dt_s } => format!("rk4, dt = {dt_s} s"),
@@ -219,6 +223,7 @@ pub fn run(threads: usize, traces: bool, repeat: usize, kernel: Kernel) -> Resul
         rhs_per_run: evals as f64 / runs,
         ns_per_rhs: one.wall_s * 1e9 / evals as f64,
         ns_per_rhs_kernel: ns_kernel,
+        ns_per_rhs_integrator: ns_integrator,
         parallel_efficiency: rate_n / (threads as f64 * rate_1),
         write_share: many.write_s / (many.wall_s * threads as f64),
         peak_rss_mb: peak_rss_mb(),
@@ -266,7 +271,10 @@ pub fn table(r: &BenchReport) -> String {
         ("rhs evaluations per run", format!("{:.0}", r.rhs_per_run)),
         (
             "ns per evaluation",
-            format!("{:.0} (the bare right-hand side: {:.0})", r.ns_per_rhs, r.ns_per_rhs_kernel),
+            format!(
+                "{:.0} (the bare right-hand side: {:.0}; the integrator alone: {:.0})",
+                r.ns_per_rhs, r.ns_per_rhs_kernel, r.ns_per_rhs_integrator
+            ),
         ),
         ("parallel efficiency", format!("{:.1} % at {} threads", 100.0 * r.parallel_efficiency, r.threads)),
         ("writing output", format!("{:.2} % of wall time", 100.0 * r.write_share)),

@@ -2,7 +2,7 @@
 //! method and duration), wall time (from a measured evaluation cost), and disk.
 
 use super::plan::Plan;
-use crate::integrate::Method;
+use crate::integrate::{integrate, Method, Observer, OdeSystem, Step};
 use crate::model::vehicle::{ix, Kernel, Kinematics, Vehicle, N_STATES};
 use std::time::Instant;
 
@@ -49,6 +49,70 @@ pub fn measure_ns_per_rhs_with(kernel: Kernel) -> f64 {
     t.elapsed().as_secs_f64() * 1e9 / n as f64
 }
 
+/// A system of [`N_STATES`] states whose right-hand side costs almost nothing: nine
+/// damped oscillators at 60–68 rad/s (ζ ≈ 0.3, near the wheel-hop mode that sets the
+/// vehicle's steps) and one integrator. For measuring the integrator alone.
+struct FreeSystem;
+
+impl OdeSystem<N_STATES> for FreeSystem {
+    type Aux = ();
+
+    #[inline(never)]
+    fn rhs(&self, _t: f64, y: &[f64; N_STATES], dy: &mut [f64; N_STATES]) {
+        for i in 0..9 {
+            let omega = 60.0 + i as f64;
+            dy[i] = y[i + 9];
+            dy[i + 9] = -omega * omega * y[i] - 40.0 * y[i + 9];
+        }
+        dy[18] = y[0];
+    }
+}
+
+/// Watches nothing: the integrator's cost without an observer's.
+struct Unobserved;
+
+impl Observer<N_STATES, FreeSystem> for Unobserved {
+    fn start(&mut self, _: &FreeSystem, _: f64, _: &[f64; N_STATES], _: &[f64; N_STATES], _: &()) {}
+    fn step(&mut self, _: &FreeSystem, _: &Step<'_, N_STATES, ()>) {}
+}
+
+/// The integrator's own cost per right-hand-side evaluation (ns) with `method` on
+/// [`N_STATES`] states: 12 s runs of a system whose right-hand side is nearly free, less
+/// the time of those evaluations alone. What every evaluation inside a run costs beyond
+/// the kernel at the least (stage sums, error norm, dense output, step control), before
+/// the observer's measurements. The median of five rounds.
+pub fn measure_integrator_ns_per_rhs(method: Method) -> f64 {
+    let mut y0 = [0.0; N_STATES];
+    for (i, y) in y0.iter_mut().take(9).enumerate() {
+        *y = 0.01 * (i as f64 + 1.0);
+    }
+    let mut rounds: Vec<f64> = (0..5).map(|_| integrator_round(method, &y0)).collect();
+    rounds.sort_by(f64::total_cmp);
+    rounds[2]
+}
+
+/// One round of [`measure_integrator_ns_per_rhs`].
+fn integrator_round(method: Method, y0: &[f64; N_STATES]) -> f64 {
+    let runs = 40;
+    let t = Instant::now();
+    let mut evals = 0;
+    for _ in 0..runs {
+        let out = integrate(&mut FreeSystem, method, 0.0, *y0, 12.0, &mut Unobserved);
+        evals += out.map_or(0, |o| o.stats.rhs_evals);
+    }
+    let integrated_ns = t.elapsed().as_secs_f64() * 1e9;
+    // The same evaluations alone, each fed by the last, as the stages are.
+    let (mut y, mut dy) = (*y0, [0.0; N_STATES]);
+    let t = Instant::now();
+    for _ in 0..evals {
+        FreeSystem.rhs(0.0, &y, &mut dy);
+        y[0] += 1e-300 * dy[9];
+    }
+    let rhs_ns = t.elapsed().as_secs_f64() * 1e9;
+    std::hint::black_box(y);
+    (integrated_ns - rhs_ns).max(0.0) / evals.max(1) as f64
+}
+
 /// Estimates `plan` on `threads` threads given the cost of one evaluation.
 pub fn estimate(plan: &Plan, threads: usize, ns_per_rhs: f64) -> Estimate {
     let c = &plan.base.config;
@@ -79,5 +143,23 @@ pub fn estimate(plan: &Plan, threads: usize, ns_per_rhs: f64) -> Estimate {
         wall_s: runs * sims_per_item * rhs_per_run * ns_per_rhs * 1e-9 / threads.max(1) as f64,
         runs_bytes: runs * columns * 8.0,
         trace_bytes: runs * samples * 19.0 * 8.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_free_system_takes_the_vehicles_kind_of_steps() {
+        let y0 = [0.01; N_STATES];
+        let method = Method::Dopri5 { rtol: 1e-6, h_max_s: 0.1 };
+        let out = integrate(&mut FreeSystem, method, 0.0, y0, 12.0, &mut Unobserved).unwrap();
+        // Held near the explicit stability limit of the 68 rad/s mode, as the vehicle's
+        // wheel hop holds its steps: about 2 000 evaluations in 12 s, not a handful.
+        assert!((1_000..5_000).contains(&out.stats.rhs_evals), "{:?}", out.stats);
+        assert!(out.y.iter().all(|v| v.is_finite()));
+        let ns = measure_integrator_ns_per_rhs(method);
+        assert!(ns.is_finite() && ns > 0.0, "{ns}");
     }
 }
