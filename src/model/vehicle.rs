@@ -197,6 +197,13 @@ pub struct Vehicle {
     corners: Corners,
     /// s_j t_wi per corner (m): the lateral position of each wheel.
     side_tw: [f64; 4],
+    /// The per-corner factors of the wheel equations, each the product the scalar form
+    /// takes: −K (N/m), 2 t_w (m), s_j·2·m_u (kg), h_w − h_rc of the axle (m), h_rc (m).
+    neg_k: [f64; 4],
+    two_tw: [f64; 4],
+    side2_mu: [f64; 4],
+    rw_minus_rc: [f64; 4],
+    rc4: [f64; 4],
     c: [f64; 4],
     inv_roll_inertia: f64,
     inv_pitch_inertia: f64,
@@ -226,6 +233,11 @@ impl Vehicle {
             inv_ms: 1.0 / p.sprung_mass_kg,
             inv_mu: corners.mu.map(|m| 1.0 / m),
             side_tw: [0, 1, 2, 3].map(|i| SIDE[i] * corners.tw[i]),
+            neg_k: corners.k.map(|k| -k),
+            two_tw: corners.tw.map(|t| 2.0 * t),
+            side2_mu: [0, 1, 2, 3].map(|i| SIDE[i] * 2.0 * corners.mu[i]),
+            rw_minus_rc: [0, 1, 2, 3].map(|i| corners.rw - corners.rc[i / 2]),
+            rc4: [0, 1, 2, 3].map(|i| corners.rc[i / 2]),
             corners,
             c: [
                 p.damper_front_ns_per_m,
@@ -386,7 +398,7 @@ impl Vehicle {
     fn derivatives_on<L: Lanes>(&self, y: &State, delta_rad: f64, dy: &mut State) -> Aux {
         let [phi_sc, delta_sc, (sin_psi, cos_psi)] =
             self.angles_sin_cos::<L>(y[ix::PHI], delta_rad, y[ix::PSI]);
-        let (fb, fz) = self.suspension_forces(y);
+        let (fb, fz) = self.suspension_forces::<L>(y);
         let wheels = match self.kernel {
             Kernel::Scalar => self.tyre_forces(y, delta_rad, &fz),
             Kernel::Simd => self.tyre_forces4::<L>(y, delta_rad, &fz),
@@ -395,7 +407,7 @@ impl Vehicle {
         let lateral_force = fy_axle[0] + fy_axle[1] + self.crosswind;
         let ay = lateral_force / self.mass;
         self.body_accelerations(y, phi_sc, ay, &fb, dy);
-        self.wheel_accelerations(y, ay, &fb, &fz, &fy_axle, dy);
+        self.wheel_accelerations::<L>(y, ay, &fb, &fz, &fy_axle, dy);
         let (vy, r) = (y[ix::VY], y[ix::R]);
         dy[ix::VY] = self.vy_dot(vy, r, ay);
         dy[ix::R] = yaw_moment * self.inv_yaw_inertia;
@@ -406,27 +418,26 @@ impl Vehicle {
     }
 
     /// Suspension and anti-roll-bar forces on the body at each corner, F_b (N, up on the
-    /// body), and the tyre loads F_z (N, ≥ 0).
+    /// body), and the tyre loads F_z (N, ≥ 0). The four corners are four lanes `L`: each
+    /// lane takes the scalar form's operations in its order, so the bits are the same.
     #[inline(always)]
-    fn suspension_forces(&self, y: &State) -> ([f64; 4], [f64; 4]) {
-        let (phi, theta) = (y[ix::PHI], y[ix::THETA]);
-        let (phi_d, theta_d) = (y[ix::PHI_DOT], y[ix::THETA_DOT]);
-        let mut fb = [0.0; 4];
-        let mut fz = [0.0; 4];
-        for k in 0..4 {
-            let zu = y[ix::ZU[k]];
-            let zu_d = y[ix::ZU_DOT[k]];
-            let zb = y[ix::ZS] + SIDE[k] * self.corners.tw[k] * phi + self.corners.x[k] * theta;
-            let zb_d = y[ix::ZS_DOT] + SIDE[k] * self.corners.tw[k] * phi_d + self.corners.x[k] * theta_d;
-            fb[k] = -self.corners.k[k] * (zb - zu) - self.c[k] * (zb_d - zu_d);
-            fz[k] = (self.corners.fz0[k] - self.corners.kt * zu).max(0.0);
-        }
+    fn suspension_forces<L: Lanes>(&self, y: &State) -> ([f64; 4], [f64; 4]) {
+        let k = L::splat;
+        let corners = |i: [usize; 4]| L::from_array(i.map(|i| y[i]));
+        let (zu, zu_d) = (corners(ix::ZU), corners(ix::ZU_DOT));
+        let (side_t, x) = (L::from_array(self.side_tw), L::from_array(self.corners.x));
+        // z_b = z_s + s t φ + x θ, and its rate.
+        let zb = (k(y[ix::ZS]) + side_t * k(y[ix::PHI])) + x * k(y[ix::THETA]);
+        let zb_d = (k(y[ix::ZS_DOT]) + side_t * k(y[ix::PHI_DOT])) + x * k(y[ix::THETA_DOT]);
+        let spring = L::from_array(self.neg_k) * (zb - zu);
+        let mut fb = (spring - L::from_array(self.c) * (zb_d - zu_d)).to_array();
+        let fz = self.tyre_loads_n(y);
         for axle in 0..2 {
             if self.corners.arb[axle] != 0.0 {
                 let (l, rr) = (2 * axle, 2 * axle + 1);
                 let two_t = 2.0 * self.corners.tw[l];
                 let phi_u = (y[ix::ZU[l]] - y[ix::ZU[rr]]) / two_t;
-                let pair = self.corners.arb[axle] * (phi - phi_u) / two_t;
+                let pair = self.corners.arb[axle] * (y[ix::PHI] - phi_u) / two_t;
                 fb[l] -= pair;
                 fb[rr] += pair;
             }
@@ -542,9 +553,11 @@ impl Vehicle {
     }
 
     /// The wheels' vertical rates and accelerations, with the roll-centre and
-    /// unsprung-mass force pairs.
+    /// unsprung-mass force pairs: Q_geo = s F_Y,axle h_rc / (2 t_w) and
+    /// Q_u = s 2 m_u a_y (h_w − h_rc) / (2 t_w), the four wheels as four lanes `L` in the
+    /// scalar form's order of operations.
     #[inline(always)]
-    fn wheel_accelerations(
+    fn wheel_accelerations<L: Lanes>(
         &self,
         y: &State,
         ay: f64,
@@ -553,17 +566,21 @@ impl Vehicle {
         fy_axle: &[f64; 2],
         dy: &mut State,
     ) {
+        let side = L::from_array(SIDE);
+        let two_t = L::from_array(self.two_tw);
+        let axle_force = L::from_array([fy_axle[0], fy_axle[0], fy_axle[1], fy_axle[1]]);
+        let q_geo = side * axle_force * L::from_array(self.rc4) / two_t;
+        let q_u = if self.corners.rw != 0.0 {
+            L::from_array(self.side2_mu) * L::splat(ay) * L::from_array(self.rw_minus_rc) / two_t
+        } else {
+            L::splat(0.0)
+        };
+        let net = (L::from_array(*fz) - L::from_array(self.corners.fz0)) - L::from_array(*fb);
+        let acc = ((net + q_geo) + q_u) * L::from_array(self.inv_mu);
+        let acc = acc.to_array();
         for k in 0..4 {
-            let axle = k / 2;
-            let q_geo = SIDE[k] * fy_axle[axle] * self.corners.rc[axle] / (2.0 * self.corners.tw[k]);
-            let q_u = if self.corners.rw != 0.0 {
-                SIDE[k] * 2.0 * self.corners.mu[k] * ay * (self.corners.rw - self.corners.rc[axle])
-                    / (2.0 * self.corners.tw[k])
-            } else {
-                0.0
-            };
             dy[ix::ZU[k]] = y[ix::ZU_DOT[k]];
-            dy[ix::ZU_DOT[k]] = ((fz[k] - self.corners.fz0[k]) - fb[k] + q_geo + q_u) * self.inv_mu[k];
+            dy[ix::ZU_DOT[k]] = acc[k];
         }
     }
 
@@ -662,5 +679,49 @@ mod tests {
         let fz = v.tyre_loads_n(&y);
         assert_eq!(fz[0], 0.0);
         assert!(fz[1] > 0.0);
+    }
+
+    /// The scalar forms the corner lanes must reproduce bit for bit (F_b before the bars,
+    /// and the wheels' accelerations).
+    fn scalar_corners(v: &Vehicle, y: &State, ay: f64, fy_axle: [f64; 2]) -> ([f64; 4], [f64; 4]) {
+        let (c, (phi, theta)) = (&v.corners, (y[ix::PHI], y[ix::THETA]));
+        let mut fb = [0.0; 4];
+        let mut acc = [0.0; 4];
+        let fz = v.tyre_loads_n(y);
+        for k in 0..4 {
+            let zb = y[ix::ZS] + SIDE[k] * c.tw[k] * phi + c.x[k] * theta;
+            let zb_d = y[ix::ZS_DOT] + SIDE[k] * c.tw[k] * y[ix::PHI_DOT] + c.x[k] * y[ix::THETA_DOT];
+            fb[k] = -c.k[k] * (zb - y[ix::ZU[k]]) - v.c[k] * (zb_d - y[ix::ZU_DOT[k]]);
+        }
+        for k in 0..4 {
+            let axle = k / 2;
+            let q_geo = SIDE[k] * fy_axle[axle] * c.rc[axle] / (2.0 * c.tw[k]);
+            let q_u = SIDE[k] * 2.0 * c.mu[k] * ay * (c.rw - c.rc[axle]) / (2.0 * c.tw[k]);
+            acc[k] = ((fz[k] - c.fz0[k]) - fb[k] + q_geo + q_u) * v.inv_mu[k];
+        }
+        (fb, acc)
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn the_corner_lanes_give_the_scalar_forms_bits(
+            states in proptest::collection::vec(-0.3f64..0.3, N_STATES),
+            ay in -15.0f64..15.0,
+            fy in (-9e3f64..9e3, -9e3f64..9e3),
+        ) {
+            let mut params = VehicleParams { anti_roll_front_nm_per_rad: 0.0, ..Default::default() };
+            params.anti_roll_rear_nm_per_rad = 0.0; // the bars stay scalar: not compared here
+            params.wheel_centre_height_m = 0.3;
+            (params.roll_centre_front_m, params.roll_centre_rear_m) = (0.08, 0.12);
+            let v = Vehicle::new(&params, 20.0, Kinematics::Body);
+            let y: State = states.try_into().unwrap();
+            let (fb_want, acc_want) = scalar_corners(&v, &y, ay, [fy.0, fy.1]);
+            let (fb, fz) = v.suspension_forces::<F4>(&y);
+            let mut dy = [0.0; N_STATES];
+            v.wheel_accelerations::<F4>(&y, ay, &fb, &fz, &[fy.0, fy.1], &mut dy);
+            let bits = |a: [f64; 4]| a.map(f64::to_bits);
+            proptest::prop_assert_eq!(bits(fb), bits(fb_want));
+            proptest::prop_assert_eq!(bits(ix::ZU_DOT.map(|i| dy[i])), bits(acc_want));
+        }
     }
 }
