@@ -273,3 +273,23 @@ fn the_lane_change_table_is_what_lane_change_finds() {
         }
     }
 }
+
+/// The Performance section's count of one run's steps and evaluations, and the share of
+/// evaluations in trial steps not kept that it states, are the simulator's.
+#[test]
+fn the_step_counts_in_the_performance_section_are_the_simulators() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let claim = "(`rollsweep sim --case 2 --amplitude-deg 5` at 60 km/h: 269 steps,\n1 742 evaluations)";
+    assert!(readme.contains(claim), "the README's claim moved");
+    let out = Command::new(env!("CARGO_BIN_EXE_rollsweep"))
+        .args(["sim", "--case", "2", "--amplitude-deg", "5", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (steps, evals) = (v["steps"].as_u64().unwrap(), v["rhs_evals"].as_u64().unwrap());
+    assert_eq!((steps, evals), (269, 1742));
+    // Six evaluations per accepted step, two at the start; the rest are trials not kept.
+    let rejected_share = (evals - 6 * steps - 2) as f64 / evals as f64;
+    assert!((0.065..0.075).contains(&rejected_share), "{rejected_share}");
+}
