@@ -169,15 +169,19 @@ fn one_thread_passes(plan: &Plan, scalar: Option<&Plan>, repeat: usize) -> Resul
     Ok((median(ours), (!theirs.is_empty()).then(|| median(theirs))))
 }
 
+/// Evaluations per round of the bare right-hand side's timing.
+const KERNEL_ROUND: usize = 200_000;
+
 /// The bare right-hand side of `kernel` and of the scalar kernel (ns), measured in
-/// alternation, five rounds, the median of each.
+/// alternation, five rounds of 200 000 evaluations (0.04–0.1 s each: shorter rounds
+/// put the ratio at the mercy of a shared machine's hiccups), the median of each.
 fn kernel_costs(kernel: Kernel) -> (f64, Option<f64>) {
     let mut ours = Vec::new();
     let mut scalar = Vec::new();
     for _ in 0..5 {
-        ours.push(measure_ns_per_rhs_with(kernel));
+        ours.push(measure_ns_per_rhs_with(kernel, KERNEL_ROUND));
         if kernel != Kernel::Scalar {
-            scalar.push(measure_ns_per_rhs_with(Kernel::Scalar));
+            scalar.push(measure_ns_per_rhs_with(Kernel::Scalar, KERNEL_ROUND));
         }
     }
     let mid = |mut v: Vec<f64>| {

@@ -27,19 +27,20 @@ pub struct Estimate {
 }
 
 /// Measures the cost of one right-hand-side evaluation on this machine (ns), with the
-/// default kernel.
+/// default kernel: 20 000 evaluations, a few milliseconds, enough for a plan's estimate.
 pub fn measure_ns_per_rhs() -> f64 {
-    measure_ns_per_rhs_with(Kernel::default())
+    measure_ns_per_rhs_with(Kernel::default(), 20_000)
 }
 
-/// Measures the cost of one right-hand-side evaluation with `kernel` (ns).
-pub fn measure_ns_per_rhs_with(kernel: Kernel) -> f64 {
+/// Measures the cost of one right-hand-side evaluation with `kernel` (ns), over
+/// `evaluations` of them at one cornering state.
+pub fn measure_ns_per_rhs_with(kernel: Kernel, evaluations: usize) -> f64 {
     let v = Vehicle::new(&Default::default(), 70.0 / 3.6, Kinematics::Body).with_kernel(kernel);
     let mut y = v.initial_state();
     y[ix::PHI] = 0.05;
     y[ix::R] = 0.2;
     let mut dy = [0.0; N_STATES];
-    let n = 20_000;
+    let n = evaluations.max(1);
     let t = Instant::now();
     let mut acc = 0.0;
     for i in 0..n {
