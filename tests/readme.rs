@@ -3,6 +3,11 @@
 
 use std::process::Command;
 
+/// The README itself.
+fn readme_text() -> String {
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap()
+}
+
 /// The README's fenced code blocks.
 fn readme_blocks() -> Vec<Vec<String>> {
     fenced_blocks().into_iter().map(|(_, b)| b).collect()
@@ -10,7 +15,7 @@ fn readme_blocks() -> Vec<Vec<String>> {
 
 /// The README's fenced code blocks with their language tags.
 fn fenced_blocks() -> Vec<(String, Vec<String>)> {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let text = readme_text();
     let mut blocks = Vec::new();
     let mut current: Option<(String, Vec<String>)> = None;
     for line in text.lines() {
@@ -120,7 +125,7 @@ fn every_toml_snippet_in_the_readme_is_valid() {
 /// The README's markdown table whose header row starts with `header`: the header's
 /// cells, then each row's cells (trimmed), without the separator row.
 fn markdown_table(header: &str) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let text = readme_text();
     let cells = |l: &str| -> Vec<String> {
         l.trim().trim_matches('|').split('|').map(|c| c.trim().to_string()).collect()
     };
@@ -243,7 +248,7 @@ fn the_lane_change_report_is_the_one_the_readme_shows() {
 /// The README's table of highest passing ISO 3888 speeds, row by row, with what failed.
 #[test]
 fn the_lane_change_table_is_what_lane_change_finds() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let text = readme_text();
     let header = "| vehicle | ISO 3888-1 | fails by | ISO 3888-2 | fails by |";
     let rows: Vec<&str> =
         text.lines().skip_while(|l| *l != header).skip(2).take_while(|l| l.starts_with('|')).collect();
@@ -278,7 +283,7 @@ fn the_lane_change_table_is_what_lane_change_finds() {
 /// evaluations in trial steps not kept that it states, are the simulator's.
 #[test]
 fn the_step_counts_in_the_performance_section_are_the_simulators() {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let readme = readme_text();
     let claim = "(`rollsweep sim --case 2 --amplitude-deg 5` at 60 km/h: 269 steps,\n1 742 evaluations)";
     assert!(readme.contains(claim), "the README's claim moved");
     let out = Command::new(env!("CARGO_BIN_EXE_rollsweep"))
