@@ -435,7 +435,7 @@ impl Vehicle {
         for axle in 0..2 {
             if self.corners.arb[axle] != 0.0 {
                 let (l, rr) = (2 * axle, 2 * axle + 1);
-                let two_t = 2.0 * self.corners.tw[l];
+                let two_t = self.two_tw[l];
                 let phi_u = (y[ix::ZU[l]] - y[ix::ZU[rr]]) / two_t;
                 let pair = self.corners.arb[axle] * (y[ix::PHI] - phi_u) / two_t;
                 fb[l] -= pair;
