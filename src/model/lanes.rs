@@ -17,6 +17,12 @@
 //! Functions*, 1989): atan with its three-interval reduction, sin with a three-part
 //! Cody–Waite reduction by π/2, exp with a Padé form after reduction by ln 2. Measured
 //! against the platform's libm (tests below): within 2 ulp.
+//!
+//! For the tyre's chain of arctangents and sines, which sets the cost of an evaluation
+//! by its latency more than by its count of operations, three forms save steps on that
+//! chain: [`atan_ratio`] takes a quotient as numerator and denominator (one division
+//! instead of three), [`exp_ratio`] hands back e^x as a quotient (no division), and
+//! [`sin_folded`] covers |x| ≤ 3π/2 with one polynomial evaluated by Estrin's scheme.
 
 // The coefficients are written as Cephes publishes them (more digits than an f64 holds).
 #![allow(clippy::excessive_precision)]
@@ -226,30 +232,59 @@ fn poly1<L: Lanes, const N: usize>(x: L, q: [f64; N]) -> L {
     y
 }
 
-/// arctan, lane by lane, for every x (±∞ → ±π/2, NaN → NaN).
+/// Cephes' atan: P(z) and Q(z) of x_r (1 + z P(z)/Q(z)), z = x_r², highest power first.
+const ATAN_P: [f64; 5] = [
+    -8.750_608_600_031_904_122_785e-1,
+    -1.615_753_718_733_365_076_637e1,
+    -7.500_855_792_314_704_667_340e1,
+    -1.228_866_684_490_136_173_410e2,
+    -6.485_021_904_942_025_371_773e1,
+];
+/// Q(z) without its leading 1 (Q is monic).
+const ATAN_Q: [f64; 5] = [
+    2.485_846_490_142_306_297_962e1,
+    1.650_270_098_316_988_542_046e2,
+    4.328_810_604_912_902_668_951e2,
+    4.853_903_996_359_136_964_868e2,
+    1.945_506_571_482_613_964_425e2,
+];
+
+/// p[0] x⁷ + … + p[7] by Estrin's scheme: (p7 + p6 x) + (p5 + p4 x) x², and the same
+/// for the upper four, joined with x⁴: three multiply–adds deep instead of Horner's
+/// seven, for the sine at the end of the right-hand side's longest chain.
+#[inline(always)]
+fn estrin8<L: Lanes>(x: L, p: [f64; 8]) -> L {
+    let k = L::splat;
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let low = (k(p[7]) + k(p[6]) * x) + (k(p[5]) + k(p[4]) * x) * x2;
+    let high = (k(p[3]) + k(p[2]) * x) + (k(p[1]) + k(p[0]) * x) * x2;
+    low + high * x4
+}
+
+/// arctan, lane by lane, for every x (±∞ → ±π/2, NaN → NaN): [`atan_ratio`] of x/1,
+/// whose every operation on d = 1 is exact, so that this is Cephes' atan as written.
 #[inline(always)]
 pub fn atan<L: Lanes>(a: L) -> L {
-    const P: [f64; 5] = [
-        -8.750_608_600_031_904_122_785e-1,
-        -1.615_753_718_733_365_076_637e1,
-        -7.500_855_792_314_704_667_340e1,
-        -1.228_866_684_490_136_173_410e2,
-        -6.485_021_904_942_025_371_773e1,
-    ];
-    const Q: [f64; 5] = [
-        2.485_846_490_142_306_297_962e1,
-        1.650_270_098_316_988_542_046e2,
-        4.328_810_604_912_902_668_951e2,
-        4.853_903_996_359_136_964_868e2,
-        1.945_506_571_482_613_964_425e2,
-    ];
+    atan_ratio(a, L::splat(1.0))
+}
+
+/// arctan(n/d), lane by lane, without first forming n/d: Cephes' three-interval
+/// reduction (x_r = x, (x − 1)/(x + 1) or −1/x, with π/4 or π/2 added back) written over
+/// the numerator and the denominator, so that a quotient costs one division fewer on
+/// the right-hand side's longest chain (the tyre's slip angle w/u, B·x and B·κ). Then
+/// Cephes' rational form x_r + x_r z P(z)/Q(z), z = x_r².
+///
+/// For finite n and d, and ±∞/1; 0/0 gives NaN, as arctan of 0/0 does. Within 2 ulp of
+/// the exact arctan of the quotient (tested), for |n|, |d| < 2^1021.
+#[inline(always)]
+pub fn atan_ratio<L: Lanes>(n: L, d: L) -> L {
     const MOREBITS: f64 = 6.123_233_995_736_765_886_130e-17; // π/2 − fl(π/2)
     const T3P8: f64 = 2.414_213_562_373_095_048_80; // tan(3π/8)
-    let x = a.abs();
-    let big = x.simd_gt(L::splat(T3P8));
-    let mid = x.simd_gt(L::splat(0.66));
-    let one = L::splat(1.0);
-    let xr = select(big, -one / x, select(mid, (x - one) / (x + one), x));
+    let (an, ad) = (n.abs(), d.abs());
+    let big = an.simd_gt(L::splat(T3P8) * ad);
+    let mid = an.simd_gt(L::splat(0.66) * ad);
+    let xr = select(big, -ad, select(mid, an - ad, an)) / select(big, an, select(mid, an + ad, ad));
     let base = select(
         big,
         L::splat(std::f64::consts::FRAC_PI_2),
@@ -257,14 +292,40 @@ pub fn atan<L: Lanes>(a: L) -> L {
     );
     let tail = select(big, L::splat(MOREBITS), select(mid, L::splat(0.5 * MOREBITS), L::splat(0.0)));
     let z = xr * xr;
-    let r = xr * (z * poly(z, P) / poly1(z, Q)) + xr;
-    with_sign_of(base + (r + tail), a)
+    let r = xr * (z * poly(z, ATAN_P) / poly1(z, ATAN_Q)) + xr;
+    (base + (r + tail)).flip_sign_by(n).flip_sign_by(d)
 }
 
 /// sine, lane by lane, for |x| ≤ 2^20 (the tyre's arguments stay within ±4).
 #[inline(always)]
 pub fn sin<L: Lanes>(a: L) -> L {
     sin_cos(a).0
+}
+
+/// sine, lane by lane, for |x| ≤ 3π/2 only (the tyre's sin(C·arctan(·)) with C ≤ 2.4
+/// stays within ±3.77): sin(π − |x|) = sin |x| folds the range onto [−π/2, π/2], where
+/// one odd polynomial of degree 17 holds (fitted here to a relative error of 3e-19).
+/// Half the operations of [`sin`], which reduces by π/2 and must pick between two
+/// polynomials by the quadrant. Within 2 ulp of the exact sine (tested).
+#[inline(always)]
+pub fn sin_folded<L: Lanes>(a: L) -> L {
+    const S: [f64; 8] = [
+        2.721_175_879_748_93e-15,
+        -7.642_991_582_462_092e-13,
+        1.605_893_970_975_461e-10,
+        -2.505_210_687_288_578_5e-8,
+        2.755_731_921_113_828e-6,
+        -1.984_126_984_120_922_6e-4,
+        8.333_333_333_333_194e-3,
+        -1.666_666_666_666_666_6e-1,
+    ];
+    const PI_LO: f64 = 1.224_646_799_147_353_2e-16; // π − fl(π)
+    let x = a.abs();
+    let beyond = x.simd_gt(L::splat(std::f64::consts::FRAC_PI_2));
+    // fl(π) − x is exact for x in [π/2, 2π] (Sterbenz).
+    let r = select(beyond, (L::splat(std::f64::consts::PI) - x) + L::splat(PI_LO), x);
+    let zz = r * r;
+    (r + r * (zz * estrin8(zz, S))).flip_sign_by(a)
 }
 
 /// sine and cosine together, lane by lane, for |x| ≤ 2^20: one reduction, both
@@ -314,6 +375,25 @@ pub fn sin_cos<L: Lanes>(a: L) -> (L, L) {
 /// e^x, lane by lane, for |x| ≤ 700 (beyond, the result is that of ±700).
 #[inline(always)]
 pub fn exp<L: Lanes>(a: L) -> L {
+    let (px, q, scale) = exp_parts(a);
+    let e = L::splat(1.0) + L::splat(2.0) * (px / (q - px));
+    e * scale
+}
+
+/// e^x as a quotient (numerator, denominator), lane by lane, for |x| ≤ 700: [`exp`]'s
+/// Padé form 2^n (Q + P)/(Q − P) without its division, for a caller that divides by the
+/// result anyway (or hands it to [`atan_ratio`]). The denominator lies in [1.6, 2.4].
+/// Within 2 ulp of e^x once divided (tested).
+#[inline(always)]
+pub fn exp_ratio<L: Lanes>(a: L) -> (L, L) {
+    let (px, q, scale) = exp_parts(a);
+    ((q + px) * scale, q - px)
+}
+
+/// Cephes' exp after its reduction x = n ln 2 + r: r P(r²), Q(r²) and 2^n, with
+/// e^x = 2^n (1 + 2 r P / (Q − r P)).
+#[inline(always)]
+fn exp_parts<L: Lanes>(a: L) -> (L, L, L) {
     const P: [f64; 3] =
         [1.261_771_930_748_105_908_78e-4, 3.029_944_077_074_419_613_00e-2, 9.999_999_999_999_999_999_10e-1];
     const Q: [f64; 4] = [
@@ -328,9 +408,7 @@ pub fn exp<L: Lanes>(a: L) -> L {
     let n = round(x * L::splat(std::f64::consts::LOG2_E));
     let r = (x - n * L::splat(C1)) - n * L::splat(C2);
     let rr = r * r;
-    let px = r * poly(rr, P);
-    let e = L::splat(1.0) + L::splat(2.0) * (px / (poly(rr, Q) - px));
-    e * L::pow2(n)
+    (r * poly(rr, P), poly(rr, Q), L::pow2(n))
 }
 
 /// The natural logarithm of one value, from IEEE-exact operations only (Cephes' `log`:
@@ -600,6 +678,74 @@ mod tests {
         assert!(atan(F4::splat(f64::NAN)).to_array()[0].is_nan());
     }
 
+    /// atan_ratio against libm's atan2 (within 1 ulp of the exact arctan of n/d, for
+    /// d > 0; for d < 0 the quotient is that of −n/−d). Quotients are not rounded first.
+    #[test]
+    fn atan_ratio_is_within_two_ulp_of_the_quotients_arctan() {
+        let reference = |n: f64, d: f64| if d < 0.0 { (-n).atan2(-d) } else { n.atan2(d) };
+        let mut worst = (0u64, 0.0, 0.0);
+        let mut offer = |n: [f64; 4], d: [f64; 4]| {
+            let got = atan_ratio(F4::from_array(n), F4::from_array(d)).to_array();
+            for i in 0..4 {
+                let ulp = (got[i].to_bits() as i64 - reference(n[i], d[i]).to_bits() as i64).unsigned_abs();
+                if ulp > worst.0 {
+                    worst = (ulp, n[i], d[i]);
+                }
+            }
+        };
+        // Slips w/u at 5–60 m/s, and B·x over C·D across magnitudes, both signs of each.
+        for (i, x) in spread(-6.0, 6.0, 40_001).enumerate() {
+            let d = [25.0, -7.5, 1.3e4, 3.0e-3][i % 4];
+            offer([x * d, -x * d, x, 1.0 / (x + 0.37)], [d, d, d * 0.7, -d]);
+        }
+        for e in -250..=250 {
+            let v = 1.37_f64.powi(e);
+            offer([v, -v, 1.0, 3.0], [1.0, 2.5, v, -v]);
+        }
+        assert!(worst.0 <= 2, "atan_ratio: {} ulp at {}/{}", worst.0, worst.1, worst.2);
+        let special =
+            atan_ratio(F4::from_array([0.0, -0.0, 5.0, 1.0]), F4::from_array([3.0, 3.0, 0.0, -0.0]));
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        assert_eq!(special.to_array(), [0.0, -0.0, half_pi, -half_pi]);
+        assert!(atan_ratio(F4::splat(0.0), F4::splat(0.0)).to_array()[0].is_nan());
+    }
+
+    #[test]
+    fn atan_of_x_is_atan_ratio_of_x_over_one() {
+        let xs: Vec<f64> = spread(-40.0, 40.0, 80_001).chain([f64::INFINITY, 1e300, -1e-300]).collect();
+        for chunk in xs.chunks(4) {
+            let mut x = [0.5; 4];
+            x[..chunk.len()].copy_from_slice(chunk);
+            let (a, r) = (atan(F4::from_array(x)), atan_ratio(F4::from_array(x), F4::splat(1.0)));
+            assert_eq!(a.to_array().map(f64::to_bits), r.to_array().map(f64::to_bits));
+        }
+    }
+
+    #[test]
+    fn sin_folded_is_within_two_ulp_of_libm_up_to_three_halves_pi() {
+        let edge = 1.5 * std::f64::consts::PI;
+        let worst = max_ulp(spread(-edge, edge, 400_001), sin_folded, f64::sin);
+        assert!(worst.0 <= 2, "sin_folded: {} ulp at {}", worst.0, worst.1);
+        let near_pi = (1..=300).map(|i| std::f64::consts::PI - 1.13_f64.powi(-i)).flat_map(|v| [v, -v]);
+        let worst = max_ulp(near_pi, sin_folded, f64::sin);
+        assert!(worst.0 <= 2, "sin_folded near π: {} ulp at {}", worst.0, worst.1);
+        let tiny = (1..=300).map(|i| 1.13_f64.powi(-i)).flat_map(|v| [v, -v]);
+        assert_eq!(max_ulp(tiny, sin_folded, f64::sin).0, 0);
+        assert_eq!(sin_folded(F4::from_array([0.0, -0.0, 0.0, 0.0])).to_array()[..2], [0.0, -0.0]);
+    }
+
+    #[test]
+    fn exp_ratio_divided_is_within_two_ulp_of_libm() {
+        let quotient = |x: F4| {
+            let (n, d) = exp_ratio(x);
+            n / d
+        };
+        let worst = max_ulp(spread(-50.0, 50.0, 400_001), quotient, f64::exp);
+        assert!(worst.0 <= 2, "exp_ratio: {} ulp at {}", worst.0, worst.1);
+        let worst = max_ulp(spread(-700.0, 700.0, 100_001), quotient, f64::exp);
+        assert!(worst.0 <= 2, "exp_ratio, ±700: {} ulp at {}", worst.0, worst.1);
+    }
+
     #[test]
     fn sin_is_within_two_ulp_of_libm_over_the_tyres_range_and_beyond() {
         let worst = max_ulp(spread(-8.0, 8.0, 400_001), sin, f64::sin);
@@ -637,6 +783,25 @@ mod tests {
         }
     }
 
+    /// Every vector function of this module, and the lane operations, on `v`.
+    #[inline(always)]
+    fn every_function<L: Lanes>(v: L) -> [[f64; 4]; 9] {
+        let (s, c) = sin_cos(v);
+        let clamp = v.max(L::splat(-1.0)).min(L::splat(1.0));
+        let (en, ed) = exp_ratio(clamp * L::splat(30.0));
+        [
+            atan(v).to_array(),
+            atan_ratio(v, v * L::splat(0.3) - L::splat(2.0)).to_array(),
+            s.to_array(),
+            c.to_array(),
+            sin_folded(clamp * L::splat(4.7)).to_array(),
+            exp(clamp * L::splat(30.0)).to_array(),
+            en.to_array(),
+            ed.to_array(),
+            (v.is_finite() & v.simd_ne(L::splat(0.5))).select(v.abs(), -v).to_array(),
+        ]
+    }
+
     #[test]
     fn the_avx2_lanes_give_the_sse2_bits_on_every_input() {
         #[cfg(target_arch = "x86_64")]
@@ -645,32 +810,11 @@ mod tests {
                 return;
             }
             #[target_feature(enable = "avx2")]
-            fn on_avx2(x: [f64; 4]) -> [[f64; 4]; 5] {
-                use avx2::Avx4;
-                let v = Avx4::from_array(x);
-                let (s, c) = sin_cos(v);
-                let clamp = v.max(Avx4::splat(-1.0)).min(Avx4::splat(1.0));
-                [
-                    atan(v).to_array(),
-                    s.to_array(),
-                    c.to_array(),
-                    exp(clamp * Avx4::splat(30.0)).to_array(),
-                    (v.is_finite() & v.simd_ne(Avx4::splat(0.5))).select(v.abs(), -v).to_array(),
-                ]
+            fn on_avx2(x: [f64; 4]) -> [[f64; 4]; 9] {
+                every_function(avx2::Avx4::from_array(x))
             }
-            fn on_sse2(x: [f64; 4]) -> [[f64; 4]; 5] {
-                let v = F4::from_array(x);
-                let (s, c) = sin_cos(v);
-                let clamp = Lanes::max(v, F4::splat(-1.0)).min(F4::splat(1.0));
-                [
-                    atan(v).to_array(),
-                    s.to_array(),
-                    c.to_array(),
-                    exp(clamp * F4::splat(30.0)).to_array(),
-                    (Lanes::is_finite(v) & Lanes::simd_ne(v, F4::splat(0.5)))
-                        .select(Lanes::abs(v), -v)
-                        .to_array(),
-                ]
+            fn on_sse2(x: [f64; 4]) -> [[f64; 4]; 9] {
+                every_function(F4::from_array(x))
             }
             let mut xs: Vec<f64> = spread(-40.0, 40.0, 4001).collect();
             xs.extend([
@@ -690,7 +834,7 @@ mod tests {
                 x[..chunk.len()].copy_from_slice(chunk);
                 // SAFETY: AVX2 was detected above.
                 let (a, b) = (unsafe { on_avx2(x) }, on_sse2(x));
-                let bits = |r: [[f64; 4]; 5]| r.map(|l| l.map(f64::to_bits));
+                let bits = |r: [[f64; 4]; 9]| r.map(|l| l.map(f64::to_bits));
                 assert_eq!(bits(a), bits(b), "inputs {x:?}");
             }
         }

@@ -96,15 +96,19 @@ impl Curve {
 /// [`Curve::new`] then [`Curve::eval`] on four lanes at zero camber (S_h = S_v = 0):
 /// y = D sin(C arctan(B κ)), or 0 where B has no value.
 #[inline(always)]
-fn curve4<L: Lanes>(c: f64, d: L, bcd: L, e: L, x: L) -> L {
+fn curve4<L: Lanes>(c: L, d: L, (bcd, bcd_den): (L, L), e: L, x: L) -> L {
     let zero = L::splat(0.0);
-    let defined = d.simd_ne(zero) & bcd.simd_ne(zero) & d.is_finite() & bcd.is_finite();
-    let b = defined.select(bcd / (L::splat(c) * d), zero);
-    // Curve::eval adds S_h = a8·0 = +0 first: x + 0 turns −0 into +0, as here.
-    let bx = b * (x + zero);
-    let b_kappa = (L::splat(1.0) - e) * bx + e * lanes::atan(bx);
-    let y = d * lanes::sin(L::splat(c) * lanes::atan(b_kappa)) + zero;
-    (defined & b.is_finite()).select(y, zero)
+    let one = L::splat(1.0);
+    let cd = (c * d) * bcd_den;
+    let defined = d.simd_ne(zero) & bcd.simd_ne(zero) & d.is_finite() & bcd.is_finite() & cd.simd_ne(zero);
+    // B·x = BCD·x / (C·D) and B·κ = ((1 − E)·BCD·x + E·arctan(B·x)·C·D) / (C·D), kept as
+    // quotients for atan_ratio. Curve::eval adds S_h = a8·0 = +0 first: x + 0 turns −0
+    // into +0, as here.
+    let bx_num = defined.select(bcd * (x + zero), zero);
+    let den = defined.select(cd, one);
+    let b_kappa_num = (one - e) * bx_num + (e * lanes::atan_ratio(bx_num, den)) * den;
+    let y = d * lanes::sin_folded(c * lanes::atan_ratio(b_kappa_num, den)) + zero;
+    defined.select(y, zero)
 }
 
 /// S_v = k(F_z)·γ, exactly 0 at zero camber even where k overflows at absurd loads.
@@ -210,14 +214,18 @@ impl MagicFormula {
         let k = |c: f64| L::splat(c);
         let a = &self.a;
         let d = (k(a[0]) * fz2 + k(a[1]) * fz) * k(self.friction_scale);
-        let bcd = k(a[2]) * lanes::sin(k(a[3]) * lanes::atan(k(a[4]) * fz));
+        let angle = k(a[3]) * lanes::atan(k(a[4]) * fz);
+        // |a4 · arctan| < |a4| π/2: within sin_folded's ±3π/2 where |a4| ≤ 3 (1.82 in the
+        // paper's tyre); the general sine otherwise.
+        let bcd = k(a[2]) * if a[3].abs() <= 3.0 { lanes::sin_folded(angle) } else { lanes::sin(angle) };
         let e = k(a[5]) * fz2 + k(a[6]) * fz + k(a[7]);
-        let fy = curve4(C_LATERAL, d, bcd, e, alpha_deg);
+        let fy = curve4(k(C_LATERAL), d, (bcd, k(1.0)), e, alpha_deg);
         let c = &self.c;
         let d = k(c[0]) * fz2 + k(c[1]) * fz;
-        let bcd = (k(c[2]) * fz2 + k(c[3]) * fz) * lanes::exp(-k(c[4]) * fz);
+        let (decay, decay_den) = lanes::exp_ratio(-k(c[4]) * fz);
+        let bcd = ((k(c[2]) * fz2 + k(c[3]) * fz) * decay, decay_den);
         let e = k(c[5]) * fz2 + k(c[6]) * fz + k(c[7]);
-        let mz = curve4(C_ALIGNING, d, bcd, e, alpha_deg);
+        let mz = curve4(k(C_ALIGNING), d, bcd, e, alpha_deg);
         (loaded.select(fy, L::splat(0.0)), loaded.select(mz, L::splat(0.0)))
     }
 

@@ -400,14 +400,14 @@ impl Vehicle {
             self.angles_sin_cos::<L>(y[ix::PHI], delta_rad, y[ix::PSI]);
         let (fb, fz) = self.suspension_forces::<L>(y);
         let wheels = match self.kernel {
-            Kernel::Scalar => self.tyre_forces(y, delta_rad, &fz),
-            Kernel::Simd => self.tyre_forces4::<L>(y, delta_rad, &fz),
+            Kernel::Scalar => self.tyre_forces(y, delta_rad, &fz.to_array()),
+            Kernel::Simd => self.tyre_forces4::<L>(y, delta_rad, fz),
         };
         let (fy_axle, yaw_moment) = self.in_body_axes(wheels, delta_sc);
         let lateral_force = fy_axle[0] + fy_axle[1] + self.crosswind;
         let ay = lateral_force / self.mass;
-        self.body_accelerations(y, phi_sc, ay, &fb, dy);
-        self.wheel_accelerations::<L>(y, ay, &fb, &fz, &fy_axle, dy);
+        self.body_accelerations(y, phi_sc, ay, &fb.to_array(), dy);
+        self.wheel_accelerations::<L>(y, ay, fb, fz, &fy_axle, dy);
         let (vy, r) = (y[ix::VY], y[ix::R]);
         dy[ix::VY] = self.vy_dot(vy, r, ay);
         dy[ix::R] = yaw_moment * self.inv_yaw_inertia;
@@ -420,8 +420,10 @@ impl Vehicle {
     /// Suspension and anti-roll-bar forces on the body at each corner, F_b (N, up on the
     /// body), and the tyre loads F_z (N, ≥ 0). The four corners are four lanes `L`: each
     /// lane takes the scalar form's operations in its order, so the bits are the same.
+    /// Both stay in lanes for the tyres and the wheels, with no round trip through an
+    /// array; the bars' pairs are subtracted as one vector.
     #[inline(always)]
-    fn suspension_forces<L: Lanes>(&self, y: &State) -> ([f64; 4], [f64; 4]) {
+    fn suspension_forces<L: Lanes>(&self, y: &State) -> (L, L) {
         let k = L::splat;
         let corners = |i: [usize; 4]| L::from_array(i.map(|i| y[i]));
         let (zu, zu_d) = (corners(ix::ZU), corners(ix::ZU_DOT));
@@ -430,19 +432,22 @@ impl Vehicle {
         let zb = (k(y[ix::ZS]) + side_t * k(y[ix::PHI])) + x * k(y[ix::THETA]);
         let zb_d = (k(y[ix::ZS_DOT]) + side_t * k(y[ix::PHI_DOT])) + x * k(y[ix::THETA_DOT]);
         let spring = L::from_array(self.neg_k) * (zb - zu);
-        let mut fb = (spring - L::from_array(self.c) * (zb_d - zu_d)).to_array();
-        let fz = self.tyre_loads_n(y);
+        let fb = spring - L::from_array(self.c) * (zb_d - zu_d);
+        // F_z = max(F_z0 − k_t z_u, 0), as `tyre_loads_n`.
+        let fz = (L::from_array(self.corners.fz0) - k(self.corners.kt) * zu).max(k(0.0));
+        // The bar's pair, −p on the left and +p on the right: f − (−p) is f + p, bit for
+        // bit; where there is no bar, f − 0 leaves every f as it is (−0 included).
+        let mut bar = [0.0; 4];
         for axle in 0..2 {
             if self.corners.arb[axle] != 0.0 {
                 let (l, rr) = (2 * axle, 2 * axle + 1);
                 let two_t = self.two_tw[l];
                 let phi_u = (y[ix::ZU[l]] - y[ix::ZU[rr]]) / two_t;
                 let pair = self.corners.arb[axle] * (y[ix::PHI] - phi_u) / two_t;
-                fb[l] -= pair;
-                fb[rr] += pair;
+                (bar[l], bar[rr]) = (pair, -pair);
             }
         }
-        (fb, fz)
+        (fb - L::from_array(bar), fz)
     }
 
     /// Tyre forces: the slip angle per wheel, then the Magic Formula. Returns each
@@ -481,7 +486,7 @@ impl Vehicle {
     /// [`Vehicle::tyre_forces`] with the four wheels as four lanes: slip angles and the
     /// Magic Formula vectorised, the sums over wheels in the scalar kernel's order.
     #[inline(always)]
-    fn tyre_forces4<L: Lanes>(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> WheelForces {
+    fn tyre_forces4<L: Lanes>(&self, y: &State, delta_rad: f64, fz: L) -> WheelForces {
         let (vy, r) = (y[ix::VY], y[ix::R]);
         let k = L::splat;
         let side_t = L::from_array(self.side_tw);
@@ -489,11 +494,11 @@ impl Vehicle {
         let w = k(vy) + L::from_array(self.corners.x) * k(r);
         let steer = L::from_array([delta_rad, delta_rad, 0.0, 0.0]);
         // u = v_x − s t r > 0 at any speed the model runs at; otherwise atan2's quadrant.
-        let towards = lanes::atan(w / u);
+        let towards = lanes::atan_ratio(w, u);
         let behind = towards + lanes::with_sign_of(k(std::f64::consts::PI), w);
         let slip = u.simd_lt(k(0.0)).select(behind, towards);
         let alpha_deg = (steer - slip) * k(1f64.to_degrees());
-        let (fy, mz) = self.tyre.lateral_and_aligning4(L::from_array(*fz) * k(1e-3), alpha_deg);
+        let (fy, mz) = self.tyre.lateral_and_aligning4(fz * k(1e-3), alpha_deg);
         (fy.to_array(), mz.to_array())
     }
 
@@ -561,8 +566,8 @@ impl Vehicle {
         &self,
         y: &State,
         ay: f64,
-        fb: &[f64; 4],
-        fz: &[f64; 4],
+        fb: L,
+        fz: L,
         fy_axle: &[f64; 2],
         dy: &mut State,
     ) {
@@ -575,7 +580,7 @@ impl Vehicle {
         } else {
             L::splat(0.0)
         };
-        let net = (L::from_array(*fz) - L::from_array(self.corners.fz0)) - L::from_array(*fb);
+        let net = (fz - L::from_array(self.corners.fz0)) - fb;
         let acc = ((net + q_geo) + q_u) * L::from_array(self.inv_mu);
         let acc = acc.to_array();
         for k in 0..4 {
@@ -718,9 +723,10 @@ mod tests {
             let (fb_want, acc_want) = scalar_corners(&v, &y, ay, [fy.0, fy.1]);
             let (fb, fz) = v.suspension_forces::<F4>(&y);
             let mut dy = [0.0; N_STATES];
-            v.wheel_accelerations::<F4>(&y, ay, &fb, &fz, &[fy.0, fy.1], &mut dy);
+            v.wheel_accelerations::<F4>(&y, ay, fb, fz, &[fy.0, fy.1], &mut dy);
             let bits = |a: [f64; 4]| a.map(f64::to_bits);
-            proptest::prop_assert_eq!(bits(fb), bits(fb_want));
+            proptest::prop_assert_eq!(bits(fz.to_array()), bits(v.tyre_loads_n(&y)));
+            proptest::prop_assert_eq!(bits(fb.to_array()), bits(fb_want));
             proptest::prop_assert_eq!(bits(ix::ZU_DOT.map(|i| dy[i])), bits(acc_want));
         }
     }
