@@ -46,7 +46,11 @@ const BETA: f64 = 0.04;
 const EXPO1: f64 = 0.2 - BETA * 0.75;
 const SAFE: f64 = 0.9;
 const FAC_MAX_SHRINK: f64 = 5.0; // 1/fac1, fac1 = 0.2
-const FAC_MAX_GROW: f64 = 0.1; // 1/fac2, fac2 = 10
+/// ln SAFE, ln(1/fac2) (fac2 = 10) and ln FAC_MAX_SHRINK, for the accepted step's
+/// controller, taken in logarithms.
+const LN_SAFE: f64 = -0.105_360_515_657_826_28;
+const LN_FAC_MAX_GROW: f64 = -2.302_585_092_994_045_5;
+const LN_FAC_MAX_SHRINK: f64 = 1.609_437_912_434_100_3;
 
 /// Dormand–Prince 5(4) with error weights `rtol·(scale_i + |y_i|)`.
 pub(crate) struct Dopri5<const N: usize> {
@@ -54,18 +58,27 @@ pub(crate) struct Dopri5<const N: usize> {
     h_max: f64,
     scale: [f64; N],
     active: f64,
-    /// facold^β of Hairer's PI controller (facold: the last accepted error, at least 1e-4).
-    facold_beta: f64,
-    /// (1e-4)^β, where facold starts.
-    floor_beta: f64,
+    /// β·ln(facold) of Hairer's PI controller (facold: the last accepted error, at least
+    /// 1e-4).
+    beta_ln_facold: f64,
+    /// β·ln(1e-4), where it starts.
+    beta_ln_floor: f64,
     last_rejected: bool,
 }
 
 impl<const N: usize> Dopri5<N> {
     pub fn new(rtol: f64, h_max: f64, scale: [f64; N]) -> Self {
         let active = scale.iter().filter(|s| **s > 0.0).count().max(1) as f64;
-        let floor_beta = pow(1e-4, BETA);
-        Self { rtol, h_max, scale, active, facold_beta: floor_beta, floor_beta, last_rejected: false }
+        let beta_ln_floor = BETA * ln(1e-4);
+        Self {
+            rtol,
+            h_max,
+            scale,
+            active,
+            beta_ln_facold: beta_ln_floor,
+            beta_ln_floor,
+            last_rejected: false,
+        }
     }
 
     /// Weighted RMS of `v` against `y` (components with scale 0 left out).
@@ -170,16 +183,18 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
 
     fn control(&mut self, h: f64, err: f64) -> (f64, bool) {
         if err <= 1.0 {
-            // err^EXPO1 and the next step's facold^β from one logarithm (the powers are
-            // the deterministic e^(e·ln x) of `lanes::pow`, bit for bit).
+            // Hairer's h / clamp(err^EXPO1 / facold^β / SAFE, 1/10, 5), taken in logarithms:
+            // one ln and one exp (the deterministic ones of `lanes`) and no division, since
+            // the next step cannot start before this value. err = 0 gives ln = −∞, clamped
+            // to the largest growth, as Hairer's fac11 = 0 is.
             let ln_err = ln(err);
-            let fac11 = if err == 0.0 { 0.0 } else { exp1(EXPO1 * ln_err) };
-            let fac = (fac11 / self.facold_beta / SAFE).clamp(FAC_MAX_GROW, FAC_MAX_SHRINK);
-            let mut h_new = h / fac;
+            let ln_fac =
+                ((EXPO1 * ln_err - self.beta_ln_facold) - LN_SAFE).clamp(LN_FAC_MAX_GROW, LN_FAC_MAX_SHRINK);
+            let mut h_new = h * exp1(-ln_fac);
             if self.last_rejected {
                 h_new = h_new.min(h);
             }
-            self.facold_beta = if err >= 1e-4 { exp1(BETA * ln_err) } else { self.floor_beta };
+            self.beta_ln_facold = if err >= 1e-4 { BETA * ln_err } else { self.beta_ln_floor };
             self.last_rejected = false;
             (h_new.min(self.h_max), true)
         } else {
@@ -190,7 +205,40 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
     }
 
     fn restart(&mut self) {
-        self.facold_beta = self.floor_beta;
+        self.beta_ln_facold = self.beta_ln_floor;
         self.last_rejected = false;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_log_constants_are_the_logs_of_hairers_factors() {
+        assert_eq!(LN_SAFE, SAFE.ln());
+        assert_eq!(LN_FAC_MAX_SHRINK, FAC_MAX_SHRINK.ln());
+        assert_eq!(LN_FAC_MAX_GROW, 0.1f64.ln());
+    }
+
+    /// The controller in logarithms gives Hairer's step, h / clamp(err^EXPO1 / facold^β /
+    /// SAFE, 1/10, 5), to rounding, with facold carried from one accepted step to the next.
+    #[test]
+    fn the_accepted_step_is_hairers_pi_step() {
+        let mut c = Dopri5::<1>::new(1e-6, 10.0, [1.0]);
+        let mut facold: f64 = 1e-4;
+        for (h, err) in [(0.01f64, 0.3f64), (0.02, 0.9), (0.015, 1e-6), (0.05, 0.0), (0.04, 0.5), (0.03, 1.0)]
+        {
+            let hairer = h / (err.powf(EXPO1) / facold.powf(BETA) / SAFE).clamp(0.1, FAC_MAX_SHRINK);
+            let (h_new, accepted) = c.control(h, err);
+            assert!(accepted);
+            assert!((h_new / hairer - 1.0).abs() < 1e-14, "err {err}: {h_new} vs {hairer}");
+            facold = err.max(1e-4);
+        }
+        // A rejected step shrinks, and the next accepted one may not grow beyond it.
+        let (h_rej, accepted) = c.control(0.02, 4.0);
+        assert!(!accepted && h_rej < 0.02);
+        let (h_next, _) = c.control(h_rej, 1e-3);
+        assert_eq!(h_next, h_rej);
     }
 }
