@@ -59,18 +59,18 @@ fn paper_rhs(p: &VehicleParams, vx: f64, kin: Kinematics, y: &State, delta: f64)
         }
         yaw += x[k] * f_yb - SIDE[k] * tw[k] * f_xb + mz;
     }
-    let ay = (fy_f + fy_r) / mass;
+    let ay = (fy_f + fy_r) * (1.0 / mass);
     let vy_dot = match kin {
         Kinematics::Body => ay - r * vx,
         Kinematics::Paper => (ay - r * vx) / (1.0 + vx * vx / (vx * vx + vy * vy)),
     };
     let (sin_phi, cos_phi) = phi.sin_cos();
-    let mut roll = p.sprung_mass_kg * h * (ay * cos_phi + g * sin_phi);
-    let mut pitch = 0.0;
+    let (mut roll, mut pitch) = (0.0, 0.0);
     for k in 0..4 {
         roll += SIDE[k] * tw[k] * fs[k];
         pitch += x[k] * fs[k];
     }
+    let roll = roll + p.sprung_mass_kg * h * (ay * cos_phi + g * sin_phi);
     let mut dy = [0.0; N_STATES];
     for k in 0..4 {
         dy[ix::ZU[k]] = y[ix::ZU_DOT[k]];

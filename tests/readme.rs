@@ -284,7 +284,8 @@ fn the_lane_change_table_is_what_lane_change_finds() {
 #[test]
 fn the_step_counts_in_the_performance_section_are_the_simulators() {
     let readme = readme_text();
-    let claim = "`rollsweep sim --case 2\n--amplitude-deg 5` at 60 km/h: 268 steps, 1 754 evaluations, 8.2 %)";
+    let claim =
+        "`rollsweep sim --case 2\n--amplitude-deg 5` at 60 km/h: 269 steps, 1 742 evaluations, 7.2 %)";
     assert!(readme.contains(claim), "the README's claim moved");
     let out = Command::new(env!("CARGO_BIN_EXE_rollsweep"))
         .args(["sim", "--case", "2", "--amplitude-deg", "5", "--json"])
@@ -293,8 +294,8 @@ fn the_step_counts_in_the_performance_section_are_the_simulators() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let (steps, evals) = (v["steps"].as_u64().unwrap(), v["rhs_evals"].as_u64().unwrap());
-    assert_eq!((steps, evals), (268, 1754));
+    assert_eq!((steps, evals), (269, 1742));
     // Six evaluations per accepted step, two at the start; the rest are trials not kept.
     let rejected_share = (evals - 6 * steps - 2) as f64 / evals as f64;
-    assert!((0.0815..0.0825).contains(&rejected_share), "{rejected_share}");
+    assert!((0.0715..0.0725).contains(&rejected_share), "{rejected_share}");
 }

@@ -192,18 +192,20 @@ pub struct Vehicle {
     kinematics: Kinematics,
     vx: f64,
     mass: f64,
+    inv_mass: f64,
     inv_ms: f64,
     inv_mu: [f64; 4],
     corners: Corners,
     /// s_j t_wi per corner (m): the lateral position of each wheel.
     side_tw: [f64; 4],
-    /// The per-corner factors of the wheel equations, each the product the scalar form
-    /// takes: −K (N/m), 2 t_w (m), s_j·2·m_u (kg), h_w − h_rc of the axle (m), h_rc (m).
+    /// The per-corner factors of the wheel equations: −K (N/m), 2 t_w (m), and the force
+    /// pairs per unit of their cause, Q_geo / F_Y,axle = s h_rc / (2 t_w) (-) and
+    /// Q_u / a_y = s 2 m_u (h_w − h_rc) / (2 t_w) (kg), so that an evaluation multiplies
+    /// once where it divided.
     neg_k: [f64; 4],
     two_tw: [f64; 4],
-    side2_mu: [f64; 4],
-    rw_minus_rc: [f64; 4],
-    rc4: [f64; 4],
+    q_geo_per_n: [f64; 4],
+    q_u_per_m_s2: [f64; 4],
     c: [f64; 4],
     inv_roll_inertia: f64,
     inv_pitch_inertia: f64,
@@ -230,14 +232,14 @@ impl Vehicle {
             kinematics,
             vx: vx_m_per_s,
             mass: p.total_mass_kg(),
+            inv_mass: 1.0 / p.total_mass_kg(),
             inv_ms: 1.0 / p.sprung_mass_kg,
             inv_mu: corners.mu.map(|m| 1.0 / m),
             side_tw: [0, 1, 2, 3].map(|i| SIDE[i] * corners.tw[i]),
             neg_k: corners.k.map(|k| -k),
             two_tw: corners.tw.map(|t| 2.0 * t),
-            side2_mu: [0, 1, 2, 3].map(|i| SIDE[i] * 2.0 * corners.mu[i]),
-            rw_minus_rc: [0, 1, 2, 3].map(|i| corners.rw - corners.rc[i / 2]),
-            rc4: [0, 1, 2, 3].map(|i| corners.rc[i / 2]),
+            q_geo_per_n: [0, 1, 2, 3].map(|i| q_geo_per_n(&corners, i)),
+            q_u_per_m_s2: [0, 1, 2, 3].map(|i| q_u_per_m_s2(&corners, i)),
             corners,
             c: [
                 p.damper_front_ns_per_m,
@@ -405,7 +407,7 @@ impl Vehicle {
         };
         let (fy_axle, yaw_moment) = self.in_body_axes(wheels, delta_sc);
         let lateral_force = fy_axle[0] + fy_axle[1] + self.crosswind;
-        let ay = lateral_force / self.mass;
+        let ay = lateral_force * self.inv_mass;
         self.body_accelerations(y, phi_sc, ay, &fb.to_array(), dy);
         self.wheel_accelerations::<L>(y, ay, fb, fz, &fy_axle, dy);
         let (vy, r) = (y[ix::VY], y[ix::R]);
@@ -543,12 +545,14 @@ impl Vehicle {
         dy: &mut State,
     ) {
         let heave: f64 = fb.iter().sum();
-        let mut roll = self.ms_h * (ay * cos_phi + self.g * sin_phi);
-        let mut pitch = 0.0;
+        // The suspension's roll moment first: it is known before the tyres are, so the
+        // inertial term, which waits on them, comes last and only once.
+        let (mut suspension_roll, mut pitch) = (0.0, 0.0);
         for k in 0..4 {
-            roll += SIDE[k] * self.corners.tw[k] * fb[k];
+            suspension_roll += SIDE[k] * self.corners.tw[k] * fb[k];
             pitch += self.corners.x[k] * fb[k];
         }
+        let roll = suspension_roll + self.ms_h * (ay * cos_phi + self.g * sin_phi);
         dy[ix::ZS] = y[ix::ZS_DOT];
         dy[ix::PHI] = y[ix::PHI_DOT];
         dy[ix::THETA] = y[ix::THETA_DOT];
@@ -559,8 +563,8 @@ impl Vehicle {
 
     /// The wheels' vertical rates and accelerations, with the roll-centre and
     /// unsprung-mass force pairs: Q_geo = s F_Y,axle h_rc / (2 t_w) and
-    /// Q_u = s 2 m_u a_y (h_w − h_rc) / (2 t_w), the four wheels as four lanes `L` in the
-    /// scalar form's order of operations.
+    /// Q_u = s 2 m_u a_y (h_w − h_rc) / (2 t_w), each its cause times the per-run factor,
+    /// the four wheels as four lanes `L` in the scalar form's order of operations.
     #[inline(always)]
     fn wheel_accelerations<L: Lanes>(
         &self,
@@ -571,15 +575,9 @@ impl Vehicle {
         fy_axle: &[f64; 2],
         dy: &mut State,
     ) {
-        let side = L::from_array(SIDE);
-        let two_t = L::from_array(self.two_tw);
         let axle_force = L::from_array([fy_axle[0], fy_axle[0], fy_axle[1], fy_axle[1]]);
-        let q_geo = side * axle_force * L::from_array(self.rc4) / two_t;
-        let q_u = if self.corners.rw != 0.0 {
-            L::from_array(self.side2_mu) * L::splat(ay) * L::from_array(self.rw_minus_rc) / two_t
-        } else {
-            L::splat(0.0)
-        };
+        let q_geo = axle_force * L::from_array(self.q_geo_per_n);
+        let q_u = L::splat(ay) * L::from_array(self.q_u_per_m_s2);
         let net = (fz - L::from_array(self.corners.fz0)) - fb;
         let acc = ((net + q_geo) + q_u) * L::from_array(self.inv_mu);
         let acc = acc.to_array();
@@ -593,6 +591,21 @@ impl Vehicle {
     #[inline]
     pub fn derivatives_at(&self, t_s: f64, y: &State, manoeuvre: &Manoeuvre, dy: &mut State) -> Aux {
         self.derivatives(y, manoeuvre.road_wheel_angle_rad(t_s), dy)
+    }
+}
+
+/// Q_geo / F_Y,axle = s h_rc / (2 t_w) at corner `i` (-).
+fn q_geo_per_n(c: &Corners, i: usize) -> f64 {
+    SIDE[i] * c.rc[i / 2] / (2.0 * c.tw[i])
+}
+
+/// Q_u / a_y = s 2 m_u (h_w − h_rc) / (2 t_w) at corner `i` (kg); 0 with h_w = 0, where
+/// the pair is off whatever the roll centres.
+fn q_u_per_m_s2(c: &Corners, i: usize) -> f64 {
+    if c.rw == 0.0 {
+        0.0
+    } else {
+        SIDE[i] * 2.0 * c.mu[i] * (c.rw - c.rc[i / 2]) / (2.0 * c.tw[i])
     }
 }
 
@@ -700,8 +713,12 @@ mod tests {
         }
         for k in 0..4 {
             let axle = k / 2;
-            let q_geo = SIDE[k] * fy_axle[axle] * c.rc[axle] / (2.0 * c.tw[k]);
-            let q_u = SIDE[k] * 2.0 * c.mu[k] * ay * (c.rw - c.rc[axle]) / (2.0 * c.tw[k]);
+            let q_geo = fy_axle[axle] * (SIDE[k] * c.rc[axle] / (2.0 * c.tw[k]));
+            let q_u = if c.rw == 0.0 {
+                0.0
+            } else {
+                ay * (SIDE[k] * 2.0 * c.mu[k] * (c.rw - c.rc[axle]) / (2.0 * c.tw[k]))
+            };
             acc[k] = ((fz[k] - c.fz0[k]) - fb[k] + q_geo + q_u) * v.inv_mu[k];
         }
         (fb, acc)
