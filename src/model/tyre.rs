@@ -93,8 +93,11 @@ impl Curve {
     }
 }
 
+// curve4's outer sine is `sin_folded`, good for |x| ≤ 3π/2: |C arctan| < C π/2 needs C ≤ 3.
+const _: () = assert!(C_LATERAL <= 3.0 && C_ALIGNING <= 3.0);
+
 /// [`Curve::new`] then [`Curve::eval`] on four lanes at zero camber (S_h = S_v = 0):
-/// y = D sin(C arctan(B κ)), or 0 where B has no value.
+/// y = D sin(C arctan(B κ)), or 0 where B has no value. `c` is C_LATERAL or C_ALIGNING.
 #[inline(always)]
 fn curve4<L: Lanes>(c: L, d: L, (bcd, bcd_den): (L, L), e: L, x: L) -> L {
     let zero = L::splat(0.0);
