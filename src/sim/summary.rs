@@ -361,33 +361,45 @@ impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
     fn step(&mut self, sys: &RunSystem<'a, N>, s: &Step<'_, N, Aux>) {
         let d = s.dense;
         let (t0, t1) = (s.t0, s.t1);
-        Self::refine(
-            &mut self.roll,
-            t0,
-            t1,
-            s.y0[ix::PHI_DOT],
-            s.y1[ix::PHI_DOT],
-            |t| d.value(ix::PHI_DOT, t),
-            |t| d.value(ix::PHI, t),
-        );
-        Self::refine(
-            &mut self.yaw_rate,
-            t0,
-            t1,
-            s.f0[ix::R],
-            s.f1[ix::R],
-            |t| d.rate(ix::R, t),
-            |t| d.value(ix::R, t),
-        );
-        Self::refine(
-            &mut self.vy,
-            t0,
-            t1,
-            s.f0[ix::VY],
-            s.f1[ix::VY],
-            |t| d.rate(ix::VY, t),
-            |t| d.value(ix::VY, t),
-        );
+        // A turning point is searched only where the step's bounds on |value| could beat
+        // the peak so far (the bounds are safe: the peaks are the same as if it were).
+        let reach = |i: usize| {
+            let (lo, hi) = d.bounds(i);
+            lo.abs().max(hi.abs())
+        };
+        if reach(ix::PHI) > self.roll.value {
+            Self::refine(
+                &mut self.roll,
+                t0,
+                t1,
+                s.y0[ix::PHI_DOT],
+                s.y1[ix::PHI_DOT],
+                |t| d.value(ix::PHI_DOT, t),
+                |t| d.value(ix::PHI, t),
+            );
+        }
+        if reach(ix::R) > self.yaw_rate.value {
+            Self::refine(
+                &mut self.yaw_rate,
+                t0,
+                t1,
+                s.f0[ix::R],
+                s.f1[ix::R],
+                |t| d.rate(ix::R, t),
+                |t| d.value(ix::R, t),
+            );
+        }
+        if reach(ix::VY) > self.vy.value {
+            Self::refine(
+                &mut self.vy,
+                t0,
+                t1,
+                s.f0[ix::VY],
+                s.f1[ix::VY],
+                |t| d.rate(ix::VY, t),
+                |t| d.value(ix::VY, t),
+            );
+        }
 
         let rates0 = self.index_rates;
         let rates1 = self.offer_point(t1, s.y1);
