@@ -303,6 +303,45 @@ mod tests {
         }
     }
 
+    /// The four-lane tyre (quotients, folded sine) gives the one-wheel libm forms to
+    /// 1e-12, carries nothing on an unloaded lane, and stays finite at absurd loads.
+    #[test]
+    fn four_lanes_give_the_one_wheel_forces_and_stay_finite() {
+        use crate::model::lanes::F4;
+        let mf = MagicFormula::default();
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+        for fz in [0.05, 0.5, 2.0, 4.0, 7.5, 12.0, 30.0] {
+            for i in -80..=80 {
+                let alpha = 0.37 * i as f64;
+                let (loads, slips) = ([fz, 0.5 * fz, 1.5 * fz, 0.0], [alpha, -alpha, 0.3 * alpha, alpha]);
+                let (fy, mz) = mf.lateral_and_aligning4(F4::from_array(loads), F4::from_array(slips));
+                let (fy, mz) = (fy.to_array(), mz.to_array());
+                for k in 0..3 {
+                    let (fy1, mz1) = mf.lateral_and_aligning(loads[k], slips[k], 0.0);
+                    assert!(
+                        close(fy[k], fy1),
+                        "F_y at {} kN, {} deg: {} vs {fy1}",
+                        loads[k],
+                        slips[k],
+                        fy[k]
+                    );
+                    assert!(
+                        close(mz[k], mz1),
+                        "M_z at {} kN, {} deg: {} vs {mz1}",
+                        loads[k],
+                        slips[k],
+                        mz[k]
+                    );
+                }
+                assert_eq!((fy[3], mz[3]), (0.0, 0.0));
+            }
+        }
+        for fz in [1e-303, 1e-320, 1e6, 1e300] {
+            let (fy, mz) = mf.lateral_and_aligning4(F4::splat(fz), F4::from_array([-10.0, 0.0, 0.5, 10.0]));
+            assert!(fy.to_array().iter().chain(&mz.to_array()).all(|v| v.is_finite()), "at {fz} kN");
+        }
+    }
+
     #[test]
     fn guard_keeps_outputs_finite_at_extreme_loads() {
         let mf = MagicFormula::default();
