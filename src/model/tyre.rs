@@ -317,21 +317,10 @@ mod tests {
                 let (fy, mz) = mf.lateral_and_aligning4(F4::from_array(loads), F4::from_array(slips));
                 let (fy, mz) = (fy.to_array(), mz.to_array());
                 for k in 0..3 {
-                    let (fy1, mz1) = mf.lateral_and_aligning(loads[k], slips[k], 0.0);
-                    assert!(
-                        close(fy[k], fy1),
-                        "F_y at {} kN, {} deg: {} vs {fy1}",
-                        loads[k],
-                        slips[k],
-                        fy[k]
-                    );
-                    assert!(
-                        close(mz[k], mz1),
-                        "M_z at {} kN, {} deg: {} vs {mz1}",
-                        loads[k],
-                        slips[k],
-                        mz[k]
-                    );
+                    let one_wheel = mf.lateral_and_aligning(loads[k], slips[k], 0.0);
+                    let lanes = (fy[k], mz[k]);
+                    let agree = close(lanes.0, one_wheel.0) && close(lanes.1, one_wheel.1);
+                    assert!(agree, "at {} kN, {} deg: {lanes:?} vs {one_wheel:?}", loads[k], slips[k]);
                 }
                 assert_eq!((fy[3], mz[3]), (0.0, 0.0));
             }

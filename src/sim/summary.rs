@@ -254,18 +254,19 @@ impl<'a> Tracker<'a> {
         Self { lane: Some(watch), ..self }
     }
 
-    /// Offers the interior stationary point of a quantity whose rate changes sign.
+    /// Offers the interior stationary point of a quantity whose rate changes sign, if
+    /// `reach()`, a safe bound on the quantity's magnitude over the step, could beat the
+    /// peak so far (otherwise the search could not change the peak, and is skipped).
     #[inline]
     fn refine(
         peak: &mut Peak,
-        t0: f64,
-        t1: f64,
-        rate0: f64,
-        rate1: f64,
+        (t0, t1): (f64, f64),
+        (rate0, rate1): (f64, f64),
+        reach: impl Fn() -> f64,
         rate: impl Fn(f64) -> f64,
         value: impl Fn(f64) -> f64,
     ) {
-        if (rate0 > 0.0) != (rate1 > 0.0) {
+        if (rate0 > 0.0) != (rate1 > 0.0) && reach() > peak.value {
             if let Some((t, _)) = first_crossing(&rate, t0, t1) {
                 peak.offer(t, value(t));
             }
@@ -361,64 +362,36 @@ impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
     fn step(&mut self, sys: &RunSystem<'a, N>, s: &Step<'_, N, Aux>) {
         let d = s.dense;
         let (t0, t1) = (s.t0, s.t1);
-        // A turning point is searched only where the step's bounds on |value| could beat
-        // the peak so far (the bounds are safe: the peaks are the same as if it were).
         let reach = |i: usize| {
             let (lo, hi) = d.bounds(i);
             lo.abs().max(hi.abs())
         };
-        if reach(ix::PHI) > self.roll.value {
-            Self::refine(
-                &mut self.roll,
-                t0,
-                t1,
-                s.y0[ix::PHI_DOT],
-                s.y1[ix::PHI_DOT],
-                |t| d.value(ix::PHI_DOT, t),
-                |t| d.value(ix::PHI, t),
-            );
-        }
-        if reach(ix::R) > self.yaw_rate.value {
-            Self::refine(
-                &mut self.yaw_rate,
-                t0,
-                t1,
-                s.f0[ix::R],
-                s.f1[ix::R],
-                |t| d.rate(ix::R, t),
-                |t| d.value(ix::R, t),
-            );
-        }
-        if reach(ix::VY) > self.vy.value {
-            Self::refine(
-                &mut self.vy,
-                t0,
-                t1,
-                s.f0[ix::VY],
-                s.f1[ix::VY],
-                |t| d.rate(ix::VY, t),
-                |t| d.value(ix::VY, t),
-            );
+        let span = (t0, t1);
+        Self::refine(
+            &mut self.roll,
+            span,
+            (s.y0[ix::PHI_DOT], s.y1[ix::PHI_DOT]),
+            || reach(ix::PHI),
+            |t| d.value(ix::PHI_DOT, t),
+            |t| d.value(ix::PHI, t),
+        );
+        for (i, peak) in [(ix::R, &mut self.yaw_rate), (ix::VY, &mut self.vy)] {
+            Self::refine(peak, span, (s.f0[i], s.f1[i]), || reach(i), |t| d.rate(i, t), |t| d.value(i, t));
         }
 
         let rates0 = self.index_rates;
         let rates1 = self.offer_point(t1, s.y1);
         self.index_rates = rates1;
-        // A step whose indices cannot pass their peaks is not searched (the bounds are
-        // safe, so the peaks are the same as if it were).
+        // The indices' bounds come from one pass over the wheels, taken only if one turns.
         let turns = (0..3).any(|j| (rates0[j] > 0.0) != (rates1[j] > 0.0));
         let reach = if turns { self.loads.index_bounds(d) } else { [0.0; 3] };
         for j in 0..3 {
-            if reach[j] <= self.indices[j].value {
-                continue;
-            }
             let loads = &self.loads;
             Self::refine(
                 &mut self.indices[j],
-                t0,
-                t1,
-                rates0[j],
-                rates1[j],
+                span,
+                (rates0[j], rates1[j]),
+                || reach[j],
                 |t| {
                     let (zu, zd) = Loads::wheels_at(d, t);
                     loads.indices(zu, zd).1[j]
