@@ -198,8 +198,8 @@ pub struct Vehicle {
     corners: Corners,
     /// s_j t_wi per corner (m): the lateral position of each wheel.
     side_tw: [f64; 4],
-    /// The per-corner factors of the wheel equations: −K (N/m), 2 t_w (m), and the force
-    /// pairs per unit of their cause, Q_geo / F_Y,axle = s h_rc / (2 t_w) (-) and
+    /// Per-corner factors: −K (N/m) of the springs, 2 t_w (m) of the bars, and the wheel
+    /// equations' force pairs per unit of their cause, Q_geo / F_Y,axle = s h_rc / (2 t_w) (-) and
     /// Q_u / a_y = s 2 m_u (h_w − h_rc) / (2 t_w) (kg), so that an evaluation multiplies
     /// once where it divided.
     neg_k: [f64; 4],
@@ -361,11 +361,13 @@ impl Vehicle {
     /// Tyre loads F_z per corner (N), clipped at zero: a wheel can lift, not pull.
     #[inline]
     pub fn tyre_loads_n(&self, y: &State) -> [f64; 4] {
-        let mut fz = [0.0; 4];
-        for (k, f) in fz.iter_mut().enumerate() {
-            *f = (self.corners.fz0[k] - self.corners.kt * y[ix::ZU[k]]).max(0.0);
-        }
-        fz
+        self.tyre_loads(F4::from_array(ix::ZU.map(|i| y[i]))).to_array()
+    }
+
+    /// F_z = max(F_z0 − k_t z_u, 0) (N) on the four corners' lanes of z_u (m).
+    #[inline(always)]
+    fn tyre_loads<L: Lanes>(&self, zu: L) -> L {
+        (L::from_array(self.corners.fz0) - L::splat(self.corners.kt) * zu).max(L::splat(0.0))
     }
 
     /// Right-hand side ẏ = f(t, y) with steering input `delta_rad` (road-wheel angle).
@@ -435,8 +437,7 @@ impl Vehicle {
         let zb_d = (k(y[ix::ZS_DOT]) + side_t * k(y[ix::PHI_DOT])) + x * k(y[ix::THETA_DOT]);
         let spring = L::from_array(self.neg_k) * (zb - zu);
         let fb = spring - L::from_array(self.c) * (zb_d - zu_d);
-        // F_z = max(F_z0 − k_t z_u, 0), as `tyre_loads_n`.
-        let fz = (L::from_array(self.corners.fz0) - k(self.corners.kt) * zu).max(k(0.0));
+        let fz = self.tyre_loads(zu);
         // The bar's pair, −p on the left and +p on the right: f − (−p) is f + p, bit for
         // bit; where there is no bar, f − 0 leaves every f as it is (−0 included).
         let mut bar = [0.0; 4];

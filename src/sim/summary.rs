@@ -362,7 +362,7 @@ impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
     fn step(&mut self, sys: &RunSystem<'a, N>, s: &Step<'_, N, Aux>) {
         let d = s.dense;
         let (t0, t1) = (s.t0, s.t1);
-        let reach = |i: usize| {
+        let magnitude_bound = |i: usize| {
             let (lo, hi) = d.bounds(i);
             lo.abs().max(hi.abs())
         };
@@ -371,12 +371,19 @@ impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
             &mut self.roll,
             span,
             (s.y0[ix::PHI_DOT], s.y1[ix::PHI_DOT]),
-            || reach(ix::PHI),
+            || magnitude_bound(ix::PHI),
             |t| d.value(ix::PHI_DOT, t),
             |t| d.value(ix::PHI, t),
         );
         for (i, peak) in [(ix::R, &mut self.yaw_rate), (ix::VY, &mut self.vy)] {
-            Self::refine(peak, span, (s.f0[i], s.f1[i]), || reach(i), |t| d.rate(i, t), |t| d.value(i, t));
+            Self::refine(
+                peak,
+                span,
+                (s.f0[i], s.f1[i]),
+                || magnitude_bound(i),
+                |t| d.rate(i, t),
+                |t| d.value(i, t),
+            );
         }
 
         let rates0 = self.index_rates;
