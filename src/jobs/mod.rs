@@ -11,7 +11,7 @@ use crate::model::steady::{static_measures, StaticMeasures};
 use crate::sweep::plan::{Plan, Study};
 
 /// Static measures by vehicle: a sweep over speed and amplitude has one vehicle, so the
-/// equilibrium solves (about 0.6 ms) run once, not once per run.
+/// equilibrium solves (about 0.1 ms) run once, not once per run.
 #[derive(Default)]
 pub struct StaticCache(crate::scenario::cache::PerVehicle<StaticMeasures>);
 

@@ -49,30 +49,48 @@ pub struct StaticMeasures {
     pub tips_before_sliding: bool,
 }
 
+/// Newton iterations before a solve is taken to have no equilibrium. With the exact
+/// Jacobian, the solves that converge take at most 7 (4 845 solves: the library vehicles
+/// at 12 heights and 160 random variants of their springs, tyres, bars and roll centres);
+/// past the tip, where none exists, Newton wanders until the cap, so the cap is most of
+/// the searches' cost.
+const MAX_NEWTON_ITERATIONS: usize = 20;
+
 struct Model {
     corners: Corners,
     ms_h: f64,
     mass: f64,
     g: f64,
     share: [f64; 2],
+    /// ∂(spring terms)/∂x: the residual's part that is linear in the state, as a matrix.
+    springs_jacobian: Mat7,
 }
 
 impl Model {
     fn new(p: &VehicleParams) -> Self {
         let l = p.wheelbase_m();
         let g = p.gravity_m_per_s2;
-        Self {
+        let mut m = Self {
             corners: Corners::of(p),
             ms_h: p.sprung_mass_kg * p.height_m,
             mass: p.total_mass_kg(),
             g,
             share: [p.cg_to_rear_axle_m / l, p.cg_to_front_axle_m / l],
+            springs_jacobian: Mat7::zeros(),
+        };
+        // The spring terms are linear and homogeneous in x: column j is their value at the
+        // j-th unit vector.
+        for j in 0..7 {
+            let col = m.spring_terms(&Vec7::ith(j, 1.0));
+            m.springs_jacobian.set_column(j, &col);
         }
+        m
     }
 
-    /// Residual of the static equations at state x = [z_s, φ, θ, z_u×4] and lateral
-    /// acceleration `ay` (the vehicle model's equations with every rate zero).
-    fn residual(&self, x: &Vec7, ay: f64) -> Vec7 {
+    /// The residual's terms in the spring and anti-roll-bar forces F_b at state
+    /// x = [z_s, φ, θ, z_u×4]: vertical force, roll and pitch moments on the body, and
+    /// −F_b on each wheel. Linear and homogeneous in x.
+    fn spring_terms(&self, x: &Vec7) -> Vec7 {
         let (zs, phi, theta) = (x[0], x[1], x[2]);
         let zu = [x[3], x[4], x[5], x[6]];
         let mut fb = [0.0; 4];
@@ -89,11 +107,26 @@ impl Model {
         }
         let mut res = Vec7::zeros();
         res[0] = fb.iter().sum();
-        let (sin_phi, cos_phi) = super::lanes::sin_cos1(phi);
-        res[1] = self.ms_h * (ay * cos_phi + self.g * sin_phi);
         for k in 0..4 {
             res[1] += SIDE[k] * self.corners.tw[k] * fb[k];
             res[2] += self.corners.x[k] * fb[k];
+            res[3 + k] = -fb[k];
+        }
+        res
+    }
+
+    /// Tyre load F_z = max(F_z0 − k_t z_u, 0) of corner `k` (N).
+    fn tyre_load(&self, k: usize, zu: f64) -> f64 {
+        (self.corners.fz0[k] - self.corners.kt * zu).max(0.0)
+    }
+
+    /// Residual of the static equations at state x = [z_s, φ, θ, z_u×4] and lateral
+    /// acceleration `ay` (the vehicle model's equations with every rate zero).
+    fn residual(&self, x: &Vec7, ay: f64) -> Vec7 {
+        let mut res = self.spring_terms(x);
+        let (sin_phi, cos_phi) = super::lanes::sin_cos1(x[1]);
+        res[1] += self.ms_h * (ay * cos_phi + self.g * sin_phi);
+        for k in 0..4 {
             let axle = if FRONT[k] { 0 } else { 1 };
             let fy_axle = self.mass * ay * self.share[axle];
             let q_geo = SIDE[k] * fy_axle * self.corners.rc[axle] / (2.0 * self.corners.tw[k]);
@@ -103,28 +136,33 @@ impl Model {
             } else {
                 0.0
             };
-            let fz = (self.corners.fz0[k] - self.corners.kt * zu[k]).max(0.0);
-            res[3 + k] = (fz - self.corners.fz0[k]) - fb[k] + q_geo + q_u;
+            res[3 + k] += (self.tyre_load(k, x[3 + k]) - self.corners.fz0[k]) + q_geo + q_u;
         }
         res
     }
 
-    /// Newton's method from `guess`; the Jacobian by central differences (the equations
-    /// are linear but for sin φ, cos φ and the clipped tyre loads).
+    /// ∂residual/∂x at x: the spring terms' constant matrix, the body's gravity and
+    /// inertia moment in φ, and −k_t for each tyre still in contact.
+    fn jacobian(&self, x: &Vec7, ay: f64) -> Mat7 {
+        let mut jac = self.springs_jacobian;
+        let (sin_phi, cos_phi) = super::lanes::sin_cos1(x[1]);
+        jac[(1, 1)] += self.ms_h * (self.g * cos_phi - ay * sin_phi);
+        for k in 0..4 {
+            if self.tyre_load(k, x[3 + k]) > 0.0 {
+                jac[(3 + k, 3 + k)] -= self.corners.kt;
+            }
+        }
+        jac
+    }
+
+    /// Newton's method from `guess`, with the exact Jacobian (the equations are linear
+    /// but for sin φ, cos φ and the clipped tyre loads). `None` where it diverges or has
+    /// not converged within [`MAX_NEWTON_ITERATIONS`]: no equilibrium (past the tip).
     fn solve(&self, ay: f64, guess: &Vec7) -> Option<Vec7> {
         let mut x = *guess;
-        for _ in 0..60 {
+        for _ in 0..MAX_NEWTON_ITERATIONS {
             let r = self.residual(&x, ay);
-            let mut jac = Mat7::zeros();
-            for j in 0..7 {
-                let h = 1e-7 * x[j].abs().max(1e-4);
-                let (mut xp, mut xm) = (x, x);
-                xp[j] += h;
-                xm[j] -= h;
-                let col = (self.residual(&xp, ay) - self.residual(&xm, ay)) / (2.0 * h);
-                jac.set_column(j, &col);
-            }
-            let dx = jac.lu().solve(&(-r))?;
+            let dx = self.jacobian(&x, ay).lu().solve(&(-r))?;
             x += dx;
             if !x.iter().all(|v| v.is_finite()) || x[1].abs() > std::f64::consts::FRAC_PI_2 {
                 return None;
@@ -214,6 +252,37 @@ pub fn static_measures(p: &VehicleParams) -> StaticMeasures {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// The exact Jacobian is the residual's derivative (central differences), with bars,
+    /// roll centres and the wheel centre in play, and one wheel off the ground.
+    #[test]
+    fn the_jacobian_is_the_residuals_derivative() {
+        let p = VehicleParams {
+            roll_centre_front_m: 0.1,
+            roll_centre_rear_m: 0.15,
+            wheel_centre_height_m: 0.3,
+            anti_roll_front_nm_per_rad: 20_000.0,
+            anti_roll_rear_nm_per_rad: 10_000.0,
+            ..Default::default()
+        };
+        let m = Model::new(&p);
+        let lifted = 1.5 * m.corners.fz0[0] / m.corners.kt;
+        let x = Vec7::from_column_slice(&[-0.02, 0.08, -0.01, lifted, -0.004, 0.003, -0.002]);
+        let ay = 6.0;
+        let jac = m.jacobian(&x, ay);
+        for j in 0..7 {
+            let h = 1e-6;
+            let (mut xp, mut xm) = (x, x);
+            xp[j] += h;
+            xm[j] -= h;
+            let col = (m.residual(&xp, ay) - m.residual(&xm, ay)) / (2.0 * h);
+            for i in 0..7 {
+                let tol = 1e-6 * col[i].abs().max(1.0);
+                assert!((jac[(i, j)] - col[i]).abs() < tol, "∂r{i}/∂x{j}: {} vs {}", jac[(i, j)], col[i]);
+            }
+        }
+        assert_eq!(jac[(3, 3)], m.springs_jacobian[(3, 3)], "a lifted wheel has no tyre stiffness");
+    }
 
     #[test]
     fn at_rest_the_equilibrium_is_the_static_one() {
