@@ -1,7 +1,7 @@
 //! Adaptive Dormand–Prince 5(4) (Hairer, Nørsett & Wanner's DOPRI5): FSAL, PI step-size
 //! control, and the fourth-order continuous extension as dense output.
 
-use super::{OdeSystem, Stepper, Trial};
+use super::{CacheAligned, OdeSystem, Stepper, Trial};
 use crate::model::lanes::{exp1, ln, pow};
 
 const C2: f64 = 1.0 / 5.0;
@@ -127,7 +127,8 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
         h: f64,
         out: &mut Trial<N, S::Aux>,
     ) -> u64 {
-        let mut tmp = [0.0; N];
+        let mut stage = CacheAligned([0.0; N]);
+        let tmp = &mut stage.0;
         let mut k2 = [0.0; N];
         let mut k3 = [0.0; N];
         let mut k4 = [0.0; N];
@@ -136,23 +137,23 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
         for i in 0..N {
             tmp[i] = y[i] + h * A21 * k1[i];
         }
-        sys.rhs(t + C2 * h, &tmp, &mut k2);
+        sys.rhs(t + C2 * h, tmp, &mut k2);
         for i in 0..N {
             tmp[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
         }
-        sys.rhs(t + C3 * h, &tmp, &mut k3);
+        sys.rhs(t + C3 * h, tmp, &mut k3);
         for i in 0..N {
             tmp[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
         }
-        sys.rhs(t + C4 * h, &tmp, &mut k4);
+        sys.rhs(t + C4 * h, tmp, &mut k4);
         for i in 0..N {
             tmp[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
         }
-        sys.rhs(t + C5 * h, &tmp, &mut k5);
+        sys.rhs(t + C5 * h, tmp, &mut k5);
         for i in 0..N {
             tmp[i] = y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
         }
-        sys.rhs(t + h, &tmp, &mut k6);
+        sys.rhs(t + h, tmp, &mut k6);
         for i in 0..N {
             out.y1[i] = y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
         }

@@ -280,10 +280,19 @@ pub enum IntegrateError {
     Setting(String),
 }
 
+/// A value on a 64-byte boundary. The right-hand side reads a state in groups of four
+/// (the wheels' states, as SIMD lanes); on this boundary no group straddles two cache
+/// lines, whatever else shares the stack frame.
+#[repr(C, align(64))]
+#[derive(Clone, Copy)]
+pub(crate) struct CacheAligned<T>(pub T);
+
 /// Upper bound on accepted steps in one run, against runaway step-size collapse.
 pub const MAX_STEPS: u64 = 50_000_000;
 
-/// A trial step from (t, y, f) of size h, as a method computes it.
+/// A trial step from (t, y, f) of size h, as a method computes it. The new state comes
+/// first, on a cache line of its own (see [`CacheAligned`]).
+#[repr(C, align(64))]
 pub(crate) struct Trial<const N: usize, A> {
     pub y1: [f64; N],
     pub f1: [f64; N],
