@@ -57,7 +57,8 @@ pub struct BenchReport {
     /// Time of the bare right-hand side alone (ns).
     pub ns_per_rhs_kernel: f64,
     /// The integrator's own cost per evaluation (ns): the workload's method on as many
-    /// states with a nearly free right-hand side, less that right-hand side's time.
+    /// states with a nearly free right-hand side, less that right-hand side's time, its
+    /// arithmetic on the kernel's path (the baseline for the scalar kernel).
     pub ns_per_rhs_integrator: f64,
     /// Throughput on `threads` threads over `threads` × the one-thread throughput.
     pub parallel_efficiency: f64,
@@ -150,23 +151,30 @@ fn median(mut passes: Vec<Pass>) -> Pass {
     passes.swap_remove(passes.len() / 2)
 }
 
-fn median_pass(plan: &Plan, threads: usize, repeat: usize, tag: &str) -> Result<Pass> {
-    let passes =
-        (0..repeat.max(1)).map(|i| pass(plan, threads, &format!("{tag}-{i}"))).collect::<Result<Vec<_>>>()?;
-    Ok(median(passes))
+/// The medians of each kind of pass (machines here are shared and noisy).
+struct Passes {
+    /// One thread, `kernel`.
+    one: Pass,
+    /// One thread, the scalar kernel (when `kernel` is not it).
+    one_scalar: Option<Pass>,
+    /// `threads` threads, `kernel`.
+    many: Pass,
 }
 
-/// `repeat` one-thread passes of `plan`, alternating with as many of `scalar` when
-/// given: the median of each.
-fn one_thread_passes(plan: &Plan, scalar: Option<&Plan>, repeat: usize) -> Result<(Pass, Option<Pass>)> {
-    let (mut ours, mut theirs) = (Vec::new(), Vec::new());
+/// `repeat` rounds of a one-thread pass of `plan`, one of `scalar` when given, and one of
+/// `plan` on `threads`: alternating, so that a machine whose speed drifts during the
+/// benchmark slows every kind of pass alike and the ratios between them stay honest.
+fn alternating_passes(plan: &Plan, scalar: Option<&Plan>, threads: usize, repeat: usize) -> Result<Passes> {
+    let (mut one, mut one_scalar, mut many) = (Vec::new(), Vec::new(), Vec::new());
     for i in 0..repeat.max(1) {
-        ours.push(pass(plan, 1, &format!("1-{i}"))?);
+        one.push(pass(plan, 1, &format!("1-{i}"))?);
         if let Some(s) = scalar {
-            theirs.push(pass(s, 1, &format!("1s-{i}"))?);
+            one_scalar.push(pass(s, 1, &format!("1s-{i}"))?);
         }
+        many.push(pass(plan, threads, &format!("n-{i}"))?);
     }
-    Ok((median(ours), (!theirs.is_empty()).then(|| median(theirs))))
+    let one_scalar = (!one_scalar.is_empty()).then(|| median(one_scalar));
+    Ok(Passes { one: median(one), one_scalar, many: median(many) })
 }
 
 /// Evaluations per round of the bare right-hand side's timing.
@@ -191,17 +199,19 @@ fn kernel_costs(kernel: Kernel) -> (f64, Option<f64>) {
     (mid(ours), (!scalar.is_empty()).then(|| mid(scalar)))
 }
 
-/// Runs the benchmark on `kernel`, on one thread and on `threads`, `repeat` passes each;
-/// with the vector kernel, the one-thread passes alternate with the scalar kernel's.
+/// Runs the benchmark on `kernel`, on one thread and on `threads`, `repeat` passes each,
+/// alternating with each other and (with the vector kernel) with the scalar kernel's
+/// one-thread passes.
 pub fn run(threads: usize, traces: bool, repeat: usize, kernel: Kernel) -> Result<BenchReport> {
     let plan = workload_plan(traces, kernel)?;
     let scalar = if kernel == Kernel::Scalar { None } else { Some(workload_plan(traces, Kernel::Scalar)?) };
     let threads =
         if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
-    let ((one, simulated, evals), one_scalar) = one_thread_passes(&plan, scalar.as_ref(), repeat)?;
-    let (many, _, _) = median_pass(&plan, threads, repeat, "n")?;
+    let passes = alternating_passes(&plan, scalar.as_ref(), threads, repeat)?;
+    let ((one, simulated, evals), one_scalar, (many, _, _)) = (passes.one, passes.one_scalar, passes.many);
     let (ns_kernel, ns_kernel_scalar) = kernel_costs(kernel);
-    let ns_integrator = measure_integrator_ns_per_rhs(plan.base.config.method);
+    let path = if kernel == Kernel::Scalar { crate::sim::Path::Sse2 } else { crate::sim::Path::chosen() };
+    let ns_integrator = measure_integrator_ns_per_rhs(plan.base.config.method, path);
     let runs = plan.total as f64;
     let integrator = match plan.base.config.method {
         crate::integrate::Method::Rk4 { dt_s } => format!("rk4, dt = {dt_s} s"),

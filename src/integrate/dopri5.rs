@@ -2,7 +2,7 @@
 //! control, and the fourth-order continuous extension as dense output.
 
 use super::{CacheAligned, OdeSystem, Stepper, Trial};
-use crate::model::lanes::{exp1, ln, pow};
+use crate::model::lanes::{exp1, ln, pow, Path};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -64,10 +64,15 @@ pub(crate) struct Dopri5<const N: usize> {
     /// β·ln(1e-4), where it starts.
     beta_ln_floor: f64,
     last_rejected: bool,
+    /// The instructions of the trial steps' arithmetic.
+    path: Path,
 }
 
 impl<const N: usize> Dopri5<N> {
-    pub fn new(rtol: f64, h_max: f64, scale: [f64; N]) -> Self {
+    /// # Panics
+    /// If this CPU cannot run `path`.
+    pub fn new(rtol: f64, h_max: f64, scale: [f64; N], path: Path) -> Self {
+        assert!(path.supported(), "this CPU cannot run the {} path", path.name());
         let active = scale.iter().filter(|s| **s > 0.0).count().max(1) as f64;
         let beta_ln_floor = BETA * ln(1e-4);
         Self {
@@ -78,10 +83,12 @@ impl<const N: usize> Dopri5<N> {
             beta_ln_facold: beta_ln_floor,
             beta_ln_floor,
             last_rejected: false,
+            path,
         }
     }
 
     /// Weighted RMS of `v` against `y` (components with scale 0 left out).
+    #[inline(always)]
     fn norm(&self, v: &[f64; N], y0: &[f64; N], y1: &[f64; N]) -> f64 {
         let mut sum = 0.0;
         for i in 0..N {
@@ -95,30 +102,29 @@ impl<const N: usize> Dopri5<N> {
     }
 }
 
-impl<const N: usize> Stepper<N> for Dopri5<N> {
-    /// Hairer's initial step estimate (one extra evaluation).
-    fn first_step<S: OdeSystem<N>>(&mut self, sys: &S, t0: f64, y0: &[f64; N], f0: &[f64; N]) -> (f64, u64) {
-        let dnf = self.norm(f0, y0, y0);
-        let dny = self.norm(y0, y0, y0);
-        let mut h = if dnf <= 1e-5 || dny <= 1e-5 { 1e-6 } else { 0.01 * dny / dnf };
-        h = h.min(self.h_max);
-        let mut y1 = [0.0; N];
-        for i in 0..N {
-            y1[i] = y0[i] + h * f0[i];
-        }
-        let mut f1 = [0.0; N];
-        sys.rhs(t0 + h, &y1, &mut f1);
-        let mut diff = [0.0; N];
-        for i in 0..N {
-            diff[i] = f1[i] - f0[i];
-        }
-        let der2 = self.norm(&diff, y0, y0) / h;
-        let der12 = der2.max(dnf);
-        let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { pow(0.01 / der12, 0.2) };
-        ((100.0 * h).min(h1).min(self.h_max), 1)
+impl<const N: usize> Dopri5<N> {
+    /// [`Dopri5::attempt_on`] compiled with AVX2 enabled: the stage sums and the dense
+    /// output on 256-bit vectors (the same operations in the same order, no FMA).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn attempt_avx2<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        y: &[f64; N],
+        k1: &[f64; N],
+        h: f64,
+        out: &mut Trial<N, S::Aux>,
+    ) -> u64 {
+        self.attempt_on(sys, t, y, k1, h, out)
     }
 
-    fn attempt<S: OdeSystem<N>>(
+    /// A trial step (see [`Stepper::attempt`]), inlined into each path's function.
+    #[inline(always)]
+    fn attempt_on<S: OdeSystem<N>>(
         &mut self,
         sys: &S,
         t: f64,
@@ -181,6 +187,47 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
         }
         6
     }
+}
+
+impl<const N: usize> Stepper<N> for Dopri5<N> {
+    /// Hairer's initial step estimate (one extra evaluation).
+    fn first_step<S: OdeSystem<N>>(&mut self, sys: &S, t0: f64, y0: &[f64; N], f0: &[f64; N]) -> (f64, u64) {
+        let dnf = self.norm(f0, y0, y0);
+        let dny = self.norm(y0, y0, y0);
+        let mut h = if dnf <= 1e-5 || dny <= 1e-5 { 1e-6 } else { 0.01 * dny / dnf };
+        h = h.min(self.h_max);
+        let mut y1 = [0.0; N];
+        for i in 0..N {
+            y1[i] = y0[i] + h * f0[i];
+        }
+        let mut f1 = [0.0; N];
+        sys.rhs(t0 + h, &y1, &mut f1);
+        let mut diff = [0.0; N];
+        for i in 0..N {
+            diff[i] = f1[i] - f0[i];
+        }
+        let der2 = self.norm(&diff, y0, y0) / h;
+        let der12 = der2.max(dnf);
+        let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { pow(0.01 / der12, 0.2) };
+        ((100.0 * h).min(h1).min(self.h_max), 1)
+    }
+
+    fn attempt<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        y: &[f64; N],
+        k1: &[f64; N],
+        h: f64,
+        out: &mut Trial<N, S::Aux>,
+    ) -> u64 {
+        match self.path {
+            // SAFETY: `new` refuses a path this CPU cannot run.
+            #[cfg(target_arch = "x86_64")]
+            Path::Avx2 => unsafe { self.attempt_avx2(sys, t, y, k1, h, out) },
+            _ => self.attempt_on(sys, t, y, k1, h, out),
+        }
+    }
 
     fn control(&mut self, h: f64, err: f64) -> (f64, bool) {
         if err <= 1.0 {
@@ -226,7 +273,7 @@ mod tests {
     /// SAFE, 1/10, 5), to rounding, with facold carried from one accepted step to the next.
     #[test]
     fn the_accepted_step_is_hairers_pi_step() {
-        let mut c = Dopri5::<1>::new(1e-6, 10.0, [1.0]);
+        let mut c = Dopri5::<1>::new(1e-6, 10.0, [1.0], Path::Sse2);
         let mut facold: f64 = 1e-4;
         for (h, err) in [(0.01f64, 0.3f64), (0.02, 0.9), (0.015, 1e-6), (0.05, 0.0), (0.04, 0.5), (0.03, 1.0)]
         {

@@ -12,6 +12,7 @@ mod dopri5;
 mod rk4;
 pub mod roots;
 
+use crate::model::lanes::Path;
 use serde::{Deserialize, Serialize};
 
 /// Most event functions a system may have active at once.
@@ -84,6 +85,13 @@ pub trait OdeSystem<const N: usize> {
     /// accuracy in a phase whose outcome is sensitive, such as a wheel in the air.
     fn tolerance_factor(&self) -> f64 {
         1.0
+    }
+
+    /// The instructions the integrator's own arithmetic (stage sums, error norm, dense
+    /// output) runs on: a system whose right-hand side has a vector path asks for the same
+    /// one. Every path gives the same bits (the same operations in the same order, no FMA).
+    fn simd_path(&self) -> Path {
+        Path::Sse2
     }
 
     /// Typical magnitude of each component for the adaptive error norm; 0 leaves a
@@ -345,7 +353,8 @@ pub fn integrate<const N: usize, S: OdeSystem<N>, O: Observer<N, S>>(
                 )));
             }
             let scale = sys.error_scale();
-            drive(sys, &mut dopri5::Dopri5::new(rtol, h_max_s, scale), t0, y0, t_end, obs)
+            let stepper = &mut dopri5::Dopri5::new(rtol, h_max_s, scale, sys.simd_path());
+            drive(sys, stepper, t0, y0, t_end, obs)
         }
     }
 }
@@ -648,13 +657,51 @@ mod tests {
     }
 
     struct Null;
-    impl<S: OdeSystem<2>> Observer<2, S> for Null {
-        fn start(&mut self, _: &S, _: f64, _: &[f64; 2], _: &[f64; 2], _: &S::Aux) {}
-        fn step(&mut self, _: &S, _: &Step<'_, 2, S::Aux>) {}
+    impl<const N: usize, S: OdeSystem<N>> Observer<N, S> for Null {
+        fn start(&mut self, _: &S, _: f64, _: &[f64; N], _: &[f64; N], _: &S::Aux) {}
+        fn step(&mut self, _: &S, _: &Step<'_, N, S::Aux>) {}
     }
 
     fn osc() -> Oscillator {
         Oscillator { omega: 2.0, events: vec![], fired: vec![], stop_after: usize::MAX }
+    }
+
+    /// Nine damped oscillators (20–68 rad/s, stiff enough to hold the steps at the
+    /// stability limit, where steps are rejected) and an integral: 19
+    /// states, as the vehicle has, so that the stage sums fill whole vectors and a
+    /// remainder, with its arithmetic on path `.0`.
+    struct Nineteen(Path);
+
+    impl OdeSystem<19> for Nineteen {
+        type Aux = ();
+        fn rhs(&self, t: f64, y: &[f64; 19], dy: &mut [f64; 19]) {
+            for i in 0..9 {
+                let omega = 20.0 + 6.0 * i as f64;
+                dy[i] = y[i + 9];
+                dy[i + 9] = -omega * omega * y[i] - 40.0 * y[i + 9] + (t * omega).sin() * y[(i + 1) % 9];
+            }
+            dy[18] = y[0] * y[1];
+        }
+        fn simd_path(&self) -> Path {
+            self.0
+        }
+    }
+
+    /// The integrator's arithmetic gives the same bits on every path this CPU has.
+    #[test]
+    fn every_path_integrates_to_the_same_bits() {
+        let run = |path| {
+            let y0 = std::array::from_fn(|i| 0.1 * (i as f64 + 1.0).sqrt());
+            let method = Method::Dopri5 { rtol: 1e-7, h_max_s: 0.05 };
+            integrate(&mut Nineteen(path), method, 0.0, y0, 5.0, &mut Null).unwrap()
+        };
+        let base = run(Path::Sse2);
+        assert!(base.stats.rejected > 0, "{:?}: the step control is exercised", base.stats);
+        for path in Path::all_supported() {
+            let out = run(path);
+            assert_eq!(out.stats, base.stats, "{}", path.name());
+            assert_eq!(out.y.map(f64::to_bits), base.y.map(f64::to_bits), "{}", path.name());
+        }
     }
 
     #[test]

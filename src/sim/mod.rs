@@ -312,6 +312,14 @@ impl<const N: usize> OdeSystem<N> for RunSystem<'_, N> {
     /// weight it took most of the error budget. Measured on the 720 runs of the built-in
     /// benchmark against RK4 at 0.1 ms: worst peak error 2.3e-6 relative (4.5e-7 at equal
     /// weights) for 15 % fewer evaluations.
+    fn simd_path(&self) -> Path {
+        // The scalar kernel is the reference build: all of it on the baseline.
+        match self.vehicle.kernel() {
+            Kernel::Scalar => Path::Sse2,
+            Kernel::Simd => self.vehicle.path(),
+        }
+    }
+
     fn error_scale(&self) -> [f64; N] {
         let mut s = [0.0; N];
         s[ix::ZS] = 0.01; // m

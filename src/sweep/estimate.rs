@@ -3,6 +3,7 @@
 
 use super::plan::Plan;
 use crate::integrate::{integrate, Method, Observer, OdeSystem, Step};
+use crate::model::lanes::Path;
 use crate::model::vehicle::{ix, Kernel, Kinematics, Vehicle, N_STATES};
 use std::time::Instant;
 
@@ -53,7 +54,8 @@ pub fn measure_ns_per_rhs_with(kernel: Kernel, evaluations: usize) -> f64 {
 /// A system of [`N_STATES`] states whose right-hand side costs almost nothing: nine
 /// damped oscillators at 60–68 rad/s (ζ ≈ 0.3, near the wheel-hop mode that sets the
 /// vehicle's steps) and one integrator. For measuring the integrator alone.
-struct FreeSystem;
+/// On the integrator's arithmetic path `.0`.
+struct FreeSystem(Path);
 
 impl OdeSystem<N_STATES> for FreeSystem {
     type Aux = ();
@@ -66,6 +68,10 @@ impl OdeSystem<N_STATES> for FreeSystem {
             dy[i + 9] = -omega * omega * y[i] - 40.0 * y[i + 9];
         }
         dy[18] = y[0];
+    }
+
+    fn simd_path(&self) -> Path {
+        self.0
     }
 }
 
@@ -81,24 +87,25 @@ impl Observer<N_STATES, FreeSystem> for Unobserved {
 /// [`N_STATES`] states: 12 s runs of a system whose right-hand side is nearly free, less
 /// the time of those evaluations alone. What every evaluation inside a run costs beyond
 /// the kernel at the least (stage sums, error norm, dense output, step control), before
-/// the observer's measurements. The median of five rounds.
-pub fn measure_integrator_ns_per_rhs(method: Method) -> f64 {
+/// the observer's measurements, with the integrator's arithmetic on `path`. The median of
+/// five rounds.
+pub fn measure_integrator_ns_per_rhs(method: Method, path: Path) -> f64 {
     let mut y0 = [0.0; N_STATES];
     for (i, y) in y0.iter_mut().take(9).enumerate() {
         *y = 0.01 * (i as f64 + 1.0);
     }
-    let mut rounds: Vec<f64> = (0..5).map(|_| integrator_round(method, &y0)).collect();
+    let mut rounds: Vec<f64> = (0..5).map(|_| integrator_round(method, path, &y0)).collect();
     rounds.sort_by(f64::total_cmp);
     rounds[2]
 }
 
 /// One round of [`measure_integrator_ns_per_rhs`].
-fn integrator_round(method: Method, y0: &[f64; N_STATES]) -> f64 {
+fn integrator_round(method: Method, path: Path, y0: &[f64; N_STATES]) -> f64 {
     let runs = 40;
     let t = Instant::now();
     let mut evals = 0;
     for _ in 0..runs {
-        let out = integrate(&mut FreeSystem, method, 0.0, *y0, 12.0, &mut Unobserved);
+        let out = integrate(&mut FreeSystem(path), method, 0.0, *y0, 12.0, &mut Unobserved);
         evals += out.map_or(0, |o| o.stats.rhs_evals);
     }
     let integrated_ns = t.elapsed().as_secs_f64() * 1e9;
@@ -106,7 +113,7 @@ fn integrator_round(method: Method, y0: &[f64; N_STATES]) -> f64 {
     let (mut y, mut dy) = (*y0, [0.0; N_STATES]);
     let t = Instant::now();
     for _ in 0..evals {
-        FreeSystem.rhs(0.0, &y, &mut dy);
+        FreeSystem(path).rhs(0.0, &y, &mut dy);
         y[0] += 1e-300 * dy[9];
     }
     let rhs_ns = t.elapsed().as_secs_f64() * 1e9;
@@ -155,12 +162,12 @@ mod tests {
     fn the_free_system_takes_the_vehicles_kind_of_steps() {
         let y0 = [0.01; N_STATES];
         let method = Method::Dopri5 { rtol: 1e-6, h_max_s: 0.1 };
-        let out = integrate(&mut FreeSystem, method, 0.0, y0, 12.0, &mut Unobserved).unwrap();
+        let out = integrate(&mut FreeSystem(Path::Sse2), method, 0.0, y0, 12.0, &mut Unobserved).unwrap();
         // Held near the explicit stability limit of the 68 rad/s mode, as the vehicle's
         // wheel hop holds its steps: about 2 000 evaluations in 12 s, not a handful.
         assert!((1_000..5_000).contains(&out.stats.rhs_evals), "{:?}", out.stats);
         assert!(out.y.iter().all(|v| v.is_finite()));
-        let ns = measure_integrator_ns_per_rhs(method);
+        let ns = measure_integrator_ns_per_rhs(method, Path::chosen());
         assert!(ns.is_finite() && ns > 0.0, "{ns}");
     }
 }
