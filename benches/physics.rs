@@ -1,12 +1,13 @@
 //! Criterion benchmarks of the physics kernels: one tyre evaluation, one right-hand-side
 //! evaluation, one 12 s run of each paper case at the default settings, and the steady
-//! turns (one turn with its stability; a whole handling diagram).
+//! turns (one turn with its stability; a whole handling diagram) and the static measures.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rollsweep::analysis::handling::handling;
 use rollsweep::model::lanes::{Path, F4};
 use rollsweep::model::manoeuvre::Manoeuvre;
 use rollsweep::model::params::VehicleParams;
+use rollsweep::model::steady::static_measures;
 use rollsweep::model::turn::{steady_turn, Condition};
 use rollsweep::model::tyre::MagicFormula;
 use rollsweep::model::vehicle::{ix, Kernel, Kinematics, Vehicle, N_STATES};
@@ -89,6 +90,9 @@ fn steady(c: &mut Criterion) {
     let sedan = NamedVehicle { name: "paper_sedan".into(), params: p };
     c.bench_function("handling: the paper sedan's diagram at 80 km/h", |b| {
         b.iter(|| handling(black_box(&sedan), 80.0).unwrap())
+    });
+    c.bench_function("static measures: SSF, static threshold and friction limit of one vehicle", |b| {
+        b.iter(|| static_measures(black_box(&p)))
     });
 }
 
