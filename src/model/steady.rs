@@ -253,19 +253,24 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    /// The exact Jacobian is the residual's derivative (central differences), with bars,
-    /// roll centres and the wheel centre in play, and one wheel off the ground.
-    #[test]
-    fn the_jacobian_is_the_residuals_derivative() {
-        let p = VehicleParams {
+    /// The paper's car with anti-roll bars, roll centres and a wheel-centre height: every
+    /// load-transfer path in play.
+    fn with_bars_and_roll_centres() -> VehicleParams {
+        VehicleParams {
             roll_centre_front_m: 0.1,
             roll_centre_rear_m: 0.15,
             wheel_centre_height_m: 0.3,
             anti_roll_front_nm_per_rad: 20_000.0,
             anti_roll_rear_nm_per_rad: 10_000.0,
             ..Default::default()
-        };
-        let m = Model::new(&p);
+        }
+    }
+
+    /// The exact Jacobian is the residual's derivative (central differences), with bars,
+    /// roll centres and the wheel centre in play, and one wheel off the ground.
+    #[test]
+    fn the_jacobian_is_the_residuals_derivative() {
+        let m = Model::new(&with_bars_and_roll_centres());
         let lifted = 1.5 * m.corners.fz0[0] / m.corners.kt;
         let x = Vec7::from_column_slice(&[-0.02, 0.08, -0.01, lifted, -0.004, 0.003, -0.002]);
         let ay = 6.0;
@@ -318,14 +323,7 @@ mod tests {
 
     #[test]
     fn the_rigid_limit_is_the_static_stability_factor() {
-        let mut p = VehicleParams {
-            roll_centre_front_m: 0.1,
-            roll_centre_rear_m: 0.15,
-            wheel_centre_height_m: 0.3,
-            anti_roll_front_nm_per_rad: 20_000.0,
-            anti_roll_rear_nm_per_rad: 10_000.0,
-            ..Default::default()
-        };
+        let mut p = with_bars_and_roll_centres();
         for k in
             [&mut p.spring_front_n_per_m, &mut p.spring_rear_n_per_m, &mut p.tyre_vertical_stiffness_n_per_m]
         {
