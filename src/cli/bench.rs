@@ -60,7 +60,8 @@ pub struct BenchReport {
     /// states with a nearly free right-hand side, less that right-hand side's time, its
     /// arithmetic on the kernel's path (the baseline for the scalar kernel).
     pub ns_per_rhs_integrator: f64,
-    /// Throughput on `threads` threads over `threads` × the one-thread throughput.
+    /// Throughput on `threads` threads over `threads` × the one-thread throughput: the
+    /// median over rounds of each round's ratio.
     pub parallel_efficiency: f64,
     /// Share of the parallel pass's capacity (wall time × threads) spent on output:
     /// encoding, writing and compacting, summed over threads.
@@ -72,8 +73,9 @@ pub struct BenchReport {
     /// The instructions the vector kernel ran on (`sse2` or `avx2`: the widest this CPU
     /// has, or `ROLLSWEEP_SIMD`); every path gives the same bits.
     pub simd_path: String,
-    /// One-thread wall time of the scalar kernel's passes over the vector kernel's, the
-    /// two alternating in this process (null when the kernel is `scalar`).
+    /// One-thread wall time of the scalar kernel's pass over the vector kernel's, the two
+    /// alternating in this process: the median over rounds of each round's ratio (null
+    /// when the kernel is `scalar`).
     pub speedup_vs_scalar: Option<f64>,
     /// The same for the bare right-hand side (null when the kernel is `scalar`).
     pub kernel_speedup_vs_scalar: Option<f64>,
@@ -151,30 +153,49 @@ fn median(mut passes: Vec<Pass>) -> Pass {
     passes.swap_remove(passes.len() / 2)
 }
 
-/// The medians of each kind of pass (machines here are shared and noisy).
+/// The median of `v` (not empty).
+fn median_of(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// The median pass of each kind, and the median over rounds of each round's ratio of
+/// wall times (machines here are shared and noisy).
 struct Passes {
     /// One thread, `kernel`.
     one: Pass,
-    /// One thread, the scalar kernel (when `kernel` is not it).
-    one_scalar: Option<Pass>,
     /// `threads` threads, `kernel`.
     many: Pass,
+    /// The scalar kernel's one-thread wall time over `kernel`'s (when `kernel` is not it).
+    scalar_over_one: Option<f64>,
+    /// The one-thread pass's wall time over the `threads`-thread pass's.
+    one_over_many: f64,
 }
 
 /// `repeat` rounds of a one-thread pass of `plan`, one of `scalar` when given, and one of
-/// `plan` on `threads`: alternating, so that a machine whose speed drifts during the
-/// benchmark slows every kind of pass alike and the ratios between them stay honest.
+/// `plan` on `threads`. The ratios are taken within each round, then their median: a
+/// machine whose speed drifts over the benchmark slows the passes of a round alike, so
+/// the ratios stay honest where the medians of each kind would not.
 fn alternating_passes(plan: &Plan, scalar: Option<&Plan>, threads: usize, repeat: usize) -> Result<Passes> {
-    let (mut one, mut one_scalar, mut many) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut one, mut many) = (Vec::new(), Vec::new());
+    let (mut scalar_over_one, mut one_over_many) = (Vec::new(), Vec::new());
     for i in 0..repeat.max(1) {
-        one.push(pass(plan, 1, &format!("1-{i}"))?);
+        let ours = pass(plan, 1, &format!("1-{i}"))?;
         if let Some(s) = scalar {
-            one_scalar.push(pass(s, 1, &format!("1s-{i}"))?);
+            let theirs = pass(s, 1, &format!("1s-{i}"))?;
+            scalar_over_one.push(theirs.0.wall_s / ours.0.wall_s);
         }
-        many.push(pass(plan, threads, &format!("n-{i}"))?);
+        let parallel = pass(plan, threads, &format!("n-{i}"))?;
+        one_over_many.push(ours.0.wall_s / parallel.0.wall_s);
+        one.push(ours);
+        many.push(parallel);
     }
-    let one_scalar = (!one_scalar.is_empty()).then(|| median(one_scalar));
-    Ok(Passes { one: median(one), one_scalar, many: median(many) })
+    Ok(Passes {
+        one: median(one),
+        many: median(many),
+        scalar_over_one: (!scalar_over_one.is_empty()).then(|| median_of(scalar_over_one)),
+        one_over_many: median_of(one_over_many),
+    })
 }
 
 /// Evaluations per round of the bare right-hand side's timing.
@@ -182,21 +203,20 @@ const KERNEL_ROUND: usize = 200_000;
 
 /// The bare right-hand side of `kernel` and of the scalar kernel (ns), measured in
 /// alternation, five rounds of 200 000 evaluations (0.04–0.1 s each: shorter rounds
-/// put the ratio at the mercy of a shared machine's hiccups), the median of each.
-fn kernel_costs(kernel: Kernel) -> (f64, Option<f64>) {
-    let mut ours = Vec::new();
-    let mut scalar = Vec::new();
+/// put the ratio at the mercy of a shared machine's hiccups): the median of each, and
+/// the median of the rounds' ratios (scalar over `kernel`).
+fn kernel_costs(kernel: Kernel) -> (f64, Option<(f64, f64)>) {
+    let (mut ours, mut scalar, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..5 {
-        ours.push(measure_ns_per_rhs_with(kernel, KERNEL_ROUND));
+        let ns = measure_ns_per_rhs_with(kernel, KERNEL_ROUND);
+        ours.push(ns);
         if kernel != Kernel::Scalar {
-            scalar.push(measure_ns_per_rhs_with(Kernel::Scalar, KERNEL_ROUND));
+            let ns_scalar = measure_ns_per_rhs_with(Kernel::Scalar, KERNEL_ROUND);
+            scalar.push(ns_scalar);
+            ratios.push(ns_scalar / ns);
         }
     }
-    let mid = |mut v: Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
-    (mid(ours), (!scalar.is_empty()).then(|| mid(scalar)))
+    (median_of(ours), (!scalar.is_empty()).then(|| (median_of(scalar), median_of(ratios))))
 }
 
 /// Runs the benchmark on `kernel`, on one thread and on `threads`, `repeat` passes each,
@@ -208,7 +228,7 @@ pub fn run(threads: usize, traces: bool, repeat: usize, kernel: Kernel) -> Resul
     let threads =
         if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
     let passes = alternating_passes(&plan, scalar.as_ref(), threads, repeat)?;
-    let ((one, simulated, evals), one_scalar, (many, _, _)) = (passes.one, passes.one_scalar, passes.many);
+    let ((one, simulated, evals), (many, _, _)) = (passes.one, passes.many);
     let (ns_kernel, ns_kernel_scalar) = kernel_costs(kernel);
     let path = if kernel == Kernel::Scalar { crate::sim::Path::Sse2 } else { crate::sim::Path::chosen() };
     let ns_integrator = measure_integrator_ns_per_rhs(plan.base.config.method, path);
@@ -238,14 +258,14 @@ pub fn run(threads: usize, traces: bool, repeat: usize, kernel: Kernel) -> Resul
         ns_per_rhs: one.wall_s * 1e9 / evals as f64,
         ns_per_rhs_kernel: ns_kernel,
         ns_per_rhs_integrator: ns_integrator,
-        parallel_efficiency: rate_n / (threads as f64 * rate_1),
+        parallel_efficiency: passes.one_over_many / threads as f64,
         write_share: many.write_s / (many.wall_s * threads as f64),
         peak_rss_mb: peak_rss_mb(),
         kernel: kernel.name().to_string(),
         simd_path: crate::sim::Path::chosen().name().to_string(),
-        speedup_vs_scalar: one_scalar.map(|(s, _, _)| s.wall_s / one.wall_s),
-        kernel_speedup_vs_scalar: ns_kernel_scalar.map(|s| s / ns_kernel),
-        ns_per_rhs_kernel_scalar: ns_kernel_scalar,
+        speedup_vs_scalar: passes.scalar_over_one,
+        kernel_speedup_vs_scalar: ns_kernel_scalar.map(|(_, ratio)| ratio),
+        ns_per_rhs_kernel_scalar: ns_kernel_scalar.map(|(ns, _)| ns),
     })
 }
 
