@@ -230,7 +230,7 @@ pub fn run(threads: usize, traces: bool, repeat: usize, kernel: Kernel) -> Resul
     let passes = alternating_passes(&plan, scalar.as_ref(), threads, repeat)?;
     let ((one, simulated, evals), (many, _, _)) = (passes.one, passes.many);
     let (ns_kernel, ns_kernel_scalar) = kernel_costs(kernel);
-    let path = if kernel == Kernel::Scalar { crate::sim::Path::Sse2 } else { crate::sim::Path::chosen() };
+    let path = kernel.runs_on(crate::sim::Path::chosen());
     let ns_integrator = measure_integrator_ns_per_rhs(plan.base.config.method, path);
     let runs = plan.total as f64;
     let integrator = match plan.base.config.method {

@@ -113,6 +113,15 @@ impl Kernel {
             Kernel::Simd => "simd",
         }
     }
+
+    /// The instructions this kernel's evaluation runs on when the vector path is `path`:
+    /// the scalar kernel, the reference build, stays on the baseline.
+    pub fn runs_on(self, path: Path) -> Path {
+        match self {
+            Kernel::Scalar => Path::Sse2,
+            Kernel::Simd => path,
+        }
+    }
 }
 
 /// Side sign s_j per corner (FL, FR, RL, RR).
@@ -379,10 +388,10 @@ impl Vehicle {
     /// vector too; the scalar kernel runs on the baseline.
     #[inline]
     pub fn derivatives(&self, y: &State, delta_rad: f64, dy: &mut State) -> Aux {
-        match (self.kernel, self.path) {
+        match self.kernel.runs_on(self.path) {
             // SAFETY: `with_path` and `Path::chosen` only ever pick Avx2 on a CPU with AVX2.
             #[cfg(target_arch = "x86_64")]
-            (Kernel::Simd, Path::Avx2) => unsafe { self.derivatives_avx2(y, delta_rad, dy) },
+            Path::Avx2 => unsafe { self.derivatives_avx2(y, delta_rad, dy) },
             _ => self.derivatives_on::<F4>(y, delta_rad, dy),
         }
     }

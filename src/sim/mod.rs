@@ -307,19 +307,16 @@ impl<const N: usize> OdeSystem<N> for RunSystem<'_, N> {
         }
     }
 
+    /// The vehicle's: the integrator's arithmetic on the instructions of its right-hand side.
+    fn simd_path(&self) -> Path {
+        self.vehicle.kernel().runs_on(self.vehicle.path())
+    }
+
     /// Typical magnitudes in the error norm. The wheels are weighted ten times looser than
     /// the body: their 12 Hz hop carries little of the roll and RI peaks, yet at equal
     /// weight it took most of the error budget. Measured on the 720 runs of the built-in
     /// benchmark against RK4 at 0.1 ms: worst peak error 2.3e-6 relative (4.5e-7 at equal
     /// weights) for 15 % fewer evaluations.
-    fn simd_path(&self) -> Path {
-        // The scalar kernel is the reference build: all of it on the baseline.
-        match self.vehicle.kernel() {
-            Kernel::Scalar => Path::Sse2,
-            Kernel::Simd => self.vehicle.path(),
-        }
-    }
-
     fn error_scale(&self) -> [f64; N] {
         let mut s = [0.0; N];
         s[ix::ZS] = 0.01; // m
