@@ -28,6 +28,7 @@ use crate::sim::Trace;
 use arrow_array::RecordBatch;
 pub use error::{Error, Result};
 use parts::{encode_ipc, part_name, shard_manifests, trace_name, Counts, SHARDS_DIR};
+use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -539,7 +540,12 @@ impl<J: Job> Work<'_, J> {
     /// One worker's loop: it takes chunks in plan order from a shared counter (so
     /// workers finish nearly in order and the writer's reorder buffer stays a few chunks
     /// long), computes and encodes each, and sends it to the writer, until none is left,
-    /// the writer failed (`cancel`) or an interrupt asks to stop.
+    /// the writer failed (`cancel`) or an interrupt asks to stop. A chunk's items are a
+    /// rayon parallel iterator: while every worker has a chunk of its own they run in
+    /// turn on it, and a worker that finds no chunk left takes items of the others'
+    /// (work stealing), so the last chunks do not leave cores idle. A threshold sweep of
+    /// 36 searches is three chunks; each chunk on one worker kept one of two cores idle
+    /// for the last one.
     fn compute_chunks(&self, tx: SyncSender<Result<Encoded>>, cancel: &AtomicBool) {
         let (session, todo) = (self.session, &self.selection.todo);
         loop {
@@ -550,7 +556,8 @@ impl<J: Job> Work<'_, J> {
             }
             let c = todo[i];
             let start = c * session.chunk_size;
-            let items: Vec<_> = (start..start + session.items_in(c)).map(|i| self.job.compute(i)).collect();
+            let items: Vec<_> =
+                (start..start + session.items_in(c)).into_par_iter().map(|i| self.job.compute(i)).collect();
             if tx.send(encode_chunk(self.job, self.def, session.dir, self.meta, c, items)).is_err() {
                 break;
             }
@@ -601,4 +608,76 @@ fn write_all(
     };
     busy += t.elapsed().as_secs_f64();
     (first_error.map_or(streamed, Err), busy, counted)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::output::table::{Cell, Column, Kind};
+    use std::collections::HashSet;
+    use std::sync::Mutex;
+
+    /// Items that take a while and note which worker computed them.
+    struct Slow {
+        identity: Identity,
+        total: u64,
+        workers: Mutex<HashSet<Option<usize>>>,
+    }
+
+    impl Job for Slow {
+        type Row = u64;
+        fn table_name(&self) -> &'static str {
+            "runs"
+        }
+        fn total(&self) -> u64 {
+            self.total
+        }
+        fn table(&self) -> TableDef<u64> {
+            TableDef::new(vec![Column::new(
+                "item",
+                "",
+                Kind::U64,
+                false,
+                Box::new(|r: &u64| Cell::U64(Some(*r))),
+            )])
+        }
+        fn compute(&self, index: u64) -> Computed<u64> {
+            std::thread::sleep(std::time::Duration::from_millis(5));
+            self.workers.lock().unwrap().insert(rayon::current_thread_index());
+            Computed { row: index, trace: None }
+        }
+        fn traces(&self) -> bool {
+            false
+        }
+        fn identity(&self) -> &Identity {
+            &self.identity
+        }
+    }
+
+    #[test]
+    fn idle_workers_share_the_last_chunk() {
+        let identity = Identity {
+            name: "slow".into(),
+            description: None,
+            spec_file: "slow.toml".into(),
+            spec_text: String::new(),
+            spec_hash: "0".repeat(64),
+            resolved: serde_json::Value::Null,
+        };
+        let job = Slow { identity, total: 16, workers: Mutex::new(HashSet::new()) };
+        let dir = tempfile::tempdir().unwrap();
+        let opts = Options { chunk_size: Some(16), ..Options::new(dir.path(), 2) };
+        let report = run(&job, &opts, &Quiet).unwrap();
+        assert!(report.complete);
+        let (_, batches, _) = crate::output::parquet::read_file(&dir.path().join("runs.parquet")).unwrap();
+        let items: Vec<u64> = batches
+            .iter()
+            .flat_map(|b| {
+                b.column(0).as_any().downcast_ref::<arrow_array::UInt64Array>().unwrap().values().to_vec()
+            })
+            .collect();
+        assert_eq!(items, (0..16).collect::<Vec<_>>(), "rows in plan order");
+        let workers = job.workers.lock().unwrap();
+        assert_eq!(workers.len(), 2, "one chunk, 80 ms of work, computed on {workers:?}");
+    }
 }
