@@ -29,7 +29,11 @@ pub fn field(name: &str, data_type: DataType, nullable: bool, unit: &str) -> Fie
 /// Rows per row group: large enough for good compression, small enough to stream.
 pub const ROW_GROUP_ROWS: usize = 65_536;
 
-/// zstd-compressed writer properties carrying `metadata` as key-value metadata.
+/// zstd-compressed writer properties carrying `metadata` as key-value metadata, without
+/// dictionary encoding. A table's values are nearly all distinct (run ids, hashes, peaks,
+/// times) or repeat in runs that zstd takes as well: plain encoding gave envelope_demo's
+/// `runs.parquet` in 1.15 MB against 1.40 MB, and the writer thread's time fell by a
+/// quarter (it hashed every value into a dictionary that never paid off).
 pub fn properties(metadata: &[(String, String)]) -> WriterProperties {
     builder(metadata).build()
 }
@@ -39,17 +43,16 @@ fn builder(metadata: &[(String, String)]) -> parquet::file::properties::WriterPr
     WriterProperties::builder()
         .set_compression(Compression::ZSTD(ZstdLevel::try_new(3).expect("zstd level 3 is valid")))
         .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
+        .set_dictionary_enabled(false)
         .set_key_value_metadata(Some(kv))
 }
 
-/// Properties for time histories: zstd level 1, and dictionary encoding only for
-/// `run_id`. Sampled floats are nearly all distinct, so a dictionary would hash every
-/// value for nothing; level 1 encodes them about twice as fast as level 3 (measured
-/// files a few percent larger).
+/// Properties for time histories: zstd level 1, and dictionary encoding for `run_id`,
+/// which repeats on every sample of a run. Level 1 encodes the sampled floats about
+/// twice as fast as level 3 (measured files a few percent larger).
 pub fn trace_properties(metadata: &[(String, String)]) -> WriterProperties {
     builder(metadata)
         .set_compression(Compression::ZSTD(ZstdLevel::try_new(1).expect("zstd level 1 is valid")))
-        .set_dictionary_enabled(false)
         .set_column_dictionary_enabled(parquet::schema::types::ColumnPath::from("run_id"), true)
         .build()
 }
@@ -198,4 +201,40 @@ pub fn read_file(path: &Path) -> Result<(SchemaRef, Vec<RecordBatch>, HashMap<St
         .collect::<std::result::Result<Vec<_>, _>>()
         .map_err(|e| Error::Arrow { path: path.to_path_buf(), cause: e })?;
     Ok((schema, batches, kv))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use arrow_array::{Float64Array, StringArray};
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use std::sync::Arc;
+
+    /// Whether each column of the Parquet file `bytes` has a dictionary page.
+    fn dictionaries(bytes: Vec<u8>) -> Vec<bool> {
+        let mut file = tempfile::tempfile().unwrap();
+        std::io::Write::write_all(&mut file, &bytes).unwrap();
+        let reader = SerializedFileReader::new(file).unwrap();
+        let rg = reader.metadata().row_group(0);
+        rg.columns().iter().map(|c| c.dictionary_page_offset().is_some()).collect()
+    }
+
+    fn batch() -> RecordBatch {
+        let ids: Vec<String> = (0..100).map(|i| format!("run-{}", i / 10)).collect();
+        let schema = Arc::new(arrow_schema::Schema::new(vec![
+            field("run_id", DataType::Utf8, false, ""),
+            field("x_m", DataType::Float64, false, "m"),
+        ]));
+        let x = Float64Array::from_iter_values((0..100).map(|i| i as f64 * 0.1));
+        RecordBatch::try_new(schema, vec![Arc::new(StringArray::from(ids)), Arc::new(x)]).unwrap()
+    }
+
+    #[test]
+    fn tables_are_plain_and_traces_keep_the_run_id_dictionary() {
+        let b = batch();
+        let table = encode(b.schema(), std::slice::from_ref(&b), properties(&[])).unwrap();
+        assert_eq!(dictionaries(table), [false, false]);
+        let trace = encode(b.schema(), &[b], trace_properties(&[])).unwrap();
+        assert_eq!(dictionaries(trace), [true, false]);
+    }
 }
