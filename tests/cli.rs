@@ -164,10 +164,21 @@ fn bench_reports_the_documented_figures() {
         "kernel_speedup_vs_scalar",
         "ns_per_rhs_kernel_scalar",
         "ns_per_rhs_integrator",
+        "host_parallel_efficiency",
+        "parallel_efficiency_vs_host",
     ] {
         assert!(v[key].as_f64().is_some_and(|x| x > 0.0), "{key}: {}", v[key]);
     }
     assert_eq!(v["threads"], 2);
+    // One round behind every median, each with all its passes' times.
+    let rounds = v["rounds"].as_array().unwrap();
+    assert_eq!(rounds.len(), 1);
+    for key in ["one_thread_s", "scalar_s", "threads_s", "host_one_thread_s", "host_threads_s"] {
+        assert!(rounds[0][key].as_f64().is_some_and(|x| x > 0.0), "{key}: {}", rounds[0][key]);
+    }
+    let (one, many) = (rounds[0]["one_thread_s"].as_f64().unwrap(), rounds[0]["threads_s"].as_f64().unwrap());
+    let efficiency = v["parallel_efficiency"].as_f64().unwrap();
+    assert!((efficiency - one / many / 2.0).abs() < 1e-12, "the median of one round is that round");
     assert_eq!(v["workload"]["runs"], 1380);
     assert!(v["workload"]["description"].as_str().unwrap().contains("paper cases 1-3"));
     // Not a speed assertion: the figures must merely be consistent with each other.
@@ -184,6 +195,7 @@ fn bench_reports_the_documented_figures() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!((v["kernel"].as_str(), v["speedup_vs_scalar"].is_null()), (Some("scalar"), true));
+    assert!(v["rounds"][0]["scalar_s"].is_null());
 }
 
 /// A spec in a temporary folder.

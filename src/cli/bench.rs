@@ -63,6 +63,14 @@ pub struct BenchReport {
     /// Throughput on `threads` threads over `threads` × the one-thread throughput: the
     /// median over rounds of each round's ratio.
     pub parallel_efficiency: f64,
+    /// The machine's own parallel efficiency, measured in the same rounds: as many
+    /// evaluations of the bare right-hand side as a pass makes, on one thread and then
+    /// split over `threads` threads (no output, nothing shared), the speed-up over
+    /// `threads`. A host whose cores slow each other down gives less than 1.
+    pub host_parallel_efficiency: f64,
+    /// `parallel_efficiency` over `host_parallel_efficiency`, per round, then the median:
+    /// what the engine keeps of what the machine gives.
+    pub parallel_efficiency_vs_host: f64,
     /// Share of the parallel pass's capacity (wall time × threads) spent on output:
     /// encoding, writing and compacting, summed over threads.
     pub write_share: f64,
@@ -81,6 +89,8 @@ pub struct BenchReport {
     pub kernel_speedup_vs_scalar: Option<f64>,
     /// The bare scalar right-hand side (ns; null when the kernel is `scalar`).
     pub ns_per_rhs_kernel_scalar: Option<f64>,
+    /// Every round's wall times, behind the medians.
+    pub rounds: Vec<Round>,
 }
 
 /// The workload's description.
@@ -159,6 +169,34 @@ fn median_of(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// One round's wall times (s), in the order they ran; `bench --json` lists them all, so
+/// that the spread behind each median shows.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Round {
+    /// The one-thread pass.
+    pub one_thread_s: f64,
+    /// The scalar kernel's one-thread pass (null when the kernel is `scalar`).
+    pub scalar_s: Option<f64>,
+    /// The pass on `threads` threads.
+    pub threads_s: f64,
+    /// The bare right-hand side on one thread, as many evaluations as the pass made.
+    pub host_one_thread_s: f64,
+    /// The same evaluations split over `threads` threads.
+    pub host_threads_s: f64,
+}
+
+impl Round {
+    /// The engine's speed-up on `threads` threads.
+    fn speedup(&self) -> f64 {
+        self.one_thread_s / self.threads_s
+    }
+
+    /// The bare right-hand side's speed-up on `threads` threads.
+    fn host_speedup(&self) -> f64 {
+        self.host_one_thread_s / self.host_threads_s
+    }
+}
+
 /// The median pass of each kind, and the median over rounds of each round's ratio of
 /// wall times (machines here are shared and noisy).
 struct Passes {
@@ -166,36 +204,72 @@ struct Passes {
     one: Pass,
     /// `threads` threads, `kernel`.
     many: Pass,
-    /// The scalar kernel's one-thread wall time over `kernel`'s (when `kernel` is not it).
-    scalar_over_one: Option<f64>,
-    /// The one-thread pass's wall time over the `threads`-thread pass's.
-    one_over_many: f64,
+    /// Every round's times.
+    rounds: Vec<Round>,
 }
 
-/// `repeat` rounds of a one-thread pass of `plan`, one of `scalar` when given, and one of
-/// `plan` on `threads`. The ratios are taken within each round, then their median: a
-/// machine whose speed drifts over the benchmark slows the passes of a round alike, so
-/// the ratios stay honest where the medians of each kind would not.
-fn alternating_passes(plan: &Plan, scalar: Option<&Plan>, threads: usize, repeat: usize) -> Result<Passes> {
-    let (mut one, mut many) = (Vec::new(), Vec::new());
-    let (mut scalar_over_one, mut one_over_many) = (Vec::new(), Vec::new());
+impl Passes {
+    /// The median over rounds of `ratio` (`None` where a round has none).
+    fn median(&self, ratio: impl Fn(&Round) -> Option<f64>) -> Option<f64> {
+        let v: Vec<f64> = self.rounds.iter().filter_map(ratio).collect();
+        (!v.is_empty()).then(|| median_of(v))
+    }
+}
+
+/// The machine's own parallel speed-up on the work of a pass: `evaluations` of the bare
+/// right-hand side of `kernel` on this thread, then the same number split over `threads`
+/// threads released at once; the two wall times (s). Without output or anything shared,
+/// their ratio is `threads` unless the cores slow each other down.
+fn host_round(kernel: Kernel, threads: usize, evaluations: u64) -> (f64, f64) {
+    let start = std::time::Instant::now();
+    measure_ns_per_rhs_with(kernel, evaluations as usize);
+    let one = start.elapsed().as_secs_f64();
+    let share = evaluations.div_ceil(threads as u64) as usize;
+    let go = std::sync::Barrier::new(threads + 1);
+    let many = std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| {
+                go.wait();
+                measure_ns_per_rhs_with(kernel, share)
+            });
+        }
+        go.wait();
+        std::time::Instant::now()
+    })
+    .elapsed()
+    .as_secs_f64();
+    (one, many)
+}
+
+/// `repeat` rounds of a one-thread pass of `plan`, one of `scalar` when given, one of
+/// `plan` on `threads`, and a [`host_round`] of `kernel` on as many evaluations as the
+/// pass made. The ratios are taken within each round, then their median: a machine whose
+/// speed drifts over the benchmark slows the passes of a round alike, so the ratios stay
+/// honest where the medians of each kind would not.
+fn alternating_passes(
+    plan: &Plan,
+    scalar: Option<&Plan>,
+    kernel: Kernel,
+    threads: usize,
+    repeat: usize,
+) -> Result<Passes> {
+    let (mut one, mut many, mut rounds) = (Vec::new(), Vec::new(), Vec::new());
     for i in 0..repeat.max(1) {
         let ours = pass(plan, 1, &format!("1-{i}"))?;
-        if let Some(s) = scalar {
-            let theirs = pass(s, 1, &format!("1s-{i}"))?;
-            scalar_over_one.push(theirs.0.wall_s / ours.0.wall_s);
-        }
+        let theirs = scalar.map(|s| pass(s, 1, &format!("1s-{i}"))).transpose()?;
         let parallel = pass(plan, threads, &format!("n-{i}"))?;
-        one_over_many.push(ours.0.wall_s / parallel.0.wall_s);
+        let (host_one_thread_s, host_threads_s) = host_round(kernel, threads, ours.2);
+        rounds.push(Round {
+            one_thread_s: ours.0.wall_s,
+            scalar_s: theirs.map(|t| t.0.wall_s),
+            threads_s: parallel.0.wall_s,
+            host_one_thread_s,
+            host_threads_s,
+        });
         one.push(ours);
         many.push(parallel);
     }
-    Ok(Passes {
-        one: median(one),
-        many: median(many),
-        scalar_over_one: (!scalar_over_one.is_empty()).then(|| median_of(scalar_over_one)),
-        one_over_many: median_of(one_over_many),
-    })
+    Ok(Passes { one: median(one), many: median(many), rounds })
 }
 
 /// Evaluations per round of the bare right-hand side's timing.
@@ -227,7 +301,12 @@ pub fn run(threads: usize, traces: bool, repeat: usize, kernel: Kernel) -> Resul
     let scalar = if kernel == Kernel::Scalar { None } else { Some(workload_plan(traces, Kernel::Scalar)?) };
     let threads =
         if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
-    let passes = alternating_passes(&plan, scalar.as_ref(), threads, repeat)?;
+    let passes = alternating_passes(&plan, scalar.as_ref(), kernel, threads, repeat)?;
+    let speedup = passes.median(|r| Some(r.speedup())).expect("at least one round");
+    let host_speedup = passes.median(|r| Some(r.host_speedup())).expect("at least one round");
+    let engine_over_host =
+        passes.median(|r| Some(r.speedup() / r.host_speedup())).expect("at least one round");
+    let speedup_vs_scalar = passes.median(|r| r.scalar_s.map(|s| s / r.one_thread_s));
     let ((one, simulated, evals), (many, _, _)) = (passes.one, passes.many);
     let (ns_kernel, ns_kernel_scalar) = kernel_costs(kernel);
     let path = kernel.runs_on(crate::sim::Path::chosen());
@@ -258,14 +337,17 @@ pub fn run(threads: usize, traces: bool, repeat: usize, kernel: Kernel) -> Resul
         ns_per_rhs: one.wall_s * 1e9 / evals as f64,
         ns_per_rhs_kernel: ns_kernel,
         ns_per_rhs_integrator: ns_integrator,
-        parallel_efficiency: passes.one_over_many / threads as f64,
+        parallel_efficiency: speedup / threads as f64,
+        host_parallel_efficiency: host_speedup / threads as f64,
+        parallel_efficiency_vs_host: engine_over_host,
         write_share: many.write_s / (many.wall_s * threads as f64),
         peak_rss_mb: peak_rss_mb(),
         kernel: kernel.name().to_string(),
         simd_path: crate::sim::Path::chosen().name().to_string(),
-        speedup_vs_scalar: passes.scalar_over_one,
+        speedup_vs_scalar,
         kernel_speedup_vs_scalar: ns_kernel_scalar.map(|(_, ratio)| ratio),
         ns_per_rhs_kernel_scalar: ns_kernel_scalar.map(|(ns, _)| ns),
+        rounds: passes.rounds,
     })
 }
 
@@ -310,7 +392,17 @@ pub fn table(r: &BenchReport) -> String {
                 r.ns_per_rhs, r.ns_per_rhs_kernel, r.ns_per_rhs_integrator
             ),
         ),
-        ("parallel efficiency", format!("{:.1} % at {} threads", 100.0 * r.parallel_efficiency, r.threads)),
+        (
+            "parallel efficiency",
+            format!(
+                "{:.1} % at {} threads (this machine's for the bare right-hand side: {:.1} %; \
+                 the engine keeps {:.1} % of it)",
+                100.0 * r.parallel_efficiency,
+                r.threads,
+                100.0 * r.host_parallel_efficiency,
+                100.0 * r.parallel_efficiency_vs_host
+            ),
+        ),
         ("writing output", format!("{:.2} % of wall time", 100.0 * r.write_share)),
         ("peak memory", format!("{:.1} MB", r.peak_rss_mb)),
     ];
