@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::jobs::run_plan;
 use crate::output::parquet::read_file;
 use crate::sim::Kernel;
-use crate::sweep::estimate::{measure_integrator_ns_per_rhs, measure_ns_per_rhs_with};
+use crate::sweep::estimate::{measure_integrator_ns_per_rhs, measure_ns_per_rhs_with, VisitedStates};
 use crate::sweep::plan::Plan;
 use arrow_array::{Array, Float64Array, UInt64Array};
 use serde::Serialize;
@@ -54,7 +54,8 @@ pub struct BenchReport {
     pub rhs_per_run: f64,
     /// Wall time per evaluation on one thread, integrator and output included (ns).
     pub ns_per_rhs: f64,
-    /// Time of the bare right-hand side alone (ns).
+    /// Time of the bare right-hand side alone (ns), over the states that 24 of the
+    /// workload's runs pass through.
     pub ns_per_rhs_kernel: f64,
     /// The integrator's own cost per evaluation (ns): the workload's method on as many
     /// states with a nearly free right-hand side, less that right-hand side's time, its
@@ -85,9 +86,11 @@ pub struct BenchReport {
     /// alternating in this process: the median over rounds of each round's ratio (null
     /// when the kernel is `scalar`).
     pub speedup_vs_scalar: Option<f64>,
-    /// The same for the bare right-hand side (null when the kernel is `scalar`).
+    /// The same for the bare right-hand side over the states of 24 of the workload's runs
+    /// (null when the kernel is `scalar`).
     pub kernel_speedup_vs_scalar: Option<f64>,
-    /// The bare scalar right-hand side (ns; null when the kernel is `scalar`).
+    /// The bare scalar right-hand side over the same states (ns; null when the kernel is
+    /// `scalar`).
     pub ns_per_rhs_kernel_scalar: Option<f64>,
     /// Every round's wall times, behind the medians.
     pub rounds: Vec<Round>,
@@ -275,17 +278,23 @@ fn alternating_passes(
 /// Evaluations per round of the bare right-hand side's timing.
 const KERNEL_ROUND: usize = 200_000;
 
-/// The bare right-hand side of `kernel` and of the scalar kernel (ns), measured in
-/// alternation, five rounds of 200 000 evaluations (0.04–0.1 s each: shorter rounds
-/// put the ratio at the mercy of a shared machine's hiccups): the median of each, and
-/// the median of the rounds' ratios (scalar over `kernel`).
-fn kernel_costs(kernel: Kernel) -> (f64, Option<(f64, f64)>) {
+/// Runs of the workload whose states the bare right-hand side is timed on.
+const KERNEL_RUNS: u64 = 24;
+
+/// The bare right-hand side of `kernel` and of the scalar kernel (ns) over the states
+/// that 24 of the workload's runs pass through (`states`), measured in alternation, five
+/// rounds of 200 000 evaluations (0.03–0.1 s each: shorter rounds put the ratio at the
+/// mercy of a shared machine's hiccups): the median of each, and the median of the
+/// rounds' ratios (scalar over `kernel`). libm's cost depends on its arguments: at the
+/// one state of a plan's estimate the scalar kernel takes 0.43 µs, over a run's states
+/// 0.51 µs; the vector kernel has no branch and takes the same at either.
+fn kernel_costs(kernel: Kernel, states: &VisitedStates) -> (f64, Option<(f64, f64)>) {
     let (mut ours, mut scalar, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..5 {
-        let ns = measure_ns_per_rhs_with(kernel, KERNEL_ROUND);
+        let ns = states.measure_ns_per_rhs(kernel, KERNEL_ROUND);
         ours.push(ns);
         if kernel != Kernel::Scalar {
-            let ns_scalar = measure_ns_per_rhs_with(Kernel::Scalar, KERNEL_ROUND);
+            let ns_scalar = states.measure_ns_per_rhs(Kernel::Scalar, KERNEL_ROUND);
             scalar.push(ns_scalar);
             ratios.push(ns_scalar / ns);
         }
@@ -308,7 +317,7 @@ pub fn run(threads: usize, traces: bool, repeat: usize, kernel: Kernel) -> Resul
         passes.median(|r| Some(r.speedup() / r.host_speedup())).expect("at least one round");
     let speedup_vs_scalar = passes.median(|r| r.scalar_s.map(|s| s / r.one_thread_s));
     let ((one, simulated, evals), (many, _, _)) = (passes.one, passes.many);
-    let (ns_kernel, ns_kernel_scalar) = kernel_costs(kernel);
+    let (ns_kernel, ns_kernel_scalar) = kernel_costs(kernel, &VisitedStates::of(&plan, KERNEL_RUNS));
     let path = kernel.runs_on(crate::sim::Path::chosen());
     let ns_integrator = measure_integrator_ns_per_rhs(plan.base.config.method, path);
     let runs = plan.total as f64;

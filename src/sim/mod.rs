@@ -465,6 +465,40 @@ pub fn duration_s(input: &RunInput) -> f64 {
     }
 }
 
+/// The body states an open-loop run of `vehicle` under `manoeuvre` passes through, each
+/// with its road-wheel angle δ (rad): the initial state and the end of every accepted
+/// step to `t_end_s` (or to rollover). `rollsweep bench` times the right-hand side over these, so
+/// that each kernel meets the arguments a sweep gives it rather than one chosen state
+/// (libm's cost depends on its arguments).
+///
+/// # Panics
+/// On a closed-loop manoeuvre (a driver's run has more states).
+pub fn visited_states(
+    vehicle: &Vehicle,
+    manoeuvre: &Manoeuvre,
+    method: Method,
+    t_end_s: f64,
+) -> Result<Vec<(State, f64)>, SimError> {
+    assert!(!matches!(manoeuvre, Manoeuvre::ClosedLoop { .. }), "an open-loop manoeuvre");
+    let mut system = RunSystem::<N_STATES>::new(vehicle, manoeuvre, true);
+    let mut visits = Visits(Vec::new());
+    integrate::integrate(&mut system, method, 0.0, vehicle.initial_state(), t_end_s, &mut visits)?;
+    Ok(visits.0)
+}
+
+/// Keeps every state an integration passes through, with its road-wheel angle.
+struct Visits(Vec<(State, f64)>);
+
+impl integrate::Observer<N_STATES, RunSystem<'_, N_STATES>> for Visits {
+    fn start(&mut self, sys: &RunSystem<'_>, t: f64, y: &State, _: &State, _: &Aux) {
+        self.0.push((*y, sys.steer_rad(t, y)));
+    }
+
+    fn step(&mut self, sys: &RunSystem<'_>, step: &integrate::Step<'_, N_STATES, Aux>) {
+        self.0.push((*step.y1, sys.steer_rad(step.t1, step.y1)));
+    }
+}
+
 /// Integrates `system` from rest to `t_end_s` under `observer`.
 fn run<'a, const N: usize>(
     mut system: RunSystem<'a, N>,
@@ -478,4 +512,37 @@ fn run<'a, const N: usize>(
     let outcome = integrate::integrate(&mut system, method, 0.0, y0, t_end_s, &mut observer)?;
     let (summary, trace) = observer.finish(&system, &outcome);
     Ok(RunOutput { summary, trace, final_state: *body(&outcome.y) })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Case 1 at 60 km/h stays up; case 2 at 85 km/h with h = 0.9 m rolls over.
+    fn inputs() -> [RunInput; 2] {
+        let case1 = Manoeuvre::Case1 { amplitude_rad: 5.04984_f64.to_radians() };
+        let case2 = Manoeuvre::Case2 { amplitude_rad: 8f64.to_radians() };
+        let tall = VehicleParams { height_m: 0.9, ..Default::default() };
+        let config = SimConfig::default();
+        [
+            RunInput { vehicle: Default::default(), manoeuvre: case1, speed_kmh: 60.0, config },
+            RunInput { vehicle: tall, manoeuvre: case2, speed_kmh: 85.0, config },
+        ]
+    }
+
+    #[test]
+    fn the_visited_states_are_the_runs_own_steps() {
+        for (i, input) in inputs().into_iter().enumerate() {
+            let out = simulate(&input).unwrap();
+            assert_eq!(out.summary.rollover, i == 1);
+            let c = &input.config;
+            let vehicle = Vehicle::new(&input.vehicle, input.speed_kmh / 3.6, c.kinematics);
+            let states = visited_states(&vehicle, &input.manoeuvre, c.method, c.t_end_s).unwrap();
+            assert_eq!(states.len() as u64, out.summary.steps + 1, "{:?}", input.manoeuvre);
+            assert_eq!(states[0], (vehicle.initial_state(), 0.0));
+            let (last, delta) = states.last().unwrap();
+            assert_eq!(*last, out.final_state, "the run ends where its last step does");
+            assert_eq!(*delta, input.manoeuvre.road_wheel_angle_rad(out.summary.t_final_s));
+        }
+    }
 }

@@ -4,7 +4,9 @@
 use super::plan::Plan;
 use crate::integrate::{integrate, Method, Observer, OdeSystem, Step};
 use crate::model::lanes::Path;
-use crate::model::vehicle::{ix, Kernel, Kinematics, Vehicle, N_STATES};
+use crate::model::manoeuvre::Manoeuvre;
+use crate::model::vehicle::{ix, Kernel, Kinematics, State, Vehicle, N_STATES};
+use crate::sim::visited_states;
 use std::time::Instant;
 
 /// Dormand–Prince evaluations per simulated second at rtol = 1e-6, measured on the paper's
@@ -49,6 +51,60 @@ pub fn measure_ns_per_rhs_with(kernel: Kernel, evaluations: usize) -> f64 {
     }
     std::hint::black_box(acc);
     t.elapsed().as_secs_f64() * 1e9 / n as f64
+}
+
+/// The states a sample of a plan's runs pass through, each run with its own vehicle: what
+/// the right-hand side is timed on when its cost should be the one a sweep sees.
+pub struct VisitedStates {
+    runs: Vec<(Vehicle, Vec<(State, f64)>)>,
+}
+
+impl VisitedStates {
+    /// The states of `runs` of `plan`'s runs spread evenly over it (open-loop runs that
+    /// resolve; others are skipped), each kept with its vehicle.
+    pub fn of(plan: &Plan, runs: u64) -> Self {
+        let picks = (0..runs.min(plan.total)).map(|j| j * plan.total / runs.min(plan.total).max(1));
+        let runs = picks
+            .filter_map(|i| plan.run(i).input.ok())
+            .filter(|input| !matches!(input.manoeuvre, Manoeuvre::ClosedLoop { .. }))
+            .filter_map(|input| {
+                let c = &input.config;
+                let vehicle = Vehicle::new(&input.vehicle, input.speed_kmh / 3.6, c.kinematics);
+                let states = visited_states(&vehicle, &input.manoeuvre, c.method, c.t_end_s).ok()?;
+                Some((vehicle, states))
+            })
+            .collect();
+        Self { runs }
+    }
+
+    /// States in all.
+    pub fn len(&self) -> usize {
+        self.runs.iter().map(|(_, s)| s.len()).sum()
+    }
+
+    /// Whether no run gave a state.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The cost of one evaluation of `kernel`'s right-hand side (ns): every state in turn,
+    /// run by run with the run's vehicle, until at least `evaluations` are done.
+    pub fn measure_ns_per_rhs(&self, kernel: Kernel, evaluations: usize) -> f64 {
+        let vehicles: Vec<Vehicle> = self.runs.iter().map(|(v, _)| v.clone().with_kernel(kernel)).collect();
+        let mut dy = [0.0; N_STATES];
+        let (mut done, mut acc) = (0, 0.0);
+        let t = Instant::now();
+        while done < evaluations.max(1) && !self.is_empty() {
+            for (v, (_, states)) in vehicles.iter().zip(&self.runs) {
+                for (y, delta) in states {
+                    acc += v.derivatives(y, *delta, &mut dy).ay_m_per_s2;
+                }
+                done += states.len();
+            }
+        }
+        std::hint::black_box(acc);
+        t.elapsed().as_secs_f64() * 1e9 / done.max(1) as f64
+    }
 }
 
 /// A system of [`N_STATES`] states whose right-hand side costs almost nothing: nine
