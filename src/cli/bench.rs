@@ -1,7 +1,8 @@
 //! `rollsweep bench`: a fixed, built-in workload — the paper's model, 12 s runs of its three
 //! cases over a speed × height grid — run through the real engine (Parquet output and
 //! all) at one thread and at N, reporting throughput, real-time factor, cost per
-//! right-hand-side evaluation, parallel efficiency, the writer's share and peak memory.
+//! right-hand-side evaluation, parallel efficiency beside the machine's own, the writer's
+//! share and peak memory.
 
 use crate::engine::{Options, Quiet, Report};
 use crate::error::{Error, Result};
