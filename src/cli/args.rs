@@ -626,7 +626,8 @@ pub struct BenchArgs {
     /// Write 100 Hz traces of every run too.
     #[arg(long)]
     pub traces: bool,
-    /// Passes per thread count (the median pass of each is reported).
+    /// Rounds, each a one-thread pass, a scalar-kernel pass, a parallel pass and the
+    /// machine's own parallel check; the medians are reported, `--json` lists every round.
     #[arg(long, default_value_t = 3)]
     pub repeat: usize,
     /// The right-hand-side kernel; with simd the one-thread passes alternate with the
