@@ -43,7 +43,8 @@ pub struct BenchReport {
     pub workload: Workload,
     /// Threads of the parallel pass.
     pub threads: usize,
-    /// Passes per thread count; the figures are from the median pass of each.
+    /// Rounds (each a one-thread, a scalar-kernel and a parallel pass, and the machine's own
+    /// check); the figures are medians over them.
     pub repeat: usize,
     /// Runs per second on `threads` threads (wall clock, output included).
     pub runs_per_s: f64,
