@@ -101,6 +101,31 @@ fn pyarrow_pandas_polars_and_duckdb_read_the_dataset() {
     }
     assert_eq!(seen["dataset"]["rows"], dk["trace_rows"]);
     assert_eq!(seen["dataset"]["columns"][0], "run_id");
+    // Every reader decodes the traces to the values written.
+    assert_eq!(pl["trace_rows"], dk["trace_rows"]);
+    let roll_deg: Vec<f64> =
+        seen["dataset"]["roll_deg"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    assert_eq!(roll_deg, trace_roll_deg(&out.join("traces")), "pyarrow reads the bits written");
+    let sum: f64 = roll_deg.iter().sum();
+    for seen_sum in [&pl["trace_roll_sum"], &dk["trace_roll_sum"]] {
+        assert!((seen_sum.as_f64().unwrap() - sum).abs() <= 1e-9 * sum.abs(), "{seen_sum} vs {sum}");
+    }
+}
+
+/// Every trace file's `roll_deg` under `traces`, files in name order, as arrow-rs reads it.
+fn trace_roll_deg(traces: &std::path::Path) -> Vec<f64> {
+    let mut files: Vec<_> = std::fs::read_dir(traces).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    files
+        .iter()
+        .flat_map(|f| {
+            let (_, batches, _) = rollsweep::output::parquet::read_file(f).unwrap();
+            batches.into_iter().flat_map(|b| {
+                let c = b.column_by_name("roll_deg").unwrap().clone();
+                c.as_any().downcast_ref::<arrow_array::Float64Array>().unwrap().values().to_vec()
+            })
+        })
+        .collect()
 }
 
 /// Every axis form (values, start/stop/step, start/stop/count) and every amplitude form

@@ -36,19 +36,22 @@ result["pandas"] = {
     "rollovers": int(df["rollover"].sum()),
 }
 
-# Polars.
+# Polars, the runs and the traces.
 pf = pl.read_parquet(runs)
+pt = pl.read_parquet(f"{out_dir}/traces/*.parquet")
 result["polars"] = {
     "rows": pf.height,
     "mean_peak_roll_deg": float(pf["peak_roll_deg"].mean()),
     "status": sorted(set(pf["status"].to_list())),
+    "trace_rows": pt.height,
+    "trace_roll_sum": float(pt["roll_deg"].sum()),
 }
 
 # DuckDB: SQL over the runs and the whole trace dataset.
 con = duckdb.connect()
 rows, max_roll = con.execute(f"SELECT count(*), max(peak_roll_deg) FROM '{runs}'").fetchone()
-trace_rows, trace_runs = con.execute(
-    f"SELECT count(*), count(DISTINCT run_id) FROM read_parquet('{out_dir}/traces/*.parquet')"
+trace_rows, trace_runs, trace_roll_sum = con.execute(
+    f"SELECT count(*), count(DISTINCT run_id), sum(roll_deg) FROM read_parquet('{out_dir}/traces/*.parquet')"
 ).fetchone()
 joined = con.execute(
     f"""SELECT r.index, max(abs(t.roll_deg)) FROM '{runs}' r
@@ -61,12 +64,17 @@ result["duckdb"] = {
     "max_peak_roll_deg": max_roll,
     "trace_rows": trace_rows,
     "trace_runs": trace_runs,
+    "trace_roll_sum": trace_roll_sum,
     "trace_peak_roll_deg": [v for _, v in joined],
     "spec_hash": kv.get("rollsweep.spec_hash"),
 }
 
 # pyarrow dataset over the traces directory.
 traces = ds.dataset(f"{out_dir}/traces", format="parquet").to_table()
-result["dataset"] = {"rows": traces.num_rows, "columns": traces.column_names}
+result["dataset"] = {
+    "rows": traces.num_rows,
+    "columns": traces.column_names,
+    "roll_deg": traces.column("roll_deg").to_pylist(),
+}
 
 print(json.dumps(result))
