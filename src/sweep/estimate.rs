@@ -63,8 +63,9 @@ impl VisitedStates {
     /// The states of `runs` of `plan`'s runs spread evenly over it (open-loop runs that
     /// resolve; others are skipped), each kept with its vehicle.
     pub fn of(plan: &Plan, runs: u64) -> Self {
-        let picks = (0..runs.min(plan.total)).map(|j| j * plan.total / runs.min(plan.total).max(1));
-        let runs = picks
+        let n = runs.min(plan.total);
+        let runs = (0..n)
+            .map(|j| j * plan.total / n)
             .filter_map(|i| plan.run(i).input.ok())
             .filter(|input| !matches!(input.manoeuvre, Manoeuvre::ClosedLoop { .. }))
             .filter_map(|input| {
@@ -88,13 +89,17 @@ impl VisitedStates {
     }
 
     /// The cost of one evaluation of `kernel`'s right-hand side (ns): every state in turn,
-    /// run by run with the run's vehicle, until at least `evaluations` are done.
+    /// run by run with the run's vehicle, until at least `evaluations` are done (0 when
+    /// there is no state).
     pub fn measure_ns_per_rhs(&self, kernel: Kernel, evaluations: usize) -> f64 {
+        if self.is_empty() {
+            return 0.0;
+        }
         let vehicles: Vec<Vehicle> = self.runs.iter().map(|(v, _)| v.clone().with_kernel(kernel)).collect();
         let mut dy = [0.0; N_STATES];
         let (mut done, mut acc) = (0, 0.0);
         let t = Instant::now();
-        while done < evaluations.max(1) && !self.is_empty() {
+        while done < evaluations.max(1) {
             for (v, (_, states)) in vehicles.iter().zip(&self.runs) {
                 for (y, delta) in states {
                     acc += v.derivatives(y, *delta, &mut dy).ay_m_per_s2;
@@ -103,7 +108,7 @@ impl VisitedStates {
             }
         }
         std::hint::black_box(acc);
-        t.elapsed().as_secs_f64() * 1e9 / done.max(1) as f64
+        t.elapsed().as_secs_f64() * 1e9 / done as f64
     }
 }
 
