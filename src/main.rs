@@ -3,6 +3,8 @@
 //! Exit codes: 0 success; 1 error (bad input, I/O, a failed `sim`); 2 usage error (from
 //! clap); 3 the work finished but its answer is a failure: some runs of a sweep or of
 //! `rollover-test` failed, a `threshold` search failed, or `calibrate` found no value.
+//! Output to a closed pipe (`rollsweep params | head -1`) ends quietly with status 0;
+//! output that cannot be written otherwise (a full disk) is an error, status 1.
 
 use anyhow::Result;
 use clap::Parser;
@@ -15,14 +17,31 @@ use rollsweep::output::{self, META_VERSION, VERSION};
 use rollsweep::scenario::RunDescription;
 use std::process::ExitCode;
 
+/// Prints to stdout; a failed write returns from the function with a
+/// [`StdoutError`](rollsweep::cli::terminal::StdoutError).
+macro_rules! out {
+    ($($t:tt)*) => { rollsweep::cli::terminal::out(format_args!($($t)*))? };
+}
+/// Prints a line to stdout, as `out!`.
+macro_rules! outln {
+    ($($t:tt)*) => { rollsweep::cli::terminal::outln(format_args!($($t)*))? };
+}
+/// Prints a line to stderr; a failed write is dropped.
+macro_rules! errln {
+    ($($t:tt)*) => { rollsweep::cli::terminal::errln(format_args!($($t)*)) };
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
         Ok(code) => code,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(1)
-        }
+        Err(e) => match e.downcast_ref::<rollsweep::cli::terminal::StdoutError>() {
+            Some(w) if w.is_closed_pipe() => ExitCode::SUCCESS,
+            _ => {
+                errln!("error: {e:#}");
+                ExitCode::from(1)
+            }
+        },
     }
 }
 
@@ -39,9 +58,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Vehicles { json } => {
             let rows = rollsweep::scenario::vehicles::library_summary();
             if json {
-                println!("{}", serde_json::to_string_pretty(&rows)?);
+                outln!("{}", serde_json::to_string_pretty(&rows)?);
             } else {
-                print!("{}", rollsweep::scenario::vehicles::summary_table(&rows));
+                out!("{}", rollsweep::scenario::vehicles::summary_table(&rows));
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -53,9 +72,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Figures(args) => figures(args),
         Command::Params { json } => {
             if json {
-                println!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::params_json())?);
+                outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::params_json())?);
             } else {
-                print!("{}", rollsweep::model::params::parameter_table());
+                out!("{}", rollsweep::cli::report::params_table());
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -73,13 +92,13 @@ fn sim(args: SimArgs) -> Result<ExitCode> {
             [(META_VERSION.to_string(), VERSION.to_string()), ("rollsweep.run".to_string(), description)];
         output::trace::write_single(path, trace, &meta)?;
         if !args.json {
-            eprintln!("trace: {} ({} samples)", path.display(), trace.len());
+            errln!("trace: {} ({} samples)", path.display(), trace.len());
         }
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rollsweep::cli::sim_json(&input, vehicle, &out))?);
+        outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::sim_json(&input, vehicle, &out))?);
     } else {
-        print!("{}", summary_table(&input, vehicle, &out.summary));
+        out!("{}", summary_table(&input, vehicle, &out.summary));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -92,7 +111,7 @@ fn threads(n: Option<usize>) -> usize {
     match n {
         None => cores,
         Some(n) if n > cores => {
-            eprintln!("warning: --threads {n} is more than the {cores} cores here: using {cores}");
+            errln!("warning: --threads {n} is more than the {cores} cores here: using {cores}");
             cores
         }
         Some(n) => n,
@@ -131,11 +150,11 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
             !args.quiet,
         )?;
         for note in &report.notes {
-            eprintln!("note: {note}");
+            errln!("note: {note}");
         }
         if report.interrupted {
             let resume = resume_command(&args, file, &report);
-            eprintln!("{}", rollsweep::cli::report::interrupted_line(&name, unit, &report, &resume));
+            errln!("{}", rollsweep::cli::report::interrupted_line(&name, unit, &report, &resume));
             return Ok(ExitCode::from(130));
         }
         let indices = configured_sensitivity(&report);
@@ -144,15 +163,15 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
             if let Some(Ok(a)) = &indices {
                 json["sensitivity"] = rollsweep::cli::sensitivity::json(a);
             }
-            println!("{}", serde_json::to_string(&json)?);
+            outln!("{}", serde_json::to_string(&json)?);
         } else {
-            println!("{}", rollsweep::cli::report::sweep_line(&name, unit, &report));
+            outln!("{}", rollsweep::cli::report::sweep_line(&name, unit, &report));
             if let Some(Ok(a)) = &indices {
-                print!("{}", rollsweep::cli::sensitivity::table(a));
+                out!("{}", rollsweep::cli::sensitivity::table(a));
             }
         }
         if let Some(Err(e)) = &indices {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
         }
         any_failed |= report.failed > 0 || matches!(indices, Some(Err(_)));
     }
@@ -188,13 +207,13 @@ mod interrupts {
                 for dir in candidate_dirs(&out) {
                     rollsweep::engine::lock::remove_own_temporaries(&dir);
                 }
-                eprintln!("\nstopped at once: run the same command again to resume");
+                errln!("\nstopped at once: run the same command again to resume");
                 std::process::exit(130);
             }
-            eprintln!("\ninterrupt: finishing the chunks under way (interrupt again to stop at once)");
+            errln!("\ninterrupt: finishing the chunks under way (interrupt again to stop at once)");
         });
         if let Err(e) = installed {
-            eprintln!("warning: cannot catch interrupts ({e}); an interrupted sweep still resumes");
+            errln!("warning: cannot catch interrupts ({e}); an interrupted sweep still resumes");
         }
         stop
     }
@@ -219,23 +238,20 @@ fn plan(args: PlanArgs) -> Result<ExitCode> {
         rollsweep::sweep::estimate::measure_ns_per_rhs(),
     );
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&rollsweep::cli::report::plan_json(&plan, &est, threads))?
-        );
+        outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::plan_json(&plan, &est, threads))?);
         return Ok(ExitCode::SUCCESS);
     }
-    print!("{}", rollsweep::sweep::describe(&plan));
-    println!("{}", rollsweep::cli::report::estimate_line(&est, threads));
+    out!("{}", rollsweep::sweep::describe(&plan));
+    outln!("{}", rollsweep::cli::report::estimate_line(&est, threads));
     Ok(ExitCode::SUCCESS)
 }
 
 fn threshold(args: ThresholdArgs) -> Result<ExitCode> {
     let (plan, row) = rollsweep::cli::searches::threshold(&args).map_err(anyhow::Error::msg)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::threshold_json(&plan, &row))?);
+        outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::threshold_json(&plan, &row))?);
     } else {
-        print!("{}", rollsweep::cli::report::threshold_text(&plan, &row));
+        out!("{}", rollsweep::cli::report::threshold_text(&plan, &row));
     }
     Ok(match row.outcome.status {
         rollsweep::analysis::threshold::Status::Failed => ExitCode::from(3),
@@ -247,16 +263,13 @@ fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
     let (plan, row) = rollsweep::cli::searches::calibrate(&args).map_err(anyhow::Error::msg)?;
     if args.json {
         let json = rollsweep::cli::searches::calibration_json(&args, &plan, &row);
-        println!("{}", serde_json::to_string_pretty(&json)?);
+        outln!("{}", serde_json::to_string_pretty(&json)?);
     }
     match &row.result {
-        Ok(c) if !args.json => println!("{}", rollsweep::cli::report::calibration_text(&plan, c)),
+        Ok(c) if !args.json => outln!("{}", rollsweep::cli::report::calibration_text(&plan, c)),
         Ok(_) => {}
-        Err((status, message)) => {
-            eprintln!(
-                "calibration {}: {message}",
-                if *status == "failed" { "failed" } else { "not reached" }
-            );
+        Err(u) => {
+            errln!("calibration {}: {}", u.status.name().replace('_', " "), u.message);
             return Ok(ExitCode::from(3));
         }
     }
@@ -267,9 +280,9 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
     let report =
         rollsweep::cli::bench::run(threads(args.threads), args.traces, args.repeat, args.kernel.kernel())?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{}", rollsweep::cli::bench::table(&report));
+        out!("{}", rollsweep::cli::bench::table(&report));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -292,9 +305,9 @@ fn delta03g(args: Delta03gArgs) -> Result<ExitCode> {
         rows.push(rollsweep::scenario::nhtsa::Reading::new(&v, args.speed_kmh, args.rate_deg_s, d, steady));
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        outln!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        print!("{}", rollsweep::scenario::nhtsa::table(&rows));
+        out!("{}", rollsweep::scenario::nhtsa::table(&rows));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -310,13 +323,13 @@ fn handling(args: HandlingArgs) -> Result<ExitCode> {
         }
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        outln!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        print!("{}", rollsweep::analysis::handling::table(&rows));
+        out!("{}", rollsweep::analysis::handling::table(&rows));
     }
     if let Some(path) = &args.out {
         rollsweep::plot::render::render(&rollsweep::plot::handling::Diagram(rows), path, (1200, 1000))?;
-        eprintln!("chart: {}", path.display());
+        errln!("chart: {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -329,13 +342,13 @@ fn rollover_test(args: RolloverTestArgs) -> Result<ExitCode> {
     };
     let report = rollsweep::analysis::rollover_test::run(&v, opts).map_err(anyhow::Error::msg)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{}", rollsweep::analysis::rollover_test::table(&report));
+        out!("{}", rollsweep::analysis::rollover_test::table(&report));
     }
     if let Some(path) = &args.out {
         rollsweep::plot::render::render(&report, path, (1200, 800))?;
-        eprintln!("chart: {}", path.display());
+        errln!("chart: {}", path.display());
     }
     Ok(if report.runs.iter().any(|r| r.error.is_some()) { ExitCode::from(3) } else { ExitCode::SUCCESS })
 }
@@ -343,13 +356,13 @@ fn rollover_test(args: RolloverTestArgs) -> Result<ExitCode> {
 fn lane_change(args: rollsweep::cli::args::LaneChangeArgs) -> Result<ExitCode> {
     let report = rollsweep::cli::searches::lane_change(&args).map_err(anyhow::Error::msg)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{}", report.table());
+        out!("{}", report.table());
     }
     if let Some(path) = &args.out {
         rollsweep::plot::render::render(&report, path, (1400, 900))?;
-        eprintln!("chart: {}", path.display());
+        errln!("chart: {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -382,7 +395,7 @@ fn plot(args: PlotArgs) -> Result<ExitCode> {
         size,
     };
     let written = rollsweep::plot::plot(&request)?;
-    println!(
+    outln!(
         "{}: {} chart, {} — {}",
         written.path.display(),
         written.kind.name(),
@@ -401,7 +414,7 @@ fn figures(args: FiguresArgs) -> Result<ExitCode> {
         show_progress: !args.quiet,
     };
     for line in rollsweep::cli::figures::regenerate(&opts)? {
-        println!("{line}");
+        outln!("{line}");
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -434,10 +447,10 @@ fn sensitivity(args: SensitivityArgs) -> Result<ExitCode> {
     );
     let a = rollsweep::sensitivity::run(&args.dir, Some(request))?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rollsweep::cli::sensitivity::json(&a))?);
+        outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::sensitivity::json(&a))?);
     } else {
-        print!("{}", rollsweep::cli::sensitivity::table(&a));
-        eprintln!("indices: {}", args.dir.join(rollsweep::sensitivity::SENSITIVITY).display());
+        out!("{}", rollsweep::cli::sensitivity::table(&a));
+        errln!("indices: {}", args.dir.join(rollsweep::sensitivity::SENSITIVITY).display());
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -445,11 +458,11 @@ fn sensitivity(args: SensitivityArgs) -> Result<ExitCode> {
 fn merge(args: MergeArgs) -> Result<ExitCode> {
     let r = rollsweep::engine::merge(&args.dir)?;
     if args.json {
-        println!("{}", serde_json::to_string(&rollsweep::cli::report::merge_json(&r))?);
+        outln!("{}", serde_json::to_string(&rollsweep::cli::report::merge_json(&r))?);
     } else if r.already_merged {
-        println!("{}: merged already ({} items in {}.parquet)", r.dir.display(), r.total, r.table);
+        outln!("{}: merged already ({} items in {}.parquet)", r.dir.display(), r.total, r.table);
     } else {
-        println!(
+        outln!(
             "{}: merged {} shards, {} items into {}.parquet ({} failed, {} rollovers)",
             r.dir.display(),
             r.shards,

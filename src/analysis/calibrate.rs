@@ -5,6 +5,7 @@
 //! until the bracket is narrower than the tolerance. Deterministic: the same inputs give
 //! the same sequence of evaluations.
 
+pub use super::threshold::Status;
 use serde::Serialize;
 
 /// A calibrated value.
@@ -18,6 +19,33 @@ pub struct Calibration {
     pub bracket: [f64; 2],
     /// Metric evaluations (simulations) spent.
     pub evaluations: u32,
+}
+
+/// How a calibration that found no value ended: [`Status::NotReached`] when the target
+/// lies outside the metric's range, [`Status::Failed`] when a run failed; with the reason.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unmet {
+    /// How it ended (never [`Status::Found`]).
+    pub status: Status,
+    /// Why, in words.
+    pub message: String,
+}
+
+impl Unmet {
+    /// A calibration whose run failed.
+    pub fn failed(message: impl Into<String>) -> Self {
+        Self { status: Status::Failed, message: message.into() }
+    }
+}
+
+impl<E: std::fmt::Display> From<CalibrateError<E>> for Unmet {
+    fn from(e: CalibrateError<E>) -> Self {
+        let status = match e {
+            CalibrateError::NotBracketed { .. } => Status::NotReached,
+            _ => Status::Failed,
+        };
+        Self { status, message: e.to_string() }
+    }
 }
 
 /// Why a calibration failed.

@@ -98,7 +98,8 @@ pub enum Command {
     Calibrate(Box<CalibrateArgs>),
     /// Measure throughput on a fixed built-in workload (the paper's cases on a speed × height grid).
     Bench(BenchArgs),
-    /// List every vehicle parameter with its unit, default and allowed range.
+    /// List every parameter (run, manoeuvre, driver, vehicle) with its unit, default,
+    /// allowed range and the manoeuvres it applies to.
     Params {
         /// Print as JSON.
         #[arg(long)]

@@ -4,7 +4,8 @@
 //! - [`report`]: terminal tables and JSON of runs, sweeps, plans and merges;
 //! - [`progress`]: the indicatif progress bar;
 //! - [`bench`](mod@bench): `rollsweep bench`, the fixed throughput workload;
-//! - [`figures`]: `rollsweep figures`, the README's charts.
+//! - [`figures`]: `rollsweep figures`, the README's charts;
+//! - [`terminal`]: stdout and stderr without a panic on a failed write.
 
 pub mod args;
 pub mod bench;
@@ -13,6 +14,7 @@ pub mod progress;
 pub mod report;
 pub mod searches;
 pub mod sensitivity;
+pub mod terminal;
 
 /// Runs the sweep spec `file` into `opts.out_dir` (or `results_root/<name>/` when that is
 /// empty), with a progress bar when `show_progress`; returns the sweep's name, what one

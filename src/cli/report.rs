@@ -184,23 +184,61 @@ pub fn interrupted_line(name: &str, unit: &str, r: &crate::engine::Report, resum
     )
 }
 
-/// `params --json`: every vehicle parameter with its unit, default, allowed range and
-/// meaning.
+/// `params --json`: every entry of the parameter registry with its group, unit, default,
+/// allowed range, the kinds it applies to, where a spec writes it, and its meaning.
 pub fn params_json() -> serde_json::Value {
-    use crate::model::params::{VehicleParams, FIELDS};
-    let d = VehicleParams::default();
-    FIELDS
+    use crate::scenario::registry::{entries, kinds_text};
+    entries()
         .iter()
-        .map(|f| {
+        .map(|e| {
             serde_json::json!({
-                "parameter": f.name,
-                "unit": f.unit,
-                "default": f.get(&d),
-                "allowed": f.allowed.to_string(),
-                "meaning": f.doc,
+                "parameter": e.key(),
+                "group": e.group.name(),
+                "unit": e.quantity.unit,
+                "default": e.default_value,
+                "default_text": e.default,
+                "allowed": e.quantity.allowed.to_string(),
+                "applies_to": kinds_text(e),
+                "spec": e.toml,
+                "axis": e.axis,
+                "meaning": e.quantity.doc,
             })
         })
         .collect()
+}
+
+/// `params`: the registry as a table, one section per group.
+pub fn params_table() -> String {
+    use crate::scenario::registry::{entries, kinds_text};
+    let mut out = String::new();
+    let mut group = None;
+    for e in entries() {
+        if group != Some(e.group) {
+            group = Some(e.group);
+            out.push_str(&format!(
+                "{}{:<32} {:<9} {:>12}  {:<28} {}\n",
+                if out.is_empty() { "" } else { "\n" },
+                format!("[{}]", e.group.name()),
+                "unit",
+                "default",
+                "allowed",
+                "meaning"
+            ));
+        }
+        let applies = match e.kinds.is_empty() {
+            true => String::new(),
+            false => format!(" ({})", kinds_text(&e)),
+        };
+        out.push_str(&format!(
+            "{:<32} {:<9} {:>12}  {:<28} {}{applies}\n",
+            e.key(),
+            e.quantity.unit,
+            e.default,
+            e.quantity.allowed.to_string(),
+            e.quantity.doc
+        ));
+    }
+    out
 }
 
 /// `plan --json`: the plan's grids, their axes and sizes, and the estimate.

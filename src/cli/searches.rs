@@ -67,9 +67,9 @@ pub fn calibrate(args: &CalibrateArgs) -> Result<(Plan, CalibrationRow), String>
 pub fn calibration_json(args: &CalibrateArgs, plan: &Plan, row: &CalibrationRow) -> serde_json::Value {
     match &row.result {
         Ok(c) => super::report::calibration_json(plan, c),
-        Err((status, message)) => serde_json::json!({
-            "status": status,
-            "message": message,
+        Err(u) => serde_json::json!({
+            "status": u.status.name(),
+            "message": u.message,
             "parameter": args.parameter,
             "metric": args.metric,
             "target": args.target,

@@ -3,7 +3,7 @@
 
 use super::runs::guarded;
 use super::StaticCache;
-use crate::analysis::calibrate::{calibrate, CalibrateError};
+use crate::analysis::calibrate::{calibrate, Unmet};
 use crate::analysis::threshold::search;
 use crate::engine::{Computed, Identity, Job};
 use crate::output::runs::Described;
@@ -159,7 +159,7 @@ impl CalibrationJob<'_> {
         };
         let run = self.plan.run(index);
         let result = match &run.input {
-            Err(e) => Err(("failed", e.clone())),
+            Err(e) => Err(Unmet::failed(e.clone())),
             Ok(_) => calibrate(
                 |x| run_at(self.plan, &run, *parameter, x).map(|s| s.metric(metric).unwrap_or(f64::NAN)),
                 *target,
@@ -167,10 +167,7 @@ impl CalibrationJob<'_> {
                 range[1],
                 *tolerance,
             )
-            .map_err(|e| match e {
-                CalibrateError::NotBracketed { .. } => ("not_reached", e.to_string()),
-                other => ("failed", other.to_string()),
-            }),
+            .map_err(Unmet::from),
         };
         let value = result.as_ref().ok().map(|c| c.value);
         let statics = vehicle_at(self.plan, &run, *parameter, value).map(|v| self.statics.get(&v));

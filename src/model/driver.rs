@@ -26,7 +26,8 @@
 //! Limits are given at the handwheel and divided by the steering ratio.
 
 use super::course::Route;
-use super::params::{Allowed, VehicleParams};
+use super::params::VehicleParams;
+use super::quantity::{Allowed, Quantity, Setting};
 use super::vehicle::{ix, State};
 
 /// The driver's settings, as the user writes them.
@@ -50,61 +51,84 @@ pub struct DriverParams {
 
 impl Default for DriverParams {
     fn default() -> Self {
-        Self {
-            preview_time_s: DEFAULTS[0].3,
-            gain: DEFAULTS[1].3,
-            lead_time_s: DEFAULTS[2].3,
-            lag_s: DEFAULTS[3].3,
-            handwheel_rate_limit_deg_s: DEFAULTS[4].3,
-            handwheel_limit_deg: DEFAULTS[5].3,
-            reaction_delay_s: DEFAULTS[6].3,
+        let mut d = Self {
+            preview_time_s: 0.0,
+            gain: 0.0,
+            lead_time_s: 0.0,
+            lag_s: 0.0,
+            handwheel_rate_limit_deg_s: 0.0,
+            handwheel_limit_deg: 0.0,
+            reaction_delay_s: 0.0,
+        };
+        for s in &SETTINGS {
+            (s.set)(&mut d, s.default);
         }
+        d
     }
 }
 
-/// Each setting: name, unit, allowed values, default, meaning. One table for the spec,
-/// the CLI and the docs.
-pub const DEFAULTS: [(&str, &str, Allowed, f64, &str); 7] = [
-    ("preview_time_s", "s", Allowed::AboveUpTo(0.0, 5.0), 0.45, "preview time T_p"),
-    ("driver_gain", "1", Allowed::AboveUpTo(0.0, 10.0), 1.0, "gain k on the steady-turn preview gain"),
-    ("lead_time_s", "s", Allowed::Between(0.0, 2.0), 0.2, "lead T_L on the preview error"),
-    ("steer_lag_s", "s", Allowed::AboveUpTo(0.0, 1.0), 0.05, "steering lag T_n"),
-    (
+macro_rules! setting {
+    ($key:literal, $field:ident, $unit:literal, $allowed:expr, $default:expr, $doc:literal) => {
+        Setting {
+            quantity: Quantity { key: $key, unit: $unit, doc: $doc, allowed: $allowed },
+            default: $default,
+            get: |d| Some(d.$field),
+            set: |d, v| d.$field = v,
+        }
+    };
+}
+
+/// Each setting: key, unit, allowed values, default, meaning. The driver's entries in the
+/// parameter registry: the spec, the command line, Python and the docs read them.
+pub const SETTINGS: [Setting<DriverParams>; 7] = [
+    setting!("preview_time_s", preview_time_s, "s", Allowed::AboveUpTo(0.0, 5.0), 0.45, "preview time T_p"),
+    setting!(
+        "driver_gain",
+        gain,
+        "1",
+        Allowed::AboveUpTo(0.0, 10.0),
+        1.0,
+        "gain k on the steady-turn preview gain"
+    ),
+    setting!(
+        "lead_time_s",
+        lead_time_s,
+        "s",
+        Allowed::Between(0.0, 2.0),
+        0.2,
+        "lead T_L on the preview error"
+    ),
+    setting!("steer_lag_s", lag_s, "s", Allowed::AboveUpTo(0.0, 1.0), 0.05, "steering lag T_n"),
+    setting!(
         "handwheel_rate_limit_deg_s",
+        handwheel_rate_limit_deg_s,
         "deg/s",
         Allowed::AboveUpTo(0.0, 5000.0),
         1000.0,
-        "largest handwheel rate",
+        "largest handwheel rate"
     ),
-    ("handwheel_limit_deg", "deg", Allowed::AboveUpTo(0.0, 1440.0), 540.0, "largest handwheel angle"),
-    ("reaction_delay_s", "s", Allowed::Between(0.0, 1.0), 0.0, "reaction delay tau (first-order Pade)"),
+    setting!(
+        "handwheel_limit_deg",
+        handwheel_limit_deg,
+        "deg",
+        Allowed::AboveUpTo(0.0, 1440.0),
+        540.0,
+        "largest handwheel angle"
+    ),
+    setting!(
+        "reaction_delay_s",
+        reaction_delay_s,
+        "s",
+        Allowed::Between(0.0, 1.0),
+        0.0,
+        "reaction delay tau (first-order Pade)"
+    ),
 ];
 
 impl DriverParams {
-    /// The settings as numbers in [`DEFAULTS`] order.
+    /// The settings as numbers in [`SETTINGS`] order (a run's hash reads them so).
     pub fn values(&self) -> [f64; 7] {
-        [
-            self.preview_time_s,
-            self.gain,
-            self.lead_time_s,
-            self.lag_s,
-            self.handwheel_rate_limit_deg_s,
-            self.handwheel_limit_deg,
-            self.reaction_delay_s,
-        ]
-    }
-
-    /// The settings from numbers in [`DEFAULTS`] order.
-    pub fn from_values(v: [f64; 7]) -> Self {
-        Self {
-            preview_time_s: v[0],
-            gain: v[1],
-            lead_time_s: v[2],
-            lag_s: v[3],
-            handwheel_rate_limit_deg_s: v[4],
-            handwheel_limit_deg: v[5],
-            reaction_delay_s: v[6],
-        }
+        std::array::from_fn(|i| SETTINGS[i].value(self))
     }
 }
 
@@ -232,10 +256,13 @@ mod tests {
         let (rate, dq) = d.rates(&y, &y, 0.0, 0.0);
         assert!(rate < 0.0, "a first-order Padé delay first answers with −δ_cmd");
         assert_relative_eq!(dq, 2.0 * d.gain_rad_per_m / 0.2, max_relative = 1e-12);
-        for (i, (name, _, allowed, default, _)) in DEFAULTS.iter().enumerate() {
-            assert!(allowed.contains(*default), "{name}");
-            assert_eq!(DriverParams::default().values()[i], *default);
+        let d = DriverParams::default();
+        for s in &SETTINGS {
+            assert!(s.quantity.allowed.contains(s.default), "{}", s.key());
+            assert_eq!((s.get)(&d), Some(s.default), "{}", s.key());
         }
-        assert_eq!(DriverParams::from_values(DriverParams::default().values()), DriverParams::default());
+        assert_eq!(d.preview_time_s, 0.45);
+        assert_eq!(d.lag_s, 0.05);
+        assert_eq!(d.handwheel_limit_deg, 540.0);
     }
 }

@@ -1,5 +1,7 @@
 //! The physics: pure numerics with no I/O, threads or serialisation of results.
 //!
+//! - [`quantity`]: what the parameter registry knows of a settable number (key, unit,
+//!   range, default, doc, accessors);
 //! - [`params`]: vehicle parameters (the paper's Table 1) and their validation;
 //! - [`library`]: named vehicles (the paper's sedan, three CommonRoad/DOT sets);
 //! - [`tyre`]: the 1987 Magic Formula;
@@ -16,6 +18,7 @@ pub mod lanes;
 pub mod library;
 pub mod manoeuvre;
 pub mod params;
+pub mod quantity;
 pub mod steady;
 pub mod steer_table;
 pub mod turn;

@@ -1,6 +1,7 @@
 //! Vehicle parameters: the paper's Table 1 as defaults, every field in SI with its unit in
 //! the name, and one table of fields that drives validation, sweep paths and docs.
 
+pub use super::quantity::Allowed;
 use super::tyre::MagicFormula;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -121,58 +122,6 @@ impl Default for VehicleParams {
     }
 }
 
-/// The interval a parameter may take. Values must also be finite.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Allowed {
-    /// Strictly greater than zero.
-    Positive,
-    /// Zero or more.
-    NonNegative,
-    /// Any finite value.
-    Finite,
-    /// Inside `[lo, hi]`.
-    Between(f64, f64),
-    /// Inside `(lo, hi]`.
-    AboveUpTo(f64, f64),
-}
-
-impl Allowed {
-    /// Whether `v` lies in the interval (and is finite).
-    pub fn contains(self, v: f64) -> bool {
-        v.is_finite()
-            && match self {
-                Allowed::Positive => v > 0.0,
-                Allowed::NonNegative => v >= 0.0,
-                Allowed::Finite => true,
-                Allowed::Between(lo, hi) => (lo..=hi).contains(&v),
-                Allowed::AboveUpTo(lo, hi) => v > lo && v <= hi,
-            }
-    }
-}
-
-impl fmt::Display for Allowed {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Allowed::Positive => write!(f, "a finite number > 0"),
-            Allowed::NonNegative => write!(f, "a finite number >= 0"),
-            Allowed::Finite => write!(f, "a finite number"),
-            Allowed::Between(lo, hi) => write!(f, "a number in [{lo}, {hi}]"),
-            Allowed::AboveUpTo(lo, hi) => write!(f, "a number in ({lo}, {hi}]"),
-        }
-    }
-}
-
-impl Allowed {
-    /// The range in words with its unit: "a number in [0, 10] m" ("", "1" and "-", the
-    /// marks of a ratio, add none).
-    pub fn with_unit(&self, unit: &str) -> String {
-        match unit {
-            "" | "1" | "-" => self.to_string(),
-            u => format!("{self} {u}"),
-        }
-    }
-}
-
 /// The unit of parameter `name` ("" if it is not one).
 pub fn unit_of(name: &str) -> &'static str {
     field(name).map_or("", |f| f.unit)
@@ -217,6 +166,11 @@ impl PartialEq for Field {
 }
 
 impl Field {
+    /// The registry's description of this field.
+    pub fn quantity(&self) -> super::quantity::Quantity {
+        super::quantity::Quantity { key: self.name, unit: self.unit, doc: self.doc, allowed: self.allowed }
+    }
+
     /// Reads this field from `p`.
     pub fn get(&self, p: &VehicleParams) -> f64 {
         (self.get)(p)
@@ -445,24 +399,6 @@ pub enum SetError {
     /// The value is outside the allowed range.
     #[error(transparent)]
     Range(ParamError),
-}
-
-/// A table of every parameter: name, unit, default, allowed range and meaning.
-pub fn parameter_table() -> String {
-    let d = VehicleParams::default();
-    let mut out =
-        format!("{:<32} {:<9} {:>12}  {:<28} {}\n", "parameter", "unit", "default", "allowed", "meaning");
-    for f in FIELDS {
-        out.push_str(&format!(
-            "{:<32} {:<9} {:>12}  {:<28} {}\n",
-            f.name,
-            f.unit,
-            f.get(&d),
-            f.allowed.to_string(),
-            f.doc
-        ));
-    }
-    out
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@ use super::runs::{
     described_columns, static_columns, status_columns, summary_column, Described, DescribedOf,
 };
 use super::table::{Cell, Column, Kind, TableDef};
-use crate::analysis::calibrate::Calibration;
+use crate::analysis::calibrate::{Calibration, Unmet};
 use crate::analysis::threshold::Outcome;
 use crate::sim::RunSummary;
 use crate::sweep::grid::Param;
@@ -28,8 +28,8 @@ pub struct ThresholdRow {
 pub struct CalibrationRow {
     /// The combination.
     pub combo: Described,
-    /// The result, or (status, message) when none was found.
-    pub result: Result<Calibration, (&'static str, String)>,
+    /// The result, or how it ended when none was found.
+    pub result: Result<Calibration, Unmet>,
 }
 
 fn at_threshold(r: &ThresholdRow) -> Option<&RunSummary> {
@@ -172,7 +172,7 @@ pub fn calibrations_table(
     cols.extend(static_columns(of));
     cols.extend(status_columns(|r: &CalibrationRow| match &r.result {
         Ok(_) => ("found", None),
-        Err((status, message)) => (status, Some(message.clone())),
+        Err(u) => (u.status.name(), Some(u.message.clone())),
     }));
     TableDef::new(cols)
 }

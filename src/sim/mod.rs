@@ -6,6 +6,7 @@
 //! between steps on the dense output (see [`summary`]).
 
 pub mod lane;
+pub mod settings;
 pub mod summary;
 pub mod trace;
 
@@ -85,8 +86,8 @@ pub enum SimError {
         field: &'static str,
         /// Offending value.
         value: f64,
-        /// Allowed range in words.
-        allowed: &'static str,
+        /// Allowed range in words, with the unit.
+        allowed: String,
     },
     /// The RK4 step is beyond the stability limit of the vehicle's fastest mode.
     #[error(
@@ -345,39 +346,14 @@ impl<const N: usize> OdeSystem<N> for RunSystem<'_, N> {
     }
 }
 
-/// Checks the settings of a run.
+/// Checks the settings of a run (the first problem; [`settings::problems`] lists all).
 pub fn validate_config(cfg: &SimConfig) -> Result<(), SimError> {
-    let bad = |field, value, allowed| Err(SimError::Setting { field, value, allowed });
-    if !(cfg.t_end_s.is_finite() && cfg.t_end_s > 0.0 && cfg.t_end_s <= 3600.0) {
-        return bad("t_end_s", cfg.t_end_s, "a number in (0, 3600] s");
-    }
-    match cfg.method {
-        Method::Rk4 { dt_s } if !(dt_s.is_finite() && dt_s > 0.0 && dt_s <= 0.1) => {
-            return bad("dt_s", dt_s, "a number in (0, 0.1] s");
-        }
-        Method::Dopri5 { rtol, .. } if !(rtol.is_finite() && (1e-14..=1e-2).contains(&rtol)) => {
-            return bad("rtol", rtol, "a number in [1e-14, 1e-2]");
-        }
-        Method::Dopri5 { h_max_s, .. } if !(h_max_s.is_finite() && h_max_s > 0.0 && h_max_s <= 1.0) => {
-            return bad("h_max_s", h_max_s, "a number in (0, 1] s");
-        }
-        _ => {}
-    }
-    if let Some(rate) = cfg.trace_rate_hz {
-        if !(rate.is_finite() && rate > 0.0 && rate <= 100_000.0) {
-            return bad("trace_rate_hz", rate, "a number in (0, 100000] Hz");
-        }
-    }
-    Ok(())
+    settings::problems(cfg).into_iter().next().map_or(Ok(()), Err)
 }
 
 /// Checks a speed (km/h).
 pub fn validate_speed(speed_kmh: f64) -> Result<(), SimError> {
-    if speed_kmh.is_finite() && speed_kmh > 0.0 && speed_kmh <= 500.0 {
-        Ok(())
-    } else {
-        Err(SimError::Setting { field: "speed_kmh", value: speed_kmh, allowed: "a number in (0, 500] km/h" })
-    }
+    settings::check(&settings::SPEED_KMH, speed_kmh)
 }
 
 /// RK4's stability region reaches |λ·h| ≈ 2.6–2.8 around the imaginary axis; this keeps

@@ -1,7 +1,8 @@
 //! Swept parameters, their values, and the mapping from a run index to the values of
 //! every axis. Nothing is materialised per run: run i is decoded from i on demand.
 
-use crate::model::params::{self, Allowed, Field};
+use crate::model::params::{self, Field};
+use crate::model::quantity::{Allowed, Quantity};
 use crate::model::vehicle::Kinematics;
 use crate::scenario::ManoeuvreKind;
 use crate::stats::design::{Block, Design};
@@ -24,8 +25,8 @@ pub enum Param {
     Manoeuvre,
     /// Lateral kinematics (categorical).
     Kinematics,
-    /// A manoeuvre parameter (`start_s`, `duration_s`, `frequency_hz`, `cycles`).
-    ManoeuvreParam(&'static str),
+    /// A numeric manoeuvre parameter (`manoeuvre.start_s`, `manoeuvre.dwell_s`, ...).
+    ManoeuvreParam(&'static Parameter),
     /// RK4 step (s).
     DtS,
     /// Dormand–Prince relative tolerance.
@@ -38,7 +39,10 @@ pub enum Param {
     Vehicle,
 }
 
-use crate::scenario::MANOEUVRE_PARAMETERS as MANOEUVRE_PARAMS;
+use crate::scenario::manoeuvre::{
+    self, Parameter, AMPLITUDE_DEG, AMPLITUDE_X_DELTA03G, HANDWHEEL_AMPLITUDE_DEG,
+};
+use crate::sim::settings;
 
 impl Param {
     /// Looks up a parameter path as written in a spec.
@@ -56,8 +60,7 @@ impl Param {
             "vehicle" => Param::Vehicle,
             _ => {
                 if let Some(p) = path.strip_prefix("manoeuvre.") {
-                    let (name, _, _) = MANOEUVRE_PARAMS.iter().find(|(n, _, _)| *n == p)?;
-                    Param::ManoeuvreParam(name)
+                    Param::ManoeuvreParam(manoeuvre::parameter(p)?)
                 } else {
                     Param::VehicleParam(params::field(path)?)
                 }
@@ -81,7 +84,7 @@ impl Param {
         ]
         .map(String::from)
         .to_vec();
-        v.extend(MANOEUVRE_PARAMS.iter().map(|(n, _, _)| format!("manoeuvre.{n}")));
+        v.extend(manoeuvre::PARAMETERS.iter().map(|p| format!("manoeuvre.{}", p.key())));
         v.extend(params::FIELDS.iter().map(|f| f.name.to_string()));
         v
     }
@@ -93,7 +96,7 @@ impl Param {
         let nearest = super::locate::nearest(&[name], all.iter().map(String::as_str));
         let mut listed: Vec<String> = all
             .iter()
-            .take(10 + MANOEUVRE_PARAMS.len())
+            .take(10 + manoeuvre::PARAMETERS.len())
             .filter(|p| !numeric || !["manoeuvre", "kinematics", "vehicle"].contains(&p.as_str()))
             .cloned()
             .collect();
@@ -111,7 +114,7 @@ impl Param {
             Param::AmplitudeXDelta03g => "amplitude_x_delta03g".into(),
             Param::Manoeuvre => "manoeuvre".into(),
             Param::Kinematics => "kinematics".into(),
-            Param::ManoeuvreParam(p) => format!("manoeuvre.{p}"),
+            Param::ManoeuvreParam(p) => format!("manoeuvre.{}", p.key()),
             Param::DtS => "dt_s".into(),
             Param::Rtol => "rtol".into(),
             Param::TEndS => "t_end_s".into(),
@@ -125,34 +128,30 @@ impl Param {
         self.path().replace('.', "_")
     }
 
-    /// Unit for the column's metadata ("" for categorical).
-    pub fn unit(&self) -> &'static str {
-        match self {
-            Param::SpeedKmh => "km/h",
-            Param::AmplitudeDeg | Param::HandwheelAmplitudeDeg => "deg",
-            Param::AmplitudeXDelta03g => "1",
-            Param::Manoeuvre | Param::Kinematics | Param::Vehicle => "",
-            Param::ManoeuvreParam(p) => MANOEUVRE_PARAMS.iter().find(|(n, _, _)| n == p).map_or("", |x| x.1),
-            Param::DtS | Param::TEndS => "s",
-            Param::Rtol => "1",
-            Param::VehicleParam(f) => f.unit,
-        }
+    /// The registry's description of a numeric parameter (`None` for categorical ones).
+    pub fn quantity(&self) -> Option<Quantity> {
+        Some(match self {
+            Param::SpeedKmh => settings::SPEED_KMH,
+            Param::AmplitudeDeg => AMPLITUDE_DEG,
+            Param::HandwheelAmplitudeDeg => HANDWHEEL_AMPLITUDE_DEG,
+            Param::AmplitudeXDelta03g => AMPLITUDE_X_DELTA03G,
+            Param::Manoeuvre | Param::Kinematics | Param::Vehicle => return None,
+            Param::ManoeuvreParam(p) => p.setting.quantity,
+            Param::DtS => settings::DT_S,
+            Param::Rtol => settings::RTOL,
+            Param::TEndS => settings::T_END_S,
+            Param::VehicleParam(f) => f.quantity(),
+        })
     }
 
-    /// Allowed values of a numeric parameter (`None` for categorical ones).
+    /// Unit for the column's metadata ("" for categorical).
+    pub fn unit(&self) -> &'static str {
+        self.quantity().map_or("", |q| q.unit)
+    }
+
+    /// The values a numeric parameter may take (`None` for categorical ones).
     pub fn allowed(&self) -> Option<Allowed> {
-        Some(match self {
-            Param::SpeedKmh => Allowed::AboveUpTo(0.0, 500.0),
-            Param::AmplitudeDeg => Allowed::Between(-90.0, 90.0),
-            Param::HandwheelAmplitudeDeg => Allowed::Between(-1440.0, 1440.0),
-            Param::AmplitudeXDelta03g => Allowed::Between(-100.0, 100.0),
-            Param::Manoeuvre | Param::Kinematics | Param::Vehicle => return None,
-            Param::ManoeuvreParam(p) => MANOEUVRE_PARAMS.iter().find(|(n, _, _)| n == p).map(|x| x.2)?,
-            Param::DtS => Allowed::AboveUpTo(0.0, 0.1),
-            Param::Rtol => Allowed::Between(1e-14, 1e-2),
-            Param::TEndS => Allowed::AboveUpTo(0.0, 3600.0),
-            Param::VehicleParam(f) => f.allowed,
-        })
+        self.quantity().map(|q| q.allowed)
     }
 
     /// Whether the parameter takes names rather than numbers.
@@ -411,7 +410,10 @@ mod tests {
     #[test]
     fn params_parse_and_name_their_columns() {
         assert_eq!(Param::parse("speed_kmh"), Some(Param::SpeedKmh));
-        assert_eq!(Param::parse("manoeuvre.frequency_hz"), Some(Param::ManoeuvreParam("frequency_hz")));
+        assert_eq!(
+            Param::parse("manoeuvre.frequency_hz"),
+            Some(Param::ManoeuvreParam(crate::scenario::manoeuvre::parameter("frequency_hz").unwrap()))
+        );
         let p = Param::parse("tyre.a3").unwrap();
         assert_eq!(p.column(), "tyre_a3");
         assert_eq!(Param::parse("spring_front_n_per_m").unwrap().unit(), "N/m");

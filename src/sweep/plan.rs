@@ -9,10 +9,11 @@ use crate::integrate::Method;
 use crate::model::library;
 use crate::model::manoeuvre::SteerTable;
 use crate::model::params::{self, VehicleParams};
+use crate::model::quantity::Quantity;
 use crate::model::vehicle::{Kernel, Kinematics};
-use crate::scenario::vehicles::NamedVehicle;
+use crate::scenario::vehicles::{NamedVehicle, DEFAULT_VEHICLE};
 use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, Steering};
-use crate::sim::{RunInput, SimConfig, DEFAULT_DT_S, DEFAULT_TRACE_RATE_HZ};
+use crate::sim::{settings, RunInput, SimConfig};
 use crate::stats::design::Block;
 use serde::Serialize;
 use sha2::{Digest, Sha256};
@@ -179,19 +180,19 @@ fn unknown_vehicle(reference: &str) -> String {
 fn base_vehicle(spec: &SpecFile, ctx: &mut Vehicles<'_>, problems: &mut Vec<Problem>) -> NamedVehicle {
     let root = KeyPath::root().key("vehicle");
     let (reference, at) = match &spec.vehicle {
-        None => ("paper_sedan".to_string(), root.clone()),
+        None => (DEFAULT_VEHICLE.to_string(), root.clone()),
         Some(toml::Value::String(s)) => (s.clone(), root.clone()),
         Some(toml::Value::Table(t)) => {
             ctx.overrides = t.clone();
             match t.get("base") {
-                None => ("paper_sedan".to_string(), root.clone()),
+                None => (DEFAULT_VEHICLE.to_string(), root.clone()),
                 Some(toml::Value::String(s)) => (s.clone(), root.key("base")),
                 Some(other) => {
                     problems.push(Problem::new(
                         root.key("base"),
                         format!("must be a vehicle name or file, not {}", other.type_str()),
                     ));
-                    ("paper_sedan".to_string(), root.clone())
+                    (DEFAULT_VEHICLE.to_string(), root.clone())
                 }
             }
         }
@@ -200,7 +201,7 @@ fn base_vehicle(spec: &SpecFile, ctx: &mut Vehicles<'_>, problems: &mut Vec<Prob
                 root.clone(),
                 format!("must be a vehicle name, a file, or a table of parameters, not {}", other.type_str()),
             ));
-            ("paper_sedan".to_string(), root.clone())
+            (DEFAULT_VEHICLE.to_string(), root.clone())
         }
     };
     let mut base =
@@ -216,27 +217,26 @@ fn base_vehicle(spec: &SpecFile, ctx: &mut Vehicles<'_>, problems: &mut Vec<Prob
     NamedVehicle { name: reference, params: base }
 }
 
+/// "`x` is out of range: allowed is …", with `q`'s range and unit.
+fn out_of_range(x: f64, q: &Quantity) -> String {
+    format!("{x} is out of range: allowed is {}", q.allowed_text())
+}
+
 /// The `[sim]` and `[trace]` settings, checked.
 fn config(spec: &SpecFile, problems: &mut Vec<Problem>) -> SimConfig {
     let s = &spec.sim;
     let root = KeyPath::root().key("sim");
-    let mut check = |key: &str, v: Option<f64>, default: f64, allowed: params::Allowed| {
-        let x = v.unwrap_or(default);
-        if !allowed.contains(x) {
-            // The unit is the key's own suffix (`t_end_s`, `h_max_s`, `dt_s`; rtol has none).
-            let unit = if key.ends_with("_s") { "s" } else { "" };
-            problems.push(Problem::new(
-                root.key(key),
-                format!("{x} is out of range: allowed is {}", allowed.with_unit(unit)),
-            ));
+    let mut check = |q: &Quantity, v: Option<f64>| {
+        let x = v.unwrap_or_else(|| settings::default_of(q));
+        if !q.allowed.contains(x) {
+            problems.push(Problem::new(root.key(q.key), out_of_range(x, q)));
         }
         x
     };
-    let t_end_s = check("t_end_s", s.t_end_s, 12.0, params::Allowed::AboveUpTo(0.0, 3600.0));
-    let dt_s = check("dt_s", s.dt_s, DEFAULT_DT_S, params::Allowed::AboveUpTo(0.0, 0.1));
-    let rtol = check("rtol", s.rtol, crate::sim::DEFAULT_RTOL, params::Allowed::Between(1e-14, 1e-2));
-    let h_max_s =
-        check("h_max_s", s.h_max_s, crate::sim::DEFAULT_H_MAX_S, params::Allowed::AboveUpTo(0.0, 1.0));
+    let t_end_s = check(&settings::T_END_S, s.t_end_s);
+    let dt_s = check(&settings::DT_S, s.dt_s);
+    let rtol = check(&settings::RTOL, s.rtol);
+    let h_max_s = check(&settings::H_MAX_S, s.h_max_s);
     SimConfig {
         t_end_s,
         method: method(s, (dt_s, rtol, h_max_s), problems),
@@ -293,12 +293,10 @@ fn trace_rate(spec: &SpecFile, problems: &mut Vec<Problem>) -> Option<f64> {
     if !spec.trace.enabled {
         return None;
     }
-    let r = spec.trace.rate_hz.unwrap_or(DEFAULT_TRACE_RATE_HZ);
-    if !(r.is_finite() && r > 0.0 && r <= 100_000.0) {
-        problems.push(Problem::new(
-            KeyPath::root().key("trace").key("rate_hz"),
-            format!("{r} is out of range: allowed is a number in (0, 100000] Hz"),
-        ));
+    let q = &settings::TRACE_RATE_HZ;
+    let r = spec.trace.rate_hz.unwrap_or_else(|| settings::default_of(q));
+    if !q.allowed.contains(r) {
+        problems.push(Problem::new(KeyPath::root().key("trace").key("rate_hz"), out_of_range(r, q)));
     }
     Some(r)
 }
@@ -743,10 +741,10 @@ pub fn metrics_of(study: &Study) -> Vec<&'static str> {
 /// The base speed (default 60 km/h), checked.
 fn speed(spec: &SpecFile, problems: &mut Vec<Problem>) -> f64 {
     let speed_kmh = spec.speed_kmh.unwrap_or(60.0);
-    if !Param::SpeedKmh.allowed().is_some_and(|a| a.contains(speed_kmh)) {
+    if let Err(crate::sim::SimError::Setting { allowed, .. }) = crate::sim::validate_speed(speed_kmh) {
         problems.push(Problem::new(
             KeyPath::root().key("speed_kmh"),
-            format!("{speed_kmh} is out of range: allowed is a number in (0, 500] km/h"),
+            format!("{speed_kmh} is out of range: allowed is {allowed}"),
         ));
     }
     speed_kmh
@@ -940,7 +938,7 @@ impl Plan {
                 (Param::AmplitudeXDelta03g, Value::Num(x)) => m.set_amplitude(None, None, Some(*x)),
                 (Param::Manoeuvre, Value::Kind(k)) => m.kind = *k,
                 (Param::Kinematics, Value::Kin(k)) => config.kinematics = *k,
-                (Param::ManoeuvreParam(name), Value::Num(x)) => *m.parameter_mut(name) = Some(*x),
+                (Param::ManoeuvreParam(p), Value::Num(x)) => m.set_parameter(p, *x),
                 (Param::DtS, Value::Num(x)) => config.method = Method::Rk4 { dt_s: *x },
                 (Param::Rtol, Value::Num(x)) => {
                     if let Method::Dopri5 { h_max_s, .. } = config.method {

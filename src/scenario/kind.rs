@@ -1,0 +1,166 @@
+//! The manoeuvre kinds by name, and the choices some of them take (the direction of an
+//! ISO 3888 track, the fishhook's reversal).
+
+use crate::model::course::Standard;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+/// Road-wheel amplitude (deg) of the paper's case 1 that gives its 4.84° peak roll at
+/// 60 km/h, h = 0.55 m, body kinematics (reproduce: README, "Calibration").
+pub const CASE1_AMPLITUDE_DEG: f64 = 5.049840;
+/// Road-wheel amplitude (deg) of case 2 for its 5.47° peak roll at 60 km/h.
+pub const CASE2_AMPLITUDE_DEG: f64 = 8.263358;
+/// Road-wheel amplitude (deg) of case 3 for its 5.84° peak roll at 60 km/h.
+pub const CASE3_AMPLITUDE_DEG: f64 = 6.662363;
+
+/// Manoeuvre kinds by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
+#[serde(rename_all = "snake_case")]
+pub enum ManoeuvreKind {
+    /// The paper's case 1 (J-turn, 1 s ramp).
+    Case1,
+    /// The paper's case 2 (J-turn, 0.5 s ramp).
+    Case2,
+    /// The paper's case 3 (one 0.5 Hz sine period).
+    Case3,
+    /// A ramp (J-turn) with its own start and duration.
+    Ramp,
+    /// A sine with its own frequency, start and number of cycles.
+    Sine,
+    /// A table of time/angle samples from a CSV file.
+    Table,
+    /// NHTSA slowly increasing steer: a 13.5°/s handwheel ramp (to 270°).
+    #[serde(alias = "slowly-increasing-steer")]
+    SlowlyIncreasingSteer,
+    /// ISO 7401 step steer: a fast ramp to the amplitude, held.
+    #[serde(alias = "step-steer")]
+    StepSteer,
+    /// FMVSS 126 sine with dwell: 0.7 Hz, 0.5 s dwell at the second peak.
+    #[serde(alias = "sine-with-dwell")]
+    SineWithDwell,
+    /// Open-loop double lane change: a sine period, a pause, the mirrored period.
+    #[serde(alias = "double-lane-change")]
+    DoubleLaneChange,
+    /// NHTSA fishhook: 720°/s to +A, a dwell or roll-rate reversal, to −A, held 3 s.
+    Fishhook,
+    /// ISO 3888-1 double lane change, closed loop: a driver steers through the cones.
+    #[serde(rename = "iso3888_1", alias = "iso3888-1")]
+    Iso3888_1,
+    /// ISO 3888-2 obstacle avoidance ("moose" test), closed loop.
+    #[serde(rename = "iso3888_2", alias = "iso3888-2")]
+    Iso3888_2,
+}
+
+impl ManoeuvreKind {
+    /// Every kind, in a fixed order.
+    pub const ALL: [ManoeuvreKind; 13] = [
+        ManoeuvreKind::Case1,
+        ManoeuvreKind::Case2,
+        ManoeuvreKind::Case3,
+        ManoeuvreKind::Ramp,
+        ManoeuvreKind::Sine,
+        ManoeuvreKind::Table,
+        ManoeuvreKind::SlowlyIncreasingSteer,
+        ManoeuvreKind::StepSteer,
+        ManoeuvreKind::SineWithDwell,
+        ManoeuvreKind::DoubleLaneChange,
+        ManoeuvreKind::Fishhook,
+        ManoeuvreKind::Iso3888_1,
+        ManoeuvreKind::Iso3888_2,
+    ];
+
+    /// The kind's name in specs, flags and columns.
+    pub fn name(self) -> &'static str {
+        match self {
+            ManoeuvreKind::Case1 => "case1",
+            ManoeuvreKind::Case2 => "case2",
+            ManoeuvreKind::Case3 => "case3",
+            ManoeuvreKind::Ramp => "ramp",
+            ManoeuvreKind::Sine => "sine",
+            ManoeuvreKind::Table => "table",
+            ManoeuvreKind::SlowlyIncreasingSteer => "slowly_increasing_steer",
+            ManoeuvreKind::StepSteer => "step_steer",
+            ManoeuvreKind::SineWithDwell => "sine_with_dwell",
+            ManoeuvreKind::DoubleLaneChange => "double_lane_change",
+            ManoeuvreKind::Fishhook => "fishhook",
+            ManoeuvreKind::Iso3888_1 => "iso3888_1",
+            ManoeuvreKind::Iso3888_2 => "iso3888_2",
+        }
+    }
+
+    /// The ISO 3888 track of a closed-loop kind.
+    pub fn standard(self) -> Option<Standard> {
+        match self {
+            ManoeuvreKind::Iso3888_1 => Some(Standard::Iso3888_1),
+            ManoeuvreKind::Iso3888_2 => Some(Standard::Iso3888_2),
+            _ => None,
+        }
+    }
+
+    /// Parses a kind name.
+    pub fn parse(s: &str) -> Option<Self> {
+        let s = s.replace('-', "_");
+        Self::ALL.into_iter().find(|k| k.name() == s)
+    }
+
+    /// The names of all kinds, for messages.
+    pub fn names() -> String {
+        Self::ALL.map(|k| k.name()).join(", ")
+    }
+
+    /// The optional parameters this kind reads (besides the amplitude, which every kind
+    /// takes as `amplitude_deg`, `handwheel_amplitude_deg` or `amplitude_x_delta03g`): the
+    /// numeric ones of the registry that apply to it, then its choices.
+    pub fn parameters(self) -> Vec<&'static str> {
+        let numeric = super::manoeuvre::PARAMETERS.iter().filter(|p| p.applies_to(self)).map(|p| p.key());
+        let choices: &[&str] = match self {
+            ManoeuvreKind::Table => &["table"],
+            ManoeuvreKind::Fishhook => &["reversal"],
+            ManoeuvreKind::Iso3888_1 | ManoeuvreKind::Iso3888_2 => &["direction"],
+            _ => &[],
+        };
+        numeric.chain(choices.iter().copied()).collect()
+    }
+
+    /// The road-wheel amplitude used when none is given, if the kind has a fixed one.
+    pub fn default_amplitude_deg(self) -> Option<f64> {
+        match self {
+            ManoeuvreKind::Case1 => Some(CASE1_AMPLITUDE_DEG),
+            ManoeuvreKind::Case2 => Some(CASE2_AMPLITUDE_DEG),
+            ManoeuvreKind::Case3 => Some(CASE3_AMPLITUDE_DEG),
+            _ => None,
+        }
+    }
+}
+
+impl fmt::Display for ManoeuvreKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Which way an ISO 3888 track turns first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Direction {
+    /// First lane change to the left (the standard's layout).
+    Left,
+    /// The mirror image.
+    Right,
+}
+
+/// NHTSA's default amplitude of the fishhook and the sine with dwell: 6.5 × δ_0.3g.
+pub const NHTSA_AMPLITUDE_X_DELTA03G: f64 = 6.5;
+
+/// The most handwheel amplitude FMVSS 126 uses for the sine with dwell (deg).
+pub const SINE_WITH_DWELL_MAX_HANDWHEEL_DEG: f64 = 270.0;
+
+/// How a fishhook reverses, as written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReversalKind {
+    /// After a fixed dwell (`dwell_s`, default 0.25 s).
+    Fixed,
+    /// When the roll rate falls to `roll_rate_trigger_deg_s` (default 1.5°/s).
+    #[serde(alias = "roll-rate")]
+    RollRate,
+}
