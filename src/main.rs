@@ -33,6 +33,10 @@ macro_rules! errln {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Err(e) = rollsweep::engine::environment::check() {
+        errln!("error: {e}");
+        return ExitCode::from(1);
+    }
     match run(cli) {
         Ok(code) => code,
         Err(e) => match e.downcast_ref::<rollsweep::cli::terminal::StdoutError>() {

@@ -389,6 +389,8 @@ fn params(py: Python<'_>) -> PyResult<Py<PyAny>> {
 /// The module.
 #[pymodule]
 fn rollsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // An environment variable that would silently do nothing is refused at import.
+    rsw::engine::environment::check().map_err(|e| PyValueError::new_err(e.to_string()))?;
     m.add("SpecError", m.py().get_type::<SpecError>())?;
     m.add("RollsweepError", m.py().get_type::<RollsweepError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -7,6 +7,7 @@
 //! 2 ms of fixed overhead to write, an IPC file almost none, and parts are read once. Results do not depend on the thread count: every item is a pure
 //! function of its index, and the final file is written in index order.
 
+pub mod environment;
 pub mod error;
 pub mod lock;
 pub mod memory;
