@@ -281,3 +281,78 @@ fn ended_before_any_file_operation_the_next_run_finishes_identically() {
     });
     assert!(shard_ops >= 15, "only {shard_ops} file operations of the shard were interrupted");
 }
+
+/// A tmpfs of `size` mounted on `dir` (root only), unmounted on drop.
+struct SmallDisk(PathBuf);
+
+impl SmallDisk {
+    fn mount(dir: &Path, size: &str) -> Option<SmallDisk> {
+        std::fs::create_dir_all(dir).unwrap();
+        let mut mount = Command::new("mount");
+        mount.args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"]).arg(dir).stderr(Stdio::null());
+        let mounted = mount.status().is_ok_and(|s| s.success());
+        mounted.then(|| SmallDisk(dir.to_path_buf()))
+    }
+
+    fn grow(&self, size: &str) {
+        let o = format!("remount,size={size}");
+        assert!(Command::new("mount").args(["-o", &o]).arg(&self.0).status().unwrap().success());
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+#[test]
+fn a_full_disk_stops_the_sweep_leaves_no_temporary_and_resumes_once_freed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let traced = format!("{SPEC}[trace]\nenabled = true\nrate_hz = 100\n");
+    let spec = tmp.path().join("traced.toml");
+    std::fs::write(&spec, traced).unwrap();
+    let Some(disk) = SmallDisk::mount(&tmp.path().join("disk"), "400k") else {
+        assert!(std::env::var_os("CI").is_none(), "under CI this test needs root to mount a small tmpfs");
+        eprintln!("SKIPPED: mounting a tmpfs needs root");
+        return;
+    };
+    let out = disk.0.join("out");
+    let full =
+        bin().args(["sweep", "-q", "--chunk-size", "12"]).arg(&spec).arg("--out").arg(&out).output().unwrap();
+    let err = String::from_utf8_lossy(&full.stderr);
+    assert_eq!(full.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked") && err.contains("No space left"), "{err}");
+    assert_eq!(temporaries(&out), Vec::<PathBuf>::new(), "a failed write removes its temporary file");
+    disk.grow("256m");
+    finish(&spec, &out);
+    let reference = tmp.path().join("reference");
+    let whole =
+        bin().args(["sweep", "-q", "--chunk-size", "12"]).arg(&spec).arg("--out").arg(&reference).output();
+    assert!(whole.unwrap().status.success());
+    let tables = parquet_files(&reference);
+    assert!(tables.len() > 1, "runs and traces: {tables:?}");
+    assert_eq!(parquet_files(&out), tables);
+    for t in tables {
+        assert!(std::fs::read(out.join(&t)).unwrap() == std::fs::read(reference.join(&t)).unwrap(), "{t:?}");
+    }
+}
+
+/// Every Parquet file under `dir`, relative to it, sorted.
+fn parquet_files(dir: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            match e.path().is_dir() {
+                true => stack.push(e.path()),
+                false if e.path().extension().is_some_and(|x| x == "parquet") => {
+                    found.push(e.path().strip_prefix(dir).unwrap().to_path_buf())
+                }
+                false => {}
+            }
+        }
+    }
+    found.sort();
+    found
+}

@@ -100,8 +100,8 @@ impl Manifest {
         let tmp = super::parquet::temporary(path);
         let text = serde_json::to_string_pretty(self).expect("manifest serialises");
         super::fault::file_op();
-        std::fs::write(&tmp, text + "\n").map_err(|e| Error::io(&tmp, e))?;
+        std::fs::write(&tmp, text + "\n").map_err(|e| super::parquet::discarded(&tmp, Error::io(&tmp, e)))?;
         super::fault::file_op();
-        std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+        std::fs::rename(&tmp, path).map_err(|e| super::parquet::discarded(&tmp, Error::io(path, e)))
     }
 }

@@ -113,13 +113,21 @@ pub fn temporary(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.tmp-{}-{}", host(), std::process::id()))
 }
 
-/// Writes `bytes` to `path` under a temporary name, then renames it into place.
+/// Writes `bytes` to `path` under a temporary name, then renames it into place. A write
+/// that fails (a full disk) removes its temporary file before the error is returned.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = temporary(path);
     super::fault::file_op();
-    std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
+    std::fs::write(&tmp, bytes).map_err(|e| discarded(&tmp, Error::io(&tmp, e)))?;
     super::fault::file_op();
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+    std::fs::rename(&tmp, path).map_err(|e| discarded(&tmp, Error::io(path, e)))
+}
+
+/// `error`, after removing the temporary file `tmp` whose write it ended: a partial file
+/// is not left on a full disk until the next start cleans up.
+pub fn discarded(tmp: &Path, error: Error) -> Error {
+    let _ = std::fs::remove_file(tmp);
+    error
 }
 
 /// A Parquet file being written under a temporary name, renamed into place on `finish`.
@@ -138,7 +146,7 @@ impl AtomicParquet {
         super::fault::file_op();
         let file = File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
         let writer = ArrowWriter::try_new(file, schema.clone(), Some(properties(metadata)))
-            .map_err(|e| Error::parquet(path, e))?;
+            .map_err(|e| discarded(&tmp, Error::parquet(path, e)))?;
         Ok(Self { path: path.to_path_buf(), tmp, schema, writer: Some(writer) })
     }
 
@@ -155,9 +163,9 @@ impl AtomicParquet {
     pub fn finish(mut self) -> Result<()> {
         let w = self.writer.take().expect("writer open until finish");
         super::fault::file_op();
-        w.close().map_err(|e| Error::parquet(&self.path, e))?;
+        w.close().map_err(|e| discarded(&self.tmp, Error::parquet(&self.path, e)))?;
         super::fault::file_op();
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| Error::io(&self.path, e))
+        std::fs::rename(&self.tmp, &self.path).map_err(|e| discarded(&self.tmp, Error::io(&self.path, e)))
     }
 }
 
