@@ -152,6 +152,15 @@ fn toml_syntax_and_unknown_keys_are_located() {
 }
 
 #[test]
+fn a_missing_manoeuvre_does_not_hide_the_other_tables_keys() {
+    let e = error("name = \"t\"\nspeeed_kmh = 60\n[vehicle]\nheigth_m = 0.6\n[sim]\nt_ned_s = 3\n");
+    for said in ["`speeed_kmh`", "`vehicle.heigth_m`", "`sim.t_ned_s`", "missing field `manoeuvre`"] {
+        assert!(e.contains(said), "{said} in {e}");
+    }
+    assert!(e.starts_with("spec.toml: 4 problems"), "{e}");
+}
+
+#[test]
 fn every_problem_is_reported_at_once() {
     let e = error(
         r#"name = "bad name!"

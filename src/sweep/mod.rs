@@ -68,11 +68,12 @@ pub fn load_text(path: &Path, text: &str, max_runs: u64) -> Result<Plan> {
 /// (naming the unknown keys found before that point too).
 fn read_spec(path: &Path, text: &str) -> Result<(SpecFile, Vec<Problem>)> {
     let (spec, unknown) = keys::parse_collecting(text);
-    let problems: Vec<Problem> =
+    let mut problems: Vec<Problem> =
         unknown.into_iter().map(|p| Problem::new(p.clone(), keys::unknown_message(&p))).collect();
     match spec {
         Ok(spec) => Ok((spec, problems)),
         Err(e) => {
+            problems.extend(vehicle_problems(text));
             let Error::Spec { path, problems: mut located } = located(path, text, problems) else {
                 unreachable!("located gives a spec error")
             };
@@ -88,6 +89,17 @@ fn read_spec(path: &Path, text: &str) -> Result<(SpecFile, Vec<Problem>)> {
             Err(Error::Spec { path, problems: located })
         }
     }
+}
+
+/// The `[vehicle]` table's problems, checked on their own: when the spec does not parse
+/// (a required field is missing), its vehicle keys are still named with the rest.
+fn vehicle_problems(text: &str) -> Vec<Problem> {
+    let Ok(table) = text.parse::<toml::Table>() else { return Vec::new() };
+    let Some(toml::Value::Table(vehicle)) = table.get("vehicle") else { return Vec::new() };
+    let root = KeyPath::root().key("vehicle");
+    let mut scratch = crate::model::params::VehicleParams::default();
+    let problems = crate::scenario::vehicles::apply_overrides(vehicle, &root, &["base"], &mut scratch);
+    problems.into_iter().map(|(key, message)| Problem::new(key, message)).collect()
 }
 
 /// Parses the text of a spec and reads the files it names (steering table, vehicle
