@@ -26,7 +26,8 @@ def sim(*, trace: bool = False, **options: Any) -> dict[str, Any]:
 
     Options are the `sim` flags with underscores: `case=2`, `manoeuvre="fishhook"`,
     `speed_kmh=70`, `height_m=0.6`, `vehicle="bmw_320i"` (or a vehicle file),
-    `set={"spring_front_n_per_m": 40000}`, `integrator="rk4"`, `dt_s=0.002`,
+    `set={"spring_front_n_per_m": 40000}` (any vehicle, manoeuvre or driver parameter:
+    `set={"dwell_s": 0.3}`; `params()` lists them), `integrator="rk4"`, `dt_s=0.002`,
     `kinematics="paper"`, `t_end_s=8`, `continue_after_rollover=True`, ...
     `manoeuvre="iso3888-2"` is the closed-loop lane change: a driver steers
     (`preview_time_s`, `lead_time_s`, `driver_gain`, `steer_lag_s`,

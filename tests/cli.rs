@@ -309,3 +309,181 @@ fn a_usage_error_exits_2_on_every_subcommand() {
     }
     assert_eq!(rollsweep(&["no-such-command"]).status.code(), Some(2));
 }
+
+/// Commands that print to stdout, each quick: the subcommands' usual reports, text and
+/// JSON.
+fn printing_commands(dir: &std::path::Path) -> Vec<Vec<String>> {
+    let spec = spec_file(
+        dir,
+        "name = \"pipe\"\nspeed_kmh = 60\n[manoeuvre]\nkind = \"case1\"\n[sim]\nt_end_s = 0.5\n[[axis]]\nparam = \"height_m\"\nvalues = [0.5, 0.6]\n",
+    );
+    let spec = spec.to_str().unwrap().to_string();
+    let out = dir.join("out").to_str().unwrap().to_string();
+    let sim = "sim --case 1 --amplitude-deg 5 --speed-kmh 60 --t-end-s 0.5";
+    let lines = [
+        "params",
+        "params --json",
+        "vehicles",
+        "vehicles --json",
+        sim,
+        &format!("{sim} --json"),
+        "delta03g --vehicle paper_sedan",
+        "delta03g --vehicle paper_sedan --json",
+        "threshold --case 2 --amplitude-deg 8 --height-m 0.9 --t-end-s 2 --axis speed_kmh --range 40 200 --tolerance 20",
+        "calibrate --case 1 --speed-kmh 60 --t-end-s 2 --parameter amplitude_deg --metric peak_roll_deg --target 4 --range 1 15",
+        &format!("plan {spec}"),
+        &format!("plan {spec} --json"),
+        &format!("sweep {spec} --out {out} --quiet"),
+    ];
+    lines.iter().map(|l| l.split_whitespace().map(str::to_string).collect()).collect()
+}
+
+fn run_with_stdout(args: &[String], stdout: std::process::Stdio) -> std::process::Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_rollsweep"));
+    c.args(args).stdout(stdout).stderr(std::process::Stdio::piped());
+    c.spawn().expect("binary runs").wait_with_output().unwrap()
+}
+
+#[test]
+fn a_closed_pipe_ends_every_command_quietly_with_status_0() {
+    let dir = tempfile::tempdir().unwrap();
+    for args in printing_commands(dir.path()) {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let out = run_with_stdout(&args, writer.into());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(!err.contains("Broken pipe"), "{args:?} is quiet: {err}");
+    }
+}
+
+#[test]
+fn a_full_disk_on_stdout_is_one_error_line_and_status_1() {
+    if !std::path::Path::new("/dev/full").exists() {
+        eprintln!("no /dev/full on this system: skipped");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for args in printing_commands(dir.path()) {
+        let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+        let out = run_with_stdout(&args, full.into());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+        assert_eq!(lines.len(), 1, "{args:?}: {err}");
+        assert!(lines[0].starts_with("error:") && lines[0].contains("No space left"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_full_disk_on_stderr_does_not_panic() {
+    if !std::path::Path::new("/dev/full").exists() {
+        return;
+    }
+    let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_rollsweep"))
+        .args(["sim", "--case", "1", "--speed-kmh", "-5"])
+        .stderr(full)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "the error is an error even when it cannot be said");
+}
+
+#[test]
+fn an_unknown_rollsweep_variable_or_value_is_refused_with_the_allowed_names() {
+    let out = Command::new(env!("CARGO_BIN_EXE_rollsweep"))
+        .args(["params"])
+        .env("ROLLSWEEP_SIMD", "bogus")
+        .env("ROLLSWEEP_EXIT_AT_FILE_OP", "soon")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(out.stdout.is_empty(), "nothing runs");
+    assert!(err.contains("ROLLSWEEP_SIMD=\"bogus\"") && err.contains("sse2"), "{err}");
+    assert!(err.contains("ROLLSWEEP_EXIT_AT_FILE_OP=\"soon\"") && err.contains("positive integer"), "{err}");
+    let typo =
+        Command::new(env!("CARGO_BIN_EXE_rollsweep")).arg("params").env("ROLLSWEEP_SMID", "sse2").output();
+    let err = String::from_utf8_lossy(&typo.as_ref().unwrap().stderr).to_string();
+    assert!(
+        err.contains("ROLLSWEEP_SMID is not one rollsweep reads") && err.contains("ROLLSWEEP_SIMD"),
+        "{err}"
+    );
+    let ok =
+        Command::new(env!("CARGO_BIN_EXE_rollsweep")).arg("params").env("ROLLSWEEP_SIMD", "sse2").output();
+    assert!(ok.unwrap().status.success());
+}
+
+/// The kinds that have no default amplitude.
+const NO_DEFAULT_AMPLITUDE: [&str; 4] = ["ramp", "sine", "step_steer", "double_lane_change"];
+
+/// The command-line arguments that pick `kind` (a registry kind name).
+fn kind_args(kind: &str) -> Vec<String> {
+    match kind.strip_prefix("case") {
+        Some(n) => vec!["--case".into(), n.into()],
+        None => vec!["--manoeuvre".into(), kind.into()],
+    }
+}
+
+#[test]
+fn the_registry_walk_every_listed_entry_is_settable_and_checked_on_the_command_line() {
+    let listing = rollsweep(&["params", "--json"]);
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&listing.stdout).unwrap();
+    let table = String::from_utf8(rollsweep(&["params"]).stdout).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("t.parquet").to_str().unwrap().to_string();
+    for row in &rows {
+        let key = row["parameter"].as_str().unwrap();
+        let unit = row["unit"].as_str().unwrap();
+        assert!(table.lines().any(|l| l.starts_with(key) && l.contains(unit)), "{key} [{unit}] in `params`");
+        let applies = row["applies_to"].as_str().unwrap();
+        let kind = match key {
+            "amplitude_x_delta03g" => "fishhook",
+            _ => applies.split(", ").find(|k| *k != "all" && *k != "table").unwrap_or("case1"),
+        };
+        let flagged = row["group"] == "run" || key.contains("amplitude");
+        let setting = |v: f64| -> Vec<String> {
+            let mut a = match flagged {
+                true => vec![format!("--{}", key.replace('_', "-")), format!("{v:?}")],
+                false => vec!["--set".into(), format!("{key}={v:?}")],
+            };
+            if key == "trace_rate_hz" {
+                a.extend(["--trace".to_string(), trace.clone()]);
+            }
+            a
+        };
+        let good = row["default"].as_f64().unwrap_or(match key {
+            "amplitude_x_delta03g" => 1.5,
+            "handwheel_amplitude_deg" => 90.0,
+            _ => 4.0,
+        });
+        let mut args: Vec<String> = vec!["sim".into()];
+        if key != "t_end_s" {
+            args.extend(["--t-end-s".to_string(), "0.3".to_string()]);
+        }
+        args.extend(kind_args(kind));
+        if NO_DEFAULT_AMPLITUDE.contains(&kind) && !key.contains("amplitude") {
+            args.extend(["--amplitude-deg".to_string(), "4".to_string()]);
+        }
+        let run = |extra: Vec<String>| {
+            let mut a = args.clone();
+            a.extend(extra);
+            Command::new(env!("CARGO_BIN_EXE_rollsweep")).args(&a).output().unwrap()
+        };
+        let ok = run(setting(good));
+        assert!(ok.status.success(), "{key}={good}: {}", String::from_utf8_lossy(&ok.stderr));
+        let allowed = row["allowed"].as_str().unwrap();
+        if allowed != "a finite number" {
+            let bad = -1e30;
+            let refused = run(setting(bad));
+            let err = String::from_utf8_lossy(&refused.stderr);
+            assert_eq!(refused.status.code(), Some(1), "{key}={bad}: {err}");
+            assert!(err.contains(key) && err.contains(allowed), "{key}: {allowed} in {err}");
+            if !matches!(unit, "" | "1" | "-") {
+                assert!(err.contains(&format!("{allowed} {unit}")), "{key}: the unit {unit} in {err}");
+            }
+        }
+    }
+}

@@ -276,3 +276,96 @@ fn steering_tables_are_read_relative_to_the_spec() {
     let plan = rollsweep::sweep::load(&path, DEFAULT_MAX_RUNS).unwrap();
     assert_eq!(plan.run(0).input.unwrap().manoeuvre.kind(), "table");
 }
+
+/// A spec with `entry` set to `value` where a spec writes it, on a kind that reads it.
+fn spec_setting(entry: &rollsweep::scenario::registry::Entry, value: f64) -> String {
+    let kind = registry_kind(entry);
+    let (table, key) = match entry.toml.split_once("] ") {
+        Some((table, key)) => (Some(table.trim_start_matches('[')), key),
+        None => (None, entry.toml.as_str()),
+    };
+    let line = format!("{key} = {value:?}\n");
+    let mut text = format!("name = \"walk\"\n{}", if table.is_none() { line.as_str() } else { "" });
+    text +=
+        &format!("[manoeuvre]\nkind = \"{kind}\"\n{}", if table == Some("manoeuvre") { &line } else { "" });
+    if ["ramp", "sine", "step_steer", "double_lane_change"].contains(&kind.as_str())
+        && !key.contains("amplitude")
+    {
+        text += "amplitude_deg = 4.0\n";
+    }
+    match table {
+        Some("manoeuvre") | None => {}
+        Some("trace") => text += &format!("[trace]\nenabled = true\n{line}"),
+        Some(t) => text += &format!("[{t}]\n{line}"),
+    }
+    text
+}
+
+/// The kind a registry walk sets `entry` on: the first that reads it (not a table kind,
+/// which needs a file).
+fn registry_kind(entry: &rollsweep::scenario::registry::Entry) -> String {
+    use rollsweep::scenario::ManoeuvreKind;
+    match entry.key() {
+        "amplitude_x_delta03g" => "fishhook".into(),
+        _ => entry
+            .kinds
+            .iter()
+            .find(|k| **k != ManoeuvreKind::Table)
+            .map_or("case1".to_string(), |k| k.name().to_string()),
+    }
+}
+
+/// A value the entry refuses, if it refuses any finite number.
+fn out_of_range(entry: &rollsweep::scenario::registry::Entry) -> Option<f64> {
+    [-1e30, 1e30].into_iter().find(|x| !entry.quantity.allowed.contains(*x))
+}
+
+/// A value the entry takes: its default, or (for the amplitudes, whose default is the
+/// kind's) a small one.
+fn in_range(entry: &rollsweep::scenario::registry::Entry) -> f64 {
+    entry.default_value.unwrap_or(match entry.key() {
+        "amplitude_x_delta03g" => 1.5,
+        "handwheel_amplitude_deg" => 90.0,
+        _ => 4.0,
+    })
+}
+
+#[test]
+fn the_registry_walk_every_entry_is_settable_listed_checked_and_carries_its_unit() {
+    let listed = rollsweep::cli::report::params_json();
+    let listed = listed.as_array().unwrap();
+    let entries = rollsweep::scenario::registry::entries();
+    assert!(entries.len() > 60, "run, manoeuvre, driver and vehicle: {}", entries.len());
+    for e in &entries {
+        let key = e.key();
+        let row = listed.iter().find(|r| r["parameter"] == key).unwrap_or_else(|| panic!("{key} is listed"));
+        assert_eq!(row["unit"], e.quantity.unit, "{key}");
+        assert_eq!(row["allowed"], e.quantity.allowed.to_string(), "{key}");
+        assert!(!e.quantity.doc.is_empty(), "{key} has a doc");
+
+        let text = spec_setting(e, in_range(e));
+        load(&text).unwrap_or_else(|err| panic!("{key} settable from TOML:\n{text}\n{err}"));
+
+        if let Some(bad) = out_of_range(e) {
+            let err = error(&spec_setting(e, bad));
+            let written = e.toml.rsplit(' ').next().unwrap();
+            assert!(err.contains(written), "{key} named as written, {written}: {err}");
+            assert!(err.contains(&e.quantity.allowed_text()), "{key}: range and unit in {err}");
+        }
+
+        if let Some(axis) = &e.axis {
+            let text = format!(
+                "{}[[axis]]\nparam = \"{axis}\"\nvalues = [{:?}]\n",
+                spec_setting(e, in_range(e)),
+                in_range(e)
+            );
+            let plan = load(&text).unwrap_or_else(|err| panic!("{axis} sweepable:\n{text}\n{err}"));
+            let schema = rollsweep::output::runs::table(&plan).schema();
+            let column = axis.replace('.', "_");
+            let field =
+                schema.field_with_name(&column).unwrap_or_else(|_| panic!("{column} in runs.parquet"));
+            let unit = field.metadata().get("unit").map(String::as_str).unwrap_or("");
+            assert_eq!(unit, e.quantity.unit, "{column}'s unit");
+        }
+    }
+}

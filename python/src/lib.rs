@@ -96,8 +96,9 @@ fn from_json(py: Python<'_>, v: &serde_json::Value) -> PyResult<Py<PyAny>> {
     Ok(py.import("json")?.call_method1("loads", (v.to_string(),))?.unbind())
 }
 
-/// Keyword arguments as command-line flags: `speed_kmh=70` → `--speed-kmh 70`, `True` →
-/// the bare flag, `False`/`None` → nothing, `set={"height_m": 0.6}` → `--set height_m=0.6`.
+/// Keyword arguments as command-line flags: `speed_kmh=70` → `--speed-kmh=70`, `True` →
+/// the bare flag, `False`/`None` → nothing, `set={"height_m": 0.6}` → `--set=height_m=0.6`,
+/// a list → the flag and one token per item.
 fn flags(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
     let mut out = Vec::new();
     let Some(kwargs) = kwargs else { return Ok(out) };
@@ -108,19 +109,14 @@ fn flags(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<Str
             serde_json::Value::Null | serde_json::Value::Bool(false) => {}
             serde_json::Value::Bool(true) => out.push(flag),
             serde_json::Value::Object(m) => {
-                for (name, value) in m {
-                    out.push(flag.clone());
-                    out.push(format!("{name}={}", plain(&value)));
-                }
+                out.extend(m.iter().map(|(name, value)| format!("{flag}={name}={}", plain(value))));
             }
             serde_json::Value::Array(items) => {
                 out.push(flag);
                 out.extend(items.iter().map(plain));
             }
-            other => {
-                out.push(flag);
-                out.push(plain(&other));
-            }
+            // One token, so that a value clap would take for a flag (`-1e+30`) is a value.
+            other => out.push(format!("{flag}={}", plain(&other))),
         }
     }
     Ok(out)

@@ -18,7 +18,8 @@ pub struct VehicleTweaks {
     /// Peak-friction scale of the tyre (λμ) [default 1].
     #[arg(long)]
     pub friction_scale: Option<f64>,
-    /// Set any vehicle parameter by name (repeatable), e.g. --set spring_front_n_per_m=60000.
+    /// Set any vehicle, manoeuvre or driver parameter by name (repeatable), e.g.
+    /// --set spring_front_n_per_m=60000 or --set dwell_s=0.3 (`rollsweep params` lists them).
     #[arg(long = "set", value_name = "PARAM=VALUE")]
     pub set: Vec<String>,
 }
@@ -769,7 +770,13 @@ impl RunArgs {
             ..ManoeuvreSpec::of_kind(kind)
         };
         self.driver.apply(&mut manoeuvre);
-        let overrides = self.tweaks.overrides()?;
+        let mut overrides = Vec::new();
+        for (key, value) in self.tweaks.overrides()? {
+            match crate::scenario::manoeuvre::parameter(key.strip_prefix("manoeuvre.").unwrap_or(&key)) {
+                Some(p) => manoeuvre.set_parameter(p, value),
+                None => overrides.push((key, value)),
+            }
+        }
         let integrator = self.integrator.unwrap_or(if self.dt_s.is_some() {
             IntegratorArg::Rk4
         } else {

@@ -189,3 +189,44 @@ def test_every_function_has_a_docstring_and_a_stub():
         assert getattr(rollsweep, name).__doc__, name
         assert f"def {name}(" in text, name
     assert (stub.parent / "py.typed").exists()
+
+
+def _kind_kwargs(row):
+    kinds = [k for k in row["applies_to"].split(", ") if k not in ("all", "table")]
+    kind = "fishhook" if row["parameter"] == "amplitude_x_delta03g" else (kinds[0] if kinds else "case1")
+    if kind.startswith("case"):
+        return {"case": int(kind[4:])}
+    needs = kind in ("ramp", "sine", "step_steer", "double_lane_change") and "amplitude" not in row["parameter"]
+    return {"manoeuvre": kind, **({"amplitude_deg": 4} if needs else {})}
+
+
+def test_the_registry_walk_every_listed_entry_is_settable_and_checked_from_python():
+    rows = rollsweep.params().to_pylist()
+    assert len(rows) > 60
+    for row in rows:
+        key, allowed = row["parameter"], row["allowed"]
+        good = row["default"]
+        if good is None:
+            good = {"amplitude_x_delta03g": 1.5, "handwheel_amplitude_deg": 90.0}.get(key, 4.0)
+
+        def setting(v):
+            if row["group"] == "run" or "amplitude" in key:
+                extra = {"trace": True} if key == "trace_rate_hz" else {}
+                return {key: v, **extra}
+            return {"set": {key: v}}
+
+        base = {"t_end_s": 0.3, **_kind_kwargs(row)}
+        if key == "t_end_s":
+            base.pop("t_end_s")
+        rollsweep.sim(**base, **setting(good))
+        if allowed != "a finite number":
+            with pytest.raises(ValueError) as refused:
+                rollsweep.sim(**base, **setting(-1e30))
+            assert key in str(refused.value) and allowed in str(refused.value), (key, str(refused.value))
+
+
+def test_an_unknown_rollsweep_variable_refuses_the_import_with_the_allowed_names():
+    env = {**os.environ, "ROLLSWEEP_SIMD": "bogus"}
+    r = subprocess.run([sys.executable, "-c", "import rollsweep"], env=env, capture_output=True, text=True)
+    assert r.returncode != 0
+    assert 'ROLLSWEEP_SIMD="bogus" is not allowed: one of sse2' in r.stderr, r.stderr
