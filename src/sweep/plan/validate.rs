@@ -1,131 +1,23 @@
-//! The validated plan: a spec checked completely (every problem collected, each with its
-//! key path) and turned into grids whose runs are resolved on demand by index.
+//! The checks of a spec, part by part: each reads one part, pushes a [`Problem`] (with
+//! its key path) for everything wrong and returns its best reading, so that every
+//! problem of a spec is found in one pass.
 
-use super::grid::{arange, linspace, Axis, Dim, Grid, Param, Value, Values};
-use super::locate::KeyPath;
-use super::spec::{AxisSpec, SimSection, SpecFile};
+use super::{Base, Problem, Study, MAX_AXIS_VALUES};
 use crate::analysis::threshold::{Criterion, Search, DEFAULT_SCAN_POINTS};
 use crate::integrate::Method;
 use crate::model::library;
-use crate::model::manoeuvre::SteerTable;
 use crate::model::params::{self, VehicleParams};
 use crate::model::quantity::Quantity;
 use crate::model::vehicle::{Kernel, Kinematics};
 use crate::scenario::vehicles::{NamedVehicle, DEFAULT_VEHICLE};
 use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, Steering};
-use crate::sim::{settings, RunInput, SimConfig};
-use crate::stats::design::Block;
-use serde::Serialize;
-use sha2::{Digest, Sha256};
+use crate::sim::{settings, SimConfig};
+use crate::sweep::grid::{arange, linspace, Axis, Dim, Grid, Param, Values};
+use crate::sweep::locate::KeyPath;
+use crate::sweep::spec::{AxisSpec, SimSection, SpecFile};
 use std::collections::BTreeMap;
 
-/// Default cap on the number of runs in one sweep (`--max-runs` lifts it).
-pub const DEFAULT_MAX_RUNS: u64 = 10_000_000;
-
-/// Most values one axis may have.
-pub const MAX_AXIS_VALUES: usize = 1_000_000;
-
-pub use super::problem::Problem;
-
-/// Everything every run shares before the axes are applied.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Base {
-    /// Name (library name or file) of the base vehicle.
-    pub vehicle_name: String,
-    /// Vehicle with the spec's overrides.
-    pub vehicle: VehicleParams,
-    /// Steering input as specified (resolved per run).
-    pub manoeuvre: ManoeuvreSpec,
-    /// Forward speed (km/h).
-    pub speed_kmh: f64,
-    /// Settings of every run.
-    pub config: SimConfig,
-    /// The steering table, if the manoeuvre is a table.
-    #[serde(skip)]
-    pub table: Option<SteerTable>,
-}
-
-/// What each combination of the axes is: a run, a threshold search, or a calibration.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "study", rename_all = "snake_case")]
-pub enum Study {
-    /// One simulation per combination.
-    Runs,
-    /// A threshold search per combination.
-    Threshold {
-        /// The searched parameter.
-        #[serde(serialize_with = "param_path")]
-        axis: Param,
-        /// Range, tolerance, scan and criterion.
-        search: Search,
-    },
-    /// A calibration per combination.
-    Calibrate {
-        /// The calibrated parameter.
-        #[serde(serialize_with = "param_path")]
-        parameter: Param,
-        /// The metric's name.
-        metric: String,
-        /// Its target.
-        target: f64,
-        /// Search range [lo, hi].
-        range: [f64; 2],
-        /// Bracket width to stop at.
-        tolerance: f64,
-    },
-}
-
-fn param_path<S: serde::Serializer>(p: &Param, s: S) -> Result<S::Ok, S::Error> {
-    s.serialize_str(&p.path())
-}
-
-/// A validated sweep.
-#[derive(Debug, Clone)]
-pub struct Plan {
-    /// Sweep name.
-    pub name: String,
-    /// Free text from the spec.
-    pub description: Option<String>,
-    /// What every run shares.
-    pub base: Base,
-    /// The grids, in order; run indices run through them one after the other.
-    pub grids: Vec<Grid>,
-    /// Index of each grid's first run.
-    pub offsets: Vec<u64>,
-    /// Total number of runs.
-    pub total: u64,
-    /// Every swept parameter (union over grids, first appearance first).
-    pub swept: Vec<Param>,
-    /// What each combination is.
-    pub study: Study,
-    /// The indices to compute once a sampled sweep is complete.
-    pub sensitivity: Option<super::sample::Sensitivity>,
-    /// Every vehicle of a vehicle axis, by id, with the spec's overrides applied.
-    pub vehicles: Vec<NamedVehicle>,
-    /// δ_0.3g (handwheel deg) of each vehicle that needs it, computed once.
-    pub delta03g: std::sync::Arc<crate::scenario::cache::PerVehicle<Result<f64, String>>>,
-    /// SHA-256 of the resolved spec (hex): identifies the sweep's results.
-    pub spec_hash: String,
-    /// The resolved spec as JSON (what the hash covers).
-    pub resolved: serde_json::Value,
-}
-
-/// One run of a plan.
-#[derive(Debug, Clone)]
-pub struct PlannedRun {
-    /// Position in the plan.
-    pub index: u64,
-    /// Which grid it belongs to.
-    pub grid: usize,
-    /// The swept values, in the grid's axis order.
-    pub values: Vec<(Param, Value)>,
-    /// The row's block of a Saltelli design (`A`, `AB_j`, `BA_j`, `B`).
-    pub block: Option<Block>,
-    /// The resolved run, or why it could not be resolved.
-    pub input: Result<RunInput, String>,
-}
-
-fn number(v: &toml::Value) -> Option<f64> {
+pub(super) fn number(v: &toml::Value) -> Option<f64> {
     match v {
         toml::Value::Integer(i) => Some(*i as f64),
         toml::Value::Float(f) => Some(*f),
@@ -133,21 +25,12 @@ fn number(v: &toml::Value) -> Option<f64> {
     }
 }
 
-/// What a plan reads besides the spec: the steering table and vehicle files.
-#[derive(Debug, Clone, Default)]
-pub struct Inputs {
-    /// The steering table, if the manoeuvre is a table.
-    pub table: Option<SteerTable>,
-    /// Vehicle files by the reference written in the spec.
-    pub vehicle_files: BTreeMap<String, VehicleParams>,
-}
-
 /// Resolves vehicle references (library names, or files already read) and keeps the
 /// list of every vehicle the plan uses, with the spec's overrides applied.
-struct Vehicles<'a> {
-    files: &'a BTreeMap<String, VehicleParams>,
-    overrides: toml::Table,
-    list: Vec<NamedVehicle>,
+pub(super) struct Vehicles<'a> {
+    pub(super) files: &'a BTreeMap<String, VehicleParams>,
+    pub(super) overrides: toml::Table,
+    pub(super) list: Vec<NamedVehicle>,
 }
 
 impl Vehicles<'_> {
@@ -169,7 +52,7 @@ impl Vehicles<'_> {
     }
 }
 
-fn unknown_vehicle(reference: &str) -> String {
+pub(super) fn unknown_vehicle(reference: &str) -> String {
     format!(
         "`{reference}` is not a library vehicle ({}) or a vehicle file (.toml)",
         crate::scenario::vehicles::library_names()
@@ -177,7 +60,11 @@ fn unknown_vehicle(reference: &str) -> String {
 }
 
 /// The base vehicle: `vehicle = "name"` or a `[vehicle]` table (`base` and overrides).
-fn base_vehicle(spec: &SpecFile, ctx: &mut Vehicles<'_>, problems: &mut Vec<Problem>) -> NamedVehicle {
+pub(super) fn base_vehicle(
+    spec: &SpecFile,
+    ctx: &mut Vehicles<'_>,
+    problems: &mut Vec<Problem>,
+) -> NamedVehicle {
     let root = KeyPath::root().key("vehicle");
     let (reference, at) = match &spec.vehicle {
         None => (DEFAULT_VEHICLE.to_string(), root.clone()),
@@ -218,12 +105,12 @@ fn base_vehicle(spec: &SpecFile, ctx: &mut Vehicles<'_>, problems: &mut Vec<Prob
 }
 
 /// "`x` is out of range: allowed is …", with `q`'s range and unit.
-fn out_of_range(x: f64, q: &Quantity) -> String {
+pub(super) fn out_of_range(x: f64, q: &Quantity) -> String {
     format!("{x} is out of range: allowed is {}", q.allowed_text())
 }
 
 /// The `[sim]` and `[trace]` settings, checked.
-fn config(spec: &SpecFile, problems: &mut Vec<Problem>) -> SimConfig {
+pub(super) fn config(spec: &SpecFile, problems: &mut Vec<Problem>) -> SimConfig {
     let s = &spec.sim;
     let root = KeyPath::root().key("sim");
     let mut check = |q: &Quantity, v: Option<f64>| {
@@ -249,7 +136,11 @@ fn config(spec: &SpecFile, problems: &mut Vec<Problem>) -> SimConfig {
 
 /// The integrator: Dormand–Prince unless a step is given (`dt_s` alone means RK4), and
 /// only the settings that apply to it.
-fn method(s: &SimSection, (dt_s, rtol, h_max_s): (f64, f64, f64), problems: &mut Vec<Problem>) -> Method {
+pub(super) fn method(
+    s: &SimSection,
+    (dt_s, rtol, h_max_s): (f64, f64, f64),
+    problems: &mut Vec<Problem>,
+) -> Method {
     let root = KeyPath::root().key("sim");
     let default = if s.dt_s.is_some() { "rk4" } else { "dopri5" };
     match s.integrator.as_deref().unwrap_or(default) {
@@ -277,7 +168,7 @@ fn method(s: &SimSection, (dt_s, rtol, h_max_s): (f64, f64, f64), problems: &mut
 }
 
 /// `sim.kinematics`: body (default) or paper.
-fn kinematics(s: &SimSection, problems: &mut Vec<Problem>) -> Kinematics {
+pub(super) fn kinematics(s: &SimSection, problems: &mut Vec<Problem>) -> Kinematics {
     match s.kinematics.as_deref() {
         None => Kinematics::Body,
         Some(k) => Kinematics::parse(k).unwrap_or_else(|| {
@@ -289,7 +180,7 @@ fn kinematics(s: &SimSection, problems: &mut Vec<Problem>) -> Kinematics {
 }
 
 /// The trace rate (Hz) when `[trace]` is enabled.
-fn trace_rate(spec: &SpecFile, problems: &mut Vec<Problem>) -> Option<f64> {
+pub(super) fn trace_rate(spec: &SpecFile, problems: &mut Vec<Problem>) -> Option<f64> {
     if !spec.trace.enabled {
         return None;
     }
@@ -302,7 +193,7 @@ fn trace_rate(spec: &SpecFile, problems: &mut Vec<Problem>) -> Option<f64> {
 }
 
 /// `sim.kernel`: simd (default) or scalar.
-fn kernel(s: &SimSection, problems: &mut Vec<Problem>) -> Kernel {
+pub(super) fn kernel(s: &SimSection, problems: &mut Vec<Problem>) -> Kernel {
     match s.kernel.as_deref() {
         None | Some("simd") => Kernel::Simd,
         Some("scalar") => Kernel::Scalar,
@@ -315,7 +206,7 @@ fn kernel(s: &SimSection, problems: &mut Vec<Problem>) -> Kernel {
 }
 
 /// The values of one axis spec, checked.
-fn axis(
+pub(super) fn axis(
     spec: &AxisSpec,
     path: &KeyPath,
     ctx: &mut Vehicles<'_>,
@@ -343,7 +234,7 @@ fn axis(
 
 /// The values of an axis given as `values = [...]`: vehicles, names or numbers by the
 /// parameter's kind (each bad one a problem).
-fn listed_values(
+pub(super) fn listed_values(
     spec: &AxisSpec,
     vals: &[toml::Value],
     param: Param,
@@ -412,7 +303,7 @@ fn listed_values(
 
 /// The values of an axis given as `start`/`stop` with `step` or `count`, each computed
 /// from its index.
-fn range_values(
+pub(super) fn range_values(
     spec: &AxisSpec,
     param: Param,
     path: &KeyPath,
@@ -456,7 +347,7 @@ fn range_values(
 
 /// Checks an axis's numbers against the parameter's allowed range (the first one out of
 /// it is the problem).
-fn check_allowed(
+pub(super) fn check_allowed(
     spec: &AxisSpec,
     param: Param,
     values: &Values,
@@ -472,7 +363,7 @@ fn check_allowed(
 }
 
 /// Groups the axes of one grid into dimensions (zip groups) and checks them.
-fn grid(
+pub(super) fn grid(
     name: String,
     specs: &[AxisSpec],
     path: &KeyPath,
@@ -515,26 +406,8 @@ fn grid(
     Grid { name, dims: dims.into_iter().map(|(_, d, _)| d).collect(), sample: None }
 }
 
-/// Removes the body outline from every vehicle in a resolved spec: it changes no
-/// open-loop run, so a sweep without lane changes keeps the hash it had before vehicles
-/// had an outline (as [`run_hash`] leaves it out of such runs).
-fn strip_outline(v: &mut serde_json::Value) {
-    match v {
-        serde_json::Value::Object(map) => {
-            if map.contains_key("steering_ratio") {
-                for key in params::OUTLINE_FIELDS {
-                    map.remove(key);
-                }
-            }
-            map.values_mut().for_each(strip_outline);
-        }
-        serde_json::Value::Array(items) => items.iter_mut().for_each(strip_outline),
-        _ => {}
-    }
-}
-
 /// Every manoeuvre kind a plan's runs can have: the base's and the axes', sorted, once.
-fn manoeuvre_kinds(base: &Base, grids: &[Grid]) -> Vec<ManoeuvreKind> {
+pub(super) fn manoeuvre_kinds(base: &Base, grids: &[Grid]) -> Vec<ManoeuvreKind> {
     let mut kinds = vec![base.manoeuvre.kind];
     for a in grids.iter().flat_map(|g| g.axes()) {
         if let Values::Kind(ks) = &a.values {
@@ -546,19 +419,7 @@ fn manoeuvre_kinds(base: &Base, grids: &[Grid]) -> Vec<ManoeuvreKind> {
     kinds
 }
 
-impl Plan {
-    /// Every manoeuvre kind its runs can have.
-    pub fn manoeuvre_kinds(&self) -> Vec<ManoeuvreKind> {
-        manoeuvre_kinds(&self.base, &self.grids)
-    }
-
-    /// Whether some of its runs are closed-loop lane changes.
-    pub fn has_lane_changes(&self) -> bool {
-        self.manoeuvre_kinds().iter().any(|k| k.standard().is_some())
-    }
-}
-
-fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<Problem>) {
+pub(super) fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<Problem>) {
     let kinds = manoeuvre_kinds(base, grids);
     let amplitude_swept = grids.iter().any(|g| {
         g.varied().iter().any(|p| {
@@ -591,7 +452,7 @@ fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<Problem>) {
 
 /// A numeric parameter for a search, checked: known, numeric, not also an axis, and with
 /// a range inside its allowed values.
-fn search_param(
+pub(super) fn search_param(
     name: &str,
     range: [f64; 2],
     at: &KeyPath,
@@ -632,7 +493,7 @@ fn search_param(
 /// Checks a search tolerance against the width of a valid range.
 /// Checks a search tolerance against the width of a valid range, in the unit of the
 /// searched parameter (`param`, when it is one).
-fn check_tolerance(
+pub(super) fn check_tolerance(
     tolerance: f64,
     range: [f64; 2],
     param: Option<Param>,
@@ -651,7 +512,7 @@ fn check_tolerance(
 }
 
 /// A `cone_strike` search needs every run to be a lane change.
-fn check_cone_strike(study: &Study, kinds: &[ManoeuvreKind], problems: &mut Vec<Problem>) {
+pub(super) fn check_cone_strike(study: &Study, kinds: &[ManoeuvreKind], problems: &mut Vec<Problem>) {
     let open: Vec<_> = kinds.iter().filter(|k| k.standard().is_none()).map(|k| k.name()).collect();
     if let Study::Threshold { search, .. } = study {
         if search.criterion == Criterion::ConeStrike && !open.is_empty() {
@@ -666,7 +527,7 @@ fn check_cone_strike(study: &Study, kinds: &[ManoeuvreKind], problems: &mut Vec<
     }
 }
 
-fn study(spec: &SpecFile, grids: &[Grid], problems: &mut Vec<Problem>) -> Study {
+pub(super) fn study(spec: &SpecFile, grids: &[Grid], problems: &mut Vec<Problem>) -> Study {
     if spec.threshold.is_some() && spec.calibrate.is_some() {
         problems.push(Problem::new(
             KeyPath::root().key("calibrate"),
@@ -739,7 +600,7 @@ pub fn metrics_of(study: &Study) -> Vec<&'static str> {
 }
 
 /// The base speed (default 60 km/h), checked.
-fn speed(spec: &SpecFile, problems: &mut Vec<Problem>) -> f64 {
+pub(super) fn speed(spec: &SpecFile, problems: &mut Vec<Problem>) -> f64 {
     let speed_kmh = spec.speed_kmh.unwrap_or(60.0);
     if let Err(crate::sim::SimError::Setting { allowed, .. }) = crate::sim::validate_speed(speed_kmh) {
         problems.push(Problem::new(
@@ -753,7 +614,7 @@ fn speed(spec: &SpecFile, problems: &mut Vec<Problem>) -> f64 {
 /// The grids: the top-level `[[axis]]` tables as one grid named `main`, or each
 /// `[[grid]]` (named `gridI` unless it has a name); not both. A `[sample]` instead is one
 /// grid named `sample`, whose rows are the design's points.
-fn grids(spec: &SpecFile, ctx: &mut Vehicles<'_>, problems: &mut Vec<Problem>) -> Vec<Grid> {
+pub(super) fn grids(spec: &SpecFile, ctx: &mut Vehicles<'_>, problems: &mut Vec<Problem>) -> Vec<Grid> {
     if let Some(s) = &spec.sample {
         if !spec.axis.is_empty() || !spec.grid.is_empty() {
             let key = if spec.axis.is_empty() { "grid" } else { "axis" };
@@ -762,7 +623,7 @@ fn grids(spec: &SpecFile, ctx: &mut Vehicles<'_>, problems: &mut Vec<Problem>) -
                 "a spec has either a [sample] or axes and grids, not both",
             ));
         }
-        return super::sample::grid(s, problems).into_iter().collect();
+        return crate::sweep::sample::grid(s, problems).into_iter().collect();
     }
     let mut grids = Vec::new();
     if !spec.axis.is_empty() && !spec.grid.is_empty() {
@@ -783,7 +644,12 @@ fn grids(spec: &SpecFile, ctx: &mut Vehicles<'_>, problems: &mut Vec<Problem>) -
 }
 
 /// A `dt_s` axis needs RK4, an `rtol` axis Dormand–Prince.
-fn check_integrator_axes(spec: &SpecFile, base: &Base, grids: &[Grid], problems: &mut Vec<Problem>) {
+pub(super) fn check_integrator_axes(
+    spec: &SpecFile,
+    base: &Base,
+    grids: &[Grid],
+    problems: &mut Vec<Problem>,
+) {
     for (i, g) in grids.iter().enumerate() {
         let uses = |p: Param| g.varied().contains(&p);
         let at = if spec.grid.is_empty() {
@@ -800,30 +666,7 @@ fn check_integrator_axes(spec: &SpecFile, base: &Base, grids: &[Grid], problems:
     }
 }
 
-/// The index of each grid's first run.
-fn offsets(grids: &[Grid]) -> Vec<u64> {
-    grids
-        .iter()
-        .scan(0u64, |acc, g| {
-            let first = *acc;
-            *acc += g.len();
-            Some(first)
-        })
-        .collect()
-}
-
-/// The swept parameters, each once, in the order they first appear.
-fn swept(grids: &[Grid]) -> Vec<Param> {
-    let mut swept: Vec<Param> = Vec::new();
-    for p in grids.iter().flat_map(|g| g.varied()) {
-        if !swept.iter().any(|q| q.path() == p.path()) {
-            swept.push(p);
-        }
-    }
-    swept
-}
-
-fn check_name(name: &str, problems: &mut Vec<Problem>) {
+pub(super) fn check_name(name: &str, problems: &mut Vec<Problem>) {
     let ok = !name.is_empty()
         && name != "."
         && name != ".."
@@ -833,312 +676,5 @@ fn check_name(name: &str, problems: &mut Vec<Problem>) {
             KeyPath::root().key("name"),
             format!("{name:?} must be a non-empty directory name of letters, digits, `_`, `-` and `.`"),
         ));
-    }
-}
-
-impl Plan {
-    /// Validates `spec` (with the files it names already read into `inputs`) into a plan;
-    /// returns every problem found otherwise.
-    pub fn from_spec(spec: &SpecFile, inputs: Inputs, max_runs: u64) -> Result<Plan, Vec<Problem>> {
-        let Inputs { table, vehicle_files } = inputs;
-        let mut ctx = Vehicles { files: &vehicle_files, overrides: toml::Table::new(), list: Vec::new() };
-        let mut problems = Vec::new();
-        check_name(&spec.name, &mut problems);
-        let speed_kmh = speed(spec, &mut problems);
-        let base_vehicle = base_vehicle(spec, &mut ctx, &mut problems);
-        let base = Base {
-            vehicle_name: base_vehicle.name,
-            vehicle: base_vehicle.params,
-            manoeuvre: spec.manoeuvre.clone(),
-            speed_kmh,
-            config: config(spec, &mut problems),
-            table,
-        };
-        let grids = grids(spec, &mut ctx, &mut problems);
-        check_manoeuvres(&base, &grids, &mut problems);
-        let study = study(spec, &grids, &mut problems);
-        check_cone_strike(&study, &manoeuvre_kinds(&base, &grids), &mut problems);
-        let sensitivity = super::sample::sensitivity(spec, &grids, &metrics_of(&study), &mut problems);
-        check_integrator_axes(spec, &base, &grids, &mut problems);
-        let total = grids.iter().fold(0u64, |n, g| n.saturating_add(g.len()));
-        if total > max_runs {
-            problems.push(Problem::new(
-                KeyPath::root(),
-                format!(
-                    "the sweep has {total} runs, more than the cap of {max_runs} (use --max-runs to lift it)"
-                ),
-            ));
-        }
-        if !problems.is_empty() {
-            return Err(problems);
-        }
-        let vehicles = ctx.list;
-        let mut resolved = resolved_json(spec, &base, &grids, &study, &vehicles);
-        if !manoeuvre_kinds(&base, &grids).iter().any(|k| k.standard().is_some()) {
-            strip_outline(&mut resolved);
-        }
-        add_sample(&mut resolved, &grids, sensitivity.as_ref());
-        let spec_hash = hex(&Sha256::digest(serde_json::to_vec(&resolved).expect("JSON of plain data")));
-        Ok(Plan {
-            name: spec.name.clone(),
-            description: spec.description.clone(),
-            offsets: offsets(&grids),
-            swept: swept(&grids),
-            base,
-            grids,
-            total,
-            study,
-            sensitivity,
-            vehicles,
-            delta03g: Default::default(),
-            spec_hash,
-            resolved,
-        })
-    }
-
-    /// The grid holding run `index`, and the run's index inside it.
-    pub fn locate(&self, index: u64) -> (usize, u64) {
-        let g = self.offsets.partition_point(|&o| o <= index) - 1;
-        (g, index - self.offsets[g])
-    }
-
-    /// Resolves run `index` (< `total`).
-    pub fn run(&self, index: u64) -> PlannedRun {
-        let (g, local) = self.locate(index);
-        let mut values = Vec::new();
-        let block = self.grids[g].decode(local, &mut values);
-        let input = self.resolve(&values);
-        PlannedRun { index, grid: g, values, block, input }
-    }
-
-    /// The vehicle name of a run with these swept values.
-    pub fn vehicle_name(&self, values: &[(Param, Value)]) -> &str {
-        match values.iter().find(|(p, _)| *p == Param::Vehicle) {
-            Some((_, Value::Veh(id))) => &self.vehicles[*id as usize].name,
-            _ => &self.base.vehicle_name,
-        }
-    }
-
-    /// Applies swept values to the base run: the vehicle first (it replaces every vehicle
-    /// parameter), then everything else.
-    pub fn resolve(&self, values: &[(Param, Value)]) -> Result<RunInput, String> {
-        let b = &self.base;
-        let mut vehicle = match values.iter().find(|(p, _)| *p == Param::Vehicle) {
-            Some((_, Value::Veh(id))) => self.vehicles[*id as usize].params,
-            _ => b.vehicle,
-        };
-        let mut m = b.manoeuvre.clone();
-        let mut speed_kmh = b.speed_kmh;
-        let mut config = b.config;
-        for (p, v) in values {
-            match (p, v) {
-                (Param::SpeedKmh, Value::Num(x)) => speed_kmh = *x,
-                (Param::AmplitudeDeg, Value::Num(x)) => m.set_amplitude(Some(*x), None, None),
-                (Param::HandwheelAmplitudeDeg, Value::Num(x)) => m.set_amplitude(None, Some(*x), None),
-                (Param::AmplitudeXDelta03g, Value::Num(x)) => m.set_amplitude(None, None, Some(*x)),
-                (Param::Manoeuvre, Value::Kind(k)) => m.kind = *k,
-                (Param::Kinematics, Value::Kin(k)) => config.kinematics = *k,
-                (Param::ManoeuvreParam(p), Value::Num(x)) => m.set_parameter(p, *x),
-                (Param::DtS, Value::Num(x)) => config.method = Method::Rk4 { dt_s: *x },
-                (Param::Rtol, Value::Num(x)) => {
-                    if let Method::Dopri5 { h_max_s, .. } = config.method {
-                        config.method = Method::Dopri5 { rtol: *x, h_max_s };
-                    }
-                }
-                (Param::TEndS, Value::Num(x)) => config.t_end_s = *x,
-                (Param::VehicleParam(f), Value::Num(x)) => f.set(&mut vehicle, *x),
-                (Param::Vehicle, Value::Veh(_)) => {}
-                _ => return Err(format!("value {v} does not fit parameter {p}")),
-            }
-        }
-        let delta03g =
-            || self.delta03g.get(&vehicle, |v| crate::scenario::nhtsa::delta_03g(v).map(|d| d.handwheel_deg));
-        let steering = Steering { ratio: vehicle.steering_ratio, delta03g_deg: &delta03g };
-        let manoeuvre = m
-            .build(b.table.as_ref(), &steering, "manoeuvre.")
-            .map_err(|errs| errs.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))?;
-        Ok(RunInput { vehicle, manoeuvre, speed_kmh, config })
-    }
-}
-
-/// The spec as resolved: the base run in full and every axis's values. Its hash
-/// identifies the sweep, so editing comments or formatting does not change it.
-fn resolved_json(
-    spec: &SpecFile,
-    base: &Base,
-    grids: &[Grid],
-    study: &Study,
-    vehicles: &[NamedVehicle],
-) -> serde_json::Value {
-    let grids: Vec<_> = grids
-        .iter()
-        .map(|g| {
-            let dims: Vec<Vec<serde_json::Value>> = g
-                .dims
-                .iter()
-                .map(|d| {
-                    d.axes
-                        .iter()
-                        .map(|a| serde_json::json!({ "param": a.param.path(), "values": a.values }))
-                        .collect()
-                })
-                .collect();
-            serde_json::json!({ "name": g.name, "dims": dims })
-        })
-        .collect();
-    let table = base
-        .table
-        .as_ref()
-        .map(|t| serde_json::json!({ "times_s": t.times_s(), "angles_rad": t.angles_rad() }));
-    serde_json::json!({
-        "name": spec.name,
-        "base": base,
-        "table": table,
-        "grids": grids,
-        "study": study,
-        "vehicles": vehicles,
-    })
-}
-
-/// Adds the sampling design and the sensitivity settings to the resolved spec, where the
-/// spec has them (so the hash of a spec without them is what it always was).
-fn add_sample(
-    resolved: &mut serde_json::Value,
-    grids: &[Grid],
-    sensitivity: Option<&super::sample::Sensitivity>,
-) {
-    if let Some(sample) = grids.iter().find_map(|g| g.sample.as_ref()) {
-        resolved["sample"] = serde_json::to_value(sample).expect("JSON of plain data");
-    }
-    if let Some(s) = sensitivity {
-        resolved["sensitivity"] = serde_json::to_value(s).expect("JSON of plain data");
-    }
-}
-
-/// Lower-case hex of `bytes`.
-pub fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
-}
-
-/// The key of row `index` of the sweep whose resolved spec hashes to `spec_hash`: the
-/// first 64 bits of SHA-256 over both, as 16 hex digits. Unique within a dataset (and,
-/// as it covers the spec, across datasets), and the same in every session and shard.
-pub fn run_id(spec_hash: &str, index: u64) -> String {
-    let mut h = Sha256::new();
-    h.update(spec_hash.as_bytes());
-    h.update(index.to_le_bytes());
-    hex(&h.finalize()[..8])
-}
-
-/// The content hash of a fully resolved run: the first 64 bits of SHA-256 over every
-/// input that changes the physics (not the trace rate), as 16 hex digits. Two rows with
-/// the same hash are the same simulation.
-pub fn run_hash(input: &RunInput) -> String {
-    let mut h = Sha256::new();
-    // The body outline changes only closed-loop runs; leaving it out keeps every
-    // open-loop hash what it was before the outline existed.
-    let closed = input.manoeuvre.is_closed_loop();
-    for f in params::FIELDS.iter().filter(|f| closed || !params::OUTLINE_FIELDS.contains(&f.name)) {
-        h.update(f.get(&input.vehicle).to_bits().to_le_bytes());
-    }
-    let mut bits = Vec::new();
-    input.manoeuvre.parameter_bits(&mut bits);
-    h.update(input.manoeuvre.kind().as_bytes());
-    for b in bits {
-        h.update(b.to_le_bytes());
-    }
-    h.update(input.speed_kmh.to_bits().to_le_bytes());
-    let c = &input.config;
-    h.update(c.t_end_s.to_bits().to_le_bytes());
-    match c.method {
-        Method::Rk4 { dt_s } => {
-            h.update(b"rk4");
-            h.update(dt_s.to_bits().to_le_bytes());
-        }
-        Method::Dopri5 { rtol, h_max_s } => {
-            h.update(b"dopri5");
-            h.update(rtol.to_bits().to_le_bytes());
-            h.update(h_max_s.to_bits().to_le_bytes());
-        }
-    }
-    h.update(c.kinematics.name().as_bytes());
-    h.update([c.stop_at_rollover as u8]);
-    hex(&h.finalize()[..8])
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn plan(text: &str) -> Result<Plan, Vec<Problem>> {
-        let spec: SpecFile = toml::from_str(text).unwrap();
-        Plan::from_spec(&spec, Inputs::default(), 1_000_000)
-    }
-
-    const TWO_GRIDS: &str = "name = \"t\"\n[manoeuvre]\nkind = \"case1\"\n\
-        [[grid]]\n[[grid.axis]]\nparam = \"speed_kmh\"\nvalues = [40, 60, 80]\n\
-        [[grid]]\nname = \"tall\"\n[[grid.axis]]\nparam = \"height_m\"\nvalues = [0.5, 0.9]\n\
-        [[grid.axis]]\nparam = \"speed_kmh\"\nvalues = [50, 70]\n";
-
-    #[test]
-    fn grids_are_numbered_in_order_and_runs_located_in_them() {
-        let p = plan(TWO_GRIDS).unwrap();
-        assert_eq!(p.total, 3 + 4);
-        assert_eq!(p.offsets, vec![0, 3]);
-        assert_eq!(p.grids[0].name, "grid0");
-        assert_eq!(p.grids[1].name, "tall");
-        assert_eq!((p.locate(2), p.locate(3), p.locate(6)), ((0, 2), (1, 0), (1, 3)));
-        // Each swept parameter once, in the order it first appears.
-        let paths: Vec<String> = p.swept.iter().map(|s| s.path()).collect();
-        assert_eq!(paths, ["speed_kmh", "height_m"]);
-    }
-
-    #[test]
-    fn every_problem_is_reported_at_once() {
-        let text = "name = \"a b\"\nspeed_kmh = 900\n[manoeuvre]\nkind = \"case1\"\n[sim]\nintegrator = \"dopri5\"\n\
-            [[axis]]\nparam = \"dt_s\"\nvalues = [0.001]\n[[grid]]\n[[grid.axis]]\nparam = \"speed_kmh\"\nvalues = [40]\n";
-        let keys: Vec<String> = plan(text).unwrap_err().iter().map(|p| p.path.to_string()).collect();
-        for key in ["name", "speed_kmh", "grid"] {
-            assert!(keys.iter().any(|k| k == key), "{key} missing in {keys:?}");
-        }
-    }
-
-    #[test]
-    fn an_integrator_axis_needs_its_integrator() {
-        let text = "name = \"r\"\n[manoeuvre]\nkind = \"case1\"\n[sim]\nintegrator = \"rk4\"\n\
-            [[axis]]\nparam = \"rtol\"\nvalues = [1e-6, 1e-8]\n";
-        let problems = plan(text).unwrap_err();
-        assert!(
-            problems.iter().any(|p| p.message.contains("needs sim.integrator = \"dopri5\"")),
-            "{problems:?}"
-        );
-    }
-
-    #[test]
-    fn sim_settings_are_checked_each_with_its_key() {
-        let text = "name = \"k\"\n[manoeuvre]\nkind = \"case1\"\n[sim]\nkernel = \"avx\"\nkinematics = \"sideways\"\n\
-            integrator = \"rk4\"\nrtol = 1e-8\n";
-        let problems = plan(text).unwrap_err();
-        let said: Vec<String> = problems.iter().map(|p| format!("{}: {}", p.path, p.message)).collect();
-        assert_eq!(
-            said,
-            [
-                "sim.rtol: does not apply to integrator rk4 (use dt_s)",
-                "sim.kinematics: `sideways` is not one of: body, paper",
-                "sim.kernel: `avx` is not one of: simd, scalar",
-            ]
-        );
-        let ok = plan("name = \"k\"\n[manoeuvre]\nkind = \"case1\"\n[sim]\nkernel = \"scalar\"\n").unwrap();
-        assert_eq!(ok.base.config.kernel, Kernel::Scalar);
-    }
-
-    #[test]
-    fn the_run_cap_is_a_problem_with_the_way_out() {
-        let spec: SpecFile = toml::from_str(TWO_GRIDS).unwrap();
-        let problems = Plan::from_spec(&spec, Inputs::default(), 6).unwrap_err();
-        assert!(
-            problems[0].message.contains("7 runs, more than the cap of 6 (use --max-runs"),
-            "{problems:?}"
-        );
     }
 }

@@ -1,0 +1,74 @@
+//! Decoding: run `index` is located in its grid, its swept values are decoded from the
+//! index, and they are applied to the base run. Nothing is stored per run.
+
+use super::{Plan, PlannedRun};
+use crate::integrate::Method;
+use crate::scenario::Steering;
+use crate::sim::RunInput;
+use crate::sweep::grid::{Param, Value};
+
+impl Plan {
+    /// The grid holding run `index`, and the run's index inside it.
+    pub fn locate(&self, index: u64) -> (usize, u64) {
+        let g = self.offsets.partition_point(|&o| o <= index) - 1;
+        (g, index - self.offsets[g])
+    }
+
+    /// Resolves run `index` (< `total`).
+    pub fn run(&self, index: u64) -> PlannedRun {
+        let (g, local) = self.locate(index);
+        let mut values = Vec::new();
+        let block = self.grids[g].decode(local, &mut values);
+        let input = self.resolve(&values);
+        PlannedRun { index, grid: g, values, block, input }
+    }
+
+    /// The vehicle name of a run with these swept values.
+    pub fn vehicle_name(&self, values: &[(Param, Value)]) -> &str {
+        match values.iter().find(|(p, _)| *p == Param::Vehicle) {
+            Some((_, Value::Veh(id))) => &self.vehicles[*id as usize].name,
+            _ => &self.base.vehicle_name,
+        }
+    }
+
+    /// Applies swept values to the base run: the vehicle first (it replaces every vehicle
+    /// parameter), then everything else.
+    pub fn resolve(&self, values: &[(Param, Value)]) -> Result<RunInput, String> {
+        let b = &self.base;
+        let mut vehicle = match values.iter().find(|(p, _)| *p == Param::Vehicle) {
+            Some((_, Value::Veh(id))) => self.vehicles[*id as usize].params,
+            _ => b.vehicle,
+        };
+        let mut m = b.manoeuvre.clone();
+        let mut speed_kmh = b.speed_kmh;
+        let mut config = b.config;
+        for (p, v) in values {
+            match (p, v) {
+                (Param::SpeedKmh, Value::Num(x)) => speed_kmh = *x,
+                (Param::AmplitudeDeg, Value::Num(x)) => m.set_amplitude(Some(*x), None, None),
+                (Param::HandwheelAmplitudeDeg, Value::Num(x)) => m.set_amplitude(None, Some(*x), None),
+                (Param::AmplitudeXDelta03g, Value::Num(x)) => m.set_amplitude(None, None, Some(*x)),
+                (Param::Manoeuvre, Value::Kind(k)) => m.kind = *k,
+                (Param::Kinematics, Value::Kin(k)) => config.kinematics = *k,
+                (Param::ManoeuvreParam(p), Value::Num(x)) => m.set_parameter(p, *x),
+                (Param::DtS, Value::Num(x)) => config.method = Method::Rk4 { dt_s: *x },
+                (Param::Rtol, Value::Num(x)) => {
+                    if let Method::Dopri5 { h_max_s, .. } = config.method {
+                        config.method = Method::Dopri5 { rtol: *x, h_max_s };
+                    }
+                }
+                (Param::TEndS, Value::Num(x)) => config.t_end_s = *x,
+                (Param::VehicleParam(f), Value::Num(x)) => f.set(&mut vehicle, *x),
+                (Param::Vehicle, Value::Veh(_)) => {}
+                _ => return Err(format!("value {v} does not fit parameter {p}")),
+            }
+        }
+        let delta03g =
+            || self.delta03g.get(&vehicle, |v| crate::scenario::nhtsa::delta_03g(v).map(|d| d.handwheel_deg));
+        let steering = Steering { ratio: vehicle.steering_ratio, delta03g_deg: &delta03g };
+        let manoeuvre = m
+            .build(b.table.as_ref(), &steering, "manoeuvre.")
+            .map_err(|errs| errs.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))?;
+        Ok(RunInput { vehicle, manoeuvre, speed_kmh, config })
+    }
+}
