@@ -74,6 +74,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::LaneChange(args) => lane_change(args),
         Command::Plot(args) => plot(args),
         Command::Figures(args) => figures(args),
+        Command::Reference { dir, check } => reference(&dir, check),
         Command::Params { json } => {
             if json {
                 outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::params_json())?);
@@ -477,4 +478,21 @@ fn merge(args: MergeArgs) -> Result<ExitCode> {
         );
     }
     Ok(if r.failed > 0 { ExitCode::from(3) } else { ExitCode::SUCCESS })
+}
+
+fn reference(dir: &std::path::Path, check: bool) -> Result<ExitCode> {
+    use rollsweep::cli::reference;
+    if !check {
+        reference::write(dir).map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let stale = reference::stale(dir);
+    for name in &stale {
+        errln!("{}: differs from what the code generates", dir.join(name).display());
+    }
+    if !stale.is_empty() {
+        errln!("regenerate with: rollsweep reference {}", dir.display());
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -54,7 +54,7 @@ fn straight_running_stays_straight() {
     let out = run_with(Manoeuvre::Case1 { amplitude_rad: 0.0 }, 80.0, VehicleParams::default(), cfg);
     let trace = out.trace.unwrap();
     let v = 80.0 / 3.6;
-    for (name, _) in rollsweep::sim::trace::TRACE_COLUMNS {
+    for (name, ..) in rollsweep::sim::trace::TRACE_COLUMNS {
         let col = trace.column(name).unwrap();
         for (i, &x) in col.iter().enumerate() {
             let t = trace.column("t_s").unwrap()[i];

@@ -299,3 +299,15 @@ fn the_step_counts_in_the_performance_section_are_the_simulators() {
     let rejected_share = (evals - 6 * steps - 2) as f64 / evals as f64;
     assert!((0.0715..0.0725).contains(&rejected_share), "{rejected_share}");
 }
+
+/// docs/reference/ is generated from the code (`rollsweep reference`); a page that differs
+/// from what the code now generates has drifted.
+#[test]
+fn the_reference_pages_are_what_the_code_generates() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/reference");
+    let stale = rollsweep::cli::reference::stale(&dir);
+    assert!(
+        stale.is_empty(),
+        "docs/reference/ pages {stale:?} differ from the code: regenerate with `cargo run --release -- reference`"
+    );
+}

@@ -130,6 +130,17 @@ pub enum Command {
     Plot(PlotArgs),
     /// Regenerate the README's figures from the shipped sweeps (runs what is missing).
     Figures(FiguresArgs),
+    /// Write the generated reference pages (parameters, commands, datasets) into DIR, or
+    /// with --check list the pages that differ from what the code generates.
+    #[command(hide = true)]
+    Reference {
+        /// The reference directory.
+        #[arg(default_value = "docs/reference")]
+        dir: std::path::PathBuf,
+        /// Write nothing: exit 1 naming every page that is stale.
+        #[arg(long)]
+        check: bool,
+    },
 }
 
 /// Chart kinds of `rollsweep plot`.

@@ -5,12 +5,14 @@
 //! - [`progress`]: the indicatif progress bar;
 //! - [`bench`](mod@bench): `rollsweep bench`, the fixed throughput workload;
 //! - [`figures`]: `rollsweep figures`, the README's charts;
+//! - [`reference`]: the generated pages of `docs/reference/`;
 //! - [`terminal`]: stdout and stderr without a panic on a failed write.
 
 pub mod args;
 pub mod bench;
 pub mod figures;
 pub mod progress;
+pub mod reference;
 pub mod report;
 pub mod searches;
 pub mod sensitivity;

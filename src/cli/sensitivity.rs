@@ -91,7 +91,7 @@ pub fn json(a: &Analysis) -> serde_json::Value {
                 "runs": r.runs,
                 "censored": r.censored,
             });
-            for ((name, _), v) in VALUE_COLUMNS.iter().zip(r.values) {
+            for ((name, ..), v) in VALUE_COLUMNS.iter().zip(r.values) {
                 o[*name] = serde_json::json!(v);
             }
             o

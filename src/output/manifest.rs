@@ -9,6 +9,44 @@ use std::path::Path;
 /// File name of the manifest inside a results directory.
 pub const MANIFEST: &str = "manifest.json";
 
+/// The fields of [`Manifest`] as the reference states them: key, JSON type, meaning. A
+/// test holds the list to the fields the manifest serialises.
+pub const MANIFEST_FIELDS: &[(&str, &str, &str)] = &[
+    ("rollsweep_version", "string", "Version of rollsweep that wrote the results."),
+    ("table", "string", "The directory's main table: `runs`, `thresholds` or `calibrations`."),
+    ("name", "string", "The sweep's name."),
+    ("description", "string or null", "The spec's free text."),
+    ("spec_file", "string", "Path of the spec file as given."),
+    ("spec_text", "string", "The spec file's text, as written."),
+    ("spec_hash", "string", "SHA-256 (hex) of the resolved spec: equal hashes are the same sweep."),
+    ("resolved", "object", "The resolved spec: the base run in full and every axis's values."),
+    ("total", "integer", "Items (runs, searches or calibrations) in the plan."),
+    ("chunk_size", "integer", "Items per part file."),
+    ("chunks", "integer", "Number of chunks."),
+    (
+        "shards",
+        "integer",
+        "How many shards work on the directory (a shard's manifest only; absent once merged).",
+    ),
+    ("status", "string", "`running` or `complete`."),
+    ("completed", "integer", "Items done so far."),
+    ("failed", "integer", "Items that failed."),
+    ("found", "integer", "Searches or calibrations that found their value."),
+    ("rollovers", "integer", "Runs that rolled over."),
+    ("wall_time_s", "number", "Total wall time over every session (s)."),
+    ("sessions", "array", "Every invocation that worked on the directory (below)."),
+    ("files", "array of strings", "Files of the dataset, relative to the directory."),
+];
+
+/// The fields of [`Session`], as [`MANIFEST_FIELDS`] states the manifest's.
+pub const SESSION_FIELDS: &[(&str, &str, &str)] = &[
+    ("started_unix_s", "integer", "Start, seconds since the Unix epoch."),
+    ("wall_time_s", "number", "Wall time of this invocation (s)."),
+    ("computed", "integer", "Items it computed."),
+    ("threads", "integer", "Worker threads."),
+    ("shard", "string", "The shard it ran, `K/N` (absent when not sharded)."),
+];
+
 /// One invocation that worked on the directory.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Session {
@@ -103,5 +141,59 @@ impl Manifest {
         std::fs::write(&tmp, text + "\n").map_err(|e| super::parquet::discarded(&tmp, Error::io(&tmp, e)))?;
         super::fault::file_op();
         std::fs::rename(&tmp, path).map_err(|e| super::parquet::discarded(&tmp, Error::io(path, e)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn keys(v: &serde_json::Value) -> Vec<String> {
+        v.as_object().unwrap().keys().cloned().collect()
+    }
+
+    fn listed(fields: &[(&str, &str, &str)]) -> Vec<String> {
+        let mut names: Vec<String> = fields.iter().map(|(k, ..)| k.to_string()).collect();
+        names.sort();
+        names
+    }
+
+    #[test]
+    fn the_reference_lists_exactly_the_fields_a_manifest_has() {
+        let session = Session {
+            started_unix_s: 1,
+            wall_time_s: 1.0,
+            computed: 1,
+            threads: 1,
+            shard: Some("1/2".into()),
+        };
+        let m = Manifest {
+            rollsweep_version: "v".into(),
+            table: "runs".into(),
+            name: "n".into(),
+            description: None,
+            spec_file: "f".into(),
+            spec_text: "t".into(),
+            spec_hash: "h".into(),
+            resolved: serde_json::json!({}),
+            total: 1,
+            chunk_size: 1,
+            chunks: 1,
+            shards: Some(2),
+            status: "complete".into(),
+            completed: 1,
+            failed: 0,
+            found: 0,
+            rollovers: 0,
+            wall_time_s: 1.0,
+            sessions: vec![session.clone()],
+            files: vec![],
+        };
+        let mut got = keys(&serde_json::to_value(&m).unwrap());
+        got.sort();
+        assert_eq!(got, listed(MANIFEST_FIELDS));
+        let mut got = keys(&serde_json::to_value(&session).unwrap());
+        got.sort();
+        assert_eq!(got, listed(SESSION_FIELDS));
     }
 }

@@ -185,36 +185,35 @@ pub fn described_columns<R: 'static>(
             Kind::Str,
             false,
             Box::new(move |r: &R| Cell::Str(Some(of(r).run_id.clone()))),
-        ));
-        cols.push(Column::new(
-            "run_hash",
-            "",
-            Kind::Str,
-            true,
-            Box::new(move |r: &R| Cell::Str(of(r).run_hash.clone())),
-        ));
+        )
+        .doc("The row's key: 16 hex digits hashing the spec hash and the index, unique within the dataset and across datasets."));
+        cols.push(
+            Column::new(
+                "run_hash",
+                "",
+                Kind::Str,
+                true,
+                Box::new(move |r: &R| Cell::Str(of(r).run_hash.clone())),
+            )
+            .doc("16 hex digits hashing the fully resolved run: equal hashes are the same simulation."),
+        );
         cols.push(Column::new(
             "same_as",
             "",
             Kind::Str,
             true,
             Box::new(move |r: &R| Cell::Str(of(r).same_as.clone())),
-        ));
+        )
+        .doc("The `run_id` of the first row with the same `run_hash` (simulated once); null for a first appearance."));
     }
-    cols.push(Column::new(
-        "index",
-        "",
-        Kind::U64,
-        false,
-        Box::new(move |r: &R| Cell::U64(Some(of(r).index))),
-    ));
-    cols.push(Column::new(
-        "grid",
-        "",
-        Kind::Str,
-        false,
-        Box::new(move |r: &R| Cell::Str(Some(of(r).grid.clone()))),
-    ));
+    cols.push(
+        Column::new("index", "", Kind::U64, false, Box::new(move |r: &R| Cell::U64(Some(of(r).index))))
+            .doc("Position of the row in the plan, from 0."),
+    );
+    cols.push(
+        Column::new("grid", "", Kind::Str, false, Box::new(move |r: &R| Cell::Str(Some(of(r).grid.clone()))))
+            .doc("Name of the grid (or sample) the row belongs to."),
+    );
     if plan
         .grids
         .iter()
@@ -226,7 +225,8 @@ pub fn described_columns<R: 'static>(
             Kind::Str,
             false,
             Box::new(move |r: &R| Cell::Str(of(r).sample_block.clone())),
-        ));
+        )
+        .doc("The row's block of a Saltelli design: `A`, `AB_j` (A with parameter j from B, numbered from 1), `BA_j` (second order), `B`."));
     }
     let always: [Column<R>; 7] = [
         Column::new(
@@ -235,49 +235,56 @@ pub fn described_columns<R: 'static>(
             Kind::Str,
             false,
             Box::new(move |r: &R| Cell::Str(Some(of(r).vehicle.clone()))),
-        ),
+        )
+        .doc("Vehicle: a library name or the vehicle file as given."),
         Column::new(
             "manoeuvre",
             "",
             Kind::Str,
             false,
             Box::new(move |r: &R| Cell::Str(Some(of(r).manoeuvre.clone()))),
-        ),
+        )
+        .doc("Manoeuvre kind."),
         Column::new(
             "kinematics",
             "",
             Kind::Str,
             false,
             Box::new(move |r: &R| Cell::Str(Some(of(r).kinematics.clone()))),
-        ),
+        )
+        .doc("Suspension kinematics: `paper` or `body`."),
         Column::new(
             "speed_kmh",
             "km/h",
             Kind::F64,
             false,
             Box::new(move |r: &R| Cell::F64(Some(of(r).speed_kmh))),
-        ),
+        )
+        .doc("Forward speed."),
         Column::new(
             "height_m",
             "m",
             Kind::F64,
             false,
             Box::new(move |r: &R| Cell::F64(Some(of(r).height_m))),
-        ),
+        )
+        .doc("Height of the sprung mass's centre of gravity above the roll axis, as swept."),
         Column::new(
             "amplitude_deg",
             "deg",
             Kind::F64,
             false,
             Box::new(move |r: &R| Cell::F64(Some(of(r).amplitude_deg))),
-        ),
+        )
+        .doc("Signed road-wheel steering amplitude."),
         Column::new(
             "handwheel_amplitude_deg",
             "deg",
             Kind::F64,
             false,
             Box::new(move |r: &R| Cell::F64(Some(of(r).handwheel_amplitude_deg))),
-        ),
+        )
+        .doc("The same amplitude at the handwheel, through the steering ratio."),
     ];
     cols.extend(always.into_iter().filter(|c| !skipped(&c.name)));
     for (i, p) in plan.swept.iter().enumerate() {
@@ -285,18 +292,21 @@ pub fn described_columns<R: 'static>(
             continue;
         }
         let kind = if p.is_categorical() { Kind::Str } else { Kind::F64 };
-        cols.push(Column::new(
-            p.column(),
-            p.unit(),
-            kind,
-            true,
-            Box::new(move |r: &R| match of(r).swept[i] {
-                Some(Value::Num(x)) => Cell::F64(Some(x)),
-                Some(v) => Cell::Str(Some(v.to_string())),
-                None if kind == Kind::Str => Cell::Str(None),
-                None => Cell::F64(None),
-            }),
-        ));
+        cols.push(
+            Column::new(
+                p.column(),
+                p.unit(),
+                kind,
+                true,
+                Box::new(move |r: &R| match of(r).swept[i] {
+                    Some(Value::Num(x)) => Cell::F64(Some(x)),
+                    Some(v) => Cell::Str(Some(v.to_string())),
+                    None if kind == Kind::Str => Cell::Str(None),
+                    None => Cell::F64(None),
+                }),
+            )
+            .doc(p.quantity().map_or("A swept parameter, by name.", |q| q.doc)),
+        );
     }
     cols
 }
@@ -314,10 +324,13 @@ pub fn static_columns<R: 'static>(of: DescribedOf<R>) -> Vec<Column<R>> {
         )
     };
     vec![
-        f("h_cg_m", "m", |s| s.h_cg_m),
-        f("ssf", "1", |s| s.ssf),
-        f("static_rollover_threshold_g", "g", |s| s.static_rollover_threshold_g),
-        f("friction_limit_g", "g", |s| s.friction_limit_g),
+        f("h_cg_m", "m", |s| s.h_cg_m)
+            .doc("Height of the whole vehicle's centre of gravity above the ground."),
+        f("ssf", "1", |s| s.ssf).doc("Static stability factor (t_front + t_rear) / (2 h_cg)."),
+        f("static_rollover_threshold_g", "g", |s| s.static_rollover_threshold_g)
+            .doc("Quasi-static rollover threshold, friction ignored; null if none below 10 g."),
+        f("friction_limit_g", "g", |s| s.friction_limit_g)
+            .doc("Most lateral acceleration the tyres hold in steady cornering."),
         Column::new(
             "steady_state_limit",
             "",
@@ -328,7 +341,8 @@ pub fn static_columns<R: 'static>(of: DescribedOf<R>) -> Vec<Column<R>> {
                     of(r).statics.map(|s| if s.tips_before_sliding { "tips" } else { "slides" }.to_string()),
                 )
             }),
-        ),
+        )
+        .doc("`tips` when the rollover threshold is below the friction limit, else `slides`."),
     ]
 }
 
@@ -353,45 +367,49 @@ pub fn table(plan: &Plan) -> TableDef<RunRow> {
     let m =
         |name: &str, unit: &'static str, f: fn(&RunSummary) -> Option<f64>| summary_column(name, unit, ok, f);
     cols.extend([
-        m("peak_roll_deg", "deg", |s| Some(s.peak_roll_deg)),
-        m("peak_roll_time_s", "s", |s| Some(s.peak_roll_time_s)),
-        m("peak_ri", "1", |s| Some(s.peak_ri)),
-        m("peak_ri_time_s", "s", |s| Some(s.peak_ri_time_s)),
-        m("peak_ltr_front", "1", |s| Some(s.peak_ltr_front)),
-        m("peak_ltr_rear", "1", |s| Some(s.peak_ltr_rear)),
-        m("min_fz_fl_n", "N", |s| Some(s.min_fz_n[0])),
-        m("min_fz_fr_n", "N", |s| Some(s.min_fz_n[1])),
-        m("min_fz_rl_n", "N", |s| Some(s.min_fz_n[2])),
-        m("min_fz_rr_n", "N", |s| Some(s.min_fz_n[3])),
+        m("peak_roll_deg", "deg", |s| Some(s.peak_roll_deg)).doc("Largest absolute roll angle of the sprung mass."),
+        m("peak_roll_time_s", "s", |s| Some(s.peak_roll_time_s)).doc("Time of the roll peak."),
+        m("peak_ri", "1", |s| Some(s.peak_ri)).doc("Largest absolute roll index RI, the whole vehicle's load-transfer ratio (1: both wheels of one side lifted)."),
+        m("peak_ri_time_s", "s", |s| Some(s.peak_ri_time_s)).doc("Time of the RI peak."),
+        m("peak_ltr_front", "1", |s| Some(s.peak_ltr_front)).doc("Largest absolute load-transfer ratio of the front axle."),
+        m("peak_ltr_rear", "1", |s| Some(s.peak_ltr_rear)).doc("Largest absolute load-transfer ratio of the rear axle."),
+        m("min_fz_fl_n", "N", |s| Some(s.min_fz_n[0])).doc("Smallest vertical tyre force, front left."),
+        m("min_fz_fr_n", "N", |s| Some(s.min_fz_n[1])).doc("Smallest vertical tyre force, front right."),
+        m("min_fz_rl_n", "N", |s| Some(s.min_fz_n[2])).doc("Smallest vertical tyre force, rear left."),
+        m("min_fz_rr_n", "N", |s| Some(s.min_fz_n[3])).doc("Smallest vertical tyre force, rear right."),
         Column::new(
             "wheel_lift",
             "",
             Kind::Bool,
             true,
             Box::new(|r: &RunRow| Cell::Bool(ok(r).map(|s| s.wheel_lift_time_s.is_some()))),
-        ),
-        m("wheel_lift_time_s", "s", |s| s.wheel_lift_time_s),
+        )
+        .doc("Whether a wheel lifted off the ground."),
+        m("wheel_lift_time_s", "s", |s| s.wheel_lift_time_s).doc("Time the first wheel lifted (a vertical tyre force reached 0); null if none did."),
         Column::new(
             "rollover",
             "",
             Kind::Bool,
             true,
             Box::new(|r: &RunRow| Cell::Bool(ok(r).map(|s| s.rollover))),
-        ),
-        m("rollover_time_s", "s", |s| s.rollover_time_s),
-        m("peak_ay_g", "g", |s| Some(s.peak_ay_g)),
-        m("peak_yaw_rate_deg_s", "deg/s", |s| Some(s.peak_yaw_rate_deg_s)),
-        m("peak_sideslip_deg", "deg", |s| Some(s.peak_sideslip_deg)),
-        m("reversal_time_s", "s", |s| s.reversal_time_s),
-        m("t_final_s", "s", |s| Some(s.t_final_s)),
+        )
+        .doc("Whether both wheels of one side lifted (absolute RI reached 1)."),
+        m("rollover_time_s", "s", |s| s.rollover_time_s).doc("Time of rollover; null if the run did not roll over."),
+        m("peak_ay_g", "g", |s| Some(s.peak_ay_g)).doc("Largest absolute lateral acceleration."),
+        m("peak_yaw_rate_deg_s", "deg/s", |s| Some(s.peak_yaw_rate_deg_s)).doc("Largest absolute yaw rate."),
+        m("peak_sideslip_deg", "deg", |s| Some(s.peak_sideslip_deg)).doc("Largest absolute side-slip angle atan(v_y/v_x)."),
+        m("reversal_time_s", "s", |s| s.reversal_time_s).doc("Time of a fishhook's steer reversal; null for other manoeuvres or if it rolled over first."),
+        m("t_final_s", "s", |s| Some(s.t_final_s)).doc("Time the run ended: `t_end_s`, or earlier at rollover."),
         Column::new(
             "rhs_evals",
             "",
             Kind::U64,
             true,
             Box::new(|r: &RunRow| Cell::U64(ok(r).map(|s| s.rhs_evals))),
-        ),
-        Column::new("steps", "", Kind::U64, true, Box::new(|r: &RunRow| Cell::U64(ok(r).map(|s| s.steps)))),
+        )
+        .doc("Right-hand-side evaluations the run spent."),
+        Column::new("steps", "", Kind::U64, true, Box::new(|r: &RunRow| Cell::U64(ok(r).map(|s| s.steps))))
+        .doc("Accepted integration steps."),
     ]);
     if plan.has_lane_changes() {
         cols.extend(lane_columns(ok));
@@ -433,13 +451,20 @@ pub fn lane_columns<R: 'static>(get: fn(&R) -> Option<&RunSummary>) -> Vec<Colum
             Kind::Bool,
             true,
             Box::new(move |r: &R| Cell::Bool(lane(r).map(|l| l.passed))),
-        ),
-        u("cone_strikes", |l| Some(l.cone_strikes)),
-        u("first_strike_gate", |l| l.first_strike_gate),
-        f("first_strike_time_s", "s", |l| l.first_strike_time_s),
-        f("max_path_error_m", "m", |l| Some(l.max_path_error_m)),
-        f("peak_handwheel_deg", "deg", |l| Some(l.peak_handwheel_deg)),
-        f("peak_handwheel_rate_deg_s", "deg/s", |l| Some(l.peak_handwheel_rate_deg_s)),
+        )
+        .doc("Whether the lane change passed: no cone struck and no rollover."),
+        u("cone_strikes", |l| Some(l.cone_strikes))
+            .doc("Gate boundaries struck (gate and side, each counted once)."),
+        u("first_strike_gate", |l| l.first_strike_gate)
+            .doc("The gate (1, 2 or 3) of the first strike; null if none."),
+        f("first_strike_time_s", "s", |l| l.first_strike_time_s)
+            .doc("Time of the first cone strike; null if none."),
+        f("max_path_error_m", "m", |l| Some(l.max_path_error_m))
+            .doc("Largest distance of the centre of gravity across the course's reference line."),
+        f("peak_handwheel_deg", "deg", |l| Some(l.peak_handwheel_deg))
+            .doc("Largest absolute handwheel angle the driver applied."),
+        f("peak_handwheel_rate_deg_s", "deg/s", |l| Some(l.peak_handwheel_rate_deg_s))
+            .doc("Largest absolute handwheel rate the driver applied."),
     ]
 }
 
@@ -452,7 +477,9 @@ pub fn status_columns<R: 'static>(get: fn(&R) -> (&'static str, Option<String>))
             Kind::Str,
             false,
             Box::new(move |r: &R| Cell::Str(Some(get(r).0.to_string()))),
-        ),
-        Column::new("message", "", Kind::Str, true, Box::new(move |r: &R| Cell::Str(get(r).1))),
+        )
+        .doc("`ok` or `failed` for a run; a search's or calibration's outcome for those tables."),
+        Column::new("message", "", Kind::Str, true, Box::new(move |r: &R| Cell::Str(get(r).1)))
+            .doc("Why the row failed; null when it did not."),
     ]
 }

@@ -50,47 +50,53 @@ pub fn thresholds_table(plan: &Plan, axis: Param) -> TableDef<ThresholdRow> {
             Kind::Str,
             false,
             Box::new(move |_: &ThresholdRow| Cell::Str(Some(path.clone()))),
-        ),
+        )
+        .doc("The searched parameter's key."),
         Column::new(
             "criterion",
             "",
             Kind::Str,
             false,
             Box::new(|r: &ThresholdRow| Cell::Str(Some(r.criterion.clone()))),
-        ),
+        )
+        .doc("The criterion searched for, in words."),
         Column::new(
             format!("threshold_{col}"),
             unit,
             Kind::F64,
             true,
             Box::new(|r: &ThresholdRow| Cell::F64(r.outcome.value)),
-        ),
+        )
+        .doc("The lowest value of the searched parameter found to meet the criterion (the bracket's upper end); null if not reached in range. Named after the searched parameter."),
         Column::new(
             format!("bracket_lo_{col}"),
             unit,
             Kind::F64,
             false,
             Box::new(|r: &ThresholdRow| Cell::F64(Some(r.outcome.bracket[0]))),
-        ),
+        )
+        .doc("Lower end of the final bracket, a value that does not meet the criterion (the range's start if not reached)."),
         Column::new(
             format!("bracket_hi_{col}"),
             unit,
             Kind::F64,
             false,
             Box::new(|r: &ThresholdRow| Cell::F64(Some(r.outcome.bracket[1]))),
-        ),
+        )
+        .doc("Upper end of the final bracket, a value that meets it (the range's end if not reached)."),
         Column::new(
             "simulations",
             "",
             Kind::U64,
             false,
             Box::new(|r: &ThresholdRow| Cell::U64(Some(r.outcome.simulations as u64))),
-        ),
-        summary_column("peak_ri_at_threshold", "1", at_threshold, |s| Some(s.peak_ri)),
-        summary_column("peak_roll_deg_at_threshold", "deg", at_threshold, |s| Some(s.peak_roll_deg)),
-        summary_column("peak_ay_g_at_threshold", "g", at_threshold, |s| Some(s.peak_ay_g)),
-        summary_column("wheel_lift_time_s_at_threshold", "s", at_threshold, |s| s.wheel_lift_time_s),
-        summary_column("rollover_time_s_at_threshold", "s", at_threshold, |s| s.rollover_time_s),
+        )
+        .doc("Simulations the search spent."),
+        summary_column("peak_ri_at_threshold", "1", at_threshold, |s| Some(s.peak_ri)).doc("peak_ri of the run at the threshold."),
+        summary_column("peak_roll_deg_at_threshold", "deg", at_threshold, |s| Some(s.peak_roll_deg)).doc("peak_roll_deg of the run at the threshold."),
+        summary_column("peak_ay_g_at_threshold", "g", at_threshold, |s| Some(s.peak_ay_g)).doc("peak_ay_g of the run at the threshold."),
+        summary_column("wheel_lift_time_s_at_threshold", "s", at_threshold, |s| s.wheel_lift_time_s).doc("wheel_lift_time_s of the run at the threshold."),
+        summary_column("rollover_time_s_at_threshold", "s", at_threshold, |s| s.rollover_time_s).doc("rollover_time_s of the run at the threshold."),
     ]);
     cols.extend(static_columns(of));
     cols.extend(status_columns(|r: &ThresholdRow| (r.outcome.status.name(), r.outcome.message.clone())));
@@ -118,56 +124,64 @@ pub fn calibrations_table(
             Kind::Str,
             false,
             Box::new(move |_: &CalibrationRow| Cell::Str(Some(path.clone()))),
-        ),
+        )
+        .doc("The calibrated parameter's key."),
         Column::new(
             "metric",
             "",
             Kind::Str,
             false,
             Box::new(move |_: &CalibrationRow| Cell::Str(Some(metric.clone()))),
-        ),
+        )
+        .doc("The metric that was to hit the target."),
         Column::new(
             "target",
             "",
             Kind::F64,
             false,
             Box::new(move |_: &CalibrationRow| Cell::F64(Some(target))),
-        ),
+        )
+        .doc("The target value of the metric, in the metric's unit."),
         Column::new(
             format!("calibrated_{col}"),
             unit,
             Kind::F64,
             true,
             Box::new(move |r: &CalibrationRow| Cell::F64(ok(r).map(|c| c.value))),
-        ),
+        )
+        .doc("The value of the parameter at which the metric hits the target; null if none found. Named after the parameter."),
         Column::new(
             "metric_value",
             "",
             Kind::F64,
             true,
             Box::new(move |r: &CalibrationRow| Cell::F64(ok(r).map(|c| c.metric_value))),
-        ),
+        )
+        .doc("The metric at the calibrated value."),
         Column::new(
             format!("bracket_lo_{col}"),
             unit,
             Kind::F64,
             true,
             Box::new(move |r: &CalibrationRow| Cell::F64(ok(r).map(|c| c.bracket[0]))),
-        ),
+        )
+        .doc("Lower end of the final bracket around the target."),
         Column::new(
             format!("bracket_hi_{col}"),
             unit,
             Kind::F64,
             true,
             Box::new(move |r: &CalibrationRow| Cell::F64(ok(r).map(|c| c.bracket[1]))),
-        ),
+        )
+        .doc("Upper end of the final bracket around the target."),
         Column::new(
             "simulations",
             "",
             Kind::U64,
             true,
             Box::new(move |r: &CalibrationRow| Cell::U64(ok(r).map(|c| c.evaluations as u64))),
-        ),
+        )
+        .doc("Simulations the calibration spent."),
     ]);
     cols.extend(static_columns(of));
     cols.extend(status_columns(|r: &CalibrationRow| match &r.result {

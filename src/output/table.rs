@@ -42,6 +42,8 @@ pub struct Column<R> {
     pub name: String,
     /// Unit, stored as field metadata ("" for none).
     pub unit: &'static str,
+    /// What the value means, for the generated reference (not stored in the file).
+    pub doc: &'static str,
     /// Arrow type.
     pub kind: Kind,
     /// Whether nulls may appear.
@@ -59,7 +61,13 @@ impl<R> Column<R> {
         nullable: bool,
         get: Getter<R>,
     ) -> Self {
-        Self { name: name.into(), unit, kind, nullable, get }
+        Self { name: name.into(), unit, doc: "", kind, nullable, get }
+    }
+
+    /// The column with its meaning, as the generated reference states it.
+    pub fn doc(mut self, doc: &'static str) -> Self {
+        self.doc = doc;
+        self
     }
 }
 

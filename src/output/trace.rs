@@ -15,7 +15,7 @@ pub fn schema(with_run_id: bool) -> SchemaRef {
     if with_run_id {
         fields.push(field("run_id", DataType::Utf8, false, ""));
     }
-    for (name, unit) in TRACE_COLUMNS {
+    for (name, unit, _) in TRACE_COLUMNS {
         fields.push(field(name, DataType::Float64, false, unit));
     }
     Arc::new(Schema::new(fields))

@@ -129,8 +129,8 @@ fn panels(req: &Request, steering: bool) -> Result<Vec<String>> {
         (None, false) => vec!["roll_deg".into(), "ri".into()],
     };
     for p in &panels {
-        if !TRACE_COLUMNS.iter().any(|(n, _)| n == p) || p == "t_s" {
-            let names: Vec<&str> = TRACE_COLUMNS.iter().map(|(n, _)| *n).filter(|n| *n != "t_s").collect();
+        if !TRACE_COLUMNS.iter().any(|(n, ..)| n == p) || p == "t_s" {
+            let names: Vec<&str> = TRACE_COLUMNS.iter().map(|(n, ..)| *n).filter(|n| *n != "t_s").collect();
             return Err(Error::Chart(format!(
                 "--y: `{p}` is not a trace column (trace columns: {})",
                 names.join(", ")

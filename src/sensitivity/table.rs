@@ -30,18 +30,18 @@ pub struct IndexRow {
     pub censored: u64,
 }
 
-/// The value columns, in order, with their units.
-pub const VALUE_COLUMNS: [(&str, &str); 10] = [
-    ("s1", "1"),
-    ("s1_conf", "1"),
-    ("st", "1"),
-    ("st_conf", "1"),
-    ("s2", "1"),
-    ("s2_conf", "1"),
-    ("mu", "metric_unit"),
-    ("mu_star", "metric_unit"),
-    ("mu_star_conf", "metric_unit"),
-    ("sigma", "metric_unit"),
+/// The value columns, in order, with their units and meanings.
+pub const VALUE_COLUMNS: [(&str, &str, &str); 10] = [
+    ("s1", "1", "First-order Sobol' index (saltelli)."),
+    ("s1_conf", "1", "Half-width of the bootstrap confidence interval of s1."),
+    ("st", "1", "Total-order Sobol' index (saltelli)."),
+    ("st_conf", "1", "Half-width of the bootstrap confidence interval of st."),
+    ("s2", "1", "Second-order Sobol' index of the pair (saltelli, second_order)."),
+    ("s2_conf", "1", "Half-width of the bootstrap confidence interval of s2."),
+    ("mu", "metric_unit", "Mean elementary effect (morris), in the metric's unit."),
+    ("mu_star", "metric_unit", "Mean absolute elementary effect (morris), in the metric's unit."),
+    ("mu_star_conf", "metric_unit", "Half-width of the bootstrap confidence interval of mu_star."),
+    ("sigma", "metric_unit", "Standard deviation of the elementary effects (morris), in the metric's unit."),
 ];
 
 /// The rows of an analysis: per metric, each parameter, then each pair with S2.
@@ -113,33 +113,45 @@ fn metric_rows(a: &Analysis, m: &MetricIndices) -> Vec<IndexRow> {
 
 /// The table definition.
 pub fn definition() -> TableDef<IndexRow> {
-    let text = |name: &'static str, nullable: bool, get: fn(&IndexRow) -> Option<String>| {
-        Column::new(name, "", Kind::Str, nullable, Box::new(move |r: &IndexRow| Cell::Str(get(r))))
+    let text = |name: &'static str, nullable: bool, get: fn(&IndexRow) -> Option<String>, doc| {
+        Column::new(name, "", Kind::Str, nullable, Box::new(move |r: &IndexRow| Cell::Str(get(r)))).doc(doc)
     };
     let mut cols = vec![
-        text("metric", false, |r| Some(r.metric.clone())),
-        text("metric_unit", false, |r| Some(r.metric_unit.clone())),
-        text("method", false, |r| Some(r.method.clone())),
-        text("parameter", false, |r| Some(r.parameter.clone())),
-        text("parameter_2", true, |r| r.parameter_2.clone()),
-    ];
-    for (i, (name, unit)) in VALUE_COLUMNS.into_iter().enumerate() {
-        cols.push(Column::new(
-            name,
-            unit,
-            Kind::F64,
+        text(
+            "metric",
+            false,
+            |r| Some(r.metric.clone()),
+            "The metric analysed, a column of the runs or thresholds.",
+        ),
+        text("metric_unit", false, |r| Some(r.metric_unit.clone()), "The metric's unit."),
+        text("method", false, |r| Some(r.method.clone()), "`saltelli` or `morris`."),
+        text(
+            "parameter",
+            false,
+            |r| Some(r.parameter.clone()),
+            "The sampled parameter (the first of the pair of an s2 row).",
+        ),
+        text(
+            "parameter_2",
             true,
-            Box::new(move |r: &IndexRow| Cell::F64(r.values[i])),
-        ));
+            |r| r.parameter_2.clone(),
+            "The second parameter of an s2 row; null otherwise.",
+        ),
+    ];
+    for (i, (name, unit, doc)) in VALUE_COLUMNS.into_iter().enumerate() {
+        cols.push(
+            Column::new(name, unit, Kind::F64, true, Box::new(move |r: &IndexRow| Cell::F64(r.values[i])))
+                .doc(doc),
+        );
     }
-    cols.push(Column::new("runs", "", Kind::U64, false, Box::new(|r: &IndexRow| Cell::U64(Some(r.runs)))));
-    cols.push(Column::new(
-        "censored",
-        "",
-        Kind::U64,
-        false,
-        Box::new(|r: &IndexRow| Cell::U64(Some(r.censored))),
-    ));
+    cols.push(
+        Column::new("runs", "", Kind::U64, false, Box::new(|r: &IndexRow| Cell::U64(Some(r.runs))))
+            .doc("Rows of the design the estimate used."),
+    );
+    cols.push(
+        Column::new("censored", "", Kind::U64, false, Box::new(|r: &IndexRow| Cell::U64(Some(r.censored))))
+            .doc("Rows of a search that did not reach its criterion in range, taken at the range's bound."),
+    );
     TableDef::new(cols)
 }
 

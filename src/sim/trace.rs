@@ -5,27 +5,27 @@ use super::{body, RunSystem};
 use crate::integrate::{OdeSystem, Step};
 use crate::model::vehicle::{ix, load_transfer_ratios, roll_index, Aux};
 
-/// Name and unit of each trace column, in order. Names carry their units.
-pub const TRACE_COLUMNS: [(&str, &str); 19] = [
-    ("t_s", "s"),
-    ("delta_deg", "deg"),
-    ("roll_deg", "deg"),
-    ("roll_rate_deg_s", "deg/s"),
-    ("pitch_deg", "deg"),
-    ("heave_m", "m"),
-    ("ri", "1"),
-    ("ltr_front", "1"),
-    ("ltr_rear", "1"),
-    ("fz_fl_n", "N"),
-    ("fz_fr_n", "N"),
-    ("fz_rl_n", "N"),
-    ("fz_rr_n", "N"),
-    ("ay_g", "g"),
-    ("yaw_rate_deg_s", "deg/s"),
-    ("vy_m_s", "m/s"),
-    ("x_m", "m"),
-    ("y_m", "m"),
-    ("yaw_deg", "deg"),
+/// Name, unit and meaning of each trace column, in order. Names carry their units.
+pub const TRACE_COLUMNS: [(&str, &str, &str); 19] = [
+    ("t_s", "s", "Time from the start of the run."),
+    ("delta_deg", "deg", "Road-wheel steering angle, positive to the left."),
+    ("roll_deg", "deg", "Roll angle of the sprung mass, positive left side up (ISO 8855 axes)."),
+    ("roll_rate_deg_s", "deg/s", "Roll rate of the sprung mass."),
+    ("pitch_deg", "deg", "Pitch angle of the sprung mass, positive nose up."),
+    ("heave_m", "m", "Heave z_s of the sprung mass, upward positive."),
+    ("ri", "1", "Roll index: the whole vehicle's load-transfer ratio."),
+    ("ltr_front", "1", "Load-transfer ratio of the front axle."),
+    ("ltr_rear", "1", "Load-transfer ratio of the rear axle."),
+    ("fz_fl_n", "N", "Vertical tyre force, front left."),
+    ("fz_fr_n", "N", "Vertical tyre force, front right."),
+    ("fz_rl_n", "N", "Vertical tyre force, rear left."),
+    ("fz_rr_n", "N", "Vertical tyre force, rear right."),
+    ("ay_g", "g", "Lateral acceleration of the body."),
+    ("yaw_rate_deg_s", "deg/s", "Yaw rate, positive to the left."),
+    ("vy_m_s", "m/s", "Lateral velocity in body axes, positive to the left."),
+    ("x_m", "m", "Position of the centre of gravity along the ground's X axis."),
+    ("y_m", "m", "Position of the centre of gravity along the ground's Y axis."),
+    ("yaw_deg", "deg", "Heading: the yaw angle from the ground's X axis."),
 ];
 
 /// Number of trace columns.
@@ -51,7 +51,7 @@ impl Trace {
 
     /// The column called `name`, if any.
     pub fn column(&self, name: &str) -> Option<&[f64]> {
-        let i = TRACE_COLUMNS.iter().position(|(n, _)| *n == name)?;
+        let i = TRACE_COLUMNS.iter().position(|(n, ..)| *n == name)?;
         self.columns.get(i).map(Vec::as_slice)
     }
 }
