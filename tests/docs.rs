@@ -1,11 +1,48 @@
-//! The README shows what some commands print, verbatim; these tests run the commands and
-//! compare, so the documentation cannot drift from the program.
+//! The README and the guide show what some commands print, verbatim; these tests run the
+//! commands and compare, so the documentation cannot drift from the program. They also
+//! hold every link to a file and heading, every TOML, Python and shell block to what
+//! rollsweep and Python accept, the README to its size, and the text to having no issue
+//! numbers or dates.
 
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The README itself.
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The markdown files under `dir` (not recursive), sorted.
+fn markdown_in(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "md"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// The user's documentation: the README, then the guide's chapters and the design notes.
+fn user_docs() -> Vec<PathBuf> {
+    let mut files = vec![root().join("README.md")];
+    files.extend(markdown_in(&root().join("docs/guide")));
+    files.extend(markdown_in(&root().join("docs/design")));
+    files
+}
+
+/// Every markdown file a link can start from: the user's documentation, the changelog,
+/// the reference, the model and the architecture.
+fn all_docs() -> Vec<PathBuf> {
+    let mut files = user_docs();
+    files.push(root().join("CHANGELOG.md"));
+    files.extend(markdown_in(&root().join("docs")));
+    files.extend(markdown_in(&root().join("docs/reference")));
+    files
+}
+
+/// The user's documentation, one text (files joined by blank lines).
 fn readme_text() -> String {
-    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap()
+    user_docs().iter().map(|p| std::fs::read_to_string(p).unwrap()).collect::<Vec<_>>().join("\n\n")
 }
 
 /// The README's fenced code blocks.
@@ -15,7 +52,11 @@ fn readme_blocks() -> Vec<Vec<String>> {
 
 /// The README's fenced code blocks with their language tags.
 fn fenced_blocks() -> Vec<(String, Vec<String>)> {
-    let text = readme_text();
+    user_docs().iter().flat_map(|p| blocks_of(&std::fs::read_to_string(p).unwrap())).collect()
+}
+
+/// The fenced code blocks of one markdown text, with their language tags.
+fn blocks_of(text: &str) -> Vec<(String, Vec<String>)> {
     let mut blocks = Vec::new();
     let mut current: Option<(String, Vec<String>)> = None;
     for line in text.lines() {
@@ -310,4 +351,188 @@ fn the_reference_pages_are_what_the_code_generates() {
         stale.is_empty(),
         "docs/reference/ pages {stale:?} differ from the code: regenerate with `cargo run --release -- reference`"
     );
+}
+
+/// A heading's anchor as GitHub makes it: lower case, punctuation dropped, spaces as `-`.
+fn anchor_of(heading: &str) -> String {
+    heading
+        .trim()
+        .to_lowercase()
+        .chars()
+        .filter(|c| c.is_alphanumeric() || *c == ' ' || *c == '-' || *c == '_')
+        .map(|c| if c == ' ' { '-' } else { c })
+        .collect()
+}
+
+/// The anchors of a markdown text's headings (outside code blocks), duplicates numbered.
+fn anchors(text: &str) -> Vec<String> {
+    let (mut out, mut seen, mut fenced) = (Vec::<String>::new(), Vec::<String>::new(), false);
+    for line in text.lines() {
+        if line.starts_with("```") {
+            fenced = !fenced;
+        } else if !fenced && line.starts_with('#') {
+            let base = anchor_of(line.trim_start_matches('#'));
+            let n = seen.iter().filter(|a| **a == base).count();
+            out.push(if n == 0 { base.clone() } else { format!("{base}-{n}") });
+            seen.push(base);
+        }
+    }
+    out
+}
+
+/// The targets of a markdown text's inline links and images, outside code blocks.
+fn link_targets(text: &str) -> Vec<String> {
+    let mut fenced = false;
+    let mut targets = Vec::new();
+    for line in text.lines() {
+        if line.starts_with("```") {
+            fenced = !fenced;
+            continue;
+        }
+        if fenced || line.starts_with("    ") {
+            continue;
+        }
+        for part in line.split("](").skip(1) {
+            if let Some(end) = part.find(')') {
+                targets.push(part[..end].to_string());
+            }
+        }
+    }
+    targets
+}
+
+#[test]
+fn every_relative_link_resolves_to_a_file_and_every_anchor_to_a_heading() {
+    let mut broken = Vec::new();
+    for file in all_docs() {
+        let text = std::fs::read_to_string(&file).unwrap();
+        for target in link_targets(&text) {
+            if target.contains("://") || target.starts_with("mailto:") {
+                continue;
+            }
+            let (path, anchor) = target.split_once('#').unwrap_or((&target, ""));
+            let resolved = if path.is_empty() { file.clone() } else { file.parent().unwrap().join(path) };
+            if !resolved.exists() {
+                broken.push(format!("{}: {target}: no such file", file.display()));
+            } else if !anchor.is_empty() {
+                let heads = anchors(&std::fs::read_to_string(&resolved).unwrap());
+                if !heads.iter().any(|h| h == anchor) {
+                    broken.push(format!("{}: {target}: no such heading", file.display()));
+                }
+            }
+        }
+    }
+    assert!(broken.is_empty(), "broken links:\n{}", broken.join("\n"));
+}
+
+#[test]
+fn the_anchor_rule_is_githubs() {
+    assert_eq!(anchor_of(" `rollsweep sim`: one run"), "rollsweep-sim-one-run");
+    assert_eq!(anchor_of("Lane changes (ISO 3888)"), "lane-changes-iso-3888");
+    assert_eq!(anchors("# A\n```\n# not a heading\n```\n## A\n"), ["a", "a-1"]);
+}
+
+#[test]
+fn the_readme_is_short() {
+    let bytes = std::fs::metadata(root().join("README.md")).unwrap().len();
+    assert!(bytes <= 15_000, "README.md is {bytes} bytes: move detail into docs/guide/");
+}
+
+/// Where `text` names an issue number (`issue 15`, `#15`) or a date (`2026-12-16`).
+fn history_in(text: &str) -> Vec<String> {
+    let words: Vec<&str> = text.split(|c: char| c.is_whitespace() || c == '(' || c == ',').collect();
+    let number = |w: &str| {
+        !w.is_empty() && w.trim_end_matches([')', '.', ':', ';']).chars().all(|c| c.is_ascii_digit())
+    };
+    let mut found = Vec::new();
+    for (i, w) in words.iter().enumerate() {
+        let w_lower = w.to_lowercase();
+        let issue =
+            (w_lower == "issue" || w_lower == "issues") && words.get(i + 1).is_some_and(|n| number(n));
+        let hash = w.strip_prefix('#').is_some_and(|n| number(n) && !n.is_empty());
+        let date = w.len() >= 10 && {
+            let b = w.as_bytes();
+            b[..4].iter().all(u8::is_ascii_digit)
+                && b[4] == b'-'
+                && b[7] == b'-'
+                && b[5..7].iter().all(u8::is_ascii_digit)
+        };
+        if issue || hash || date {
+            found.push(words[i.saturating_sub(3)..(i + 2).min(words.len())].join(" "));
+        }
+    }
+    found
+}
+
+#[test]
+fn no_user_document_names_an_issue_number_or_a_date() {
+    assert_eq!(history_in("see issue 15, #3 and 2026-12-16").len(), 3);
+    assert!(history_in("ISO 3888-2:2011, 12 Hz, 4 kN, issues of the day, #define").is_empty());
+    for file in user_docs() {
+        let found = history_in(&std::fs::read_to_string(&file).unwrap());
+        assert!(found.is_empty(), "{}: {found:?}", file.display());
+    }
+}
+
+/// The shell lines of the documentation's `sh` blocks that call rollsweep, as argv
+/// (continuations joined, comments dropped, placeholders filled).
+fn documented_commands() -> Vec<Vec<String>> {
+    let placeholders = [("SPEC", "sweeps/paper_case1.toml"), ("DIR", "results/x"), ("K/N", "0/2")];
+    let mut commands = Vec::new();
+    for (lang, block) in fenced_blocks() {
+        if lang != "sh" {
+            continue;
+        }
+        for line in block.join("\n").replace("\\\n", " ").lines() {
+            let line = line.split(" #").next().unwrap().trim();
+            let args = match (line.strip_prefix("rollsweep "), line.split_once("cargo run --release -- ")) {
+                (Some(rest), _) => rest,
+                (None, Some((_, rest))) => rest,
+                _ => continue,
+            };
+            let argv = args
+                .split_whitespace()
+                .map(|w| placeholders.iter().find(|(p, _)| *p == w).map_or(w, |(_, v)| *v).to_string())
+                .collect();
+            commands.push(argv);
+        }
+    }
+    commands
+}
+
+#[test]
+fn every_documented_command_is_one_rollsweep_accepts() {
+    use clap::Parser;
+    let commands = documented_commands();
+    assert!(commands.len() >= 20, "only {} documented commands were found", commands.len());
+    for argv in commands {
+        let parsed = rollsweep::cli::args::Cli::try_parse_from(
+            std::iter::once("rollsweep".to_string()).chain(argv.clone()),
+        );
+        if let Err(e) = parsed {
+            panic!("documented command `rollsweep {}` does not parse:\n{e}", argv.join(" "));
+        }
+    }
+}
+
+#[test]
+fn every_python_block_is_valid_python() {
+    let blocks: Vec<String> =
+        fenced_blocks().into_iter().filter(|(lang, _)| lang == "python").map(|(_, b)| b.join("\n")).collect();
+    assert!(blocks.len() >= 3, "only {} Python blocks were found", blocks.len());
+    for block in blocks {
+        let out = Command::new("python3")
+            .args(["-c", "import ast, sys; ast.parse(sys.stdin.read())"])
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .and_then(|mut child| {
+                use std::io::Write;
+                child.stdin.take().unwrap().write_all(block.as_bytes())?;
+                child.wait_with_output()
+            })
+            .expect("python3 runs");
+        assert!(out.status.success(), "not valid Python:\n{block}\n{}", String::from_utf8_lossy(&out.stderr));
+    }
 }

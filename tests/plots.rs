@@ -349,19 +349,26 @@ fn the_handling_diagram_draws_a_line_per_vehicle_in_both_panels() {
 }
 
 #[test]
-fn figures_regenerates_every_image_the_readme_shows() {
+fn figures_regenerates_every_image_the_readme_and_the_guide_show() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("figures");
     let text = run_ok(
         bin().arg("figures").arg("--out-dir").arg(&out).arg("--results").arg(dir.path()).arg("--quiet"),
     );
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
-    let shown: Vec<&str> =
-        readme.split("(results/figures/").skip(1).filter_map(|s| s.split(')').next()).collect();
-    assert!(shown.len() >= 10, "the README shows {} figures", shown.len());
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut docs = vec![root.join("README.md")];
+    docs.extend(std::fs::read_dir(root.join("docs/guide")).unwrap().map(|e| e.unwrap().path()));
+    let docs_text: String = docs.iter().map(|p| std::fs::read_to_string(p).unwrap()).collect();
+    let shown: Vec<&str> = docs_text
+        .split("results/figures/")
+        .skip(1)
+        .filter_map(|s| s.split(')').next())
+        .filter(|n| n.ends_with(".png"))
+        .collect();
+    assert!(shown.len() >= 17, "the README and the guide show {} figures", shown.len());
     for name in shown {
         let path = out.join(name);
-        assert!(path.is_file(), "README shows {name}, which `rollsweep figures` did not write:\n{text}");
+        assert!(path.is_file(), "the docs show {name}, which `rollsweep figures` did not write:\n{text}");
         let img = decode(&path);
         assert!(img.0 >= 800 && img.1 >= 500, "{name}: {}x{}", img.0, img.1);
         // The committed copy exists too.

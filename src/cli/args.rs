@@ -128,7 +128,7 @@ pub enum Command {
     /// Draw a chart (PNG or SVG) of one or more results directories.
     #[command(allow_negative_numbers = true)]
     Plot(PlotArgs),
-    /// Regenerate the README's figures from the shipped sweeps (runs what is missing).
+    /// Regenerate the figures of the README and the guide from the shipped sweeps (runs what is missing).
     Figures(FiguresArgs),
     /// Write the generated reference pages (parameters, commands, datasets) into DIR, or
     /// with --check list the pages that differ from what the code generates.
@@ -363,7 +363,7 @@ pub enum DirectionArg {
     Right,
 }
 
-/// The closed-loop driver of the ISO 3888 manoeuvres (defaults in the README).
+/// The closed-loop driver of the ISO 3888 manoeuvres (defaults in `rollsweep params`).
 #[derive(Debug, Args, Default)]
 pub struct DriverArgs {
     /// ISO 3888: the first lane change's direction [default: left].

@@ -1,4 +1,4 @@
-//! `rollsweep figures`: every figure of the README, regenerated from the shipped sweeps —
+//! `rollsweep figures`: every figure of the README and the guide, regenerated from the shipped sweeps —
 //! each sweep is run into its results directory (or resumed there, so a finished one costs
 //! nothing), then charted into `results/figures/`.
 

@@ -4,8 +4,8 @@
 //! - [`report`]: terminal tables and JSON of runs, sweeps, plans and merges;
 //! - [`progress`]: the indicatif progress bar;
 //! - [`bench`](mod@bench): `rollsweep bench`, the fixed throughput workload;
-//! - [`figures`]: `rollsweep figures`, the README's charts;
-//! - [`reference`]: the generated pages of `docs/reference/`;
+//! - [`figures`]: `rollsweep figures`, the documentation's charts;
+//! - [`reference`](mod@reference): the generated pages of `docs/reference/`;
 //! - [`terminal`]: stdout and stderr without a panic on a failed write.
 
 pub mod args;

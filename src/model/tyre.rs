@@ -1,5 +1,5 @@
 //! The 1987 Magic Formula tyre (Bakker, Nyborg & Pacejka, SAE 870421), as used by the
-//! paper (its eqs. 21–45) and restated in the project README.
+//! paper (its eqs. 21–45) and restated in docs/model.md.
 //!
 //! Inputs follow the formula's own units: vertical load in **kN**, slip angle in
 //! **degrees**, longitudinal slip in **percent**, camber in degrees. Outputs are in N and

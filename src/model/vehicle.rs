@@ -6,7 +6,7 @@
 //! FL, FR, RL, RR (axle i ∈ {front, rear}, side j ∈ {left, right}); x₁ = +a₁, x₂ = −a₂,
 //! s_left = +1, s_right = −1. Vertical displacements are measured from static equilibrium.
 //!
-//! Equations (paper eqs. 1–20 as restated in the README, with the documented extensions):
+//! Equations (paper eqs. 1–20 as restated in docs/model.md, with the documented extensions):
 //!
 //! ```text
 //! z_b,ij = z_s + s_j t_wi φ + x_i θ

@@ -5,7 +5,7 @@ use crate::model::course::Standard;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 /// Road-wheel amplitude (deg) of the paper's case 1 that gives its 4.84° peak roll at
-/// 60 km/h, h = 0.55 m, body kinematics (reproduce: README, "Calibration").
+/// 60 km/h, h = 0.55 m, body kinematics (reproduce: docs/guide/thresholds.md, "The paper's cases").
 pub const CASE1_AMPLITUDE_DEG: f64 = 5.049840;
 /// Road-wheel amplitude (deg) of case 2 for its 5.47° peak roll at 60 km/h.
 pub const CASE2_AMPLITUDE_DEG: f64 = 8.263358;
