@@ -536,3 +536,168 @@ fn every_python_block_is_valid_python() {
         assert!(out.status.success(), "not valid Python:\n{block}\n{}", String::from_utf8_lossy(&out.stderr));
     }
 }
+
+/// The user's documentation with every run of whitespace made one space, so that a claim
+/// can be found whatever the line breaks.
+fn flat_text() -> String {
+    readme_text().split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// The indices `rollsweep sensitivity` writes for a shipped sampled sweep, as
+/// (metric, parameter) → (s1, s1_conf, st, censored).
+fn shipped_indices(name: &str, table: &str) -> std::collections::HashMap<(String, String), [f64; 4]> {
+    let (dir, _) = shipped_sweep(name, table);
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_rollsweep")).args(["sensitivity"]).arg(dir.path()).output().unwrap();
+    assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+    let (schema, batches, _) =
+        rollsweep::output::parquet::read_file(&dir.path().join("sensitivity.parquet")).unwrap();
+    let b = arrow_select::concat::concat_batches(&schema, &batches).unwrap();
+    let censored: &arrow_array::UInt64Array =
+        b.column_by_name("censored").unwrap().as_any().downcast_ref().unwrap();
+    let second: &arrow_array::StringArray =
+        b.column_by_name("parameter_2").unwrap().as_any().downcast_ref().unwrap();
+    use arrow_array::Array;
+    (0..b.num_rows())
+        .filter(|&i| second.is_null(i))
+        .map(|i| {
+            let key =
+                (text_col(&b, "metric").value(i).to_string(), text_col(&b, "parameter").value(i).to_string());
+            let v = [num_col(&b, "s1").value(i), num_col(&b, "s1_conf").value(i), num_col(&b, "st").value(i)];
+            (key, [v[0], v[1], v[2], censored.value(i) as f64])
+        })
+        .collect()
+}
+
+/// The guide's findings of the two shipped sensitivity studies, each as the text prints
+/// it, from the indices the shipped sweeps give.
+#[test]
+fn the_sensitivity_findings_the_guide_states_are_the_shipped_sweeps() {
+    let text = flat_text();
+    let roll = shipped_indices("sensitivity_case3", "runs");
+    let speed = shipped_indices("sensitivity_critical_speed", "thresholds");
+    let at = |m: &std::collections::HashMap<(String, String), [f64; 4]>, metric: &str, p: &str| {
+        m[&(metric.to_string(), p.to_string())]
+    };
+    let h_roll = at(&roll, "peak_roll_deg", "height_m");
+    let h_ri = at(&roll, "peak_ri", "height_m");
+    let h_speed = at(&speed, "value", "height_m");
+    let claims = [
+        format!("(S1 {:.2} ± {:.2})", h_roll[0], h_roll[1]),
+        format!("(S1 {:.2})", h_ri[0]),
+        format!("(S1 {:.2} ± {:.2}; ST {:.2})", h_speed[0], h_speed[1], h_speed[2]),
+        format!("friction scale (ST {:.2})", at(&speed, "value", "friction_scale")[2]),
+        format!("the front bar (ST {:.2})", at(&speed, "value", "anti_roll_front_nm_per_rad")[2]),
+        format!("It explains {:.2} of peak roll", at(&roll, "peak_roll_deg", "sprung_mass_kg")[0]),
+        format!("{} of the 5 120 Vanagon samples do not tip", h_speed[3]),
+    ];
+    for claim in &claims {
+        assert!(
+            text.contains(claim.as_str()),
+            "the guide does not say what the shipped sweeps give: {claim}"
+        );
+    }
+    // Under 0.01 of peak RI for the mass; 0.06–0.09 of peak roll and about 0.01 of peak RI
+    // for the springs and the bar; about 0.01 of the critical speed for the springs; the
+    // dampers below 0.01 everywhere.
+    assert!(at(&roll, "peak_ri", "sprung_mass_kg")[2] < 0.01);
+    for p in ["spring_front_n_per_m", "spring_rear_n_per_m", "anti_roll_front_nm_per_rad"] {
+        let st = at(&roll, "peak_roll_deg", p)[2];
+        assert!((0.055..0.095).contains(&st), "{p}: ST of peak roll {st}");
+        assert!(format!("{:.2}", at(&roll, "peak_ri", p)[2]) == "0.01", "{p}: ST of peak RI");
+    }
+    for p in ["spring_front_n_per_m", "spring_rear_n_per_m"] {
+        assert_eq!(format!("{:.2}", at(&speed, "value", p)[2]), "0.01", "{p}: ST of the critical speed");
+    }
+    for m in [&roll, &speed] {
+        for ((metric, p), v) in m.iter().filter(|((_, p), _)| p.starts_with("damper")) {
+            assert!(v[2] < 0.01, "{p} on {metric}: ST {}", v[2]);
+        }
+    }
+}
+
+/// The guide's friction findings for ISO 3888-2: the friction from which each tall
+/// vehicle rolls over before it strikes a cone, and the Vanagon's fall in passing speed.
+#[test]
+fn the_friction_findings_the_guide_states_are_the_shipped_sweep() {
+    use arrow_array::Array;
+    let (_dir, b) = shipped_sweep("lane_change_friction", "thresholds");
+    let rolled = b.column_by_name("rollover_time_s_at_threshold").unwrap();
+    let row = |vehicle: &str, friction: f64| {
+        (0..b.num_rows())
+            .find(|&i| {
+                text_col(&b, "vehicle").value(i) == vehicle
+                    && (num_col(&b, "friction_scale").value(i) - friction).abs() < 1e-9
+            })
+            .unwrap_or_else(|| panic!("no row for {vehicle} at {friction}"))
+    };
+    let onset = |vehicle: &str| {
+        let frictions = [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5];
+        let first = frictions.iter().position(|f| !rolled.is_null(row(vehicle, *f)));
+        // From the onset on, every friction rolls over; below it none does.
+        if let Some(k) = first {
+            assert!(frictions[k..].iter().all(|f| !rolled.is_null(row(vehicle, *f))), "{vehicle}");
+        }
+        first.map(|k| frictions[k])
+    };
+    assert_eq!(onset("paper_sedan"), None);
+    let text = flat_text();
+    let claim = format!(
+        "from friction {:.1} the VW Vanagon, from {:.1} the BMW 320i and at {:.1} the Ford Escort roll over before any cone is struck",
+        onset("vw_vanagon").unwrap(),
+        onset("bmw_320i").unwrap(),
+        onset("ford_escort").unwrap()
+    );
+    assert!(text.contains(&claim), "the guide does not say: {claim}");
+    let passing = |f| num_col(&b, "bracket_lo_speed_kmh").value(row("vw_vanagon", f));
+    let claim = format!("(Vanagon {:.1} km/h at 1.1, {:.1} km/h at 1.5", passing(1.1), passing(1.5));
+    assert!(text.contains(&claim), "the guide does not say: {claim}");
+}
+
+/// The guide's table of the paper car's static measures against h, to its printed digits.
+#[test]
+fn the_static_measures_table_is_what_the_model_gives() {
+    let (head, rows) = markdown_table("| h (m) | h_cg (m) | SSF |");
+    assert_eq!(head.len(), 6);
+    assert_eq!(rows.len(), 4, "the guide's static-measures table was not found");
+    for row in rows {
+        let h: f64 = row[0].parse().unwrap();
+        let p = rollsweep::model::params::VehicleParams { height_m: h, ..Default::default() };
+        let s = rollsweep::model::steady::static_measures(&p);
+        let printed = [
+            format!("{h:.2}"),
+            format!("{:.3}", s.h_cg_m),
+            format!("{:.3}", s.ssf),
+            format!("{:.3}", s.static_rollover_threshold_g),
+            format!("{:.3}", s.friction_limit_g),
+            (if s.tips_before_sliding { "tips" } else { "slides" }).to_string(),
+        ];
+        assert_eq!(row, printed, "h = {h} m");
+    }
+}
+
+/// The guide's table of the vehicle library is what `rollsweep vehicles --json` gives, to
+/// its printed digits.
+#[test]
+fn the_vehicle_table_is_what_rollsweep_vehicles_gives() {
+    let out = Command::new(env!("CARGO_BIN_EXE_rollsweep")).args(["vehicles", "--json"]).output().unwrap();
+    let library: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    let (_, rows) = markdown_table("| vehicle | mass (kg) | track f/r (m) |");
+    assert_eq!(rows.len(), library.len(), "one row per library vehicle");
+    for (row, v) in rows.iter().zip(&library) {
+        let f = |key: &str| v[key].as_f64().unwrap();
+        let name = v["name"].as_str().unwrap();
+        assert!(row[0].starts_with(&format!("`{name}`")), "{} against {name}", row[0]);
+        let printed = [
+            format!("{:.0}", f("mass_kg")),
+            format!("{:.3} / {:.3}", f("track_front_m"), f("track_rear_m")),
+            format!("{:.3}", f("h_cg_m")),
+            format!("{:.3}", f("ssf")),
+            format!("{:.3}", f("static_rollover_threshold_g")),
+            format!("{:.3}", f("friction_limit_g")),
+            (if v["tips_before_sliding"] == true { "tips" } else { "slides" }).to_string(),
+            format!("{:.2}", f("delta_03g_deg")),
+        ];
+        assert_eq!(row[1..9], printed, "{name}");
+    }
+}

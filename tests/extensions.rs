@@ -303,7 +303,8 @@ fn the_rigid_limit_reaches_the_ssf_with_the_whole_vehicle_cg() {
     };
     let ((ssf_1e3, rigid_1e3), (_, rigid_1e4)) = (off(1e3), off(1e4));
     assert!(ssf_1e3 > 0.0 && ssf_1e3 < 6e-4, "{ssf_1e3:e}");
-    assert!(rigid_1e3 > 0.0 && rigid_1e3 < 2e-4, "{rigid_1e3:e}");
+    // The guide: "reaches that to within 0.015 % at 1000×".
+    assert!(rigid_1e3 > 0.0 && rigid_1e3 < 1.5e-4, "{rigid_1e3:e}");
     assert!(rigid_1e4 > 0.0 && rigid_1e4 < 0.6 * rigid_1e3, "{rigid_1e4:e} vs {rigid_1e3:e}");
     // The compliant car tips lower than its SSF.
     let s = static_measures(&extended());

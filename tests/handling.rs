@@ -130,7 +130,8 @@ fn a_tall_car_tips_spins_or_slides_on_one_wheel_as_the_steady_turns_say() {
     // The ramp reads a little later, by its lag (about 0.4 s near the limit: 2 %).
     let late = lift_handwheel_deg / limit_handwheel_deg - 1.0;
     assert!((0.0..0.03).contains(&late), "{lift_handwheel_deg} vs {limit_handwheel_deg}");
-    assert!(ramp.rollover && ramp.rollover_time_s.unwrap() < ramp.wheel_lift_time_s.unwrap() + 10.0);
+    // The guide: it "rolls over within 6 s" of the lift.
+    assert!(ramp.rollover && ramp.rollover_time_s.unwrap() < ramp.wheel_lift_time_s.unwrap() + 6.0);
 
     // At 30 km/h with ordinary grip the tyres saturate first: the car slides with its
     // inner rear wheel in the air, and the slow ramp does not roll over.

@@ -267,7 +267,8 @@ fn ended_before_any_file_operation_the_next_run_finishes_identically() {
     });
     // The lock, 4 chunks x (trace, part: write and rename; a streamed batch), the
     // table's close and rename, the manifest, the parts' removal: some thirty.
-    assert!(ops >= 25, "only {ops} file operations were interrupted");
+    // The guide states the counts: 33 for this sweep, 21 for the shard.
+    assert_eq!(ops, 33, "file operations interrupted");
 
     // A shard, too: it resumes its own chunks, and the merged result is the reference.
     let shard_ops = exit_at_every_file_op(&spec, tmp.path(), &["--shard", "1/2"], |out| {
@@ -279,7 +280,7 @@ fn ended_before_any_file_operation_the_next_run_finishes_identically() {
             assert!(got.get(path) == Some(bytes), "{} differs after the merge", path.display());
         }
     });
-    assert!(shard_ops >= 15, "only {shard_ops} file operations of the shard were interrupted");
+    assert_eq!(shard_ops, 21, "file operations of the shard interrupted");
 }
 
 /// A tmpfs of `size` mounted on `dir` (root only), unmounted on drop.

@@ -607,17 +607,31 @@ pub mod avx2 {
 mod tests {
     #[test]
     fn scalar_ln_pow_sin_cos_atan_match_libm() {
-        let mut worst = 0.0f64;
+        // Distance in units in the last place: the count of doubles between the two.
+        let ulps = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs();
+        let mut worst = (0u64, 0.0f64);
+        let mut check = |v: f64| {
+            let d = if v.ln() == 0.0 { u64::from(super::ln(v) != 0.0) } else { ulps(super::ln(v), v.ln()) };
+            if d > worst.0 {
+                worst = (d, v);
+            }
+        };
         let mut x = 1e-300;
         while x < 1e300 {
             for v in [x, x * 1.37, x * 0.77] {
-                let ulp =
-                    (super::ln(v) - v.ln()).abs() / (v.ln().abs() * f64::EPSILON).max(f64::MIN_POSITIVE);
-                worst = worst.max(ulp);
+                check(v);
             }
             x *= 3.1;
         }
-        assert!(worst <= 2.0, "ln: {worst} ulp");
+        // Near 1, where ln x is small and its ulp tiny: the step control's ratios live here.
+        for k in 1..=20_000 {
+            let dx = k as f64 * 2f64.powi(-24) * 1.000_37;
+            check(1.0 + dx);
+            check(1.0 - dx);
+            check(1.0 + dx * 1e-6);
+            check(1.0 - dx * 1e-6);
+        }
+        assert!(worst.0 <= 1, "ln: {} ulp at {:e}", worst.0, worst.1);
         assert_eq!(super::ln(1.0), 0.0);
         assert_eq!(super::ln(0.0), f64::NEG_INFINITY);
         assert!(super::ln(-1.0).is_nan());
