@@ -287,22 +287,11 @@ fn the_shipped_steering_table_runs_as_the_readme_says() {
 
 #[test]
 fn a_usage_error_exits_2_on_every_subcommand() {
-    for sub in [
-        "sim",
-        "sweep",
-        "merge",
-        "plan",
-        "threshold",
-        "calibrate",
-        "bench",
-        "params",
-        "vehicles",
-        "delta03g",
-        "handling",
-        "rollover-test",
-        "plot",
-        "figures",
-    ] {
+    use clap::CommandFactory;
+    let cli = rollsweep::cli::args::Cli::command();
+    let subs: Vec<&str> = cli.get_subcommands().map(|c| c.get_name()).collect();
+    assert!(subs.contains(&"lane-change") && subs.contains(&"sensitivity"), "{subs:?}");
+    for sub in subs {
         let out = rollsweep(&[sub, "--no-such-flag"]);
         assert_eq!(out.status.code(), Some(2), "{sub}: {}", String::from_utf8_lossy(&out.stderr));
         assert!(String::from_utf8_lossy(&out.stderr).contains("--no-such-flag"), "{sub} names the flag");
@@ -486,4 +475,14 @@ fn the_registry_walk_every_listed_entry_is_settable_and_checked_on_the_command_l
             }
         }
     }
+}
+
+/// A rollover test whose vehicle defeats the step control stops at its δ_0.3g ramp, with
+/// the reason and status 1 (the guide: no vehicle is known that fails only the fishhooks).
+#[test]
+fn a_rollover_test_whose_ramp_fails_says_why_with_status_1() {
+    let out = rollsweep(&["rollover-test", "--set", "unsprung_mass_front_kg=1e-30"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("δ_0.3g of paper_sedan") && err.contains("step size underflow"), "{err}");
 }

@@ -262,7 +262,7 @@ pub struct HandlingArgs {
 /// `rollsweep rollover-test`.
 #[derive(Debug, Args)]
 pub struct RolloverTestArgs {
-    /// The vehicle: a library name or a vehicle file [default: paper_sedan].
+    /// The vehicle: a library name or a vehicle file.
     #[arg(long, default_value = crate::scenario::vehicles::DEFAULT_VEHICLE)]
     pub vehicle: String,
     /// Fishhook amplitude as a multiple of δ_0.3g.
@@ -299,7 +299,7 @@ pub struct LaneChangeArgs {
     /// The track.
     #[arg(long, value_enum)]
     pub standard: StandardArg,
-    /// The vehicle: a library name or a vehicle file [default: paper_sedan].
+    /// The vehicle: a library name or a vehicle file.
     #[arg(long, default_value = crate::scenario::vehicles::DEFAULT_VEHICLE)]
     pub vehicle: String,
     /// The driver (and --direction).

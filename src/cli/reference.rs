@@ -320,6 +320,14 @@ mod tests {
         }
         assert!(!page.contains("## rollsweep reference"));
         assert!(!page.contains("## rollsweep help"));
+        // A default written in a doc comment beside clap's own is said twice.
+        let twice = |l: &str| {
+            let defaults: Vec<&str> =
+                l.split("[default:").skip(1).filter_map(|d| d.split(']').next()).collect();
+            defaults.iter().enumerate().any(|(i, d)| defaults[i + 1..].contains(d))
+        };
+        let doubled: Vec<&str> = page.lines().filter(|l| twice(l)).collect();
+        assert!(doubled.is_empty(), "{doubled:?}");
     }
 
     #[test]
