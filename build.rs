@@ -1,8 +1,10 @@
-//! Decides one thing at build time: whether tests/cluster.rs can run here. It needs root
-//! and Slurm's daemons; where they are missing the test is reported as *ignored* in the
-//! test summary, with the reason, rather than passing without having run. Under CI
-//! (`CI=true`, where `.ci/run` installs Slurm) it always runs, so a missing prerequisite
-//! fails it.
+//! Decides at build time which tests can run here, so that a test that cannot is
+//! reported as *ignored* in the test summary, with the reason, rather than passing
+//! without having compared anything:
+//! - `slurm_test`: tests/cluster.rs needs root and Slurm's daemons. Under CI (`CI=true`,
+//!   where `.ci/run` installs Slurm) it always runs, so a missing prerequisite fails it.
+//! - `cpu_avx2`, `cpu_fma`: the tests that compare the AVX2 path with the SSE2 baseline,
+//!   and glibc's FMA variants with its others, need a CPU that has them.
 
 fn path_dirs() -> Vec<std::path::PathBuf> {
     std::env::var_os("PATH").map(|p| std::env::split_paths(&p).collect()).unwrap_or_default()
@@ -35,4 +37,23 @@ fn main() {
     if ci || (slurm && is_root()) {
         println!("cargo::rustc-cfg=slurm_test");
     }
+    println!("cargo::rustc-check-cfg=cfg(cpu_avx2)");
+    println!("cargo::rustc-check-cfg=cfg(cpu_fma)");
+    if std::env::var("CARGO_CFG_TARGET_ARCH").is_ok_and(|a| a == "x86_64") {
+        cpu_features();
+    }
 }
+
+/// The host's CPU features the tests need (the tests run where they are built).
+#[cfg(target_arch = "x86_64")]
+fn cpu_features() {
+    if std::arch::is_x86_feature_detected!("avx2") {
+        println!("cargo::rustc-cfg=cpu_avx2");
+    }
+    if std::arch::is_x86_feature_detected!("fma") {
+        println!("cargo::rustc-cfg=cpu_fma");
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn cpu_features() {}

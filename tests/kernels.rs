@@ -65,16 +65,35 @@ fn the_vector_kernel_gives_the_scalar_peaks_for_every_library_vehicle() {
     }
 }
 
-/// Every input of a run's output, as bits: the summary's numbers, the final state and
-/// the trace.
+/// Every output of a run, as bits: every number of the summary (peaks, their times, the
+/// lift, rollover and reversal times, the counters, the lane change's results), the final
+/// state and the trace. An absent time is `u64::MAX`, no float's bits.
 fn bits(out: &rollsweep::RunOutput) -> Vec<u64> {
     let s = &out.summary;
-    let mut v: Vec<u64> = [s.peak_roll_deg, s.peak_ri, s.peak_ay_g, s.peak_roll_time_s, s.t_final_s]
-        .iter()
-        .chain(&s.min_fz_n)
-        .map(|x| x.to_bits())
-        .collect();
-    v.push(s.rhs_evals);
+    let time = |t: Option<f64>| t.map_or(u64::MAX, f64::to_bits);
+    let mut v: Vec<u64> = [
+        s.peak_roll_deg,
+        s.peak_roll_time_s,
+        s.peak_ri,
+        s.peak_ri_time_s,
+        s.peak_ltr_front,
+        s.peak_ltr_rear,
+        s.peak_ay_g,
+        s.peak_yaw_rate_deg_s,
+        s.peak_sideslip_deg,
+        s.t_final_s,
+    ]
+    .iter()
+    .chain(&s.min_fz_n)
+    .map(|x| x.to_bits())
+    .collect();
+    v.extend([time(s.wheel_lift_time_s), time(s.rollover_time_s), time(s.reversal_time_s)]);
+    v.extend([u64::from(s.rollover), s.rhs_evals, s.steps]);
+    if let Some(l) = &s.lane {
+        v.extend([u64::from(l.cone_strikes), l.first_strike_gate.map_or(u64::MAX, u64::from)]);
+        v.extend([time(l.first_strike_time_s), u64::from(l.passed)]);
+        v.extend([l.max_path_error_m, l.peak_handwheel_deg, l.peak_handwheel_rate_deg_s].map(f64::to_bits));
+    }
     v.extend(out.final_state.iter().map(|x| x.to_bits()));
     if let Some(t) = &out.trace {
         v.extend(t.columns.iter().flatten().map(|x| x.to_bits()));
@@ -82,11 +101,14 @@ fn bits(out: &rollsweep::RunOutput) -> Vec<u64> {
     v
 }
 
-#[test]
-fn every_simd_path_this_cpu_has_gives_the_same_bits() {
-    use rollsweep::sim::{simulate_on, Path};
-    let paths = Path::all_supported();
-    eprintln!("SIMD paths on this CPU: {paths:?}");
+/// The runs the SIMD paths are compared on: the paper's three cases on every library
+/// vehicle at its own and at a tall height (open loop), and both ISO 3888 lane changes on
+/// every library vehicle (closed loop, the driver's steer computed from the state), all
+/// with 100 Hz traces.
+fn compared_runs() -> Vec<RunInput> {
+    use rollsweep::model::course::{Standard, Target};
+    use rollsweep::model::driver::DriverParams;
+    let config = SimConfig { trace_rate_hz: Some(100.0), ..SimConfig::default() };
     let mut inputs = Vec::new();
     for (i, amplitude_deg) in
         [CASE1_AMPLITUDE_DEG, CASE2_AMPLITUDE_DEG, CASE3_AMPLITUDE_DEG].into_iter().enumerate()
@@ -104,21 +126,94 @@ fn every_simd_path_this_cpu_has_gives_the_same_bits() {
                 if let Some(h) = height_m {
                     vehicle.height_m = h;
                 }
-                let config = SimConfig { trace_rate_hz: Some(100.0), ..SimConfig::default() };
                 inputs.push(RunInput { vehicle, manoeuvre: manoeuvre.clone(), speed_kmh: 80.0, config });
             }
         }
     }
-    for input in &inputs {
-        let reference = bits(&simulate_on(input, Path::Sse2).unwrap());
-        for &path in &paths[1..] {
-            assert_eq!(
-                bits(&simulate_on(input, path).unwrap()),
-                reference,
-                "{path:?} differs from sse2 on {input:?}"
-            );
+    for standard in [Standard::Iso3888_1, Standard::Iso3888_2] {
+        for name in library::NAMES {
+            let target = Target::Track { standard, left_first: true };
+            let manoeuvre = Manoeuvre::ClosedLoop { target, driver: DriverParams::default() };
+            let vehicle = library::named(name).unwrap();
+            inputs.push(RunInput { vehicle, manoeuvre, speed_kmh: 62.0, config });
         }
     }
+    inputs
+}
+
+#[test]
+fn the_comparison_covers_open_and_closed_loop_runs_with_every_event() {
+    let outs: Vec<_> = compared_runs().iter().map(|i| simulate(i).unwrap()).collect();
+    assert_eq!(outs.len(), 32);
+    let s = |f: fn(&rollsweep::sim::RunSummary) -> bool| outs.iter().filter(|o| f(&o.summary)).count();
+    assert!(s(|s| s.rollover) > 0 && s(|s| !s.rollover) > 0, "rollovers and runs that stay up");
+    assert!(s(|s| s.wheel_lift_time_s.is_some()) > 0);
+    assert!(s(|s| s.lane.is_some_and(|l| l.cone_strikes > 0)) > 0, "a lane change that strikes a cone");
+    assert!(s(|s| s.lane.is_some_and(|l| l.passed)) > 0, "a lane change that passes");
+}
+
+#[test]
+#[cfg_attr(not(cpu_avx2), ignore = "SKIPPED: this CPU has no AVX2 path to compare with SSE2")]
+fn the_avx2_path_gives_the_sse2_bits_on_every_output() {
+    use rollsweep::sim::{simulate_on, Path};
+    assert!(Path::Avx2.supported(), "built for a CPU with AVX2, run on one without");
+    for input in &compared_runs() {
+        let reference = bits(&simulate_on(input, Path::Sse2).unwrap());
+        assert_eq!(
+            bits(&simulate_on(input, Path::Avx2).unwrap()),
+            reference,
+            "avx2 differs from sse2 on {input:?}"
+        );
+    }
+}
+
+/// A sweep with traces, open- and closed-loop manoeuvres.
+const SIMD_SPEC: &str = r#"
+name = "simd"
+[manoeuvre]
+kind = "case3"
+[trace]
+enabled = true
+rate_hz = 50
+[[axis]]
+param = "manoeuvre"
+values = ["case3", "fishhook", "sine_with_dwell", "iso3888_2"]
+[[axis]]
+param = "speed_kmh"
+values = [60, 95]
+"#;
+
+/// The files of a sweep of [`SIMD_SPEC`] run with `env`, by name.
+fn sweep_files(env: &[(&str, &str)]) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("spec.toml");
+    std::fs::write(&spec, SIMD_SPEC).unwrap();
+    let out = dir.path().join("out");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_rollsweep"))
+        .args(["sweep", spec.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"])
+        .envs(env.iter().copied())
+        .output()
+        .unwrap();
+    assert!(status.status.success(), "{env:?}: {}", String::from_utf8_lossy(&status.stderr));
+    let mut files = std::collections::BTreeMap::new();
+    for sub in ["", "traces"] {
+        for e in std::fs::read_dir(out.join(sub)).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "parquet") {
+                files.insert(p.strip_prefix(&out).unwrap().display().to_string(), std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    files
+}
+
+#[test]
+#[cfg_attr(not(cpu_avx2), ignore = "SKIPPED: this CPU has no AVX2 path to compare with SSE2")]
+fn a_sweeps_parquet_is_the_same_bytes_on_either_forced_simd_path() {
+    let sse2 = sweep_files(&[("ROLLSWEEP_SIMD", "sse2")]);
+    assert!(sse2.contains_key("runs.parquet") && sse2.len() > 1, "{:?}", sse2.keys());
+    assert!(sweep_files(&[("ROLLSWEEP_SIMD", "avx2")]) == sse2, "ROLLSWEEP_SIMD=avx2 gives other bytes");
+    assert!(sweep_files(&[]) == sse2, "the default path gives other bytes");
 }
 
 /// glibc picks its `sin`, `cos`, `pow`, `atan` for the CPU: an FMA variant where the CPU
@@ -128,12 +223,11 @@ fn every_simd_path_this_cpu_has_gives_the_same_bits() {
 /// scalar kernel (the libm reference) changes under it, which shows the switch worked,
 /// and the default kernel's Parquet must not.
 #[test]
+#[cfg_attr(
+    not(cpu_fma),
+    ignore = "SKIPPED: this CPU has no FMA, so glibc has one variant here and nothing to compare"
+)]
 fn the_default_kernel_gives_the_same_bytes_whichever_libm_glibc_picks() {
-    let cpuinfo = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
-    if !cpuinfo.split_whitespace().any(|w| w == "fma") {
-        eprintln!("this CPU has no FMA: glibc has only one variant here, nothing to compare");
-        return;
-    }
     const NO_FMA: &str = "glibc.cpu.hwcaps=-AVX2,-FMA,-AVX2_Usable,-FMA_Usable";
     let bin = env!("CARGO_BIN_EXE_rollsweep");
     let run = |args: &[&str], no_fma: bool| {
@@ -149,38 +243,11 @@ fn the_default_kernel_gives_the_same_bytes_whichever_libm_glibc_picks() {
     let scalar = ["sim", "--case", "3", "--speed-kmh", "90", "--kernel", "scalar", "--json"];
     assert_ne!(run(&scalar, false), run(&scalar, true), "the tunable did not change glibc's choice");
 
-    let dir = tempfile::tempdir().unwrap();
-    let spec = dir.path().join("spec.toml");
-    std::fs::write(
-        &spec,
-        r#"
-name = "libm"
-[manoeuvre]
-kind = "case3"
-[trace]
-enabled = true
-rate_hz = 50
-[[axis]]
-param = "manoeuvre"
-values = ["case3", "fishhook", "sine_with_dwell", "iso3888_2"]
-[[axis]]
-param = "speed_kmh"
-values = [60, 95]
-"#,
-    )
-    .unwrap();
-    let mut files = Vec::new();
-    for (tag, no_fma) in [("fma", false), ("no_fma", true)] {
-        let out = dir.path().join(tag);
-        run(&["sweep", spec.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"], no_fma);
-        let mut traces: Vec<_> =
-            std::fs::read_dir(out.join("traces")).unwrap().map(|e| e.unwrap().path()).collect();
-        traces.sort();
-        let traces: Vec<_> = traces.into_iter().map(|p| std::fs::read(p).unwrap()).collect();
-        files.push((std::fs::read(out.join("runs.parquet")).unwrap(), traces));
-    }
-    assert!(files[0].0 == files[1].0, "runs.parquet differs with glibc's other libm");
-    assert!(files[0].1 == files[1].1, "the traces differ with glibc's other libm");
+    let with_fma = sweep_files(&[]);
+    assert!(
+        sweep_files(&[("GLIBC_TUNABLES", NO_FMA)]) == with_fma,
+        "the sweep's Parquet differs with glibc's other libm"
+    );
     let json = ["lane-change", "--standard", "iso3888-1", "--vehicle", "vw_vanagon", "--json"];
     assert_eq!(run(&json, false), run(&json, true));
 }

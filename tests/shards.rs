@@ -80,6 +80,18 @@ param = "height_m"
 values = [0.6, 0.7, 0.8, 0.9, 1.0, 1.1]
 "#;
 
+/// Every sampling method.
+const SAMPLE_METHODS: [&str; 5] = ["saltelli", "sobol", "lhs", "random", "morris"];
+
+/// A small sampled design by `method` over two parameters.
+fn sampled(method: &str) -> String {
+    format!(
+        "name = \"sampled_{method}\"\n[manoeuvre]\nkind = \"case3\"\n[sample]\nmethod = \"{method}\"\n\
+         n = 8\nseed = 3\n[[sample.param]]\nname = \"height_m\"\nlo = 0.5\nhi = 1.0\n\
+         [[sample.param]]\nname = \"speed_kmh\"\nlo = 50\nhi = 90\n"
+    )
+}
+
 struct Dirs {
     _tmp: tempfile::TempDir,
     root: PathBuf,
@@ -92,6 +104,9 @@ fn dirs() -> Dirs {
     std::fs::write(root.join("thresholds.toml"), THRESHOLDS).unwrap();
     std::fs::write(root.join("calibrations.toml"), CALIBRATIONS).unwrap();
     std::fs::write(root.join("traced.toml"), TRACED).unwrap();
+    for m in SAMPLE_METHODS {
+        std::fs::write(root.join(format!("{m}.toml")), sampled(m)).unwrap();
+    }
     Dirs { _tmp: tmp, root }
 }
 
@@ -121,17 +136,49 @@ fn files(dir: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
     found
 }
 
-/// Each table, traces included, merged from three shards that run at 3, 4 and 2 threads
-/// is byte for byte what one process writes at one thread.
+/// The CLI caps `--threads` at the core count, so on a small machine its 3- and 4-thread
+/// runs use fewer. The engine itself takes any count: at 1, 4 and 7 worker threads (more
+/// than this machine's cores, so chunks interleave in other orders) every table, traces
+/// included, and every sampling design's rows are the same bytes.
+#[test]
+fn every_table_is_the_same_bytes_at_1_4_and_7_worker_threads() {
+    let d = dirs();
+    let sampled = SAMPLE_METHODS.map(|m| format!("{m}.toml"));
+    let specs = ["runs.toml", "thresholds.toml", "calibrations.toml", "traced.toml"].map(String::from);
+    for spec in specs.iter().chain(&sampled).map(String::as_str) {
+        let path = d.root.join(spec);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let plan = rollsweep::sweep::load(&path, 1_000_000).unwrap();
+        let at = |threads: usize| {
+            let out = d.root.join(format!("{spec}-{threads}-threads"));
+            let opts = Options { chunk_size: Some(4), ..Options::new(&out, threads) };
+            let report = rollsweep::jobs::run_plan(&plan, spec, &text, &opts, &Quiet).unwrap();
+            assert!(report.complete, "{spec} at {threads} threads: {report:?}");
+            files(&out)
+        };
+        let one = at(1);
+        let expected = if spec == "traced.toml" { 1 + 5 } else { 1 }; // 18 traced runs in chunks of 4
+        assert_eq!(one.len(), expected, "{spec}: {:?}", one.keys());
+        for threads in [4, 7] {
+            assert!(at(threads) == one, "{spec}: a file differs at {threads} threads");
+        }
+    }
+}
+
+/// Each table, traces included, and each sampling design's rows, merged from three shards
+/// that run at 3, 4 and 2 threads, is byte for byte what one process writes at one thread.
 #[test]
 fn merged_shards_equal_a_single_process_for_every_table_and_thread_count() {
     let d = dirs();
-    for (spec, table) in [
+    let sampled = SAMPLE_METHODS.map(|m| (format!("{m}.toml"), "runs.parquet"));
+    let tables = [
         ("runs.toml", "runs.parquet"),
         ("thresholds.toml", "thresholds.parquet"),
         ("calibrations.toml", "calibrations.parquet"),
         ("traced.toml", "runs.parquet"),
-    ] {
+    ]
+    .map(|(s, t)| (s.to_string(), t));
+    for (spec, table) in tables.iter().chain(&sampled) {
         let spec = d.root.join(spec);
         let stem = spec.file_stem().unwrap().to_string_lossy().into_owned();
         let single = d.root.join(format!("single-{stem}"));

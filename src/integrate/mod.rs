@@ -687,8 +687,9 @@ mod tests {
         }
     }
 
-    /// The integrator's arithmetic gives the same bits on every path this CPU has.
+    /// The integrator's arithmetic gives the same bits on the AVX2 path as on SSE2.
     #[test]
+    #[cfg_attr(not(cpu_avx2), ignore = "SKIPPED: this CPU has no AVX2 path to compare with SSE2")]
     fn every_path_integrates_to_the_same_bits() {
         let run = |path| {
             let y0 = std::array::from_fn(|i| 0.1 * (i as f64 + 1.0).sqrt());
@@ -697,6 +698,7 @@ mod tests {
         };
         let base = run(Path::Sse2);
         assert!(base.stats.rejected > 0, "{:?}: the step control is exercised", base.stats);
+        assert!(Path::all_supported().contains(&Path::Avx2), "built for a CPU with AVX2, run on one without");
         for path in Path::all_supported() {
             let out = run(path);
             assert_eq!(out.stats, base.stats, "{}", path.name());

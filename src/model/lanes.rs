@@ -817,12 +817,11 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(not(cpu_avx2), ignore = "SKIPPED: this CPU has no AVX2 path to compare with SSE2")]
     fn the_avx2_lanes_give_the_sse2_bits_on_every_input() {
         #[cfg(target_arch = "x86_64")]
         {
-            if !Path::Avx2.supported() {
-                return;
-            }
+            assert!(Path::Avx2.supported(), "built for a CPU with AVX2, run on one without");
             #[target_feature(enable = "avx2")]
             fn on_avx2(x: [f64; 4]) -> [[f64; 4]; 9] {
                 every_function(avx2::Avx4::from_array(x))
