@@ -47,6 +47,17 @@ fn close(a: &serde_json::Value, b: &serde_json::Value, what: &str) {
     }
 }
 
+/// Bootstrap half-widths from different seeded draws agree in size, not digit for digit:
+/// each of ours within 15 % of SALib's (1 000 resamples on both sides).
+fn same_size(a: &serde_json::Value, b: &serde_json::Value, what: &str) {
+    let (a, b) = (a.as_array().unwrap(), b.as_array().unwrap());
+    assert_eq!(a.len(), b.len(), "{what}");
+    for (x, y) in a.iter().zip(b) {
+        let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+        assert!(x > 0.0 && (0.85..1.15).contains(&(y / x)), "{what}: SALib {x}, rollsweep {y}");
+    }
+}
+
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
@@ -64,6 +75,12 @@ fn salib_gives_the_shipped_case3_samples_the_same_sobol_indices() {
     for metric in ["peak_roll_deg", "peak_ri"] {
         for k in ["S1", "ST"] {
             close(&both[metric]["salib"][k], &both[metric]["ours"][k], &format!("{metric} {k}"));
+            let conf = format!("{k}_conf");
+            same_size(
+                &both[metric]["salib"][&conf],
+                &both[metric]["ours"][&conf],
+                &format!("{metric} {conf}"),
+            );
         }
     }
 }
@@ -88,7 +105,14 @@ fn second_order_indices_and_the_block_column_follow_salib() {
     let m = &both["peak_roll_deg"];
     close(&m["salib"]["S1"], &m["ours"]["S1"], "S1");
     close(&m["salib"]["ST"], &m["ours"]["ST"], "ST");
-    for pair in m["ours"]["S2"].as_array().unwrap() {
+    // Every pair once: D(D-1)/2 = 3 for D = 3, and each of SALib's upper-triangle cells.
+    let pairs = m["ours"]["S2"].as_array().unwrap();
+    assert_eq!(pairs.len(), 3, "{pairs:?}");
+    let mut seen: Vec<(u64, u64)> =
+        pairs.iter().map(|p| (p[0].as_u64().unwrap(), p[1].as_u64().unwrap())).collect();
+    seen.sort();
+    assert_eq!(seen, [(0, 1), (0, 2), (1, 2)]);
+    for pair in pairs {
         let (j, k) = (pair[0].as_u64().unwrap() as usize, pair[1].as_u64().unwrap() as usize);
         let theirs = m["salib"]["S2"][j][k].as_f64().unwrap();
         assert!((theirs - pair[2].as_f64().unwrap()).abs() <= 1e-9, "S2[{j}][{k}]: {theirs} vs {pair}");
@@ -126,6 +150,11 @@ fn morris_screening_matches_salib_and_charts() {
     for k in ["mu_star", "sigma", "mu"] {
         close(&both["peak_roll_deg"]["salib"][k], &both["peak_roll_deg"]["ours"][k], k);
     }
+    same_size(
+        &both["peak_roll_deg"]["salib"]["mu_star_conf"],
+        &both["peak_roll_deg"]["ours"]["mu_star_conf"],
+        "mu_star_conf",
+    );
     let png = tmp.path().join("m.png");
     let (code, _, stderr) = run(bin().args(["plot", "--kind", "sensitivity", "-o"]).arg(&png).arg(&out));
     assert_eq!(code, 0, "{stderr}");
@@ -207,6 +236,7 @@ fn censored_searches_count_at_the_bound_and_are_reported() {
     assert!(table.contains(&format!("censored: {censored} of 24 searches")), "{table}");
     let both = salib(&out);
     close(&both["value"]["salib"]["S1"], &both["value"]["ours"]["S1"], "S1 of the censored threshold");
+    close(&both["value"]["salib"]["ST"], &both["value"]["ours"]["ST"], "ST of the censored threshold");
 }
 
 #[test]

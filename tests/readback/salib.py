@@ -32,8 +32,8 @@ for metric in dict.fromkeys(r["metric"] for r in ours):
     mine = [r for r in ours if r["metric"] == metric]
     if design["method"] == "saltelli":
         second = design["second_order"]
-        si = sobol.analyze(problem, y, calc_second_order=second, num_resamples=100, seed=1)
-        res = {"S1": list(si["S1"]), "ST": list(si["ST"])}
+        si = sobol.analyze(problem, y, calc_second_order=second, num_resamples=1000, seed=1)
+        res = {"S1": list(si["S1"]), "ST": list(si["ST"]), "S1_conf": list(si["S1_conf"]), "ST_conf": list(si["ST_conf"])}
         if second:
             s2 = si["S2"]
             res["S2"] = [[None if np.isnan(s2[j][k]) else s2[j][k] for k in range(len(names))] for j in range(len(names))]
@@ -42,14 +42,16 @@ for metric in dict.fromkeys(r["metric"] for r in ours):
             "ours": {
                 "S1": [r["s1"] for r in mine if r["parameter_2"] is None],
                 "ST": [r["st"] for r in mine if r["parameter_2"] is None],
+                "S1_conf": [r["s1_conf"] for r in mine if r["parameter_2"] is None],
+                "ST_conf": [r["st_conf"] for r in mine if r["parameter_2"] is None],
                 "S2": [[names.index(r["parameter"]), names.index(r["parameter_2"]), r["s2"]] for r in mine if r["parameter_2"] is not None],
             },
         }
     else:
         x = np.column_stack([table[n.replace(".", "_")].to_numpy() for n in names]).astype(float)
-        si = morris.analyze(problem, x, y, num_resamples=100, num_levels=design["levels"], seed=1)
+        si = morris.analyze(problem, x, y, num_resamples=1000, num_levels=design["levels"], seed=1)
         out[metric] = {
-            "salib": {"mu_star": list(si["mu_star"]), "sigma": list(si["sigma"]), "mu": list(si["mu"])},
-            "ours": {k: [r[k] for r in mine] for k in ("mu_star", "sigma", "mu")},
+            "salib": {k: list(si[k]) for k in ("mu_star", "sigma", "mu", "mu_star_conf")},
+            "ours": {k: [r[k] for r in mine] for k in ("mu_star", "sigma", "mu", "mu_star_conf")},
         }
 print(json.dumps(out))

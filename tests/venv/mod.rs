@@ -41,7 +41,12 @@ fn make_venv() -> PathBuf {
         .status()
         .expect("pip runs");
     let _ = std::fs::remove_dir(&lock);
-    assert!(ok.success(), "pip install {PACKAGES:?} failed (PyPI must be reachable)");
+    assert!(
+        ok.success(),
+        "pip could not install {PACKAGES:?} into {}: the readback and SALib tests need the \
+         package registry (PyPI, or a mirror named by PIP_INDEX_URL); pip's own message is above",
+        venv.display()
+    );
     std::fs::write(&ready, wanted).unwrap();
     py
 }
