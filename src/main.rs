@@ -208,7 +208,11 @@ mod interrupts {
         let stop = Arc::new(AtomicBool::new(false));
         let flag = stop.clone();
         let installed = ctrlc::set_handler(move || {
+            // A sweep paused by the test hook at a known point goes on from there.
+            rollsweep::output::fault::release();
             if flag.swap(true, Ordering::SeqCst) {
+                // Held until the exit: no thread creates a temporary file after these go.
+                let _no_more = rollsweep::output::parquet::forbid_temporaries();
                 for dir in candidate_dirs(&out) {
                     rollsweep::engine::lock::remove_own_temporaries(&dir);
                 }

@@ -29,30 +29,10 @@ fn spec(dir: &Path) -> PathBuf {
     p
 }
 
-fn start(spec: &Path, out: &Path) -> Child {
-    bin()
-        .args(["sweep", "-q", "--chunk-size", "12", "--threads", "1"])
-        .arg(spec)
-        .arg("--out")
-        .arg(out)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
-}
-
 fn finish(spec: &Path, out: &Path) -> Output {
     let o = bin().args(["sweep", "-q"]).arg(spec).arg("--out").arg(out).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     o
-}
-
-/// Waits until `path` exists (or the child ended).
-fn wait_for(child: &mut Child, path: &Path) {
-    while !path.exists() {
-        assert!(child.try_wait().unwrap().is_none(), "the sweep ended before {} appeared", path.display());
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
 }
 
 fn signal(child: &Child, sig: &str) {
@@ -81,33 +61,58 @@ fn reference(tmp: &Path, spec: &Path) -> Vec<u8> {
     std::fs::read(out.join("runs.parquet")).unwrap()
 }
 
-/// Starts the sweep paused (for good) before its `n`-th file operation, and returns once
-/// it says so: whatever the test does next happens at that point, not at a time.
+/// Starts the sweep paused before its `n`-th file operation (until an interrupt, which
+/// these callers never send), and returns once it says so: whatever the test does next
+/// happens at that point, not at a time.
 fn start_paused(spec: &Path, out: &Path, n: u64) -> Child {
-    use std::io::BufRead;
-    let mut child = bin()
-        .args(["sweep", "-q", "--chunk-size", "12", "--threads", "1"])
-        .arg(spec)
-        .arg("--out")
-        .arg(out)
-        .env("ROLLSWEEP_PAUSE_AT_FILE_OP", n.to_string())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
-    for line in stderr.lines() {
-        let line = line.unwrap();
-        if line.starts_with("rollsweep: paused before file operation") {
-            return child;
-        }
-    }
-    let status = child.wait().unwrap();
-    panic!("the sweep ended ({status}) without pausing at file operation {n}");
+    Paused::start(spec, out, &n.to_string()).child
 }
 
 fn first_part(out: &Path) -> PathBuf {
     out.join("parts").join("runs-00000000.arrow")
+}
+
+/// A sweep started with `ROLLSWEEP_PAUSE_AT_FILE_OP=pauses`, and its stderr, read up to
+/// the first pause: the caller acts at that point, then reads on.
+struct Paused {
+    child: Child,
+    stderr: std::io::Lines<std::io::BufReader<std::process::ChildStderr>>,
+}
+
+impl Paused {
+    fn start(spec: &Path, out: &Path, pauses: &str) -> Paused {
+        let mut child = bin()
+            .args(["sweep", "-q", "--chunk-size", "12", "--threads", "1"])
+            .arg(spec)
+            .arg("--out")
+            .arg(out)
+            .env("ROLLSWEEP_PAUSE_AT_FILE_OP", pauses)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        use std::io::BufRead;
+        let stderr = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
+        let mut p = Paused { child, stderr };
+        p.wait_for_pause();
+        p
+    }
+
+    /// Reads stderr up to the next pause.
+    fn wait_for_pause(&mut self) {
+        for line in self.stderr.by_ref() {
+            if line.unwrap().starts_with("rollsweep: paused before file operation") {
+                return;
+            }
+        }
+        panic!("the sweep ended without pausing");
+    }
+
+    /// The rest of stderr and the exit status.
+    fn finish(mut self) -> (String, Option<i32>) {
+        let rest: Vec<String> = self.stderr.by_ref().map(Result::unwrap).collect();
+        (rest.join("\n"), self.child.wait().unwrap().code())
+    }
 }
 
 #[test]
@@ -117,12 +122,13 @@ fn sigint_and_sigterm_stop_cleanly_and_say_how_to_resume() {
     let want = reference(tmp.path(), &spec);
     for sig in ["-INT", "-TERM"] {
         let out = tmp.path().join(format!("out{sig}"));
-        let mut child = start(&spec, &out);
-        wait_for(&mut child, &first_part(&out));
-        signal(&child, sig);
-        let o = child.wait_with_output().unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(130), "{sig}: {err}");
+        // Paused before its 12th file operation, with parts written and more to come: the
+        // signal comes mid-sweep, not at a time.
+        let paused = Paused::start(&spec, &out, "12");
+        assert!(first_part(&out).exists());
+        signal(&paused.child, sig);
+        let (err, code) = paused.finish();
+        assert_eq!(code, Some(130), "{sig}: {err}");
         assert!(err.contains("interrupted;") && err.contains("nothing computed is lost"), "{err}");
         let resume = format!("resume with: rollsweep sweep {} --out {}", spec.display(), out.display());
         assert!(err.contains(&resume), "{err}");
@@ -132,6 +138,28 @@ fn sigint_and_sigterm_stop_cleanly_and_say_how_to_resume() {
         assert!(String::from_utf8_lossy(&resumed.stdout).contains("resumed"));
         assert_eq!(std::fs::read(out.join("runs.parquet")).unwrap(), want, "{sig}: resumed file differs");
     }
+}
+
+/// A second interrupt, while the first is finishing the chunks under way, stops at once,
+/// removing the process's temporary files first; the directory still resumes.
+#[test]
+fn a_second_interrupt_stops_at_once_and_removes_the_temporaries() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = spec(tmp.path());
+    let want = reference(tmp.path(), &spec);
+    let out = tmp.path().join("out");
+    let mut paused = Paused::start(&spec, &out, "12,13");
+    signal(&paused.child, "-INT");
+    // The first interrupt let it go on to operation 13, finishing the chunk under way.
+    paused.wait_for_pause();
+    assert!(!temporaries(&out).is_empty(), "a sweep under way has a temporary file");
+    signal(&paused.child, "-INT");
+    let (err, code) = paused.finish();
+    assert_eq!(code, Some(130), "{err}");
+    assert!(err.contains("stopped at once: run the same command again to resume"), "{err}");
+    assert!(temporaries(&out).is_empty(), "left {:?}", temporaries(&out));
+    finish(&spec, &out);
+    assert_eq!(std::fs::read(out.join("runs.parquet")).unwrap(), want, "resumed file differs");
 }
 
 #[test]

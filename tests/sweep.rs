@@ -9,7 +9,6 @@ use rollsweep::output::parquet::read_file;
 use rollsweep::sweep::plan::DEFAULT_MAX_RUNS;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::time::{Duration, Instant};
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_rollsweep"))
@@ -196,17 +195,19 @@ fn a_sweep_killed_with_sigkill_resumes_without_loss_or_duplicates() {
         ]);
         c
     };
-    let mut child = args(&killed).spawn().unwrap();
-    let parts = killed.join("parts");
-    let deadline = Instant::now() + Duration::from_secs(60);
-    loop {
-        let n = std::fs::read_dir(&parts).map(|d| d.count()).unwrap_or(0);
-        if n >= 6 {
-            break;
-        }
-        assert!(Instant::now() < deadline, "no parts appeared");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    // Paused before its 20th file operation, with parts written and more to come, it is
+    // killed at a known point rather than at a time.
+    let mut child = args(&killed)
+        .env("ROLLSWEEP_PAUSE_AT_FILE_OP", "20")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    use std::io::BufRead;
+    let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+    let paused = stderr.lines().any(|l| l.unwrap().starts_with("rollsweep: paused before file operation"));
+    assert!(paused, "the sweep ended without pausing");
+    let parts = std::fs::read_dir(killed.join("parts")).map(|d| d.count()).unwrap_or(0);
+    assert!(parts >= 3, "{parts} parts written before operation 20");
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
     assert!(!killed.join("runs.parquet").exists(), "the sweep was killed before it finished");

@@ -5,7 +5,8 @@
 //! - `ROLLSWEEP_SIMD`: the vector path of the kernel, `sse2` or (where the CPU has it)
 //!   `avx2`; unset, the widest this CPU has ([`Path::chosen`]).
 //! - `ROLLSWEEP_EXIT_AT_FILE_OP`, `ROLLSWEEP_PAUSE_AT_FILE_OP`: the crash-safety test
-//!   hooks of [`crate::output::fault`], a positive operation number.
+//!   hooks of [`crate::output::fault`], a positive operation number (a comma-separated
+//!   list of them for the pause).
 
 use crate::model::lanes::Path;
 use crate::output::fault;
@@ -23,8 +24,11 @@ pub fn variables() -> [(&'static str, String); 3] {
     let positive = "a positive integer (a file operation's number)".to_string();
     [
         (SIMD, format!("one of {} (the vector paths this CPU can run)", paths.join(", "))),
-        (fault::EXIT_AT_FILE_OP, positive.clone()),
-        (fault::PAUSE_AT_FILE_OP, positive),
+        (fault::EXIT_AT_FILE_OP, positive),
+        (
+            fault::PAUSE_AT_FILE_OP,
+            "positive integers, comma separated (file operations' numbers)".to_string(),
+        ),
     ]
 }
 
@@ -74,6 +78,7 @@ fn problem(name: &OsString, value: &OsString) -> Option<String> {
 fn allows(name: &str, value: &str) -> bool {
     match name {
         SIMD => Path::all_supported().iter().any(|p| p.name() == value),
+        fault::PAUSE_AT_FILE_OP => fault::op_list(value).is_some(),
         _ => value.trim().parse::<u64>().is_ok_and(|n| n > 0),
     }
 }
@@ -88,7 +93,12 @@ mod tests {
 
     #[test]
     fn known_values_and_other_variables_pass() {
-        let ok = vars(&[("ROLLSWEEP_SIMD", "sse2"), ("ROLLSWEEP_EXIT_AT_FILE_OP", "3"), ("PATH", "/bin")]);
+        let ok = vars(&[
+            ("ROLLSWEEP_SIMD", "sse2"),
+            ("ROLLSWEEP_EXIT_AT_FILE_OP", "3"),
+            ("ROLLSWEEP_PAUSE_AT_FILE_OP", "12,13"),
+            ("PATH", "/bin"),
+        ]);
         assert_eq!(check_vars(ok), Ok(()));
     }
 
@@ -103,7 +113,7 @@ mod tests {
         assert_eq!(problems.len(), 3, "{problems:?}");
         assert!(
             problems[0].contains("ROLLSWEEP_PAUSE_AT_FILE_OP=\"0\"")
-                && problems[0].contains("positive integer")
+                && problems[0].contains("positive integers")
         );
         assert!(problems[1].contains("ROLLSWEEP_SIMD=\"bogus\"") && problems[1].contains("sse2"));
         assert!(

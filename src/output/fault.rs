@@ -4,9 +4,11 @@
 //!   137, as after `kill -9`: no destructor runs, nothing is cleaned up, data not yet
 //!   handed to the kernel is lost. The tests run a sweep for every N and check that the
 //!   next run finishes it with files identical to an uninterrupted run's.
-//! - `ROLLSWEEP_PAUSE_AT_FILE_OP=N` stops there instead, for good, after saying so on
-//!   stderr: a test waits for that line and then acts (a real `kill -9`, a second
-//!   writer) at a known point, with no race against the clock.
+//! - `ROLLSWEEP_PAUSE_AT_FILE_OP=N[,M...]` stops there instead, after saying so on
+//!   stderr, until the process is interrupted (Ctrl-C, SIGTERM: [`release`]); the k-th
+//!   listed pause waits for the k-th interrupt. A test waits for the line and then acts
+//!   (a real `kill -9`, a second writer, an interrupt, a second interrupt) at a known
+//!   point, with no race against the clock.
 //!
 //! Unset, an operation costs one atomic load.
 
@@ -23,10 +25,23 @@ pub const PAUSE_AT_FILE_OP: &str = "ROLLSWEEP_PAUSE_AT_FILE_OP";
 pub const PAUSED: &str = "rollsweep: paused before file operation";
 
 static DONE: AtomicU64 = AtomicU64::new(0);
-static HOOKS: OnceLock<Option<(Option<u64>, Option<u64>)>> = OnceLock::new();
+static RELEASED: AtomicU64 = AtomicU64::new(0);
+static HOOKS: OnceLock<Option<(Option<u64>, Vec<u64>)>> = OnceLock::new();
 
 fn from_env(name: &str) -> Option<u64> {
     std::env::var(name).ok().and_then(|v| v.trim().parse().ok())
+}
+
+/// The operation numbers of a comma-separated list (what does not parse is left out;
+/// [`crate::engine::environment`] refuses it before anything runs).
+pub fn op_list(text: &str) -> Option<Vec<u64>> {
+    text.split(',').map(|n| n.trim().parse::<u64>().ok().filter(|&n| n > 0)).collect()
+}
+
+/// Ends the next pause of [`PAUSE_AT_FILE_OP`] (or the one under way): an interrupt
+/// calls it, so that a sweep paused at a known point can be interrupted there.
+pub fn release() {
+    RELEASED.fetch_add(1, Ordering::SeqCst);
 }
 
 /// Marks one file operation about to happen; ends the process here if it is the one
@@ -34,18 +49,19 @@ fn from_env(name: &str) -> Option<u64> {
 #[inline]
 pub fn file_op() {
     let hooks = HOOKS.get_or_init(|| {
-        let (exit, pause) = (from_env(EXIT_AT_FILE_OP), from_env(PAUSE_AT_FILE_OP));
-        (exit.is_some() || pause.is_some()).then_some((exit, pause))
+        let exit = from_env(EXIT_AT_FILE_OP);
+        let pause = std::env::var(PAUSE_AT_FILE_OP).ok().and_then(|v| op_list(&v)).unwrap_or_default();
+        (exit.is_some() || !pause.is_empty()).then_some((exit, pause))
     });
-    let Some((exit_at, pause_at)) = *hooks else { return };
+    let Some((exit_at, pause_at)) = hooks else { return };
     let n = DONE.fetch_add(1, Ordering::SeqCst) + 1;
-    if exit_at == Some(n) {
+    if *exit_at == Some(n) {
         std::process::exit(137);
     }
-    if pause_at == Some(n) {
+    if let Some(k) = pause_at.iter().position(|&p| p == n) {
         eprintln!("{PAUSED} {n}");
-        loop {
-            std::thread::sleep(std::time::Duration::from_secs(3600));
+        while RELEASED.load(Ordering::SeqCst) <= k as u64 {
+            std::thread::sleep(std::time::Duration::from_millis(2));
         }
     }
 }

@@ -138,7 +138,8 @@ impl Manifest {
         let tmp = super::parquet::temporary(path);
         let text = serde_json::to_string_pretty(self).expect("manifest serialises");
         super::fault::file_op();
-        std::fs::write(&tmp, text + "\n").map_err(|e| super::parquet::discarded(&tmp, Error::io(&tmp, e)))?;
+        super::parquet::write_temporary(&tmp, (text + "\n").as_bytes())
+            .map_err(|e| super::parquet::discarded(&tmp, Error::io(&tmp, e)))?;
         super::fault::file_op();
         std::fs::rename(&tmp, path).map_err(|e| super::parquet::discarded(&tmp, Error::io(path, e)))
     }

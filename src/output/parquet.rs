@@ -113,12 +113,44 @@ pub fn temporary(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.tmp-{}-{}", host(), std::process::id()))
 }
 
+/// Whether temporary files may still be created: false once a process stopping at once
+/// has removed its own ([`forbid_temporaries`]).
+static TEMPORARIES_ALLOWED: std::sync::RwLock<bool> = std::sync::RwLock::new(true);
+
+/// Runs `create`, which creates a temporary file, unless the process is stopping at once,
+/// in which case the thread waits here for the exit. Creations hold a read lock, so none
+/// is under way while [`forbid_temporaries`] removes them.
+fn creating<T>(create: impl FnOnce() -> T) -> T {
+    let allowed = TEMPORARIES_ALLOWED.read().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if !*allowed {
+        drop(allowed);
+        loop {
+            std::thread::park();
+        }
+    }
+    create()
+}
+
+/// Creates the temporary file `tmp` holding `bytes` (see [`creating`]).
+pub fn write_temporary(tmp: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    creating(|| std::fs::write(tmp, bytes))
+}
+
+/// Stops every later creation of a temporary file, once those under way are done, and
+/// returns the guard that keeps it so: a process that stops at once then removes its
+/// temporary files knowing that no thread makes a new one before it exits.
+pub fn forbid_temporaries() -> std::sync::RwLockWriteGuard<'static, bool> {
+    let mut allowed = TEMPORARIES_ALLOWED.write().unwrap_or_else(std::sync::PoisonError::into_inner);
+    *allowed = false;
+    allowed
+}
+
 /// Writes `bytes` to `path` under a temporary name, then renames it into place. A write
 /// that fails (a full disk) removes its temporary file before the error is returned.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = temporary(path);
     super::fault::file_op();
-    std::fs::write(&tmp, bytes).map_err(|e| discarded(&tmp, Error::io(&tmp, e)))?;
+    write_temporary(&tmp, bytes).map_err(|e| discarded(&tmp, Error::io(&tmp, e)))?;
     super::fault::file_op();
     std::fs::rename(&tmp, path).map_err(|e| discarded(&tmp, Error::io(path, e)))
 }
@@ -144,7 +176,7 @@ impl AtomicParquet {
         let tmp = temporary(path);
         let schema = annotated(&schema, metadata);
         super::fault::file_op();
-        let file = File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
+        let file = creating(|| File::create(&tmp)).map_err(|e| Error::io(&tmp, e))?;
         let writer = ArrowWriter::try_new(file, schema.clone(), Some(properties(metadata)))
             .map_err(|e| discarded(&tmp, Error::parquet(path, e)))?;
         Ok(Self { path: path.to_path_buf(), tmp, schema, writer: Some(writer) })

@@ -134,6 +134,44 @@ def test_sensitivity_of_a_sampled_dataset(tmp_path):
     t = rollsweep.sensitivity(tmp_path / "s", metrics=["peak_roll_deg"], resamples=100)
     assert t.column("parameter").to_pylist() == ["height_m", "sprung_mass_kg"]
     assert (tmp_path / "s" / "sensitivity.parquet").exists()
+    # The values are the command line's, bit for bit.
+    theirs = json.loads(cli("sensitivity", str(tmp_path / "s"), "--metric", "peak_roll_deg",
+                            "--resamples", "100", "--json"))["rows"]
+    ours = t.to_pylist()
+    assert len(ours) == len(theirs) == 2
+    for a, b in zip(ours, theirs):
+        for key in ("s1", "s1_conf", "st", "st_conf"):
+            assert a[key] == b[key], (key, a, b)
+
+
+def test_a_sweep_releases_the_gil_and_uses_every_core():
+    """While a sweep runs, another Python thread keeps running (a build that held the GIL
+    would stop it), and the process's CPU time grows faster than the wall clock."""
+    if (os.cpu_count() or 1) < 2:
+        pytest.skip("SKIPPED: one core: a sweep cannot use more than one here")
+    spec = {"name": "gil", "manoeuvre": {"kind": "case3"},
+            "axis": [{"param": "speed_kmh", "start": 40, "stop": 120, "count": 6000}]}
+    span = {}
+
+    def work():
+        span["start"] = time.perf_counter()
+        c0 = time.process_time()
+        rollsweep.sweep(spec, threads=2, progress=False)
+        span["cpu"] = time.process_time() - c0
+        span["end"] = time.perf_counter()
+
+    worker = threading.Thread(target=work)
+    ticks = []
+    worker.start()
+    while worker.is_alive():
+        ticks.append(time.perf_counter())
+        time.sleep(0.001)
+    worker.join()
+    wall = span["end"] - span["start"]
+    assert wall > 0.3, f"the sweep took {wall:.3f} s: too short to tell"
+    inside = [t for t in ticks if span["start"] + 0.1 < t < span["end"] - 0.1]
+    assert len(inside) > 0.5 * (wall - 0.2) / 0.002, f"{len(inside)} ticks in {wall:.2f} s: the GIL was held"
+    assert span["cpu"] > 1.3 * wall, f"{span['cpu']:.2f} s of CPU in {wall:.2f} s: one core only"
 
 
 def test_calls_from_several_threads_at_once_are_safe():
@@ -169,6 +207,7 @@ def test_ctrl_c_leaves_a_resumable_directory(tmp_path):
     deadline = time.time() + 60
     while not (out / "manifest.json").exists() and time.time() < deadline:
         time.sleep(0.05)
+    assert (out / "manifest.json").exists(), "the sweep never started writing"
     time.sleep(1.0)
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=120)
