@@ -12,8 +12,12 @@ use rollsweep::model::steady::static_measures;
 use rollsweep::model::vehicle::{ix, Kernel, Kinematics, State, Vehicle, FRONT, N_STATES, SIDE};
 use rollsweep::sim::{simulate, RunInput, SimConfig};
 
-/// The paper's equations (MODEL.md, eqs. 1–20) with none of the extension terms, written
-/// in the same order of operations as the library so that results compare exactly.
+/// The paper's equations (docs/model.md, eqs. 1–20) with none of the extension terms,
+/// written in the same order of operations as the library, and with the library's tyre,
+/// so that results compare bit for bit. It guards that the extensions' terms vanish at
+/// their defaults; it is not an independent oracle. Those are in tests/physics.rs: the
+/// reference values of an independent implementation, and the tyre written from
+/// docs/model.md's table alone.
 fn paper_rhs(p: &VehicleParams, vx: f64, kin: Kinematics, y: &State, delta: f64) -> State {
     let l = p.cg_to_front_axle_m + p.cg_to_rear_axle_m;
     let g = p.gravity_m_per_s2;

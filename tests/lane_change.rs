@@ -450,3 +450,36 @@ values = ["paper_sedan", "vw_vanagon"]
         );
     }
 }
+
+/// The cone lines of both tracks for a 2.16 m wide vehicle, typed from Project Chrono's
+/// `ISO3888_Helper` (projectchrono/chrono, src/demos/vehicle/demo_HMMWV/
+/// demo_VEH_HMMWV_DoubleLaneChange.cpp, whose HMMWV is 2.16 m wide): its left and right
+/// lines P1…P6, left turn, X measured from gate A's entry. The numbers are Chrono's, not
+/// the formulas of `model::course` restated.
+#[test]
+fn the_gates_are_the_cone_lines_of_chronos_iso3888_helper() {
+    use rollsweep::model::course::{Course, ENTRY_X_M};
+    // (x start, x end, right line y, left line y) of gates A, B, C.
+    let chrono = [
+        (
+            Standard::Iso3888_1,
+            [(0.0, 15.0, -1.313, 1.313), (45.0, 70.0, 3.5, 6.342), (95.0, 110.0, -1.313, 1.745)],
+        ),
+        (
+            Standard::Iso3888_2,
+            [(0.0, 12.0, -1.313, 1.313), (25.5, 36.5, 2.313, 5.473), (49.0, 61.0, -1.313, 1.687)],
+        ),
+    ];
+    for (standard, gates) in chrono {
+        let course = Course::new(standard, 2.16, true);
+        for (k, (g, want)) in course.gates.iter().zip(gates).enumerate() {
+            let got = (g.x_start_m - ENTRY_X_M, g.x_end_m - ENTRY_X_M, g.y_right_m, g.y_left_m);
+            let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+            assert!(
+                close(got.0, want.0) && close(got.1, want.1) && close(got.2, want.2) && close(got.3, want.3),
+                "{standard:?} gate {}: {got:?}, Chrono {want:?}",
+                k + 1
+            );
+        }
+    }
+}

@@ -95,7 +95,78 @@ count = 3
             rollsweep::sweep::plan::run_hash(&input),
         ));
     }
+    // The hashes in this snapshot identify datasets: a changed one means a results
+    // directory written before is refused as another spec's. The test below says what each
+    // hash is made of, so that a new snapshot is accepted only for a reason (and the
+    // changelog says so).
     insta::assert_snapshot!(out);
+}
+
+/// What the hashes are, recomputed here from their definitions: the spec hash is SHA-256
+/// of the resolved spec's JSON, a row's `run_id` the first 8 bytes of SHA-256 over the spec
+/// hash and the index, and `run_hash` changes with every input of the physics but not
+/// with the trace rate.
+#[test]
+fn the_hashes_are_what_their_definitions_say() {
+    use sha2::{Digest, Sha256};
+    let hex = |b: &[u8]| b.iter().map(|x| format!("{x:02x}")).collect::<String>();
+    let plan = load(
+        "name = \"h\"\n[manoeuvre]\nkind = \"case1\"\n[[axis]]\nparam = \"speed_kmh\"\nvalues = [50, 60]\n",
+    )
+    .unwrap();
+    assert_eq!(plan.spec_hash, hex(&Sha256::digest(serde_json::to_vec(&plan.resolved).unwrap())));
+    for index in [0u64, 1, 12_345] {
+        let mut h = Sha256::new();
+        h.update(plan.spec_hash.as_bytes());
+        h.update(index.to_le_bytes());
+        assert_eq!(rollsweep::sweep::plan::run_id(&plan.spec_hash, index), hex(&h.finalize()[..8]));
+    }
+    let input = plan.run(0).input.unwrap();
+    let hash = rollsweep::sweep::plan::run_hash;
+    let base = hash(&input);
+    assert_eq!(base.len(), 16);
+    let traced = rollsweep::sim::RunInput {
+        config: rollsweep::sim::SimConfig { trace_rate_hz: Some(50.0), ..input.config },
+        ..input.clone()
+    };
+    assert_eq!(hash(&traced), base, "the trace rate is not an input of the physics");
+    let mut changed = Vec::new();
+    changed.push(rollsweep::sim::RunInput { speed_kmh: input.speed_kmh + 1e-9, ..input.clone() });
+    let mut v = input.clone();
+    v.vehicle.tyre.a[2] += 1.0;
+    changed.push(v);
+    let mut v = input.clone();
+    v.config.t_end_s += 1.0;
+    changed.push(v);
+    let mut v = input.clone();
+    v.config.stop_at_rollover = !v.config.stop_at_rollover;
+    changed.push(v);
+    for (k, c) in changed.iter().enumerate() {
+        assert_ne!(hash(c), base, "change {k} must change the run's hash");
+    }
+}
+
+/// The spec hashes of the shipped sweeps. Each names its datasets: a change here means
+/// that results directories of the shipped sweeps written by an earlier version are
+/// refused as another spec's, so it must be deliberate and said in CHANGELOG.md.
+#[test]
+fn the_shipped_sweeps_keep_their_spec_hashes() {
+    let pinned = [
+        ("envelope_demo", "d9befa0fc09eb572c7cdec4b65f52ea25e8aacbebd86f1e22acc3afc745a9b81"),
+        ("envelope_speed_height", "dd74f7bc7140c4735bc99b2678a205a75ab7a7f872d2846161df5be8033d35ba"),
+        ("lane_change_friction", "e530e820eee0431cb6191644ccf1d03d4a1f55be604418ddbdba63b5802f41d5"),
+        ("paper_case1", "b7f4236fedd9e359c6089e983a6a3e2c0df9b6b2700e489e3ca9ca1b8127b3b1"),
+        ("paper_case2", "f254d1ca06456bb8837e6590e809697d8579136b99c778a15e4fe1e70a27dbc8"),
+        ("paper_case3", "0eeeed7fd73778f3d3916eb07807a822c19c5b49e0aa9ff5cdbca65c40593b76"),
+        ("sensitivity_case3", "03879dea4d7f6150c3f918253591f4520e18dd84ac15a827f3555bceed7a8637"),
+        ("sensitivity_critical_speed", "20db6a85d23c366402d14011bdb4d98e0ed0591a515421b6e8c0359badb21727"),
+        ("vehicles_envelope", "b5ae83f36929d80293489b2a9f94087c25c03db8576adcb60e159771b6aa0d36"),
+    ];
+    for (name, hash) in pinned {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("sweeps/{name}.toml"));
+        let plan = rollsweep::sweep::load(&path, rollsweep::sweep::plan::DEFAULT_MAX_RUNS).unwrap();
+        assert_eq!(plan.spec_hash, hash, "{name}: its spec hash changed");
+    }
 }
 
 #[test]
