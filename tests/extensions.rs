@@ -3,6 +3,8 @@
 //! was; switched on, they obey the closed forms of MODEL.md (steady axle load transfer,
 //! the rigid limit) and keep the model mirror-symmetric.
 
+mod common;
+
 use approx::assert_relative_eq;
 use proptest::prelude::*;
 use rollsweep::integrate::{integrate, Method, Observer, OdeSystem, Step};
@@ -15,10 +17,19 @@ use rollsweep::sim::{simulate, RunInput, SimConfig};
 /// The paper's equations (docs/model.md, eqs. 1–20) with none of the extension terms,
 /// written in the same order of operations as the library, and with the library's tyre,
 /// so that results compare bit for bit. It guards that the extensions' terms vanish at
-/// their defaults; it is not an independent oracle. Those are in tests/physics.rs: the
-/// reference values of an independent implementation, and the tyre written from
-/// docs/model.md's table alone.
+/// their defaults; it is not an independent oracle. The independent ones: the reference
+/// values of an independent implementation (tests/physics.rs), and these equations with
+/// the tyre written from docs/model.md's table alone (tests/common), which give the
+/// library's derivatives to rounding (below).
 fn paper_rhs(p: &VehicleParams, vx: f64, kin: Kinematics, y: &State, delta: f64) -> State {
+    plain_rhs(p, vx, kin, y, delta, &|fz, alpha| p.tyre.lateral_and_aligning(fz, alpha, 0.0))
+}
+
+/// The tyre's (F_y, M_z) at a load (kN) and slip angle (deg).
+type Tyre<'a> = dyn Fn(f64, f64) -> (f64, f64) + 'a;
+
+/// [`paper_rhs`] with the tyre given.
+fn plain_rhs(p: &VehicleParams, vx: f64, kin: Kinematics, y: &State, delta: f64, tyre: &Tyre<'_>) -> State {
     let l = p.cg_to_front_axle_m + p.cg_to_rear_axle_m;
     let g = p.gravity_m_per_s2;
     let h = p.height_m;
@@ -54,7 +65,7 @@ fn paper_rhs(p: &VehicleParams, vx: f64, kin: Kinematics, y: &State, delta: f64)
         let w = vy + x[k] * r;
         let steer = if FRONT[k] { delta } else { 0.0 };
         let slip = if u > 0.0 { (w / u).atan() } else { w.atan2(u) };
-        let (fy, mz) = p.tyre.lateral_and_aligning(fz[k] * 1e-3, (steer - slip).to_degrees(), 0.0);
+        let (fy, mz) = tyre(fz[k] * 1e-3, (steer - slip).to_degrees());
         let (f_yb, f_xb) = if FRONT[k] { (fy * cos_d, -fy * sin_d) } else { (fy, 0.0) };
         if FRONT[k] {
             fy_f += f_yb;
@@ -127,6 +138,30 @@ proptest! {
         for i in 0..N_STATES {
             let tol = 1e-12 * oracle[i].abs().max(1.0);
             prop_assert!((simd[i] - oracle[i]).abs() <= tol, "component {}: {} vs {}", i, simd[i], oracle[i]);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+    /// With the tyre of docs/model.md written independently (tests/common), the plain
+    /// equations give the library's derivatives to rounding.
+    #[test]
+    fn the_plain_equations_with_the_documented_tyre_give_the_librarys_derivatives(
+        v in proptest::collection::vec(-0.05f64..0.05, N_STATES),
+        delta in -0.2f64..0.2,
+        speed in 5.0f64..60.0,
+        h in 0.3f64..1.2,
+    ) {
+        let p = VehicleParams { height_m: h, ..Default::default() };
+        let y = state(&v);
+        let mut dy = [0.0; N_STATES];
+        Vehicle::new(&p, speed, Kinematics::Body).with_kernel(Kernel::Scalar).derivatives(&y, delta, &mut dy);
+        let tyre = |fz, alpha| common::magic_formula_from_the_docs(&p.tyre.a, &p.tyre.c, p.tyre.friction_scale, fz, alpha, 0.0);
+        let oracle = plain_rhs(&p, speed, Kinematics::Body, &y, delta, &tyre);
+        for i in 0..N_STATES {
+            let tol = 1e-10 * oracle[i].abs().max(1.0);
+            prop_assert!((dy[i] - oracle[i]).abs() <= tol, "component {}: {} vs {}", i, dy[i], oracle[i]);
         }
     }
 }

@@ -242,60 +242,16 @@ fn paper_trends_with_speed_and_height() {
     assert!(by_speed[5].peak_ay_g < 0.95);
 }
 
-/// The 1987 Magic Formula written from docs/model.md's table alone ("Tyre: Magic
-/// Formula"), with none of the library's code: its own guard, its own order of
-/// operations, camber's shifts included. Returns (F_y, M_z) in N and N·m for F_z in kN,
-/// α and γ in degrees.
-fn magic_formula_from_the_docs(
-    a: &[f64; 11],
-    c: &[f64; 11],
-    scale: f64,
-    fz: f64,
-    alpha: f64,
-    gamma: f64,
-) -> (f64, f64) {
-    if fz <= 0.0 {
-        return (0.0, 0.0);
-    }
-    let curve = |cc: f64, d: f64, bcd: f64, e: f64, sh: f64, sv: f64| {
-        if d == 0.0 || bcd == 0.0 || !d.is_finite() || !bcd.is_finite() {
-            return sv;
-        }
-        let b = bcd / (cc * d);
-        let x = alpha + sh;
-        let kappa = (1.0 - e) * x + (e / b) * (b * x).atan();
-        d * (cc * (b * kappa).atan()).sin() + sv
-    };
-    let fy = curve(
-        1.30,
-        scale * (a[0] * fz.powi(2) + a[1] * fz),
-        a[2] * (a[3] * (a[4] * fz).atan()).sin(),
-        a[5] * fz.powi(2) + a[6] * fz + a[7],
-        a[8] * gamma,
-        (a[9] * fz.powi(2) + a[10] * fz) * gamma,
-    );
-    let mz = curve(
-        2.40,
-        c[0] * fz.powi(2) + c[1] * fz,
-        (c[2] * fz.powi(2) + c[3] * fz) * (-c[4] * fz).exp(),
-        c[5] * fz.powi(2) + c[6] * fz + c[7],
-        c[8] * gamma,
-        (c[9] * fz.powi(2) + c[10] * fz) * gamma,
-    );
-    (fy, mz)
-}
-
-/// The coefficient set docs/model.md lists (Bakker, Nyborg & Pacejka 1987), typed from
-/// the page, not read from the library.
-const DOC_A: [f64; 11] = [-22.1, 1011.0, 1078.0, 1.82, 0.208, 0.0, -0.354, 0.707, 0.028, 0.0, 14.8];
-const DOC_C: [f64; 11] = [-2.72, -2.28, -1.86, -2.73, 0.110, -0.070, 0.643, -4.04, 0.015, -0.066, 0.945];
-
 #[test]
 fn the_tyre_is_the_formula_docs_model_states_with_its_coefficients_and_check_values() {
     let p = VehicleParams::default();
-    assert_eq!((p.tyre.a, p.tyre.c), (DOC_A, DOC_C), "the default tyre is the documented set");
+    assert_eq!(
+        (p.tyre.a, p.tyre.c),
+        (common::DOC_A, common::DOC_C),
+        "the default tyre is the documented set"
+    );
     // The page's check values at 4 kN.
-    assert_relative_eq!(DOC_A[0] * 16.0 + DOC_A[1] * 4.0, 3690.4, max_relative = 1e-12);
+    assert_relative_eq!(common::DOC_A[0] * 16.0 + common::DOC_A[1] * 4.0, 3690.4, max_relative = 1e-12);
     assert!((p.tyre.cornering_stiffness_n_per_deg(4.0) - 1027.3).abs() < 0.05);
     let mut worst = 0.0f64;
     for scale in [1.0, 0.8] {
@@ -306,7 +262,14 @@ fn the_tyre_is_the_formula_docs_model_states_with_its_coefficients_and_check_val
                 let alpha = 0.5 * j as f64;
                 for gamma in [0.0, 2.0, -3.0] {
                     let (fy, mz) = tyre.lateral_and_aligning(fz, alpha, gamma);
-                    let (fy0, mz0) = magic_formula_from_the_docs(&DOC_A, &DOC_C, scale, fz, alpha, gamma);
+                    let (fy0, mz0) = common::magic_formula_from_the_docs(
+                        &common::DOC_A,
+                        &common::DOC_C,
+                        scale,
+                        fz,
+                        alpha,
+                        gamma,
+                    );
                     for (got, want) in [(fy, fy0), (mz, mz0)] {
                         worst = worst.max((got - want).abs() / want.abs().max(1.0));
                     }

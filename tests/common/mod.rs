@@ -1,6 +1,7 @@
-//! Independent references the physics, manoeuvre and handling tests compare the full model
-//! with: the linear two-degree-of-freedom bicycle model, and the roll stiffness of springs
-//! in series with tyres.
+//! Independent references the physics, manoeuvre, handling and extension tests compare
+//! the full model with: the 1987 Magic Formula written from docs/model.md alone, the
+//! linear two-degree-of-freedom bicycle model, and the roll stiffness of springs in series
+//! with tyres.
 #![allow(dead_code)]
 
 use rollsweep::model::params::VehicleParams;
@@ -78,3 +79,51 @@ pub fn series_roll_stiffness_nm_per_rad(p: &VehicleParams) -> f64 {
     let axle = |k: f64, t: f64| series(2.0 * k * t * t, 2.0 * p.tyre_vertical_stiffness_n_per_m * t * t);
     axle(p.spring_front_n_per_m, p.half_track_front_m) + axle(p.spring_rear_n_per_m, p.half_track_rear_m)
 }
+
+/// The 1987 Magic Formula written from docs/model.md's table alone ("Tyre: Magic
+/// Formula"), with none of the library's code: its own guard, its own order of
+/// operations, camber's shifts included. Returns (F_y, M_z) in N and N·m for F_z in kN,
+/// α and γ in degrees.
+pub fn magic_formula_from_the_docs(
+    a: &[f64; 11],
+    c: &[f64; 11],
+    scale: f64,
+    fz: f64,
+    alpha: f64,
+    gamma: f64,
+) -> (f64, f64) {
+    if fz <= 0.0 {
+        return (0.0, 0.0);
+    }
+    let curve = |cc: f64, d: f64, bcd: f64, e: f64, sh: f64, sv: f64| {
+        if d == 0.0 || bcd == 0.0 || !d.is_finite() || !bcd.is_finite() {
+            return sv;
+        }
+        let b = bcd / (cc * d);
+        let x = alpha + sh;
+        let kappa = (1.0 - e) * x + (e / b) * (b * x).atan();
+        d * (cc * (b * kappa).atan()).sin() + sv
+    };
+    let fy = curve(
+        1.30,
+        scale * (a[0] * fz.powi(2) + a[1] * fz),
+        a[2] * (a[3] * (a[4] * fz).atan()).sin(),
+        a[5] * fz.powi(2) + a[6] * fz + a[7],
+        a[8] * gamma,
+        (a[9] * fz.powi(2) + a[10] * fz) * gamma,
+    );
+    let mz = curve(
+        2.40,
+        c[0] * fz.powi(2) + c[1] * fz,
+        (c[2] * fz.powi(2) + c[3] * fz) * (-c[4] * fz).exp(),
+        c[5] * fz.powi(2) + c[6] * fz + c[7],
+        c[8] * gamma,
+        (c[9] * fz.powi(2) + c[10] * fz) * gamma,
+    );
+    (fy, mz)
+}
+
+/// The coefficient set docs/model.md lists (Bakker, Nyborg & Pacejka 1987), typed from
+/// the page, not read from the library.
+pub const DOC_A: [f64; 11] = [-22.1, 1011.0, 1078.0, 1.82, 0.208, 0.0, -0.354, 0.707, 0.028, 0.0, 14.8];
+pub const DOC_C: [f64; 11] = [-2.72, -2.28, -1.86, -2.73, 0.110, -0.070, 0.643, -4.04, 0.015, -0.066, 0.945];
