@@ -440,3 +440,117 @@ fn the_registry_walk_every_entry_is_settable_listed_checked_and_carries_its_unit
         }
     }
 }
+
+/// One mutation of a spec's text: what a hostile or careless user does to a file.
+#[derive(Debug, Clone)]
+enum Mutation {
+    /// Delete line `n`.
+    Delete(usize),
+    /// Replace the value on line `n` (after `=`) with `value`.
+    Value(usize, &'static str),
+    /// Write line `n` twice (a duplicated key or table).
+    Duplicate(usize),
+    /// Insert a section header before line `n`.
+    Section(usize, &'static str),
+}
+
+const EXTREMES: [&str; 14] = [
+    "0",
+    "-1",
+    "1e308",
+    "-1e308",
+    "1e-320",
+    "nan",
+    "inf",
+    "-inf",
+    "\"\"",
+    "\"x\"",
+    "[]",
+    "[1e9, -1e9]",
+    "true",
+    "9223372036854775807",
+];
+const SECTIONS: [&str; 6] = ["[sim]", "[vehicle]", "[[axis]]", "[[grid]]", "[sample]", "[threshold]"];
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    prop_oneof![
+        (0..80usize).prop_map(Mutation::Delete),
+        (0..80usize, proptest::sample::select(&EXTREMES[..])).prop_map(|(n, v)| Mutation::Value(n, v)),
+        (0..80usize).prop_map(Mutation::Duplicate),
+        (0..80usize, proptest::sample::select(&SECTIONS[..])).prop_map(|(n, s)| Mutation::Section(n, s)),
+    ]
+}
+
+fn mutate(text: &str, mutations: &[Mutation]) -> String {
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    for m in mutations {
+        if lines.is_empty() {
+            break;
+        }
+        let at = |n: usize| n % lines.len();
+        match m {
+            Mutation::Delete(n) => {
+                lines.remove(at(*n));
+            }
+            Mutation::Value(n, v) => {
+                let i = at(*n);
+                if let Some((key, _)) = lines[i].split_once('=') {
+                    lines[i] = format!("{key}= {v}");
+                }
+            }
+            Mutation::Duplicate(n) => {
+                let i = at(*n);
+                lines.insert(i, lines[i].clone());
+            }
+            Mutation::Section(n, s) => lines.insert(at(*n), s.to_string()),
+        }
+    }
+    lines.join("\n") + "\n"
+}
+
+use proptest::prelude::*;
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+    /// A shipped spec, mutated: never a panic; a refused spec names the line of every
+    /// problem it can place and says something for each; an accepted one resolves its first
+    /// and last runs and simulates its first.
+    #[test]
+    fn a_mutated_spec_is_refused_with_its_lines_or_runs(
+        spec in proptest::sample::select(&[
+            "paper_case1", "paper_case3", "envelope_demo", "envelope_speed_height", "lane_change_friction",
+            "sensitivity_case3", "sensitivity_critical_speed", "vehicles_envelope",
+        ][..]),
+        mutations in proptest::collection::vec(mutation(), 1..4),
+    ) {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps");
+        let path = dir.join(format!("{spec}.toml"));
+        let text = mutate(&std::fs::read_to_string(&path).unwrap(), &mutations);
+        let loaded = std::panic::catch_unwind(|| rollsweep::sweep::load_text(&path, &text, DEFAULT_MAX_RUNS));
+        prop_assert!(loaded.is_ok(), "planning panicked on:\n{text}");
+        match loaded.unwrap() {
+            Err(rollsweep::sweep::Error::Spec { problems, .. }) => {
+                prop_assert!(!problems.is_empty());
+                for p in &problems {
+                    prop_assert!(!p.message.is_empty(), "{p:?}");
+                    prop_assert!(
+                        p.line_col.is_some() || p.key.is_empty() || !text.contains(p.key.split(['.', '[']).next().unwrap()),
+                        "a problem of a key that is in the file names no line: {p:?}\n{text}"
+                    );
+                }
+            }
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+            Ok(plan) => {
+                prop_assert!(plan.total > 0);
+                let first = plan.run(0);
+                let last = std::panic::catch_unwind(|| plan.run(plan.total - 1));
+                prop_assert!(last.is_ok(), "resolving the last run panicked on:\n{text}");
+                if let Ok(mut input) = first.input {
+                    input.config.t_end_s = input.config.t_end_s.min(3.0);
+                    let out = std::panic::catch_unwind(|| rollsweep::sim::simulate(&input));
+                    prop_assert!(out.is_ok(), "the first run panicked on:\n{text}");
+                }
+            }
+        }
+    }
+}
