@@ -6,10 +6,13 @@ semantics: options are the CLI's flags with underscores, specs are the same TOML
 carry the same messages. Tables are pyarrow.Table objects handed over through the Arrow C
 stream interface, without a copy: `.to_pandas()` and `polars.from_arrow(...)` take them as
 they are. Simulations run with the GIL released, on every core.
+
+This file is generated from the command line's definitions and the parameter registry
+(`rollsweep stubs`); edit those, not this file.
 """
 
 from os import PathLike
-from typing import Any, Mapping
+from typing import Any, Literal, Mapping, Sequence
 
 import pyarrow
 
@@ -21,51 +24,337 @@ class SpecError(ValueError):
 class RollsweepError(RuntimeError):
     """The engine could not do what was asked (I/O, a locked or foreign results directory, ...)."""
 
-def sim(*, trace: bool = False, **options: Any) -> dict[str, Any]:
+def sim(
+    *,
+    trace: bool = False,
+    case: int | None = None,
+    manoeuvre: Literal["ramp", "sine", "table", "slowly_increasing_steer", "step_steer", "sine_with_dwell", "double_lane_change", "fishhook", "iso3888-1", "iso3888-2"] | None = None,
+    amplitude_deg: float | None = None,
+    start_s: float | None = None,
+    duration_s: float | None = None,
+    frequency_hz: float | None = None,
+    cycles: float | None = None,
+    table: str | PathLike[str] | None = None,
+    handwheel_amplitude_deg: float | None = None,
+    amplitude_x_delta03g: float | None = None,
+    handwheel_rate_deg_s: float | None = None,
+    dwell_s: float | None = None,
+    reversal: Literal["fixed", "roll_rate"] | None = None,
+    roll_rate_trigger_deg_s: float | None = None,
+    hold_s: float | None = None,
+    pause_s: float | None = None,
+    direction: Literal["left", "right"] | None = None,
+    preview_time_s: float | None = None,
+    driver_gain: float | None = None,
+    lead_time_s: float | None = None,
+    steer_lag_s: float | None = None,
+    handwheel_rate_limit_deg_s: float | None = None,
+    handwheel_limit_deg: float | None = None,
+    reaction_delay_s: float | None = None,
+    vehicle: str | None = None,
+    speed_kmh: float | None = None,
+    kinematics: Literal["body", "paper"] | None = None,
+    kernel: Literal["simd", "scalar"] | None = None,
+    height_m: float | None = None,
+    friction_scale: float | None = None,
+    set: Mapping[str, float | str] | None = None,
+    integrator: Literal["rk4", "dopri5"] | None = None,
+    dt_s: float | None = None,
+    rtol: float | None = None,
+    h_max_s: float | None = None,
+    t_end_s: float | None = None,
+    continue_after_rollover: bool = False,
+    trace_rate_hz: float | None = None,
+) -> dict[str, Any]:
     """One simulation; the same keys and values as `rollsweep sim --json`.
 
-    Options are the `sim` flags with underscores: `case=2`, `manoeuvre="fishhook"`,
-    `speed_kmh=70`, `height_m=0.6`, `vehicle="bmw_320i"` (or a vehicle file),
-    `set={"spring_front_n_per_m": 40000}` (any vehicle, manoeuvre or driver parameter:
-    `set={"dwell_s": 0.3}`; `params()` lists them), `integrator="rk4"`, `dt_s=0.002`,
-    `kinematics="paper"`, `t_end_s=8`, `continue_after_rollover=True`, ...
-    `manoeuvre="iso3888-2"` is the closed-loop lane change: a driver steers
-    (`preview_time_s`, `lead_time_s`, `driver_gain`, `steer_lag_s`,
-    `handwheel_rate_limit_deg_s`, `handwheel_limit_deg`, `reaction_delay_s`,
-    `direction="right"`), and the result has "lane" (passed, cone_strikes, ...).
     `trace=True` adds the time history under "trace" as a pyarrow.Table, at
-    `trace_rate_hz` (default 100). A bad option raises ValueError naming it and its
-    allowed range.
+    `trace_rate_hz`. `set={"spring_front_n_per_m": 40000}` sets any vehicle, manoeuvre or
+    driver parameter (`params()` lists them). `manoeuvre="iso3888-2"` is the closed-loop
+    lane change, and the result then has "lane" (passed, cone_strikes, ...). A bad value
+    raises ValueError naming it and its allowed range; an unknown keyword raises TypeError
+    naming the closest valid one.
+
+    Keyword arguments (`None`: the command's default):
+
+    - `case`: The paper's steering case (1, 2: J-turns; 3: sine); default 1
+    - `manoeuvre`: A steering input other than the paper's cases
+    - `amplitude_deg`: deg, a number in [-90, 90]: Peak road-wheel angle (deg, positive = left). Cases default to their calibrated values
+    - `start_s`: s, a number in [0, 3600]: Start of the ramp or sine (s) [default 1]
+    - `duration_s`: s, a number in [0, 3600]: Ramp duration (s) [default 1]
+    - `frequency_hz`: Hz, a number in (0, 100]: Sine frequency (Hz) [default 0.5]
+    - `cycles`: 1, a number in (0, 1000]: Number of sine periods [default 1]
+    - `table`: CSV steering table for --manoeuvre table (columns t_s, delta_deg)
+    - `handwheel_amplitude_deg`: deg, a number in [-1440, 1440]: The amplitude as a handwheel angle (deg), instead of --amplitude-deg
+    - `amplitude_x_delta03g`: 1, a number in [-100, 100]: The amplitude as a multiple of the vehicle's δ_0.3g (e.g. 6.5, the NHTSA default)
+    - `handwheel_rate_deg_s`: deg/s, a number in (0, 10000]: Handwheel rate of a ramp or steer (deg/s)
+    - `dwell_s`: s, a number in [0, 60]: Dwell (s): of the sine with dwell, or of a fixed-dwell fishhook
+    - `reversal`: How the fishhook reverses [default: roll-rate]
+    - `roll_rate_trigger_deg_s`: deg/s, a number in [0, 100]: The fishhook's roll-rate trigger (deg/s) [default: 1.5]
+    - `hold_s`: s, a number in [0, 3600]: The fishhook's hold at −A (s) [default: 3]
+    - `pause_s`: s, a number in [0, 3600]: The double lane change's pause (s) [default: 1]
+    - `direction`: ISO 3888: the first lane change's direction [default: left]
+    - `preview_time_s`: s, a number in (0, 5]: ISO 3888 driver: preview time (s) [default: 0.45]
+    - `driver_gain`: 1, a number in (0, 10]: ISO 3888 driver: gain on the steady-turn preview gain [default: 1]
+    - `lead_time_s`: s, a number in [0, 2]: ISO 3888 driver: lead time on the preview error (s) [default: 0.2]
+    - `steer_lag_s`: s, a number in (0, 1]: ISO 3888 driver: steering lag (s) [default: 0.05]
+    - `handwheel_rate_limit_deg_s`: deg/s, a number in (0, 5000]: ISO 3888 driver: largest handwheel rate (deg/s) [default: 1000]
+    - `handwheel_limit_deg`: deg, a number in (0, 1440]: ISO 3888 driver: largest handwheel angle (deg) [default: 540]
+    - `reaction_delay_s`: s, a number in [0, 1]: ISO 3888 driver: reaction delay (s) [default: 0]
+    - `vehicle`: The vehicle: paper_sedan (default), ford_escort, bmw_320i, vw_vanagon, or a .toml file
+    - `speed_kmh`: km/h, a number in (0, 500]: Forward speed (km/h) [default: 60]
+    - `kinematics`: Lateral kinematics [default: body]
+    - `kernel`: How the tyres are evaluated [default: simd]
+    - `height_m`: m, a number in [0, 10]: Sprung CG to roll axis, h (m) [default: the vehicle's; 0.55 for paper_sedan]
+    - `friction_scale`: -, a number in (0, 10]: Peak-friction scale of the tyre (λμ) [default 1]
+    - `set`: Set any vehicle, manoeuvre or driver parameter by name (repeatable), e.g. --set spring_front_n_per_m=60000 or --set dwell_s=0.3 (`rollsweep params` lists them)
+    - `integrator`: Integration method [default: dopri5; rk4 if --dt-s is given]
+    - `dt_s`: s, a number in (0, 0.1]: RK4 step (s) [default: 0.005]
+    - `rtol`: 1, a number in [1e-14, 0.01]: Dormand–Prince relative tolerance [default: 0.000001]
+    - `h_max_s`: s, a number in (0, 1]: Dormand–Prince largest step (s) [default: 0.1]
+    - `t_end_s`: s, a number in (0, 3600]: Simulated duration (s) [default: 12]
+    - `continue_after_rollover`: Keep integrating after rollover (the model is not valid past it)
+    - `trace_rate_hz`: Hz, a number in (0, 100000]: Trace output rate (Hz) [default: 100]
     """
 
-def threshold(**options: Any) -> dict[str, Any]:
+def threshold(
+    *,
+    case: int | None = None,
+    manoeuvre: Literal["ramp", "sine", "table", "slowly_increasing_steer", "step_steer", "sine_with_dwell", "double_lane_change", "fishhook", "iso3888-1", "iso3888-2"] | None = None,
+    amplitude_deg: float | None = None,
+    start_s: float | None = None,
+    duration_s: float | None = None,
+    frequency_hz: float | None = None,
+    cycles: float | None = None,
+    table: str | PathLike[str] | None = None,
+    handwheel_amplitude_deg: float | None = None,
+    amplitude_x_delta03g: float | None = None,
+    handwheel_rate_deg_s: float | None = None,
+    dwell_s: float | None = None,
+    reversal: Literal["fixed", "roll_rate"] | None = None,
+    roll_rate_trigger_deg_s: float | None = None,
+    hold_s: float | None = None,
+    pause_s: float | None = None,
+    direction: Literal["left", "right"] | None = None,
+    preview_time_s: float | None = None,
+    driver_gain: float | None = None,
+    lead_time_s: float | None = None,
+    steer_lag_s: float | None = None,
+    handwheel_rate_limit_deg_s: float | None = None,
+    handwheel_limit_deg: float | None = None,
+    reaction_delay_s: float | None = None,
+    vehicle: str | None = None,
+    speed_kmh: float | None = None,
+    kinematics: Literal["body", "paper"] | None = None,
+    kernel: Literal["simd", "scalar"] | None = None,
+    height_m: float | None = None,
+    friction_scale: float | None = None,
+    set: Mapping[str, float | str] | None = None,
+    integrator: Literal["rk4", "dopri5"] | None = None,
+    dt_s: float | None = None,
+    rtol: float | None = None,
+    h_max_s: float | None = None,
+    t_end_s: float | None = None,
+    continue_after_rollover: bool = False,
+    axis: str | None = None,
+    range: Sequence[float] | None = None,
+    tolerance: float | None = None,
+    criterion: Literal["rollover", "wheel_lift", "ri_at_least", "cone-strike"] | None = None,
+    ri_at_least: float | None = None,
+    scan_points: int | None = None,
+) -> dict[str, Any]:
     """One threshold search; the same keys and values as `rollsweep threshold --json`.
 
-    Options are the `threshold` flags with underscores: the `sim` options for the fixed
-    parameters, and `axis="speed_kmh"`, `range=[40, 200]`, `tolerance=0.05`,
-    `criterion="rollover" | "wheel_lift" | "ri_at_least" | "cone_strike"`, `ri_at_least=0.9`,
-    `scan_points=17`. The result has `status` (found / not_reached / failed), `value`,
-    `bracket`, `simulations`, the peaks at the threshold and the static measures.
+    The `sim` keywords fix the other parameters. The result has `status` (found /
+    not_reached / failed), `value`, `bracket`, `simulations`, the peaks at the threshold
+    and the static measures.
+
+    Keyword arguments (`None`: the command's default):
+
+    - `case`: The paper's steering case (1, 2: J-turns; 3: sine); default 1
+    - `manoeuvre`: A steering input other than the paper's cases
+    - `amplitude_deg`: deg, a number in [-90, 90]: Peak road-wheel angle (deg, positive = left). Cases default to their calibrated values
+    - `start_s`: s, a number in [0, 3600]: Start of the ramp or sine (s) [default 1]
+    - `duration_s`: s, a number in [0, 3600]: Ramp duration (s) [default 1]
+    - `frequency_hz`: Hz, a number in (0, 100]: Sine frequency (Hz) [default 0.5]
+    - `cycles`: 1, a number in (0, 1000]: Number of sine periods [default 1]
+    - `table`: CSV steering table for --manoeuvre table (columns t_s, delta_deg)
+    - `handwheel_amplitude_deg`: deg, a number in [-1440, 1440]: The amplitude as a handwheel angle (deg), instead of --amplitude-deg
+    - `amplitude_x_delta03g`: 1, a number in [-100, 100]: The amplitude as a multiple of the vehicle's δ_0.3g (e.g. 6.5, the NHTSA default)
+    - `handwheel_rate_deg_s`: deg/s, a number in (0, 10000]: Handwheel rate of a ramp or steer (deg/s)
+    - `dwell_s`: s, a number in [0, 60]: Dwell (s): of the sine with dwell, or of a fixed-dwell fishhook
+    - `reversal`: How the fishhook reverses [default: roll-rate]
+    - `roll_rate_trigger_deg_s`: deg/s, a number in [0, 100]: The fishhook's roll-rate trigger (deg/s) [default: 1.5]
+    - `hold_s`: s, a number in [0, 3600]: The fishhook's hold at −A (s) [default: 3]
+    - `pause_s`: s, a number in [0, 3600]: The double lane change's pause (s) [default: 1]
+    - `direction`: ISO 3888: the first lane change's direction [default: left]
+    - `preview_time_s`: s, a number in (0, 5]: ISO 3888 driver: preview time (s) [default: 0.45]
+    - `driver_gain`: 1, a number in (0, 10]: ISO 3888 driver: gain on the steady-turn preview gain [default: 1]
+    - `lead_time_s`: s, a number in [0, 2]: ISO 3888 driver: lead time on the preview error (s) [default: 0.2]
+    - `steer_lag_s`: s, a number in (0, 1]: ISO 3888 driver: steering lag (s) [default: 0.05]
+    - `handwheel_rate_limit_deg_s`: deg/s, a number in (0, 5000]: ISO 3888 driver: largest handwheel rate (deg/s) [default: 1000]
+    - `handwheel_limit_deg`: deg, a number in (0, 1440]: ISO 3888 driver: largest handwheel angle (deg) [default: 540]
+    - `reaction_delay_s`: s, a number in [0, 1]: ISO 3888 driver: reaction delay (s) [default: 0]
+    - `vehicle`: The vehicle: paper_sedan (default), ford_escort, bmw_320i, vw_vanagon, or a .toml file
+    - `speed_kmh`: km/h, a number in (0, 500]: Forward speed (km/h) [default: 60]
+    - `kinematics`: Lateral kinematics [default: body]
+    - `kernel`: How the tyres are evaluated [default: simd]
+    - `height_m`: m, a number in [0, 10]: Sprung CG to roll axis, h (m) [default: the vehicle's; 0.55 for paper_sedan]
+    - `friction_scale`: -, a number in (0, 10]: Peak-friction scale of the tyre (λμ) [default 1]
+    - `set`: Set any vehicle, manoeuvre or driver parameter by name (repeatable), e.g. --set spring_front_n_per_m=60000 or --set dwell_s=0.3 (`rollsweep params` lists them)
+    - `integrator`: Integration method [default: dopri5; rk4 if --dt-s is given]
+    - `dt_s`: s, a number in (0, 0.1]: RK4 step (s) [default: 0.005]
+    - `rtol`: 1, a number in [1e-14, 0.01]: Dormand–Prince relative tolerance [default: 0.000001]
+    - `h_max_s`: s, a number in (0, 1]: Dormand–Prince largest step (s) [default: 0.1]
+    - `t_end_s`: s, a number in (0, 3600]: Simulated duration (s) [default: 12]
+    - `continue_after_rollover`: Keep integrating after rollover (the model is not valid past it)
+    - `axis`: The searched parameter: speed_kmh, amplitude_deg, height_m, or any numeric parameter [default: speed_kmh]
+    - `range`: Search range
+    - `tolerance`: Width of the final bracket, in the axis's unit [default: 1/1000 of the range]
+    - `criterion`: What counts as reaching the threshold [default: rollover]
+    - `ri_at_least`: The |RI| level for --criterion ri-at-least
+    - `scan_points`: Points of the coarse scan that brackets the first crossing [default: 17]
     """
 
-def lane_change(standard: str, **options: Any) -> dict[str, Any]:
-    """The highest entry speed that passes an ISO 3888 track; as `rollsweep lane-change --json`.
-
-    `standard` is "iso3888-1" or "iso3888-2". Options are the `lane-change` flags with
-    underscores: `vehicle="vw_vanagon"`, `set={"friction_scale": 0.8}`, the driver's
-    (`preview_time_s=0.45`, `lead_time_s=0.2`, ...), `direction="right"`,
-    `range_kmh=[20, 160]`, `tolerance_kmh=0.1`, and `chart="path.png"` to draw the path
-    through the cones. The result has `highest_passing_kmh`, `first_failing_kmh`, the
-    gates under `course`, and the runs either side under `passing` and `failing`, each
-    with its path as a pyarrow.Table under "trace".
-    """
-
-def calibrate(**options: Any) -> dict[str, Any]:
+def calibrate(
+    *,
+    case: int | None = None,
+    manoeuvre: Literal["ramp", "sine", "table", "slowly_increasing_steer", "step_steer", "sine_with_dwell", "double_lane_change", "fishhook", "iso3888-1", "iso3888-2"] | None = None,
+    amplitude_deg: float | None = None,
+    start_s: float | None = None,
+    duration_s: float | None = None,
+    frequency_hz: float | None = None,
+    cycles: float | None = None,
+    table: str | PathLike[str] | None = None,
+    handwheel_amplitude_deg: float | None = None,
+    amplitude_x_delta03g: float | None = None,
+    handwheel_rate_deg_s: float | None = None,
+    dwell_s: float | None = None,
+    reversal: Literal["fixed", "roll_rate"] | None = None,
+    roll_rate_trigger_deg_s: float | None = None,
+    hold_s: float | None = None,
+    pause_s: float | None = None,
+    direction: Literal["left", "right"] | None = None,
+    preview_time_s: float | None = None,
+    driver_gain: float | None = None,
+    lead_time_s: float | None = None,
+    steer_lag_s: float | None = None,
+    handwheel_rate_limit_deg_s: float | None = None,
+    handwheel_limit_deg: float | None = None,
+    reaction_delay_s: float | None = None,
+    vehicle: str | None = None,
+    speed_kmh: float | None = None,
+    kinematics: Literal["body", "paper"] | None = None,
+    kernel: Literal["simd", "scalar"] | None = None,
+    height_m: float | None = None,
+    friction_scale: float | None = None,
+    set: Mapping[str, float | str] | None = None,
+    integrator: Literal["rk4", "dopri5"] | None = None,
+    dt_s: float | None = None,
+    rtol: float | None = None,
+    h_max_s: float | None = None,
+    t_end_s: float | None = None,
+    continue_after_rollover: bool = False,
+    parameter: str | None = None,
+    metric: str | None = None,
+    target: float | None = None,
+    range: Sequence[float] | None = None,
+    tolerance: float | None = None,
+) -> dict[str, Any]:
     """The value of `parameter` in `range` that makes a run's `metric` equal `target`.
 
     The same keys and values as `rollsweep calibrate --json`, e.g.
     `calibrate(case=2, parameter="amplitude_deg", metric="peak_roll_deg", target=5.47,
     range=[1, 15])`; when no value is found, `status` and `message` say why.
+
+    Keyword arguments (`None`: the command's default):
+
+    - `case`: The paper's steering case (1, 2: J-turns; 3: sine); default 1
+    - `manoeuvre`: A steering input other than the paper's cases
+    - `amplitude_deg`: deg, a number in [-90, 90]: Peak road-wheel angle (deg, positive = left). Cases default to their calibrated values
+    - `start_s`: s, a number in [0, 3600]: Start of the ramp or sine (s) [default 1]
+    - `duration_s`: s, a number in [0, 3600]: Ramp duration (s) [default 1]
+    - `frequency_hz`: Hz, a number in (0, 100]: Sine frequency (Hz) [default 0.5]
+    - `cycles`: 1, a number in (0, 1000]: Number of sine periods [default 1]
+    - `table`: CSV steering table for --manoeuvre table (columns t_s, delta_deg)
+    - `handwheel_amplitude_deg`: deg, a number in [-1440, 1440]: The amplitude as a handwheel angle (deg), instead of --amplitude-deg
+    - `amplitude_x_delta03g`: 1, a number in [-100, 100]: The amplitude as a multiple of the vehicle's δ_0.3g (e.g. 6.5, the NHTSA default)
+    - `handwheel_rate_deg_s`: deg/s, a number in (0, 10000]: Handwheel rate of a ramp or steer (deg/s)
+    - `dwell_s`: s, a number in [0, 60]: Dwell (s): of the sine with dwell, or of a fixed-dwell fishhook
+    - `reversal`: How the fishhook reverses [default: roll-rate]
+    - `roll_rate_trigger_deg_s`: deg/s, a number in [0, 100]: The fishhook's roll-rate trigger (deg/s) [default: 1.5]
+    - `hold_s`: s, a number in [0, 3600]: The fishhook's hold at −A (s) [default: 3]
+    - `pause_s`: s, a number in [0, 3600]: The double lane change's pause (s) [default: 1]
+    - `direction`: ISO 3888: the first lane change's direction [default: left]
+    - `preview_time_s`: s, a number in (0, 5]: ISO 3888 driver: preview time (s) [default: 0.45]
+    - `driver_gain`: 1, a number in (0, 10]: ISO 3888 driver: gain on the steady-turn preview gain [default: 1]
+    - `lead_time_s`: s, a number in [0, 2]: ISO 3888 driver: lead time on the preview error (s) [default: 0.2]
+    - `steer_lag_s`: s, a number in (0, 1]: ISO 3888 driver: steering lag (s) [default: 0.05]
+    - `handwheel_rate_limit_deg_s`: deg/s, a number in (0, 5000]: ISO 3888 driver: largest handwheel rate (deg/s) [default: 1000]
+    - `handwheel_limit_deg`: deg, a number in (0, 1440]: ISO 3888 driver: largest handwheel angle (deg) [default: 540]
+    - `reaction_delay_s`: s, a number in [0, 1]: ISO 3888 driver: reaction delay (s) [default: 0]
+    - `vehicle`: The vehicle: paper_sedan (default), ford_escort, bmw_320i, vw_vanagon, or a .toml file
+    - `speed_kmh`: km/h, a number in (0, 500]: Forward speed (km/h) [default: 60]
+    - `kinematics`: Lateral kinematics [default: body]
+    - `kernel`: How the tyres are evaluated [default: simd]
+    - `height_m`: m, a number in [0, 10]: Sprung CG to roll axis, h (m) [default: the vehicle's; 0.55 for paper_sedan]
+    - `friction_scale`: -, a number in (0, 10]: Peak-friction scale of the tyre (λμ) [default 1]
+    - `set`: Set any vehicle, manoeuvre or driver parameter by name (repeatable), e.g. --set spring_front_n_per_m=60000 or --set dwell_s=0.3 (`rollsweep params` lists them)
+    - `integrator`: Integration method [default: dopri5; rk4 if --dt-s is given]
+    - `dt_s`: s, a number in (0, 0.1]: RK4 step (s) [default: 0.005]
+    - `rtol`: 1, a number in [1e-14, 0.01]: Dormand–Prince relative tolerance [default: 0.000001]
+    - `h_max_s`: s, a number in (0, 1]: Dormand–Prince largest step (s) [default: 0.1]
+    - `t_end_s`: s, a number in (0, 3600]: Simulated duration (s) [default: 12]
+    - `continue_after_rollover`: Keep integrating after rollover (the model is not valid past it)
+    - `parameter`: The calibrated parameter (any numeric parameter, e.g. amplitude_deg)
+    - `metric`: The run metric to match (peak_roll_deg, peak_ri, peak_ay_g, ...)
+    - `target`: Its target value
+    - `range`: Search range of the parameter
+    - `tolerance`: Bracket width to stop at [default: 1e-7 of the range]
+    """
+
+def lane_change(
+    standard: Literal["iso3888-1", "iso3888-2"],
+    *,
+    vehicle: str | None = None,
+    direction: Literal["left", "right"] | None = None,
+    preview_time_s: float | None = None,
+    driver_gain: float | None = None,
+    lead_time_s: float | None = None,
+    steer_lag_s: float | None = None,
+    handwheel_rate_limit_deg_s: float | None = None,
+    handwheel_limit_deg: float | None = None,
+    reaction_delay_s: float | None = None,
+    range_kmh: Sequence[float] | None = None,
+    tolerance_kmh: float | None = None,
+    height_m: float | None = None,
+    friction_scale: float | None = None,
+    set: Mapping[str, float | str] | None = None,
+    out: str | PathLike[str] | None = None,
+) -> dict[str, Any]:
+    """The highest entry speed that passes an ISO 3888 track; as `rollsweep lane-change --json`.
+
+    The result has `highest_passing_kmh`, `first_failing_kmh`, the gates under `course`,
+    and the runs either side under `passing` and `failing`, each with its path as a
+    pyarrow.Table under "trace". `out="path.png"` also draws the path through the cones.
+
+    Keyword arguments (`None`: the command's default):
+
+    - `vehicle`: The vehicle: a library name or a vehicle file [default: paper_sedan]
+    - `direction`: ISO 3888: the first lane change's direction [default: left]
+    - `preview_time_s`: s, a number in (0, 5]: ISO 3888 driver: preview time (s) [default: 0.45]
+    - `driver_gain`: 1, a number in (0, 10]: ISO 3888 driver: gain on the steady-turn preview gain [default: 1]
+    - `lead_time_s`: s, a number in [0, 2]: ISO 3888 driver: lead time on the preview error (s) [default: 0.2]
+    - `steer_lag_s`: s, a number in (0, 1]: ISO 3888 driver: steering lag (s) [default: 0.05]
+    - `handwheel_rate_limit_deg_s`: deg/s, a number in (0, 5000]: ISO 3888 driver: largest handwheel rate (deg/s) [default: 1000]
+    - `handwheel_limit_deg`: deg, a number in (0, 1440]: ISO 3888 driver: largest handwheel angle (deg) [default: 540]
+    - `reaction_delay_s`: s, a number in [0, 1]: ISO 3888 driver: reaction delay (s) [default: 0]
+    - `range_kmh`: Entry speeds searched (km/h) [default: 20 160]
+    - `tolerance_kmh`: Bracket width to stop at (km/h) [default: 0.1]
+    - `height_m`: m, a number in [0, 10]: Sprung CG to roll axis, h (m) [default: the vehicle's; 0.55 for paper_sedan]
+    - `friction_scale`: -, a number in (0, 10]: Peak-friction scale of the tyre (λμ) [default 1]
+    - `set`: Set any vehicle, manoeuvre or driver parameter by name (repeatable), e.g. --set spring_front_n_per_m=60000 or --set dwell_s=0.3 (`rollsweep params` lists them)
+    - `out` (also `chart`): Also draw the path through the cones (.png or .svg)
     """
 
 def sweep(
@@ -102,4 +391,4 @@ def vehicles() -> pyarrow.Table:
     """The vehicle library: mass, track, h_cg, SSF, steady-state limits, δ_0.3g and source."""
 
 def params() -> pyarrow.Table:
-    """Every vehicle parameter with its unit, default, allowed range and meaning."""
+    """Every parameter with its unit, default, allowed range and meaning."""

@@ -75,6 +75,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Plot(args) => plot(args),
         Command::Figures(args) => figures(args),
         Command::Reference { dir, check } => reference(&dir, check),
+        Command::Stubs { file, check } => stubs(&file, check),
         Command::Params { json } => {
             if json {
                 outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::params_json())?);
@@ -496,6 +497,23 @@ fn reference(dir: &std::path::Path, check: bool) -> Result<ExitCode> {
     }
     if !stale.is_empty() {
         errln!("regenerate with: rollsweep reference {}", dir.display());
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn stubs(file: &std::path::Path, check: bool) -> Result<ExitCode> {
+    let text = rollsweep::cli::stubs::pyi();
+    if !check {
+        std::fs::write(file, text).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    if std::fs::read_to_string(file).ok().as_deref() != Some(text.as_str()) {
+        errln!(
+            "{}: differs from what the code generates; regenerate with: rollsweep stubs {}",
+            file.display(),
+            file.display()
+        );
         return Ok(ExitCode::from(1));
     }
     Ok(ExitCode::SUCCESS)

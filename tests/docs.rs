@@ -701,3 +701,21 @@ fn the_vehicle_table_is_what_rollsweep_vehicles_gives() {
         assert_eq!(row[1..9], printed, "{name}");
     }
 }
+
+/// python/rollsweep.pyi is generated from the CLI's definitions and the registry
+/// (`rollsweep stubs`); a stub that differs has drifted. It is also valid Python.
+#[test]
+fn the_python_stubs_are_what_the_code_generates() {
+    let path = root().join("python/rollsweep.pyi");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        text == rollsweep::cli::stubs::pyi(),
+        "python/rollsweep.pyi differs from the code: regenerate with `cargo run --release -- stubs`"
+    );
+    let out = Command::new("python3")
+        .args(["-c", "import ast, sys; ast.parse(open(sys.argv[1]).read())"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}

@@ -8,7 +8,7 @@ use arrow_array::ffi_stream::FFI_ArrowArrayStream;
 use arrow_array::{ArrayRef, BooleanArray, Float64Array, RecordBatch, RecordBatchIterator, StringArray};
 use arrow_schema::{DataType, Field, Schema};
 use clap::Parser;
-use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyCapsule, PyDict};
 use std::path::{Path, PathBuf};
@@ -98,12 +98,20 @@ fn from_json(py: Python<'_>, v: &serde_json::Value) -> PyResult<Py<PyAny>> {
 
 /// Keyword arguments as command-line flags: `speed_kmh=70` → `--speed-kmh=70`, `True` →
 /// the bare flag, `False`/`None` → nothing, `set={"height_m": 0.6}` → `--set=height_m=0.6`,
-/// a list → the flag and one token per item.
-fn flags(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
+/// a list → the flag and one token per item. A keyword that is not one of `command`'s
+/// flags is a TypeError naming the closest valid one.
+fn flags(
+    py: Python<'_>,
+    (function, command): (&str, &str),
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Vec<String>> {
     let mut out = Vec::new();
     let Some(kwargs) = kwargs else { return Ok(out) };
     for (k, v) in kwargs.iter() {
         let key: String = k.extract()?;
+        if let Some(message) = rsw::cli::stubs::unknown_keyword(function, command, &key) {
+            return Err(PyTypeError::new_err(message));
+        }
         let flag = format!("--{}", key.replace('_', "-"));
         match to_json(py, &v)? {
             serde_json::Value::Null | serde_json::Value::Bool(false) => {}
@@ -184,7 +192,9 @@ fn interruptible<T: Send>(
 #[pyfunction]
 #[pyo3(signature = (*, trace=false, **options))]
 fn sim(py: Python<'_>, trace: bool, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
-    let rsw::cli::args::Command::Sim(args) = parse("sim", flags(py, options)?)? else { unreachable!() };
+    let rsw::cli::args::Command::Sim(args) = parse("sim", flags(py, ("sim", "sim"), options)?)? else {
+        unreachable!()
+    };
     let rate = trace.then_some(args.trace_rate_hz);
     let (input, vehicle, out) =
         py.detach(|| rsw::cli::simulate_flags(&args.run, rate)).map_err(PyValueError::new_err)?;
@@ -205,7 +215,9 @@ fn sim(py: Python<'_>, trace: bool, options: Option<&Bound<'_, PyDict>>) -> PyRe
 #[pyfunction]
 #[pyo3(signature = (**options))]
 fn threshold(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
-    let rsw::cli::args::Command::Threshold(args) = parse("threshold", flags(py, options)?)? else {
+    let rsw::cli::args::Command::Threshold(args) =
+        parse("threshold", flags(py, ("threshold", "threshold"), options)?)?
+    else {
         unreachable!()
     };
     let (plan, row) = py.detach(|| rsw::cli::searches::threshold(&args)).map_err(PyValueError::new_err)?;
@@ -219,7 +231,9 @@ fn threshold(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py
 #[pyfunction]
 #[pyo3(signature = (**options))]
 fn calibrate(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
-    let rsw::cli::args::Command::Calibrate(args) = parse("calibrate", flags(py, options)?)? else {
+    let rsw::cli::args::Command::Calibrate(args) =
+        parse("calibrate", flags(py, ("calibrate", "calibrate"), options)?)?
+    else {
         unreachable!()
     };
     let (plan, row) = py.detach(|| rsw::cli::searches::calibrate(&args)).map_err(PyValueError::new_err)?;
@@ -236,7 +250,7 @@ fn calibrate(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py
 #[pyo3(signature = (standard, **options))]
 fn lane_change(py: Python<'_>, standard: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
     let mut argv = vec!["--standard".to_string(), standard.to_string()];
-    argv.extend(flags(py, options)?);
+    argv.extend(flags(py, ("lane_change", "lane-change"), options)?);
     let rsw::cli::args::Command::LaneChange(args) = parse("lane-change", argv)? else { unreachable!() };
     let report = py.detach(|| rsw::cli::searches::lane_change(&args)).map_err(PyValueError::new_err)?;
     if let Some(path) = &args.out {

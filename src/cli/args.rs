@@ -130,6 +130,17 @@ pub enum Command {
     Plot(PlotArgs),
     /// Regenerate the figures of the README and the guide from the shipped sweeps (runs what is missing).
     Figures(FiguresArgs),
+    /// Write the Python module's type stubs, generated from these definitions and the
+    /// parameter registry, or with --check say whether the file is stale.
+    #[command(hide = true)]
+    Stubs {
+        /// The stub file.
+        #[arg(default_value = "python/rollsweep.pyi")]
+        file: std::path::PathBuf,
+        /// Write nothing: exit 1 if the file differs from what the code generates.
+        #[arg(long)]
+        check: bool,
+    },
     /// Write the generated reference pages (parameters, commands, datasets) into DIR, or
     /// with --check list the pages that differ from what the code generates.
     #[command(hide = true)]

@@ -6,6 +6,7 @@
 //! - [`bench`](mod@bench): `rollsweep bench`, the fixed throughput workload;
 //! - [`figures`]: `rollsweep figures`, the documentation's charts;
 //! - [`reference`](mod@reference): the generated pages of `docs/reference/`;
+//! - [`stubs`]: the Python module's keywords and its generated type stubs;
 //! - [`terminal`]: stdout and stderr without a panic on a failed write.
 
 pub mod args;
@@ -16,6 +17,7 @@ pub mod reference;
 pub mod report;
 pub mod searches;
 pub mod sensitivity;
+pub mod stubs;
 pub mod terminal;
 
 /// Runs the sweep spec `file` into `opts.out_dir` (or `results_root/<name>/` when that is

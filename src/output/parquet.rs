@@ -131,7 +131,8 @@ fn creating<T>(create: impl FnOnce() -> T) -> T {
     create()
 }
 
-/// Creates the temporary file `tmp` holding `bytes` (see [`creating`]).
+/// Creates the temporary file `tmp` holding `bytes`, unless the process is stopping at
+/// once ([`forbid_temporaries`]): then the thread waits for the exit.
 pub fn write_temporary(tmp: &Path, bytes: &[u8]) -> std::io::Result<()> {
     creating(|| std::fs::write(tmp, bytes))
 }

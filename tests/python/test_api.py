@@ -114,7 +114,7 @@ def test_a_bad_spec_raises_with_every_problem():
     assert "did you mean `speed_kmh`?" in str(e.value)
     with pytest.raises(ValueError, match=r"`speed_kmh`: -3 is out of range: allowed is a number in \(0, 500\] km/h"):
         rollsweep.sim(speed_kmh=-3)
-    with pytest.raises(ValueError, match="--wingspan"):
+    with pytest.raises(TypeError, match="unexpected keyword argument 'wingspan'"):
         rollsweep.sim(wingspan=3)
 
 
@@ -228,6 +228,25 @@ def test_every_function_has_a_docstring_and_a_stub():
         assert getattr(rollsweep, name).__doc__, name
         assert f"def {name}(" in text, name
     assert (stub.parent / "py.typed").exists()
+    # The stubs are generated from the flags and the registry: types, units and ranges.
+    assert "    speed_kmh: float | None = None," in text
+    assert "`speed_kmh`: km/h, a number in (0, 500]" in text
+
+
+@pytest.mark.parametrize("call", [
+    lambda: rollsweep.sim(sped_kmh=70),
+    lambda: rollsweep.threshold(case=2, axiss="speed_kmh"),
+    lambda: rollsweep.lane_change("iso3888-2", vehicel="bmw_320i"),
+])
+def test_a_misspelled_keyword_is_a_type_error_naming_the_closest(call):
+    with pytest.raises(TypeError) as e:
+        call()
+    assert "unexpected keyword argument" in str(e.value) and "did you mean" in str(e.value), str(e.value)
+
+
+def test_the_closest_keyword_is_the_intended_one():
+    with pytest.raises(TypeError, match="did you mean 'speed_kmh'"):
+        rollsweep.sim(sped_kmh=70)
 
 
 def _kind_kwargs(row):
