@@ -363,15 +363,57 @@ def sweep(
     threads: int | None = None,
     progress: bool = True,
     max_runs: int = 10_000_000,
-) -> pyarrow.Table:
+    shard: tuple[int, int] | None = None,
+) -> pyarrow.Table | None:
     """Runs a sweep spec: a path to a TOML file, TOML text, or a dict with the TOML's structure.
 
     With `out`, the dataset is written exactly as `rollsweep sweep --out` writes it
     (resumable: calling again continues) and its main table (runs, thresholds or
     calibrations) is returned. Without it everything stays in memory (traces are not
     kept). `threads` defaults to every core; `progress` shows the bar on a terminal.
-    Ctrl-C stops after the chunks under way and raises KeyboardInterrupt; with `out`, what
-    was written stays on disk. A bad spec raises SpecError with every problem.
+    `shard=(i, n)` (with `out`) computes shard i of n exactly as `rollsweep sweep --shard
+    i/n` does and returns None; `merge(out)` then makes the table. Ctrl-C stops after the
+    chunks under way and raises KeyboardInterrupt; with `out`, what was written stays on
+    disk. A bad spec raises SpecError with every problem.
+    """
+
+class Plan:
+    """A validated sweep spec, not run: what `rollsweep plan` reports."""
+
+    name: str
+    """The sweep's name."""
+    runs: int
+    """Items in the plan (runs, threshold searches or calibrations)."""
+    items: str
+    """What one item is: `runs`, `searches` or `calibrations`."""
+    spec_hash: str
+    """SHA-256 of the resolved spec, which names its datasets."""
+    estimate: dict[str, Any]
+    """The estimate of `rollsweep plan --json`: `wall_s`, `rhs_per_run`, `runs_bytes`, ..."""
+
+    def shards(self, n: int) -> list[tuple[int, int]]:
+        """The n shards as `(i, n)` pairs, each what `sweep(spec, out, shard=(i, n))` takes."""
+
+def plan(
+    spec: str | PathLike[str] | Mapping[str, Any],
+    threads: int | None = None,
+    max_runs: int = 10_000_000,
+) -> Plan:
+    """The spec checked and planned as `rollsweep plan` does, without running anything."""
+
+def merge(out: str | PathLike[str]) -> pyarrow.Table:
+    """The shards of a sweep in `out` merged into its final table, as `rollsweep merge` does."""
+
+def runs(
+    spec: str | PathLike[str] | Mapping[str, Any],
+    indices: Sequence[int],
+    threads: int | None = None,
+    max_runs: int = 10_000_000,
+) -> pyarrow.Table:
+    """The items `indices` of the spec's plan computed in memory, without a directory.
+
+    The rows its table would hold at those indices, in the order given: what a
+    `dask.dataframe` or a Ray Data pipeline maps over.
     """
 
 def sensitivity(

@@ -303,7 +303,8 @@ fn spec_text(py: Python<'_>, spec: &Bound<'_, PyAny>) -> PyResult<(PathBuf, Stri
 /// writes it, resumable, and its main table returned; without it everything stays in
 /// memory (no traces). Ctrl-C stops between chunks (what was written stays on disk).
 #[pyfunction]
-#[pyo3(signature = (spec, out=None, threads=None, progress=true, max_runs=10_000_000))]
+#[pyo3(signature = (spec, out=None, threads=None, progress=true, max_runs=10_000_000, shard=None))]
+#[allow(clippy::too_many_arguments)]
 fn sweep(
     py: Python<'_>,
     spec: &Bound<'_, PyAny>,
@@ -311,7 +312,15 @@ fn sweep(
     threads: Option<usize>,
     progress: bool,
     max_runs: u64,
+    shard: Option<(u64, u64)>,
 ) -> PyResult<Py<PyAny>> {
+    let shard = shard
+        .map(|(k, n)| rsw::engine::shard::Shard::new(k, n))
+        .transpose()
+        .map_err(PyValueError::new_err)?;
+    if shard.is_some() && out.is_none() {
+        return Err(PyValueError::new_err("shard= needs out=: a shard writes its part of the dataset there"));
+    }
     let (path, text) = spec_text(py, spec)?;
     let plan = rsw::sweep::load_text(&path, &text, max_runs).map_err(|e| py_err(e.into()))?;
     let label = path.display().to_string();
@@ -323,11 +332,18 @@ fn sweep(
         Some(dir) => {
             let resume = format!("call sweep again with out={:?} to resume", dir.display().to_string());
             let report = interruptible(py, &stop, &resume, || {
-                let opts =
-                    rsw::Options { stop: Some(stop.clone()), ..rsw::Options::new(dir.clone(), threads) };
+                let opts = rsw::Options {
+                    stop: Some(stop.clone()),
+                    shard,
+                    ..rsw::Options::new(dir.clone(), threads)
+                };
                 rsw::run_plan(&plan, &label, &text, &opts, &bar)
             })?
             .map_err(|e| py_err(e.into()))?;
+            if shard.is_some() && report.complete {
+                // A shard leaves its parts for merge(); it has no table of its own.
+                return Ok(py.None());
+            }
             if !report.complete {
                 return Err(RollsweepError::new_err(format!("{}: the sweep is not complete", dir.display())));
             }
@@ -351,6 +367,103 @@ fn sweep(
             to_table(py, collected.batch)
         }
     }
+}
+
+/// A validated sweep spec, not run: what `rollsweep plan` reports, and its shards.
+#[pyclass(frozen, module = "rollsweep")]
+struct Plan {
+    /// The sweep's name.
+    #[pyo3(get)]
+    name: String,
+    /// Items in the plan (runs, or threshold searches, or calibrations).
+    #[pyo3(get)]
+    runs: u64,
+    /// What one item is: `runs`, `searches` or `calibrations`.
+    #[pyo3(get)]
+    items: String,
+    /// SHA-256 of the resolved spec, which names its datasets.
+    #[pyo3(get)]
+    spec_hash: String,
+    /// The estimate of `rollsweep plan --json`: wall time, evaluations, bytes.
+    #[pyo3(get)]
+    estimate: Py<PyAny>,
+}
+
+#[pymethods]
+impl Plan {
+    /// The `n` shards of the sweep as `(i, n)` pairs, each what `sweep(..., shard=(i, n))`
+    /// takes: shard i computes every n-th chunk from chunk i.
+    fn shards(&self, n: u64) -> PyResult<Vec<(u64, u64)>> {
+        rsw::engine::shard::Shard::new(0, n).map_err(PyValueError::new_err)?;
+        Ok((0..n).map(|k| (k, n)).collect())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<rollsweep.Plan {:?}: {} {}, spec hash {}>",
+            self.name,
+            self.runs,
+            self.items,
+            &self.spec_hash[..16]
+        )
+    }
+}
+
+/// `plan(spec, threads=None, max_runs=10_000_000) -> Plan`: the spec checked and planned,
+/// as `rollsweep plan` does, without running anything: its item count, spec hash and
+/// estimated cost, and `shards(n)`.
+#[pyfunction]
+#[pyo3(signature = (spec, threads=None, max_runs=10_000_000))]
+fn plan(py: Python<'_>, spec: &Bound<'_, PyAny>, threads: Option<usize>, max_runs: u64) -> PyResult<Plan> {
+    let (path, text) = spec_text(py, spec)?;
+    let plan = rsw::sweep::load_text(&path, &text, max_runs).map_err(|e| py_err(e.into()))?;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = threads.unwrap_or(cores).max(1);
+    let est = py.detach(|| {
+        rsw::sweep::estimate::estimate(&plan, threads, rsw::sweep::estimate::measure_ns_per_rhs())
+    });
+    let json = rsw::cli::report::plan_json(&plan, &est, threads);
+    Ok(Plan {
+        name: plan.name.clone(),
+        runs: plan.total,
+        items: rsw::cli::report::item_unit(&plan.study).to_string(),
+        spec_hash: plan.spec_hash.clone(),
+        estimate: from_json(py, &json["estimate"])?,
+    })
+}
+
+/// `merge(out) -> pyarrow.Table`: the shards of a sweep in `out` merged into its final
+/// table, as `rollsweep merge` does (every item checked to be there once), returned.
+#[pyfunction]
+fn merge(py: Python<'_>, out: PathBuf) -> PyResult<Py<PyAny>> {
+    let report = py.detach(|| rsw::engine::merge::merge(&out)).map_err(|e| py_err(e.into()))?;
+    let table = out.join(format!("{}.parquet", report.table));
+    let (schema, batches, _) = rsw::output::parquet::read_file(&table).map_err(|e| py_err(e.into()))?;
+    let batch = arrow_select::concat::concat_batches(&schema, &batches)
+        .map_err(|e| RollsweepError::new_err(e.to_string()))?;
+    to_table(py, batch)
+}
+
+/// `runs(spec, indices, threads=None, max_runs=10_000_000) -> pyarrow.Table`: the items
+/// `indices` of the spec's plan computed in memory, without a directory: the rows its
+/// table would hold at those indices, in the order given. What a `dask.dataframe` or a
+/// Ray Data pipeline maps over.
+#[pyfunction]
+#[pyo3(signature = (spec, indices, threads=None, max_runs=10_000_000))]
+fn runs(
+    py: Python<'_>,
+    spec: &Bound<'_, PyAny>,
+    indices: Vec<u64>,
+    threads: Option<usize>,
+    max_runs: u64,
+) -> PyResult<Py<PyAny>> {
+    let (path, text) = spec_text(py, spec)?;
+    let plan = rsw::sweep::load_text(&path, &text, max_runs).map_err(|e| py_err(e.into()))?;
+    let label = path.display().to_string();
+    let batch = py
+        .detach(|| rsw::jobs::collect_items(&plan, &label, &text, &indices, threads.unwrap_or(0)))
+        .map_err(|e| py_err(e.into()))?;
+    to_table(py, batch)
 }
 
 /// `sensitivity(dir, metrics=None, resamples=None, confidence=None) -> pyarrow.Table`: the
@@ -412,5 +525,9 @@ fn rollsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sensitivity, m)?)?;
     m.add_function(wrap_pyfunction!(vehicles, m)?)?;
     m.add_function(wrap_pyfunction!(params, m)?)?;
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(merge, m)?)?;
+    m.add_function(wrap_pyfunction!(runs, m)?)?;
+    m.add_class::<Plan>()?;
     Ok(())
 }

@@ -51,12 +51,38 @@ pub fn collect<J: Job>(
         first = last;
     }
     progress.end();
+    Ok(Collected { batch: table_of(job, &rows)?, interrupted })
+}
+
+/// Computes the items `indices` of `job` (in the order given) on `threads` threads into
+/// one batch: the rows the directory's table holds at those indices, the same values.
+pub fn collect_items<J: Job>(job: &J, indices: &[u64], threads: usize) -> Result<RecordBatch> {
+    if let Some(&i) = indices.iter().find(|&&i| i >= job.total()) {
+        return Err(Error::Refused {
+            path: "(memory)".into(),
+            message: format!(
+                "index {i} is beyond the plan's {} items (0 to {})",
+                job.total(),
+                job.total().saturating_sub(1)
+            ),
+        });
+    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::Threads {
+        path: "(memory)".into(),
+        threads,
+        cause: e.to_string(),
+    })?;
+    let rows: Vec<J::Row> = pool.install(|| indices.par_iter().map(|&i| job.compute(i).row).collect());
+    table_of(job, &rows)
+}
+
+/// The main table of `job` holding `rows`, with its Parquet file's schema and metadata.
+fn table_of<J: Job>(job: &J, rows: &[J::Row]) -> Result<RecordBatch> {
     let def = job.table();
     let schema =
         crate::output::parquet::annotated(&def.schema(), &metadata(job.identity(), job.table_name()));
-    let batch = def.batch(&rows).and_then(|b| b.with_schema(schema)).map_err(|e| Error::Refused {
+    def.batch(rows).and_then(|b| b.with_schema(schema)).map_err(|e| Error::Refused {
         path: "(memory)".into(),
         message: format!("building the {} table: {e}", job.table_name()),
-    })?;
-    Ok(Collected { batch, interrupted })
+    })
 }

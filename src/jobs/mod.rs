@@ -70,6 +70,27 @@ pub fn run_plan(
     }
 }
 
+/// The items `indices` of `plan` computed into memory on `threads` threads (0: every
+/// core): the rows its table holds at those indices, with the same schema and values.
+pub fn collect_items(
+    plan: &Plan,
+    spec_file: &str,
+    spec_text: &str,
+    indices: &[u64],
+    threads: usize,
+) -> Result<arrow_array::RecordBatch> {
+    use engine::memory::collect_items as items;
+    match &plan.study {
+        Study::Runs => items(&runs::RunJob::new(plan, spec_file, spec_text), indices, threads),
+        Study::Threshold { .. } => {
+            items(&studies::ThresholdJob::new(plan, spec_file, spec_text), indices, threads)
+        }
+        Study::Calibrate { .. } => {
+            items(&studies::CalibrationJob::new(plan, spec_file, spec_text), indices, threads)
+        }
+    }
+}
+
 /// [`run_plan`] into memory: every item of `plan` computed on `threads` threads (0: every
 /// core), the main table returned with the schema and values its Parquet file would have.
 /// Traces are not kept (a sweep with traces runs into a directory).

@@ -288,3 +288,92 @@ def test_an_unknown_rollsweep_variable_refuses_the_import_with_the_allowed_names
     r = subprocess.run([sys.executable, "-c", "import rollsweep"], env=env, capture_output=True, text=True)
     assert r.returncode != 0
     assert 'ROLLSWEEP_SIMD="bogus" is not allowed: one of sse2' in r.stderr, r.stderr
+
+
+SHARDED = textwrap.dedent("""\
+    name = "sharded"
+    [manoeuvre]
+    kind = "case3"
+    [sim]
+    t_end_s = 5
+    [trace]
+    enabled = true
+    rate_hz = 20
+    [[axis]]
+    param = "speed_kmh"
+    start = 40
+    stop = 120
+    count = 60
+    [[axis]]
+    param = "height_m"
+    values = [0.5, 0.7, 0.9, 1.1]
+    """)
+
+
+def files_of(d):
+    return {p.relative_to(d): p.read_bytes() for p in sorted(d.rglob("*")) if p.is_file() and p.name != "manifest.json"}
+
+
+def test_plan_reports_what_the_cli_plans_and_its_shards():
+    p = rollsweep.plan(str(ROOT / "sweeps" / "envelope_demo.toml"))
+    theirs = json.loads(cli("plan", str(ROOT / "sweeps" / "envelope_demo.toml"), "--json"))
+    assert (p.name, p.runs, p.items) == ("envelope_demo", 10800, "runs")
+    assert p.spec_hash == theirs["spec_hash"]
+    assert p.estimate["wall_s"] > 0 and p.estimate["rhs_per_run"] == theirs["estimate"]["rhs_per_run"]
+    assert p.shards(3) == [(0, 3), (1, 3), (2, 3)]
+    with pytest.raises(ValueError, match="shard count 0"):
+        p.shards(0)
+
+
+def test_shards_from_python_merge_to_the_single_process_bytes(tmp_path):
+    spec = tmp_path / "sharded.toml"
+    spec.write_text(SHARDED)
+    whole, sharded = tmp_path / "whole", tmp_path / "sharded"
+    cli("sweep", str(spec), "--out", str(whole), "--quiet")
+    p = rollsweep.plan(spec)
+    for shard in p.shards(3):
+        assert rollsweep.sweep(spec, out=sharded, shard=shard, progress=False) is None
+    assert not (sharded / "runs.parquet").exists(), "a shard writes no table"
+    t = rollsweep.merge(sharded)
+    assert t.num_rows == p.runs == 240
+    assert files_of(sharded) == files_of(whole), "merged shards differ from one process"
+    with pytest.raises(ValueError, match="needs out="):
+        rollsweep.sweep(spec, shard=(0, 2))
+
+
+def test_chosen_rows_in_memory_equal_the_datasets(tmp_path):
+    spec = tmp_path / "sharded.toml"
+    spec.write_text(SHARDED)
+    full = rollsweep.sweep(spec, out=tmp_path / "out", progress=False)
+    chosen = list(range(0, 240, 7))
+    rows = rollsweep.runs(spec, range(0, 240, 7))
+    assert rows.to_pylist() == full.take(chosen).to_pylist()
+    assert rows.schema.metadata == full.schema.metadata
+    with pytest.raises(rollsweep.RollsweepError, match="index 240 is beyond"):
+        rollsweep.runs(spec, [240])
+
+
+def test_the_stubs_and_the_module_hold_the_same_functions_and_keywords():
+    import ast
+    stub = ast.parse((ROOT / "python" / "rollsweep.pyi").read_text())
+    declared = {n.name for n in stub.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+    import types
+    public = {n for n in dir(rollsweep) if not n.startswith("_") and not isinstance(getattr(rollsweep, n), types.ModuleType)}
+    assert declared == public, (declared ^ public)
+    functions = {n.name: n for n in stub.body if isinstance(n, ast.FunctionDef)}
+    for name, command in (("sim", "sim"), ("threshold", "threshold"), ("calibrate", "calibrate"),
+                          ("lane_change", "lane-change")):
+        keywords = {a.arg for a in functions[name].args.kwonlyargs}
+        # The flags --help defines: its option lines start with the flag (`-o, --out <OUT>`).
+        flags = {w.strip(",")[2:].replace("-", "_") for line in cli(command, "--help").splitlines()
+                 if line.strip().startswith("-") for w in line.split()[:2] if w.startswith("--")}
+        assert keywords == flags - {"help", "version", "json", "trace", "standard"} | ({"trace"} if name == "sim" else set())
+        # Every keyword is accepted at run time (None: the command's default).
+        call = getattr(rollsweep, name)
+        others = {k: None for k in keywords if k != "trace"}
+        try:
+            call(**others) if name != "lane_change" else call("iso3888-2", **others)
+        except TypeError as e:
+            pytest.fail(f"{name}: {e}")
+        except (ValueError, rollsweep.RollsweepError):
+            pass  # a command whose required flags are missing says so: not a keyword problem
