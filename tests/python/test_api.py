@@ -377,3 +377,17 @@ def test_the_stubs_and_the_module_hold_the_same_functions_and_keywords():
             pytest.fail(f"{name}: {e}")
         except (ValueError, rollsweep.RollsweepError):
             pass  # a command whose required flags are missing says so: not a keyword problem
+
+
+def test_the_module_is_the_installed_wheel_and_needs_no_rust():
+    """.ci/run installs the wheel into a fresh venv with cargo and rustc off the PATH and
+    sets TEST_ROLLSWEEP_WHEEL; elsewhere (a source install) there is nothing to check."""
+    if not os.environ.get("TEST_ROLLSWEEP_WHEEL"):
+        pytest.skip("SKIPPED: not run against the wheel (.ci/run does that)")
+    import shutil
+    import sysconfig
+    assert Path(rollsweep.__file__).resolve().is_relative_to(Path(sysconfig.get_paths()["purelib"]).resolve())
+    assert shutil.which("cargo") is None and shutil.which("rustc") is None
+    from importlib.metadata import distribution
+    wheel = distribution("rollsweep").read_text("WHEEL")
+    assert "Tag: cp311-abi3-manylinux" in wheel, wheel
