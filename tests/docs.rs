@@ -702,15 +702,15 @@ fn the_vehicle_table_is_what_rollsweep_vehicles_gives() {
     }
 }
 
-/// python/rollsweep.pyi is generated from the CLI's definitions and the registry
+/// python/rollsweep/__init__.pyi is generated from the CLI's definitions and the registry
 /// (`rollsweep stubs`); a stub that differs has drifted. It is also valid Python.
 #[test]
 fn the_python_stubs_are_what_the_code_generates() {
-    let path = root().join("python/rollsweep.pyi");
+    let path = root().join("python/rollsweep/__init__.pyi");
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(
         text == rollsweep::cli::stubs::pyi(),
-        "python/rollsweep.pyi differs from the code: regenerate with `cargo run --release -- stubs`"
+        "python/rollsweep/__init__.pyi differs from the code: regenerate with `cargo run --release -- stubs`"
     );
     let out = Command::new("python3")
         .args(["-c", "import ast, sys; ast.parse(open(sys.argv[1]).read())"])

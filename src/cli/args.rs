@@ -135,7 +135,7 @@ pub enum Command {
     #[command(hide = true)]
     Stubs {
         /// The stub file.
-        #[arg(default_value = "python/rollsweep.pyi")]
+        #[arg(default_value = "python/rollsweep/__init__.pyi")]
         file: std::path::PathBuf,
         /// Write nothing: exit 1 if the file differs from what the code generates.
         #[arg(long)]

@@ -1,5 +1,5 @@
 //! The Python module's keyword arguments and type stubs, generated from the clap
-//! definitions and the parameter registry, so that `python/rollsweep.pyi` says what the
+//! definitions and the parameter registry, so that `python/rollsweep/__init__.pyi` says what the
 //! module accepts and cannot drift from it: every keyword of `sim`, `threshold`,
 //! `calibrate` and `lane_change` with its Python type, default, unit and allowed range.
 //! The binding checks keywords against the same list, naming the closest valid one.
@@ -132,7 +132,7 @@ pub fn unknown_keyword(function: &str, command: &str, name: &str) -> Option<Stri
     })
 }
 
-/// `python/rollsweep.pyi`, as generated.
+/// `python/rollsweep/__init__.pyi`, as generated.
 pub fn pyi() -> String {
     let mut out = String::from(HEADER);
     for (function, command) in FLAG_FUNCTIONS {

@@ -355,7 +355,7 @@ def test_chosen_rows_in_memory_equal_the_datasets(tmp_path):
 
 def test_the_stubs_and_the_module_hold_the_same_functions_and_keywords():
     import ast
-    stub = ast.parse((ROOT / "python" / "rollsweep.pyi").read_text())
+    stub = ast.parse((ROOT / "python" / "rollsweep" / "__init__.pyi").read_text())
     declared = {n.name for n in stub.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
     import types
     public = {n for n in dir(rollsweep) if not n.startswith("_") and not isinstance(getattr(rollsweep, n), types.ModuleType)}
@@ -391,3 +391,35 @@ def test_the_module_is_the_installed_wheel_and_needs_no_rust():
     from importlib.metadata import distribution
     wheel = distribution("rollsweep").read_text("WHEEL")
     assert "Tag: cp311-abi3-manylinux" in wheel, wheel
+
+
+def test_a_sweep_on_dask_equals_one_process_byte_for_byte_even_when_a_worker_dies(tmp_path):
+    """envelope_demo on a two-worker LocalCluster, one worker killed mid-shard: Dask
+    retries the shard, it resumes from its parts, and every file is the single process's."""
+    if not os.environ.get("TEST_ROLLSWEEP_WHEEL"):
+        pytest.importorskip("dask.distributed", reason="SKIPPED: the dask extra is not installed")
+    import rollsweep.dask
+    from dask.distributed import Client, LocalCluster, WorkerPlugin
+
+    spec = ROOT / "sweeps" / "envelope_demo.toml"
+    whole, on_dask, marker = tmp_path / "whole", tmp_path / "dask", tmp_path / "killed"
+    cli("sweep", str(spec), "--out", str(whole), "--quiet")
+
+    class KillOnce(WorkerPlugin):
+        """Ends its worker's process abruptly 0.3 s into the first shard any worker starts."""
+
+        def __init__(self, marker):
+            self.marker = str(marker)
+
+        def transition(self, key, start, finish, **kwargs):
+            if finish == "executing" and "shard" in str(key) and not os.path.exists(self.marker):
+                open(self.marker, "w").close()
+                threading.Timer(0.3, lambda: os._exit(1)).start()
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with Client(cluster) as client:
+            client.register_plugin(KillOnce(marker))
+            t = rollsweep.dask.sweep(spec, on_dask, client, shards=4, threads=1, progress=False)
+    assert marker.exists(), "no worker was killed"
+    assert t.num_rows == 10800
+    assert files_of(on_dask) == files_of(whole), "the Dask sweep's files differ from one process's"
