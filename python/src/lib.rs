@@ -146,6 +146,17 @@ fn parse(command: &str, args: Vec<String>) -> PyResult<rsw::cli::args::Command> 
         .map_err(|e| PyValueError::new_err(e.render().to_string().trim().to_string()))
 }
 
+/// What a call says when the engine panicked: the panic is caught, never crosses into
+/// Python, and the interpreter goes on.
+const PANICKED: &str =
+    "internal error: rollsweep panicked during this call (please report it); nothing else is affected";
+
+/// Runs `work` with the GIL released, a panic caught and raised as [`RollsweepError`].
+fn detached<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyResult<T> {
+    py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)))
+        .map_err(|_| RollsweepError::new_err(PANICKED))
+}
+
 /// Runs `work` with the GIL released on its own thread, checking for Ctrl-C every 100 ms;
 /// on an interrupt it sets `stop`, waits for the work to wind down and raises
 /// `KeyboardInterrupt` with `resume`.
@@ -155,15 +166,12 @@ fn interruptible<T: Send>(
     resume: &str,
     work: impl FnOnce() -> T + Send,
 ) -> PyResult<T> {
-    let done = AtomicBool::new(false);
     std::thread::scope(|s| {
-        let handle = s.spawn(|| {
-            let r = work();
-            done.store(true, Ordering::SeqCst);
-            r
-        });
+        let handle = s.spawn(work);
         let mut interrupted = None;
-        while !done.load(Ordering::SeqCst) {
+        // Until the work ends, returning or panicking (a flag it set at its end would never
+        // be set by a panic, and this loop would wait for ever).
+        while !handle.is_finished() {
             py.detach(|| std::thread::sleep(std::time::Duration::from_millis(100)));
             if interrupted.is_none() {
                 if let Err(e) = py.check_signals() {
@@ -172,8 +180,7 @@ fn interruptible<T: Send>(
                 }
             }
         }
-        let result =
-            py.detach(|| handle.join()).map_err(|_| RollsweepError::new_err("the sweep panicked"))?;
+        let result = py.detach(|| handle.join()).map_err(|_| RollsweepError::new_err(PANICKED))?;
         match interrupted {
             Some(e) if e.is_instance_of::<PyKeyboardInterrupt>(py) => Err(PyKeyboardInterrupt::new_err(
                 format!("interrupted: the chunks under way were finished and kept; {resume}"),
@@ -197,7 +204,7 @@ fn sim(py: Python<'_>, trace: bool, options: Option<&Bound<'_, PyDict>>) -> PyRe
     };
     let rate = trace.then_some(args.trace_rate_hz);
     let (input, vehicle, out) =
-        py.detach(|| rsw::cli::simulate_flags(&args.run, rate)).map_err(PyValueError::new_err)?;
+        detached(py, || rsw::cli::simulate_flags(&args.run, rate))?.map_err(PyValueError::new_err)?;
     let json = rsw::cli::sim_json(&input, &vehicle, &out);
     let result = from_json(py, &json)?;
     if let Some(t) = &out.trace {
@@ -220,7 +227,8 @@ fn threshold(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py
     else {
         unreachable!()
     };
-    let (plan, row) = py.detach(|| rsw::cli::searches::threshold(&args)).map_err(PyValueError::new_err)?;
+    let (plan, row) =
+        detached(py, || rsw::cli::searches::threshold(&args))?.map_err(PyValueError::new_err)?;
     from_json(py, &rsw::cli::report::threshold_json(&plan, &row))
 }
 
@@ -236,7 +244,8 @@ fn calibrate(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py
     else {
         unreachable!()
     };
-    let (plan, row) = py.detach(|| rsw::cli::searches::calibrate(&args)).map_err(PyValueError::new_err)?;
+    let (plan, row) =
+        detached(py, || rsw::cli::searches::calibrate(&args))?.map_err(PyValueError::new_err)?;
     from_json(py, &rsw::cli::searches::calibration_json(&args, &plan, &row))
 }
 
@@ -252,7 +261,7 @@ fn lane_change(py: Python<'_>, standard: &str, options: Option<&Bound<'_, PyDict
     let mut argv = vec!["--standard".to_string(), standard.to_string()];
     argv.extend(flags(py, ("lane_change", "lane-change"), options)?);
     let rsw::cli::args::Command::LaneChange(args) = parse("lane-change", argv)? else { unreachable!() };
-    let report = py.detach(|| rsw::cli::searches::lane_change(&args)).map_err(PyValueError::new_err)?;
+    let report = detached(py, || rsw::cli::searches::lane_change(&args))?.map_err(PyValueError::new_err)?;
     if let Some(path) = &args.out {
         rsw::plot::render::render(&report, path, (1400, 900)).map_err(|e| py_err(e.into()))?;
     }
@@ -419,9 +428,9 @@ fn plan(py: Python<'_>, spec: &Bound<'_, PyAny>, threads: Option<usize>, max_run
     let plan = rsw::sweep::load_text(&path, &text, max_runs).map_err(|e| py_err(e.into()))?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = threads.unwrap_or(cores).max(1);
-    let est = py.detach(|| {
+    let est = detached(py, || {
         rsw::sweep::estimate::estimate(&plan, threads, rsw::sweep::estimate::measure_ns_per_rhs())
-    });
+    })?;
     let json = rsw::cli::report::plan_json(&plan, &est, threads);
     Ok(Plan {
         name: plan.name.clone(),
@@ -436,7 +445,7 @@ fn plan(py: Python<'_>, spec: &Bound<'_, PyAny>, threads: Option<usize>, max_run
 /// table, as `rollsweep merge` does (every item checked to be there once), returned.
 #[pyfunction]
 fn merge(py: Python<'_>, out: PathBuf) -> PyResult<Py<PyAny>> {
-    let report = py.detach(|| rsw::engine::merge::merge(&out)).map_err(|e| py_err(e.into()))?;
+    let report = detached(py, || rsw::engine::merge::merge(&out))?.map_err(|e| py_err(e.into()))?;
     let table = out.join(format!("{}.parquet", report.table));
     let (schema, batches, _) = rsw::output::parquet::read_file(&table).map_err(|e| py_err(e.into()))?;
     let batch = arrow_select::concat::concat_batches(&schema, &batches)
@@ -460,9 +469,9 @@ fn runs(
     let (path, text) = spec_text(py, spec)?;
     let plan = rsw::sweep::load_text(&path, &text, max_runs).map_err(|e| py_err(e.into()))?;
     let label = path.display().to_string();
-    let batch = py
-        .detach(|| rsw::jobs::collect_items(&plan, &label, &text, &indices, threads.unwrap_or(0)))
-        .map_err(|e| py_err(e.into()))?;
+    let batch =
+        detached(py, || rsw::jobs::collect_items(&plan, &label, &text, &indices, threads.unwrap_or(0)))?
+            .map_err(|e| py_err(e.into()))?;
     to_table(py, batch)
 }
 
@@ -486,7 +495,8 @@ fn sensitivity(
         resamples.or(configured.as_ref().map(|c| c.resamples)),
         confidence.or(configured.as_ref().map(|c| c.confidence)),
     );
-    let analysis = py.detach(|| rsw::sensitivity::run(&dir, Some(request))).map_err(|e| py_err(e.into()))?;
+    let analysis =
+        detached(py, || rsw::sensitivity::run(&dir, Some(request)))?.map_err(|e| py_err(e.into()))?;
     let rows = rsw::sensitivity::table::rows(&analysis);
     let batch = rsw::sensitivity::table::definition()
         .batch(&rows)

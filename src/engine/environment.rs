@@ -4,9 +4,9 @@
 //!
 //! - `ROLLSWEEP_SIMD`: the vector path of the kernel, `sse2` or (where the CPU has it)
 //!   `avx2`; unset, the widest this CPU has ([`Path::chosen`]).
-//! - `ROLLSWEEP_EXIT_AT_FILE_OP`, `ROLLSWEEP_PAUSE_AT_FILE_OP`: the crash-safety test
-//!   hooks of [`crate::output::fault`], a positive operation number (a comma-separated
-//!   list of them for the pause).
+//! - `ROLLSWEEP_EXIT_AT_FILE_OP`, `ROLLSWEEP_PAUSE_AT_FILE_OP`,
+//!   `ROLLSWEEP_PANIC_AT_FILE_OP`: the crash-safety test hooks of [`crate::output::fault`],
+//!   a positive operation number (a comma-separated list of them for the pause).
 
 use crate::model::lanes::Path;
 use crate::output::fault;
@@ -19,12 +19,13 @@ pub const PREFIX: &str = "ROLLSWEEP_";
 pub const SIMD: &str = "ROLLSWEEP_SIMD";
 
 /// Every variable rollsweep reads, with the values it allows in words.
-pub fn variables() -> [(&'static str, String); 3] {
+pub fn variables() -> [(&'static str, String); 4] {
     let paths: Vec<&str> = Path::all_supported().into_iter().map(Path::name).collect();
     let positive = "a positive integer (a file operation's number)".to_string();
     [
         (SIMD, format!("one of {} (the vector paths this CPU can run)", paths.join(", "))),
-        (fault::EXIT_AT_FILE_OP, positive),
+        (fault::EXIT_AT_FILE_OP, positive.clone()),
+        (fault::PANIC_AT_FILE_OP, positive),
         (
             fault::PAUSE_AT_FILE_OP,
             "positive integers, comma separated (file operations' numbers)".to_string(),

@@ -10,6 +10,10 @@
 //!   (a real `kill -9`, a second writer, an interrupt, a second interrupt) at a known
 //!   point, with no race against the clock.
 //!
+//! - `ROLLSWEEP_PANIC_AT_FILE_OP=N` panics just before the N-th instead, so that a test
+//!   can show what a panic inside the engine does (the Python module raises it as an
+//!   error; it never crosses into the interpreter).
+//!
 //! Unset, an operation costs one atomic load.
 
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -17,6 +21,9 @@ use std::sync::OnceLock;
 
 /// The environment variable naming the operation to stop at (1-based).
 pub const EXIT_AT_FILE_OP: &str = "ROLLSWEEP_EXIT_AT_FILE_OP";
+
+/// The environment variable naming the operation to panic before (1-based).
+pub const PANIC_AT_FILE_OP: &str = "ROLLSWEEP_PANIC_AT_FILE_OP";
 
 /// The environment variable naming the operation to pause before (1-based).
 pub const PAUSE_AT_FILE_OP: &str = "ROLLSWEEP_PAUSE_AT_FILE_OP";
@@ -26,7 +33,10 @@ pub const PAUSED: &str = "rollsweep: paused before file operation";
 
 static DONE: AtomicU64 = AtomicU64::new(0);
 static RELEASED: AtomicU64 = AtomicU64::new(0);
-static HOOKS: OnceLock<Option<(Option<u64>, Vec<u64>)>> = OnceLock::new();
+/// The hooks set: exit at, pause at, panic at.
+type Hooks = (Option<u64>, Vec<u64>, Option<u64>);
+
+static HOOKS: OnceLock<Option<Hooks>> = OnceLock::new();
 
 fn from_env(name: &str) -> Option<u64> {
     std::env::var(name).ok().and_then(|v| v.trim().parse().ok())
@@ -51,12 +61,16 @@ pub fn file_op() {
     let hooks = HOOKS.get_or_init(|| {
         let exit = from_env(EXIT_AT_FILE_OP);
         let pause = std::env::var(PAUSE_AT_FILE_OP).ok().and_then(|v| op_list(&v)).unwrap_or_default();
-        (exit.is_some() || !pause.is_empty()).then_some((exit, pause))
+        let panic = from_env(PANIC_AT_FILE_OP);
+        (exit.is_some() || !pause.is_empty() || panic.is_some()).then_some((exit, pause, panic))
     });
-    let Some((exit_at, pause_at)) = hooks else { return };
+    let Some((exit_at, pause_at, panic_at)) = hooks else { return };
     let n = DONE.fetch_add(1, Ordering::SeqCst) + 1;
     if *exit_at == Some(n) {
         std::process::exit(137);
+    }
+    if *panic_at == Some(n) {
+        panic!("{PANIC_AT_FILE_OP}: panicking before file operation {n}, as asked");
     }
     if let Some(k) = pause_at.iter().position(|&p| p == n) {
         eprintln!("{PAUSED} {n}");

@@ -423,3 +423,23 @@ def test_a_sweep_on_dask_equals_one_process_byte_for_byte_even_when_a_worker_die
     assert marker.exists(), "no worker was killed"
     assert t.num_rows == 10800
     assert files_of(on_dask) == files_of(whole), "the Dask sweep's files differ from one process's"
+
+
+def test_a_panic_in_the_engine_is_an_error_and_the_interpreter_goes_on(tmp_path):
+    """The test hook ROLLSWEEP_PANIC_AT_FILE_OP makes the engine panic mid-sweep: the call
+    raises RollsweepError, and the same interpreter then runs a simulation."""
+    script = textwrap.dedent(f"""\
+        import rollsweep
+        try:
+            rollsweep.sweep({str(ROOT / "sweeps" / "paper_case1.toml")!r}, out={str(tmp_path / "out")!r}, progress=False)
+        except rollsweep.RollsweepError as e:
+            assert "panicked" in str(e), e
+            print("caught:", e)
+        else:
+            raise SystemExit("no error")
+        print("then:", rollsweep.sim(case=1)["peak_roll_deg"])
+        """)
+    env = {**os.environ, "ROLLSWEEP_PANIC_AT_FILE_OP": "4"}
+    p = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert "caught: internal error: rollsweep panicked" in p.stdout and "then: 4.8" in p.stdout, p.stdout
