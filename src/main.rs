@@ -13,6 +13,7 @@ use rollsweep::cli::args::{
     PlotArgs, PlotKindArg, RolloverTestArgs, SensitivityArgs, SimArgs, SweepArgs, ThresholdArgs,
 };
 use rollsweep::cli::report::summary_table;
+use rollsweep::cli::session::{self, threads};
 use rollsweep::output::{self, META_VERSION, VERSION};
 use rollsweep::scenario::RunDescription;
 use std::process::ExitCode;
@@ -109,34 +110,12 @@ fn sim(args: SimArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The worker count for `--threads`: every core by default; more threads than cores
-/// run no faster (each run is one thread's work), so a larger count is capped, with a
-/// warning.
-fn threads(n: Option<usize>) -> usize {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    match n {
-        None => cores,
-        Some(n) if n > cores => {
-            errln!("warning: --threads {n} is more than the {cores} cores here: using {cores}");
-            cores
-        }
-        Some(n) => n,
-    }
-}
-
 fn sweep(args: SweepArgs) -> Result<ExitCode> {
     if args.out.is_some() && args.files.len() > 1 {
         anyhow::bail!("--out takes a single spec; with several, each goes to results/<name>/");
     }
-    let shard = match args.shard {
-        Some(s) if args.shards.is_some_and(|n| n != s.count) => {
-            anyhow::bail!("--shard {s} and --shards {} disagree", args.shards.unwrap_or(0))
-        }
-        Some(s) => Some(s),
-        None => rollsweep::engine::shard::Shard::from_env(|k| std::env::var(k).ok(), args.shards)
-            .map_err(anyhow::Error::msg)?,
-    };
-    let stop = interrupts::install(args.out.clone());
+    let shard = session::shard(&args).map_err(anyhow::Error::msg)?;
+    let stop = session::install_interrupts(args.out.clone());
     let mut any_failed = false;
     for file in &args.files {
         let opts = rollsweep::engine::Options {
@@ -159,7 +138,7 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
             errln!("note: {note}");
         }
         if report.interrupted {
-            let resume = resume_command(&args, file, &report);
+            let resume = session::resume_command(&args, file, &report);
             errln!("{}", rollsweep::cli::report::interrupted_line(&name, unit, &report, &resume));
             return Ok(ExitCode::from(130));
         }
@@ -182,61 +161,6 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
         any_failed |= report.failed > 0 || matches!(indices, Some(Err(_)));
     }
     Ok(if any_failed { ExitCode::from(3) } else { ExitCode::SUCCESS })
-}
-
-/// The command that resumes an interrupted sweep of `file`.
-fn resume_command(args: &SweepArgs, file: &std::path::Path, report: &rollsweep::engine::Report) -> String {
-    let mut cmd = format!("rollsweep sweep {} --out {}", file.display(), report.out_dir.display());
-    if let Some(s) = report.shard {
-        cmd.push_str(&format!(" --shard {s}"));
-    }
-    if args.max_runs != rollsweep::sweep::plan::DEFAULT_MAX_RUNS {
-        cmd.push_str(&format!(" --max-runs {}", args.max_runs));
-    }
-    cmd
-}
-
-/// Ctrl-C and SIGTERM during a sweep: the first asks the engine to stop after the chunks
-/// under way (they are written, so nothing computed is lost); a second exits at once,
-/// removing this process's temporary files first.
-mod interrupts {
-    use std::path::PathBuf;
-    use std::sync::atomic::{AtomicBool, Ordering};
-    use std::sync::Arc;
-
-    /// Installs the handler; returns the flag it sets.
-    pub fn install(out: Option<PathBuf>) -> Arc<AtomicBool> {
-        let stop = Arc::new(AtomicBool::new(false));
-        let flag = stop.clone();
-        let installed = ctrlc::set_handler(move || {
-            // A sweep paused by the test hook at a known point goes on from there.
-            rollsweep::output::fault::release();
-            if flag.swap(true, Ordering::SeqCst) {
-                // Held until the exit: no thread creates a temporary file after these go.
-                let _no_more = rollsweep::output::parquet::forbid_temporaries();
-                for dir in candidate_dirs(&out) {
-                    rollsweep::engine::lock::remove_own_temporaries(&dir);
-                }
-                errln!("\nstopped at once: run the same command again to resume");
-                std::process::exit(130);
-            }
-            errln!("\ninterrupt: finishing the chunks under way (interrupt again to stop at once)");
-        });
-        if let Err(e) = installed {
-            errln!("warning: cannot catch interrupts ({e}); an interrupted sweep still resumes");
-        }
-        stop
-    }
-
-    /// The directories this process may be writing into.
-    fn candidate_dirs(out: &Option<PathBuf>) -> Vec<PathBuf> {
-        match out {
-            Some(d) => vec![d.clone()],
-            None => std::fs::read_dir("results")
-                .map(|r| r.flatten().map(|e| e.path()).filter(|p| p.is_dir()).collect())
-                .unwrap_or_default(),
-        }
-    }
 }
 
 fn plan(args: PlanArgs) -> Result<ExitCode> {

@@ -163,12 +163,15 @@ fn bench_reports_the_documented_figures() {
         "speedup_vs_scalar",
         "kernel_speedup_vs_scalar",
         "ns_per_rhs_kernel_scalar",
-        "ns_per_rhs_integrator",
         "host_parallel_efficiency",
         "parallel_efficiency_vs_host",
     ] {
         assert!(v[key].as_f64().is_some_and(|x| x > 0.0), "{key}: {}", v[key]);
     }
+    // The integrator's own cost is a difference of two timings (a run's, less its bare
+    // evaluations'), floored at 0: on a loaded machine the floor is a real outcome, so
+    // only its presence is asserted, not its size.
+    assert!(v["ns_per_rhs_integrator"].as_f64().is_some_and(|x| x >= 0.0), "{}", v["ns_per_rhs_integrator"]);
     assert_eq!(v["threads"], 2);
     // One round behind every median, each with all its passes' times.
     let rounds = v["rounds"].as_array().unwrap();

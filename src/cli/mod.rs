@@ -6,6 +6,7 @@
 //! - [`bench`](mod@bench): `rollsweep bench`, the fixed throughput workload;
 //! - [`figures`]: `rollsweep figures`, the documentation's charts;
 //! - [`reference`](mod@reference): the generated pages of `docs/reference/`;
+//! - [`session`]: around a command-line sweep: threads, shard, interrupts, resume;
 //! - [`stubs`]: the Python module's keywords and its generated type stubs;
 //! - [`terminal`]: stdout and stderr without a panic on a failed write.
 
@@ -17,6 +18,7 @@ pub mod reference;
 pub mod report;
 pub mod searches;
 pub mod sensitivity;
+pub mod session;
 pub mod stubs;
 pub mod terminal;
 
