@@ -306,6 +306,21 @@ fn spec_text(py: Python<'_>, spec: &Bound<'_, PyAny>) -> PyResult<(PathBuf, Stri
     Ok((PathBuf::from("<spec>"), text))
 }
 
+/// The spec (see [`spec_text`]) and its validated plan: (label, text, plan).
+fn planned(py: Python<'_>, spec: &Bound<'_, PyAny>, max_runs: u64) -> PyResult<(PathBuf, String, rsw::Plan)> {
+    let (path, text) = spec_text(py, spec)?;
+    let plan = rsw::sweep::load_text(&path, &text, max_runs).map_err(|e| py_err(e.into()))?;
+    Ok((path, text, plan))
+}
+
+/// A results table written to `path`, whole, as a pyarrow.Table.
+fn table_file(py: Python<'_>, path: &Path) -> PyResult<Py<PyAny>> {
+    let (schema, batches, _) = rsw::output::parquet::read_file(path).map_err(|e| py_err(e.into()))?;
+    let batch = arrow_select::concat::concat_batches(&schema, &batches)
+        .map_err(|e| RollsweepError::new_err(e.to_string()))?;
+    to_table(py, batch)
+}
+
 /// `sweep(spec, out=None, threads=None, progress=True, max_runs=10_000_000) -> pyarrow.Table`:
 /// a sweep spec (a path, TOML text, or a dict with the TOML's structure) run on every core
 /// (or `threads`). With `out`, the dataset is written exactly as `rollsweep sweep --out`
@@ -330,8 +345,7 @@ fn sweep(
     if shard.is_some() && out.is_none() {
         return Err(PyValueError::new_err("shard= needs out=: a shard writes its part of the dataset there"));
     }
-    let (path, text) = spec_text(py, spec)?;
-    let plan = rsw::sweep::load_text(&path, &text, max_runs).map_err(|e| py_err(e.into()))?;
+    let (path, text, plan) = planned(py, spec, max_runs)?;
     let label = path.display().to_string();
     let stop = Arc::new(AtomicBool::new(false));
     let unit = rsw::cli::report::item_unit(&plan.study);
@@ -360,12 +374,7 @@ fn sweep(
             let manifest = rsw::output::manifest::Manifest::read(&dir)
                 .map_err(|e| py_err(e.into()))?
                 .ok_or_else(|| RollsweepError::new_err(format!("{}: no manifest.json", dir.display())))?;
-            let table = dir.join(format!("{}.parquet", manifest.table));
-            let (schema, batches, _) =
-                rsw::output::parquet::read_file(&table).map_err(|e| py_err(e.into()))?;
-            let batch = arrow_select::concat::concat_batches(&schema, &batches)
-                .map_err(|e| RollsweepError::new_err(e.to_string()))?;
-            to_table(py, batch)
+            table_file(py, &dir.join(format!("{}.parquet", manifest.table)))
         }
         None => {
             let collected =
@@ -424,8 +433,7 @@ impl Plan {
 #[pyfunction]
 #[pyo3(signature = (spec, threads=None, max_runs=10_000_000))]
 fn plan(py: Python<'_>, spec: &Bound<'_, PyAny>, threads: Option<usize>, max_runs: u64) -> PyResult<Plan> {
-    let (path, text) = spec_text(py, spec)?;
-    let plan = rsw::sweep::load_text(&path, &text, max_runs).map_err(|e| py_err(e.into()))?;
+    let (_, _, plan) = planned(py, spec, max_runs)?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = threads.unwrap_or(cores).max(1);
     let est = detached(py, || {
@@ -446,11 +454,7 @@ fn plan(py: Python<'_>, spec: &Bound<'_, PyAny>, threads: Option<usize>, max_run
 #[pyfunction]
 fn merge(py: Python<'_>, out: PathBuf) -> PyResult<Py<PyAny>> {
     let report = detached(py, || rsw::engine::merge::merge(&out))?.map_err(|e| py_err(e.into()))?;
-    let table = out.join(format!("{}.parquet", report.table));
-    let (schema, batches, _) = rsw::output::parquet::read_file(&table).map_err(|e| py_err(e.into()))?;
-    let batch = arrow_select::concat::concat_batches(&schema, &batches)
-        .map_err(|e| RollsweepError::new_err(e.to_string()))?;
-    to_table(py, batch)
+    table_file(py, &out.join(format!("{}.parquet", report.table)))
 }
 
 /// `runs(spec, indices, threads=None, max_runs=10_000_000) -> pyarrow.Table`: the items
@@ -466,8 +470,7 @@ fn runs(
     threads: Option<usize>,
     max_runs: u64,
 ) -> PyResult<Py<PyAny>> {
-    let (path, text) = spec_text(py, spec)?;
-    let plan = rsw::sweep::load_text(&path, &text, max_runs).map_err(|e| py_err(e.into()))?;
+    let (path, text, plan) = planned(py, spec, max_runs)?;
     let label = path.display().to_string();
     let batch =
         detached(py, || rsw::jobs::collect_items(&plan, &label, &text, &indices, threads.unwrap_or(0)))?

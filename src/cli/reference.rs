@@ -173,19 +173,17 @@ fn column_table(rows: &[Row]) -> String {
 
 /// The plan the dataset pages are drawn from: a sampled (Saltelli) closed-loop lane change,
 /// so that every conditional column appears, with one other swept parameter.
-fn example_plan(extra: &str) -> Plan {
-    let text = format!(
-        "name = \"reference\"\n[manoeuvre]\nkind = \"iso3888_2\"\n{extra}\n\
+fn example_plan() -> Plan {
+    let text = "name = \"reference\"\n[manoeuvre]\nkind = \"iso3888_2\"\n\
          [sample]\nmethod = \"saltelli\"\nn = 2\nseed = 1\n\
-         [[sample.param]]\nname = \"friction_scale\"\nlo = 0.8\nhi = 1.2\n"
-    );
-    crate::sweep::load_text(Path::new("reference.toml"), &text, 1_000_000)
+         [[sample.param]]\nname = \"friction_scale\"\nlo = 0.8\nhi = 1.2\n";
+    crate::sweep::load_text(Path::new("reference.toml"), text, 1_000_000)
         .expect("the reference plan is valid")
 }
 
 /// The runs table's rows, the swept parameter shown as what it stands for.
 fn runs_rows() -> Vec<Row> {
-    let mut rows = rows(&crate::output::runs::table(&example_plan("")));
+    let mut rows = rows(&crate::output::runs::table(&example_plan()));
     for r in rows.iter_mut().filter(|r| r.name == "friction_scale") {
         r.name = "<parameter>".into();
         r.kind = "float64 or string";
@@ -198,14 +196,14 @@ fn runs_rows() -> Vec<Row> {
 }
 
 fn thresholds_rows() -> Vec<Row> {
-    let plan = example_plan("");
+    let plan = example_plan();
     let mut rows = rows(&crate::output::studies::thresholds_table(&plan, Param::SpeedKmh));
     rows.retain(|r| r.name != "friction_scale");
     rows
 }
 
 fn calibrations_rows() -> Vec<Row> {
-    let plan = example_plan("");
+    let plan = example_plan();
     let table = crate::output::studies::calibrations_table(&plan, Param::SpeedKmh, "peak_roll_deg", 5.0);
     let mut rows = rows(&table);
     rows.retain(|r| r.name != "friction_scale");

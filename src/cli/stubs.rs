@@ -114,18 +114,28 @@ fn doc(name: &str, a: &Arg) -> String {
     doc
 }
 
+/// Every name a keyword of subcommand `command` (one of [`FLAG_FUNCTIONS`]) is accepted
+/// under, aliases included; worked out once per process, as the binding asks for each
+/// keyword of every call.
+fn accepted_names(command: &str) -> &'static [String] {
+    static NAMES: std::sync::OnceLock<Vec<(&'static str, Vec<String>)>> = std::sync::OnceLock::new();
+    let all = NAMES.get_or_init(|| {
+        let names =
+            |c| keywords(c).into_iter().flat_map(|k| std::iter::once(k.name).chain(k.aliases)).collect();
+        FLAG_FUNCTIONS.iter().map(|&(_, c)| (c, names(c))).collect()
+    });
+    let found = all.iter().find(|(c, _)| *c == command);
+    &found.unwrap_or_else(|| panic!("`{command}` is not a subcommand with Python keywords")).1
+}
+
 /// Why `name` is not a keyword of `function`'s subcommand `command`, naming the closest
 /// valid one; `None` if it is one.
 pub fn unknown_keyword(function: &str, command: &str, name: &str) -> Option<String> {
-    let all = keywords(command);
-    let names: Vec<&str> = all
-        .iter()
-        .flat_map(|k| std::iter::once(k.name.as_str()).chain(k.aliases.iter().map(String::as_str)))
-        .collect();
-    if names.contains(&name) {
+    let names = accepted_names(command);
+    if names.iter().any(|n| n == name) {
         return None;
     }
-    let near = crate::scenario::input::locate::nearest(&[name], names.iter().copied());
+    let near = crate::scenario::input::locate::nearest(&[name], names.iter().map(String::as_str));
     Some(match near {
         Some(n) => format!("{function}() got an unexpected keyword argument '{name}': did you mean '{n}'?"),
         None => format!("{function}() got an unexpected keyword argument '{name}'"),
