@@ -80,6 +80,33 @@ param = "height_m"
 values = [0.6, 0.7, 0.8, 0.9, 1.0, 1.1]
 "#;
 
+/// Overlapping grids with duplicate values and an amplitude in two forms (48° at the
+/// handwheel is 3° at the road wheel), traced: repeats name their first run in `same_as`,
+/// and only the first has a trace, whichever shard holds either.
+const REPEATED: &str = r#"name = "sharded_repeats"
+[manoeuvre]
+kind = "case1"
+[sim]
+t_end_s = 2
+[trace]
+enabled = true
+rate_hz = 20
+[[grid]]
+[[grid.axis]]
+param = "speed_kmh"
+values = [50, 60, 60, 70]
+[[grid.axis]]
+param = "amplitude_deg"
+values = [2, 3]
+[[grid]]
+[[grid.axis]]
+param = "handwheel_amplitude_deg"
+values = [48, 64]
+[[grid.axis]]
+param = "speed_kmh"
+values = [70, 80, 60]
+"#;
+
 /// Every sampling method.
 const SAMPLE_METHODS: [&str; 5] = ["saltelli", "sobol", "lhs", "random", "morris"];
 
@@ -104,6 +131,7 @@ fn dirs() -> Dirs {
     std::fs::write(root.join("thresholds.toml"), THRESHOLDS).unwrap();
     std::fs::write(root.join("calibrations.toml"), CALIBRATIONS).unwrap();
     std::fs::write(root.join("traced.toml"), TRACED).unwrap();
+    std::fs::write(root.join("repeated.toml"), REPEATED).unwrap();
     for m in SAMPLE_METHODS {
         std::fs::write(root.join(format!("{m}.toml")), sampled(m)).unwrap();
     }
@@ -176,6 +204,7 @@ fn merged_shards_equal_a_single_process_for_every_table_and_thread_count() {
         ("thresholds.toml", "thresholds.parquet"),
         ("calibrations.toml", "calibrations.parquet"),
         ("traced.toml", "runs.parquet"),
+        ("repeated.toml", "runs.parquet"),
     ]
     .map(|(s, t)| (s.to_string(), t));
     for (spec, table) in tables.iter().chain(&sampled) {

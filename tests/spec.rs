@@ -554,3 +554,66 @@ proptest! {
         }
     }
 }
+
+/// Each run's first appearance by comparing every run's content hash: the definition
+/// that the plan's structure must reproduce.
+fn firsts_by_hash(plan: &Plan) -> Vec<u64> {
+    let mut first = std::collections::HashMap::new();
+    (0..plan.total)
+        .map(|i| match plan.run(i).input {
+            Ok(input) => *first.entry(rollsweep::sweep::plan::run_hash(&input)).or_insert(i),
+            Err(_) => i,
+        })
+        .collect()
+}
+
+#[test]
+fn the_shipped_sweeps_repeat_where_their_contents_do() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps");
+    let mut repeated = 0;
+    for entry in std::fs::read_dir(dir).unwrap().flatten() {
+        if entry.path().extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let plan = rollsweep::sweep::load(&entry.path(), DEFAULT_MAX_RUNS).unwrap();
+        let repeats = plan.repeats();
+        for (i, first) in firsts_by_hash(&plan).into_iter().enumerate() {
+            let seen = repeats.occurrence(&plan, &plan.run(i as u64));
+            assert_eq!(seen.first, first, "{}: run {i}", entry.path().display());
+            repeated += (first != i as u64) as usize;
+        }
+    }
+    assert!(repeated > 0, "the paper sweeps share runs between their grids");
+}
+
+/// Above the 2 000 000 runs up to which every run used to be hashed, repeats are found
+/// the same way: a later grid's runs name the first grid's, a duplicate value its first.
+#[test]
+fn repeats_are_found_in_a_plan_of_more_than_two_million_runs() {
+    let text = format!(
+        "{HEAD}[sim]\nt_end_s = 0.2\n\
+         [[grid]]\n[[grid.axis]]\nparam = \"speed_kmh\"\nstart = 40\nstop = 239.9\nstep = 0.1\n\
+         [[grid.axis]]\nparam = \"height_m\"\nstart = 0.4\nstop = 0.5099\nstep = 0.0001\n\
+         [[grid]]\n[[grid.axis]]\nparam = \"height_m\"\nvalues = [0.45, 0.45, 0.6]\n\
+         [[grid.axis]]\nparam = \"speed_kmh\"\nvalues = [60, 61.5]\n"
+    );
+    let plan = load(&text).unwrap();
+    let big = 2000 * 1100;
+    assert_eq!(plan.total, big + 6);
+    // 60 and 61.5 km/h at h = 0.45 m are runs 200·1100 + 500 and 215·1100 + 500.
+    let firsts = [220_500, 237_000];
+    let indices: Vec<u64> = firsts.iter().copied().chain(big..big + 6).collect();
+    let batch = rollsweep::jobs::collect_items(&plan, "big.toml", &text, &indices, 2).unwrap();
+    let column = |name: &str| {
+        let c = batch.column_by_name(name).unwrap();
+        use arrow_array::Array;
+        let c = c.as_any().downcast_ref::<arrow_array::StringArray>().unwrap();
+        (0..c.len()).map(|i| c.is_valid(i).then(|| c.value(i).to_string())).collect::<Vec<_>>()
+    };
+    let id = |i: u64| Some(rollsweep::sweep::plan::run_id(&plan.spec_hash, i));
+    let expected = [None, None, id(firsts[0]), id(firsts[1]), id(firsts[0]), id(firsts[1]), None, None];
+    assert_eq!(column("same_as"), expected);
+    let hashes = column("run_hash");
+    assert_eq!((&hashes[2], &hashes[3]), (&hashes[0], &hashes[1]), "a repeat has its first's content");
+    assert_eq!((&hashes[4], &hashes[5]), (&hashes[0], &hashes[1]));
+}

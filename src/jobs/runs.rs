@@ -4,67 +4,48 @@
 //! A run that appears more than once in a plan (the paper's speed and height sweeps share
 //! their 60 km/h, 0.55 m point) is simulated once per process: every appearance keeps its
 //! row, under its own `run_id`, and the later ones name the first in `same_as`. Only the
-//! first stores a trace, so traces join runs 1:1 on `run_id`.
+//! first stores a trace, so traces join runs 1:1 on `run_id`. Repeats are found from the
+//! plan's structure ([`Repeats`]), so they are the same at every plan size and in every
+//! shard.
 
 use super::StaticCache;
 use crate::engine::{Computed, Identity, Job};
 use crate::output::runs::{table, Described, RunRow};
 use crate::output::table::TableDef;
 use crate::sim::{simulate, RunInput, RunOutput};
-use crate::sweep::plan::Plan;
-use rayon::prelude::*;
+use crate::sweep::plan::{Plan, Repeats};
 use std::collections::HashMap;
-use std::sync::OnceLock;
+use std::sync::{Arc, Mutex, OnceLock};
 
-/// Plans up to this size are searched for repeated runs; larger ones are not (the search
-/// resolves and hashes every run, about 2 µs each).
-pub const MAX_DEDUP_RUNS: u64 = 2_000_000;
+/// The one simulation of a repeated run, shared by its appearances in this process.
+type Shared = Arc<OnceLock<Result<RunOutput, String>>>;
 
 /// The runs of a plan.
 pub struct RunJob<'a> {
     plan: &'a Plan,
     identity: Identity,
     statics: StaticCache,
-    /// Each repeated run's index → the index of its first appearance.
-    first_of: HashMap<u64, u64>,
-    /// The one simulation of each first appearance that repeats.
-    shared: HashMap<u64, OnceLock<Result<RunOutput, String>>>,
-}
-
-/// The repeated runs of `plan`: each later appearance's index → the first's.
-pub fn repeats(plan: &Plan) -> HashMap<u64, u64> {
-    if plan.total > MAX_DEDUP_RUNS {
-        return HashMap::new();
-    }
-    let hashes: Vec<Option<String>> = (0..plan.total)
-        .into_par_iter()
-        .map(|i| plan.run(i).input.ok().map(|input| crate::sweep::plan::run_hash(&input)))
-        .collect();
-    let mut first: HashMap<&str, u64> = HashMap::new();
-    let mut first_of = HashMap::new();
-    for (i, h) in hashes.iter().enumerate() {
-        if let Some(h) = h {
-            let f = *first.entry(h.as_str()).or_insert(i as u64);
-            if f != i as u64 {
-                first_of.insert(i as u64, f);
-            }
-        }
-    }
-    first_of
+    /// Which runs repeat which, from the plan's structure.
+    repeats: Repeats,
+    /// The simulation of each repeated run's first appearance, made when first needed.
+    shared: Mutex<HashMap<u64, Shared>>,
 }
 
 impl<'a> RunJob<'a> {
     /// The runs of `plan`, read from `spec_file` whose text is `spec_text`.
     pub fn new(plan: &'a Plan, spec_file: &str, spec_text: &str) -> Self {
-        let first_of = repeats(plan);
-        let shared = first_of.values().map(|&f| (f, OnceLock::new())).collect();
         Self {
             plan,
             identity: super::identity(plan, spec_file, spec_text),
             statics: StaticCache::default(),
-            first_of,
-            shared,
+            repeats: plan.repeats(),
+            shared: Mutex::default(),
         }
+    }
+
+    /// The shared simulation of the run whose first appearance is `first`.
+    fn shared(&self, first: u64) -> Shared {
+        self.shared.lock().expect("no panic while the lock is held").entry(first).or_default().clone()
     }
 }
 
@@ -94,11 +75,12 @@ impl Job for RunJob<'_> {
 
     fn compute(&self, index: u64) -> Computed<RunRow> {
         let run = self.plan.run(index);
-        let first = self.first_of.get(&index).copied();
-        let out = match (&run.input, self.shared.get(&first.unwrap_or(index))) {
-            (Ok(input), Some(once)) => once.get_or_init(|| guarded(input)).clone(),
-            (Ok(input), None) => guarded(input),
-            (Err(e), _) => Err(e.clone()),
+        let seen = self.repeats.occurrence(self.plan, &run);
+        let first = (seen.first != index).then_some(seen.first);
+        let out = match &run.input {
+            Ok(input) if seen.repeated => self.shared(seen.first).get_or_init(|| guarded(input)).clone(),
+            Ok(input) => guarded(input),
+            Err(e) => Err(e.clone()),
         };
         let statics = run.input.as_ref().ok().map(|i| self.statics.get(&i.vehicle));
         let (result, trace) = match out {

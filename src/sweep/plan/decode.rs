@@ -4,7 +4,10 @@
 use super::{Plan, PlannedRun};
 use crate::integrate::Method;
 use crate::scenario::Steering;
-use crate::sim::RunInput;
+use crate::model::manoeuvre::Manoeuvre;
+use crate::model::params::VehicleParams;
+use crate::scenario::ManoeuvreSpec;
+use crate::sim::{RunInput, SimConfig};
 use crate::sweep::grid::{Param, Value};
 
 impl Plan {
@@ -31,9 +34,14 @@ impl Plan {
         }
     }
 
-    /// Applies swept values to the base run: the vehicle first (it replaces every vehicle
-    /// parameter), then everything else.
+    /// Applies swept values to the base run and builds its manoeuvre.
     pub fn resolve(&self, values: &[(Param, Value)]) -> Result<RunInput, String> {
+        self.build(self.apply(values))
+    }
+
+    /// Applies swept values to the base run: the vehicle first (it replaces every vehicle
+    /// parameter), then everything else. 
+    pub(super) fn apply(&self, values: &[(Param, Value)]) -> State {
         let b = &self.base;
         let mut vehicle = match values.iter().find(|(p, _)| *p == Param::Vehicle) {
             Some((_, Value::Veh(id))) => self.vehicles[*id as usize].params,
@@ -42,6 +50,7 @@ impl Plan {
         let mut m = b.manoeuvre.clone();
         let mut speed_kmh = b.speed_kmh;
         let mut config = b.config;
+        let mut misfit = None;
         for (p, v) in values {
             match (p, v) {
                 (Param::SpeedKmh, Value::Num(x)) => speed_kmh = *x,
@@ -60,15 +69,44 @@ impl Plan {
                 (Param::TEndS, Value::Num(x)) => config.t_end_s = *x,
                 (Param::VehicleParam(f), Value::Num(x)) => f.set(&mut vehicle, *x),
                 (Param::Vehicle, Value::Veh(_)) => {}
-                _ => return Err(format!("value {v} does not fit parameter {p}")),
+                _ => {
+                    misfit.get_or_insert_with(|| format!("value {v} does not fit parameter {p}"));
+                }
             }
         }
-        let delta03g =
-            || self.delta03g.get(&vehicle, |v| crate::scenario::nhtsa::delta_03g(v).map(|d| d.handwheel_deg));
-        let steering = Steering { ratio: vehicle.steering_ratio, delta03g_deg: &delta03g };
-        let manoeuvre = m
-            .build(b.table.as_ref(), &steering, "manoeuvre.")
-            .map_err(|errs| errs.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))?;
+        State { vehicle, manoeuvre: m, speed_kmh, config, misfit }
+    }
+
+    /// Builds a run's manoeuvre into the run's input.
+    pub(super) fn build(&self, state: State) -> Result<RunInput, String> {
+        let manoeuvre = self.manoeuvre(&state)?;
+        let State { vehicle, speed_kmh, config, .. } = state;
         Ok(RunInput { vehicle, manoeuvre, speed_kmh, config })
     }
+
+    /// The manoeuvre of a run in `state`, built with its vehicle's steering ratio and,
+    /// where the amplitude needs it, its δ_0.3g.
+    pub(super) fn manoeuvre(&self, state: &State) -> Result<Manoeuvre, String> {
+        if let Some(e) = &state.misfit {
+            return Err(e.clone());
+        }
+        let vehicle = &state.vehicle;
+        let delta03g =
+            || self.delta03g.get(vehicle, |v| crate::scenario::nhtsa::delta_03g(v).map(|d| d.handwheel_deg));
+        let steering = Steering { ratio: vehicle.steering_ratio, delta03g_deg: &delta03g };
+        state
+            .manoeuvre
+            .build(self.base.table.as_ref(), &steering, "manoeuvre.")
+            .map_err(|errs| errs.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))
+    }
+}
+
+/// A run with its swept values applied, before its manoeuvre is built.
+pub(super) struct State {
+    pub vehicle: VehicleParams,
+    pub manoeuvre: ManoeuvreSpec,
+    pub speed_kmh: f64,
+    pub config: SimConfig,
+    /// A value that does not fit its parameter (validation prevents it).
+    pub misfit: Option<String>,
 }

@@ -2,10 +2,12 @@
 //! key path) and turned into grids whose runs are resolved on demand by index.
 //! - `validate`: the checks of every part of a spec, each collecting its problems;
 //! - `decode`: run `index` → its swept values → the run's inputs;
-//! - `hash`: the resolved spec, its hash, and the keys and content hashes of runs.
+//! - `hash`: the resolved spec, its hash, and the keys and content hashes of runs;
+//! - `repeats`: which runs repeat an earlier one, from the grids' structure.
 
 mod decode;
 mod hash;
+mod repeats;
 mod validate;
 
 use super::grid::{Grid, Param, Value};
@@ -24,6 +26,7 @@ use std::collections::BTreeMap;
 
 use hash::{add_sample, resolved_json, strip_outline};
 pub use hash::{hex, run_hash, run_id};
+pub use repeats::{Occurrence, Repeats};
 pub use validate::metrics_of;
 use validate::*;
 
