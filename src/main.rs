@@ -10,7 +10,7 @@ use anyhow::Result;
 use clap::Parser;
 use rollsweep::cli::args::{
     BenchArgs, CalibrateArgs, Cli, Command, Delta03gArgs, FiguresArgs, HandlingArgs, MergeArgs, PlanArgs,
-    PlotArgs, PlotKindArg, RolloverTestArgs, SensitivityArgs, SimArgs, SweepArgs, ThresholdArgs,
+    PlotArgs, RolloverTestArgs, SensitivityArgs, SimArgs, SweepArgs, ThresholdArgs,
 };
 use rollsweep::cli::report::summary_table;
 use rollsweep::cli::session::{self, threads};
@@ -211,8 +211,7 @@ fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
 }
 
 fn bench(args: BenchArgs) -> Result<ExitCode> {
-    let report =
-        rollsweep::cli::bench::run(threads(args.threads), args.traces, args.repeat, args.kernel.kernel())?;
+    let report = rollsweep::cli::bench::run(threads(args.threads), args.traces, args.repeat, args.kernel)?;
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -310,18 +309,12 @@ fn plot(args: PlotArgs) -> Result<ExitCode> {
     let request = rollsweep::plot::Request {
         dirs: args.dirs,
         out: args.out,
-        kind: args.kind.map(|k| match k {
-            PlotKindArg::Time => Kind::Time,
-            PlotKindArg::Steering => Kind::Steering,
-            PlotKindArg::Envelope => Kind::Envelope,
-            PlotKindArg::Map => Kind::Map,
-            PlotKindArg::Sensitivity => Kind::Sensitivity,
-        }),
+        kind: args.kind,
         x: args.x,
         y: args.y,
         colour_by: args.colour_by,
         metric: match (args.metric, args.kind) {
-            (None, Some(PlotKindArg::Sensitivity)) => None,
+            (None, Some(Kind::Sensitivity)) => None,
             (m, _) => Some(m.unwrap_or_else(|| "peak_ri".into())),
         },
         filters: args.filters,

@@ -28,7 +28,7 @@ def sim(
     *,
     trace: bool = False,
     case: int | None = None,
-    manoeuvre: Literal["ramp", "sine", "table", "slowly_increasing_steer", "step_steer", "sine_with_dwell", "double_lane_change", "fishhook", "iso3888-1", "iso3888-2"] | None = None,
+    manoeuvre: Literal["case1", "case2", "case3", "ramp", "sine", "table", "slowly_increasing_steer", "step_steer", "sine_with_dwell", "double_lane_change", "fishhook", "iso3888_1", "iso3888_2"] | None = None,
     amplitude_deg: float | None = None,
     start_s: float | None = None,
     duration_s: float | None = None,
@@ -78,7 +78,7 @@ def sim(
     Keyword arguments (`None`: the command's default):
 
     - `case`: The paper's steering case (1, 2: J-turns; 3: sine); default 1
-    - `manoeuvre`: A steering input other than the paper's cases
+    - `manoeuvre`: The steering input (case1, case2 and case3 are the same as --case 1, 2 and 3)
     - `amplitude_deg`: deg, a number in [-90, 90]: Peak road-wheel angle (deg, positive = left). Cases default to their calibrated values
     - `start_s`: s, a number in [0, 3600]: Start of the ramp or sine (s) [default 1]
     - `duration_s`: s, a number in [0, 3600]: Ramp duration (s) [default 1]
@@ -120,7 +120,7 @@ def sim(
 def threshold(
     *,
     case: int | None = None,
-    manoeuvre: Literal["ramp", "sine", "table", "slowly_increasing_steer", "step_steer", "sine_with_dwell", "double_lane_change", "fishhook", "iso3888-1", "iso3888-2"] | None = None,
+    manoeuvre: Literal["case1", "case2", "case3", "ramp", "sine", "table", "slowly_increasing_steer", "step_steer", "sine_with_dwell", "double_lane_change", "fishhook", "iso3888_1", "iso3888_2"] | None = None,
     amplitude_deg: float | None = None,
     start_s: float | None = None,
     duration_s: float | None = None,
@@ -159,7 +159,7 @@ def threshold(
     axis: str | None = None,
     range: Sequence[float] | None = None,
     tolerance: float | None = None,
-    criterion: Literal["rollover", "wheel_lift", "ri_at_least", "cone-strike"] | None = None,
+    criterion: Literal["rollover", "wheel_lift", "ri_at_least", "cone_strike"] | None = None,
     ri_at_least: float | None = None,
     scan_points: int | None = None,
 ) -> dict[str, Any]:
@@ -172,7 +172,7 @@ def threshold(
     Keyword arguments (`None`: the command's default):
 
     - `case`: The paper's steering case (1, 2: J-turns; 3: sine); default 1
-    - `manoeuvre`: A steering input other than the paper's cases
+    - `manoeuvre`: The steering input (case1, case2 and case3 are the same as --case 1, 2 and 3)
     - `amplitude_deg`: deg, a number in [-90, 90]: Peak road-wheel angle (deg, positive = left). Cases default to their calibrated values
     - `start_s`: s, a number in [0, 3600]: Start of the ramp or sine (s) [default 1]
     - `duration_s`: s, a number in [0, 3600]: Ramp duration (s) [default 1]
@@ -219,7 +219,7 @@ def threshold(
 def calibrate(
     *,
     case: int | None = None,
-    manoeuvre: Literal["ramp", "sine", "table", "slowly_increasing_steer", "step_steer", "sine_with_dwell", "double_lane_change", "fishhook", "iso3888-1", "iso3888-2"] | None = None,
+    manoeuvre: Literal["case1", "case2", "case3", "ramp", "sine", "table", "slowly_increasing_steer", "step_steer", "sine_with_dwell", "double_lane_change", "fishhook", "iso3888_1", "iso3888_2"] | None = None,
     amplitude_deg: float | None = None,
     start_s: float | None = None,
     duration_s: float | None = None,
@@ -270,7 +270,7 @@ def calibrate(
     Keyword arguments (`None`: the command's default):
 
     - `case`: The paper's steering case (1, 2: J-turns; 3: sine); default 1
-    - `manoeuvre`: A steering input other than the paper's cases
+    - `manoeuvre`: The steering input (case1, case2 and case3 are the same as --case 1, 2 and 3)
     - `amplitude_deg`: deg, a number in [-90, 90]: Peak road-wheel angle (deg, positive = left). Cases default to their calibrated values
     - `start_s`: s, a number in [0, 3600]: Start of the ramp or sine (s) [default 1]
     - `duration_s`: s, a number in [0, 3600]: Ramp duration (s) [default 1]

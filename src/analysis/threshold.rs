@@ -36,22 +36,31 @@ impl Criterion {
 
     /// Builds a criterion from its name (and the RI level for `ri_at_least`).
     pub fn parse(name: &str, ri: Option<f64>) -> Result<Self, String> {
-        let name = name.replace('-', "_");
-        match (name.as_str(), ri) {
-            ("rollover", None) => Ok(Criterion::Rollover),
-            ("wheel_lift", None) => Ok(Criterion::WheelLift),
-            ("cone_strike", None) => Ok(Criterion::ConeStrike),
-            ("ri_at_least", Some(x)) if x > 0.0 && x <= 1.0 => Ok(Criterion::RiAtLeast(x)),
-            ("ri_at_least", Some(x)) => {
+        use crate::model::quantity::Choice;
+        match CriterionKind::from_name(name) {
+            Some(kind) => Self::new(kind, ri),
+            None => Err(format!(
+                "`{name}` is not a criterion: use rollover, wheel_lift, ri_at_least or cone_strike"
+            )),
+        }
+    }
+
+    /// The criterion `kind`, with the RI level `ri` that `ri_at_least` needs and no other
+    /// takes.
+    pub fn new(kind: CriterionKind, ri: Option<f64>) -> Result<Self, String> {
+        use crate::model::quantity::Choice;
+        match (kind, ri) {
+            (CriterionKind::Rollover, None) => Ok(Criterion::Rollover),
+            (CriterionKind::WheelLift, None) => Ok(Criterion::WheelLift),
+            (CriterionKind::ConeStrike, None) => Ok(Criterion::ConeStrike),
+            (CriterionKind::RiAtLeast, Some(x)) if x > 0.0 && x <= 1.0 => Ok(Criterion::RiAtLeast(x)),
+            (CriterionKind::RiAtLeast, Some(x)) => {
                 Err(format!("ri_at_least = {x} is out of range: allowed is a number in (0, 1]"))
             }
-            ("ri_at_least", None) => Err("criterion ri_at_least needs the level: ri_at_least = x".into()),
-            ("rollover" | "wheel_lift" | "cone_strike", Some(_)) => {
-                Err(format!("ri_at_least does not go with criterion {name}"))
+            (CriterionKind::RiAtLeast, None) => {
+                Err("criterion ri_at_least needs the level: ri_at_least = x".into())
             }
-            (other, _) => Err(format!(
-                "`{other}` is not a criterion: use rollover, wheel_lift, ri_at_least or cone_strike"
-            )),
+            (other, Some(_)) => Err(format!("ri_at_least does not go with criterion {}", other.name())),
         }
     }
 }
@@ -63,6 +72,55 @@ impl fmt::Display for Criterion {
             Criterion::WheelLift => f.write_str("wheel_lift"),
             Criterion::RiAtLeast(x) => write!(f, "ri_at_least {x}"),
             Criterion::ConeStrike => f.write_str("cone_strike"),
+        }
+    }
+}
+
+/// The criteria by name (the RI level of `ri_at_least` given apart).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CriterionKind {
+    /// Both wheels of one side unloaded (|RI| = 1).
+    Rollover,
+    /// Some wheel unloaded.
+    WheelLift,
+    /// Peak |RI| at least a level.
+    RiAtLeast,
+    /// An ISO 3888 run that strikes a cone or rolls over.
+    ConeStrike,
+}
+
+impl crate::model::quantity::Choice for CriterionKind {
+    const ALL: &'static [Self] = &[
+        CriterionKind::Rollover,
+        CriterionKind::WheelLift,
+        CriterionKind::RiAtLeast,
+        CriterionKind::ConeStrike,
+    ];
+    fn name(self) -> &'static str {
+        match self {
+            CriterionKind::Rollover => "rollover",
+            CriterionKind::WheelLift => "wheel_lift",
+            CriterionKind::RiAtLeast => "ri_at_least",
+            CriterionKind::ConeStrike => "cone_strike",
+        }
+    }
+    fn doc(self) -> &'static str {
+        match self {
+            CriterionKind::Rollover => "Both wheels of one side unloaded (|RI| = 1).",
+            CriterionKind::WheelLift => "Some wheel unloaded.",
+            CriterionKind::RiAtLeast => "Peak |RI| at least ri_at_least.",
+            CriterionKind::ConeStrike => {
+                "An ISO 3888 run that strikes a cone or rolls over: the search gives the highest \
+                 entry speed that passes (the bracket's lower end)."
+            }
+        }
+    }
+    fn aliases(self) -> &'static [&'static str] {
+        match self {
+            CriterionKind::WheelLift => &["wheel-lift"],
+            CriterionKind::RiAtLeast => &["ri-at-least"],
+            CriterionKind::ConeStrike => &["cone-strike"],
+            CriterionKind::Rollover => &[],
         }
     }
 }

@@ -1,12 +1,25 @@
 //! Command-line definitions (clap): every subcommand and flag, and their parsing into the
 //! library's request types. The binary parses with these; nothing else in the library uses them.
 
-use crate::integrate::Method;
-use crate::model::vehicle::Kinematics;
-use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, ReversalKind, RunRequest};
+use crate::analysis::threshold::CriterionKind;
+use crate::integrate::{Integrator, Method};
+use crate::model::course::Standard;
+use crate::model::quantity::Choice;
+use crate::model::vehicle::{Kernel, Kinematics};
+use crate::scenario::{Direction, ManoeuvreKind, ManoeuvreSpec, ReversalKind, RunRequest};
 use crate::sim::{SimConfig, DEFAULT_DT_S, DEFAULT_H_MAX_S, DEFAULT_RTOL, DEFAULT_TRACE_RATE_HZ};
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
+
+/// clap's parser of a library [`Choice`]: its names, each with its line of help, and its
+/// aliases. Every flag that picks from a list reads through this one adapter.
+pub fn choice<T: Choice>() -> impl TypedValueParser<Value = T> {
+    let values = T::ALL.iter().map(|c| {
+        PossibleValue::new(c.name()).help(c.doc().trim_end_matches('.')).aliases(c.aliases().iter().copied())
+    });
+    PossibleValuesParser::new(values).map(|name| T::from_name(&name).expect("clap checked the name"))
+}
 
 /// `--height-m`, `--friction-scale` and `--set`: the same on every command that takes a
 /// vehicle.
@@ -154,21 +167,6 @@ pub enum Command {
     },
 }
 
-/// Chart kinds of `rollsweep plot`.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum PlotKindArg {
-    /// Roll angle and RI against time, one line per run (the paper's Figures 4–15).
-    Time,
-    /// The steering inputs against time (the paper's Figure 3).
-    Steering,
-    /// A threshold against a parameter, one line per group.
-    Envelope,
-    /// A metric (peak |RI|) over two parameters, with the RI = 1 contour.
-    Map,
-    /// Sensitivity indices: S1 and ST (or Morris μ* and σ) bars with their intervals, per metric.
-    Sensitivity,
-}
-
 /// `rollsweep plot`.
 #[derive(Debug, Args)]
 pub struct PlotArgs {
@@ -179,8 +177,8 @@ pub struct PlotArgs {
     #[arg(long, short)]
     pub out: Option<PathBuf>,
     /// The chart [default: envelope for thresholds, time with traces, map otherwise].
-    #[arg(long, value_enum)]
-    pub kind: Option<PlotKindArg>,
+    #[arg(long, value_parser = choice::<crate::plot::Kind>())]
+    pub kind: Option<crate::plot::Kind>,
     /// Horizontal axis column (envelope, map).
     #[arg(long)]
     pub x: Option<String>,
@@ -293,23 +291,12 @@ pub struct RolloverTestArgs {
     pub out: Option<PathBuf>,
 }
 
-/// The two ISO 3888 tracks.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum StandardArg {
-    /// ISO 3888-1, the double lane change.
-    #[value(name = "iso3888-1", alias = "iso3888_1")]
-    Iso3888_1,
-    /// ISO 3888-2, the obstacle avoidance ("moose") test.
-    #[value(name = "iso3888-2", alias = "iso3888_2")]
-    Iso3888_2,
-}
-
 /// `rollsweep lane-change`.
 #[derive(Debug, Args)]
 pub struct LaneChangeArgs {
     /// The track.
-    #[arg(long, value_enum)]
-    pub standard: StandardArg,
+    #[arg(long, value_parser = choice::<Standard>())]
+    pub standard: Standard,
     /// The vehicle: a library name or a vehicle file.
     #[arg(long, default_value = crate::scenario::vehicles::DEFAULT_VEHICLE)]
     pub vehicle: String,
@@ -333,53 +320,12 @@ pub struct LaneChangeArgs {
     pub out: Option<PathBuf>,
 }
 
-/// Steering input kinds selectable with `--manoeuvre`.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-#[value(rename_all = "snake_case")]
-pub enum ManoeuvreArg {
-    /// Ramp (J-turn): --start-s, --duration-s, --amplitude-deg.
-    Ramp,
-    /// Sine: --frequency-hz, --start-s, --cycles, --amplitude-deg.
-    Sine,
-    /// Time/angle samples from a CSV file (--table), columns t_s, delta_deg.
-    Table,
-    /// NHTSA slowly increasing steer: --handwheel-rate-deg-s (13.5) to a cap (270° handwheel).
-    #[value(alias = "slowly-increasing-steer")]
-    SlowlyIncreasingSteer,
-    /// ISO 7401 step steer: --handwheel-rate-deg-s (500) to the amplitude, held.
-    #[value(alias = "step-steer")]
-    StepSteer,
-    /// FMVSS 126 sine with dwell: --frequency-hz (0.7), --dwell-s (0.5); A = 6.5 δ_0.3g (≤ 270°).
-    #[value(alias = "sine-with-dwell")]
-    SineWithDwell,
-    /// Open-loop double lane change: --frequency-hz (0.5), --pause-s (1).
-    #[value(alias = "double-lane-change")]
-    DoubleLaneChange,
-    /// NHTSA fishhook: 720°/s, --reversal roll-rate|fixed, --dwell-s, --hold-s; A = 6.5 δ_0.3g.
-    Fishhook,
-    /// ISO 3888-1 double lane change, closed loop: a driver steers (--preview-time-s, ...).
-    #[value(name = "iso3888-1", alias = "iso3888_1")]
-    Iso3888_1,
-    /// ISO 3888-2 obstacle avoidance ("moose"), closed loop: a driver steers.
-    #[value(name = "iso3888-2", alias = "iso3888_2")]
-    Iso3888_2,
-}
-
-/// Which way an ISO 3888 track turns first.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum DirectionArg {
-    /// The standard's layout.
-    Left,
-    /// Its mirror image.
-    Right,
-}
-
 /// The closed-loop driver of the ISO 3888 manoeuvres (defaults in `rollsweep params`).
 #[derive(Debug, Args, Default)]
 pub struct DriverArgs {
     /// ISO 3888: the first lane change's direction [default: left].
-    #[arg(long, value_enum)]
-    pub direction: Option<DirectionArg>,
+    #[arg(long, value_parser = choice::<Direction>())]
+    pub direction: Option<Direction>,
     /// ISO 3888 driver: preview time (s) [default: 0.45].
     #[arg(long)]
     pub preview_time_s: Option<f64>,
@@ -406,10 +352,7 @@ pub struct DriverArgs {
 impl DriverArgs {
     /// Writes the flags given into `spec`.
     pub fn apply(&self, spec: &mut ManoeuvreSpec) {
-        spec.direction = self.direction.map(|d| match d {
-            DirectionArg::Left => crate::scenario::Direction::Left,
-            DirectionArg::Right => crate::scenario::Direction::Right,
-        });
+        spec.direction = self.direction;
         spec.preview_time_s = self.preview_time_s;
         spec.driver_gain = self.driver_gain;
         spec.lead_time_s = self.lead_time_s;
@@ -420,63 +363,15 @@ impl DriverArgs {
     }
 }
 
-/// Fishhook reversal choices.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-#[value(rename_all = "snake_case")]
-pub enum ReversalArg {
-    /// After a fixed dwell (--dwell-s, default 0.25 s).
-    Fixed,
-    /// When the roll rate falls to --roll-rate-trigger-deg-s (default 1.5°/s).
-    #[value(alias = "roll-rate")]
-    RollRate,
-}
-
-/// Kinematics choices.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum KinematicsArg {
-    /// m (v̇_y + r v_x) = ΣF_Y (default).
-    Body,
-    /// The paper-literal form with the side-slip rate counted twice.
-    Paper,
-}
-
-/// Right-hand-side kernels.
-#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
-pub enum KernelArg {
-    /// The four wheels as SIMD lanes (default).
-    Simd,
-    /// One wheel at a time with libm: the reference.
-    Scalar,
-}
-
-impl KernelArg {
-    /// The model's kernel.
-    pub fn kernel(self) -> crate::sim::Kernel {
-        match self {
-            KernelArg::Simd => crate::sim::Kernel::Simd,
-            KernelArg::Scalar => crate::sim::Kernel::Scalar,
-        }
-    }
-}
-
-/// Integrators.
-#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
-pub enum IntegratorArg {
-    /// Fixed-step classic RK4 (--dt-s).
-    Rk4,
-    /// Adaptive Dormand–Prince 5(4) (--rtol, --h-max-s).
-    Dopri5,
-}
-
 /// Flags that describe one run; shared by every command that runs simulations.
 #[derive(Debug, Args)]
 pub struct RunArgs {
     /// The paper's steering case (1, 2: J-turns; 3: sine); default 1.
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3), conflicts_with = "manoeuvre")]
     pub case: Option<u8>,
-    /// A steering input other than the paper's cases.
-    #[arg(long, value_enum)]
-    pub manoeuvre: Option<ManoeuvreArg>,
+    /// The steering input (case1, case2 and case3 are the same as --case 1, 2 and 3).
+    #[arg(long, value_parser = choice::<ManoeuvreKind>())]
+    pub manoeuvre: Option<ManoeuvreKind>,
     /// Peak road-wheel angle (deg, positive = left). Cases default to their calibrated values.
     #[arg(long)]
     pub amplitude_deg: Option<f64>,
@@ -508,8 +403,8 @@ pub struct RunArgs {
     #[arg(long)]
     pub dwell_s: Option<f64>,
     /// How the fishhook reverses [default: roll-rate].
-    #[arg(long, value_enum)]
-    pub reversal: Option<ReversalArg>,
+    #[arg(long, value_parser = choice::<ReversalKind>())]
+    pub reversal: Option<ReversalKind>,
     /// The fishhook's roll-rate trigger (deg/s) [default: 1.5].
     #[arg(long)]
     pub roll_rate_trigger_deg_s: Option<f64>,
@@ -529,17 +424,17 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 60.0)]
     pub speed_kmh: f64,
     /// Lateral kinematics.
-    #[arg(long, value_enum, default_value = "body")]
-    pub kinematics: KinematicsArg,
+    #[arg(long, value_parser = choice::<Kinematics>(), default_value = "body")]
+    pub kinematics: Kinematics,
     /// How the tyres are evaluated.
-    #[arg(long, value_enum, default_value = "simd")]
-    pub kernel: KernelArg,
+    #[arg(long, value_parser = choice::<Kernel>(), default_value = "simd")]
+    pub kernel: Kernel,
     /// Changes to the vehicle.
     #[command(flatten)]
     pub tweaks: VehicleTweaks,
     /// Integration method [default: dopri5; rk4 if --dt-s is given].
-    #[arg(long, value_enum)]
-    pub integrator: Option<IntegratorArg>,
+    #[arg(long, value_parser = choice::<Integrator>())]
+    pub integrator: Option<Integrator>,
     /// RK4 step (s) [default: 0.005].
     #[arg(long)]
     pub dt_s: Option<f64>,
@@ -656,8 +551,8 @@ pub struct BenchArgs {
     pub repeat: usize,
     /// The right-hand-side kernel; with simd the one-thread passes alternate with the
     /// scalar kernel's, for `speedup_vs_scalar`.
-    #[arg(long, value_enum, default_value = "simd")]
-    pub kernel: KernelArg,
+    #[arg(long, value_parser = choice::<Kernel>(), default_value = "simd")]
+    pub kernel: Kernel,
     /// Print the figures as one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -695,8 +590,8 @@ pub struct ThresholdArgs {
     #[arg(long)]
     pub tolerance: Option<f64>,
     /// What counts as reaching the threshold.
-    #[arg(long, value_enum, default_value = "rollover")]
-    pub criterion: CriterionArg,
+    #[arg(long, value_parser = choice::<CriterionKind>(), default_value = "rollover")]
+    pub criterion: CriterionKind,
     /// The |RI| level for --criterion ri-at-least.
     #[arg(long)]
     pub ri_at_least: Option<f64>,
@@ -706,24 +601,6 @@ pub struct ThresholdArgs {
     /// Print the result as one JSON object.
     #[arg(long)]
     pub json: bool,
-}
-
-/// Threshold criteria.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-#[value(rename_all = "snake_case")]
-pub enum CriterionArg {
-    /// Both wheels of one side unloaded (|RI| = 1).
-    Rollover,
-    /// Some wheel unloaded.
-    #[value(alias = "wheel-lift")]
-    WheelLift,
-    /// Peak |RI| at least --ri-at-least.
-    #[value(alias = "ri-at-least")]
-    RiAtLeast,
-    /// An ISO 3888 run that strikes a cone or rolls over: the search gives the highest
-    /// entry speed that passes (the bracket's lower end).
-    #[value(name = "cone-strike", alias = "cone_strike")]
-    ConeStrike,
 }
 
 /// `rollsweep calibrate`.
@@ -758,16 +635,7 @@ impl RunArgs {
         let kind = match (self.case, self.manoeuvre) {
             (Some(2), _) => ManoeuvreKind::Case2,
             (Some(3), _) => ManoeuvreKind::Case3,
-            (_, Some(ManoeuvreArg::Ramp)) => ManoeuvreKind::Ramp,
-            (_, Some(ManoeuvreArg::Sine)) => ManoeuvreKind::Sine,
-            (_, Some(ManoeuvreArg::Table)) => ManoeuvreKind::Table,
-            (_, Some(ManoeuvreArg::SlowlyIncreasingSteer)) => ManoeuvreKind::SlowlyIncreasingSteer,
-            (_, Some(ManoeuvreArg::StepSteer)) => ManoeuvreKind::StepSteer,
-            (_, Some(ManoeuvreArg::SineWithDwell)) => ManoeuvreKind::SineWithDwell,
-            (_, Some(ManoeuvreArg::DoubleLaneChange)) => ManoeuvreKind::DoubleLaneChange,
-            (_, Some(ManoeuvreArg::Fishhook)) => ManoeuvreKind::Fishhook,
-            (_, Some(ManoeuvreArg::Iso3888_1)) => ManoeuvreKind::Iso3888_1,
-            (_, Some(ManoeuvreArg::Iso3888_2)) => ManoeuvreKind::Iso3888_2,
+            (_, Some(kind)) => kind,
             _ => ManoeuvreKind::Case1,
         };
         let mut manoeuvre = ManoeuvreSpec {
@@ -781,10 +649,7 @@ impl RunArgs {
             cycles: self.cycles,
             handwheel_rate_deg_s: self.handwheel_rate_deg_s,
             dwell_s: self.dwell_s,
-            reversal: self.reversal.map(|r| match r {
-                ReversalArg::Fixed => ReversalKind::Fixed,
-                ReversalArg::RollRate => ReversalKind::RollRate,
-            }),
+            reversal: self.reversal,
             roll_rate_trigger_deg_s: self.roll_rate_trigger_deg_s,
             hold_s: self.hold_s,
             pause_s: self.pause_s,
@@ -799,23 +664,16 @@ impl RunArgs {
                 None => overrides.push((key, value)),
             }
         }
-        let integrator = self.integrator.unwrap_or(if self.dt_s.is_some() {
-            IntegratorArg::Rk4
-        } else {
-            IntegratorArg::Dopri5
-        });
+        let integrator =
+            self.integrator.unwrap_or(if self.dt_s.is_some() { Integrator::Rk4 } else { Integrator::Dopri5 });
         let method = match integrator {
-            IntegratorArg::Rk4 => Method::Rk4 { dt_s: self.dt_s.unwrap_or(DEFAULT_DT_S) },
-            IntegratorArg::Dopri5 => {
+            Integrator::Rk4 => Method::Rk4 { dt_s: self.dt_s.unwrap_or(DEFAULT_DT_S) },
+            Integrator::Dopri5 => {
                 if self.dt_s.is_some() {
                     return Err("--dt-s is the RK4 step; with --integrator dopri5 use --rtol".into());
                 }
                 Method::Dopri5 { rtol: self.rtol, h_max_s: self.h_max_s }
             }
-        };
-        let kinematics = match self.kinematics {
-            KinematicsArg::Body => Kinematics::Body,
-            KinematicsArg::Paper => Kinematics::Paper,
         };
         Ok(RunRequest {
             vehicle: self.vehicle.clone(),
@@ -825,10 +683,10 @@ impl RunArgs {
             config: SimConfig {
                 t_end_s: self.t_end_s,
                 method,
-                kinematics,
+                kinematics: self.kinematics,
                 stop_at_rollover: !self.continue_after_rollover,
                 trace_rate_hz,
-                kernel: self.kernel.kernel(),
+                kernel: self.kernel,
             },
         })
     }

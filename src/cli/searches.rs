@@ -2,8 +2,11 @@
 //! flags describe, validated (problems named by flag), searched, and reported as the
 //! command prints it with `--json`. The binary and the Python API both call these.
 
-use super::args::{CalibrateArgs, CriterionArg, LaneChangeArgs, RunArgs, StandardArg, ThresholdArgs};
+use super::args::{CalibrateArgs, LaneChangeArgs, RunArgs, ThresholdArgs};
+use crate::analysis::threshold::CriterionKind;
 use crate::jobs::studies::{CalibrationJob, ThresholdJob};
+use crate::model::course::Standard;
+use crate::model::quantity::Choice;
 use crate::output::studies::{CalibrationRow, ThresholdRow};
 use crate::sweep::plan::{Inputs, Plan};
 use crate::sweep::spec::{CalibrateSection, SpecFile, ThresholdSection};
@@ -29,17 +32,16 @@ fn single_spec(run: &RunArgs) -> Result<(SpecFile, Inputs), String> {
 pub fn threshold(args: &ThresholdArgs) -> Result<(Plan, ThresholdRow), String> {
     let (mut spec, inputs) = single_spec(&args.run)?;
     let (lo, hi) = (args.range[0], args.range[1]);
+    // --ri-at-least alone means that criterion (the default is rollover).
     let criterion = match (args.criterion, args.ri_at_least) {
-        (CriterionArg::Rollover, Some(_)) | (CriterionArg::RiAtLeast, _) => "ri_at_least",
-        (CriterionArg::Rollover, None) => "rollover",
-        (CriterionArg::WheelLift, _) => "wheel_lift",
-        (CriterionArg::ConeStrike, _) => "cone_strike",
+        (CriterionKind::Rollover, Some(_)) => CriterionKind::RiAtLeast,
+        (kind, _) => kind,
     };
     spec.threshold = Some(ThresholdSection {
         axis: args.axis.clone(),
         range: [lo, hi],
         tolerance: args.tolerance.unwrap_or((hi - lo).abs() / 1000.0),
-        criterion: criterion.to_string(),
+        criterion: criterion.name().to_string(),
         ri_at_least: args.ri_at_least,
         scan_points: Some(args.scan_points),
     });
@@ -83,8 +85,8 @@ pub fn lane_change(args: &LaneChangeArgs) -> Result<crate::analysis::lane_change
     use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, Steering};
     let vehicle = args.tweaks.vehicles(std::slice::from_ref(&args.vehicle))?.remove(0);
     let kind = match args.standard {
-        StandardArg::Iso3888_1 => ManoeuvreKind::Iso3888_1,
-        StandardArg::Iso3888_2 => ManoeuvreKind::Iso3888_2,
+        Standard::Iso3888_1 => ManoeuvreKind::Iso3888_1,
+        Standard::Iso3888_2 => ManoeuvreKind::Iso3888_2,
     };
     let mut spec = ManoeuvreSpec::of_kind(kind);
     args.driver.apply(&mut spec);

@@ -211,6 +211,31 @@ pub trait Observer<const N: usize, S: OdeSystem<N>> {
     fn step(&mut self, sys: &S, step: &Step<'_, N, S::Aux>);
 }
 
+/// The integrators by name, without their settings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Integrator {
+    /// Classic fixed-step RK4.
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4).
+    Dopri5,
+}
+
+impl crate::model::quantity::Choice for Integrator {
+    const ALL: &'static [Self] = &[Integrator::Rk4, Integrator::Dopri5];
+    fn name(self) -> &'static str {
+        match self {
+            Integrator::Rk4 => "rk4",
+            Integrator::Dopri5 => "dopri5",
+        }
+    }
+    fn doc(self) -> &'static str {
+        match self {
+            Integrator::Rk4 => "Fixed-step classic RK4 (dt_s).",
+            Integrator::Dopri5 => "Adaptive Dormand–Prince 5(4) (rtol, h_max_s).",
+        }
+    }
+}
+
 /// Which integration method to use, with its accuracy setting.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "method", rename_all = "lowercase", deny_unknown_fields)]

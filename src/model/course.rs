@@ -55,6 +55,25 @@ impl Standard {
     }
 }
 
+impl crate::model::quantity::Choice for Standard {
+    const ALL: &'static [Self] = &Standard::ALL;
+    fn name(self) -> &'static str {
+        Standard::name(self)
+    }
+    fn doc(self) -> &'static str {
+        match self {
+            Standard::Iso3888_1 => "ISO 3888-1, the double lane change.",
+            Standard::Iso3888_2 => "ISO 3888-2, the obstacle avoidance (\"moose\") test.",
+        }
+    }
+    fn aliases(self) -> &'static [&'static str] {
+        match self {
+            Standard::Iso3888_1 => &["iso3888-1"],
+            Standard::Iso3888_2 => &["iso3888-2"],
+        }
+    }
+}
+
 /// One gate: a lane between two rows of cones (m, ground axes).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Gate {

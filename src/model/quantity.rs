@@ -124,6 +124,36 @@ impl<T> fmt::Debug for Setting<T> {
     }
 }
 
+/// A value picked by name from a fixed list (a kinematics, a kernel, a manoeuvre kind): the
+/// names specs, flags and Python keywords write, each with the line listings show. The
+/// command line reads every such flag through one adapter over this trait, so a choice is
+/// declared once, with the type that holds it.
+pub trait Choice: Copy + PartialEq + Send + Sync + 'static {
+    /// Every choice, in the order listings show them.
+    const ALL: &'static [Self];
+
+    /// The name specs and flags write.
+    fn name(self) -> &'static str;
+
+    /// One line on what it is.
+    fn doc(self) -> &'static str;
+
+    /// Other spellings accepted for it (kebab-case forms of snake_case names).
+    fn aliases(self) -> &'static [&'static str] {
+        &[]
+    }
+
+    /// The choice written `s`: its name or one of its aliases.
+    fn from_name(s: &str) -> Option<Self> {
+        Self::ALL.iter().copied().find(|c| c.name() == s || c.aliases().contains(&s))
+    }
+
+    /// Every name, comma separated (for messages).
+    fn names() -> String {
+        Self::ALL.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

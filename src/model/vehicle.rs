@@ -124,6 +124,32 @@ impl Kernel {
     }
 }
 
+impl crate::model::quantity::Choice for Kinematics {
+    const ALL: &'static [Self] = &[Kinematics::Body, Kinematics::Paper];
+    fn name(self) -> &'static str {
+        Kinematics::name(self)
+    }
+    fn doc(self) -> &'static str {
+        match self {
+            Kinematics::Body => "m (v̇_y + r v_x) = ΣF_Y (default).",
+            Kinematics::Paper => "The paper-literal form with the side-slip rate counted twice.",
+        }
+    }
+}
+
+impl crate::model::quantity::Choice for Kernel {
+    const ALL: &'static [Self] = &[Kernel::Simd, Kernel::Scalar];
+    fn name(self) -> &'static str {
+        Kernel::name(self)
+    }
+    fn doc(self) -> &'static str {
+        match self {
+            Kernel::Simd => "The four wheels as SIMD lanes (default).",
+            Kernel::Scalar => "One wheel at a time with libm: the reference.",
+        }
+    }
+}
+
 /// Side sign s_j per corner (FL, FR, RL, RR).
 pub const SIDE: [f64; 4] = [1.0, -1.0, 1.0, -1.0];
 /// Whether each corner is on the front axle.

@@ -47,6 +47,24 @@ impl Kind {
     }
 }
 
+impl crate::model::quantity::Choice for Kind {
+    const ALL: &'static [Self] = &[Kind::Time, Kind::Steering, Kind::Envelope, Kind::Map, Kind::Sensitivity];
+    fn name(self) -> &'static str {
+        Kind::name(self)
+    }
+    fn doc(self) -> &'static str {
+        match self {
+            Kind::Time => "Roll angle and RI against time, one line per run (the paper's Figures 4–15).",
+            Kind::Steering => "The steering inputs against time (the paper's Figure 3).",
+            Kind::Envelope => "A threshold against a parameter, one line per group.",
+            Kind::Map => "A metric (peak |RI|) over two parameters, with the RI = 1 contour.",
+            Kind::Sensitivity => {
+                "Sensitivity indices: S1 and ST (or Morris μ* and σ) bars with their intervals, per metric."
+            }
+        }
+    }
+}
+
 /// What to plot, as the command line gives it.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Request {

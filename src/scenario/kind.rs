@@ -2,6 +2,7 @@
 //! ISO 3888 track, the fishhook's reversal).
 
 use crate::model::course::Standard;
+use crate::model::quantity::Choice;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 /// Road-wheel amplitude (deg) of the paper's case 1 that gives its 4.84° peak roll at
@@ -132,6 +133,51 @@ impl ManoeuvreKind {
     }
 }
 
+impl Choice for ManoeuvreKind {
+    const ALL: &'static [Self] = &ManoeuvreKind::ALL;
+    fn name(self) -> &'static str {
+        ManoeuvreKind::name(self)
+    }
+    fn doc(self) -> &'static str {
+        use ManoeuvreKind as K;
+        match self {
+            K::Case1 => "The paper's case 1: a J-turn, 1 s ramp (its amplitude 5.05° unless given).",
+            K::Case2 => "The paper's case 2: a J-turn, 0.5 s ramp (8.26°).",
+            K::Case3 => "The paper's case 3: one 0.5 Hz sine period (6.66°).",
+            K::Ramp => "Ramp (J-turn): start_s, duration_s, amplitude_deg.",
+            K::Sine => "Sine: frequency_hz, start_s, cycles, amplitude_deg.",
+            K::Table => "Time/angle samples from a CSV file (table), columns t_s, delta_deg.",
+            K::SlowlyIncreasingSteer => {
+                "NHTSA slowly increasing steer: handwheel_rate_deg_s (13.5) to a cap (270° handwheel)."
+            }
+            K::StepSteer => "ISO 7401 step steer: handwheel_rate_deg_s (500) to the amplitude, held.",
+            K::SineWithDwell => {
+                "FMVSS 126 sine with dwell: frequency_hz (0.7), dwell_s (0.5); A = 6.5 δ_0.3g (≤ 270°)."
+            }
+            K::DoubleLaneChange => "Open-loop double lane change: frequency_hz (0.5), pause_s (1).",
+            K::Fishhook => {
+                "NHTSA fishhook: 720°/s, reversal roll_rate|fixed, dwell_s, hold_s; A = 6.5 δ_0.3g."
+            }
+            K::Iso3888_1 => {
+                "ISO 3888-1 double lane change, closed loop: a driver steers (preview_time_s, ...)."
+            }
+            K::Iso3888_2 => "ISO 3888-2 obstacle avoidance (\"moose\"), closed loop: a driver steers.",
+        }
+    }
+    fn aliases(self) -> &'static [&'static str] {
+        use ManoeuvreKind as K;
+        match self {
+            K::SlowlyIncreasingSteer => &["slowly-increasing-steer"],
+            K::StepSteer => &["step-steer"],
+            K::SineWithDwell => &["sine-with-dwell"],
+            K::DoubleLaneChange => &["double-lane-change"],
+            K::Iso3888_1 => &["iso3888-1"],
+            K::Iso3888_2 => &["iso3888-2"],
+            _ => &[],
+        }
+    }
+}
+
 impl fmt::Display for ManoeuvreKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
@@ -146,6 +192,22 @@ pub enum Direction {
     Left,
     /// The mirror image.
     Right,
+}
+
+impl Choice for Direction {
+    const ALL: &'static [Self] = &[Direction::Left, Direction::Right];
+    fn name(self) -> &'static str {
+        match self {
+            Direction::Left => "left",
+            Direction::Right => "right",
+        }
+    }
+    fn doc(self) -> &'static str {
+        match self {
+            Direction::Left => "The standard's layout.",
+            Direction::Right => "Its mirror image.",
+        }
+    }
 }
 
 /// NHTSA's default amplitude of the fishhook and the sine with dwell: 6.5 × δ_0.3g.
@@ -163,4 +225,26 @@ pub enum ReversalKind {
     /// When the roll rate falls to `roll_rate_trigger_deg_s` (default 1.5°/s).
     #[serde(alias = "roll-rate")]
     RollRate,
+}
+
+impl Choice for ReversalKind {
+    const ALL: &'static [Self] = &[ReversalKind::Fixed, ReversalKind::RollRate];
+    fn name(self) -> &'static str {
+        match self {
+            ReversalKind::Fixed => "fixed",
+            ReversalKind::RollRate => "roll_rate",
+        }
+    }
+    fn doc(self) -> &'static str {
+        match self {
+            ReversalKind::Fixed => "After a fixed dwell (dwell_s, default 0.25 s).",
+            ReversalKind::RollRate => "When the roll rate falls to roll_rate_trigger_deg_s (default 1.5°/s).",
+        }
+    }
+    fn aliases(self) -> &'static [&'static str] {
+        match self {
+            ReversalKind::RollRate => &["roll-rate"],
+            ReversalKind::Fixed => &[],
+        }
+    }
 }

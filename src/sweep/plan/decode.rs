@@ -3,10 +3,10 @@
 
 use super::{Plan, PlannedRun};
 use crate::integrate::Method;
-use crate::scenario::Steering;
 use crate::model::manoeuvre::Manoeuvre;
 use crate::model::params::VehicleParams;
 use crate::scenario::ManoeuvreSpec;
+use crate::scenario::Steering;
 use crate::sim::{RunInput, SimConfig};
 use crate::sweep::grid::{Param, Value};
 
@@ -40,7 +40,7 @@ impl Plan {
     }
 
     /// Applies swept values to the base run: the vehicle first (it replaces every vehicle
-    /// parameter), then everything else. 
+    /// parameter), then everything else.
     pub(super) fn apply(&self, values: &[(Param, Value)]) -> State {
         let b = &self.base;
         let mut vehicle = match values.iter().find(|(p, _)| *p == Param::Vehicle) {
