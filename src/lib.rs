@@ -24,6 +24,8 @@
 //! - [`jobs`]: what one item of a plan is (a run, a search, a calibration);
 //! - [`sensitivity`]: Sobol' and Morris indices of a finished sampled dataset;
 //! - [`plot`]: the charts of results directories;
+//! - [`request`]: typed requests (a simulation, a threshold search, a calibration, a
+//!   lane change) that the command line parses into and Python fills from keywords;
 //! - [`error`]: the library's top-level error, into which each layer's own error
 //!   converts (`#[from]`): [`sim::SimError`], [`scenario::Error`], [`sweep::Error`],
 //!   [`output::Error`], [`engine::Error`], [`plot::Error`];
@@ -46,6 +48,7 @@ pub mod jobs;
 pub mod model;
 pub mod output;
 pub mod plot;
+pub mod request;
 pub mod scenario;
 pub mod sensitivity;
 pub mod sim;

@@ -89,9 +89,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
 }
 
 fn sim(args: SimArgs) -> Result<ExitCode> {
-    let rate = args.trace.as_ref().map(|_| args.trace_rate_hz);
-    let (input, vehicle, out) =
-        rollsweep::cli::simulate_flags(&args.run, rate).map_err(anyhow::Error::msg)?;
+    let (input, vehicle, out) = args.request.simulate(args.trace.is_some()).map_err(anyhow::Error::msg)?;
     let vehicle = vehicle.as_str();
     if let (Some(path), Some(trace)) = (&args.trace, &out.trace) {
         let description = serde_json::to_string(&RunDescription::of(&input, vehicle))?;
@@ -181,7 +179,7 @@ fn plan(args: PlanArgs) -> Result<ExitCode> {
 }
 
 fn threshold(args: ThresholdArgs) -> Result<ExitCode> {
-    let (plan, row) = rollsweep::cli::searches::threshold(&args).map_err(anyhow::Error::msg)?;
+    let (plan, row) = rollsweep::request::threshold(&args.request).map_err(anyhow::Error::msg)?;
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::threshold_json(&plan, &row))?);
     } else {
@@ -194,9 +192,9 @@ fn threshold(args: ThresholdArgs) -> Result<ExitCode> {
 }
 
 fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
-    let (plan, row) = rollsweep::cli::searches::calibrate(&args).map_err(anyhow::Error::msg)?;
+    let (plan, row) = rollsweep::request::calibrate(&args.request).map_err(anyhow::Error::msg)?;
     if args.json {
-        let json = rollsweep::cli::searches::calibration_json(&args, &plan, &row);
+        let json = rollsweep::cli::report::calibration_result_json(&args.request, &plan, &row);
         outln!("{}", serde_json::to_string_pretty(&json)?);
     }
     match &row.result {
@@ -224,7 +222,7 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
 /// with `--height-m`, `--friction-scale` and `--set` applied.
 fn vehicles(
     references: &[String],
-    tweaks: &rollsweep::cli::args::VehicleTweaks,
+    tweaks: &rollsweep::request::VehicleTweaks,
 ) -> Result<Vec<rollsweep::scenario::vehicles::NamedVehicle>> {
     tweaks.vehicles(references).map_err(anyhow::Error::msg)
 }
@@ -287,7 +285,7 @@ fn rollover_test(args: RolloverTestArgs) -> Result<ExitCode> {
 }
 
 fn lane_change(args: rollsweep::cli::args::LaneChangeArgs) -> Result<ExitCode> {
-    let report = rollsweep::cli::searches::lane_change(&args).map_err(anyhow::Error::msg)?;
+    let report = rollsweep::request::lane_change(&args.request).map_err(anyhow::Error::msg)?;
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {

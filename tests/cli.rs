@@ -489,3 +489,41 @@ fn a_rollover_test_whose_ramp_fails_says_why_with_status_1() {
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("δ_0.3g of paper_sedan") && err.contains("step size underflow"), "{err}");
 }
+
+/// Every keyword the Python stubs document for `sim`, `threshold`, `calibrate` and
+/// `lane_change` (each a flag of the subcommand) fills its request: given alone, with a
+/// value of its documented type, it changes the request from its defaults.
+#[test]
+fn every_documented_keyword_lands_in_its_request() {
+    use rollsweep::cli::stubs::{keywords, FLAG_FUNCTIONS};
+    use rollsweep::request::{CalibrateRequest, LaneChangeRequest, SimRequest, ThresholdRequest};
+    fn lands<T: serde::de::DeserializeOwned + Default + PartialEq>(v: serde_json::Value) -> bool {
+        serde_json::from_value::<T>(v).is_ok_and(|r| r != T::default())
+    }
+    let mut checked = 0;
+    for (function, command) in FLAG_FUNCTIONS {
+        for k in keywords(command) {
+            let literals: Vec<&str> = k.ty.split('"').skip(1).step_by(2).collect();
+            let value = match k.ty.as_str() {
+                "bool" => serde_json::json!(true),
+                t if t.starts_with("Literal") => serde_json::json!(literals.last().unwrap()),
+                t if t.starts_with("Sequence[float]") => serde_json::json!([1.5, 2.5]),
+                t if t.starts_with("Mapping") => serde_json::json!({"height_m": 0.61}),
+                t if t.starts_with("int") => serde_json::json!(2),
+                t if t.starts_with("float") => serde_json::json!(0.123),
+                _ => serde_json::json!("x"),
+            };
+            let one = serde_json::json!({ k.name.clone(): value });
+            let ok = match command {
+                "sim" => lands::<SimRequest>(one),
+                "threshold" => lands::<ThresholdRequest>(one),
+                "calibrate" => lands::<CalibrateRequest>(one),
+                "lane-change" => k.name == "out" || lands::<LaneChangeRequest>(one),
+                other => panic!("{other}"),
+            };
+            assert!(ok, "{function}({}=...) does not reach its request ({})", k.name, k.ty);
+            checked += 1;
+        }
+    }
+    assert!(checked > 130, "{checked} keywords");
+}

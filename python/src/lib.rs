@@ -1,13 +1,14 @@
 //! `import rollsweep`: the engine from Python, a thin layer over the library. Every
-//! function takes what the command line takes and means the same (its flags are parsed
-//! by the same clap definitions, its specs by the same loader); tables come back as
+//! function takes what the command line takes and means the same: its keyword arguments
+//! fill the library's typed requests (`rsw::request`) through serde under the flags' own
+//! names, its specs go through the same loader, and results are built as Python objects
+//! from the same reports the command line prints; tables come back as
 //! `pyarrow.Table`s through the Arrow C stream interface, without a copy. Simulations run
 //! with the GIL released, and Ctrl-C stops a sweep between chunks.
 
 use arrow_array::ffi_stream::FFI_ArrowArrayStream;
 use arrow_array::{ArrayRef, BooleanArray, Float64Array, RecordBatch, RecordBatchIterator, StringArray};
 use arrow_schema::{DataType, Field, Schema};
-use clap::Parser;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyCapsule, PyDict};
@@ -85,65 +86,42 @@ fn rows_to_batch(rows: &[serde_json::Value]) -> PyResult<RecordBatch> {
         .map_err(|e| RollsweepError::new_err(e.to_string()))
 }
 
-/// A Python value as JSON (through Python's own `json`, so every type it knows works).
-fn to_json(py: Python<'_>, v: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
-    let text: String = py.import("json")?.call_method1("dumps", (v,))?.extract()?;
-    serde_json::from_str(&text).map_err(|e| PyValueError::new_err(e.to_string()))
+/// A value of the library (a report, a summary) as Python objects: dicts, lists, floats,
+/// ints, strings, built by `pythonize` from its JSON data model, so that a result has the
+/// shape and values `--json` prints (arrays as lists, a non-finite number as None).
+fn to_py<T: serde::Serialize + ?Sized>(py: Python<'_>, v: &T) -> PyResult<Py<PyAny>> {
+    let value = serde_json::to_value(v).map_err(|e| RollsweepError::new_err(e.to_string()))?;
+    Ok(pythonize::pythonize(py, &value).map_err(|e| RollsweepError::new_err(e.to_string()))?.unbind())
 }
 
-/// JSON as a Python object (floats exactly: Rust prints the shortest round-trip digits).
-fn from_json(py: Python<'_>, v: &serde_json::Value) -> PyResult<Py<PyAny>> {
-    Ok(py.import("json")?.call_method1("loads", (v.to_string(),))?.unbind())
-}
-
-/// Keyword arguments as command-line flags: `speed_kmh=70` → `--speed-kmh=70`, `True` →
-/// the bare flag, `False`/`None` → nothing, `set={"height_m": 0.6}` → `--set=height_m=0.6`,
-/// a list → the flag and one token per item. A keyword that is not one of `command`'s
-/// flags is a TypeError naming the closest valid one.
-fn flags(
+/// The keyword arguments of `function` as the library's request `T`, through serde with
+/// the flags' own names. A keyword that is not one of subcommand `command`'s is a
+/// TypeError naming the closest; `None` leaves a keyword at its default; a value of the
+/// wrong type is a ValueError naming its keyword.
+fn request<T: serde::de::DeserializeOwned>(
     py: Python<'_>,
     (function, command): (&str, &str),
     kwargs: Option<&Bound<'_, PyDict>>,
-) -> PyResult<Vec<String>> {
-    let mut out = Vec::new();
-    let Some(kwargs) = kwargs else { return Ok(out) };
-    for (k, v) in kwargs.iter() {
+) -> PyResult<T> {
+    let given = PyDict::new(py);
+    for (k, v) in kwargs.into_iter().flat_map(|d| d.iter()) {
         let key: String = k.extract()?;
         if let Some(message) = rsw::cli::stubs::unknown_keyword(function, command, &key) {
             return Err(PyTypeError::new_err(message));
         }
-        let flag = format!("--{}", key.replace('_', "-"));
-        match to_json(py, &v)? {
-            serde_json::Value::Null | serde_json::Value::Bool(false) => {}
-            serde_json::Value::Bool(true) => out.push(flag),
-            serde_json::Value::Object(m) => {
-                out.extend(m.iter().map(|(name, value)| format!("{flag}={name}={}", plain(value))));
-            }
-            serde_json::Value::Array(items) => {
-                out.push(flag);
-                out.extend(items.iter().map(plain));
-            }
-            // One token, so that a value clap would take for a flag (`-1e+30`) is a value.
-            other => out.push(format!("{flag}={}", plain(&other))),
+        if !v.is_none() {
+            given.set_item(rsw::cli::stubs::canonical_keyword(command, &key), v)?;
         }
     }
-    Ok(out)
-}
-
-fn plain(v: &serde_json::Value) -> String {
-    match v {
-        serde_json::Value::String(s) => s.clone(),
-        other => other.to_string(),
-    }
-}
-
-/// Parses `rollsweep <command> <args>` with the binary's own definitions; a bad flag is a
-/// `ValueError` with clap's message.
-fn parse(command: &str, args: Vec<String>) -> PyResult<rsw::cli::args::Command> {
-    let argv = ["rollsweep".to_string(), command.to_string()].into_iter().chain(args);
-    rsw::cli::args::Cli::try_parse_from(argv)
-        .map(|c| c.command)
-        .map_err(|e| PyValueError::new_err(e.render().to_string().trim().to_string()))
+    pythonize::depythonize::<T>(given.as_any()).map_err(|whole| {
+        // serde does not say which keyword of a flattened request was wrong: find it.
+        let culprit = given.iter().find_map(|(k, v)| {
+            let one = PyDict::new(py);
+            one.set_item(&k, v).ok()?;
+            pythonize::depythonize::<T>(one.as_any()).err().map(|e| format!("`{k}`: {e}"))
+        });
+        PyValueError::new_err(culprit.unwrap_or_else(|| whole.to_string()))
+    })
 }
 
 /// What a call says when the engine panicked: the panic is caught, never crosses into
@@ -199,14 +177,9 @@ fn interruptible<T: Send>(
 #[pyfunction]
 #[pyo3(signature = (*, trace=false, **options))]
 fn sim(py: Python<'_>, trace: bool, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
-    let rsw::cli::args::Command::Sim(args) = parse("sim", flags(py, ("sim", "sim"), options)?)? else {
-        unreachable!()
-    };
-    let rate = trace.then_some(args.trace_rate_hz);
-    let (input, vehicle, out) =
-        detached(py, || rsw::cli::simulate_flags(&args.run, rate))?.map_err(PyValueError::new_err)?;
-    let json = rsw::cli::sim_json(&input, &vehicle, &out);
-    let result = from_json(py, &json)?;
+    let request: rsw::request::SimRequest = request(py, ("sim", "sim"), options)?;
+    let (input, vehicle, out) = detached(py, || request.simulate(trace))?.map_err(PyValueError::new_err)?;
+    let result = to_py(py, &rsw::cli::sim_json(&input, &vehicle, &out))?;
     if let Some(t) = &out.trace {
         let batch = rsw::output::trace::batch(&[("", t)], false, Path::new("trace"))
             .map_err(|e| RollsweepError::new_err(e.to_string()))?;
@@ -222,14 +195,9 @@ fn sim(py: Python<'_>, trace: bool, options: Option<&Bound<'_, PyDict>>) -> PyRe
 #[pyfunction]
 #[pyo3(signature = (**options))]
 fn threshold(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
-    let rsw::cli::args::Command::Threshold(args) =
-        parse("threshold", flags(py, ("threshold", "threshold"), options)?)?
-    else {
-        unreachable!()
-    };
-    let (plan, row) =
-        detached(py, || rsw::cli::searches::threshold(&args))?.map_err(PyValueError::new_err)?;
-    from_json(py, &rsw::cli::report::threshold_json(&plan, &row))
+    let args: rsw::request::ThresholdRequest = request(py, ("threshold", "threshold"), options)?;
+    let (plan, row) = detached(py, || rsw::request::threshold(&args))?.map_err(PyValueError::new_err)?;
+    to_py(py, &rsw::cli::report::threshold_json(&plan, &row))
 }
 
 /// `calibrate(**options) -> dict`: the value of `parameter` in `range` that makes a run's
@@ -239,14 +207,9 @@ fn threshold(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py
 #[pyfunction]
 #[pyo3(signature = (**options))]
 fn calibrate(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
-    let rsw::cli::args::Command::Calibrate(args) =
-        parse("calibrate", flags(py, ("calibrate", "calibrate"), options)?)?
-    else {
-        unreachable!()
-    };
-    let (plan, row) =
-        detached(py, || rsw::cli::searches::calibrate(&args))?.map_err(PyValueError::new_err)?;
-    from_json(py, &rsw::cli::searches::calibration_json(&args, &plan, &row))
+    let args: rsw::request::CalibrateRequest = request(py, ("calibrate", "calibrate"), options)?;
+    let (plan, row) = detached(py, || rsw::request::calibrate(&args))?.map_err(PyValueError::new_err)?;
+    to_py(py, &rsw::cli::report::calibration_result_json(&args, &plan, &row))
 }
 
 /// `lane_change(standard, **options) -> dict`: the highest entry speed at which the
@@ -258,14 +221,18 @@ fn calibrate(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py
 #[pyfunction]
 #[pyo3(signature = (standard, **options))]
 fn lane_change(py: Python<'_>, standard: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
-    let mut argv = vec!["--standard".to_string(), standard.to_string()];
-    argv.extend(flags(py, ("lane_change", "lane-change"), options)?);
-    let rsw::cli::args::Command::LaneChange(args) = parse("lane-change", argv)? else { unreachable!() };
-    let report = detached(py, || rsw::cli::searches::lane_change(&args))?.map_err(PyValueError::new_err)?;
-    if let Some(path) = &args.out {
+    use rsw::model::quantity::Choice;
+    let standard = rsw::model::course::Standard::from_name(standard).ok_or_else(|| {
+        let names = <rsw::model::course::Standard as Choice>::names();
+        PyValueError::new_err(format!("standard `{standard}` is not one of: {names}"))
+    })?;
+    let keywords: LaneChangeKeywords = request(py, ("lane_change", "lane-change"), options)?;
+    let args = rsw::request::LaneChangeRequest { standard, ..keywords.request };
+    let report = detached(py, || rsw::request::lane_change(&args))?.map_err(PyValueError::new_err)?;
+    if let Some(path) = &keywords.out {
         rsw::plot::render::render(&report, path, (1400, 900)).map_err(|e| py_err(e.into()))?;
     }
-    let result = from_json(py, &serde_json::to_value(&report).expect("JSON of plain data"))?;
+    let result = to_py(py, &report)?;
     for (key, drive) in [("passing", &report.passing), ("failing", &report.failing)] {
         if let Some(d) = drive {
             let batch = rsw::output::trace::batch(&[("", &d.trace)], false, Path::new("trace"))
@@ -276,9 +243,18 @@ fn lane_change(py: Python<'_>, standard: &str, options: Option<&Bound<'_, PyDict
     Ok(result)
 }
 
+/// The keywords of `lane_change`: the request and where to draw its chart.
+#[derive(serde::Deserialize, Default)]
+#[serde(default)]
+struct LaneChangeKeywords {
+    #[serde(flatten)]
+    request: rsw::request::LaneChangeRequest,
+    out: Option<PathBuf>,
+}
+
 /// The spec as (label, text): a path to a TOML file, TOML text, or a dict with the TOML's
 /// structure.
-fn spec_text(py: Python<'_>, spec: &Bound<'_, PyAny>) -> PyResult<(PathBuf, String)> {
+fn spec_text(spec: &Bound<'_, PyAny>) -> PyResult<(PathBuf, String)> {
     if let Ok(s) = spec.extract::<String>() {
         let p = PathBuf::from(&s);
         if !s.contains('\n') && p.is_file() {
@@ -298,17 +274,16 @@ fn spec_text(py: Python<'_>, spec: &Bound<'_, PyAny>) -> PyResult<(PathBuf, Stri
             .map_err(|e| PyValueError::new_err(format!("{}: {e}", os.display())))?;
         return Ok((os, text));
     }
-    let json = to_json(py, spec)?;
     let value: toml::Value =
-        serde_json::from_value(json).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        pythonize::depythonize(spec).map_err(|e| PyValueError::new_err(e.to_string()))?;
     let text = toml::to_string(&value)
         .map_err(|e| PyValueError::new_err(format!("the dict is not a TOML table: {e}")))?;
     Ok((PathBuf::from("<spec>"), text))
 }
 
 /// The spec (see [`spec_text`]) and its validated plan: (label, text, plan).
-fn planned(py: Python<'_>, spec: &Bound<'_, PyAny>, max_runs: u64) -> PyResult<(PathBuf, String, rsw::Plan)> {
-    let (path, text) = spec_text(py, spec)?;
+fn planned(spec: &Bound<'_, PyAny>, max_runs: u64) -> PyResult<(PathBuf, String, rsw::Plan)> {
+    let (path, text) = spec_text(spec)?;
     let plan = rsw::sweep::load_text(&path, &text, max_runs).map_err(|e| py_err(e.into()))?;
     Ok((path, text, plan))
 }
@@ -345,7 +320,7 @@ fn sweep(
     if shard.is_some() && out.is_none() {
         return Err(PyValueError::new_err("shard= needs out=: a shard writes its part of the dataset there"));
     }
-    let (path, text, plan) = planned(py, spec, max_runs)?;
+    let (path, text, plan) = planned(spec, max_runs)?;
     let label = path.display().to_string();
     let stop = Arc::new(AtomicBool::new(false));
     let unit = rsw::cli::report::item_unit(&plan.study);
@@ -433,7 +408,7 @@ impl Plan {
 #[pyfunction]
 #[pyo3(signature = (spec, threads=None, max_runs=10_000_000))]
 fn plan(py: Python<'_>, spec: &Bound<'_, PyAny>, threads: Option<usize>, max_runs: u64) -> PyResult<Plan> {
-    let (_, _, plan) = planned(py, spec, max_runs)?;
+    let (_, _, plan) = planned(spec, max_runs)?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = threads.unwrap_or(cores).max(1);
     let est = detached(py, || {
@@ -445,7 +420,7 @@ fn plan(py: Python<'_>, spec: &Bound<'_, PyAny>, threads: Option<usize>, max_run
         runs: plan.total,
         items: rsw::cli::report::item_unit(&plan.study).to_string(),
         spec_hash: plan.spec_hash.clone(),
-        estimate: from_json(py, &json["estimate"])?,
+        estimate: to_py(py, &json["estimate"])?,
     })
 }
 
@@ -470,7 +445,7 @@ fn runs(
     threads: Option<usize>,
     max_runs: u64,
 ) -> PyResult<Py<PyAny>> {
-    let (path, text, plan) = planned(py, spec, max_runs)?;
+    let (path, text, plan) = planned(spec, max_runs)?;
     let label = path.display().to_string();
     let batch =
         detached(py, || rsw::jobs::collect_items(&plan, &label, &text, &indices, threads.unwrap_or(0)))?

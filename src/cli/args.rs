@@ -1,72 +1,13 @@
-//! Command-line definitions (clap): every subcommand and flag, and their parsing into the
-//! library's request types. The binary parses with these; nothing else in the library uses them.
+//! Command-line definitions (clap): every subcommand and flag. The flags that describe a
+//! computation are the library's typed requests ([`crate::request`]), flattened in; what
+//! is defined here is the rest: output, files, threads. The binary parses with these.
 
-use crate::analysis::threshold::CriterionKind;
-use crate::integrate::{Integrator, Method};
-use crate::model::course::Standard;
-use crate::model::quantity::Choice;
-use crate::model::vehicle::{Kernel, Kinematics};
-use crate::scenario::{Direction, ManoeuvreKind, ManoeuvreSpec, ReversalKind, RunRequest};
-use crate::sim::{SimConfig, DEFAULT_DT_S, DEFAULT_H_MAX_S, DEFAULT_RTOL, DEFAULT_TRACE_RATE_HZ};
-use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+use crate::model::vehicle::Kernel;
+use crate::request::{
+    choice, CalibrateRequest, LaneChangeRequest, SimRequest, ThresholdRequest, VehicleTweaks,
+};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
-
-/// clap's parser of a library [`Choice`]: its names, each with its line of help, and its
-/// aliases. Every flag that picks from a list reads through this one adapter.
-pub fn choice<T: Choice>() -> impl TypedValueParser<Value = T> {
-    let values = T::ALL.iter().map(|c| {
-        PossibleValue::new(c.name()).help(c.doc().trim_end_matches('.')).aliases(c.aliases().iter().copied())
-    });
-    PossibleValuesParser::new(values).map(|name| T::from_name(&name).expect("clap checked the name"))
-}
-
-/// `--height-m`, `--friction-scale` and `--set`: the same on every command that takes a
-/// vehicle.
-#[derive(Debug, Clone, Args)]
-pub struct VehicleTweaks {
-    /// Sprung CG to roll axis, h (m) [default: the vehicle's; 0.55 for paper_sedan].
-    #[arg(long)]
-    pub height_m: Option<f64>,
-    /// Peak-friction scale of the tyre (λμ) [default 1].
-    #[arg(long)]
-    pub friction_scale: Option<f64>,
-    /// Set any vehicle, manoeuvre or driver parameter by name (repeatable), e.g.
-    /// --set spring_front_n_per_m=60000 or --set dwell_s=0.3 (`rollsweep params` lists them).
-    #[arg(long = "set", value_name = "PARAM=VALUE")]
-    pub set: Vec<String>,
-}
-
-impl VehicleTweaks {
-    /// The vehicles of `references` (the one rule: none → paper_sedan, `all` → the
-    /// library), library names or files, with these changes applied.
-    pub fn vehicles(
-        &self,
-        references: &[String],
-    ) -> Result<Vec<crate::scenario::vehicles::NamedVehicle>, String> {
-        let mut v = crate::scenario::vehicles::resolve_all(references, std::path::Path::new("."))
-            .map_err(|e| e.to_string())?;
-        crate::scenario::vehicles::set_on_all(&mut v, &self.overrides()?).map_err(|e| e.to_string())?;
-        Ok(v)
-    }
-
-    /// The changes as (parameter path, value), in the order given.
-    pub fn overrides(&self) -> Result<Vec<(String, f64)>, String> {
-        let mut overrides = Vec::new();
-        if let Some(h) = self.height_m {
-            overrides.push(("height_m".to_string(), h));
-        }
-        if let Some(f) = self.friction_scale {
-            overrides.push(("friction_scale".to_string(), f));
-        }
-        for kv in &self.set {
-            let (k, v) = kv.split_once('=').ok_or_else(|| format!("--set {kv}: expected PARAM=VALUE"))?;
-            let v: f64 = v.trim().parse().map_err(|_| format!("--set {kv}: `{v}` is not a number"))?;
-            overrides.push((k.trim().to_string(), v));
-        }
-        Ok(overrides)
-    }
-}
 
 /// `--threads N`: a count of at least 1.
 fn parse_threads(s: &str) -> Result<usize, String> {
@@ -291,182 +232,18 @@ pub struct RolloverTestArgs {
     pub out: Option<PathBuf>,
 }
 
-/// `rollsweep lane-change`.
-#[derive(Debug, Args)]
-pub struct LaneChangeArgs {
-    /// The track.
-    #[arg(long, value_parser = choice::<Standard>())]
-    pub standard: Standard,
-    /// The vehicle: a library name or a vehicle file.
-    #[arg(long, default_value = crate::scenario::vehicles::DEFAULT_VEHICLE)]
-    pub vehicle: String,
-    /// The driver (and --direction).
-    #[command(flatten)]
-    pub driver: DriverArgs,
-    /// Entry speeds searched (km/h).
-    #[arg(long, num_args = 2, value_names = ["LO", "HI"], default_values_t = crate::analysis::lane_change::DEFAULT_RANGE_KMH)]
-    pub range_kmh: Vec<f64>,
-    /// Bracket width to stop at (km/h).
-    #[arg(long, default_value_t = crate::analysis::lane_change::DEFAULT_TOLERANCE_KMH)]
-    pub tolerance_kmh: f64,
-    /// Print as JSON.
-    #[arg(long)]
-    pub json: bool,
-    /// Changes to the vehicle.
-    #[command(flatten)]
-    pub tweaks: VehicleTweaks,
-    /// Also draw the path through the cones (.png or .svg).
-    #[arg(long, short, alias = "chart")]
-    pub out: Option<PathBuf>,
-}
-
-/// The closed-loop driver of the ISO 3888 manoeuvres (defaults in `rollsweep params`).
-#[derive(Debug, Args, Default)]
-pub struct DriverArgs {
-    /// ISO 3888: the first lane change's direction [default: left].
-    #[arg(long, value_parser = choice::<Direction>())]
-    pub direction: Option<Direction>,
-    /// ISO 3888 driver: preview time (s) [default: 0.45].
-    #[arg(long)]
-    pub preview_time_s: Option<f64>,
-    /// ISO 3888 driver: gain on the steady-turn preview gain [default: 1].
-    #[arg(long)]
-    pub driver_gain: Option<f64>,
-    /// ISO 3888 driver: lead time on the preview error (s) [default: 0.2].
-    #[arg(long)]
-    pub lead_time_s: Option<f64>,
-    /// ISO 3888 driver: steering lag (s) [default: 0.05].
-    #[arg(long)]
-    pub steer_lag_s: Option<f64>,
-    /// ISO 3888 driver: largest handwheel rate (deg/s) [default: 1000].
-    #[arg(long)]
-    pub handwheel_rate_limit_deg_s: Option<f64>,
-    /// ISO 3888 driver: largest handwheel angle (deg) [default: 540].
-    #[arg(long)]
-    pub handwheel_limit_deg: Option<f64>,
-    /// ISO 3888 driver: reaction delay (s) [default: 0].
-    #[arg(long)]
-    pub reaction_delay_s: Option<f64>,
-}
-
-impl DriverArgs {
-    /// Writes the flags given into `spec`.
-    pub fn apply(&self, spec: &mut ManoeuvreSpec) {
-        spec.direction = self.direction;
-        spec.preview_time_s = self.preview_time_s;
-        spec.driver_gain = self.driver_gain;
-        spec.lead_time_s = self.lead_time_s;
-        spec.steer_lag_s = self.steer_lag_s;
-        spec.handwheel_rate_limit_deg_s = self.handwheel_rate_limit_deg_s;
-        spec.handwheel_limit_deg = self.handwheel_limit_deg;
-        spec.reaction_delay_s = self.reaction_delay_s;
-    }
-}
-
-/// Flags that describe one run; shared by every command that runs simulations.
-#[derive(Debug, Args)]
-pub struct RunArgs {
-    /// The paper's steering case (1, 2: J-turns; 3: sine); default 1.
-    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3), conflicts_with = "manoeuvre")]
-    pub case: Option<u8>,
-    /// The steering input (case1, case2 and case3 are the same as --case 1, 2 and 3).
-    #[arg(long, value_parser = choice::<ManoeuvreKind>())]
-    pub manoeuvre: Option<ManoeuvreKind>,
-    /// Peak road-wheel angle (deg, positive = left). Cases default to their calibrated values.
-    #[arg(long)]
-    pub amplitude_deg: Option<f64>,
-    /// Start of the ramp or sine (s) [default 1].
-    #[arg(long)]
-    pub start_s: Option<f64>,
-    /// Ramp duration (s) [default 1].
-    #[arg(long)]
-    pub duration_s: Option<f64>,
-    /// Sine frequency (Hz) [default 0.5].
-    #[arg(long)]
-    pub frequency_hz: Option<f64>,
-    /// Number of sine periods [default 1].
-    #[arg(long)]
-    pub cycles: Option<f64>,
-    /// CSV steering table for --manoeuvre table (columns t_s, delta_deg).
-    #[arg(long)]
-    pub table: Option<PathBuf>,
-    /// The amplitude as a handwheel angle (deg), instead of --amplitude-deg.
-    #[arg(long)]
-    pub handwheel_amplitude_deg: Option<f64>,
-    /// The amplitude as a multiple of the vehicle's δ_0.3g (e.g. 6.5, the NHTSA default).
-    #[arg(long)]
-    pub amplitude_x_delta03g: Option<f64>,
-    /// Handwheel rate of a ramp or steer (deg/s).
-    #[arg(long)]
-    pub handwheel_rate_deg_s: Option<f64>,
-    /// Dwell (s): of the sine with dwell, or of a fixed-dwell fishhook.
-    #[arg(long)]
-    pub dwell_s: Option<f64>,
-    /// How the fishhook reverses [default: roll-rate].
-    #[arg(long, value_parser = choice::<ReversalKind>())]
-    pub reversal: Option<ReversalKind>,
-    /// The fishhook's roll-rate trigger (deg/s) [default: 1.5].
-    #[arg(long)]
-    pub roll_rate_trigger_deg_s: Option<f64>,
-    /// The fishhook's hold at −A (s) [default: 3].
-    #[arg(long)]
-    pub hold_s: Option<f64>,
-    /// The double lane change's pause (s) [default: 1].
-    #[arg(long)]
-    pub pause_s: Option<f64>,
-    /// The ISO 3888 driver.
-    #[command(flatten)]
-    pub driver: DriverArgs,
-    /// The vehicle: paper_sedan (default), ford_escort, bmw_320i, vw_vanagon, or a .toml file.
-    #[arg(long)]
-    pub vehicle: Option<String>,
-    /// Forward speed (km/h).
-    #[arg(long, default_value_t = 60.0)]
-    pub speed_kmh: f64,
-    /// Lateral kinematics.
-    #[arg(long, value_parser = choice::<Kinematics>(), default_value = "body")]
-    pub kinematics: Kinematics,
-    /// How the tyres are evaluated.
-    #[arg(long, value_parser = choice::<Kernel>(), default_value = "simd")]
-    pub kernel: Kernel,
-    /// Changes to the vehicle.
-    #[command(flatten)]
-    pub tweaks: VehicleTweaks,
-    /// Integration method [default: dopri5; rk4 if --dt-s is given].
-    #[arg(long, value_parser = choice::<Integrator>())]
-    pub integrator: Option<Integrator>,
-    /// RK4 step (s) [default: 0.005].
-    #[arg(long)]
-    pub dt_s: Option<f64>,
-    /// Dormand–Prince relative tolerance.
-    #[arg(long, default_value_t = DEFAULT_RTOL)]
-    pub rtol: f64,
-    /// Dormand–Prince largest step (s).
-    #[arg(long, default_value_t = DEFAULT_H_MAX_S)]
-    pub h_max_s: f64,
-    /// Simulated duration (s).
-    #[arg(long, default_value_t = 12.0)]
-    pub t_end_s: f64,
-    /// Keep integrating after rollover (the model is not valid past it).
-    #[arg(long)]
-    pub continue_after_rollover: bool,
-}
-
 /// `rollsweep sim`.
 #[derive(Debug, Args)]
 pub struct SimArgs {
-    /// The run.
+    /// The run and its trace rate.
     #[command(flatten)]
-    pub run: RunArgs,
+    pub request: SimRequest,
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
     /// Write the trace to this Parquet file.
     #[arg(long, value_name = "FILE.parquet")]
     pub trace: Option<PathBuf>,
-    /// Trace output rate (Hz).
-    #[arg(long, default_value_t = DEFAULT_TRACE_RATE_HZ)]
-    pub trace_rate_hz: f64,
 }
 
 /// `rollsweep sweep`.
@@ -577,27 +354,9 @@ pub struct PlanArgs {
 /// `rollsweep threshold`.
 #[derive(Debug, Args)]
 pub struct ThresholdArgs {
-    /// The fixed parameters of the run.
+    /// The search.
     #[command(flatten)]
-    pub run: RunArgs,
-    /// The searched parameter: speed_kmh, amplitude_deg, height_m, or any numeric parameter.
-    #[arg(long, default_value = "speed_kmh")]
-    pub axis: String,
-    /// Search range.
-    #[arg(long, num_args = 2, value_names = ["LO", "HI"], required = true)]
-    pub range: Vec<f64>,
-    /// Width of the final bracket, in the axis's unit [default: 1/1000 of the range].
-    #[arg(long)]
-    pub tolerance: Option<f64>,
-    /// What counts as reaching the threshold.
-    #[arg(long, value_parser = choice::<CriterionKind>(), default_value = "rollover")]
-    pub criterion: CriterionKind,
-    /// The |RI| level for --criterion ri-at-least.
-    #[arg(long)]
-    pub ri_at_least: Option<f64>,
-    /// Points of the coarse scan that brackets the first crossing.
-    #[arg(long, default_value_t = crate::analysis::threshold::DEFAULT_SCAN_POINTS)]
-    pub scan_points: usize,
+    pub request: ThresholdRequest,
     /// Print the result as one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -606,88 +365,24 @@ pub struct ThresholdArgs {
 /// `rollsweep calibrate`.
 #[derive(Debug, Args)]
 pub struct CalibrateArgs {
-    /// The fixed parameters of the run.
+    /// The calibration.
     #[command(flatten)]
-    pub run: RunArgs,
-    /// The calibrated parameter (any numeric parameter, e.g. amplitude_deg).
-    #[arg(long)]
-    pub parameter: String,
-    /// The run metric to match (peak_roll_deg, peak_ri, peak_ay_g, ...).
-    #[arg(long)]
-    pub metric: String,
-    /// Its target value.
-    #[arg(long)]
-    pub target: f64,
-    /// Search range of the parameter.
-    #[arg(long, num_args = 2, value_names = ["LO", "HI"], required = true)]
-    pub range: Vec<f64>,
-    /// Bracket width to stop at [default: 1e-7 of the range].
-    #[arg(long)]
-    pub tolerance: Option<f64>,
+    pub request: CalibrateRequest,
     /// Print the result as one JSON object.
     #[arg(long)]
     pub json: bool,
 }
 
-impl RunArgs {
-    /// The run these flags ask for, unchecked (the library checks it).
-    pub fn request(&self, trace_rate_hz: Option<f64>) -> Result<RunRequest, String> {
-        let kind = match (self.case, self.manoeuvre) {
-            (Some(2), _) => ManoeuvreKind::Case2,
-            (Some(3), _) => ManoeuvreKind::Case3,
-            (_, Some(kind)) => kind,
-            _ => ManoeuvreKind::Case1,
-        };
-        let mut manoeuvre = ManoeuvreSpec {
-            kind,
-            amplitude_deg: self.amplitude_deg,
-            handwheel_amplitude_deg: self.handwheel_amplitude_deg,
-            amplitude_x_delta03g: self.amplitude_x_delta03g,
-            start_s: self.start_s,
-            duration_s: self.duration_s,
-            frequency_hz: self.frequency_hz,
-            cycles: self.cycles,
-            handwheel_rate_deg_s: self.handwheel_rate_deg_s,
-            dwell_s: self.dwell_s,
-            reversal: self.reversal,
-            roll_rate_trigger_deg_s: self.roll_rate_trigger_deg_s,
-            hold_s: self.hold_s,
-            pause_s: self.pause_s,
-            table: self.table.as_ref().map(|p| p.display().to_string()),
-            ..ManoeuvreSpec::of_kind(kind)
-        };
-        self.driver.apply(&mut manoeuvre);
-        let mut overrides = Vec::new();
-        for (key, value) in self.tweaks.overrides()? {
-            match crate::scenario::manoeuvre::parameter(key.strip_prefix("manoeuvre.").unwrap_or(&key)) {
-                Some(p) => manoeuvre.set_parameter(p, value),
-                None => overrides.push((key, value)),
-            }
-        }
-        let integrator =
-            self.integrator.unwrap_or(if self.dt_s.is_some() { Integrator::Rk4 } else { Integrator::Dopri5 });
-        let method = match integrator {
-            Integrator::Rk4 => Method::Rk4 { dt_s: self.dt_s.unwrap_or(DEFAULT_DT_S) },
-            Integrator::Dopri5 => {
-                if self.dt_s.is_some() {
-                    return Err("--dt-s is the RK4 step; with --integrator dopri5 use --rtol".into());
-                }
-                Method::Dopri5 { rtol: self.rtol, h_max_s: self.h_max_s }
-            }
-        };
-        Ok(RunRequest {
-            vehicle: self.vehicle.clone(),
-            manoeuvre,
-            speed_kmh: self.speed_kmh,
-            overrides,
-            config: SimConfig {
-                t_end_s: self.t_end_s,
-                method,
-                kinematics: self.kinematics,
-                stop_at_rollover: !self.continue_after_rollover,
-                trace_rate_hz,
-                kernel: self.kernel,
-            },
-        })
-    }
+/// `rollsweep lane-change`.
+#[derive(Debug, Args)]
+pub struct LaneChangeArgs {
+    /// The search.
+    #[command(flatten)]
+    pub request: LaneChangeRequest,
+    /// Print as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Also draw the path through the cones (.png or .svg).
+    #[arg(long, short, alias = "chart")]
+    pub out: Option<PathBuf>,
 }

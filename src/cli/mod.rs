@@ -16,7 +16,6 @@ pub mod figures;
 pub mod progress;
 pub mod reference;
 pub mod report;
-pub mod searches;
 pub mod sensitivity;
 pub mod session;
 pub mod stubs;
@@ -41,20 +40,6 @@ pub fn run_file(
     let bar = progress::Bar::new(unit, show_progress);
     let report = crate::jobs::run_plan(&plan, &file.display().to_string(), &text, &opts, &bar)?;
     Ok((plan.name, unit, report))
-}
-
-/// One simulation as `rollsweep sim` runs it: the run its flags describe (`trace_rate_hz`
-/// adds a trace), resolved and simulated. Returns the input, the vehicle's name and the
-/// output; errors are the command line's messages.
-pub fn simulate_flags(
-    run: &args::RunArgs,
-    trace_rate_hz: Option<f64>,
-) -> Result<(crate::sim::RunInput, String, crate::sim::RunOutput), String> {
-    let request = run.request(trace_rate_hz)?;
-    let input = request.resolve("command line").map_err(|e| e.to_string())?;
-    let vehicle = request.vehicle.clone().unwrap_or_else(|| "paper_sedan".into());
-    let out = crate::sim::simulate(&input).map_err(|e| format!("simulation failed: {e}"))?;
-    Ok((input, vehicle, out))
 }
 
 /// What `rollsweep sim --json` prints for a run: its summary and description.

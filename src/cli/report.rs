@@ -469,3 +469,21 @@ pub fn calibration_text(
         c.evaluations
     )
 }
+
+/// What `calibrate --json` prints: the calibration, or its status and message.
+pub fn calibration_result_json(
+    args: &crate::request::CalibrateRequest,
+    plan: &crate::sweep::plan::Plan,
+    row: &crate::output::studies::CalibrationRow,
+) -> serde_json::Value {
+    match &row.result {
+        Ok(c) => calibration_json(plan, c),
+        Err(u) => serde_json::json!({
+            "status": u.status.name(),
+            "message": u.message,
+            "parameter": args.parameter,
+            "metric": args.metric,
+            "target": args.target,
+        }),
+    }
+}

@@ -115,13 +115,21 @@ fn doc(name: &str, a: &Arg) -> String {
 }
 
 /// Every name a keyword of subcommand `command` (one of [`FLAG_FUNCTIONS`]) is accepted
-/// under, aliases included; worked out once per process, as the binding asks for each
-/// keyword of every call.
-fn accepted_names(command: &str) -> &'static [String] {
-    static NAMES: std::sync::OnceLock<Vec<(&'static str, Vec<String>)>> = std::sync::OnceLock::new();
+/// under, aliases included, each with the keyword's own name; worked out once per
+/// process, as the binding asks for each keyword of every call.
+fn accepted_names(command: &str) -> &'static [(String, String)] {
+    type Names = Vec<(&'static str, Vec<(String, String)>)>;
+    static NAMES: std::sync::OnceLock<Names> = std::sync::OnceLock::new();
     let all = NAMES.get_or_init(|| {
-        let names =
-            |c| keywords(c).into_iter().flat_map(|k| std::iter::once(k.name).chain(k.aliases)).collect();
+        let names = |c| {
+            keywords(c)
+                .into_iter()
+                .flat_map(|k| {
+                    let name = k.name.clone();
+                    std::iter::once(k.name).chain(k.aliases).map(move |n| (n, name.clone()))
+                })
+                .collect()
+        };
         FLAG_FUNCTIONS.iter().map(|&(_, c)| (c, names(c))).collect()
     });
     let found = all.iter().find(|(c, _)| *c == command);
@@ -132,14 +140,23 @@ fn accepted_names(command: &str) -> &'static [String] {
 /// valid one; `None` if it is one.
 pub fn unknown_keyword(function: &str, command: &str, name: &str) -> Option<String> {
     let names = accepted_names(command);
-    if names.iter().any(|n| n == name) {
+    if names.iter().any(|(n, _)| n == name) {
         return None;
     }
-    let near = crate::scenario::input::locate::nearest(&[name], names.iter().map(String::as_str));
+    let near = crate::scenario::input::locate::nearest(&[name], names.iter().map(|(n, _)| n.as_str()));
     Some(match near {
         Some(n) => format!("{function}() got an unexpected keyword argument '{name}': did you mean '{n}'?"),
         None => format!("{function}() got an unexpected keyword argument '{name}'"),
     })
+}
+
+/// The keyword's own name for `name`, one of its names or aliases on subcommand `command`
+/// (`chart` → `out`); `name` itself if it is none.
+pub fn canonical_keyword<'a>(command: &str, name: &'a str) -> std::borrow::Cow<'a, str> {
+    match accepted_names(command).iter().find(|(n, _)| n == name) {
+        Some((_, own)) => std::borrow::Cow::Owned(own.clone()),
+        None => std::borrow::Cow::Borrowed(name),
+    }
 }
 
 /// `python/rollsweep/__init__.pyi`, as generated.

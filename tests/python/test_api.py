@@ -443,3 +443,61 @@ def test_a_panic_in_the_engine_is_an_error_and_the_interpreter_goes_on(tmp_path)
     p = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr
     assert "caught: internal error: rollsweep panicked" in p.stdout and "then: 4.8" in p.stdout, p.stdout
+
+
+def _documented_keywords():
+    """Every keyword the stub documents for each function, with its annotation's text."""
+    import ast
+    tree = ast.parse((Path(rollsweep.__file__).parent / "__init__.pyi").read_text())
+    found = {}
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef) and node.name in ("sim", "threshold", "calibrate", "lane_change"):
+            found[node.name] = [(a.arg, ast.unparse(a.annotation)) for a in node.args.kwonlyargs]
+    return found
+
+
+def _value_of(name, annotation):
+    """A value of the keyword's documented type, inside its documented range."""
+    if annotation.startswith("Literal"):
+        return annotation.split("'")[1] if "'" in annotation else annotation.split('"')[1]
+    if annotation == "bool":
+        return True
+    if annotation.startswith("Sequence"):
+        return [50, 60] if name == "range_kmh" else [1, 2]
+    if annotation.startswith("Mapping"):
+        return {"height_m": 0.6}
+    if annotation.startswith("int"):
+        return 2
+    if annotation.startswith("float"):
+        return 0.5
+    if name == "table":
+        return str(ROOT / "sweeps" / "steer.csv")
+    if name in ("out", "chart"):
+        return None
+    return {"vehicle": "bmw_320i", "axis": "amplitude_deg", "parameter": "amplitude_deg", "metric": "peak_roll_deg"}[name]
+
+
+def test_every_function_takes_every_keyword_it_documents():
+    """Each documented keyword, given alone on top of a cheap base call, either runs or is
+    refused with a ValueError that names it: never a TypeError, never silently dropped."""
+    base = {
+        "sim": {"t_end_s": 1},
+        "threshold": {"t_end_s": 1, "range": [40, 60], "tolerance": 10},
+        "calibrate": {"t_end_s": 1, "parameter": "amplitude_deg", "metric": "peak_roll_deg", "target": 1,
+                      "range": [1, 2], "tolerance": 0.5},
+        "lane_change": {"range_kmh": [40, 50], "tolerance_kmh": 5},
+    }
+    calls = 0
+    for function, keywords in _documented_keywords().items():
+        call = getattr(rollsweep, function)
+        args = ("iso3888-1",) if function == "lane_change" else ()
+        for name, annotation in keywords:
+            value = _value_of(name, annotation)
+            kwargs = {**base[function], name: value}
+            try:
+                call(*args, **kwargs)
+            except ValueError as e:
+                said = str(e)
+                assert name in said or "--" + name.replace("_", "-") in said, f"{function}({name}=...): {said}"
+            calls += 1
+    assert calls > 130

@@ -1,0 +1,389 @@
+//! Typed requests: one simulation, a threshold search, a calibration and an ISO 3888
+//! lane-change search, as a user asks for them. Each is a plain struct holding the command
+//! line's defaults. The binary's parse is the request (they derive clap's `Args`), and the
+//! Python module fills the same structs from its keyword arguments through serde, under
+//! the same names (a flag's long name with underscores). Each is checked when it runs,
+//! every problem of the run reported together.
+//!
+//! - [`run`]: one run's options ([`RunOptions`]), the driver's and the vehicle changes.
+
+pub mod run;
+
+pub use run::{DriverOptions, RunOptions, VehicleTweaks};
+
+use crate::analysis::threshold::CriterionKind;
+use crate::jobs::studies::{CalibrationJob, ThresholdJob};
+use crate::model::course::Standard;
+use crate::model::quantity::Choice;
+use crate::output::studies::{CalibrationRow, ThresholdRow};
+use crate::sim::DEFAULT_TRACE_RATE_HZ;
+use crate::sweep::plan::{Inputs, Plan};
+use crate::sweep::spec::{CalibrateSection, SpecFile, ThresholdSection};
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+use clap::Args;
+use serde::Deserialize;
+
+/// clap's parser of a library [`Choice`]: its names, each with its line of help, and its
+/// aliases. Every flag that picks from a list reads through this one adapter.
+pub fn choice<T: Choice>() -> impl TypedValueParser<Value = T> {
+    let values = T::ALL.iter().map(|c| {
+        PossibleValue::new(c.name()).help(c.doc().trim_end_matches('.')).aliases(c.aliases().iter().copied())
+    });
+    PossibleValuesParser::new(values).map(|name| T::from_name(&name).expect("clap checked the name"))
+}
+
+/// serde's reading of a [`Choice`] keyword: the same names and aliases as its flag.
+fn named_one<'de, D: serde::Deserializer<'de>, T: Choice>(d: D) -> Result<T, D::Error> {
+    let name = String::deserialize(d)?;
+    T::from_name(&name)
+        .ok_or_else(|| serde::de::Error::custom(format!("`{name}` is not one of: {}", T::names())))
+}
+
+/// [`named_one`] of an optional keyword (`None` leaves the default).
+fn named<'de, D: serde::Deserializer<'de>, T: Choice>(d: D) -> Result<Option<T>, D::Error> {
+    match Option::<String>::deserialize(d)? {
+        None => Ok(None),
+        Some(name) => T::from_name(&name)
+            .map(Some)
+            .ok_or_else(|| serde::de::Error::custom(format!("`{name}` is not one of: {}", T::names()))),
+    }
+}
+
+/// `rollsweep sim`'s run, with the rate of its trace.
+#[derive(Debug, Clone, PartialEq, Args, Deserialize)]
+#[serde(default)]
+pub struct SimRequest {
+    /// The run.
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub run: RunOptions,
+    /// Trace output rate (Hz).
+    #[arg(long, default_value_t = DEFAULT_TRACE_RATE_HZ)]
+    pub trace_rate_hz: f64,
+}
+
+impl Default for SimRequest {
+    fn default() -> Self {
+        Self { run: RunOptions::default(), trace_rate_hz: DEFAULT_TRACE_RATE_HZ }
+    }
+}
+
+impl SimRequest {
+    /// Runs the simulation (with a trace at `trace_rate_hz` when `trace`): the input, the
+    /// vehicle's name and the output. Errors are the command line's messages.
+    pub fn simulate(
+        &self,
+        trace: bool,
+    ) -> Result<(crate::sim::RunInput, String, crate::sim::RunOutput), String> {
+        let request = self.run.request(trace.then_some(self.trace_rate_hz))?;
+        let input = request.resolve("command line").map_err(|e| e.to_string())?;
+        let vehicle =
+            request.vehicle.clone().unwrap_or_else(|| crate::scenario::vehicles::DEFAULT_VEHICLE.into());
+        let out = crate::sim::simulate(&input).map_err(|e| format!("simulation failed: {e}"))?;
+        Ok((input, vehicle, out))
+    }
+}
+
+/// `rollsweep threshold`: the lowest value of `axis` in `range` at which a run meets
+/// `criterion`.
+#[derive(Debug, Clone, PartialEq, Args, Deserialize)]
+#[serde(default)]
+pub struct ThresholdRequest {
+    /// The fixed parameters of the run.
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub run: RunOptions,
+    /// The searched parameter: speed_kmh, amplitude_deg, height_m, or any numeric parameter.
+    #[arg(long, default_value = "speed_kmh")]
+    pub axis: String,
+    /// Search range.
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"], required = true)]
+    pub range: Vec<f64>,
+    /// Width of the final bracket, in the axis's unit [default: 1/1000 of the range].
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+    /// What counts as reaching the threshold.
+    #[arg(long, value_parser = choice::<CriterionKind>(), default_value = "rollover")]
+    #[serde(deserialize_with = "named_one")]
+    pub criterion: CriterionKind,
+    /// The |RI| level for --criterion ri-at-least.
+    #[arg(long)]
+    pub ri_at_least: Option<f64>,
+    /// Points of the coarse scan that brackets the first crossing.
+    #[arg(long, default_value_t = crate::analysis::threshold::DEFAULT_SCAN_POINTS)]
+    pub scan_points: usize,
+}
+
+impl Default for ThresholdRequest {
+    fn default() -> Self {
+        Self {
+            run: RunOptions::default(),
+            axis: "speed_kmh".into(),
+            range: Vec::new(),
+            tolerance: None,
+            criterion: CriterionKind::Rollover,
+            ri_at_least: None,
+            scan_points: crate::analysis::threshold::DEFAULT_SCAN_POINTS,
+        }
+    }
+}
+
+/// `rollsweep calibrate`: the value of `parameter` in `range` that makes a run's `metric`
+/// equal `target`.
+#[derive(Debug, Clone, Default, PartialEq, Args, Deserialize)]
+#[serde(default)]
+pub struct CalibrateRequest {
+    /// The fixed parameters of the run.
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub run: RunOptions,
+    /// The calibrated parameter (any numeric parameter, e.g. amplitude_deg).
+    #[arg(long, required = true)]
+    pub parameter: Option<String>,
+    /// The run metric to match (peak_roll_deg, peak_ri, peak_ay_g, ...).
+    #[arg(long, required = true)]
+    pub metric: Option<String>,
+    /// Its target value.
+    #[arg(long, required = true)]
+    pub target: Option<f64>,
+    /// Search range of the parameter.
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"], required = true)]
+    pub range: Vec<f64>,
+    /// Bracket width to stop at [default: 1e-7 of the range].
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+}
+
+/// `rollsweep lane-change`: the highest entry speed at which the closed-loop driver takes
+/// the vehicle through an ISO 3888 track without a cone strike or a rollover.
+#[derive(Debug, Clone, PartialEq, Args, Deserialize)]
+#[serde(default)]
+pub struct LaneChangeRequest {
+    /// The track.
+    #[arg(long, value_parser = choice::<Standard>())]
+    #[serde(deserialize_with = "named_one")]
+    pub standard: Standard,
+    /// The vehicle: a library name or a vehicle file.
+    #[arg(long, default_value = crate::scenario::vehicles::DEFAULT_VEHICLE)]
+    pub vehicle: String,
+    /// The driver (and --direction).
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub driver: DriverOptions,
+    /// Entry speeds searched (km/h).
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"], default_values_t = crate::analysis::lane_change::DEFAULT_RANGE_KMH)]
+    pub range_kmh: Vec<f64>,
+    /// Bracket width to stop at (km/h).
+    #[arg(long, default_value_t = crate::analysis::lane_change::DEFAULT_TOLERANCE_KMH)]
+    pub tolerance_kmh: f64,
+    /// Changes to the vehicle.
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub tweaks: VehicleTweaks,
+}
+
+impl Default for LaneChangeRequest {
+    fn default() -> Self {
+        Self {
+            standard: Standard::Iso3888_1,
+            vehicle: crate::scenario::vehicles::DEFAULT_VEHICLE.into(),
+            driver: DriverOptions::default(),
+            range_kmh: crate::analysis::lane_change::DEFAULT_RANGE_KMH.to_vec(),
+            tolerance_kmh: crate::analysis::lane_change::DEFAULT_TOLERANCE_KMH,
+            tweaks: VehicleTweaks::default(),
+        }
+    }
+}
+
+/// The two numbers LO and HI of a range flag.
+fn pair(values: &[f64], flag: &str) -> Result<[f64; 2], String> {
+    match values {
+        [lo, hi] => Ok([*lo, *hi]),
+        other => Err(format!("{flag}: give two numbers, LO and HI (got {})", other.len())),
+    }
+}
+
+/// A flag the search cannot go without.
+fn required<'a, T>(value: &'a Option<T>, flag: &str) -> Result<&'a T, String> {
+    value.as_ref().ok_or_else(|| format!("{flag} is required"))
+}
+
+/// The one-run spec of `run`, validated first as a run so its errors name the flags.
+fn single_spec(run: &RunOptions) -> Result<(SpecFile, Inputs), String> {
+    let request = run.request(None)?;
+    let input = request.resolve("command line").map_err(|e| e.to_string())?;
+    let table = match &input.manoeuvre {
+        crate::model::manoeuvre::Manoeuvre::Table(t) => Some(t.clone()),
+        _ => None,
+    };
+    let mut vehicle_files = std::collections::BTreeMap::new();
+    if let Some(reference) = request.vehicle.as_ref().filter(|r| crate::scenario::vehicles::is_file(r)) {
+        let file = crate::scenario::vehicles::resolve(reference, std::path::Path::new("."))
+            .map_err(|e| e.to_string())?;
+        vehicle_files.insert(reference.clone(), file.params);
+    }
+    Ok((SpecFile::single("cli", &request), Inputs { table, vehicle_files }))
+}
+
+/// The threshold search `args` asks for, run: its plan and its row.
+pub fn threshold(args: &ThresholdRequest) -> Result<(Plan, ThresholdRow), String> {
+    let (mut spec, inputs) = single_spec(&args.run)?;
+    let [lo, hi] = pair(&args.range, "--range")?;
+    // --ri-at-least alone means that criterion (the default is rollover).
+    let criterion = match (args.criterion, args.ri_at_least) {
+        (CriterionKind::Rollover, Some(_)) => CriterionKind::RiAtLeast,
+        (kind, _) => kind,
+    };
+    spec.threshold = Some(ThresholdSection {
+        axis: args.axis.clone(),
+        range: [lo, hi],
+        tolerance: args.tolerance.unwrap_or((hi - lo).abs() / 1000.0),
+        criterion: criterion.name().to_string(),
+        ri_at_least: args.ri_at_least,
+        scan_points: Some(args.scan_points),
+    });
+    let plan = crate::sweep::plan_from_flags(&spec, inputs).map_err(|e| e.to_string())?;
+    let row = ThresholdJob::new(&plan, "", "").compute_row(0);
+    Ok((plan, row))
+}
+
+/// The calibration `args` asks for, run: its plan and its row.
+pub fn calibrate(args: &CalibrateRequest) -> Result<(Plan, CalibrationRow), String> {
+    let (mut spec, inputs) = single_spec(&args.run)?;
+    spec.calibrate = Some(CalibrateSection {
+        parameter: required(&args.parameter, "--parameter")?.clone(),
+        metric: required(&args.metric, "--metric")?.clone(),
+        target: *required(&args.target, "--target")?,
+        range: pair(&args.range, "--range")?,
+        tolerance: args.tolerance,
+    });
+    let plan = crate::sweep::plan_from_flags(&spec, inputs).map_err(|e| e.to_string())?;
+    let row = CalibrationJob::new(&plan, "", "").compute_row(0);
+    Ok((plan, row))
+}
+
+/// The lane-change search `args` asks for, run. Problems are named by flag.
+pub fn lane_change(args: &LaneChangeRequest) -> Result<crate::analysis::lane_change::LaneChange, String> {
+    use crate::analysis::lane_change::{run, Options};
+    use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, Steering};
+    let vehicle = args.tweaks.vehicles(std::slice::from_ref(&args.vehicle))?.remove(0);
+    let kind = match args.standard {
+        Standard::Iso3888_1 => ManoeuvreKind::Iso3888_1,
+        Standard::Iso3888_2 => ManoeuvreKind::Iso3888_2,
+    };
+    let mut spec = ManoeuvreSpec::of_kind(kind);
+    args.driver.apply(&mut spec);
+    let flag = |key: &str| format!("--{}", key.replace('_', "-"));
+    let resolved = spec.resolve(None, &Steering::without_delta03g(vehicle.params.steering_ratio), "");
+    let mut problems: Vec<String> = match &resolved {
+        Ok(_) => Vec::new(),
+        Err(e) => e.iter().map(|e| format!("{}: {}", flag(&e.key), e.message)).collect(),
+    };
+    let [lo, hi] = pair(&args.range_kmh, "--range-kmh")?;
+    if !(lo > 0.0 && hi > lo && hi <= 500.0) {
+        problems.push(format!("--range-kmh {lo} {hi}: allowed is 0 < LO < HI <= 500 km/h"));
+    }
+    if !(args.tolerance_kmh > 0.0 && args.tolerance_kmh.is_finite()) {
+        problems.push(format!("--tolerance-kmh {}: allowed is a number > 0 km/h", args.tolerance_kmh));
+    }
+    let manoeuvre = match resolved {
+        Ok(m) if problems.is_empty() => m,
+        _ => return Err(problems.join("\n")),
+    };
+    let opts = Options {
+        manoeuvre,
+        range_kmh: [lo, hi],
+        tolerance_kmh: args.tolerance_kmh,
+        config: crate::sim::SimConfig::default(),
+    };
+    run(&vehicle, &opts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct One<T: Args> {
+        #[command(flatten)]
+        request: T,
+    }
+
+    fn parsed<T: Args>(args: &[&str]) -> T {
+        One::<T>::try_parse_from(std::iter::once("t").chain(args.iter().copied())).unwrap().request
+    }
+
+    #[test]
+    fn each_request_has_the_command_lines_defaults() {
+        assert_eq!(parsed::<SimRequest>(&[]), SimRequest::default());
+        let threshold = ThresholdRequest { range: vec![40.0, 200.0], ..Default::default() };
+        assert_eq!(parsed::<ThresholdRequest>(&["--range", "40", "200"]), threshold);
+        let calibrate = CalibrateRequest {
+            parameter: Some("amplitude_deg".into()),
+            metric: Some("peak_roll_deg".into()),
+            target: Some(4.0),
+            range: vec![1.0, 15.0],
+            ..Default::default()
+        };
+        let flags = [
+            "--parameter",
+            "amplitude_deg",
+            "--metric",
+            "peak_roll_deg",
+            "--target",
+            "4",
+            "--range",
+            "1",
+            "15",
+        ];
+        assert_eq!(parsed::<CalibrateRequest>(&flags), calibrate);
+        let lane = LaneChangeRequest { standard: Standard::Iso3888_2, ..Default::default() };
+        assert_eq!(parsed::<LaneChangeRequest>(&["--standard", "iso3888-2"]), lane);
+    }
+
+    #[test]
+    fn keywords_and_flags_give_the_same_request() {
+        let flags = parsed::<ThresholdRequest>(&[
+            "--manoeuvre",
+            "sine-with-dwell",
+            "--speed-kmh",
+            "70",
+            "--set",
+            "dwell_s=0.3",
+            "--range",
+            "1",
+            "2",
+            "--criterion",
+            "ri-at-least",
+            "--ri-at-least",
+            "0.9",
+            "--kinematics",
+            "paper",
+            "--preview-time-s",
+            "0.5",
+        ]);
+        let keywords: ThresholdRequest = serde_json::from_value(serde_json::json!({
+            "manoeuvre": "sine_with_dwell", "speed_kmh": 70, "set": {"dwell_s": "0.3"}, "range": [1, 2],
+            "criterion": "ri_at_least", "ri_at_least": 0.9, "kinematics": "paper", "preview_time_s": 0.5,
+        }))
+        .unwrap();
+        assert_eq!(keywords, flags);
+    }
+
+    #[test]
+    fn a_bad_choice_or_number_names_what_is_allowed() {
+        let e =
+            serde_json::from_value::<SimRequest>(serde_json::json!({"kinematics": "sideways"})).unwrap_err();
+        assert!(e.to_string().contains("`sideways` is not one of: body, paper"), "{e}");
+        let e = serde_json::from_value::<SimRequest>(serde_json::json!({"set": {"height_m": "tall"}}))
+            .unwrap_err();
+        assert!(e.to_string().contains("height_m=tall: `tall` is not a number"), "{e}");
+        let short = ThresholdRequest { range: vec![40.0], ..Default::default() };
+        assert!(threshold(&short).unwrap_err().contains("--range: give two numbers, LO and HI (got 1)"));
+        let e = calibrate(&CalibrateRequest { range: vec![1.0, 2.0], ..Default::default() }).unwrap_err();
+        assert_eq!(e, "--parameter is required");
+        let wrong = RunOptions { case: Some(4), ..Default::default() };
+        assert!(wrong.request(None).unwrap_err().contains("--case 4: the paper's cases are 1, 2 and 3"));
+    }
+}
