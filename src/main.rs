@@ -96,11 +96,11 @@ fn sim(args: SimArgs) -> Result<ExitCode> {
         let meta =
             [(META_VERSION.to_string(), VERSION.to_string()), ("rollsweep.run".to_string(), description)];
         output::trace::write_single(path, trace, &meta)?;
-        if !args.json {
+        if !args.output.json {
             errln!("trace: {} ({} samples)", path.display(), trace.len());
         }
     }
-    if args.json {
+    if args.output.json {
         outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::sim_json(&input, vehicle, &out))?);
     } else {
         out!("{}", summary_table(&input, vehicle, &out.summary));
@@ -118,7 +118,7 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
     for file in &args.files {
         let opts = rollsweep::engine::Options {
             out_dir: args.out.clone().unwrap_or_default(),
-            threads: threads(args.threads),
+            threads: threads(args.threads.count),
             overwrite: args.overwrite,
             chunk_size: args.chunk_size,
             max_chunks: None,
@@ -141,7 +141,7 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
             return Ok(ExitCode::from(130));
         }
         let indices = configured_sensitivity(&report);
-        if args.json {
+        if args.output.json {
             let mut json = rollsweep::cli::report::sweep_json(&name, unit, &report);
             if let Some(Ok(a)) = &indices {
                 json["sensitivity"] = rollsweep::cli::sensitivity::json(a);
@@ -163,13 +163,13 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
 
 fn plan(args: PlanArgs) -> Result<ExitCode> {
     let plan = rollsweep::sweep::load(&args.file, args.max_runs)?;
-    let threads = threads(args.threads);
+    let threads = threads(args.threads.count);
     let est = rollsweep::sweep::estimate::estimate(
         &plan,
         threads,
         rollsweep::sweep::estimate::measure_ns_per_rhs(),
     );
-    if args.json {
+    if args.output.json {
         outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::plan_json(&plan, &est, threads))?);
         return Ok(ExitCode::SUCCESS);
     }
@@ -180,7 +180,7 @@ fn plan(args: PlanArgs) -> Result<ExitCode> {
 
 fn threshold(args: ThresholdArgs) -> Result<ExitCode> {
     let (plan, row) = rollsweep::request::threshold(&args.request).map_err(anyhow::Error::msg)?;
-    if args.json {
+    if args.output.json {
         outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::threshold_json(&plan, &row))?);
     } else {
         out!("{}", rollsweep::cli::report::threshold_text(&plan, &row));
@@ -193,12 +193,12 @@ fn threshold(args: ThresholdArgs) -> Result<ExitCode> {
 
 fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
     let (plan, row) = rollsweep::request::calibrate(&args.request).map_err(anyhow::Error::msg)?;
-    if args.json {
+    if args.output.json {
         let json = rollsweep::cli::report::calibration_result_json(&args.request, &plan, &row);
         outln!("{}", serde_json::to_string_pretty(&json)?);
     }
     match &row.result {
-        Ok(c) if !args.json => outln!("{}", rollsweep::cli::report::calibration_text(&plan, c)),
+        Ok(c) if !args.output.json => outln!("{}", rollsweep::cli::report::calibration_text(&plan, c)),
         Ok(_) => {}
         Err(u) => {
             errln!("calibration {}: {}", u.status.name().replace('_', " "), u.message);
@@ -209,8 +209,9 @@ fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
 }
 
 fn bench(args: BenchArgs) -> Result<ExitCode> {
-    let report = rollsweep::cli::bench::run(threads(args.threads), args.traces, args.repeat, args.kernel)?;
-    if args.json {
+    let report =
+        rollsweep::cli::bench::run(threads(args.threads.count), args.traces, args.repeat, args.kernel)?;
+    if args.output.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         out!("{}", rollsweep::cli::bench::table(&report));
@@ -235,7 +236,7 @@ fn delta03g(args: Delta03gArgs) -> Result<ExitCode> {
         let steady = rollsweep::scenario::nhtsa::steady_delta_03g_deg(&v.params, args.speed_kmh);
         rows.push(rollsweep::scenario::nhtsa::Reading::new(&v, args.speed_kmh, args.rate_deg_s, d, steady));
     }
-    if args.json {
+    if args.output.json {
         outln!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         out!("{}", rollsweep::scenario::nhtsa::table(&rows));
@@ -253,7 +254,7 @@ fn handling(args: HandlingArgs) -> Result<ExitCode> {
             );
         }
     }
-    if args.json {
+    if args.output.json {
         outln!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         out!("{}", rollsweep::analysis::handling::table(&rows));
@@ -266,13 +267,13 @@ fn handling(args: HandlingArgs) -> Result<ExitCode> {
 }
 
 fn rollover_test(args: RolloverTestArgs) -> Result<ExitCode> {
-    let v = vehicles(std::slice::from_ref(&args.vehicle), &args.tweaks)?.remove(0);
+    let v = vehicles(args.vehicle.as_slice(), &args.tweaks)?.remove(0);
     let opts = rollsweep::analysis::rollover_test::Options {
         amplitude_x_delta03g: args.amplitude_x_delta03g,
         t_end_s: args.t_end_s,
     };
     let report = rollsweep::analysis::rollover_test::run(&v, opts).map_err(anyhow::Error::msg)?;
-    if args.json {
+    if args.output.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         out!("{}", rollsweep::analysis::rollover_test::table(&report));
@@ -286,7 +287,7 @@ fn rollover_test(args: RolloverTestArgs) -> Result<ExitCode> {
 
 fn lane_change(args: rollsweep::cli::args::LaneChangeArgs) -> Result<ExitCode> {
     let report = rollsweep::request::lane_change(&args.request).map_err(anyhow::Error::msg)?;
-    if args.json {
+    if args.output.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         out!("{}", report.table());
@@ -335,7 +336,7 @@ fn figures(args: FiguresArgs) -> Result<ExitCode> {
         sweeps_dir: args.sweeps,
         results_dir: args.results,
         out_dir: args.out,
-        threads: threads(args.threads),
+        threads: threads(args.threads.count),
         show_progress: !args.quiet,
     };
     for line in rollsweep::cli::figures::regenerate(&opts)? {
@@ -371,7 +372,7 @@ fn sensitivity(args: SensitivityArgs) -> Result<ExitCode> {
         args.confidence.or(configured.as_ref().map(|c| c.confidence)),
     );
     let a = rollsweep::sensitivity::run(&args.dir, Some(request))?;
-    if args.json {
+    if args.output.json {
         outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::sensitivity::json(&a))?);
     } else {
         out!("{}", rollsweep::cli::sensitivity::table(&a));
@@ -382,7 +383,7 @@ fn sensitivity(args: SensitivityArgs) -> Result<ExitCode> {
 
 fn merge(args: MergeArgs) -> Result<ExitCode> {
     let r = rollsweep::engine::merge(&args.dir)?;
-    if args.json {
+    if args.output.json {
         outln!("{}", serde_json::to_string(&rollsweep::cli::report::merge_json(&r))?);
     } else if r.already_merged {
         outln!("{}: merged already ({} items in {}.parquet)", r.dir.display(), r.total, r.table);

@@ -9,6 +9,22 @@ use crate::request::{
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
+/// `--json`: the command's answer as JSON instead of a table.
+#[derive(Debug, Clone, Copy, Default, Args)]
+pub struct Output {
+    /// Print the result as JSON (one object) instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `--threads N`: how many worker threads to use.
+#[derive(Debug, Clone, Copy, Default, Args)]
+pub struct Threads {
+    /// Worker threads [default: all cores].
+    #[arg(long = "threads", value_name = "N", value_parser = parse_threads)]
+    pub count: Option<usize>,
+}
+
 /// `--threads N`: a count of at least 1.
 fn parse_threads(s: &str) -> Result<usize, String> {
     match s.parse::<usize>() {
@@ -159,9 +175,9 @@ pub struct FiguresArgs {
     /// Where the sweeps' results are (or go, when missing).
     #[arg(long, default_value = "results")]
     pub results: PathBuf,
-    /// Threads for the sweeps [default: all cores].
-    #[arg(long, value_name = "N", value_parser = parse_threads)]
-    pub threads: Option<usize>,
+    /// Worker threads.
+    #[command(flatten)]
+    pub threads: Threads,
     /// No progress bars.
     #[arg(long, short)]
     pub quiet: bool,
@@ -181,8 +197,8 @@ pub struct Delta03gArgs {
     #[arg(long, default_value_t = crate::scenario::nhtsa::RATE_DEG_S)]
     pub rate_deg_s: f64,
     /// Print as JSON.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub output: Output,
     /// Changes to the vehicle(s).
     #[command(flatten)]
     pub tweaks: VehicleTweaks,
@@ -198,9 +214,9 @@ pub struct HandlingArgs {
     /// Forward speeds (km/h), repeated or comma separated: one analysis per vehicle and speed.
     #[arg(long, value_delimiter = ',', default_value = "80")]
     pub speed_kmh: Vec<f64>,
-    /// Print as JSON, with every point of the diagram.
-    #[arg(long)]
-    pub json: bool,
+    /// Print as JSON.
+    #[command(flatten)]
+    pub output: Output,
     /// Changes to the vehicle(s).
     #[command(flatten)]
     pub tweaks: VehicleTweaks,
@@ -212,9 +228,9 @@ pub struct HandlingArgs {
 /// `rollsweep rollover-test`.
 #[derive(Debug, Args)]
 pub struct RolloverTestArgs {
-    /// The vehicle: a library name or a vehicle file.
-    #[arg(long, default_value = crate::scenario::vehicles::DEFAULT_VEHICLE)]
-    pub vehicle: String,
+    /// The vehicle: a library name or a vehicle file [default: paper_sedan].
+    #[arg(long)]
+    pub vehicle: Option<String>,
     /// Fishhook amplitude as a multiple of δ_0.3g.
     #[arg(long, default_value_t = crate::scenario::NHTSA_AMPLITUDE_X_DELTA03G)]
     pub amplitude_x_delta03g: f64,
@@ -222,8 +238,8 @@ pub struct RolloverTestArgs {
     #[arg(long, default_value_t = 12.0)]
     pub t_end_s: f64,
     /// Print as JSON.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub output: Output,
     /// Changes to the vehicle(s).
     #[command(flatten)]
     pub tweaks: VehicleTweaks,
@@ -238,9 +254,9 @@ pub struct SimArgs {
     /// The run and its trace rate.
     #[command(flatten)]
     pub request: SimRequest,
-    /// Print the summary as one JSON object.
-    #[arg(long)]
-    pub json: bool,
+    /// Print as JSON.
+    #[command(flatten)]
+    pub output: Output,
     /// Write the trace to this Parquet file.
     #[arg(long, value_name = "FILE.parquet")]
     pub trace: Option<PathBuf>,
@@ -255,15 +271,15 @@ pub struct SweepArgs {
     /// Results directory [default: results/NAME/]; only with a single spec.
     #[arg(long, short)]
     pub out: Option<PathBuf>,
-    /// Worker threads [default: all cores].
-    #[arg(long, value_name = "N", value_parser = parse_threads)]
-    pub threads: Option<usize>,
+    /// Worker threads.
+    #[command(flatten)]
+    pub threads: Threads,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
-    /// Print the final line as one JSON object (the report's fields).
-    #[arg(long)]
-    pub json: bool,
+    /// Print as JSON.
+    #[command(flatten)]
+    pub output: Output,
     /// Replace another sweep's results in the directory (or restart this one).
     #[arg(long)]
     pub overwrite: bool,
@@ -288,9 +304,9 @@ pub struct SweepArgs {
 pub struct MergeArgs {
     /// The results directory the shards wrote into.
     pub dir: PathBuf,
-    /// Print the report as one JSON object.
-    #[arg(long)]
-    pub json: bool,
+    /// Print as JSON.
+    #[command(flatten)]
+    pub output: Output,
 }
 
 /// `rollsweep sensitivity`.
@@ -308,17 +324,17 @@ pub struct SensitivityArgs {
     /// Confidence level of the intervals, in (0, 1) [default: the spec's, else 0.95].
     #[arg(long, value_name = "C")]
     pub confidence: Option<f64>,
-    /// Print the indices as JSON.
-    #[arg(long)]
-    pub json: bool,
+    /// Print as JSON.
+    #[command(flatten)]
+    pub output: Output,
 }
 
 /// `rollsweep bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Threads of the parallel pass [default: all cores].
-    #[arg(long, value_name = "N", value_parser = parse_threads)]
-    pub threads: Option<usize>,
+    /// Worker threads.
+    #[command(flatten)]
+    pub threads: Threads,
     /// Write 100 Hz traces of every run too.
     #[arg(long)]
     pub traces: bool,
@@ -330,9 +346,9 @@ pub struct BenchArgs {
     /// scalar kernel's, for `speedup_vs_scalar`.
     #[arg(long, value_parser = choice::<Kernel>(), default_value = "simd")]
     pub kernel: Kernel,
-    /// Print the figures as one JSON object.
-    #[arg(long)]
-    pub json: bool,
+    /// Print as JSON.
+    #[command(flatten)]
+    pub output: Output,
 }
 
 /// `rollsweep plan`.
@@ -343,12 +359,12 @@ pub struct PlanArgs {
     /// Refuse plans with more runs than this.
     #[arg(long, default_value_t = crate::sweep::plan::DEFAULT_MAX_RUNS)]
     pub max_runs: u64,
-    /// Threads to assume for the time estimate [default: all cores].
-    #[arg(long, value_name = "N", value_parser = parse_threads)]
-    pub threads: Option<usize>,
-    /// Print the plan and the estimate as one JSON object.
-    #[arg(long)]
-    pub json: bool,
+    /// Worker threads.
+    #[command(flatten)]
+    pub threads: Threads,
+    /// Print as JSON.
+    #[command(flatten)]
+    pub output: Output,
 }
 
 /// `rollsweep threshold`.
@@ -357,9 +373,9 @@ pub struct ThresholdArgs {
     /// The search.
     #[command(flatten)]
     pub request: ThresholdRequest,
-    /// Print the result as one JSON object.
-    #[arg(long)]
-    pub json: bool,
+    /// Print as JSON.
+    #[command(flatten)]
+    pub output: Output,
 }
 
 /// `rollsweep calibrate`.
@@ -368,9 +384,9 @@ pub struct CalibrateArgs {
     /// The calibration.
     #[command(flatten)]
     pub request: CalibrateRequest,
-    /// Print the result as one JSON object.
-    #[arg(long)]
-    pub json: bool,
+    /// Print as JSON.
+    #[command(flatten)]
+    pub output: Output,
 }
 
 /// `rollsweep lane-change`.
@@ -380,8 +396,8 @@ pub struct LaneChangeArgs {
     #[command(flatten)]
     pub request: LaneChangeRequest,
     /// Print as JSON.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub output: Output,
     /// Also draw the path through the cones (.png or .svg).
     #[arg(long, short, alias = "chart")]
     pub out: Option<PathBuf>,

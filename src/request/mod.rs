@@ -163,9 +163,9 @@ pub struct LaneChangeRequest {
     #[arg(long, value_parser = choice::<Standard>())]
     #[serde(deserialize_with = "named_one")]
     pub standard: Standard,
-    /// The vehicle: a library name or a vehicle file.
-    #[arg(long, default_value = crate::scenario::vehicles::DEFAULT_VEHICLE)]
-    pub vehicle: String,
+    /// The vehicle: a library name or a vehicle file [default: paper_sedan].
+    #[arg(long)]
+    pub vehicle: Option<String>,
     /// The driver (and --direction).
     #[command(flatten)]
     #[serde(flatten)]
@@ -186,7 +186,7 @@ impl Default for LaneChangeRequest {
     fn default() -> Self {
         Self {
             standard: Standard::Iso3888_1,
-            vehicle: crate::scenario::vehicles::DEFAULT_VEHICLE.into(),
+            vehicle: None,
             driver: DriverOptions::default(),
             range_kmh: crate::analysis::lane_change::DEFAULT_RANGE_KMH.to_vec(),
             tolerance_kmh: crate::analysis::lane_change::DEFAULT_TOLERANCE_KMH,
@@ -266,7 +266,7 @@ pub fn calibrate(args: &CalibrateRequest) -> Result<(Plan, CalibrationRow), Stri
 pub fn lane_change(args: &LaneChangeRequest) -> Result<crate::analysis::lane_change::LaneChange, String> {
     use crate::analysis::lane_change::{run, Options};
     use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, Steering};
-    let vehicle = args.tweaks.vehicles(std::slice::from_ref(&args.vehicle))?.remove(0);
+    let vehicle = args.tweaks.vehicles(args.vehicle.as_slice())?.remove(0);
     let kind = match args.standard {
         Standard::Iso3888_1 => ManoeuvreKind::Iso3888_1,
         Standard::Iso3888_2 => ManoeuvreKind::Iso3888_2,
