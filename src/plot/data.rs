@@ -69,6 +69,8 @@ pub struct Frame {
     pub columns: Vec<(String, Col)>,
     /// Where it was read from (for messages).
     pub source: String,
+    /// Each column's unit, as its file's field metadata gives it (`unit`).
+    pub units: Vec<(String, String)>,
 }
 
 impl Frame {
@@ -104,12 +106,18 @@ impl Frame {
             rows: rows.len(),
             columns: self.columns.iter().map(|(n, c)| (n.clone(), c.take(rows))).collect(),
             source: self.source.clone(),
+            units: self.units.clone(),
         }
     }
 
     /// Appends `other`'s rows; columns missing on either side are filled with nulls.
     pub fn append(&mut self, other: Frame) -> Result<()> {
         let (n, m) = (self.rows, other.rows);
+        for (name, unit) in &other.units {
+            if self.unit(name).is_none() {
+                self.units.push((name.clone(), unit.clone()));
+            }
+        }
         for (name, col) in other.columns {
             match self.columns.iter_mut().find(|(k, _)| *k == name) {
                 Some((_, mine)) => {
@@ -140,6 +148,11 @@ impl Frame {
             self.source = format!("{} + {}", self.source, other.source);
         }
         Ok(())
+    }
+
+    /// The unit of column `name` as its file says, if it says one.
+    pub fn unit(&self, name: &str) -> Option<&str> {
+        self.units.iter().find(|(n, _)| n == name).map(|(_, u)| u.as_str())
     }
 
     /// Adds a constant string column.
@@ -252,6 +265,11 @@ pub fn read(path: &Path, only: Option<&[&str]>) -> Result<Frame> {
     };
     let reader = builder.build().map_err(|e| Error::parquet(path, e))?;
     let mut columns: Vec<(String, Col)> = Vec::new();
+    let units = arrow_array::RecordBatchReader::schema(&reader)
+        .fields()
+        .iter()
+        .filter_map(|f| f.metadata().get("unit").map(|u| (f.name().clone(), u.clone())))
+        .collect();
     let mut rows = 0;
     for batch in reader {
         let batch = batch.map_err(|e| Error::arrow(path, e))?;
@@ -267,7 +285,7 @@ pub fn read(path: &Path, only: Option<&[&str]>) -> Result<Frame> {
             }
         }
     }
-    Ok(Frame { rows, columns, source: path.display().to_string() })
+    Ok(Frame { rows, columns, source: path.display().to_string(), units })
 }
 
 /// What a results directory holds.
@@ -322,8 +340,9 @@ impl Dataset {
     }
 }
 
-/// The label of one value in the paper's style: `v = 60 km/h`, `h = 550 mm`, `A = 5.05°`.
-pub fn value_label(column: &str, text: &str) -> String {
+/// The label of one value of `f`'s `column` in the paper's style: `v = 60 km/h`,
+/// `h = 550 mm`, `A = 5.05°`.
+pub fn value_label(f: &Frame, column: &str, text: &str) -> String {
     let num: Option<f64> = text.parse().ok();
     let short = |x: f64| {
         let s = format!("{:.4}", x);
@@ -348,7 +367,7 @@ pub fn value_label(column: &str, text: &str) -> String {
         ("kinematics", _) => format!("{text} kinematics"),
         ("vehicle", _) | ("sweep", _) => text.to_string(),
         (_, Some(x)) => {
-            let (name, unit) = split_unit(column);
+            let (name, unit) = (split_unit(column).0, shown_unit(f, column));
             format!(
                 "{name} = {}{}",
                 short(x),
@@ -359,8 +378,13 @@ pub fn value_label(column: &str, text: &str) -> String {
     }
 }
 
-/// An axis title for a column: `speed_kmh` → `speed (km/h)`, `roll_deg` → `roll (deg)`.
-pub fn axis_title(column: &str) -> String {
+/// An axis title for `f`'s `column`: `speed_kmh` → `speed (km/h)`, `roll_deg` → `roll (deg)`.
+pub fn axis_title(f: &Frame, column: &str) -> String {
+    titled(column, &shown_unit(f, column))
+}
+
+/// [`axis_title`] of a column whose unit is `unit` ("" for none).
+pub fn titled(column: &str, unit: &str) -> String {
     match column {
         "ri" => "RI".into(),
         "peak_ri" => "peak |RI|".into(),
@@ -373,7 +397,7 @@ pub fn axis_title(column: &str) -> String {
         "handwheel_amplitude_deg" => "handwheel amplitude (deg)".into(),
         "amplitude_x_delta03g" => "amplitude (× δ_0.3g, handwheel)".into(),
         _ => {
-            let (name, unit) = split_unit(column);
+            let name = split_unit(column).0;
             if unit.is_empty() {
                 name.replace('_', " ")
             } else {
@@ -383,9 +407,15 @@ pub fn axis_title(column: &str) -> String {
     }
 }
 
-/// The unit a column's name carries (`speed_kmh` → `km/h`), "" for none.
-pub fn unit_of(column: &str) -> &'static str {
-    split_unit(column).1
+/// The unit to show for `f`'s `column`: the one its file's metadata gives (none for a
+/// dimensionless `1` or `-`, or a unit that another column names), else the one its
+/// name ends in, for files written elsewhere.
+pub fn shown_unit(f: &Frame, column: &str) -> String {
+    match f.unit(column) {
+        Some("1" | "-" | "" | "metric_unit") => String::new(),
+        Some(unit) => unit.replace('*', " "),
+        None => split_unit(column).1.to_string(),
+    }
 }
 
 /// Splits a unit suffix off a column name: `peak_roll_deg` → (`peak_roll`, `deg`).
@@ -423,13 +453,26 @@ mod tests {
 
     #[test]
     fn labels_follow_the_paper() {
-        assert_eq!(value_label("speed_kmh", "60"), "v = 60 km/h");
-        assert_eq!(value_label("height_m", "0.55"), "h = 550 mm");
-        assert_eq!(value_label("height_m", "0.57"), "h = 570 mm");
-        assert_eq!(value_label("manoeuvre", "case2"), "case 2");
-        assert_eq!(value_label("spring_front_n_per_m", "50000"), "spring_front = 50000 N/m");
-        assert_eq!(axis_title("threshold_speed_kmh"), "threshold speed (km/h)");
-        assert_eq!(axis_title("peak_roll_deg"), "peak roll (deg)");
+        let f = Frame::default();
+        assert_eq!(value_label(&f, "speed_kmh", "60"), "v = 60 km/h");
+        assert_eq!(value_label(&f, "height_m", "0.55"), "h = 550 mm");
+        assert_eq!(value_label(&f, "height_m", "0.57"), "h = 570 mm");
+        assert_eq!(value_label(&f, "manoeuvre", "case2"), "case 2");
+        assert_eq!(value_label(&f, "spring_front_n_per_m", "50000"), "spring_front = 50000 N/m");
+        assert_eq!(axis_title(&f, "threshold_speed_kmh"), "threshold speed (km/h)");
+        assert_eq!(axis_title(&f, "peak_roll_deg"), "peak roll (deg)");
+    }
+
+    #[test]
+    fn units_come_from_the_files_metadata() {
+        let units =
+            [("damper_front_ns_per_m", "N*s/m"), ("peak_ltr_front", "1"), ("peak_ay_g_at_threshold", "g")];
+        let f =
+            Frame { units: units.map(|(c, u)| (c.to_string(), u.to_string())).to_vec(), ..Frame::default() };
+        assert_eq!(axis_title(&f, "damper_front_ns_per_m"), "damper front (N s/m)");
+        assert_eq!(axis_title(&f, "peak_ltr_front"), "peak ltr front");
+        assert_eq!(axis_title(&f, "peak_ay_g_at_threshold"), "peak ay g at threshold (g)");
+        assert_eq!(value_label(&f, "peak_ay_g_at_threshold", "0.5"), "peak_ay_g_at_threshold = 0.5 g");
     }
 
     #[test]
@@ -438,14 +481,17 @@ mod tests {
             rows: 2,
             columns: vec![("x".into(), Col::Num(vec![Some(0.55), Some(0.6)]))],
             source: "a".into(),
+            units: vec![("x".into(), "m".into())],
         };
         let b = Frame {
             rows: 1,
             columns: vec![("y".into(), Col::Str(vec![Some("q".into())]))],
             source: "b".into(),
+            units: vec![("y".into(), "s".into())],
         };
         a.append(b).unwrap();
         assert_eq!(a.rows, 3);
+        assert_eq!((a.unit("x"), a.unit("y")), (Some("m"), Some("s")), "units survive an append");
         assert_eq!(a.num("x").unwrap(), &[Some(0.55), Some(0.6), None]);
         let f = a.filter(&[("x".into(), "0.55".into())]).unwrap();
         assert_eq!(f.rows, 1);

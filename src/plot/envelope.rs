@@ -86,13 +86,13 @@ pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
     let axis = y_col.strip_prefix("threshold_").unwrap_or(&y_col).to_string();
     let (range_bottom, range_top) = search_range(&f, &axis, f.num(&y_col)?);
     Ok(EnvelopeChart {
-        title: title(&f, req, &axis, &groups_by),
-        x_title: data::axis_title(&x_col),
-        y_title: format!("critical {}", data::axis_title(&axis)),
+        title: title(&f, req, (&axis, &y_col), &groups_by),
+        x_title: data::axis_title(&f, &x_col),
+        y_title: format!("critical {}", data::titled(&axis, &data::shown_unit(&f, &y_col))),
         groups,
         range_top,
         range_bottom,
-        unit: data::unit_of(&axis).to_string(),
+        unit: data::shown_unit(&f, &y_col),
         failed,
     })
 }
@@ -141,7 +141,8 @@ fn groups(f: &Frame, (x_col, y_col): (&str, &str), groups_by: &[String]) -> Resu
         };
         let bound = st == "found" && f.text("message", i).is_some_and(|m| m.contains("start of the range"));
         let key: Vec<Option<String>> = groups_by.iter().map(|c| f.text(c, i)).collect();
-        let label = if groups_by.is_empty() { data::axis_title(y_col) } else { row_label(f, groups_by, i) };
+        let label =
+            if groups_by.is_empty() { data::axis_title(f, y_col) } else { row_label(f, groups_by, i) };
         match groups.iter_mut().find(|(k, _)| *k == key) {
             Some((_, g)) => g.points.push(Point { x, y, bound }),
             None => groups.push((key, Group { label, points: vec![Point { x, y, bound }] })),
@@ -168,7 +169,8 @@ fn search_range(f: &Frame, axis: &str, ys: &[Option<f64>]) -> (f64, f64) {
 }
 
 /// "SWEEP: lowest AXIS with CRITERION [filters] (fixed inputs)".
-fn title(f: &Frame, req: &Request, axis: &str, groups_by: &[String]) -> String {
+fn title(f: &Frame, req: &Request, (axis, column): (&str, &str), groups_by: &[String]) -> String {
+    let unit = data::shown_unit(f, column);
     let criterion = f
         .distinct_text("criterion")
         .iter()
@@ -178,7 +180,7 @@ fn title(f: &Frame, req: &Request, axis: &str, groups_by: &[String]) -> String {
     let fixed = fixed_description(f, groups_by);
     let names = f.distinct_text("sweep").join(", ");
     let mut title =
-        format!("{names}: lowest {} with {}", data::axis_title(axis), criterion.replace('_', " "));
+        format!("{names}: lowest {} with {}", data::titled(axis, &unit), criterion.replace('_', " "));
     title.push_str(&super::filters_text(&req.filters));
     if !fixed.is_empty() {
         title.push_str(&format!(" ({fixed})"));

@@ -120,9 +120,9 @@ pub fn build(l: &Loaded, req: &Request) -> Result<MapChart> {
     let contour = contour(&cells.xs, &cells.ys, &cells.ri, 1.0 - 1e-9, false);
     Ok(MapChart {
         title: title(&f, req, &metric, (&x_col, &y_col)),
-        x_title: data::axis_title(&x_col),
-        y_title: data::axis_title(&y_col),
-        z_title: data::axis_title(&metric),
+        x_title: data::axis_title(&f, &x_col),
+        y_title: data::axis_title(&f, &y_col),
+        z_title: data::axis_title(&f, &metric),
         xs: cells.xs,
         ys: cells.ys,
         z: cells.z,
@@ -234,7 +234,7 @@ fn title(f: &Frame, req: &Request, metric: &str, (x_col, y_col): (&str, &str)) -
     // Other parameters that vary are reduced by the maximum, and the title says so.
     let others = super::varying_inputs(f, &[x_col, y_col, "grid"]);
     let names = f.distinct_text("sweep").join(", ");
-    let mut title = format!("{names}: {} over {} and {}", data::axis_title(metric), x_col, y_col);
+    let mut title = format!("{names}: {} over {} and {}", data::axis_title(f, metric), x_col, y_col);
     title.push_str(&super::filters_text(&req.filters));
     let fixed = super::fixed_description(f, &[x_col.to_string(), y_col.to_string()]);
     if !fixed.is_empty() {

@@ -229,7 +229,7 @@ fn determined_by(f: &Frame, col: &str, by: &[&String]) -> bool {
 pub fn row_label(f: &Frame, columns: &[String], i: usize) -> String {
     columns
         .iter()
-        .filter_map(|c| f.text(c, i).map(|t| data::value_label(c, &t)))
+        .filter_map(|c| f.text(c, i).map(|t| data::value_label(f, c, &t)))
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -243,7 +243,7 @@ pub fn fixed_description(f: &Frame, skip: &[String]) -> String {
         .iter()
         .filter(|c| !(closed_loop && **c == "amplitude_deg"))
         .filter(|c| f.has(c) && !skip.iter().any(|s| s == *c) && f.distinct_text(c).len() == 1)
-        .filter_map(|c| f.text(c, 0).map(|t| data::value_label(c, &t)))
+        .filter_map(|c| f.text(c, 0).map(|t| data::value_label(f, c, &t)))
         .collect::<Vec<_>>()
         .join(", ")
 }

@@ -31,21 +31,31 @@ pub struct TimeChart {
     pub title: String,
     /// The trace column of each panel.
     pub panels: Vec<String>,
+    /// Each panel's axis title, and the time axis's, with the units the trace files give.
+    pub titles: (Vec<String>, String),
     /// The lines.
     pub series: Vec<Series>,
 }
 
-/// Reads the `columns` of the runs in `wanted` from trace files: run_id → columns.
+/// Each run's trace columns by run_id.
+type Traces = HashMap<String, Vec<Vec<f64>>>;
+
+/// Reads the `columns` of the runs in `wanted` from trace files: run_id → columns, and
+/// the columns' units (as a frame without rows).
 fn read_traces(
     files: &[std::path::PathBuf],
     wanted: &HashSet<String>,
     columns: &[String],
-) -> Result<HashMap<String, Vec<Vec<f64>>>> {
+) -> Result<(Traces, Frame)> {
+    let mut units = Frame::default();
     let mut names: Vec<&str> = vec!["run_id", "t_s"];
     names.extend(columns.iter().map(String::as_str));
     let mut out: HashMap<String, Vec<Vec<f64>>> = HashMap::new();
     for file in files {
         let f = data::read(file, Some(&names))?;
+        if units.units.is_empty() {
+            units.units = f.units.clone();
+        }
         let Col::Str(ids) = f.col("run_id")? else {
             return Err(Error::Chart(format!("{}: run_id is not a string column", file.display())));
         };
@@ -70,7 +80,7 @@ fn read_traces(
             }
         }
     }
-    Ok(out)
+    Ok((out, units))
 }
 
 /// The selected runs: filters, one grid, successful runs only.
@@ -116,9 +126,11 @@ pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
             varying_inputs(&f, &["grid"]).join(", ")
         )));
     }
-    let series = series(l, &f, (&rows, &legend), &panels, steering)?;
-    let title = title(&f.take(&rows), grid, &legend, &panels, steering);
-    Ok(TimeChart { title, panels, series })
+    let (series, units) = series(l, &f, (&rows, &legend), &panels, steering)?;
+    let titles: Vec<String> = panels.iter().map(|p| data::axis_title(&units, p)).collect();
+    let title = title(&f.take(&rows), grid, &legend, &titles, steering);
+    let titles = (titles, data::axis_title(&units, "t_s"));
+    Ok(TimeChart { title, panels, titles, series })
 }
 
 /// The trace columns to draw, one panel each: `--y`, or the chart's defaults.
@@ -186,7 +198,7 @@ fn series(
     (rows, legend): (&[usize], &[String]),
     panels: &[String],
     steering: bool,
-) -> Result<Vec<Series>> {
+) -> Result<(Vec<Series>, Frame)> {
     let ids: Vec<String> = rows
         .iter()
         .map(|&i| {
@@ -198,7 +210,7 @@ fn series(
         .collect::<Result<_>>()?;
     let wanted: HashSet<String> = ids.iter().cloned().collect();
     let files: Vec<std::path::PathBuf> = l.datasets.iter().flat_map(|d| d.traces.iter().cloned()).collect();
-    let traces = read_traces(&files, &wanted, panels)?;
+    let (traces, units) = read_traces(&files, &wanted, panels)?;
     let rollover_times = f.num("rollover_time_s").ok();
     let mut series = Vec::new();
     for (&i, id) in rows.iter().zip(&ids) {
@@ -215,7 +227,7 @@ fn series(
         let rollover_time_s = if steering { None } else { rollover_times.and_then(|r| r[i]) };
         series.push(Series { label, points, rollover_time_s });
     }
-    Ok(series)
+    Ok((series, units))
 }
 
 /// "SWEEP, GRID grid: SUBJECT (the inputs held fixed)".
@@ -235,11 +247,7 @@ fn title(
         what.push(format!("{g} grid"));
     }
     let fixed = fixed_description(picked, legend);
-    let subject = if steering {
-        "steering inputs".to_string()
-    } else {
-        panels.iter().map(|p| data::axis_title(p)).collect::<Vec<_>>().join(" and ")
-    };
+    let subject = if steering { "steering inputs".to_string() } else { panels.join(" and ") };
     let mut title = format!("{}: {subject}", what.join(", "));
     if !fixed.is_empty() && !steering {
         title.push_str(&format!(" ({fixed})"));
@@ -267,8 +275,8 @@ impl Chart for TimeChart {
                 .map_err(err)?;
             chart
                 .configure_mesh()
-                .x_desc(data::axis_title("t_s"))
-                .y_desc(data::axis_title(panel))
+                .x_desc(self.titles.1.as_str())
+                .y_desc(self.titles.0[k].as_str())
                 .label_style(font(16))
                 .axis_desc_style(font(18))
                 .light_line_style(RGBColor(235, 235, 235))
