@@ -617,3 +617,63 @@ fn repeats_are_found_in_a_plan_of_more_than_two_million_runs() {
     assert_eq!((&hashes[2], &hashes[3]), (&hashes[0], &hashes[1]), "a repeat has its first's content");
     assert_eq!((&hashes[4], &hashes[5]), (&hashes[0], &hashes[1]));
 }
+
+/// A value of the entry inside its range and other than its default.
+fn other_value(entry: &rollsweep::scenario::registry::Entry) -> f64 {
+    let base = in_range(entry);
+    [base * 0.9, base * 1.1, base + 0.1, base - 0.1, 0.5, 1.0]
+        .into_iter()
+        .find(|v| *v != base && entry.quantity.allowed.contains(*v))
+        .expect("a second value in range")
+}
+
+/// The registry walk's other half: every entry is settable from the command line and
+/// from Python's keywords, both landing in the same request, which then resolves. Run
+/// settings have their own flag (`--t-end-s`, `t_end_s=`); the others go through
+/// `--set KEY=VALUE` and `set={KEY: VALUE}`.
+#[test]
+fn every_registry_entry_is_settable_by_flag_and_by_python_keyword() {
+    use clap::Parser;
+    use rollsweep::model::quantity::Choice;
+    use rollsweep::request::SimRequest;
+    use rollsweep::scenario::registry::Group;
+    #[derive(Parser)]
+    struct One {
+        #[command(flatten)]
+        request: SimRequest,
+    }
+    let parse =
+        |args: &[String]| One::try_parse_from(std::iter::once("t".to_string()).chain(args.iter().cloned()));
+    for e in rollsweep::scenario::registry::entries() {
+        let (key, value) = (e.key(), other_value(&e));
+        let kind = rollsweep::scenario::ManoeuvreKind::from_name(&registry_kind(&e)).unwrap();
+        let mut flags = vec!["--manoeuvre".to_string(), kind.name().to_string()];
+        let mut keywords = serde_json::json!({ "manoeuvre": kind.name() });
+        if ["ramp", "sine", "step_steer", "double_lane_change"].contains(&kind.name())
+            && !key.contains("amplitude")
+        {
+            flags.extend(["--amplitude-deg".into(), "4".into()]);
+            keywords["amplitude_deg"] = serde_json::json!(4.0);
+        }
+        match e.group {
+            Group::Run => {
+                flags.extend([format!("--{}", key.replace('_', "-")), value.to_string()]);
+                keywords[key] = serde_json::json!(value);
+            }
+            _ => {
+                flags.extend(["--set".into(), format!("{key}={value}")]);
+                keywords["set"] = serde_json::json!({ key: value });
+            }
+        }
+        let by_flag = parse(&flags).unwrap_or_else(|err| panic!("{key} by flag: {err}")).request;
+        let by_keyword: SimRequest =
+            serde_json::from_value(keywords.clone()).unwrap_or_else(|err| panic!("{key} by keyword: {err}"));
+        assert_eq!(by_flag, by_keyword, "{key}: flag and keyword give one request");
+        let resolved = |r: &SimRequest| {
+            let run = r.run.request(Some(r.trace_rate_hz)).unwrap_or_else(|err| panic!("{key}: {err}"));
+            format!("{:?}", run.resolve("walk").unwrap_or_else(|err| panic!("{key} resolves: {err}")))
+        };
+        let without = parse(&flags[..flags.len() - 2]).unwrap().request;
+        assert_ne!(resolved(&by_flag), resolved(&without), "{key} = {value} changes the run");
+    }
+}

@@ -266,13 +266,22 @@ pub fn calibrate(args: &CalibrateRequest) -> Result<(Plan, CalibrationRow), Stri
 pub fn lane_change(args: &LaneChangeRequest) -> Result<crate::analysis::lane_change::LaneChange, String> {
     use crate::analysis::lane_change::{run, Options};
     use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, Steering};
-    let vehicle = args.tweaks.vehicles(args.vehicle.as_slice())?.remove(0);
+    // --set takes the driver's parameters as well as the vehicle's.
+    let is_driver = |k: &str| crate::scenario::manoeuvre::parameter(k).is_some();
+    let (driver_set, vehicle_set): (Vec<_>, Vec<_>) =
+        args.tweaks.set.iter().cloned().partition(|(k, _)| is_driver(k));
+    let tweaks = VehicleTweaks { set: vehicle_set, ..args.tweaks.clone() };
+    let vehicle = tweaks.vehicles(args.vehicle.as_slice())?.remove(0);
     let kind = match args.standard {
         Standard::Iso3888_1 => ManoeuvreKind::Iso3888_1,
         Standard::Iso3888_2 => ManoeuvreKind::Iso3888_2,
     };
     let mut spec = ManoeuvreSpec::of_kind(kind);
     args.driver.apply(&mut spec);
+    for (key, value) in &driver_set {
+        let p = crate::scenario::manoeuvre::parameter(key).expect("partitioned on it");
+        spec.set_parameter(p, *value);
+    }
     let flag = |key: &str| format!("--{}", key.replace('_', "-"));
     let resolved = spec.resolve(None, &Steering::without_delta03g(vehicle.params.steering_ratio), "");
     let mut problems: Vec<String> = match &resolved {
@@ -383,6 +392,9 @@ mod tests {
         assert!(threshold(&short).unwrap_err().contains("--range: give two numbers, LO and HI (got 1)"));
         let e = calibrate(&CalibrateRequest { range: vec![1.0, 2.0], ..Default::default() }).unwrap_err();
         assert_eq!(e, "--parameter is required");
+        let tweaks = VehicleTweaks { set: vec![("preview_time_s".into(), -1.0)], ..Default::default() };
+        let e = lane_change(&LaneChangeRequest { tweaks, ..Default::default() }).unwrap_err();
+        assert!(e.contains("--preview-time-s: -1 is out of range"), "--set reaches the driver: {e}");
         let wrong = RunOptions { case: Some(4), ..Default::default() };
         assert!(wrong.request(None).unwrap_err().contains("--case 4: the paper's cases are 1, 2 and 3"));
     }

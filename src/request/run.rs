@@ -6,15 +6,11 @@ use super::{choice, named, named_one};
 use crate::integrate::{Integrator, Method};
 use crate::model::vehicle::{Kernel, Kinematics};
 use crate::scenario::{Direction, ManoeuvreKind, ManoeuvreSpec, ReversalKind, RunRequest};
+use crate::sim::settings::{DEFAULT_SPEED_KMH, DEFAULT_T_END_S};
 use crate::sim::{SimConfig, DEFAULT_DT_S, DEFAULT_H_MAX_S, DEFAULT_RTOL};
 use clap::Args;
 use serde::Deserialize;
 use std::path::PathBuf;
-
-/// Forward speed of a run when none is given (km/h).
-pub const DEFAULT_SPEED_KMH: f64 = 60.0;
-/// Simulated duration of a run when none is given (s).
-pub const DEFAULT_T_END_S: f64 = 12.0;
 
 /// `--height-m`, `--friction-scale` and `--set`: the same on every command that takes a
 /// vehicle.
@@ -316,9 +312,13 @@ impl RunOptions {
         self.driver.apply(&mut manoeuvre);
         let mut overrides = Vec::new();
         for (key, value) in self.tweaks.overrides()? {
-            match crate::scenario::manoeuvre::parameter(key.strip_prefix("manoeuvre.").unwrap_or(&key)) {
-                Some(p) => manoeuvre.set_parameter(p, value),
-                None => overrides.push((key, value)),
+            let name = key.strip_prefix("manoeuvre.").unwrap_or(&key);
+            match (name, crate::scenario::manoeuvre::parameter(name)) {
+                (_, Some(p)) => manoeuvre.set_parameter(p, value),
+                ("amplitude_deg", _) => manoeuvre.set_amplitude(Some(value), None, None),
+                ("handwheel_amplitude_deg", _) => manoeuvre.set_amplitude(None, Some(value), None),
+                ("amplitude_x_delta03g", _) => manoeuvre.set_amplitude(None, None, Some(value)),
+                _ => overrides.push((key, value)),
             }
         }
         let integrator =

@@ -63,7 +63,7 @@ pub struct SimConfig {
 impl Default for SimConfig {
     fn default() -> Self {
         Self {
-            t_end_s: 12.0,
+            t_end_s: settings::DEFAULT_T_END_S,
             method: DEFAULT_METHOD,
             kinematics: Kinematics::Body,
             stop_at_rollover: true,

@@ -45,10 +45,15 @@ pub const TRACE_RATE_HZ: Quantity = Quantity {
     allowed: Allowed::AboveUpTo(0.0, 100_000.0),
 };
 
+/// Forward speed of a run when none is given (km/h).
+pub const DEFAULT_SPEED_KMH: f64 = 60.0;
+/// Simulated duration of a run when none is given (s).
+pub const DEFAULT_T_END_S: f64 = 12.0;
+
 /// Every run setting with its default, in the order `rollsweep params` lists them.
 pub const SETTINGS: [(Quantity, f64); 6] = [
-    (SPEED_KMH, 60.0),
-    (T_END_S, 12.0),
+    (SPEED_KMH, DEFAULT_SPEED_KMH),
+    (T_END_S, DEFAULT_T_END_S),
     (DT_S, DEFAULT_DT_S),
     (RTOL, DEFAULT_RTOL),
     (H_MAX_S, DEFAULT_H_MAX_S),
