@@ -316,7 +316,7 @@ fn sweep(
     let shard = shard
         .map(|(k, n)| rsw::engine::shard::Shard::new(k, n))
         .transpose()
-        .map_err(PyValueError::new_err)?;
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     if shard.is_some() && out.is_none() {
         return Err(PyValueError::new_err("shard= needs out=: a shard writes its part of the dataset there"));
     }
@@ -387,7 +387,7 @@ impl Plan {
     /// The `n` shards of the sweep as `(i, n)` pairs, each what `sweep(..., shard=(i, n))`
     /// takes: shard i computes every n-th chunk from chunk i.
     fn shards(&self, n: u64) -> PyResult<Vec<(u64, u64)>> {
-        rsw::engine::shard::Shard::new(0, n).map_err(PyValueError::new_err)?;
+        rsw::engine::shard::Shard::new(0, n).map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok((0..n).map(|k| (k, n)).collect())
     }
 

@@ -35,34 +35,44 @@ impl Criterion {
     }
 
     /// Builds a criterion from its name (and the RI level for `ri_at_least`).
-    pub fn parse(name: &str, ri: Option<f64>) -> Result<Self, String> {
+    pub fn parse(name: &str, ri: Option<f64>) -> Result<Self, CriterionError> {
         use crate::model::quantity::Choice;
         match CriterionKind::from_name(name) {
             Some(kind) => Self::new(kind, ri),
-            None => Err(format!(
-                "`{name}` is not a criterion: use rollover, wheel_lift, ri_at_least or cone_strike"
-            )),
+            None => Err(CriterionError::Unknown(name.to_string())),
         }
     }
 
     /// The criterion `kind`, with the RI level `ri` that `ri_at_least` needs and no other
     /// takes.
-    pub fn new(kind: CriterionKind, ri: Option<f64>) -> Result<Self, String> {
-        use crate::model::quantity::Choice;
+    pub fn new(kind: CriterionKind, ri: Option<f64>) -> Result<Self, CriterionError> {
         match (kind, ri) {
             (CriterionKind::Rollover, None) => Ok(Criterion::Rollover),
             (CriterionKind::WheelLift, None) => Ok(Criterion::WheelLift),
             (CriterionKind::ConeStrike, None) => Ok(Criterion::ConeStrike),
             (CriterionKind::RiAtLeast, Some(x)) if x > 0.0 && x <= 1.0 => Ok(Criterion::RiAtLeast(x)),
-            (CriterionKind::RiAtLeast, Some(x)) => {
-                Err(format!("ri_at_least = {x} is out of range: allowed is a number in (0, 1]"))
-            }
-            (CriterionKind::RiAtLeast, None) => {
-                Err("criterion ri_at_least needs the level: ri_at_least = x".into())
-            }
-            (other, Some(_)) => Err(format!("ri_at_least does not go with criterion {}", other.name())),
+            (CriterionKind::RiAtLeast, Some(x)) => Err(CriterionError::LevelOutOfRange(x)),
+            (CriterionKind::RiAtLeast, None) => Err(CriterionError::NoLevel),
+            (other, Some(_)) => Err(CriterionError::LevelNotTaken(other)),
         }
     }
+}
+
+/// Why a criterion cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CriterionError {
+    /// A name that is not a criterion.
+    #[error("`{0}` is not a criterion: use rollover, wheel_lift, ri_at_least or cone_strike")]
+    Unknown(String),
+    /// An RI level outside (0, 1].
+    #[error("ri_at_least = {0} is out of range: allowed is a number in (0, 1]")]
+    LevelOutOfRange(f64),
+    /// `ri_at_least` without its level.
+    #[error("criterion ri_at_least needs the level: ri_at_least = x")]
+    NoLevel,
+    /// A level given to a criterion that takes none.
+    #[error("ri_at_least does not go with criterion {}", crate::model::quantity::Choice::name(*.0))]
+    LevelNotTaken(CriterionKind),
 }
 
 impl fmt::Display for Criterion {
@@ -335,10 +345,13 @@ mod tests {
     fn criteria_parse_with_clear_errors() {
         assert_eq!(Criterion::parse("rollover", None), Ok(Criterion::Rollover));
         assert_eq!(Criterion::parse("ri_at_least", Some(0.8)), Ok(Criterion::RiAtLeast(0.8)));
-        assert!(Criterion::parse("ri_at_least", Some(1.5)).unwrap_err().contains("(0, 1]"));
+        assert!(Criterion::parse("ri_at_least", Some(1.5)).unwrap_err().to_string().contains("(0, 1]"));
         assert!(Criterion::parse("tipping", None)
             .unwrap_err()
+            .to_string()
             .contains("use rollover, wheel_lift, ri_at_least or cone_strike"));
+        let wrong = Criterion::new(CriterionKind::WheelLift, Some(0.5)).unwrap_err();
+        assert_eq!(wrong.to_string(), "ri_at_least does not go with criterion wheel_lift");
         assert!(Criterion::RiAtLeast(0.9).met(&summary(0.95)));
         assert_eq!(Criterion::parse("cone-strike", None), Ok(Criterion::ConeStrike));
         assert!(Criterion::ConeStrike.met(&summary(0.5)), "an open-loop run has no lane to pass");

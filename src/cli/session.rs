@@ -27,10 +27,10 @@ pub fn threads(n: Option<usize>) -> usize {
 
 /// The shard a sweep computes: `--shard`, checked against `--shards`, or else the one a
 /// scheduler's array task names in the environment (Slurm, Kubernetes), or none.
-pub fn shard(args: &SweepArgs) -> Result<Option<Shard>, String> {
+pub fn shard(args: &SweepArgs) -> Result<Option<Shard>, crate::engine::shard::ShardError> {
     match args.shard {
         Some(s) if args.shards.is_some_and(|n| n != s.count) => {
-            Err(format!("--shard {s} and --shards {} disagree", args.shards.unwrap_or(0)))
+            Err(crate::engine::shard::ShardError::Disagree { shard: s, shards: args.shards.unwrap_or(0) })
         }
         Some(s) => Ok(Some(s)),
         None => Shard::from_env(|k| std::env::var(k).ok(), args.shards),

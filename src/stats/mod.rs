@@ -6,10 +6,12 @@
 //! - [`distribution`]: unit coordinates to parameter values (uniform, truncated normal);
 //! - [`rng`]: counter-based random streams (ChaCha8), one per row or resample;
 //! - [`sobol`]: Sobol' indices from a Saltelli design, as SALib computes them;
-//! - [`morris`]: elementary effects of a Morris design.
+//! - [`morris`]: elementary effects of a Morris design;
+//! - [`error`]: why indices cannot be computed from the outputs given.
 
 pub mod design;
 pub mod distribution;
+pub mod error;
 pub mod morris;
 pub mod rng;
 pub mod sobol;

@@ -21,15 +21,16 @@ pub struct MorrisIndices {
 }
 
 /// The Morris statistics of outputs `y` in the row order of `design` (a Morris design).
-pub fn indices(design: &Design, y: &[f64], boot: Bootstrap) -> Result<MorrisIndices, String> {
+pub fn indices(design: &Design, y: &[f64], boot: Bootstrap) -> Result<MorrisIndices, super::error::Error> {
+    use super::error::Error;
     let Method::Morris { levels } = design.method else {
-        return Err(format!("Morris statistics need a Morris design, not {}", design.method.name()));
+        return Err(Error::NotMorris(design.method.name()));
     };
     if y.len() as u64 != design.len() {
-        return Err(format!("{} outputs for a design of {} rows", y.len(), design.len()));
+        return Err(Error::MorrisLength { outputs: y.len(), rows: design.len() });
     }
     if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-        return Err(format!("output of row {i} is {}: every output must be a finite number", y[i]));
+        return Err(Error::NotFinite { row: i, value: y[i] });
     }
     let effects = effects(design, y, morris_delta(levels));
     let z = super::z_of(boot.confidence);

@@ -143,19 +143,21 @@ fn pairs(d: usize) -> impl Iterator<Item = (usize, usize)> {
 /// Sobol' indices of outputs `y` in the row order of a Saltelli design of `dims`
 /// parameters. `Err` says why they cannot be computed (a length that does not fit the
 /// design, a non-finite output, an output that does not vary).
-pub fn indices(y: &[f64], dims: usize, second_order: bool, boot: Bootstrap) -> Result<SobolIndices, String> {
+pub fn indices(
+    y: &[f64],
+    dims: usize,
+    second_order: bool,
+    boot: Bootstrap,
+) -> Result<SobolIndices, super::error::Error> {
+    use super::error::Error;
     let step = if second_order { 2 * dims + 2 } else { dims + 2 };
     if dims == 0 || y.is_empty() || !y.len().is_multiple_of(step) {
-        return Err(format!(
-            "{} outputs do not fill a Saltelli design of {dims} parameters ({step} rows per base point)",
-            y.len()
-        ));
+        return Err(Error::SaltelliLength { outputs: y.len(), dims, step });
     }
     if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-        return Err(format!("output of row {i} is {}: every output must be a finite number", y[i]));
+        return Err(Error::NotFinite { row: i, value: y[i] });
     }
-    let y = standardised(y)
-        .ok_or("the output is the same for every sample, so no parameter explains any of its variance")?;
+    let y = standardised(y).ok_or(Error::Constant)?;
     let blocks = Blocks::split(&y, dims, second_order);
     let (s1, st, s2) = blocks.all(second_order);
     let (s1_conf, st_conf, s2_conf) = bootstrap(&blocks, second_order, boot);
@@ -274,10 +276,13 @@ mod tests {
     #[test]
     fn outputs_that_do_not_fit_or_do_not_vary_are_refused() {
         let boot = Bootstrap { resamples: 10, confidence: 0.95, seed: 0 };
-        assert!(indices(&[1.0; 7], 3, false, boot).unwrap_err().contains("do not fill"));
-        assert!(indices(&[1.0; 10], 3, false, boot).unwrap_err().contains("same for every sample"));
+        assert!(indices(&[1.0; 7], 3, false, boot).unwrap_err().to_string().contains("do not fill"));
+        assert!(indices(&[1.0; 10], 3, false, boot)
+            .unwrap_err()
+            .to_string()
+            .contains("same for every sample"));
         let mut y = vec![1.0, 2.0, 3.0, 4.0, 5.0];
         y[2] = f64::NAN;
-        assert!(indices(&y, 3, false, boot).unwrap_err().contains("row 2"));
+        assert!(indices(&y, 3, false, boot).unwrap_err().to_string().contains("row 2"));
     }
 }

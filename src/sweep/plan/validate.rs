@@ -544,7 +544,7 @@ pub(super) fn study(spec: &SpecFile, grids: &[Grid], problems: &mut Vec<Problem>
         let at = KeyPath::root().key("threshold");
         let axis = search_param(&t.axis, t.range, &at, "axis", grids, problems);
         let criterion = Criterion::parse(&t.criterion, t.ri_at_least).unwrap_or_else(|e| {
-            problems.push(Problem::new(at.key("criterion"), e));
+            problems.push(Problem::new(at.key("criterion"), e.to_string()));
             Criterion::Rollover
         });
         check_tolerance(t.tolerance, t.range, axis, at.key("tolerance"), problems);
