@@ -225,7 +225,7 @@ fn vehicles(
     references: &[String],
     tweaks: &rollsweep::request::VehicleTweaks,
 ) -> Result<Vec<rollsweep::scenario::vehicles::NamedVehicle>> {
-    tweaks.vehicles(references).map_err(anyhow::Error::msg)
+    Ok(tweaks.vehicles(references)?)
 }
 
 fn delta03g(args: Delta03gArgs) -> Result<ExitCode> {

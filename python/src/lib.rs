@@ -38,6 +38,11 @@ fn py_err(e: rsw::Error) -> PyErr {
     }
 }
 
+/// A request that cannot run, as the `ValueError` the command line's message makes.
+fn request_error(e: rsw::request::Error) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
 /// `batch` as a `pyarrow.Table`: exported through the Arrow C stream interface, so pyarrow
 /// takes the buffers as they are.
 fn to_table(py: Python<'_>, batch: RecordBatch) -> PyResult<Py<PyAny>> {
@@ -178,7 +183,7 @@ fn interruptible<T: Send>(
 #[pyo3(signature = (*, trace=false, **options))]
 fn sim(py: Python<'_>, trace: bool, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
     let request: rsw::request::SimRequest = request(py, ("sim", "sim"), options)?;
-    let (input, vehicle, out) = detached(py, || request.simulate(trace))?.map_err(PyValueError::new_err)?;
+    let (input, vehicle, out) = detached(py, || request.simulate(trace))?.map_err(request_error)?;
     let result = to_py(py, &rsw::cli::sim_json(&input, &vehicle, &out))?;
     if let Some(t) = &out.trace {
         let batch = rsw::output::trace::batch(&[("", t)], false, Path::new("trace"))
@@ -196,7 +201,7 @@ fn sim(py: Python<'_>, trace: bool, options: Option<&Bound<'_, PyDict>>) -> PyRe
 #[pyo3(signature = (**options))]
 fn threshold(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
     let args: rsw::request::ThresholdRequest = request(py, ("threshold", "threshold"), options)?;
-    let (plan, row) = detached(py, || rsw::request::threshold(&args))?.map_err(PyValueError::new_err)?;
+    let (plan, row) = detached(py, || rsw::request::threshold(&args))?.map_err(request_error)?;
     to_py(py, &rsw::cli::report::threshold_json(&plan, &row))
 }
 
@@ -208,7 +213,7 @@ fn threshold(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py
 #[pyo3(signature = (**options))]
 fn calibrate(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
     let args: rsw::request::CalibrateRequest = request(py, ("calibrate", "calibrate"), options)?;
-    let (plan, row) = detached(py, || rsw::request::calibrate(&args))?.map_err(PyValueError::new_err)?;
+    let (plan, row) = detached(py, || rsw::request::calibrate(&args))?.map_err(request_error)?;
     to_py(py, &rsw::cli::report::calibration_result_json(&args, &plan, &row))
 }
 
@@ -228,7 +233,7 @@ fn lane_change(py: Python<'_>, standard: &str, options: Option<&Bound<'_, PyDict
     })?;
     let keywords: LaneChangeKeywords = request(py, ("lane_change", "lane-change"), options)?;
     let args = rsw::request::LaneChangeRequest { standard, ..keywords.request };
-    let report = detached(py, || rsw::request::lane_change(&args))?.map_err(PyValueError::new_err)?;
+    let report = detached(py, || rsw::request::lane_change(&args))?.map_err(request_error)?;
     if let Some(path) = &keywords.out {
         rsw::plot::render::render(&report, path, (1400, 900)).map_err(|e| py_err(e.into()))?;
     }

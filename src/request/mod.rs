@@ -11,6 +11,50 @@ pub mod run;
 
 pub use run::{DriverOptions, RunOptions, VehicleTweaks};
 
+/// Why a request cannot be run: a flag (or keyword) that is missing, malformed or out of
+/// range, named as the command line writes it, or what the run itself reported.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A range flag without exactly two numbers.
+    #[error("{flag}: give two numbers, LO and HI (got {got})")]
+    Range {
+        /// The flag.
+        flag: &'static str,
+        /// How many numbers it had.
+        got: usize,
+    },
+    /// A flag the command cannot go without.
+    #[error("{0} is required")]
+    Required(&'static str),
+    /// A `--case` other than the paper's.
+    #[error("--case {0}: the paper's cases are 1, 2 and 3")]
+    Case(u8),
+    /// `--case` and `--manoeuvre` together.
+    #[error("--case and --manoeuvre: give one of them")]
+    CaseAndManoeuvre,
+    /// An RK4 step with the Dormand–Prince integrator.
+    #[error("--dt-s is the RK4 step; with --integrator dopri5 use --rtol")]
+    StepWithDopri5,
+    /// Flags the search refuses, each with what is allowed, one per line.
+    #[error("{}", .0.join("\n"))]
+    Flags(Vec<String>),
+    /// The vehicle or the run, as the scenario layer checks it.
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::Error),
+    /// The one-run spec of a search, as the sweep layer checks it.
+    #[error(transparent)]
+    Sweep(#[from] crate::sweep::Error),
+    /// The simulation could not be run.
+    #[error("simulation failed: {0}")]
+    Simulation(#[from] crate::sim::SimError),
+    /// The lane-change search could not be run.
+    #[error("{0}")]
+    LaneChange(String),
+}
+
+/// The outcome of a request.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
 use crate::analysis::threshold::CriterionKind;
 use crate::jobs::studies::{CalibrationJob, ThresholdJob};
 use crate::model::course::Standard;
@@ -71,15 +115,12 @@ impl Default for SimRequest {
 impl SimRequest {
     /// Runs the simulation (with a trace at `trace_rate_hz` when `trace`): the input, the
     /// vehicle's name and the output. Errors are the command line's messages.
-    pub fn simulate(
-        &self,
-        trace: bool,
-    ) -> Result<(crate::sim::RunInput, String, crate::sim::RunOutput), String> {
+    pub fn simulate(&self, trace: bool) -> Result<(crate::sim::RunInput, String, crate::sim::RunOutput)> {
         let request = self.run.request(trace.then_some(self.trace_rate_hz))?;
-        let input = request.resolve("command line").map_err(|e| e.to_string())?;
+        let input = request.resolve("command line")?;
         let vehicle =
             request.vehicle.clone().unwrap_or_else(|| crate::scenario::vehicles::DEFAULT_VEHICLE.into());
-        let out = crate::sim::simulate(&input).map_err(|e| format!("simulation failed: {e}"))?;
+        let out = crate::sim::simulate(&input)?;
         Ok((input, vehicle, out))
     }
 }
@@ -196,37 +237,36 @@ impl Default for LaneChangeRequest {
 }
 
 /// The two numbers LO and HI of a range flag.
-fn pair(values: &[f64], flag: &str) -> Result<[f64; 2], String> {
+fn pair(values: &[f64], flag: &'static str) -> Result<[f64; 2]> {
     match values {
         [lo, hi] => Ok([*lo, *hi]),
-        other => Err(format!("{flag}: give two numbers, LO and HI (got {})", other.len())),
+        other => Err(Error::Range { flag, got: other.len() }),
     }
 }
 
 /// A flag the search cannot go without.
-fn required<'a, T>(value: &'a Option<T>, flag: &str) -> Result<&'a T, String> {
-    value.as_ref().ok_or_else(|| format!("{flag} is required"))
+fn required<'a, T>(value: &'a Option<T>, flag: &'static str) -> Result<&'a T> {
+    value.as_ref().ok_or(Error::Required(flag))
 }
 
 /// The one-run spec of `run`, validated first as a run so its errors name the flags.
-fn single_spec(run: &RunOptions) -> Result<(SpecFile, Inputs), String> {
+fn single_spec(run: &RunOptions) -> Result<(SpecFile, Inputs)> {
     let request = run.request(None)?;
-    let input = request.resolve("command line").map_err(|e| e.to_string())?;
+    let input = request.resolve("command line")?;
     let table = match &input.manoeuvre {
         crate::model::manoeuvre::Manoeuvre::Table(t) => Some(t.clone()),
         _ => None,
     };
     let mut vehicle_files = std::collections::BTreeMap::new();
     if let Some(reference) = request.vehicle.as_ref().filter(|r| crate::scenario::vehicles::is_file(r)) {
-        let file = crate::scenario::vehicles::resolve(reference, std::path::Path::new("."))
-            .map_err(|e| e.to_string())?;
+        let file = crate::scenario::vehicles::resolve(reference, std::path::Path::new("."))?;
         vehicle_files.insert(reference.clone(), file.params);
     }
     Ok((SpecFile::single("cli", &request), Inputs { table, vehicle_files }))
 }
 
 /// The threshold search `args` asks for, run: its plan and its row.
-pub fn threshold(args: &ThresholdRequest) -> Result<(Plan, ThresholdRow), String> {
+pub fn threshold(args: &ThresholdRequest) -> Result<(Plan, ThresholdRow)> {
     let (mut spec, inputs) = single_spec(&args.run)?;
     let [lo, hi] = pair(&args.range, "--range")?;
     // --ri-at-least alone means that criterion (the default is rollover).
@@ -242,13 +282,13 @@ pub fn threshold(args: &ThresholdRequest) -> Result<(Plan, ThresholdRow), String
         ri_at_least: args.ri_at_least,
         scan_points: Some(args.scan_points),
     });
-    let plan = crate::sweep::plan_from_flags(&spec, inputs).map_err(|e| e.to_string())?;
+    let plan = crate::sweep::plan_from_flags(&spec, inputs)?;
     let row = ThresholdJob::new(&plan, "", "").compute_row(0);
     Ok((plan, row))
 }
 
 /// The calibration `args` asks for, run: its plan and its row.
-pub fn calibrate(args: &CalibrateRequest) -> Result<(Plan, CalibrationRow), String> {
+pub fn calibrate(args: &CalibrateRequest) -> Result<(Plan, CalibrationRow)> {
     let (mut spec, inputs) = single_spec(&args.run)?;
     spec.calibrate = Some(CalibrateSection {
         parameter: required(&args.parameter, "--parameter")?.clone(),
@@ -257,13 +297,13 @@ pub fn calibrate(args: &CalibrateRequest) -> Result<(Plan, CalibrationRow), Stri
         range: pair(&args.range, "--range")?,
         tolerance: args.tolerance,
     });
-    let plan = crate::sweep::plan_from_flags(&spec, inputs).map_err(|e| e.to_string())?;
+    let plan = crate::sweep::plan_from_flags(&spec, inputs)?;
     let row = CalibrationJob::new(&plan, "", "").compute_row(0);
     Ok((plan, row))
 }
 
 /// The lane-change search `args` asks for, run. Problems are named by flag.
-pub fn lane_change(args: &LaneChangeRequest) -> Result<crate::analysis::lane_change::LaneChange, String> {
+pub fn lane_change(args: &LaneChangeRequest) -> Result<crate::analysis::lane_change::LaneChange> {
     use crate::analysis::lane_change::{run, Options};
     use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, Steering};
     // --set takes the driver's parameters as well as the vehicle's.
@@ -297,7 +337,7 @@ pub fn lane_change(args: &LaneChangeRequest) -> Result<crate::analysis::lane_cha
     }
     let manoeuvre = match resolved {
         Ok(m) if problems.is_empty() => m,
-        _ => return Err(problems.join("\n")),
+        _ => return Err(Error::Flags(problems)),
     };
     let opts = Options {
         manoeuvre,
@@ -305,7 +345,7 @@ pub fn lane_change(args: &LaneChangeRequest) -> Result<crate::analysis::lane_cha
         tolerance_kmh: args.tolerance_kmh,
         config: crate::sim::SimConfig::default(),
     };
-    run(&vehicle, &opts)
+    run(&vehicle, &opts).map_err(Error::LaneChange)
 }
 
 #[cfg(test)]
@@ -389,13 +429,20 @@ mod tests {
             .unwrap_err();
         assert!(e.to_string().contains("height_m=tall: `tall` is not a number"), "{e}");
         let short = ThresholdRequest { range: vec![40.0], ..Default::default() };
-        assert!(threshold(&short).unwrap_err().contains("--range: give two numbers, LO and HI (got 1)"));
+        assert!(threshold(&short)
+            .unwrap_err()
+            .to_string()
+            .contains("--range: give two numbers, LO and HI (got 1)"));
         let e = calibrate(&CalibrateRequest { range: vec![1.0, 2.0], ..Default::default() }).unwrap_err();
-        assert_eq!(e, "--parameter is required");
+        assert!(matches!(e, Error::Required("--parameter")), "{e}");
         let tweaks = VehicleTweaks { set: vec![("preview_time_s".into(), -1.0)], ..Default::default() };
-        let e = lane_change(&LaneChangeRequest { tweaks, ..Default::default() }).unwrap_err();
+        let e = lane_change(&LaneChangeRequest { tweaks, ..Default::default() }).unwrap_err().to_string();
         assert!(e.contains("--preview-time-s: -1 is out of range"), "--set reaches the driver: {e}");
         let wrong = RunOptions { case: Some(4), ..Default::default() };
-        assert!(wrong.request(None).unwrap_err().contains("--case 4: the paper's cases are 1, 2 and 3"));
+        assert!(wrong
+            .request(None)
+            .unwrap_err()
+            .to_string()
+            .contains("--case 4: the paper's cases are 1, 2 and 3"));
     }
 }

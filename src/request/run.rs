@@ -36,15 +36,14 @@ impl VehicleTweaks {
     pub fn vehicles(
         &self,
         references: &[String],
-    ) -> Result<Vec<crate::scenario::vehicles::NamedVehicle>, String> {
-        let mut v = crate::scenario::vehicles::resolve_all(references, std::path::Path::new("."))
-            .map_err(|e| e.to_string())?;
-        crate::scenario::vehicles::set_on_all(&mut v, &self.overrides()?).map_err(|e| e.to_string())?;
+    ) -> Result<Vec<crate::scenario::vehicles::NamedVehicle>, crate::scenario::Error> {
+        let mut v = crate::scenario::vehicles::resolve_all(references, std::path::Path::new("."))?;
+        crate::scenario::vehicles::set_on_all(&mut v, &self.overrides())?;
         Ok(v)
     }
 
     /// The changes as (parameter path, value), in the order given.
-    pub fn overrides(&self) -> Result<Vec<(String, f64)>, String> {
+    pub fn overrides(&self) -> Vec<(String, f64)> {
         let mut overrides = Vec::new();
         if let Some(h) = self.height_m {
             overrides.push(("height_m".to_string(), h));
@@ -53,7 +52,7 @@ impl VehicleTweaks {
             overrides.push(("friction_scale".to_string(), f));
         }
         overrides.extend(self.set.iter().cloned());
-        Ok(overrides)
+        overrides
     }
 }
 
@@ -278,12 +277,13 @@ impl Default for RunOptions {
 
 impl RunOptions {
     /// The run these flags ask for, unchecked (the library checks it).
-    pub fn request(&self, trace_rate_hz: Option<f64>) -> Result<RunRequest, String> {
+    pub fn request(&self, trace_rate_hz: Option<f64>) -> super::Result<RunRequest> {
+        use super::Error;
         if let Some(c) = self.case.filter(|c| !(1..=3).contains(c)) {
-            return Err(format!("--case {c}: the paper's cases are 1, 2 and 3"));
+            return Err(Error::Case(c));
         }
         if self.case.is_some() && self.manoeuvre.is_some() {
-            return Err("--case and --manoeuvre: give one of them".into());
+            return Err(Error::CaseAndManoeuvre);
         }
         let kind = match (self.case, self.manoeuvre) {
             (Some(2), _) => ManoeuvreKind::Case2,
@@ -311,7 +311,7 @@ impl RunOptions {
         };
         self.driver.apply(&mut manoeuvre);
         let mut overrides = Vec::new();
-        for (key, value) in self.tweaks.overrides()? {
+        for (key, value) in self.tweaks.overrides() {
             let name = key.strip_prefix("manoeuvre.").unwrap_or(&key);
             match (name, crate::scenario::manoeuvre::parameter(name)) {
                 (_, Some(p)) => manoeuvre.set_parameter(p, value),
@@ -327,7 +327,7 @@ impl RunOptions {
             Integrator::Rk4 => Method::Rk4 { dt_s: self.dt_s.unwrap_or(DEFAULT_DT_S) },
             Integrator::Dopri5 => {
                 if self.dt_s.is_some() {
-                    return Err("--dt-s is the RK4 step; with --integrator dopri5 use --rtol".into());
+                    return Err(Error::StepWithDopri5);
                 }
                 Method::Dopri5 { rtol: self.rtol, h_max_s: self.h_max_s }
             }
