@@ -147,12 +147,24 @@ fn a_second_interrupt_stops_at_once_and_removes_the_temporaries() {
     let tmp = tempfile::tempdir().unwrap();
     let spec = spec(tmp.path());
     let want = reference(tmp.path(), &spec);
-    let out = tmp.path().join("out");
-    let mut paused = Paused::start(&spec, &out, "12,13");
-    signal(&paused.child, "-INT");
-    // The first interrupt let it go on to operation 13, finishing the chunk under way.
-    paused.wait_for_pause();
-    assert!(!temporaries(&out).is_empty(), "a sweep under way has a temporary file");
+    // Which thread reaches operation 13 first depends on the schedule: the writer, with
+    // the table's temporary file open (the case under test), or the main thread, with
+    // none yet. A run that pauses without a temporary file is ended and tried again.
+    let (out, paused) = (0..20)
+        .find_map(|attempt| {
+            let out = tmp.path().join(format!("out{attempt}"));
+            let mut paused = Paused::start(&spec, &out, "12,13");
+            signal(&paused.child, "-INT");
+            // The first interrupt let it go on to operation 13, finishing the chunk under way.
+            paused.wait_for_pause();
+            if temporaries(&out).is_empty() {
+                signal(&paused.child, "-KILL");
+                let _ = paused.finish();
+                return None;
+            }
+            Some((out, paused))
+        })
+        .expect("a sweep under way has a temporary file");
     signal(&paused.child, "-INT");
     let (err, code) = paused.finish();
     assert_eq!(code, Some(130), "{err}");
