@@ -108,8 +108,15 @@ pub struct SimRequest {
 
 impl Default for SimRequest {
     fn default() -> Self {
-        Self { run: RunOptions::default(), trace_rate_hz: DEFAULT_TRACE_RATE_HZ }
+        defaults()
     }
+}
+
+/// The request the command line parses from no flags: every default as clap holds it.
+fn defaults<T: Args + clap::FromArgMatches>() -> T {
+    let command = T::augment_args(clap::Command::new("defaults"));
+    let matches = command.try_get_matches_from(["defaults"]).expect("no flag of a run is required");
+    T::from_arg_matches(&matches).expect("every flag of a run has a default or is optional")
 }
 
 impl SimRequest {

@@ -242,36 +242,7 @@ pub struct RunOptions {
 impl Default for RunOptions {
     /// The command line's defaults.
     fn default() -> Self {
-        Self {
-            case: None,
-            manoeuvre: None,
-            amplitude_deg: None,
-            start_s: None,
-            duration_s: None,
-            frequency_hz: None,
-            cycles: None,
-            table: None,
-            handwheel_amplitude_deg: None,
-            amplitude_x_delta03g: None,
-            handwheel_rate_deg_s: None,
-            dwell_s: None,
-            reversal: None,
-            roll_rate_trigger_deg_s: None,
-            hold_s: None,
-            pause_s: None,
-            driver: DriverOptions::default(),
-            vehicle: None,
-            speed_kmh: DEFAULT_SPEED_KMH,
-            kinematics: Kinematics::Body,
-            kernel: Kernel::Simd,
-            tweaks: VehicleTweaks::default(),
-            integrator: None,
-            dt_s: None,
-            rtol: DEFAULT_RTOL,
-            h_max_s: DEFAULT_H_MAX_S,
-            t_end_s: DEFAULT_T_END_S,
-            continue_after_rollover: false,
-        }
+        super::defaults()
     }
 }
 
