@@ -158,8 +158,14 @@ impl Repeats {
         if self.grids[g].unique && self.overlaps[g].is_empty() {
             return alone;
         }
-        let closed = input.manoeuvre.is_closed_loop();
-        let d = content(&input.vehicle, closed, Some(&input.manoeuvre), input.speed_kmh, &input.config);
+        let d = Content {
+            vehicle: &input.vehicle,
+            closed: input.manoeuvre.is_closed_loop(),
+            manoeuvre: Some(&input.manoeuvre),
+            speed_kmh: input.speed_kmh,
+            config: &input.config,
+        }
+        .all();
         let mut earlier = self.overlaps[g].iter().filter(|&&h| h < g);
         if let Some((h, (local, _))) = earlier.find_map(|&h| self.grids[h].find(&d).map(|f| (h, f))) {
             return Occurrence { first: plan.offsets[h] + local, repeated: true };
@@ -305,55 +311,77 @@ fn digests(plan: &Plan, s: &State, parts: &[usize]) -> Option<Vec<u128>> {
         false => None,
     };
     let closed = s.manoeuvre.kind.standard().is_some();
-    let d = content(&s.vehicle, closed, manoeuvre.as_ref(), s.speed_kmh, &s.config);
-    Some(parts.iter().map(|&p| d[p]).collect())
+    let c = Content {
+        vehicle: &s.vehicle,
+        closed,
+        manoeuvre: manoeuvre.as_ref(),
+        speed_kmh: s.speed_kmh,
+        config: &s.config,
+    };
+    Some(parts.iter().map(|&p| c.part(p)).collect())
 }
 
-/// The digest of each part of a run's content (the manoeuvre's 0 when not given).
-fn content(
-    vehicle: &VehicleParams,
+/// What a run's content is made of, each part digested only when asked for.
+struct Content<'a> {
+    vehicle: &'a VehicleParams,
+    /// Whether it is a closed-loop run (which reads the body outline).
     closed: bool,
-    manoeuvre: Option<&Manoeuvre>,
+    /// The built manoeuvre, where it is needed.
+    manoeuvre: Option<&'a Manoeuvre>,
     speed_kmh: f64,
-    c: &SimConfig,
-) -> [u128; PARTS] {
-    let mut d = [0u128; PARTS];
-    d[SPEED] = speed_kmh.to_bits() as u128;
-    d[CONFIG] = digest(|h| {
-        h.update(c.t_end_s.to_bits().to_le_bytes());
-        match c.method {
-            Method::Rk4 { dt_s } => {
-                h.update([0u8]);
-                h.update(dt_s.to_bits().to_le_bytes());
-            }
-            Method::Dopri5 { rtol, h_max_s } => {
-                h.update([1u8]);
-                h.update(rtol.to_bits().to_le_bytes());
-                h.update(h_max_s.to_bits().to_le_bytes());
-            }
+    config: &'a SimConfig,
+}
+
+impl Content<'_> {
+    /// Every part's digest.
+    fn all(&self) -> [u128; PARTS] {
+        [SPEED, CONFIG, VEHICLE, OUTLINE, MANOEUVRE].map(|p| self.part(p))
+    }
+
+    /// The digest of part `p` (the manoeuvre's 0 when it is not given).
+    fn part(&self, p: usize) -> u128 {
+        match p {
+            SPEED => self.speed_kmh.to_bits() as u128,
+            CONFIG => digest(|h| {
+                let c = self.config;
+                h.update(c.t_end_s.to_bits().to_le_bytes());
+                match c.method {
+                    Method::Rk4 { dt_s } => {
+                        h.update([0u8]);
+                        h.update(dt_s.to_bits().to_le_bytes());
+                    }
+                    Method::Dopri5 { rtol, h_max_s } => {
+                        h.update([1u8]);
+                        h.update(rtol.to_bits().to_le_bytes());
+                        h.update(h_max_s.to_bits().to_le_bytes());
+                    }
+                }
+                h.update(c.kinematics.name().as_bytes());
+                h.update([c.stop_at_rollover as u8]);
+            }),
+            VEHICLE => self.fields(false),
+            OUTLINE if self.closed => self.fields(true),
+            OUTLINE => 1,
+            _ => self.manoeuvre.map_or(0, |m| {
+                digest(|h| {
+                    let mut bits = Vec::new();
+                    m.parameter_bits(&mut bits);
+                    h.update(m.kind().as_bytes());
+                    h.update([0u8]);
+                    bits.iter().for_each(|b| h.update(b.to_le_bytes()));
+                })
+            }),
         }
-        h.update(c.kinematics.name().as_bytes());
-        h.update([c.stop_at_rollover as u8]);
-    });
-    let fields = |outline: bool| {
+    }
+
+    /// The digest of the vehicle's outline fields (`outline`) or of all its others.
+    fn fields(&self, outline: bool) -> u128 {
         digest(|h| {
             for f in params::FIELDS.iter().filter(|f| params::OUTLINE_FIELDS.contains(&f.name) == outline) {
-                h.update(f.get(vehicle).to_bits().to_le_bytes());
+                h.update(f.get(self.vehicle).to_bits().to_le_bytes());
             }
         })
-    };
-    d[VEHICLE] = fields(false);
-    d[OUTLINE] = if closed { fields(true) } else { 1 };
-    if let Some(m) = manoeuvre {
-        d[MANOEUVRE] = digest(|h| {
-            let mut bits = Vec::new();
-            m.parameter_bits(&mut bits);
-            h.update(m.kind().as_bytes());
-            h.update([0u8]);
-            bits.iter().for_each(|b| h.update(b.to_le_bytes()));
-        });
     }
-    d
 }
 
 /// The first 128 bits of SHA-256 over what `feed` writes.
