@@ -31,7 +31,7 @@ fn brute_force(m: &Manoeuvre, h: f64, c: Criterion, lo: f64, hi: f64, step: f64)
 fn bisection_agrees_with_a_fine_brute_force_grid() {
     let m = Manoeuvre::Case2 { amplitude_rad: 8f64.to_radians() };
     let s = Search { lo: 50.0, hi: 70.0, tolerance: 0.05, scan_points: 9, criterion: Criterion::Rollover };
-    let o = search(&s, |v| Ok(run(&m, v, 0.9)));
+    let o = search(&s, |v| Ok::<_, std::convert::Infallible>(run(&m, v, 0.9)));
     assert_eq!(o.status, Status::Found);
     let v = o.value.unwrap();
     let brute = brute_force(&m, 0.9, Criterion::Rollover, 50.0, 70.0, 0.05).unwrap();
@@ -48,7 +48,7 @@ fn a_non_monotone_response_returns_its_first_crossing() {
     let c = Criterion::RiAtLeast(0.79);
     assert!(!c.met(&run(&m, 85.0, 0.55)), "the response falls again past the peak");
     let s = Search { lo: 60.0, hi: 100.0, tolerance: 0.01, scan_points: 17, criterion: c };
-    let o = search(&s, |v| Ok(run(&m, v, 0.55)));
+    let o = search(&s, |v| Ok::<_, std::convert::Infallible>(run(&m, v, 0.55)));
     let v = o.value.unwrap();
     let brute = brute_force(&m, 0.55, c, 60.0, 100.0, 0.01).unwrap();
     assert!((v - brute).abs() <= 0.01 + 1e-9, "bisected {v}, brute force {brute}");
@@ -59,7 +59,7 @@ fn a_non_monotone_response_returns_its_first_crossing() {
 fn the_paper_car_at_its_own_height_does_not_roll_over() {
     let m = Manoeuvre::Case1 { amplitude_rad: 5.05f64.to_radians() };
     let s = Search { lo: 40.0, hi: 200.0, tolerance: 0.1, scan_points: 17, criterion: Criterion::Rollover };
-    let o = search(&s, |v| Ok(run(&m, v, 0.55)));
+    let o = search(&s, |v| Ok::<_, std::convert::Infallible>(run(&m, v, 0.55)));
     assert_eq!(o.status, Status::NotReached);
     assert_eq!((o.value, o.simulations), (None, 17));
 }

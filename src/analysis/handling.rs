@@ -4,6 +4,7 @@
 //! quotes (understeer, roll, side slip; characteristic or critical speed). Every point is
 //! a steady turn of the full dynamic model ([`crate::model::turn`]).
 
+use super::Error;
 use crate::model::params::VehicleParams;
 use crate::model::turn::{Condition, Continuation, SteadyTurn};
 use crate::scenario::vehicles::NamedVehicle;
@@ -151,11 +152,11 @@ impl Follow {
 }
 
 /// The handling diagram and gradients of `vehicle` at `speed_kmh`.
-pub fn handling(vehicle: &NamedVehicle, speed_kmh: f64) -> Result<Handling, String> {
+pub fn handling(vehicle: &NamedVehicle, speed_kmh: f64) -> Result<Handling, Error> {
     let p = &vehicle.params;
     check_inputs(p, speed_kmh)?;
     let g = p.gravity_m_per_s2;
-    let no_turn = |ay_g: f64| format!("no steady turn at {ay_g} g and {speed_kmh} km/h");
+    let no_turn = |ay_g: f64| Error::NoSteadyTurn { ay_g, speed_kmh };
 
     // Linear range: a_y → 0, where δ, φ and β are proportional to a_y.
     let small = Continuation::new(p, speed_kmh)
@@ -196,15 +197,11 @@ pub fn handling(vehicle: &NamedVehicle, speed_kmh: f64) -> Result<Handling, Stri
 }
 
 /// The vehicle is valid and the speed within the steady-state range.
-fn check_inputs(p: &VehicleParams, speed_kmh: f64) -> Result<(), String> {
-    p.validate().map_err(|e| e.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))?;
-    crate::sim::validate_speed(speed_kmh).map_err(|e| e.to_string())?;
+fn check_inputs(p: &VehicleParams, speed_kmh: f64) -> Result<(), Error> {
+    p.validate().map_err(Error::Vehicle)?;
+    crate::sim::validate_speed(speed_kmh)?;
     if speed_kmh < MIN_SPEED_KMH {
-        return Err(format!(
-            "speed_kmh = {speed_kmh}: allowed is a number in [{MIN_SPEED_KMH}, 500] km/h for steady-state \
-             handling (slower, the turns near the tyres' limit need more steer than a steering lock gives: \
-             34° road wheel for the paper's sedan at 20 km/h)"
-        ));
+        return Err(Error::TooSlowForHandling { speed_kmh, min_kmh: MIN_SPEED_KMH });
     }
     Ok(())
 }

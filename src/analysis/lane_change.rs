@@ -4,11 +4,12 @@
 //! failing speed, then bisection), and the two runs either side of it with their paths.
 
 use super::threshold::{search, Criterion, Search, Status};
+use super::Error;
 use crate::model::course::{Course, Standard};
 use crate::model::library::NamedVehicle;
 use crate::model::manoeuvre::{DriverParams, Manoeuvre, Target};
 use crate::sim::lane::{LaneSummary, Outline};
-use crate::sim::{simulate, RunInput, RunSummary, SimConfig, Trace};
+use crate::sim::{simulate, RunInput, SimConfig, Trace};
 use serde::Serialize;
 
 /// Default search range (km/h).
@@ -102,12 +103,12 @@ impl Options {
     }
 }
 
-fn drive(vehicle: &NamedVehicle, opts: &Options, speed_kmh: f64) -> Result<Drive, String> {
+fn drive(vehicle: &NamedVehicle, opts: &Options, speed_kmh: f64) -> Result<Drive, Error> {
     let config = SimConfig { trace_rate_hz: Some(TRACE_RATE_HZ), ..opts.config };
-    let out =
-        simulate(&opts.input(vehicle, speed_kmh, config)).map_err(|e| format!("at {speed_kmh} km/h: {e}"))?;
+    let out = simulate(&opts.input(vehicle, speed_kmh, config))
+        .map_err(|source| Error::SimAt { speed_kmh, source })?;
     let s = out.summary;
-    let lane = s.lane.ok_or("not a closed-loop run")?;
+    let lane = s.lane.ok_or(Error::WrongManoeuvre("not a closed-loop run"))?;
     Ok(Drive {
         speed_kmh,
         strikes: lane.strikes.iter().flatten().copied().collect(),
@@ -122,10 +123,10 @@ fn drive(vehicle: &NamedVehicle, opts: &Options, speed_kmh: f64) -> Result<Drive
 
 /// Searches `vehicle`'s highest passing speed and runs both sides of it again with
 /// traces. Sequential and deterministic.
-pub fn run(vehicle: &NamedVehicle, opts: &Options) -> Result<LaneChange, String> {
+pub fn run(vehicle: &NamedVehicle, opts: &Options) -> Result<LaneChange, Error> {
     let Manoeuvre::ClosedLoop { target: Target::Track { standard, left_first }, driver } = opts.manoeuvre
     else {
-        return Err("lane-change needs an ISO 3888 manoeuvre".into());
+        return Err(Error::WrongManoeuvre("lane-change needs an ISO 3888 manoeuvre"));
     };
     let [lo, hi] = opts.range_kmh;
     let s = Search {
@@ -135,12 +136,10 @@ pub fn run(vehicle: &NamedVehicle, opts: &Options) -> Result<LaneChange, String>
         scan_points: SCAN_POINTS,
         criterion: Criterion::ConeStrike,
     };
-    let at = |speed_kmh: f64| -> Result<RunSummary, String> {
-        simulate(&opts.input(vehicle, speed_kmh, opts.config)).map(|o| o.summary).map_err(|e| e.to_string())
-    };
+    let at = |speed_kmh: f64| simulate(&opts.input(vehicle, speed_kmh, opts.config)).map(|o| o.summary);
     let outcome = search(&s, at);
     let (passing, failing) = match outcome.status {
-        Status::Failed => return Err(outcome.message.unwrap_or_default()),
+        Status::Failed => return Err(Error::Search(outcome.message.unwrap_or_default())),
         Status::NotReached => (Some(hi), None),
         Status::Found if outcome.message.is_some() => (None, Some(lo)), // failed at the range's start
         Status::Found => (Some(outcome.bracket[0]), Some(outcome.bracket[1])),

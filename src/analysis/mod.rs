@@ -8,7 +8,10 @@
 //! - [`lane_change`]: the highest speed that passes an ISO 3888 track, closed loop.
 
 pub mod calibrate;
+pub mod error;
 pub mod handling;
 pub mod lane_change;
 pub mod rollover_test;
 pub mod threshold;
+
+pub use error::Error;

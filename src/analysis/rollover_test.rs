@@ -4,6 +4,7 @@
 //! factor. NHTSA's star rating combines the two through a statistical risk model fit to
 //! crash data; that model is not part of this report.
 
+use super::Error;
 use crate::model::manoeuvre::Manoeuvre;
 use crate::model::steady::static_measures;
 use crate::scenario::nhtsa::{delta_03g, Delta03g};
@@ -92,23 +93,22 @@ fn fishhook(
     reversal: ReversalKind,
     delta03g_deg: f64,
     x: f64,
-) -> Result<Manoeuvre, String> {
+) -> Result<Manoeuvre, Error> {
     let spec = ManoeuvreSpec {
         reversal: Some(reversal),
         amplitude_x_delta03g: Some(x),
         ..ManoeuvreSpec::of_kind(ManoeuvreKind::Fishhook)
     };
     let steering = Steering { ratio: vehicle.params.steering_ratio, delta03g_deg: &|| Ok(delta03g_deg) };
-    spec.resolve(None, &steering, "")
-        .map_err(|e| e.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))
+    spec.resolve(None, &steering, "").map_err(Error::Manoeuvre)
 }
 
 /// Runs the report for `vehicle` (ten runs, in parallel; the result does not depend on
 /// the thread count).
-pub fn run(vehicle: &NamedVehicle, opts: Options) -> Result<RolloverTest, String> {
+pub fn run(vehicle: &NamedVehicle, opts: Options) -> Result<RolloverTest, Error> {
     let p = &vehicle.params;
     let statics = static_measures(p);
-    let d = delta_03g(p).map_err(|e| format!("δ_0.3g of {}: {e}", vehicle.name))?;
+    let d = delta_03g(p).map_err(|source| Error::Delta03g { vehicle: vehicle.name.clone(), source })?;
     let variants = [(ReversalKind::Fixed, "fixed"), (ReversalKind::RollRate, "roll_rate")];
     let mut jobs = Vec::new();
     for (kind, name) in variants {

@@ -194,7 +194,10 @@ pub struct Outcome {
 }
 
 /// Searches `[lo, hi]` for the lowest value where `run(x)` meets the criterion.
-pub fn search(s: &Search, mut run: impl FnMut(f64) -> Result<RunSummary, String>) -> Outcome {
+pub fn search<E: std::fmt::Display>(
+    s: &Search,
+    mut run: impl FnMut(f64) -> Result<RunSummary, E>,
+) -> Outcome {
     let mut sims = 0u32;
     let mut eval = |x: f64| {
         sims += 1;
@@ -298,7 +301,7 @@ mod tests {
             scan_points: DEFAULT_SCAN_POINTS,
             criterion: Criterion::Rollover,
         };
-        search(&s, |x| Ok(summary(f(x))))
+        search(&s, |x| Ok::<_, std::convert::Infallible>(summary(f(x))))
     }
 
     #[test]
@@ -336,7 +339,7 @@ mod tests {
     #[test]
     fn failures_are_reported_with_the_value() {
         let s = Search { lo: 0.0, hi: 1.0, tolerance: 1e-3, scan_points: 3, criterion: Criterion::WheelLift };
-        let o = search(&s, |x| if x > 0.4 { Err("blew up".into()) } else { Ok(summary(0.0)) });
+        let o = search(&s, |x| if x > 0.4 { Err("blew up") } else { Ok(summary(0.0)) });
         assert_eq!(o.status, Status::Failed);
         assert_eq!(o.message.as_deref(), Some("at 0.5: blew up"));
     }

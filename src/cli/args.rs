@@ -26,6 +26,12 @@ pub struct Threads {
 }
 
 /// `--threads N`: a count of at least 1.
+/// Parses a `--where COLUMN=VALUE` filter.
+fn parse_filter(s: &str) -> Result<(String, String), String> {
+    let (k, v) = s.split_once('=').ok_or_else(|| format!("`{s}`: expected COLUMN=VALUE"))?;
+    Ok((k.trim().to_string(), v.trim().to_string()))
+}
+
 fn parse_threads(s: &str) -> Result<usize, String> {
     match s.parse::<usize>() {
         Ok(0) => {
@@ -150,7 +156,7 @@ pub struct PlotArgs {
     #[arg(long)]
     pub metric: Option<String>,
     /// Keep only rows where COLUMN = VALUE (repeatable).
-    #[arg(long = "where", value_name = "COLUMN=VALUE", value_parser = crate::plot::parse_filter)]
+    #[arg(long = "where", value_name = "COLUMN=VALUE", value_parser = parse_filter)]
     pub filters: Vec<(String, String)>,
     /// The grid of a multi-grid sweep (time, steering) [default: the first].
     #[arg(long)]

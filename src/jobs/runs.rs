@@ -13,12 +13,13 @@ use crate::engine::{Computed, Identity, Job};
 use crate::output::runs::{table, Described, RunRow};
 use crate::output::table::TableDef;
 use crate::sim::{simulate, RunInput, RunOutput};
+use crate::sweep::error::RunError;
 use crate::sweep::plan::{Plan, Repeats};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// The one simulation of a repeated run, shared by its appearances in this process.
-type Shared = Arc<OnceLock<Result<RunOutput, String>>>;
+type Shared = Arc<OnceLock<Result<RunOutput, RunError>>>;
 
 /// The runs of a plan.
 pub struct RunJob<'a> {
@@ -50,11 +51,10 @@ impl<'a> RunJob<'a> {
 }
 
 /// Runs a simulation, turning a panic into a failure message instead of a crash.
-pub fn guarded(input: &RunInput) -> Result<RunOutput, String> {
+pub fn guarded(input: &RunInput) -> Result<RunOutput, RunError> {
     match std::panic::catch_unwind(|| simulate(input)) {
-        Ok(Ok(out)) => Ok(out),
-        Ok(Err(e)) => Err(e.to_string()),
-        Err(_) => Err("internal error: the simulation panicked (please report this run)".into()),
+        Ok(result) => Ok(result?),
+        Err(_) => Err(RunError::Panicked),
     }
 }
 

@@ -10,11 +10,12 @@ use crate::output::runs::Described;
 use crate::output::studies::{calibrations_table, thresholds_table, CalibrationRow, ThresholdRow};
 use crate::output::table::TableDef;
 use crate::sim::RunSummary;
+use crate::sweep::error::RunError;
 use crate::sweep::grid::{Param, Value};
 use crate::sweep::plan::{Plan, PlannedRun, Study};
 
 /// Simulates combination `run` with `param` set to `x`.
-fn run_at(plan: &Plan, run: &PlannedRun, param: Param, x: f64) -> Result<RunSummary, String> {
+fn run_at(plan: &Plan, run: &PlannedRun, param: Param, x: f64) -> Result<RunSummary, RunError> {
     let mut values = run.values.clone();
     values.push((param, Value::Num(x)));
     let input = plan.resolve(&values)?;
@@ -94,7 +95,7 @@ impl ThresholdJob<'_> {
                 bracket: [s.lo, s.hi],
                 simulations: 0,
                 at_threshold: None,
-                message: Some(e.clone()),
+                message: Some(e.to_string()),
             },
         };
         let statics = vehicle_at(self.plan, &run, axis, outcome.value).map(|v| self.statics.get(&v));
@@ -159,7 +160,7 @@ impl CalibrationJob<'_> {
         };
         let run = self.plan.run(index);
         let result = match &run.input {
-            Err(e) => Err(Unmet::failed(e.clone())),
+            Err(e) => Err(Unmet::failed(e.to_string())),
             Ok(_) => calibrate(
                 |x| run_at(self.plan, &run, *parameter, x).map(|s| s.metric(metric).unwrap_or(f64::NAN)),
                 *target,

@@ -154,6 +154,48 @@ pub trait Choice: Copy + PartialEq + Send + Sync + 'static {
     }
 }
 
+/// A [`Choice`] as a user wrote it in a file: the text exactly as written (it is what a
+/// spec stores and hashes) and the choice it names, if it names one. Reading a file never
+/// fails on it, so a misspelt name is reported beside every other problem of the file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Named<T> {
+    /// The text as written.
+    pub text: String,
+    /// The choice it names (`None` for a name that is not one).
+    pub value: Option<T>,
+}
+
+impl<T: Choice> Named<T> {
+    /// The choice `value`, spelt by its name.
+    pub fn of(value: T) -> Self {
+        Self { text: value.name().to_string(), value: Some(value) }
+    }
+
+    /// The choice written `text`, if it is one.
+    pub fn parse(text: &str) -> Self {
+        Self { text: text.to_string(), value: T::from_name(text) }
+    }
+}
+
+impl<T> fmt::Display for Named<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.text)
+    }
+}
+
+impl<T> serde::Serialize for Named<T> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.text)
+    }
+}
+
+impl<'de, T: Choice> serde::Deserialize<'de> for Named<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(d)?;
+        Ok(Self::parse(&text))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -165,5 +207,16 @@ mod tests {
         assert_eq!(Allowed::Between(1e-14, 1e-2).to_string(), "a number in [1e-14, 0.01]");
         assert!(!Allowed::Finite.contains(f64::NAN));
         assert!(!Allowed::AboveUpTo(0.0, 1.0).contains(0.0));
+    }
+
+    #[test]
+    fn a_named_choice_keeps_its_spelling_and_its_meaning() {
+        use crate::model::vehicle::Kernel;
+        let written: Named<Kernel> = serde_json::from_str("\"scalar\"").unwrap();
+        assert_eq!(written.value, Kernel::from_name("scalar"));
+        assert_eq!(serde_json::to_string(&written).unwrap(), "\"scalar\"");
+        let misspelt: Named<Kernel> = serde_json::from_str("\"scalr\"").unwrap();
+        assert_eq!((misspelt.text.as_str(), misspelt.value), ("scalr", None));
+        assert_eq!(Named::of(Kernel::ALL[0]).text, Kernel::ALL[0].name());
     }
 }

@@ -56,7 +56,7 @@ pub struct RunRow {
     /// What was run.
     pub run: Described,
     /// The summary, or why the run failed.
-    pub result: Result<RunSummary, String>,
+    pub result: Result<RunSummary, crate::sweep::error::RunError>,
 }
 
 /// The value of `p` in a resolved run, for rows whose grid does not sweep it.
@@ -416,7 +416,7 @@ pub fn table(plan: &Plan) -> TableDef<RunRow> {
     }
     cols.extend(static_columns(of));
     cols.extend(status_columns(|r: &RunRow| {
-        (if r.result.is_ok() { "ok" } else { "failed" }, r.result.as_ref().err().cloned())
+        (if r.result.is_ok() { "ok" } else { "failed" }, r.result.as_ref().err().map(|e| e.to_string()))
     }));
     TableDef::new(cols)
 }

@@ -3,7 +3,9 @@
 //! not reach the criterion within their range shown as such at the top of the range.
 
 use super::data::{self, Frame};
-use super::render::{colour, draw_legend, err, extent, font, padded, text_scale, title_font, Chart, Mark};
+use super::render::{
+    colour, draw_legend, err, extent, font, padded, text_scale, title_font, Chart, DrawError, Drawn, Mark,
+};
 use super::{check_column, fixed_description, input_columns, row_label, varying_inputs, Loaded, Request};
 use crate::plot::{Error, Result};
 use plotters::coord::types::RangedCoordf64;
@@ -189,7 +191,7 @@ fn title(f: &Frame, req: &Request, (axis, column): (&str, &str), groups_by: &[St
 }
 
 impl Chart for EnvelopeChart {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let (w, _) = root.dim_in_pixel();
         let font = |px: u32| font(w, px);
         let mut title = self.title.clone();
@@ -273,7 +275,7 @@ impl EnvelopeChart {
         g: &Group,
         c: RGBColor,
         not_reached_y: f64,
-    ) -> std::result::Result<(bool, bool), String> {
+    ) -> std::result::Result<(bool, bool), DrawError> {
         // Lines join neighbouring found points only: a gap is a stretch not reached, or
         // where only a bound is known.
         for run in g.points.split(|p| p.y.is_none() || p.bound).filter(|r| !r.is_empty()) {

@@ -3,7 +3,7 @@
 //! gradient, zero is neutral steer; bottom, the roll angle. One line per vehicle and
 //! speed, its steady limit marked (● slides, ○ spins, × tips).
 
-use super::render::{colour, err, extent, font, padded, series_legend, title_font, Chart};
+use super::render::{colour, err, extent, font, padded, series_legend, title_font, Chart, Drawn};
 use crate::analysis::handling::{Handling, Limit, Point};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -20,7 +20,7 @@ const PANELS: [Panel; 2] = [
 ];
 
 impl Chart for Diagram {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let (w, _) = root.dim_in_pixel();
         let font = |px: u32| font(w, px);
         let mut speeds: Vec<String> = Vec::new();

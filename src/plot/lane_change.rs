@@ -6,7 +6,7 @@
 //! stretched to make a 3 m lane change visible over 60–110 m; the factor is on the axis
 //! label, and the outlines are stretched with it.
 
-use super::render::{colour, err, font, title_font, Chart};
+use super::render::{colour, err, font, title_font, Chart, Drawn};
 use crate::analysis::lane_change::{Drive, LaneChange};
 use crate::model::course::Course;
 use plotters::coord::Shift;
@@ -37,7 +37,7 @@ impl LaneChange {
         drive: &Drive,
         failing: bool,
         w: u32,
-    ) -> Result<(), String> {
+    ) -> Drawn {
         let (xr, yr) = ranges(&self.course);
         let (aw, ah) = area.dim_in_pixel();
         let (left, bottom) = (70u32, 45u32);
@@ -104,7 +104,7 @@ impl LaneChange {
             DB,
             Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
         >,
-    ) -> Result<(), String> {
+    ) -> Drawn {
         let grey = RGBColor(120, 120, 120);
         for g in &self.course.gates {
             for y in [g.y_left_m, g.y_right_m] {
@@ -133,7 +133,7 @@ impl LaneChange {
 }
 
 impl Chart for LaneChange {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let (w, _) = root.dim_in_pixel();
         let title = self.title();
         let root = root.titled(&title, title_font(&title, w, 22.0)).map_err(err)?;

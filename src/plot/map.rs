@@ -2,7 +2,7 @@
 //! RI = 1 contour (where rollover begins) traced by marching squares between grid nodes.
 
 use super::data::{self, Frame};
-use super::render::{err, extent, font, series_legend, text_scale, title_font, Chart};
+use super::render::{err, extent, font, series_legend, text_scale, title_font, Chart, Drawn};
 use super::{check_column, input_columns, ok_rows, Loaded, Request};
 use crate::plot::{Error, Result};
 use plotters::coord::Shift;
@@ -259,7 +259,7 @@ fn edges(v: &[f64]) -> Vec<f64> {
 }
 
 impl Chart for MapChart {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let (w, _) = root.dim_in_pixel();
         let scale = text_scale(w);
         let font = |px: u32| font(w, px);

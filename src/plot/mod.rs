@@ -333,12 +333,6 @@ fn plot_sensitivity(req: &Request) -> Result<Written> {
     Ok(Written { path: out, kind: Kind::Sensitivity, items: chart.bars(), title: chart.title.clone() })
 }
 
-/// Parses `column=value` filters.
-pub fn parse_filter(s: &str) -> std::result::Result<(String, String), String> {
-    let (k, v) = s.split_once('=').ok_or_else(|| format!("`{s}`: expected COLUMN=VALUE"))?;
-    Ok((k.trim().to_string(), v.trim().to_string()))
-}
-
 /// Checks that `column` exists in `f`, naming the allowed columns if not.
 pub fn check_column(f: &Frame, column: &str, what: &str) -> Result<()> {
     if f.has(column) {

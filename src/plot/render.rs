@@ -70,7 +70,7 @@ impl Format {
 /// Something drawable on any plotters backend.
 pub trait Chart {
     /// Draws the whole chart on `root` (already white).
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String>;
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn;
 }
 
 /// How much text grows on an image `width_px` wide: 1 at 1200 px.
@@ -88,7 +88,7 @@ pub fn series_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTran
     chart: &mut ChartContext<'a, DB, CT>,
     pos: SeriesLabelPosition,
     width_px: u32,
-) -> std::result::Result<(), String> {
+) -> Drawn {
     chart
         .configure_series_labels()
         .position(pos)
@@ -124,7 +124,7 @@ pub fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     entries: &[(String, RGBColor, Mark)],
     font_px: f64,
-) -> std::result::Result<(), String> {
+) -> Drawn {
     let row = (font_px * 1.6) as i32;
     let x0 = 10;
     for (k, (label, c, mark)) in entries.iter().enumerate() {
@@ -146,9 +146,18 @@ pub fn draw_legend<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Converts a plotters error to text.
-pub fn err<E: std::fmt::Display>(e: E) -> String {
-    e.to_string()
+/// A drawing backend's failure (plotters' errors are generic over the backend, so the
+/// charts keep its text).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct DrawError(pub String);
+
+/// What drawing a chart, or a part of one, returns.
+pub type Drawn = std::result::Result<(), DrawError>;
+
+/// Converts a plotters error.
+pub fn err<E: std::fmt::Display>(e: E) -> DrawError {
+    DrawError(e.to_string())
 }
 
 /// Writes `chart` to `path` at `size` pixels, as PNG or SVG by the extension.
@@ -164,7 +173,7 @@ pub fn render<C: Chart>(chart: &C, path: &Path, size: (u32, u32)) -> Result<()> 
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
     }
-    let failed = |m: String| Error::Chart(format!("{}: {m}", path.display()));
+    let failed = |m: DrawError| Error::Chart(format!("{}: {m}", path.display()));
     match format {
         Format::Png => {
             let mut rgb = vec![0u8; 3 * size.0 as usize * size.1 as usize];
@@ -188,16 +197,16 @@ pub fn render<C: Chart>(chart: &C, path: &Path, size: (u32, u32)) -> Result<()> 
 
 /// Encodes an RGB buffer as PNG with the `png` crate (plotters' own encoder would bring
 /// the whole `image` crate, with JPEG and BMP codecs, into the build for this alone).
-fn write_png(path: &Path, size: (u32, u32), rgb: &[u8]) -> std::result::Result<(), String> {
+fn write_png(path: &Path, size: (u32, u32), rgb: &[u8]) -> Drawn {
     let mut bytes = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut bytes, size.0, size.1);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        let mut w = enc.write_header().map_err(|e| e.to_string())?;
-        w.write_image_data(rgb).map_err(|e| e.to_string())?;
+        let mut w = enc.write_header().map_err(err)?;
+        w.write_image_data(rgb).map_err(err)?;
     }
-    crate::output::parquet::write_atomic(path, &bytes).map_err(|e| e.to_string())
+    crate::output::parquet::write_atomic(path, &bytes).map_err(err)
 }
 
 /// The points of a polyline to draw, simplified by Ramer–Douglas–Peucker to within

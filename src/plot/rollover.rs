@@ -3,7 +3,7 @@
 //! time of that two-wheel lift, for both fishhook reversals. Peak |RI| is not drawn: every
 //! tip-up has |RI| = 1, so it could not tell the runs apart.
 
-use super::render::{colour, err, extent, font, padded, series_legend, title_font, Chart};
+use super::render::{colour, err, extent, font, padded, series_legend, title_font, Chart, Drawn};
 use crate::analysis::rollover_test::{RolloverTest, TestRun, ENTRY_SPEEDS_MPH};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -38,7 +38,7 @@ impl RolloverTest {
     }
 
     /// Peak roll angle against entry speed, filled at a tip-up.
-    fn draw_roll<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, w: u32) -> Result<(), String> {
+    fn draw_roll<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, w: u32) -> Drawn {
         let (lo, hi) = extent(self.runs.iter().filter(|r| r.error.is_none()).map(|r| r.peak_roll_deg));
         // Room below the points for the legend.
         let span = (hi - lo).max(0.5);
@@ -102,7 +102,7 @@ impl RolloverTest {
     }
 
     /// Time of the two-wheel lift against entry speed ("none" where the car stayed up).
-    fn draw_lift<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, w: u32) -> Result<(), String> {
+    fn draw_lift<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, w: u32) -> Drawn {
         let times: Vec<f64> = self.runs.iter().filter_map(|r| r.two_wheel_lift_time_s).collect();
         let (lo, hi) = if times.is_empty() { (0.0, 1.0) } else { extent(times.iter().copied()) };
         let y = padded(lo, hi, 0.15);
@@ -146,7 +146,7 @@ impl RolloverTest {
 }
 
 impl Chart for RolloverTest {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let (w, h) = root.dim_in_pixel();
         let title = self.title();
         let root = root.titled(&title, title_font(&title, w, 22.0)).map_err(err)?;

@@ -6,7 +6,7 @@
 //! level, and how many searches were censored at their bound.
 
 use super::data::{read, Frame};
-use super::render::{colour, err, font, title_font, Chart};
+use super::render::{colour, err, font, title_font, Chart, Drawn};
 use super::{Error, Result};
 use plotters::coord::ranged1d::SegmentedCoord;
 use plotters::coord::Shift;
@@ -157,11 +157,7 @@ impl Panel {
         format!("{}{unit}{censored}", self.metric)
     }
 
-    fn draw<DB: DrawingBackend>(
-        &self,
-        area: &DrawingArea<DB, Shift>,
-        w: u32,
-    ) -> std::result::Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, w: u32) -> Drawn {
         let n = self.bars.len();
         let names: Vec<String> = self.bars.iter().map(|b| b.parameter.clone()).collect();
         let mut chart = ChartBuilder::on(area)
@@ -226,7 +222,7 @@ impl Panel {
         value: f64,
         half: f64,
         upper: bool,
-    ) -> std::result::Result<(), String> {
+    ) -> Drawn {
         let row = chart.backend_coord(&(0.0, SegmentValue::Exact(i))).1
             - chart.backend_coord(&(0.0, SegmentValue::Exact(i + 1))).1;
         let dy = if upper { -row / 4 } else { row / 4 };
@@ -247,7 +243,7 @@ impl Panel {
 }
 
 impl Chart for SensitivityChart {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let (w, _) = root.dim_in_pixel();
         let root = root.titled(&self.title, title_font(&self.title, w, 22.0)).map_err(err)?;
         let areas = root.split_evenly((self.panels.len(), 1));

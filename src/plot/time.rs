@@ -2,7 +2,7 @@
 //! value of the swept parameter, rollover marked) and the steering inputs (its Figure 3).
 
 use super::data::{self, Col, Frame};
-use super::render::{colour, err, extent, font, padded, series_legend, simplify, title_font, Chart};
+use super::render::{colour, err, extent, font, padded, series_legend, simplify, title_font, Chart, Drawn};
 use super::{check_column, fixed_description, ok_rows, row_label, varying_inputs, Loaded, Request};
 use crate::plot::{Error, Result};
 use crate::sim::trace::TRACE_COLUMNS;
@@ -256,7 +256,7 @@ fn title(
 }
 
 impl Chart for TimeChart {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let (w, _) = root.dim_in_pixel();
         let font = |px: u32| font(w, px);
         let root = root.titled(&self.title, title_font(&self.title, w, 24.0)).map_err(err)?;

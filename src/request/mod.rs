@@ -48,8 +48,8 @@ pub enum Error {
     #[error("simulation failed: {0}")]
     Simulation(#[from] crate::sim::SimError),
     /// The lane-change search could not be run.
-    #[error("{0}")]
-    LaneChange(String),
+    #[error(transparent)]
+    LaneChange(crate::analysis::Error),
 }
 
 /// The outcome of a request.
@@ -285,7 +285,7 @@ pub fn threshold(args: &ThresholdRequest) -> Result<(Plan, ThresholdRow)> {
         axis: args.axis.clone(),
         range: [lo, hi],
         tolerance: args.tolerance.unwrap_or((hi - lo).abs() / 1000.0),
-        criterion: criterion.name().to_string(),
+        criterion: crate::model::quantity::Named::of(criterion),
         ri_at_least: args.ri_at_least,
         scan_points: Some(args.scan_points),
     });

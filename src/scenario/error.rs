@@ -75,6 +75,34 @@ pub enum Error {
     },
 }
 
+/// Why a vehicle's δ_0.3g could not be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Delta03gError {
+    /// A vehicle parameter is out of range (every problem, joined by `; `).
+    #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))]
+    Vehicle(Vec<crate::model::params::ParamError>),
+    /// The test speed is out of range, or the vehicle cannot be integrated stably.
+    #[error(transparent)]
+    Sim(#[from] crate::sim::SimError),
+    /// The handwheel rate is out of range.
+    #[error("rate_deg_s = {0}: allowed is a number in (0, 1000] deg/s")]
+    Rate(f64),
+    /// The ramp ended (the car tipped over, or the state blew up) before reaching the level.
+    #[error(transparent)]
+    Integrate(#[from] crate::integrate::IntegrateError),
+    /// The ramp reached its cap without reaching the level.
+    #[error("the lateral acceleration never reached {level_g} g below {cap_deg} deg of handwheel")]
+    NeverReached {
+        /// The level (g).
+        level_g: f64,
+        /// The ramp's handwheel cap (deg).
+        cap_deg: f64,
+    },
+    /// The context of a resolution cannot compute δ_0.3g.
+    #[error("δ_0.3g is not available here")]
+    Unavailable,
+}
+
 /// Result with the scenario layer's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 

@@ -242,13 +242,13 @@ pub struct Steering<'a> {
     /// Handwheel angle per road-wheel angle.
     pub ratio: f64,
     /// The vehicle's δ_0.3g (handwheel deg).
-    pub delta03g_deg: &'a dyn Fn() -> Result<f64, String>,
+    pub delta03g_deg: &'a dyn Fn() -> Result<f64, crate::scenario::error::Delta03gError>,
 }
 
 impl Steering<'_> {
     /// A steering context that must not need δ_0.3g (it reports an error if asked).
     pub fn without_delta03g(ratio: f64) -> Steering<'static> {
-        Steering { ratio, delta03g_deg: &|| Err("δ_0.3g is not available here".to_string()) }
+        Steering { ratio, delta03g_deg: &|| Err(crate::scenario::error::Delta03gError::Unavailable) }
     }
 }
 

@@ -20,7 +20,7 @@ pub mod registry;
 pub mod request;
 pub mod vehicles;
 
-pub use error::{Error, FieldError, Result};
+pub use error::{Delta03gError, Error, FieldError, Result};
 pub use kind::{
     Direction, ManoeuvreKind, ReversalKind, CASE1_AMPLITUDE_DEG, CASE2_AMPLITUDE_DEG, CASE3_AMPLITUDE_DEG,
     NHTSA_AMPLITUDE_X_DELTA03G, SINE_WITH_DWELL_MAX_HANDWHEEL_DEG,

@@ -8,6 +8,7 @@ use crate::model::manoeuvre::Manoeuvre;
 use crate::model::params::VehicleParams;
 use crate::model::turn::{steady_turn, Condition};
 use crate::model::vehicle::{Aux, Kinematics, State, Vehicle, N_STATES};
+use crate::scenario::error::Delta03gError;
 use crate::sim::{check_stability, RunSystem, DEFAULT_METHOD};
 use serde::Serialize;
 
@@ -54,11 +55,15 @@ impl<'a> Observer<N_STATES, RunSystem<'a>> for FirstAy {
 }
 
 /// δ_0.3g of `vehicle`, read on a ramp of `rate_deg_s` (handwheel) at `speed_kmh`.
-pub fn delta_03g_at(vehicle: &VehicleParams, speed_kmh: f64, rate_deg_s: f64) -> Result<Delta03g, String> {
-    vehicle.validate().map_err(|e| e.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))?;
-    crate::sim::validate_speed(speed_kmh).map_err(|e| e.to_string())?;
+pub fn delta_03g_at(
+    vehicle: &VehicleParams,
+    speed_kmh: f64,
+    rate_deg_s: f64,
+) -> Result<Delta03g, Delta03gError> {
+    vehicle.validate().map_err(Delta03gError::Vehicle)?;
+    crate::sim::validate_speed(speed_kmh)?;
     if !(rate_deg_s > 0.0 && rate_deg_s <= 1000.0) {
-        return Err(format!("rate_deg_s = {rate_deg_s}: allowed is a number in (0, 1000] deg/s"));
+        return Err(Delta03gError::Rate(rate_deg_s));
     }
     let cap_deg = 720.0;
     let rate_rad_s = (rate_deg_s / vehicle.steering_ratio).to_radians();
@@ -68,7 +73,7 @@ pub fn delta_03g_at(vehicle: &VehicleParams, speed_kmh: f64, rate_deg_s: f64) ->
         amplitude_rad: (cap_deg / vehicle.steering_ratio).to_radians(),
     };
     let v = Vehicle::new(vehicle, speed_kmh / 3.6, Kinematics::Body);
-    check_stability(&v, DEFAULT_METHOD).map_err(|e| e.to_string())?;
+    check_stability(&v, DEFAULT_METHOD)?;
     let mut sys = RunSystem::new(&v, &m, false);
     let mut obs = FirstAy { level: LEVEL_G * vehicle.gravity_m_per_s2, found: None };
     let t_end = START_S + cap_deg / rate_deg_s;
@@ -77,18 +82,14 @@ pub fn delta_03g_at(vehicle: &VehicleParams, speed_kmh: f64, rate_deg_s: f64) ->
     let run = integrate(&mut sys, DEFAULT_METHOD, 0.0, v.initial_state(), t_end, &mut obs);
     let t = match (obs.found, run) {
         (Some(t), _) => t,
-        (None, Err(e)) => return Err(e.to_string()),
-        (None, Ok(_)) => {
-            return Err(format!(
-                "the lateral acceleration never reached {LEVEL_G} g below {cap_deg} deg of handwheel"
-            ))
-        }
+        (None, Err(e)) => return Err(e.into()),
+        (None, Ok(_)) => return Err(Delta03gError::NeverReached { level_g: LEVEL_G, cap_deg }),
     };
     Ok(Delta03g { handwheel_deg: rate_deg_s * (t - START_S), time_s: t })
 }
 
 /// δ_0.3g of `vehicle` by the test's definition (13.5°/s at 80 km/h).
-pub fn delta_03g(vehicle: &VehicleParams) -> Result<Delta03g, String> {
+pub fn delta_03g(vehicle: &VehicleParams) -> Result<Delta03g, Delta03gError> {
     delta_03g_at(vehicle, SPEED_KMH, RATE_DEG_S)
 }
 

@@ -29,6 +29,28 @@ pub enum Error {
     Input(#[from] crate::scenario::Error),
 }
 
+/// Why one run of a plan has no summary. Its text is the row's `error` column.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    /// A swept value of the wrong type for its parameter (validation prevents it).
+    #[error("value {value} does not fit parameter {param}")]
+    Misfit {
+        /// The value, as displayed.
+        value: String,
+        /// The parameter, as displayed.
+        param: String,
+    },
+    /// The run's manoeuvre cannot be built for its vehicle (every problem, joined by `; `).
+    #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))]
+    Manoeuvre(Vec<crate::scenario::FieldError>),
+    /// The simulation could not be done.
+    #[error(transparent)]
+    Sim(#[from] crate::sim::SimError),
+    /// The simulation panicked (a bug): the run is reported, the sweep goes on.
+    #[error("internal error: the simulation panicked (please report this run)")]
+    Panicked,
+}
+
 /// Result with the sweep layer's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 

@@ -13,7 +13,7 @@ pub mod problem;
 pub mod sample;
 pub mod spec;
 
-pub use error::{Error, Result};
+pub use error::{Error, Result, RunError};
 use locate::{line_col, KeyPath, Locator};
 use plan::{Plan, Problem};
 use spec::SpecFile;

@@ -2,6 +2,8 @@
 //! (all of them, with suggestions) by [`super::keys`] rather than refused one at a time.
 //! Nothing here is checked beyond TOML types; [`super::plan`] validates and resolves it.
 
+use crate::analysis::threshold::CriterionKind;
+use crate::model::quantity::Named;
 use crate::scenario::ManoeuvreSpec;
 use serde::{Deserialize, Serialize};
 
@@ -115,8 +117,8 @@ pub struct ThresholdSection {
     pub range: [f64; 2],
     /// Width of the final bracket, in the axis's unit.
     pub tolerance: f64,
-    /// `rollover`, `wheel_lift` or `ri_at_least`.
-    pub criterion: String,
+    /// `rollover`, `wheel_lift`, `ri_at_least` or `cone_strike`, as written.
+    pub criterion: Named<CriterionKind>,
     /// The |RI| level for `criterion = "ri_at_least"`.
     #[serde(default)]
     pub ri_at_least: Option<f64>,

@@ -8,6 +8,7 @@ use crate::model::params::VehicleParams;
 use crate::scenario::ManoeuvreSpec;
 use crate::scenario::Steering;
 use crate::sim::{RunInput, SimConfig};
+use crate::sweep::error::RunError;
 use crate::sweep::grid::{Param, Value};
 
 impl Plan {
@@ -35,7 +36,7 @@ impl Plan {
     }
 
     /// Applies swept values to the base run and builds its manoeuvre.
-    pub fn resolve(&self, values: &[(Param, Value)]) -> Result<RunInput, String> {
+    pub fn resolve(&self, values: &[(Param, Value)]) -> Result<RunInput, RunError> {
         self.build(self.apply(values))
     }
 
@@ -70,7 +71,10 @@ impl Plan {
                 (Param::VehicleParam(f), Value::Num(x)) => f.set(&mut vehicle, *x),
                 (Param::Vehicle, Value::Veh(_)) => {}
                 _ => {
-                    misfit.get_or_insert_with(|| format!("value {v} does not fit parameter {p}"));
+                    misfit.get_or_insert_with(|| RunError::Misfit {
+                        value: v.to_string(),
+                        param: p.to_string(),
+                    });
                 }
             }
         }
@@ -78,7 +82,7 @@ impl Plan {
     }
 
     /// Builds a run's manoeuvre into the run's input.
-    pub(super) fn build(&self, state: State) -> Result<RunInput, String> {
+    pub(super) fn build(&self, state: State) -> Result<RunInput, RunError> {
         let manoeuvre = self.manoeuvre(&state)?;
         let State { vehicle, speed_kmh, config, .. } = state;
         Ok(RunInput { vehicle, manoeuvre, speed_kmh, config })
@@ -86,7 +90,7 @@ impl Plan {
 
     /// The manoeuvre of a run in `state`, built with its vehicle's steering ratio and,
     /// where the amplitude needs it, its δ_0.3g.
-    pub(super) fn manoeuvre(&self, state: &State) -> Result<Manoeuvre, String> {
+    pub(super) fn manoeuvre(&self, state: &State) -> Result<Manoeuvre, RunError> {
         if let Some(e) = &state.misfit {
             return Err(e.clone());
         }
@@ -94,10 +98,7 @@ impl Plan {
         let delta03g =
             || self.delta03g.get(vehicle, |v| crate::scenario::nhtsa::delta_03g(v).map(|d| d.handwheel_deg));
         let steering = Steering { ratio: vehicle.steering_ratio, delta03g_deg: &delta03g };
-        state
-            .manoeuvre
-            .build(self.base.table.as_ref(), &steering, "manoeuvre.")
-            .map_err(|errs| errs.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))
+        state.manoeuvre.build(self.base.table.as_ref(), &steering, "manoeuvre.").map_err(RunError::Manoeuvre)
     }
 }
 
@@ -108,5 +109,5 @@ pub(super) struct State {
     pub speed_kmh: f64,
     pub config: SimConfig,
     /// A value that does not fit its parameter (validation prevents it).
-    pub misfit: Option<String>,
+    pub misfit: Option<RunError>,
 }

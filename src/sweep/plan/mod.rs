@@ -114,7 +114,8 @@ pub struct Plan {
     /// Every vehicle of a vehicle axis, by id, with the spec's overrides applied.
     pub vehicles: Vec<NamedVehicle>,
     /// δ_0.3g (handwheel deg) of each vehicle that needs it, computed once.
-    pub delta03g: std::sync::Arc<crate::scenario::cache::PerVehicle<Result<f64, String>>>,
+    pub delta03g:
+        std::sync::Arc<crate::scenario::cache::PerVehicle<Result<f64, crate::scenario::Delta03gError>>>,
     /// SHA-256 of the resolved spec (hex): identifies the sweep's results.
     pub spec_hash: String,
     /// The resolved spec as JSON (what the hash covers).
@@ -133,7 +134,7 @@ pub struct PlannedRun {
     /// The row's block of a Saltelli design (`A`, `AB_j`, `BA_j`, `B`).
     pub block: Option<Block>,
     /// The resolved run, or why it could not be resolved.
-    pub input: Result<RunInput, String>,
+    pub input: Result<RunInput, crate::sweep::error::RunError>,
 }
 
 /// What a plan reads besides the spec: the steering table and vehicle files.

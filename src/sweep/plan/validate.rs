@@ -3,7 +3,7 @@
 //! problem of a spec is found in one pass.
 
 use super::{Base, Problem, Study, MAX_AXIS_VALUES};
-use crate::analysis::threshold::{Criterion, Search, DEFAULT_SCAN_POINTS};
+use crate::analysis::threshold::{Criterion, CriterionError, Search, DEFAULT_SCAN_POINTS};
 use crate::integrate::Method;
 use crate::model::library;
 use crate::model::params::{self, VehicleParams};
@@ -543,7 +543,8 @@ pub(super) fn study(spec: &SpecFile, grids: &[Grid], problems: &mut Vec<Problem>
     if let Some(t) = &spec.threshold {
         let at = KeyPath::root().key("threshold");
         let axis = search_param(&t.axis, t.range, &at, "axis", grids, problems);
-        let criterion = Criterion::parse(&t.criterion, t.ri_at_least).unwrap_or_else(|e| {
+        let kind = t.criterion.value.ok_or_else(|| CriterionError::Unknown(t.criterion.text.clone()));
+        let criterion = kind.and_then(|k| Criterion::new(k, t.ri_at_least)).unwrap_or_else(|e| {
             problems.push(Problem::new(at.key("criterion"), e.to_string()));
             Criterion::Rollover
         });
