@@ -25,7 +25,7 @@
 //! - [`sensitivity`]: Sobol' and Morris indices of a finished sampled dataset;
 //! - [`plot`]: the charts of results directories;
 //! - [`request`]: typed requests (a simulation, a threshold search, a calibration, a
-//!   lane change) that the command line parses into and Python fills from keywords;
+//!   lane change, a sweep) that the command line parses into and Python fills from keywords;
 //! - [`error`]: the library's top-level error, into which each layer's own error
 //!   converts (`#[from]`): [`sim::SimError`], [`scenario::Error`], [`sweep::Error`],
 //!   [`output::Error`], [`engine::Error`], [`plot::Error`];

@@ -109,46 +109,35 @@ fn sim(args: SimArgs) -> Result<ExitCode> {
 }
 
 fn sweep(args: SweepArgs) -> Result<ExitCode> {
-    if args.out.is_some() && args.files.len() > 1 {
-        anyhow::bail!("--out takes a single spec; with several, each goes to results/<name>/");
-    }
-    let shard = session::shard(&args).map_err(anyhow::Error::msg)?;
-    let stop = session::install_interrupts(args.out.clone());
+    let request = &args.request;
+    let shard = request.check(args.files.len(), |k| std::env::var(k).ok()).map_err(anyhow::Error::msg)?;
+    let stop = session::install_interrupts(request.out.clone());
     let mut any_failed = false;
     for file in &args.files {
-        let opts = rollsweep::engine::Options {
-            out_dir: args.out.clone().unwrap_or_default(),
-            threads: threads(args.threads.count),
-            overwrite: args.overwrite,
-            chunk_size: args.chunk_size,
-            max_chunks: None,
-            shard,
-            stop: Some(stop.clone()),
-        };
-        let (name, unit, report) = rollsweep::cli::run_file(
-            file,
-            args.max_runs,
-            std::path::Path::new("results"),
-            opts,
-            !args.quiet,
-        )?;
+        let loaded = rollsweep::request::sweep::Loaded::read(file, request.max_runs)?;
+        let threads = threads(request.threads.count);
+        let opts =
+            request.options(&loaded.plan, std::path::Path::new("results"), threads, shard, stop.clone());
+        let unit = loaded.plan.study.item_unit();
+        let report = loaded.run(&opts, &rollsweep::cli::progress::Bar::new(unit, !args.quiet))?;
+        let name = &loaded.plan.name;
         for note in &report.notes {
             errln!("note: {note}");
         }
         if report.interrupted {
-            let resume = session::resume_command(&args, file, &report);
-            errln!("{}", rollsweep::cli::report::interrupted_line(&name, unit, &report, &resume));
+            let resume = session::resume_command(request, file, &report);
+            errln!("{}", rollsweep::cli::report::interrupted_line(name, unit, &report, &resume));
             return Ok(ExitCode::from(130));
         }
         let indices = configured_sensitivity(&report);
         if args.output.json {
-            let mut json = rollsweep::cli::report::sweep_json(&name, unit, &report);
+            let mut json = rollsweep::cli::report::sweep_json(name, unit, &report);
             if let Some(Ok(a)) = &indices {
                 json["sensitivity"] = rollsweep::cli::sensitivity::json(a);
             }
             outln!("{}", serde_json::to_string(&json)?);
         } else {
-            outln!("{}", rollsweep::cli::report::sweep_line(&name, unit, &report));
+            outln!("{}", rollsweep::cli::report::sweep_line(name, unit, &report));
             if let Some(Ok(a)) = &indices {
                 out!("{}", rollsweep::cli::sensitivity::table(a));
             }

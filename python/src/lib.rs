@@ -325,24 +325,25 @@ fn sweep(
     if shard.is_some() && out.is_none() {
         return Err(PyValueError::new_err("shard= needs out=: a shard writes its part of the dataset there"));
     }
+    let request = rsw::request::SweepRequest {
+        out: out.clone(),
+        threads: rsw::request::Threads { count: threads },
+        max_runs,
+        shard,
+        ..Default::default()
+    };
+    // Python reads no scheduler environment: a shard is what shard= says.
+    let shard = request.check(1, |_| None).map_err(request_error)?;
     let (path, text, plan) = planned(spec, max_runs)?;
-    let label = path.display().to_string();
     let stop = Arc::new(AtomicBool::new(false));
-    let unit = rsw::cli::report::item_unit(&plan.study);
-    let bar = rsw::cli::progress::Bar::new(unit, progress);
+    let bar = rsw::cli::progress::Bar::new(plan.study.item_unit(), progress);
     let threads = threads.unwrap_or(0);
     match out {
         Some(dir) => {
             let resume = format!("call sweep again with out={:?} to resume", dir.display().to_string());
-            let report = interruptible(py, &stop, &resume, || {
-                let opts = rsw::Options {
-                    stop: Some(stop.clone()),
-                    shard,
-                    ..rsw::Options::new(dir.clone(), threads)
-                };
-                rsw::run_plan(&plan, &label, &text, &opts, &bar)
-            })?
-            .map_err(|e| py_err(e.into()))?;
+            let loaded = rsw::request::sweep::Loaded { file: path, text, plan };
+            let opts = request.options(&loaded.plan, Path::new(""), threads, shard, stop.clone());
+            let report = interruptible(py, &stop, &resume, || loaded.run(&opts, &bar))?.map_err(py_err)?;
             if shard.is_some() && report.complete {
                 // A shard leaves its parts for merge(); it has no table of its own.
                 return Ok(py.None());
@@ -359,7 +360,14 @@ fn sweep(
         None => {
             let collected =
                 interruptible(py, &stop, "nothing was written (give out= to keep partial results)", || {
-                    rsw::jobs::collect_plan(&plan, &label, &text, threads, Some(&stop), &bar)
+                    rsw::jobs::collect_plan(
+                        &plan,
+                        &path.display().to_string(),
+                        &text,
+                        threads,
+                        Some(&stop),
+                        &bar,
+                    )
                 })?
                 .map_err(|e| py_err(e.into()))?;
             to_table(py, collected.batch)
@@ -423,7 +431,7 @@ fn plan(py: Python<'_>, spec: &Bound<'_, PyAny>, threads: Option<usize>, max_run
     Ok(Plan {
         name: plan.name.clone(),
         runs: plan.total,
-        items: rsw::cli::report::item_unit(&plan.study).to_string(),
+        items: plan.study.item_unit().to_string(),
         spec_hash: plan.spec_hash.clone(),
         estimate: to_py(py, &json["estimate"])?,
     })

@@ -17,29 +17,12 @@ pub struct Output {
     pub json: bool,
 }
 
-/// `--threads N`: how many worker threads to use.
-#[derive(Debug, Clone, Copy, Default, Args)]
-pub struct Threads {
-    /// Worker threads [default: all cores].
-    #[arg(long = "threads", value_name = "N", value_parser = parse_threads)]
-    pub count: Option<usize>,
-}
+pub use crate::request::Threads;
 
-/// `--threads N`: a count of at least 1.
 /// Parses a `--where COLUMN=VALUE` filter.
 fn parse_filter(s: &str) -> Result<(String, String), String> {
     let (k, v) = s.split_once('=').ok_or_else(|| format!("`{s}`: expected COLUMN=VALUE"))?;
     Ok((k.trim().to_string(), v.trim().to_string()))
-}
-
-fn parse_threads(s: &str) -> Result<usize, String> {
-    match s.parse::<usize>() {
-        Ok(0) => {
-            Err("0 threads cannot run anything: give 1 or more (leave --threads out for every core)".into())
-        }
-        Ok(n) => Ok(n),
-        Err(_) => Err(format!("`{s}` is not a whole number of threads (1 or more)")),
-    }
 }
 
 /// rollsweep: where does a car roll over? Batch simulation of the 10-DOF vehicle of
@@ -274,35 +257,15 @@ pub struct SweepArgs {
     /// Sweep specs (TOML), run one after the other.
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
-    /// Results directory [default: results/NAME/]; only with a single spec.
-    #[arg(long, short)]
-    pub out: Option<PathBuf>,
-    /// Worker threads.
+    /// How to run them.
     #[command(flatten)]
-    pub threads: Threads,
+    pub request: crate::request::SweepRequest,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
     /// Print as JSON.
     #[command(flatten)]
     pub output: Output,
-    /// Replace another sweep's results in the directory (or restart this one).
-    #[arg(long)]
-    pub overwrite: bool,
-    /// Refuse plans with more runs than this.
-    #[arg(long, default_value_t = crate::sweep::plan::DEFAULT_MAX_RUNS)]
-    pub max_runs: u64,
-    /// Runs per part file [default: from the plan size].
-    #[arg(long)]
-    pub chunk_size: Option<u64>,
-    /// Compute only shard K of N (K from 0), leaving parts for `rollsweep merge`
-    /// [default: from SLURM_ARRAY_TASK_ID/MIN/COUNT, or JOB_COMPLETION_INDEX with --shards].
-    #[arg(long, value_name = "K/N", value_parser = crate::engine::shard::Shard::parse)]
-    pub shard: Option<crate::engine::shard::Shard>,
-    /// The shard count of a Kubernetes indexed job (its completions; the index comes from
-    /// JOB_COMPLETION_INDEX).
-    #[arg(long, value_name = "N")]
-    pub shards: Option<u64>,
 }
 
 /// `rollsweep merge`.

@@ -112,11 +112,11 @@ fn lane_change_figure(
 /// Runs (or resumes) the sweep `name` from `opts.sweeps_dir`; returns its results directory.
 fn ensure_sweep(name: &str, opts: &Options) -> Result<PathBuf> {
     let file = opts.sweeps_dir.join(format!("{name}.toml"));
-    let engine_opts = crate::engine::Options::new(PathBuf::new(), opts.threads);
-    let max_runs = crate::sweep::plan::DEFAULT_MAX_RUNS;
-    let (_, _, report) =
-        super::run_file(&file, max_runs, &opts.results_dir, engine_opts, opts.show_progress)?;
-    Ok(report.out_dir)
+    let loaded = crate::request::sweep::Loaded::read(&file, crate::sweep::plan::DEFAULT_MAX_RUNS)?;
+    let out_dir = opts.results_dir.join(&loaded.plan.name);
+    let engine_opts = crate::engine::Options::new(out_dir, opts.threads);
+    let bar = super::progress::Bar::new(loaded.plan.study.item_unit(), opts.show_progress);
+    Ok(loaded.run(&engine_opts, &bar)?.out_dir)
 }
 
 /// Regenerates every figure; returns one line per image written.

@@ -117,15 +117,6 @@ fn human_seconds(s: f64) -> String {
     }
 }
 
-/// What the items of a plan are called in messages.
-pub fn item_unit(study: &crate::sweep::plan::Study) -> &'static str {
-    match study {
-        crate::sweep::plan::Study::Runs => "runs",
-        crate::sweep::plan::Study::Threshold { .. } => "searches",
-        crate::sweep::plan::Study::Calibrate { .. } => "calibrations",
-    }
-}
-
 /// The final line of a sweep: counts, time, rate, and where the results are.
 pub fn sweep_line(name: &str, unit: &str, r: &crate::engine::Report) -> String {
     let outcome = if unit == "runs" {
@@ -266,7 +257,7 @@ pub fn plan_json(
         .collect();
     serde_json::json!({
         "name": plan.name,
-        "unit": item_unit(&plan.study),
+        "unit": plan.study.item_unit(),
         "total": plan.total,
         "spec_hash": plan.spec_hash,
         "grids": grids,

@@ -1,11 +1,9 @@
-//! What a command-line sweep needs around the engine: the worker count, the shard from
-//! the flags or the scheduler's environment, the interrupt handler, and the command that
-//! resumes an interrupted sweep. The binary only calls these.
+//! What a command-line sweep needs around the engine: the worker count, the interrupt
+//! handler, and the command that resumes an interrupted sweep. The binary only calls these.
 
-use super::args::SweepArgs;
 use super::terminal::errln;
-use crate::engine::shard::Shard;
 use crate::engine::Report;
+use crate::request::SweepRequest;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -25,20 +23,8 @@ pub fn threads(n: Option<usize>) -> usize {
     }
 }
 
-/// The shard a sweep computes: `--shard`, checked against `--shards`, or else the one a
-/// scheduler's array task names in the environment (Slurm, Kubernetes), or none.
-pub fn shard(args: &SweepArgs) -> Result<Option<Shard>, crate::engine::shard::ShardError> {
-    match args.shard {
-        Some(s) if args.shards.is_some_and(|n| n != s.count) => {
-            Err(crate::engine::shard::ShardError::Disagree { shard: s, shards: args.shards.unwrap_or(0) })
-        }
-        Some(s) => Ok(Some(s)),
-        None => Shard::from_env(|k| std::env::var(k).ok(), args.shards),
-    }
-}
-
 /// The command that resumes an interrupted sweep of `file`.
-pub fn resume_command(args: &SweepArgs, file: &Path, report: &Report) -> String {
+pub fn resume_command(args: &SweepRequest, file: &Path, report: &Report) -> String {
     let mut cmd = format!("rollsweep sweep {} --out {}", file.display(), report.out_dir.display());
     if let Some(s) = report.shard {
         cmd.push_str(&format!(" --shard {s}"));

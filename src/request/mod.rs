@@ -5,11 +5,33 @@
 //! the same names (a flag's long name with underscores). Each is checked when it runs,
 //! every problem of the run reported together.
 //!
-//! - [`run`]: one run's options ([`RunOptions`]), the driver's and the vehicle changes.
+//! - [`run`]: one run's options ([`RunOptions`]), the driver's and the vehicle changes;
+//! - [`sweep`]: how to run a sweep spec ([`SweepRequest`]) and the spec read into its plan.
 
 pub mod run;
+pub mod sweep;
 
 pub use run::{DriverOptions, RunOptions, VehicleTweaks};
+pub use sweep::SweepRequest;
+
+/// `--threads N`: how many worker threads to use.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Args)]
+pub struct Threads {
+    /// Worker threads [default: all cores].
+    #[arg(long = "threads", value_name = "N", value_parser = parse_threads)]
+    pub count: Option<usize>,
+}
+
+/// `--threads N`: a count of at least 1.
+fn parse_threads(s: &str) -> std::result::Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(0) => {
+            Err("0 threads cannot run anything: give 1 or more (leave --threads out for every core)".into())
+        }
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!("`{s}` is not a whole number of threads (1 or more)")),
+    }
+}
 
 /// Why a request cannot be run: a flag (or keyword) that is missing, malformed or out of
 /// range, named as the command line writes it, or what the run itself reported.

@@ -86,6 +86,18 @@ pub enum Study {
     },
 }
 
+impl Study {
+    /// What one item of a plan with this study is called: `runs`, `searches` or
+    /// `calibrations`.
+    pub fn item_unit(&self) -> &'static str {
+        match self {
+            Study::Runs => "runs",
+            Study::Threshold { .. } => "searches",
+            Study::Calibrate { .. } => "calibrations",
+        }
+    }
+}
+
 fn param_path<S: serde::Serializer>(p: &Param, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(&p.path())
 }
