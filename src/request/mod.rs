@@ -45,9 +45,6 @@ pub enum Error {
         /// How many numbers it had.
         got: usize,
     },
-    /// A flag the command cannot go without.
-    #[error("{0} is required")]
-    Required(&'static str),
     /// A `--case` other than the paper's.
     #[error("--case {0}: the paper's cases are 1, 2 and 3")]
     Case(u8),
@@ -82,6 +79,7 @@ use crate::jobs::studies::{CalibrationJob, ThresholdJob};
 use crate::model::course::Standard;
 use crate::model::quantity::Choice;
 use crate::output::studies::{CalibrationRow, ThresholdRow};
+use crate::scenario::FieldError;
 use crate::sim::DEFAULT_TRACE_RATE_HZ;
 use crate::sweep::plan::{Inputs, Plan};
 use crate::sweep::spec::{CalibrateSection, SpecFile, ThresholdSection};
@@ -273,14 +271,9 @@ fn pair(values: &[f64], flag: &'static str) -> Result<[f64; 2]> {
     }
 }
 
-/// A flag the search cannot go without.
-fn required<'a, T>(value: &'a Option<T>, flag: &'static str) -> Result<&'a T> {
-    value.as_ref().ok_or(Error::Required(flag))
-}
-
-/// The one-run spec of `run`, validated first as a run so its errors name the flags.
-fn single_spec(run: &RunOptions) -> Result<(SpecFile, Inputs)> {
-    let request = run.request(None)?;
+/// The inputs of `request`'s run (its steering table and vehicle file), read while it is
+/// checked as a run.
+fn run_inputs(request: &crate::scenario::RunRequest) -> Result<Inputs> {
     let input = request.resolve("command line")?;
     let table = match &input.manoeuvre {
         crate::model::manoeuvre::Manoeuvre::Table(t) => Some(t.clone()),
@@ -291,42 +284,114 @@ fn single_spec(run: &RunOptions) -> Result<(SpecFile, Inputs)> {
         let file = crate::scenario::vehicles::resolve(reference, std::path::Path::new("."))?;
         vehicle_files.insert(reference.clone(), file.params);
     }
-    Ok((SpecFile::single("cli", &request), Inputs { table, vehicle_files }))
+    Ok(Inputs { table, vehicle_files })
+}
+
+/// The plan of the one-run search `run` with the section `section` adds to its spec. The
+/// run and the section are checked together: every problem is reported at once, each
+/// named by its flag.
+fn search_plan(run: &RunOptions, section: impl FnOnce(&mut SpecFile) -> Vec<FieldError>) -> Result<Plan> {
+    let request = run.request(None)?;
+    let (inputs, mut fields) = match run_inputs(&request) {
+        Ok(inputs) => (inputs, Vec::new()),
+        Err(Error::Scenario(crate::scenario::Error::Fields { fields, .. })) => (Inputs::default(), fields),
+        Err(e) => return Err(e),
+    };
+    let run_ok = fields.is_empty();
+    let mut spec = SpecFile::single("cli", &request);
+    let section_ok = {
+        let missing = section(&mut spec);
+        let ok = missing.is_empty();
+        fields.extend(missing);
+        ok
+    };
+    if section_ok {
+        match Plan::from_spec(&spec, inputs, 1) {
+            Ok(plan) if run_ok => return Ok(plan),
+            Ok(_) => {}
+            // The run's own problems are already listed, under the run's flags.
+            Err(problems) => fields.extend(problems.into_iter().filter_map(|p| flag_problem(p, run_ok))),
+        }
+    }
+    Err(crate::scenario::Error::Fields { origin: "command line".into(), fields }.into())
+}
+
+/// A problem of a one-run search spec, named by the flag that sets its key: the search
+/// section's keys are flags of their own, the run's keep their key (and are dropped
+/// unless `with_run`).
+fn flag_problem(p: crate::sweep::problem::Problem, with_run: bool) -> Option<FieldError> {
+    let key = p.path.to_string();
+    let (section, leaf) = key.split_once('.').unwrap_or(("", &key));
+    match section {
+        "threshold" | "calibrate" => {
+            Some(FieldError::new(format!("--{}", leaf.replace('_', "-")), p.message))
+        }
+        _ => with_run.then(|| FieldError::new(key.clone(), p.message)),
+    }
+}
+
+/// The two numbers of a range flag, or the problem with it.
+fn pair_or(values: &[f64], flag: &'static str, problems: &mut Vec<FieldError>) -> [f64; 2] {
+    match values {
+        [lo, hi] => [*lo, *hi],
+        _ => {
+            problems
+                .push(FieldError::new(flag, format!("give two numbers, LO and HI (got {})", values.len())));
+            [0.0, 1.0]
+        }
+    }
+}
+
+/// A flag the search cannot go without, or the problem of its absence.
+fn required_or<T: Clone>(
+    value: &Option<T>,
+    flag: &'static str,
+    fallback: T,
+    problems: &mut Vec<FieldError>,
+) -> T {
+    value.clone().unwrap_or_else(|| {
+        problems.push(FieldError::new(flag, "is required"));
+        fallback
+    })
 }
 
 /// The threshold search `args` asks for, run: its plan and its row.
 pub fn threshold(args: &ThresholdRequest) -> Result<(Plan, ThresholdRow)> {
-    let (mut spec, inputs) = single_spec(&args.run)?;
-    let [lo, hi] = pair(&args.range, "--range")?;
-    // --ri-at-least alone means that criterion (the default is rollover).
-    let criterion = match (args.criterion, args.ri_at_least) {
-        (CriterionKind::Rollover, Some(_)) => CriterionKind::RiAtLeast,
-        (kind, _) => kind,
-    };
-    spec.threshold = Some(ThresholdSection {
-        axis: args.axis.clone(),
-        range: [lo, hi],
-        tolerance: args.tolerance.unwrap_or((hi - lo).abs() / 1000.0),
-        criterion: crate::model::quantity::Named::of(criterion),
-        ri_at_least: args.ri_at_least,
-        scan_points: Some(args.scan_points),
-    });
-    let plan = crate::sweep::plan_from_flags(&spec, inputs)?;
+    let plan = search_plan(&args.run, |spec| {
+        let mut problems = Vec::new();
+        let [lo, hi] = pair_or(&args.range, "--range", &mut problems);
+        // --ri-at-least alone means that criterion (the default is rollover).
+        let criterion = match (args.criterion, args.ri_at_least) {
+            (CriterionKind::Rollover, Some(_)) => CriterionKind::RiAtLeast,
+            (kind, _) => kind,
+        };
+        spec.threshold = Some(ThresholdSection {
+            axis: args.axis.clone(),
+            range: [lo, hi],
+            tolerance: args.tolerance.unwrap_or((hi - lo).abs() / 1000.0),
+            criterion: crate::model::quantity::Named::of(criterion),
+            ri_at_least: args.ri_at_least,
+            scan_points: Some(args.scan_points),
+        });
+        problems
+    })?;
     let row = ThresholdJob::new(&plan, "", "").compute_row(0);
     Ok((plan, row))
 }
 
 /// The calibration `args` asks for, run: its plan and its row.
 pub fn calibrate(args: &CalibrateRequest) -> Result<(Plan, CalibrationRow)> {
-    let (mut spec, inputs) = single_spec(&args.run)?;
-    spec.calibrate = Some(CalibrateSection {
-        parameter: required(&args.parameter, "--parameter")?.clone(),
-        metric: required(&args.metric, "--metric")?.clone(),
-        target: *required(&args.target, "--target")?,
-        range: pair(&args.range, "--range")?,
-        tolerance: args.tolerance,
-    });
-    let plan = crate::sweep::plan_from_flags(&spec, inputs)?;
+    let plan = search_plan(&args.run, |spec| {
+        let mut problems = Vec::new();
+        spec.calibrate = Some(CalibrateSection {
+            parameter: required_or(&args.parameter, "--parameter", String::new(), &mut problems),
+            metric: required_or(&args.metric, "--metric", String::new(), &mut problems),
+            target: required_or(&args.target, "--target", 0.0, &mut problems),
+            range: pair_or(&args.range, "--range", &mut problems),
+            tolerance: args.tolerance,
+        });
+        problems
+    })?;
     let row = CalibrationJob::new(&plan, "", "").compute_row(0);
     Ok((plan, row))
 }
@@ -461,12 +526,26 @@ mod tests {
         assert!(threshold(&short)
             .unwrap_err()
             .to_string()
-            .contains("--range: give two numbers, LO and HI (got 1)"));
+            .contains("`--range`: give two numbers, LO and HI (got 1)"));
         let e = calibrate(&CalibrateRequest { range: vec![1.0, 2.0], ..Default::default() }).unwrap_err();
-        assert!(matches!(e, Error::Required("--parameter")), "{e}");
+        let e = e.to_string();
+        for flag in ["--parameter", "--metric", "--target"] {
+            assert!(e.contains(&format!("`{flag}`: is required")), "{e}");
+        }
         let tweaks = VehicleTweaks { set: vec![("preview_time_s".into(), -1.0)], ..Default::default() };
         let e = lane_change(&LaneChangeRequest { tweaks, ..Default::default() }).unwrap_err().to_string();
         assert!(e.contains("--preview-time-s: -1 is out of range"), "--set reaches the driver: {e}");
+        // The run's problems and the search's, together, each by its flag.
+        let run = RunOptions { speed_kmh: 900.0, ..Default::default() };
+        let both =
+            ThresholdRequest { run, axis: "speed".into(), range: vec![1.0, 2.0], ..Default::default() };
+        let e = threshold(&both).unwrap_err().to_string();
+        assert!(e.starts_with("command line: 2 invalid values"), "{e}");
+        assert!(
+            e.contains("`speed_kmh`: 900 is out of range")
+                && e.contains("`--axis`: `speed` is not a parameter"),
+            "{e}"
+        );
         let wrong = RunOptions { case: Some(4), ..Default::default() };
         assert!(wrong
             .request(None)

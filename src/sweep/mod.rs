@@ -161,30 +161,6 @@ pub fn relative_to(spec_path: &Path, file: &str) -> PathBuf {
     }
 }
 
-/// Validates a spec built from command-line flags (see [`SpecFile::single`]); problems
-/// name the flag they came from (`threshold.range` → `--range`).
-pub fn plan_from_flags(spec: &SpecFile, inputs: plan::Inputs) -> Result<Plan> {
-    Plan::from_spec(spec, inputs, 1).map_err(|problems| {
-        crate::scenario::Error::Fields {
-            origin: "command line".into(),
-            fields: problems
-                .into_iter()
-                .map(|p| {
-                    let key = p.path.to_string();
-                    let leaf = key.rsplit('.').next().unwrap_or(&key).to_string();
-                    let flag = match leaf.as_str() {
-                        "axis" | "parameter" | "metric" | "target" | "range" | "tolerance" | "criterion"
-                        | "scan_points" | "ri_at_least" => format!("--{}", leaf.replace('_', "-")),
-                        _ => key,
-                    };
-                    crate::scenario::FieldError::new(flag, p.message)
-                })
-                .collect(),
-        }
-        .into()
-    })
-}
-
 fn located(path: &Path, text: &str, problems: Vec<Problem>) -> Error {
     let loc = Locator::new(text);
     let mut problems: Vec<SpecProblem> = problems
