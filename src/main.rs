@@ -119,7 +119,7 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
         let opts =
             request.options(&loaded.plan, std::path::Path::new("results"), threads, shard, stop.clone());
         let unit = loaded.plan.study.item_unit();
-        let report = loaded.run(&opts, &rollsweep::cli::progress::Bar::new(unit, !args.quiet))?;
+        let report = loaded.run(&opts, &rollsweep::cli::progress::Bar::new(unit, args.quiet.progress()))?;
         let name = &loaded.plan.name;
         for note in &report.notes {
             errln!("note: {note}");
@@ -326,7 +326,7 @@ fn figures(args: FiguresArgs) -> Result<ExitCode> {
         results_dir: args.results,
         out_dir: args.out,
         threads: threads(args.threads.count),
-        show_progress: !args.quiet,
+        show_progress: args.quiet.progress(),
     };
     for line in rollsweep::cli::figures::regenerate(&opts)? {
         outln!("{line}");

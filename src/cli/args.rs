@@ -19,6 +19,21 @@ pub struct Output {
 
 pub use crate::request::Threads;
 
+/// `--quiet`: no progress bar.
+#[derive(Debug, Clone, Copy, Default, Args)]
+pub struct Quiet {
+    /// No progress bar.
+    #[arg(long = "quiet", short = 'q')]
+    pub set: bool,
+}
+
+impl Quiet {
+    /// Whether to show progress.
+    pub fn progress(self) -> bool {
+        !self.set
+    }
+}
+
 /// Parses a `--where COLUMN=VALUE` filter.
 fn parse_filter(s: &str) -> Result<(String, String), String> {
     let (k, v) = s.split_once('=').ok_or_else(|| format!("`{s}`: expected COLUMN=VALUE"))?;
@@ -168,8 +183,8 @@ pub struct FiguresArgs {
     #[command(flatten)]
     pub threads: Threads,
     /// No progress bars.
-    #[arg(long, short)]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub quiet: Quiet,
 }
 
 /// `rollsweep delta03g`.
@@ -261,8 +276,8 @@ pub struct SweepArgs {
     #[command(flatten)]
     pub request: crate::request::SweepRequest,
     /// No progress bar.
-    #[arg(long, short)]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub quiet: Quiet,
     /// Print as JSON.
     #[command(flatten)]
     pub output: Output,
