@@ -5,6 +5,7 @@
 //! - [`params`]: vehicle parameters (the paper's Table 1) and their validation;
 //! - [`library`]: named vehicles (the paper's sedan, three CommonRoad/DOT sets);
 //! - [`tyre`]: the 1987 Magic Formula;
+//! - [`tir`]: tyres from `.tir` property files (MF 6.1 / 6.2), the reader and the lateral force;
 //! - [`vehicle`]: state layout, per-run constants and the right-hand side;
 //! - [`manoeuvre`]: steering inputs;
 //! - [`course`], [`driver`]: the ISO 3888 tracks and the path-following driver;
@@ -21,6 +22,7 @@ pub mod params;
 pub mod quantity;
 pub mod steady;
 pub mod steer_table;
+pub mod tir;
 pub mod turn;
 pub mod tyre;
 pub mod units;

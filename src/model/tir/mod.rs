@@ -1,0 +1,62 @@
+//! Tyres from MF-Tyre / ADAMS property files (`.tir`): the reader ([`read`]) and the
+//! Magic Formula 6.1 / 6.2 steady-state pure-slip lateral force ([`lateral`]).
+//!
+//! The equations are those of MFeval (M. Furlan Tassara, BSD-3), the de-facto open
+//! reference validated against TNO's MF-Tyre, in its default mode (`useMode` 111: limit
+//! checks on, α* and γ* revoked, no turn slip): Pacejka, *Tire and Vehicle Dynamics*, 3rd
+//! ed. (2012), eqs. 4.E1–4.E30, with MFeval's choices where the book leaves one (A_μ = 1,
+//! the ε = 1e-6 guards). The sign convention is ISO-W (TYDEX W): a positive slip angle of
+//! a tyre with PKY1 < 0 gives a negative lateral force.
+
+pub mod lateral;
+pub mod read;
+
+pub use lateral::{Lateral, LateralForce};
+pub use read::{parse, TirFile};
+
+use std::fmt;
+
+/// Every problem of one `.tir` file.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub struct TirError {
+    /// The problems, in the order of the file.
+    pub problems: Vec<read::Problem>,
+}
+
+impl fmt::Display for TirError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let n = self.problems.len();
+        write!(f, "{n} problem{}", if n == 1 { "" } else { "s" })?;
+        for p in &self.problems {
+            f.write_str("\n  ")?;
+            if let Some(line) = p.line {
+                write!(f, "line {line}: ")?;
+            }
+            if !p.key.is_empty() {
+                write!(f, "`{}`: ", p.key)?;
+            }
+            f.write_str(&p.message)?;
+        }
+        Ok(())
+    }
+}
+
+/// The Magic Formula version a file is fitted for (`[MODEL] FITTYP`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Version {
+    /// MF 6.1 (`FITTYP = 61`).
+    Mf61,
+    /// MF 6.2 (`FITTYP = 62`).
+    Mf62,
+}
+
+impl Version {
+    /// The version a `FITTYP` value names, if it is one this reader evaluates.
+    pub fn of_fittyp(fittyp: f64) -> Option<Version> {
+        match fittyp as i64 {
+            61 => Some(Version::Mf61),
+            62 => Some(Version::Mf62),
+            _ => None,
+        }
+    }
+}
