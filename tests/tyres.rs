@@ -1,5 +1,5 @@
-//! `.tir` tyres: the reader on a real file, and the MF 6.1 lateral force against an
-//! independent implementation (TyreDyn, the values in `tests/fixtures/mf61_fy_tyredyn.csv`
+//! `.tir` tyres: the reader on a real file, and the MF 6.1 force and moments against an
+//! independent implementation (TyreDyn, the values in `tests/fixtures/mf61_tyredyn.csv`
 //! with their provenance in its header).
 
 use rollsweep::model::tir::{parse, Lateral, Version};
@@ -20,21 +20,22 @@ fn mfevals_example_file_reads_into_si() {
 }
 
 #[test]
-fn lateral_force_matches_tyredyn_to_the_size_of_honest_disagreement() {
+fn force_and_moments_match_tyredyn_to_the_size_of_honest_disagreement() {
     let t = mf61();
-    let text = include_str!("fixtures/mf61_fy_tyredyn.csv");
+    let text = include_str!("fixtures/mf61_tyredyn.csv");
+    let close =
+        |got: f64, expected: f64, floor: f64| (got - expected).abs() <= 1e-9 * expected.abs().max(floor);
     let mut n = 0;
     for line in text.lines().filter(|l| !l.starts_with('#')) {
         let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
-        let [fz, alpha, gamma, p, expected] = v[..] else { panic!("five columns: {line}") };
-        let got = t.eval(fz, alpha, gamma, p);
-        let scale = expected.abs().max(1e-3 * fz);
-        assert!(
-            (got.fy_n - expected).abs() <= 1e-9 * scale,
-            "Fz {fz} N, alpha {alpha} rad, gamma {gamma} rad, p {p} Pa: {} N against TyreDyn's {expected} N",
-            got.fy_n
-        );
-        assert!(!got.outside, "every reference point is inside the file's ranges");
+        let [fz, alpha, gamma, p, fy, mx, mz] = v[..] else { panic!("seven columns: {line}") };
+        let got = t.eval_with_moments(fz, alpha, gamma, p, 16.6);
+        let at = format!("Fz {fz} N, alpha {alpha} rad, gamma {gamma} rad, p {p} Pa");
+        assert!(close(got.lateral.fy_n, fy, 1e-3 * fz), "{at}: Fy {} N, TyreDyn {fy} N", got.lateral.fy_n);
+        assert!(close(got.mx_nm, mx, 1e-3), "{at}: Mx {} N m, TyreDyn {mx} N m", got.mx_nm);
+        assert!(close(got.mz_nm, mz, 1e-3), "{at}: Mz {} N m, TyreDyn {mz} N m", got.mz_nm);
+        assert_eq!(got.lateral, t.eval(fz, alpha, gamma, p), "the force alone is the same force");
+        assert!(!got.lateral.outside, "every reference point is inside the file's ranges");
         n += 1;
     }
     assert_eq!(n, 384);
@@ -70,4 +71,3 @@ fn a_file_without_what_the_formula_needs_says_every_missing_key() {
     let e = Lateral::of(&parse(&bad).unwrap()).unwrap_err().to_string();
     assert!(e.contains("line 14: `FITTYP`: 7: this reader evaluates MF 6.1 (61) and MF 6.2 (62)"), "{e}");
 }
-

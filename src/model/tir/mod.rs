@@ -1,5 +1,6 @@
 //! Tyres from MF-Tyre / ADAMS property files (`.tir`): the reader ([`read`]) and the
-//! Magic Formula 6.1 / 6.2 steady-state pure-slip lateral force ([`lateral`]).
+//! Magic Formula 6.1 / 6.2 steady-state pure-slip lateral force, aligning and overturning
+//! moments ([`lateral`]).
 //!
 //! The equations are those of MFeval (M. Furlan Tassara, BSD-3), the de-facto open
 //! reference validated against TNO's MF-Tyre, in its default mode (`useMode` 111: limit
@@ -11,7 +12,7 @@
 pub mod lateral;
 pub mod read;
 
-pub use lateral::{Lateral, LateralForce};
+pub use lateral::{Lateral, LateralForce, TyreOutput};
 pub use read::{parse, TirFile};
 
 use std::fmt;
