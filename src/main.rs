@@ -10,7 +10,7 @@ use anyhow::Result;
 use clap::Parser;
 use rollsweep::cli::args::{
     BenchArgs, CalibrateArgs, Cli, Command, Delta03gArgs, FiguresArgs, HandlingArgs, MergeArgs, PlanArgs,
-    PlotArgs, RolloverTestArgs, SensitivityArgs, SimArgs, SweepArgs, ThresholdArgs,
+    PlotArgs, RolloverTestArgs, SensitivityArgs, SimArgs, SweepArgs, ThresholdArgs, TyreArgs,
 };
 use rollsweep::cli::report::summary_table;
 use rollsweep::cli::session::{self, threads};
@@ -71,6 +71,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         }
         Command::Delta03g(args) => delta03g(args),
         Command::Handling(args) => handling(args),
+        Command::Tyre(args) => tyre(args),
         Command::RolloverTest(args) => rollover_test(args),
         Command::LaneChange(args) => lane_change(args),
         Command::Plot(args) => plot(args),
@@ -250,6 +251,21 @@ fn handling(args: HandlingArgs) -> Result<ExitCode> {
     }
     if let Some(path) = &args.out {
         rollsweep::plot::render::render(&rollsweep::plot::handling::Diagram(rows), path, (1200, 1000))?;
+        errln!("chart: {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn tyre(args: TyreArgs) -> Result<ExitCode> {
+    let (view, curves) =
+        rollsweep::request::tyre(&args.request, args.chart.is_some()).map_err(anyhow::Error::msg)?;
+    if args.output.json {
+        outln!("{}", serde_json::to_string(&view)?);
+    } else {
+        out!("{}", rollsweep::analysis::tyre::table(&view));
+    }
+    if let (Some(path), Some(curves)) = (&args.chart, curves) {
+        rollsweep::plot::render::render(&rollsweep::plot::tyre::Curves(curves), path, (1200, 1000))?;
         errln!("chart: {}", path.display());
     }
     Ok(ExitCode::SUCCESS)

@@ -490,13 +490,15 @@ fn a_rollover_test_whose_ramp_fails_says_why_with_status_1() {
     assert!(err.contains("δ_0.3g of paper_sedan") && err.contains("step size underflow"), "{err}");
 }
 
-/// Every keyword the Python stubs document for `sim`, `threshold`, `calibrate` and
-/// `lane_change` (each a flag of the subcommand) fills its request: given alone, with a
+/// Every keyword the Python stubs document for `sim`, `threshold`, `calibrate`,
+/// `lane_change` and `tyre` (each a flag of the subcommand) fills its request: given alone, with a
 /// value of its documented type, it changes the request from its defaults.
 #[test]
 fn every_documented_keyword_lands_in_its_request() {
     use rollsweep::cli::stubs::{keywords, FLAG_FUNCTIONS};
-    use rollsweep::request::{CalibrateRequest, LaneChangeRequest, SimRequest, ThresholdRequest};
+    use rollsweep::request::{
+        CalibrateRequest, LaneChangeRequest, SimRequest, ThresholdRequest, TyreRequest,
+    };
     fn lands<T: serde::de::DeserializeOwned + Default + PartialEq>(v: serde_json::Value) -> bool {
         serde_json::from_value::<T>(v).is_ok_and(|r| r != T::default())
     }
@@ -519,6 +521,7 @@ fn every_documented_keyword_lands_in_its_request() {
                 "threshold" => lands::<ThresholdRequest>(one),
                 "calibrate" => lands::<CalibrateRequest>(one),
                 "lane-change" => k.name == "out" || lands::<LaneChangeRequest>(one),
+                "tyre" => k.name == "chart" || lands::<TyreRequest>(one),
                 other => panic!("{other}"),
             };
             assert!(ok, "{function}({}=...) does not reach its request ({})", k.name, k.ty);

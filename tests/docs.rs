@@ -115,6 +115,11 @@ fn compare_with_readme(args: &[&str], output: &str) {
 }
 
 #[test]
+fn the_tyre_table_is_the_one_the_guide_shows() {
+    shown_in_readme(&["tyre", "sweeps/tyres/MagicFormula61_Parameters.tir", "--fz-n", "2000,4000,6752,9000"]);
+}
+
+#[test]
 fn the_handling_table_is_the_one_the_readme_shows() {
     shown_in_readme(&["handling", "--vehicle", "all"]);
 }

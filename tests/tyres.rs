@@ -71,3 +71,70 @@ fn a_file_without_what_the_formula_needs_says_every_missing_key() {
     let e = Lateral::of(&parse(&bad).unwrap()).unwrap_err().to_string();
     assert!(e.contains("line 14: `FITTYP`: 7: this reader evaluates MF 6.1 (61) and MF 6.2 (62)"), "{e}");
 }
+
+fn rollsweep(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_rollsweep")).args(args).output().expect("binary runs")
+}
+
+const FILE: &str = "sweeps/tyres/MagicFormula61_Parameters.tir";
+
+#[test]
+fn the_tyre_command_prints_every_point_of_the_product_as_json() {
+    let out = rollsweep(&["tyre", FILE, "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points.len(), 31, "defaults: FNOMIN, -15..15 deg in steps of 1, 0 deg, NOMPRES");
+    assert_eq!(points[0]["slip_deg"], -15.0);
+    assert_eq!((points[0]["fz_n"].as_f64(), points[0]["pressure_kpa"].as_f64()), (Some(6752.0), Some(260.0)));
+    let t = mf61();
+    let at = t.eval_with_moments(6752.0, 0.0, 0.0, 260_000.0, 16.6);
+    assert_eq!(points[15]["fy_n"].as_f64(), Some(at.lateral.fy_n), "the library's number, unrounded");
+    assert_eq!(points[15]["mz_nm"].as_f64(), Some(at.mz_nm));
+
+    let out = rollsweep(&[
+        "tyre",
+        FILE,
+        "--json",
+        "--fz-n",
+        "3000,6000",
+        "--slip-deg",
+        "-2,2",
+        "--camber-deg",
+        "-1,0,1",
+        "--pressure-kpa",
+        "240",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["points"].as_array().unwrap().len(), 12);
+    assert_eq!(v["loads"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn the_tyre_command_shows_key_numbers_and_draws_its_curves() {
+    let dir = tempfile::tempdir().unwrap();
+    let chart = dir.path().join("tyre.svg");
+    let out = rollsweep(&["tyre", FILE, "--fz-n", "2000,6752", "--chart", chart.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("MF 6.1, FNOMIN 6752 N, NOMPRES 260 kPa"), "{text}");
+    assert!(text.contains("-2398.7"), "the cornering stiffness at FNOMIN: {text}");
+    let svg = std::fs::read_to_string(&chart).unwrap();
+    assert!(svg.contains("Fz = 2000 N") && svg.contains("Fz = 6752 N"), "one line per load");
+}
+
+#[test]
+fn a_bad_tyre_file_or_bad_flags_are_refused_with_every_problem() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.tir");
+    std::fs::write(&bad, MF61.replace("PKY4 ", "XKY4 ").replace("1.0085 ", "x1.0085 ")).unwrap();
+    let out = rollsweep(&["tyre", bad.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("2 problems"), "{err}");
+    assert!(err.contains("`PDY1`: must be a number") && err.contains("`PKY4`: is missing"), "{err}");
+    assert!(err.contains(":198:1: `PDY1`"), "the line of the bad value: {err}");
+    let out = rollsweep(&["tyre", FILE, "--slip-deg", "95", "--pressure-kpa", "0"]);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("--slip-deg 95") && err.contains("--pressure-kpa 0"), "{err}");
+}

@@ -357,6 +357,31 @@ def lane_change(
     - `out` (also `chart`): Also draw the path through the cones (.png or .svg)
     """
 
+def tyre(
+    file: str | PathLike[str],
+    *,
+    fz_n: float | Sequence[float] | None = None,
+    slip_deg: float | Sequence[float] | None = None,
+    camber_deg: float | Sequence[float] | None = None,
+    pressure_kpa: float | Sequence[float] | None = None,
+    chart: str | PathLike[str] | None = None,
+) -> dict[str, Any]:
+    """A tyre property file (.tir, MF 6.1/6.2) evaluated; as `rollsweep tyre --json`.
+
+    Every combination of the lists `fz_n`, `slip_deg`, `camber_deg` and `pressure_kpa` is a
+    point under "points" (fy_n, mx_nm, mz_nm, ISO-W signs); "loads" has the cornering
+    stiffness and friction at each load. `chart="x.png"` also draws F_y and M_z against
+    slip angle, one line per load.
+
+    Keyword arguments (`None`: the command's default):
+
+    - `fz_n`: Vertical loads (N), repeated or comma separated [default: the file's FNOMIN]
+    - `slip_deg`: Slip angles (deg), repeated or comma separated [default: -15 to 15 in steps of 1]
+    - `camber_deg`: Inclination angles (deg), repeated or comma separated [default: 0]
+    - `pressure_kpa`: Inflation pressures (kPa), repeated or comma separated [default: the file's NOMPRES]
+    - `chart`: Also draw F_y and M_z against slip angle, one line per load (.png or .svg; without --fz-n, at 0.5, 1, 1.5 and 2 × FNOMIN)
+    """
+
 def sweep(
     spec: str | PathLike[str] | Mapping[str, Any],
     out: str | PathLike[str] | None = None,

@@ -115,6 +115,13 @@ fn request<T: serde::de::DeserializeOwned>(
             return Err(PyTypeError::new_err(message));
         }
         if !v.is_none() {
+            // A path may be any os.PathLike; serde reads it as its text.
+            let v = match v.extract::<PathBuf>() {
+                Ok(path) if !v.is_instance_of::<pyo3::types::PyString>() => {
+                    pyo3::types::PyString::new(py, &path.to_string_lossy()).into_any()
+                }
+                _ => v,
+            };
             given.set_item(rsw::cli::stubs::canonical_keyword(command, &key), v)?;
         }
     }
@@ -246,6 +253,33 @@ fn lane_change(py: Python<'_>, standard: &str, options: Option<&Bound<'_, PyDict
         }
     }
     Ok(result)
+}
+
+/// `tyre(file, **options) -> dict`: a tyre property file (.tir, MF 6.1/6.2) evaluated over
+/// every combination of `fz_n`, `slip_deg`, `camber_deg` and `pressure_kpa` (lists), the
+/// same keys as `rollsweep tyre --json`: `points` (F_y, M_x, M_z at each), `loads` (the
+/// cornering stiffness and friction at each load). `chart="x.png"` also draws the curves.
+#[pyfunction]
+#[pyo3(signature = (file, **options))]
+fn tyre(py: Python<'_>, file: PathBuf, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
+    let keywords: TyreKeywords = request(py, ("tyre", "tyre"), options)?;
+    let args = rsw::request::TyreRequest { file, ..keywords.request };
+    let chart = keywords.chart.is_some();
+    let (view, curves) = detached(py, || rsw::request::tyre(&args, chart))?.map_err(request_error)?;
+    if let (Some(path), Some(curves)) = (&keywords.chart, curves) {
+        rsw::plot::render::render(&rsw::plot::tyre::Curves(curves), path, (1200, 1000))
+            .map_err(|e| py_err(e.into()))?;
+    }
+    to_py(py, &view)
+}
+
+/// The keywords of `tyre`: the points and where to draw the chart.
+#[derive(serde::Deserialize, Default)]
+#[serde(default)]
+struct TyreKeywords {
+    #[serde(flatten)]
+    request: rsw::request::TyreRequest,
+    chart: Option<PathBuf>,
 }
 
 /// The keywords of `lane_change`: the request and where to draw its chart.
@@ -523,6 +557,7 @@ fn rollsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(threshold, m)?)?;
     m.add_function(wrap_pyfunction!(calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(lane_change, m)?)?;
+    m.add_function(wrap_pyfunction!(tyre, m)?)?;
     m.add_function(wrap_pyfunction!(sensitivity, m)?)?;
     m.add_function(wrap_pyfunction!(vehicles, m)?)?;
     m.add_function(wrap_pyfunction!(params, m)?)?;

@@ -5,7 +5,9 @@
 //! - [`calibrate`]: the value of one parameter that makes a metric equal a target;
 //! - [`handling`]: steady-state handling — gradients, the steady limit, the diagram;
 //! - [`rollover_test`]: the NHTSA-style fishhook report;
-//! - [`lane_change`]: the highest speed that passes an ISO 3888 track, closed loop.
+//! - [`lane_change`]: the highest speed that passes an ISO 3888 track, closed loop;
+//! - [`tyre`]: a `.tir` tyre's forces and moments over loads, slip angles, inclinations
+//!   and pressures.
 
 pub mod calibrate;
 pub mod error;
@@ -13,5 +15,6 @@ pub mod handling;
 pub mod lane_change;
 pub mod rollover_test;
 pub mod threshold;
+pub mod tyre;
 
 pub use error::Error;

@@ -99,6 +99,11 @@ pub enum Command {
     /// through the cones without a strike or a rollover, and the path through them.
     #[command(allow_negative_numbers = true)]
     LaneChange(LaneChangeArgs),
+    /// Show a tyre property file (.tir, MF 6.1/6.2): F_y, M_x and M_z over loads, slip
+    /// angles, inclinations and pressures, its cornering stiffness and friction at each
+    /// load, and with --chart its curves.
+    #[command(allow_negative_numbers = true)]
+    Tyre(TyreArgs),
     /// Draw a chart (PNG or SVG) of one or more results directories.
     #[command(allow_negative_numbers = true)]
     Plot(PlotArgs),
@@ -227,6 +232,21 @@ pub struct HandlingArgs {
     /// Also draw the handling diagram (.png or .svg).
     #[arg(long, short, alias = "chart")]
     pub out: Option<PathBuf>,
+}
+
+/// `rollsweep tyre`.
+#[derive(Debug, Args)]
+pub struct TyreArgs {
+    /// The file and the points to evaluate.
+    #[command(flatten)]
+    pub request: crate::request::TyreRequest,
+    /// Print every point as JSON.
+    #[command(flatten)]
+    pub output: Output,
+    /// Also draw F_y and M_z against slip angle, one line per load (.png or .svg; without
+    /// --fz-n, at 0.5, 1, 1.5 and 2 × FNOMIN).
+    #[arg(long, value_name = "F")]
+    pub chart: Option<PathBuf>,
 }
 
 /// `rollsweep rollover-test`.

@@ -174,5 +174,21 @@ pub fn regenerate(opts: &Options) -> Result<Vec<String>> {
     let path = opts.out_dir.join("handling_library.png");
     plot::render::render(&plot::handling::Diagram(diagrams), &path, (1200, 1000))?;
     lines.push(format!("{}: handling diagram of the vehicle library", path.display()));
+    lines.push(tyre_figure(opts)?);
     Ok(lines)
+}
+
+/// The guide's tyre chart: the shipped MF 6.1 file at four loads.
+fn tyre_figure(opts: &Options) -> Result<String> {
+    let request = crate::request::TyreRequest {
+        file: opts.sweeps_dir.join("tyres").join("MagicFormula61_Parameters.tir"),
+        fz_n: vec![2000.0, 4000.0, 6752.0, 9000.0],
+        ..Default::default()
+    };
+    let (_, curves) = crate::request::tyre(&request, true)
+        .map_err(|e| crate::plot::Error::Chart(format!("tyre {}: {e}", request.file.display())))?;
+    let path = opts.out_dir.join("tyre_mf61.png");
+    let curves = curves.expect("asked for");
+    plot::render::render(&plot::tyre::Curves(curves), &path, (1200, 1000))?;
+    Ok(format!("{}: the shipped MF 6.1 tyre at four loads", path.display()))
 }

@@ -11,8 +11,13 @@ use std::any::TypeId;
 use std::fmt::Write;
 
 /// The Python functions whose keywords are a subcommand's flags: (function, subcommand).
-pub const FLAG_FUNCTIONS: [(&str, &str); 4] =
-    [("sim", "sim"), ("threshold", "threshold"), ("calibrate", "calibrate"), ("lane_change", "lane-change")];
+pub const FLAG_FUNCTIONS: [(&str, &str); 5] = [
+    ("sim", "sim"),
+    ("threshold", "threshold"),
+    ("calibrate", "calibrate"),
+    ("lane_change", "lane-change"),
+    ("tyre", "tyre"),
+];
 
 /// Flags that have no keyword: the CLI's output switches, and what the Python function
 /// takes as its own parameter (`sim(trace=True)`, `lane_change(standard)`).
@@ -88,9 +93,11 @@ fn python_type(a: &Arg) -> String {
         "str".into()
     };
     let many = a.get_num_args().is_some_and(|n| n.min_values() > 1);
-    match (a.get_id().as_str(), many) {
-        ("set", _) => "Mapping[str, float | str]".into(),
-        (_, true) => format!("Sequence[{one}]"),
+    let list = matches!(a.get_action(), ArgAction::Append) && a.get_value_delimiter().is_some();
+    match (a.get_id().as_str(), many, list) {
+        ("set", _, _) => "Mapping[str, float | str]".into(),
+        (_, true, _) => format!("Sequence[{one}]"),
+        (_, _, true) => format!("{one} | Sequence[{one}]"),
         _ => one,
     }
 }
@@ -175,6 +182,7 @@ fn flag_function(function: &str, command: &str) -> String {
         "sim" => ("", "    trace: bool = False,\n", SIM),
         "threshold" => ("", "", THRESHOLD),
         "calibrate" => ("", "", CALIBRATE),
+        "tyre" => ("    file: str | PathLike[str],\n", "", TYRE),
         _ => ("    standard: Literal[\"iso3888-1\", \"iso3888-2\"],\n", "", LANE_CHANGE),
     };
     let keys = keywords(command);
@@ -248,6 +256,13 @@ const LANE_CHANGE: &str =
     The result has `highest_passing_kmh`, `first_failing_kmh`, the gates under `course`,
     and the runs either side under `passing` and `failing`, each with its path as a
     pyarrow.Table under \"trace\". `out=\"path.png\"` also draws the path through the cones.";
+
+const TYRE: &str = "A tyre property file (.tir, MF 6.1/6.2) evaluated; as `rollsweep tyre --json`.
+
+    Every combination of the lists `fz_n`, `slip_deg`, `camber_deg` and `pressure_kpa` is a
+    point under \"points\" (fy_n, mx_nm, mz_nm, ISO-W signs); \"loads\" has the cornering
+    stiffness and friction at each load. `chart=\"x.png\"` also draws F_y and M_z against
+    slip angle, one line per load.";
 
 const FOOTER: &str = r#"
 def sweep(

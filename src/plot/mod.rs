@@ -13,6 +13,7 @@ pub mod render;
 pub mod rollover;
 pub mod sensitivity;
 pub mod time;
+pub mod tyre;
 
 use data::{Dataset, Frame};
 pub use error::{Error, Result};

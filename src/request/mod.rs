@@ -6,13 +6,16 @@
 //! every problem of the run reported together.
 //!
 //! - [`run`]: one run's options ([`RunOptions`]), the driver's and the vehicle changes;
-//! - [`sweep`]: how to run a sweep spec ([`SweepRequest`]) and the spec read into its plan.
+//! - [`sweep`]: how to run a sweep spec ([`SweepRequest`]) and the spec read into its plan;
+//! - [`tyre`](mod@tyre): a `.tir` tyre evaluated over loads, slip angles, inclinations and pressures.
 
 pub mod run;
 pub mod sweep;
+pub mod tyre;
 
 pub use run::{DriverOptions, RunOptions, VehicleTweaks};
 pub use sweep::SweepRequest;
+pub use tyre::{tyre, TyreRequest};
 
 /// `--threads N`: how many worker threads to use.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Args)]

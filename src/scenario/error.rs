@@ -65,6 +65,15 @@ pub enum Error {
         /// The problems.
         fields: Vec<FieldError>,
     },
+    /// A tyre property file (`.tir`) is unusable; every problem is listed with its key
+    /// and line.
+    #[error("{}", format_located(path, problems))]
+    TyreFile {
+        /// The `.tir` file.
+        path: PathBuf,
+        /// The problems.
+        problems: Vec<SpecProblem>,
+    },
     /// A vehicle file is invalid; every problem is listed with its key and position.
     #[error("{}", format_located(path, problems))]
     VehicleFile {

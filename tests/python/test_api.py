@@ -17,6 +17,7 @@ import pytest
 import rollsweep
 
 ROOT = Path(__file__).resolve().parents[2]
+TYRE = ROOT / "sweeps" / "tyres" / "MagicFormula61_Parameters.tir"
 BIN = ROOT / "target" / "release" / "rollsweep"
 
 
@@ -451,7 +452,7 @@ def _documented_keywords():
     tree = ast.parse((Path(rollsweep.__file__).parent / "__init__.pyi").read_text())
     found = {}
     for node in tree.body:
-        if isinstance(node, ast.FunctionDef) and node.name in ("sim", "threshold", "calibrate", "lane_change"):
+        if isinstance(node, ast.FunctionDef) and node.name in ("sim", "threshold", "calibrate", "lane_change", "tyre"):
             found[node.name] = [(a.arg, ast.unparse(a.annotation)) for a in node.args.kwonlyargs]
     return found
 
@@ -486,11 +487,12 @@ def test_every_function_takes_every_keyword_it_documents():
         "calibrate": {"t_end_s": 1, "parameter": "amplitude_deg", "metric": "peak_roll_deg", "target": 1,
                       "range": [1, 2], "tolerance": 0.5},
         "lane_change": {"range_kmh": [40, 50], "tolerance_kmh": 5},
+        "tyre": {},
     }
     calls = 0
     for function, keywords in _documented_keywords().items():
         call = getattr(rollsweep, function)
-        args = ("iso3888-1",) if function == "lane_change" else ()
+        args = {"lane_change": ("iso3888-1",), "tyre": (str(TYRE),)}.get(function, ())
         for name, annotation in keywords:
             value = _value_of(name, annotation)
             kwargs = {**base[function], name: value}
@@ -501,3 +503,21 @@ def test_every_function_takes_every_keyword_it_documents():
                 assert name in said or "--" + name.replace("_", "-") in said, f"{function}({name}=...): {said}"
             calls += 1
     assert calls > 130
+
+
+def test_a_tyre_file_evaluates_over_the_product_of_its_lists(tmp_path):
+    """tyre() is `rollsweep tyre --json`: one point per combination, loads outermost, and
+    a chart when asked for."""
+    chart = tmp_path / "tyre.png"
+    view = rollsweep.tyre(TYRE, fz_n=[3000, 6000], slip_deg=[-4, 0, 4], camber_deg=2, chart=chart)
+    assert len(view["points"]) == 6
+    first = view["points"][0]
+    assert (first["fz_n"], first["slip_deg"], first["camber_deg"], first["pressure_kpa"]) == (3000, -4, 2, 260)
+    assert set(first) >= {"fy_n", "mx_nm", "mz_nm"}
+    assert first["fy_n"] > 0 > view["points"][2]["fy_n"], "ISO-W: positive slip, negative force"
+    assert [l["fz_n"] for l in view["loads"]] == [3000, 6000]
+    assert chart.stat().st_size > 10_000
+    with pytest.raises(ValueError, match="--slip-deg 120: allowed is an angle in \\[-90, 90\\] deg"):
+        rollsweep.tyre(TYRE, slip_deg=[120])
+    with pytest.raises(ValueError, match="no_such.tir"):
+        rollsweep.tyre(tmp_path / "no_such.tir")

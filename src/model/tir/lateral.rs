@@ -93,6 +93,8 @@ pub struct Lateral {
     x: [f64; OVERTURNING.len()],
     /// Free tyre radius R₀ (m): UNLOADED_RADIUS.
     pub r0_m: f64,
+    /// The speed the file was measured at (m/s): LONGVL, if the file gives it.
+    pub longvl_m_s: Option<f64>,
 }
 
 /// The lateral coefficients the formula needs: a file without one is refused.
@@ -198,6 +200,7 @@ impl Lateral {
             z,
             x,
             r0_m,
+            longvl_m_s: file.number("LONGVL"),
         })
     }
 

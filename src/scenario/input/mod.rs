@@ -40,6 +40,26 @@ pub fn read_steer_table(path: &Path) -> Result<SteerTable> {
     SteerTable::new(times, angles).map_err(|e| fail(e.to_string()))
 }
 
+/// Reads the tyre property file `path` (MF 6.1 / 6.2) into its lateral model: every
+/// problem of the file is reported together, each with its key and line.
+pub fn read_tyre(path: &Path) -> Result<crate::model::tir::Lateral> {
+    use crate::model::tir::{parse, Lateral};
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let located = |e: crate::model::tir::TirError| Error::TyreFile {
+        path: path.to_path_buf(),
+        problems: e
+            .problems
+            .into_iter()
+            .map(|p| crate::scenario::error::SpecProblem {
+                key: p.key,
+                line_col: p.line.map(|l| (l, 1)),
+                message: p.message,
+            })
+            .collect(),
+    };
+    Lateral::of(&parse(&text).map_err(located)?).map_err(located)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,0 +1,97 @@
+//! The chart of `rollsweep tyre --chart`: the lateral force and the aligning moment
+//! against slip angle, one line per load, at one inclination and pressure. Slip angles
+//! beyond the file's range are shaded: the formula is saturated there (the curve is flat
+//! by construction, not by measurement).
+
+use super::render::{colour, err, extent, font, padded, series_legend, title_font, Chart, Drawn};
+use crate::analysis::tyre::{Point, TyreView};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// The curves of one tyre.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Curves(pub TyreView);
+
+type Panel = (&'static str, fn(&Point) -> f64);
+
+const PANELS: [Panel; 2] =
+    [("lateral force F_y (N)", |p| p.fy_n), ("aligning moment M_z (N·m)", |p| p.mz_nm)];
+
+impl Chart for Curves {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
+        let v = &self.0;
+        let (w, _) = root.dim_in_pixel();
+        let font = |px: u32| font(w, px);
+        let first = v.points.first().copied();
+        let (camber, pressure) = first.map_or((0.0, 0.0), |p| (p.camber_deg, p.pressure_kpa));
+        let title = format!(
+            "{}: MF {}.{} at inclination {camber}°, {pressure} kPa (ISO-W signs)",
+            v.file,
+            v.fittyp / 10,
+            v.fittyp % 10
+        );
+        let root = root.titled(&title, title_font(&title, w, 22.0)).map_err(err)?;
+        let areas = root.split_evenly((PANELS.len(), 1));
+        let (x_lo, x_hi) = extent(v.points.iter().map(|p| p.slip_deg));
+        for (k, ((name, value), area)) in PANELS.iter().zip(areas.iter()).enumerate() {
+            let (lo, hi) = extent(v.points.iter().map(value));
+            let y = padded(lo.min(0.0), hi.max(0.0), 0.08);
+            let mut chart = ChartBuilder::on(area)
+                .margin(12)
+                .x_label_area_size(45)
+                .y_label_area_size(80)
+                .build_cartesian_2d(x_lo..x_hi, y.clone())
+                .map_err(err)?;
+            chart
+                .configure_mesh()
+                .x_desc("slip angle α (deg)")
+                .y_desc(*name)
+                .label_style(font(16))
+                .axis_desc_style(font(18))
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()
+                .map_err(err)?;
+            if let Some([a_lo, a_hi]) = v.slip_range_deg {
+                let grey = RGBColor(215, 215, 215).mix(0.6).filled();
+                for (from, to) in [(x_lo, a_lo.max(x_lo)), (a_hi.min(x_hi), x_hi)] {
+                    if to > from {
+                        chart
+                            .draw_series([Rectangle::new([(from, y.start), (to, y.end)], grey)])
+                            .map_err(err)?;
+                    }
+                }
+            }
+            chart
+                .draw_series(LineSeries::new([(x_lo, 0.0), (x_hi, 0.0)], BLACK.mix(0.5).stroke_width(1)))
+                .map_err(err)?;
+            let mut loads: Vec<f64> = Vec::new();
+            for p in &v.points {
+                if !loads.contains(&p.fz_n) {
+                    loads.push(p.fz_n);
+                }
+            }
+            for (i, fz) in loads.iter().enumerate() {
+                let c = colour(i);
+                let at = v.loads.iter().find(|l| l.fz_n == *fz);
+                let line = v.points.iter().filter(|p| p.fz_n == *fz).map(|p| (p.slip_deg, value(p)));
+                let series = chart.draw_series(LineSeries::new(line, c.stroke_width(2))).map_err(err)?;
+                if k == 0 {
+                    let label = match at {
+                        Some(a) => format!(
+                            "Fz = {fz:.0} N: K = {:.0} N/deg, μ_y = {:.3}",
+                            a.cornering_stiffness_n_per_deg, a.mu_y
+                        ),
+                        None => format!("Fz = {fz:.0} N"),
+                    };
+                    series
+                        .label(label)
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
+                }
+            }
+            if k == 0 {
+                series_legend(&mut chart, SeriesLabelPosition::UpperRight, w)?;
+            }
+        }
+        Ok(())
+    }
+}
