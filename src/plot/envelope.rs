@@ -4,7 +4,7 @@
 
 use super::data::{self, Frame};
 use super::render::{
-    colour, draw_legend, err, extent, font, padded, text_scale, title_font, Chart, DrawError, Drawn, Mark,
+    axes, colour, draw_legend, err, extent, padded, text_scale, title_font, Chart, DrawError, Drawn, Mark,
 };
 use super::{check_column, fixed_description, input_columns, row_label, varying_inputs, Loaded, Request};
 use crate::plot::{Error, Result};
@@ -193,7 +193,6 @@ fn title(f: &Frame, req: &Request, (axis, column): (&str, &str), groups_by: &[St
 impl Chart for EnvelopeChart {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let (w, _) = root.dim_in_pixel();
-        let font = |px: u32| font(w, px);
         let mut title = self.title.clone();
         if self.failed > 0 {
             title.push_str(&format!(" — {} failed searches not shown", self.failed));
@@ -217,15 +216,7 @@ impl Chart for EnvelopeChart {
             .y_label_area_size(80)
             .build_cartesian_2d(padded(x0, x1, 0.04), y0 - 0.06 * (y1 - y0)..y1)
             .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(&self.x_title)
-            .y_desc(&self.y_title)
-            .label_style(font(16))
-            .axis_desc_style(font(18))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(err)?;
+        axes(&mut chart, &self.x_title, &self.y_title, w)?;
         let top = self.range_top;
         // The search range's top, where "not reached" points sit: drawn only when some do.
         if self.groups.iter().any(|g| g.points.iter().any(|p| p.y.is_none())) {

@@ -3,7 +3,7 @@
 //! gradient, zero is neutral steer; bottom, the roll angle. One line per vehicle and
 //! speed, its steady limit marked (● slides, ○ spins, × tips).
 
-use super::render::{colour, err, extent, font, padded, series_legend, title_font, Chart, Drawn};
+use super::render::{axes, colour, err, extent, padded, series_legend, title_font, Chart, Drawn};
 use crate::analysis::handling::{Handling, Limit, Point};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -22,7 +22,6 @@ const PANELS: [Panel; 2] = [
 impl Chart for Diagram {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let (w, _) = root.dim_in_pixel();
-        let font = |px: u32| font(w, px);
         let mut speeds: Vec<String> = Vec::new();
         for h in &self.0 {
             let s = format!("{}", h.speed_kmh);
@@ -49,15 +48,7 @@ impl Chart for Diagram {
                 .y_label_area_size(75)
                 .build_cartesian_2d(0.0..(ay_max * 1.05).max(0.1), padded(lo.min(0.0), hi, 0.08))
                 .map_err(err)?;
-            chart
-                .configure_mesh()
-                .x_desc("lateral acceleration a_y (g)")
-                .y_desc(*name)
-                .label_style(font(16))
-                .axis_desc_style(font(18))
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()
-                .map_err(err)?;
+            axes(&mut chart, "lateral acceleration a_y (g)", name, w)?;
             for (i, h) in self.0.iter().enumerate() {
                 let c = colour(i);
                 let lift = if h.wheel_lift_at_limit { " with a wheel lifted" } else { "" };

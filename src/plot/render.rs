@@ -83,6 +83,35 @@ pub fn font(width_px: u32, px: u32) -> (&'static str, f64) {
     (FONT_FAMILY, px as f64 * text_scale(width_px))
 }
 
+/// A chart of numbers against numbers.
+pub type XyChart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    plotters::coord::cartesian::Cartesian2d<
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::types::RangedCoordf64,
+    >,
+>;
+
+/// Draws `chart`'s axes in the charts' common style: `x_desc` and `y_desc` as the axis
+/// titles, the labels in the charts' font for an image `width_px` wide, light grid lines.
+pub fn axes<DB: DrawingBackend>(
+    chart: &mut XyChart<'_, DB>,
+    x_desc: &str,
+    y_desc: &str,
+    width_px: u32,
+) -> Drawn {
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(font(width_px, 16))
+        .axis_desc_style(font(width_px, 18))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(err)
+}
+
 /// Draws `chart`'s series legend at `pos` in the charts' common style.
 pub fn series_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,

@@ -2,7 +2,7 @@
 //! value of the swept parameter, rollover marked) and the steering inputs (its Figure 3).
 
 use super::data::{self, Col, Frame};
-use super::render::{colour, err, extent, font, padded, series_legend, simplify, title_font, Chart, Drawn};
+use super::render::{axes, colour, err, extent, padded, series_legend, simplify, title_font, Chart, Drawn};
 use super::{check_column, fixed_description, ok_rows, row_label, varying_inputs, Loaded, Request};
 use crate::plot::{Error, Result};
 use crate::sim::trace::TRACE_COLUMNS;
@@ -258,7 +258,6 @@ fn title(
 impl Chart for TimeChart {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let (w, _) = root.dim_in_pixel();
-        let font = |px: u32| font(w, px);
         let root = root.titled(&self.title, title_font(&self.title, w, 24.0)).map_err(err)?;
         let areas = root.split_evenly((self.panels.len(), 1));
         let all_t: Vec<f64> = self.series.iter().flat_map(|s| s.points[0].iter().map(|p| p.0)).collect();
@@ -273,15 +272,7 @@ impl Chart for TimeChart {
                 .y_label_area_size(75)
                 .build_cartesian_2d(t0.min(0.0)..t1, y)
                 .map_err(err)?;
-            chart
-                .configure_mesh()
-                .x_desc(self.titles.1.as_str())
-                .y_desc(self.titles.0[k].as_str())
-                .label_style(font(16))
-                .axis_desc_style(font(18))
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()
-                .map_err(err)?;
+            axes(&mut chart, &self.titles.1, &self.titles.0[k], w)?;
             // Pixels per data unit, for drawing each line simplified to within 0.4 px.
             let (px, py) = chart.plotting_area().get_pixel_range();
             let (xr, yr) = (chart.x_range(), chart.y_range());

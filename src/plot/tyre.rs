@@ -3,7 +3,7 @@
 //! beyond the file's range are shaded: the formula is saturated there (the curve is flat
 //! by construction, not by measurement).
 
-use super::render::{colour, err, extent, font, padded, series_legend, title_font, Chart, Drawn};
+use super::render::{axes, colour, err, extent, padded, series_legend, title_font, Chart, Drawn};
 use crate::analysis::tyre::{Point, TyreView};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -21,7 +21,6 @@ impl Chart for Curves {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let v = &self.0;
         let (w, _) = root.dim_in_pixel();
-        let font = |px: u32| font(w, px);
         let first = v.points.first().copied();
         let (camber, pressure) = first.map_or((0.0, 0.0), |p| (p.camber_deg, p.pressure_kpa));
         let title = format!(
@@ -42,15 +41,7 @@ impl Chart for Curves {
                 .y_label_area_size(80)
                 .build_cartesian_2d(x_lo..x_hi, y.clone())
                 .map_err(err)?;
-            chart
-                .configure_mesh()
-                .x_desc("slip angle α (deg)")
-                .y_desc(*name)
-                .label_style(font(16))
-                .axis_desc_style(font(18))
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()
-                .map_err(err)?;
+            axes(&mut chart, "slip angle α (deg)", name, w)?;
             if let Some([a_lo, a_hi]) = v.slip_range_deg {
                 let grey = RGBColor(215, 215, 215).mix(0.6).filled();
                 for (from, to) in [(x_lo, a_lo.max(x_lo)), (a_hi.min(x_hi), x_hi)] {
