@@ -108,20 +108,6 @@ impl ManoeuvreKind {
         Self::ALL.map(|k| k.name()).join(", ")
     }
 
-    /// The optional parameters this kind reads (besides the amplitude, which every kind
-    /// takes as `amplitude_deg`, `handwheel_amplitude_deg` or `amplitude_x_delta03g`): the
-    /// numeric ones of the registry that apply to it, then its choices.
-    pub fn parameters(self) -> Vec<&'static str> {
-        let numeric = super::manoeuvre::PARAMETERS.iter().filter(|p| p.applies_to(self)).map(|p| p.key());
-        let choices: &[&str] = match self {
-            ManoeuvreKind::Table => &["table"],
-            ManoeuvreKind::Fishhook => &["reversal"],
-            ManoeuvreKind::Iso3888_1 | ManoeuvreKind::Iso3888_2 => &["direction"],
-            _ => &[],
-        };
-        numeric.chain(choices.iter().copied()).collect()
-    }
-
     /// The road-wheel amplitude used when none is given, if the kind has a fixed one.
     pub fn default_amplitude_deg(self) -> Option<f64> {
         match self {

@@ -661,6 +661,24 @@ struct Timing {
     pause_s: f64,
 }
 
+/// What each kind reads, from the parameter registry (here, beside it, so that the kinds
+/// need nothing of this module).
+impl ManoeuvreKind {
+    /// The optional parameters this kind reads (besides the amplitude, which every kind
+    /// takes as `amplitude_deg`, `handwheel_amplitude_deg` or `amplitude_x_delta03g`): the
+    /// numeric ones of the registry that apply to it, then its choices.
+    pub fn parameters(self) -> Vec<&'static str> {
+        let numeric = PARAMETERS.iter().filter(|p| p.applies_to(self)).map(|p| p.key());
+        let choices: &[&str] = match self {
+            ManoeuvreKind::Table => &["table"],
+            ManoeuvreKind::Fishhook => &["reversal"],
+            ManoeuvreKind::Iso3888_1 | ManoeuvreKind::Iso3888_2 => &["direction"],
+            _ => &[],
+        };
+        numeric.chain(choices.iter().copied()).collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
