@@ -42,7 +42,7 @@ fn force_and_moments_match_tyredyn_to_the_size_of_honest_disagreement() {
 }
 
 #[test]
-fn the_force_is_odd_in_slip_without_shifts_and_saturates_outside_the_range() {
+fn the_slope_at_zero_slip_is_the_cornering_stiffness_and_slip_saturates_beyond_its_range() {
     let t = mf61();
     // Cornering stiffness: the slope at the origin once the shifts are accounted for.
     let f = |a: f64| t.eval(6752.0, a, 0.0, 260_000.0);
@@ -137,4 +137,42 @@ fn a_bad_tyre_file_or_bad_flags_are_refused_with_every_problem() {
     let out = rollsweep(&["tyre", FILE, "--slip-deg", "95", "--pressure-kpa", "0"]);
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("--slip-deg 95") && err.contains("--pressure-kpa 0"), "{err}");
+}
+
+/// The same file written another way: each key line with its key in random case, tabs or
+/// spaces around `=`, a trailing `$` comment or none, and LF or CRLF line ends.
+fn rewritten(seed: &[u8]) -> String {
+    let mut bits = seed.iter().copied().cycle();
+    let mut next = move || bits.next().unwrap_or(0);
+    let end = if next() % 2 == 0 { "\n" } else { "\r\n" };
+    let mut out = String::new();
+    for line in MF61.lines() {
+        let line = line.trim_end_matches('\r');
+        let rewritten = match line.split_once('=') {
+            Some((key, rest)) if !line.starts_with('$') && !line.starts_with('!') => {
+                let value = rest.split('$').next().unwrap_or("").trim();
+                let key: String = key
+                    .trim()
+                    .chars()
+                    .map(|c| if next() % 2 == 0 { c.to_ascii_lowercase() } else { c })
+                    .collect();
+                let pad = [" ", "\t", "   ", " \t "][(next() % 4) as usize];
+                let comment = if next() % 3 == 0 { " $ a comment, with = and 'quotes'" } else { "" };
+                format!("{key}{pad}={pad}{value}{comment}")
+            }
+            _ => line.to_string(),
+        };
+        out.push_str(&rewritten);
+        out.push_str(end);
+    }
+    out
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+    #[test]
+    fn the_same_tyre_written_another_way_reads_the_same(seed in proptest::collection::vec(proptest::prelude::any::<u8>(), 1..64)) {
+        let t = Lateral::of(&parse(&rewritten(&seed)).unwrap()).unwrap();
+        proptest::prop_assert_eq!(t, mf61());
+    }
 }
