@@ -176,3 +176,56 @@ proptest::proptest! {
         proptest::prop_assert_eq!(t, mf61());
     }
 }
+
+/// The paper's 1987 lateral force is an MF 6.1 lateral force with PKY4 = a4, E linear in
+/// load (a6 = 0 in the paper's set) and no shifts at zero camber. Written as a .tir file
+/// (F_z0 = 4 kN), it gives the same F_y once the conventions are mapped: this model's
+/// slip angle α is the ISO-W one with its sign turned (α_ISO = −α), the force is the
+/// same (both leftward positive), and the 1987 units are kN and degrees.
+#[test]
+fn the_papers_tyre_written_as_mf61_gives_the_same_lateral_force() {
+    use rollsweep::model::tir::lateral::{ALIGNING, OVERTURNING};
+    use rollsweep::model::tyre::MagicFormula;
+    let a = MagicFormula::default().a;
+    assert_eq!(a[5], 0.0, "E is linear in load in the paper's set");
+    let (fz0_kn, fz0_n) = (4.0, 4000.0);
+    let deg_per_rad = 180.0 / std::f64::consts::PI;
+    let pdy2 = a[0] * 1e-6 * fz0_n;
+    let lateral = [
+        ("PCY1", rollsweep::model::tyre::C_LATERAL),
+        ("PDY1", a[1] * 1e-3 + pdy2),
+        ("PDY2", pdy2),
+        ("PEY1", a[6] * fz0_kn + a[7]),
+        ("PEY2", a[6] * fz0_kn),
+        ("PKY1", -a[2] * deg_per_rad / fz0_n),
+        ("PKY2", 1.0 / (a[4] * fz0_kn)),
+        ("PKY4", a[3]),
+    ];
+    let mut text = format!(
+        "[MODEL]\nFITTYP = 61\n[DIMENSION]\nUNLOADED_RADIUS = 0.3\n[OPERATING_CONDITIONS]\nNOMPRES = 220000\n\
+         [VERTICAL]\nFNOMIN = {fz0_n}\n[LATERAL_COEFFICIENTS]\n"
+    );
+    for key in rollsweep::model::tir::lateral::KEYS {
+        let value = lateral.iter().find(|(k, _)| *k == key).map_or(0.0, |(_, v)| *v);
+        text.push_str(&format!("{key} = {value:e}\n"));
+    }
+    for key in ALIGNING.iter().chain(OVERTURNING.iter()) {
+        text.push_str(&format!("{key} = 0\n"));
+    }
+    let tir = Lateral::of(&parse(&text).unwrap()).unwrap();
+    let paper = MagicFormula::default();
+    for fz_n in [500.0, 2000.0, 4000.0, 6500.0] {
+        for alpha_deg in [-12.0, -4.0, -0.5, 0.3, 2.0, 7.5, 15.0] {
+            let ours = paper.lateral_force_n(fz_n * 1e-3, alpha_deg, 0.0);
+            let iso = tir.eval(fz_n, -f64::to_radians(alpha_deg), 0.0, 220_000.0).fy_n;
+            // MFeval's B_y = K_ya / (C_y D_y + 1e-6) differs from the 1987 B = BCD / (C D) by
+            // 1e-6 / (C D) relative, and F_y by at most as much.
+            let curve = paper.lateral_curve(fz_n * 1e-3, 0.0);
+            let guard = 1e-6 / (curve.c * curve.d);
+            assert!(
+                (iso - ours).abs() <= (guard + 1e-13) * ours.abs(),
+                "Fz {fz_n} N, alpha {alpha_deg} deg: MF 6.1 {iso} N, 1987 {ours} N"
+            );
+        }
+    }
+}
