@@ -145,21 +145,30 @@ def test_sensitivity_of_a_sampled_dataset(tmp_path):
             assert a[key] == b[key], (key, a, b)
 
 
-def test_a_sweep_releases_the_gil_and_uses_every_core():
-    """While a sweep runs, another Python thread keeps running (a build that held the GIL
-    would stop it), and the process's CPU time grows faster than the wall clock."""
-    if (os.cpu_count() or 1) < 2:
-        pytest.skip("SKIPPED: one core: a sweep cannot use more than one here")
-    spec = {"name": "gil", "manoeuvre": {"kind": "case3"},
-            "axis": [{"param": "speed_kmh", "start": 40, "stop": 120, "count": 6000}]}
+def _stolen_s():
+    """CPU seconds the hypervisor has taken from this machine so far (Linux's steal time,
+    0 where it is not reported)."""
+    try:
+        with open("/proc/stat") as f:
+            fields = f.readline().split()
+        return int(fields[8]) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return 0.0
+
+
+def _sweep_on_two_threads(spec):
+    """One sweep on two threads, run from a worker thread while this one ticks: the wall
+    and CPU seconds, the ticks seen, and the CPU seconds the host had to give."""
     span = {}
 
     def work():
+        span["stolen"] = _stolen_s()
         span["start"] = time.perf_counter()
         c0 = time.process_time()
         rollsweep.sweep(spec, threads=2, progress=False)
         span["cpu"] = time.process_time() - c0
         span["end"] = time.perf_counter()
+        span["stolen"] = _stolen_s() - span["stolen"]
 
     worker = threading.Thread(target=work)
     ticks = []
@@ -169,10 +178,29 @@ def test_a_sweep_releases_the_gil_and_uses_every_core():
         time.sleep(0.001)
     worker.join()
     wall = span["end"] - span["start"]
-    assert wall > 0.3, f"the sweep took {wall:.3f} s: too short to tell"
     inside = [t for t in ticks if span["start"] + 0.1 < t < span["end"] - 0.1]
-    assert len(inside) > 0.5 * (wall - 0.2) / 0.002, f"{len(inside)} ticks in {wall:.2f} s: the GIL was held"
-    assert span["cpu"] > 1.3 * wall, f"{span['cpu']:.2f} s of CPU in {wall:.2f} s: one core only"
+    available = min(os.cpu_count() or 1, 2) * wall - span["stolen"]
+    return wall, span["cpu"], len(inside), available
+
+
+def test_a_sweep_releases_the_gil_and_uses_every_core():
+    """While a sweep runs, another Python thread keeps running (a build that held the GIL
+    would stop it), and the process's CPU time grows faster than the wall clock. A shared
+    host may take a core away for a while (steal time): the CPU the sweep gets is judged
+    against what the host gave, and an attempt during which it gave less than 1.5 cores
+    cannot tell and is made again."""
+    if (os.cpu_count() or 1) < 2:
+        pytest.skip("SKIPPED: one core: a sweep cannot use more than one here")
+    spec = {"name": "gil", "manoeuvre": {"kind": "case3"},
+            "axis": [{"param": "speed_kmh", "start": 40, "stop": 120, "count": 6000}]}
+    for _ in range(4):
+        wall, cpu, ticks, available = _sweep_on_two_threads(spec)
+        assert wall > 0.3, f"the sweep took {wall:.3f} s: too short to tell"
+        assert ticks > 0.5 * (wall - 0.2) / 0.002, f"{ticks} ticks in {wall:.2f} s: the GIL was held"
+        if available >= 1.5 * wall:
+            assert cpu > 1.3 * wall, f"{cpu:.2f} s of CPU in {wall:.2f} s ({available:.2f} s available): one core only"
+            return
+    pytest.skip(f"SKIPPED: the host gave {available / wall:.2f} cores in each of four attempts")
 
 
 def test_calls_from_several_threads_at_once_are_safe():
