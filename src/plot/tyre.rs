@@ -55,27 +55,21 @@ impl Chart for Curves {
             chart
                 .draw_series(LineSeries::new([(x_lo, 0.0), (x_hi, 0.0)], BLACK.mix(0.5).stroke_width(1)))
                 .map_err(err)?;
-            let mut loads: Vec<f64> = Vec::new();
-            for p in &v.points {
-                if !loads.contains(&p.fz_n) {
-                    loads.push(p.fz_n);
+            // One line per load, in the order asked for (a load given twice is drawn once).
+            let mut drawn: Vec<f64> = Vec::new();
+            for at in &v.loads {
+                let fz = at.fz_n;
+                if drawn.contains(&fz) {
+                    continue;
                 }
-            }
-            for (i, fz) in loads.iter().enumerate() {
-                let c = colour(i);
-                let at = v.loads.iter().find(|l| l.fz_n == *fz);
-                let line = v.points.iter().filter(|p| p.fz_n == *fz).map(|p| (p.slip_deg, value(p)));
+                let c = colour(drawn.len());
+                drawn.push(fz);
+                let line = v.points.iter().filter(|p| p.fz_n == fz).map(|p| (p.slip_deg, value(p)));
                 let series = chart.draw_series(LineSeries::new(line, c.stroke_width(2))).map_err(err)?;
                 if k == 0 {
-                    let label = match at {
-                        Some(a) => format!(
-                            "Fz = {fz:.0} N: K = {:.0} N/deg, μ_y = {:.3}",
-                            a.cornering_stiffness_n_per_deg, a.mu_y
-                        ),
-                        None => format!("Fz = {fz:.0} N"),
-                    };
+                    let (stiffness, mu) = (at.cornering_stiffness_n_per_deg, at.mu_y);
                     series
-                        .label(label)
+                        .label(format!("Fz = {fz:.0} N: K = {stiffness:.0} N/deg, μ_y = {mu:.3}"))
                         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
                 }
             }

@@ -302,12 +302,9 @@ fn search_plan(run: &RunOptions, section: impl FnOnce(&mut SpecFile) -> Vec<Fiel
     };
     let run_ok = fields.is_empty();
     let mut spec = SpecFile::single("cli", &request);
-    let section_ok = {
-        let missing = section(&mut spec);
-        let ok = missing.is_empty();
-        fields.extend(missing);
-        ok
-    };
+    let missing = section(&mut spec);
+    let section_ok = missing.is_empty();
+    fields.extend(missing);
     if section_ok {
         match Plan::from_spec(&spec, inputs, 1) {
             Ok(plan) if run_ok => return Ok(plan),

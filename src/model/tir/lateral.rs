@@ -220,13 +220,7 @@ impl Lateral {
     /// pressure `p_pa` (Pa).
     pub fn eval(&self, fz_n: f64, alpha_rad: f64, gamma_rad: f64, p_pa: f64) -> LateralForce {
         let ([fz, alpha, gamma, p], outside) = self.limited(fz_n, alpha_rad, gamma_rad, p_pa);
-        let f = self.fy0(fz, alpha, gamma, p);
-        LateralForce {
-            fy_n: f.fy_n,
-            mu_y: if fz == 0.0 { 0.0 } else { f.mu_y },
-            kya_n_per_rad: f.kya,
-            outside,
-        }
+        self.fy0(fz, alpha, gamma, p).force(fz, outside)
     }
 
     /// F_y0 and the moments at load `fz_n` (N), slip angle `alpha_rad`, inclination
@@ -242,13 +236,8 @@ impl Lateral {
         let ([fz, alpha, gamma, p], outside) = self.limited(fz_n, alpha_rad, gamma_rad, p_pa);
         let f = self.fy0(fz, alpha, gamma, p);
         TyreOutput {
-            lateral: LateralForce {
-                fy_n: f.fy_n,
-                mu_y: if fz == 0.0 { 0.0 } else { f.mu_y },
-                kya_n_per_rad: f.kya,
-                outside,
-            },
-            mx_nm: self.mx(fz, gamma, p, f.fy_n),
+            lateral: f.force(fz, outside),
+            mx_nm: self.mx(fz, gamma, &f),
             mz_nm: self.mz0(fz, alpha, gamma, p, vx_m_s, &f),
         }
     }
@@ -332,14 +321,13 @@ impl Lateral {
     }
 
     /// The overturning moment, MFeval's `calculateMx` (Besselink's draft eq. 49).
-    fn mx(&self, fz: f64, gamma: f64, p: f64, fy: f64) -> f64 {
+    fn mx(&self, fz: f64, gamma: f64, f: &Fy0) -> f64 {
         let [qsx1, qsx2, qsx3, qsx4, qsx5, qsx6, qsx7, qsx8, qsx9, qsx10, qsx11, qsx12, qsx13, qsx14, ppmx1] =
             self.x;
         let [.., lvmx, lmx] = self.s;
         let fz_min = self.limits.fz_n.min;
         let fz = if fz < fz_min { fz * (fz / fz_min).powi(2) } else { fz };
-        let (fz0, r0) = (self.fnomin_n, self.r0_m);
-        let dpi = (p - self.nompres_pa) / self.nompres_pa;
+        let (fz0, r0, dpi, fy) = (self.fnomin_n, self.r0_m, f.dpi, f.fy_n);
         r0 * fz
             * lmx
             * (qsx1 * lvmx - qsx2 * gamma * (1.0 + ppmx1 * dpi) - qsx12 * gamma * gamma.abs()
@@ -363,6 +351,18 @@ struct Fy0 {
     cy: f64,
     dfz: f64,
     dpi: f64,
+}
+
+impl Fy0 {
+    /// The force as reported at (saturated) load `fz`: no friction coefficient without load.
+    fn force(&self, fz: f64, outside: bool) -> LateralForce {
+        LateralForce {
+            fy_n: self.fy_n,
+            mu_y: if fz == 0.0 { 0.0 } else { self.mu_y },
+            kya_n_per_rad: self.kya,
+            outside,
+        }
+    }
 }
 
 /// The lateral force and the moments of one evaluation (ISO-W).

@@ -239,8 +239,7 @@ pub fn parse(text: &str) -> Result<TirFile, TirError> {
         raw.push((section.clone(), key, parse_value(value), i + 1));
     }
     let mut units = Units::default();
-    for (section, key, value, line) in raw.iter().filter(|r| r.0 == "UNITS") {
-        let _ = section;
+    for (_, key, value, line) in raw.iter().filter(|r| r.0 == "UNITS") {
         if let Value::Text(name) = value {
             if let Err(message) = units.set(key, name) {
                 problems.push(Problem { line: Some(*line), key: key.clone(), message });
