@@ -126,6 +126,8 @@ pub trait Lanes:
     fn flip_sign_by(self, sign: Self) -> Self;
     /// 2^n, for lanes holding integers n in [−1022, 1023].
     fn pow2(n: Self) -> Self;
+    /// √x, correctly rounded (IEEE 754), so the same bits on every path.
+    fn sqrt(self) -> Self;
 }
 
 impl Lanes for F4 {
@@ -188,6 +190,10 @@ impl Lanes for F4 {
         let m = f64x4::splat(MAGIC);
         let k = (n + m).to_bits() - m.to_bits();
         f64x4::from_bits((k + u64x4::splat(1023)) << 52)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64x4::sqrt(self)
     }
 }
 
@@ -599,6 +605,10 @@ pub mod avx2 {
                 let e = _mm256_slli_epi64::<52>(_mm256_add_epi64(k, _mm256_set1_epi64x(1023)));
                 Avx4(_mm256_castsi256_pd(e))
             }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            unsafe { Avx4(_mm256_sqrt_pd(self.0)) }
         }
     }
 }

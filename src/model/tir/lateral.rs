@@ -27,11 +27,10 @@
 //! - the overturning moment M_x of Besselink's draft eq. (49), as MFeval evaluates it (a
 //!   load below FZMIN is reduced by (F_z/FZMIN)²).
 
+use super::lanes::{self, Coefs, Moments};
 use super::read::{Problem, TirFile};
 use super::{TirError, Version};
-
-/// MFeval's guard against a zero denominator (its `epsilon`).
-const EPSILON: f64 = 1e-6;
+use crate::model::lanes::F4;
 
 /// A range of the file, `[min, max]` (unbounded where the file gives no limit).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,12 +47,6 @@ impl Range {
             min: file.number(min).unwrap_or(f64::NEG_INFINITY),
             max: file.number(max).unwrap_or(f64::INFINITY),
         }
-    }
-
-    /// `x` saturated to the range, and whether it was outside.
-    fn clamp(self, x: f64) -> (f64, bool) {
-        let c = x.clamp(self.min, self.max);
-        (c, c != x)
     }
 }
 
@@ -83,14 +76,8 @@ pub struct Lateral {
     pub inflpres_pa: f64,
     /// The fit's ranges.
     pub limits: Limits,
-    /// The coefficients, by [`KEYS`] order.
-    c: [f64; KEYS.len()],
-    /// The scaling coefficients, by [`SCALING`] order.
-    s: [f64; SCALING.len()],
-    /// The aligning coefficients, by [`ALIGNING`] order.
-    z: [f64; ALIGNING.len()],
-    /// The overturning coefficients, by [`OVERTURNING`] order.
-    x: [f64; OVERTURNING.len()],
+    /// The coefficients in every lane, ready for [`lanes::eval`].
+    lanes: Coefs,
     /// Free tyre radius R₀ (m): UNLOADED_RADIUS.
     pub r0_m: f64,
     /// The speed the file was measured at (m/s): LONGVL, if the file gives it.
@@ -135,14 +122,6 @@ pub struct LateralForce {
     pub outside: bool,
 }
 
-fn sign(x: f64) -> f64 {
-    if x < 0.0 {
-        -1.0
-    } else {
-        1.0
-    }
-}
-
 impl Lateral {
     /// The lateral model of `file`: every missing or unusable key is reported together.
     pub fn of(file: &TirFile) -> Result<Lateral, TirError> {
@@ -184,43 +163,75 @@ impl Lateral {
         if !problems.is_empty() {
             return Err(TirError { problems });
         }
+        let limits = Limits {
+            fz_n: Range::of(file, "FZMIN", "FZMAX"),
+            alpha_rad: Range::of(file, "ALPMIN", "ALPMAX"),
+            gamma_rad: Range::of(file, "CAMMIN", "CAMMAX"),
+            p_pa: Range::of(file, "PRESMIN", "PRESMAX"),
+        };
+        let splat = |v: f64| [v; 4];
+        let range = |r: Range| [splat(r.min), splat(r.max)];
+        let lanes = Coefs {
+            c: c.map(splat),
+            s: SCALING.map(|k| splat(file.number(k).unwrap_or(1.0))),
+            z: z.map(splat),
+            x: x.map(splat),
+            fnomin: splat(fnomin_n),
+            nompres: splat(nompres_pa),
+            r0: splat(r0_m),
+            // Below zero is outside, and a load is never taken below it.
+            fz: [splat(limits.fz_n.min), splat(limits.fz_n.max)],
+            alpha: range(limits.alpha_rad),
+            gamma: range(limits.gamma_rad),
+            p: range(limits.p_pa),
+            folded: false,
+            alpha_bounded: false,
+        }
+        .checked();
         Ok(Lateral {
             version: version.expect("checked"),
             fnomin_n,
             nompres_pa,
             inflpres_pa: file.number("INFLPRES").unwrap_or(nompres_pa),
-            limits: Limits {
-                fz_n: Range::of(file, "FZMIN", "FZMAX"),
-                alpha_rad: Range::of(file, "ALPMIN", "ALPMAX"),
-                gamma_rad: Range::of(file, "CAMMIN", "CAMMAX"),
-                p_pa: Range::of(file, "PRESMIN", "PRESMAX"),
-            },
-            c,
-            s: SCALING.map(|k| file.number(k).unwrap_or(1.0)),
-            z,
-            x,
+            limits,
+            lanes,
             r0_m,
             longvl_m_s: file.number("LONGVL"),
         })
     }
 
-    /// The inputs saturated to the file's ranges, and whether any was outside:
-    /// (F_z, α, γ, p).
-    fn limited(&self, fz_n: f64, alpha_rad: f64, gamma_rad: f64, p_pa: f64) -> ([f64; 4], bool) {
+    /// The same tyre with its scaling coefficients multiplied by `factors` (in [`SCALING`]
+    /// order): MF-Tyre's user scaling on top of the file's own (all 1: the file as it is).
+    pub fn scaled(&self, factors: &[f64; SCALING.len()]) -> Lateral {
+        let mut t = self.clone();
+        t.lanes.scale(factors);
+        t
+    }
+
+    /// The coefficients in every lane, for a vehicle's four wheels ([`Coefs::axles`]).
+    pub fn lanes(&self) -> &Coefs {
+        &self.lanes
+    }
+
+    /// Whether an evaluation at these inputs is outside the file's ranges (F_z in N, α
+    /// and γ in rad, p in Pa).
+    pub fn outside(&self, fz_n: f64, alpha_rad: f64, gamma_rad: f64, p_pa: f64) -> bool {
         let l = &self.limits;
-        let (alpha, a_out) = l.alpha_rad.clamp(alpha_rad);
-        let (gamma, g_out) = l.gamma_rad.clamp(gamma_rad);
-        let (p, p_out) = l.p_pa.clamp(p_pa);
-        let fz = fz_n.max(0.0).min(l.fz_n.max);
-        let outside = a_out || g_out || p_out || fz_n > l.fz_n.max || fz_n < l.fz_n.min;
-        ([fz, alpha, gamma, p], outside)
+        let out = |x: f64, r: Range| x < r.min || x > r.max;
+        out(alpha_rad, l.alpha_rad) || out(gamma_rad, l.gamma_rad) || out(p_pa, l.p_pa) || out(fz_n, l.fz_n)
+    }
+
+    /// One evaluation: lane 0 of [`lanes::eval`].
+    fn one(&self, inputs: [f64; 5], moments: Moments) -> lanes::Out<F4> {
+        let [fz, alpha, gamma, p, vx] = inputs.map(F4::splat);
+        lanes::eval(&self.lanes, fz, alpha, gamma, p, vx, moments)
     }
 
     /// F_y0 at load `fz_n` (N), slip angle `alpha_rad`, inclination `gamma_rad` and
     /// pressure `p_pa` (Pa).
     pub fn eval(&self, fz_n: f64, alpha_rad: f64, gamma_rad: f64, p_pa: f64) -> LateralForce {
-        let ([fz, alpha, gamma, p], outside) = self.limited(fz_n, alpha_rad, gamma_rad, p_pa);
-        self.fy0(fz, alpha, gamma, p).force(fz, outside)
+        let o = self.one([fz_n, alpha_rad, gamma_rad, p_pa, 1.0], Moments { mz: false, mx: false });
+        force(&o)
     }
 
     /// F_y0 and the moments at load `fz_n` (N), slip angle `alpha_rad`, inclination
@@ -233,135 +244,34 @@ impl Lateral {
         p_pa: f64,
         vx_m_s: f64,
     ) -> TyreOutput {
-        let ([fz, alpha, gamma, p], outside) = self.limited(fz_n, alpha_rad, gamma_rad, p_pa);
-        let f = self.fy0(fz, alpha, gamma, p);
-        TyreOutput {
-            lateral: f.force(fz, outside),
-            mx_nm: self.mx(fz, gamma, &f),
-            mz_nm: self.mz0(fz, alpha, gamma, p, vx_m_s, &f),
-        }
-    }
-
-    /// Eqs. 4.E19–4.E30 at saturated inputs.
-    fn fy0(&self, fz: f64, alpha: f64, gamma: f64, p: f64) -> Fy0 {
-        let [pcy1, pdy1, pdy2, pdy3, pey1, pey2, pey3, pey4, pey5, pky1, pky2, pky3, pky4, pky5, pky6, pky7, phy1, phy2, pvy1, pvy2, pvy3, pvy4, ppy1, ppy2, ppy3, ppy4, ppy5] =
-            self.c;
-        let [lfzo, lcy, ley, lky, lhy, lvy, lkyc, lmuy, ..] = self.s;
-        let fz0 = lfzo * self.fnomin_n;
-        let dfz = (fz - fz0) / fz0;
-        let dpi = (p - self.nompres_pa) / self.nompres_pa;
-        let kya = pky1
-            * fz0
-            * (1.0 + ppy1 * dpi)
-            * (1.0 - pky3 * gamma.abs())
-            * (pky4 * ((fz / fz0) / ((pky2 + pky5 * gamma * gamma) * (1.0 + ppy2 * dpi))).atan()).sin()
-            * lky;
-        let svyg = fz * (pvy3 + pvy4 * dfz) * gamma * lkyc * lmuy;
-        let kyg0 = fz * (pky6 + pky7 * dfz) * (1.0 + ppy5 * dpi) * lkyc;
-        let shy = (phy1 + phy2 * dfz) * lhy + (kyg0 * gamma - svyg) / (kya + EPSILON * sign(kya));
-        let svy = fz * (pvy1 + pvy2 * dfz) * lvy * lmuy + svyg;
-        let alpha_y = alpha + shy;
-        let cy = pcy1 * lcy;
-        let mu_y =
-            (pdy1 + pdy2 * dfz) * (1.0 + ppy3 * dpi + ppy4 * dpi * dpi) * (1.0 - pdy3 * gamma * gamma) * lmuy;
-        let dy = mu_y * fz;
-        let ey = ((pey1 + pey2 * dfz)
-            * (1.0 + pey5 * gamma * gamma - (pey3 + pey4 * gamma) * sign(alpha_y))
-            * ley)
-            .min(1.0);
-        let by = kya / (cy * dy + EPSILON * sign(dy));
-        let bx = by * alpha_y;
-        let fy_n = dy * (cy * (bx - ey * (bx - bx.atan())).atan()).sin() + svy;
-        Fy0 { fy_n, mu_y, kya, shy, svy, by, cy, dfz, dpi }
-    }
-
-    /// The aligning moment of pure side slip, MFeval's `calculateMz0` (4.E31–4.E47).
-    fn mz0(&self, fz: f64, alpha: f64, gamma: f64, p: f64, vx_m_s: f64, f: &Fy0) -> f64 {
-        let [qbz1, qbz2, qbz3, qbz4, qbz5, qbz9, qbz10, qcz1, qdz1, qdz2, qdz3, qdz4, qdz6, qdz7, qdz8, qdz9, qdz10, qdz11, qez1, qez2, qez3, qez4, qez5, qhz1, qhz2, qhz3, qhz4, ppz1, ppz2] =
-            self.z;
-        let [lfzo, _, _, lky, _, _, _, lmuy, ltr, lres, lkzc, ..] = self.s;
-        let (dfz, dpi, r0) = (f.dfz, f.dpi, self.r0_m);
-        let fz0 = lfzo * self.fnomin_n;
-        // MFeval evaluates the moment at a load of at least FZMIN (its `Fz_lowLimit`).
-        let fz_m = if fz > 0.0 { fz.max(self.limits.fz_n.min) } else { 0.0 };
-        // cos α' = V_cx / V_c' with V_sy = tan α · V_cx and MFeval's ε_v = 1e-6 (4.E6).
-        let vc = vx_m_s * (1.0 + alpha.tan().powi(2)).sqrt();
-        let cos_alpha_prime = vx_m_s / (vc + EPSILON);
-        let sht = qhz1 + qhz2 * dfz + (qhz3 + qhz4 * dfz) * gamma;
-        let kya_prime = f.kya + EPSILON * sign(f.kya);
-        let alpha_r = alpha + f.shy + f.svy / kya_prime;
-        let alpha_t = alpha + sht;
-        let dt = (qdz1 + qdz2 * dfz)
-            * (1.0 - ppz1 * dpi)
-            * (1.0 + qdz3 * gamma + qdz4 * gamma * gamma)
-            * fz_m
-            * (r0 / fz0)
-            * ltr;
-        let bt =
-            (qbz1 + qbz2 * dfz + qbz3 * dfz * dfz) * (1.0 + qbz4 * gamma + qbz5 * gamma.abs()) * lky / lmuy;
-        let ct = qcz1;
-        let et = ((qez1 + qez2 * dfz + qez3 * dfz * dfz)
-            * (1.0 + (qez4 + qez5 * gamma) * std::f64::consts::FRAC_2_PI * (bt * ct * alpha_t).atan()))
-        .min(1.0);
-        let bta = bt * alpha_t;
-        let t0 = dt * (ct * (bta - et * (bta - bta.atan())).atan()).cos() * cos_alpha_prime;
-        let fy0_flat = self.fy0(fz, alpha, 0.0, p).fy_n;
-        let mz0_prime = -t0 * fy0_flat;
-        let dr = fz_m
-            * r0
-            * ((qdz6 + qdz7 * dfz) * lres
-                + ((qdz8 + qdz9 * dfz) * (1.0 + ppz2 * dpi) + (qdz10 + qdz11 * dfz) * gamma.abs())
-                    * gamma
-                    * lkzc)
-            * lmuy
-            * alpha.cos();
-        let br = qbz9 * lky / lmuy + qbz10 * f.by * f.cy;
-        let mzr0 = dr * (br * alpha_r).atan().cos() * cos_alpha_prime;
-        mz0_prime + mzr0
-    }
-
-    /// The overturning moment, MFeval's `calculateMx` (Besselink's draft eq. 49).
-    fn mx(&self, fz: f64, gamma: f64, f: &Fy0) -> f64 {
-        let [qsx1, qsx2, qsx3, qsx4, qsx5, qsx6, qsx7, qsx8, qsx9, qsx10, qsx11, qsx12, qsx13, qsx14, ppmx1] =
-            self.x;
-        let [.., lvmx, lmx] = self.s;
-        let fz_min = self.limits.fz_n.min;
-        let fz = if fz < fz_min { fz * (fz / fz_min).powi(2) } else { fz };
-        let (fz0, r0, dpi, fy) = (self.fnomin_n, self.r0_m, f.dpi, f.fy_n);
-        r0 * fz
-            * lmx
-            * (qsx1 * lvmx - qsx2 * gamma * (1.0 + ppmx1 * dpi) - qsx12 * gamma * gamma.abs()
-                + qsx3 * fy / fz0
-                + qsx4
-                    * (qsx5 * (qsx6 * fz / fz0).powi(2).atan()).cos()
-                    * (qsx7 * gamma + qsx8 * (qsx9 * fy / fz0).atan()).sin()
-                + qsx10 * (qsx11 * fz / fz0).atan() * gamma)
-            + r0 * fy * lmx * (qsx13 + qsx14 * gamma.abs())
+        let o = self.one([fz_n, alpha_rad, gamma_rad, p_pa, vx_m_s], Moments { mz: true, mx: true });
+        TyreOutput { lateral: force(&o), mx_nm: o.mx_nm.to_array()[0], mz_nm: o.mz_nm.to_array()[0] }
     }
 }
 
-/// The intermediate values of one F_y0 evaluation that the moments read.
-struct Fy0 {
-    fy_n: f64,
-    mu_y: f64,
-    kya: f64,
-    shy: f64,
-    svy: f64,
-    by: f64,
-    cy: f64,
-    dfz: f64,
-    dpi: f64,
+impl Lateral {
+    /// F_y0 (N) and M_z (N·m), as the vehicle needs them, at load `fz_n` (N), slip angle
+    /// `alpha_rad`, inclination `gamma_rad`, pressure `p_pa` (Pa) and speed `vx_m_s`.
+    pub fn lateral_and_aligning(
+        &self,
+        fz_n: f64,
+        alpha_rad: f64,
+        gamma_rad: f64,
+        p_pa: f64,
+        vx_m_s: f64,
+    ) -> (f64, f64) {
+        let o = self.one([fz_n, alpha_rad, gamma_rad, p_pa, vx_m_s], Moments { mz: true, mx: false });
+        (o.fy_n.to_array()[0], o.mz_nm.to_array()[0])
+    }
 }
 
-impl Fy0 {
-    /// The force as reported at (saturated) load `fz`: no friction coefficient without load.
-    fn force(&self, fz: f64, outside: bool) -> LateralForce {
-        LateralForce {
-            fy_n: self.fy_n,
-            mu_y: if fz == 0.0 { 0.0 } else { self.mu_y },
-            kya_n_per_rad: self.kya,
-            outside,
-        }
+/// Lane 0 of `o` as a [`LateralForce`].
+fn force(o: &lanes::Out<F4>) -> LateralForce {
+    LateralForce {
+        fy_n: o.fy_n.to_array()[0],
+        mu_y: o.mu_y.to_array()[0],
+        kya_n_per_rad: o.kya_n_per_rad.to_array()[0],
+        outside: o.outside.to_array()[0] != 0.0,
     }
 }
 

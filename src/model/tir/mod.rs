@@ -9,6 +9,7 @@
 //! the ε = 1e-6 guards). The sign convention is ISO-W (TYDEX W): a positive slip angle of
 //! a tyre with PKY1 < 0 gives a negative lateral force.
 
+pub mod lanes;
 pub mod lateral;
 pub mod read;
 
@@ -16,6 +17,7 @@ pub use lateral::{Lateral, LateralForce, TyreOutput};
 pub use read::{parse, TirFile};
 
 use std::fmt;
+use std::sync::Arc;
 
 /// Every problem of one `.tir` file.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -59,5 +61,34 @@ impl Version {
             62 => Some(Version::Mf62),
             _ => None,
         }
+    }
+}
+
+/// A tyre property file as a vehicle carries it: the reference as written, the SHA-256 of
+/// the file's bytes (which the spec hash and each run's hash cover, so an edited file is a
+/// different sweep), and its lateral model.
+#[derive(Debug, Clone)]
+pub struct TyreFile {
+    /// The path as written in the spec or vehicle file.
+    pub reference: String,
+    /// Lower-case hex SHA-256 of the file's bytes.
+    pub sha256: String,
+    /// The file's lateral model, shared by every run that uses it.
+    pub model: Arc<Lateral>,
+}
+
+impl PartialEq for TyreFile {
+    fn eq(&self, other: &Self) -> bool {
+        self.sha256 == other.sha256 && self.reference == other.reference
+    }
+}
+
+impl serde::Serialize for TyreFile {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("TyreFile", 2)?;
+        st.serialize_field("file", &self.reference)?;
+        st.serialize_field("sha256", &self.sha256)?;
+        st.end()
     }
 }
