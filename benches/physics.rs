@@ -87,7 +87,7 @@ fn steady(c: &mut Criterion) {
     c.bench_function("steady turn: 0.3 g at 80 km/h from straight running (20 Newton solves)", |b| {
         b.iter(|| steady_turn(black_box(&p), 80.0, ay).unwrap())
     });
-    let sedan = NamedVehicle { name: "paper_sedan".into(), params: p };
+    let sedan = NamedVehicle { name: "paper_sedan".into(), params: p.clone() };
     c.bench_function("handling: the paper sedan's diagram at 80 km/h", |b| {
         b.iter(|| handling(black_box(&sedan), 80.0).unwrap())
     });

@@ -147,6 +147,12 @@ fn every_toml_snippet_in_the_readme_is_valid() {
     let toml_blocks: Vec<Vec<String>> =
         fenced_blocks().into_iter().filter(|(lang, _)| lang == "toml").map(|(_, b)| b).collect();
     assert!(toml_blocks.len() >= 4, "the README's TOML snippets were not found");
+    // The snippets name the shipped tyre files as a file in `sweeps/` would.
+    std::fs::create_dir(tmp.path().join("tyres")).unwrap();
+    for e in std::fs::read_dir("sweeps/tyres").unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, tmp.path().join("tyres").join(p.file_name().unwrap())).unwrap();
+    }
     for (i, block) in toml_blocks.iter().enumerate() {
         let text = block.join("\n") + "\n";
         let path = tmp.path().join(format!("snippet{i}.toml"));

@@ -240,7 +240,8 @@ fn steady_axle_load_transfer_matches_the_exact_expression() {
         ..Default::default()
     };
     let m = Manoeuvre::Ramp { start_s: 1.0, duration_s: 5.0, amplitude_rad: 2.0f64.to_radians() };
-    let out = simulate(&RunInput { vehicle: p, manoeuvre: m.clone(), speed_kmh: 70.0, config: cfg }).unwrap();
+    let out = simulate(&RunInput { vehicle: p.clone(), manoeuvre: m.clone(), speed_kmh: 70.0, config: cfg })
+        .unwrap();
     let y = out.final_state;
     let v = Vehicle::new(&p, 70.0 / 3.6, Kinematics::Body);
     let mut dy = [0.0; N_STATES];

@@ -32,16 +32,22 @@ fn library_car(name: &str) -> VehicleParams {
 fn linear_range_gradients_match_the_bicycle_model() {
     for name in library::NAMES {
         let p = library_car(name);
-        let h = of(name, p, 80.0);
+        let h = of(name, p.clone(), 80.0);
         let b = common::Bicycle::of(&p);
         let g = p.gravity_m_per_s2;
         let k_deg_per_g = (b.understeer_rad_per_ms2() * g).to_degrees();
-        assert_relative_eq!(h.understeer_gradient_deg_per_g, k_deg_per_g, max_relative = 1e-3);
+        // A property file's aligning stiffness changes by about 5 % per milliradian of slip
+        // near zero (its trail and residual torque are shifted), and the car's gradient,
+        // a small difference of the two axles' terms, magnifies that: the bicycle's one
+        // operating point holds it to 1 %.
+        let files = p.tyre_front.is_some();
+        let tolerance = if files { 1e-2 } else { 1e-3 };
+        assert_relative_eq!(h.understeer_gradient_deg_per_g, k_deg_per_g, max_relative = tolerance);
         // β = v_y/v_x with the rear slip α_r = F_r/C_r = m a_y a'/(L' C_r) at the real axle.
         let ([_, c_r], [_, b_axle], [a_f, b_r]) = (b.c_n_per_rad, b.axle_m, b.force_arm_m);
         let v = 80.0 / 3.6;
         let beta = b_axle / (v * v) - b.mass_kg * a_f / ((a_f + b_r) * c_r);
-        assert_relative_eq!(h.sideslip_gradient_deg_per_g, (beta * g).to_degrees(), max_relative = 1e-3);
+        assert_relative_eq!(h.sideslip_gradient_deg_per_g, (beta * g).to_degrees(), max_relative = tolerance);
         assert!(h.understeer_gradient_deg_per_g > 0.0 && h.characteristic_speed_kmh.is_some(), "{name}");
         assert!(h.critical_speed_kmh.is_none());
     }
@@ -50,7 +56,7 @@ fn linear_range_gradients_match_the_bicycle_model() {
 #[test]
 fn at_the_characteristic_speed_the_car_needs_twice_the_neutral_steer_angle() {
     let p = VehicleParams::default();
-    let v_ch = of("sedan", p, 80.0).characteristic_speed_kmh.unwrap();
+    let v_ch = of("sedan", p.clone(), 80.0).characteristic_speed_kmh.unwrap();
     let at = of("sedan", p, v_ch);
     let linear = at.points.iter().find(|q| (q.ay_g - 0.05).abs() < 1e-9).unwrap();
     assert_relative_eq!(linear.road_wheel_deg / linear.ackermann_deg, 2.0, max_relative = 0.01);
@@ -61,7 +67,7 @@ fn at_the_characteristic_speed_the_car_needs_twice_the_neutral_steer_angle() {
 #[test]
 fn roll_gradient_is_the_springs_in_series_with_the_tyres() {
     let p = VehicleParams::default();
-    let h = of("sedan", p, 80.0);
+    let h = of("sedan", p.clone(), 80.0);
     let k_eff = common::series_roll_stiffness_nm_per_rad(&p);
     let ms_h = p.sprung_mass_kg * p.height_m;
     let g = p.gravity_m_per_s2;
@@ -85,7 +91,7 @@ fn slow_ramp(p: VehicleParams, speed_kmh: f64, t_end_s: f64) -> RunSummary {
 fn the_steady_limit_is_the_most_a_very_slow_ramp_reaches() {
     for name in ["paper_sedan", "vw_vanagon"] {
         let p = library_car(name);
-        let h = of(name, p, 80.0);
+        let h = of(name, p.clone(), 80.0);
         let peak = slow_ramp(p, 80.0, 200.0).peak_ay_g;
         assert!(
             (h.steady_limit_g / peak - 1.0).abs() < 3e-3,
@@ -110,9 +116,9 @@ fn a_tall_car_tips_spins_or_slides_on_one_wheel_as_the_steady_turns_say() {
 
     // Extra grip at 30 km/h: the turns stay stable until both inner wheels lift, at the
     // static threshold, and the slow ramp rolls over there.
-    let mut grippy = tall;
+    let mut grippy = tall.clone();
     grippy.tyre.friction_scale = 1.5;
-    let h = of("grippy", grippy, 30.0);
+    let h = of("grippy", grippy.clone(), 30.0);
     assert_eq!((h.limited_by, h.wheel_lift_at_limit), (Limit::Tips, true));
     assert!((h.steady_limit_g - threshold).abs() < 1e-3, "{} vs {threshold}", h.steady_limit_g);
     let ramp = slow_ramp(grippy, 30.0, 350.0);
@@ -121,10 +127,10 @@ fn a_tall_car_tips_spins_or_slides_on_one_wheel_as_the_steady_turns_say() {
     // At 80 km/h the turn goes unstable the moment the inner rear wheel lifts (that axle's
     // cornering stiffness drops and the car oversteers), below the static threshold; the
     // slow ramp lifts the wheel at the same handwheel angle and rolls over soon after.
-    let h = of("tall", tall, 80.0);
+    let h = of("tall", tall.clone(), 80.0);
     assert_eq!((h.limited_by, h.wheel_lift_at_limit), (Limit::Spins, true));
     assert!(h.steady_limit_g < threshold - 0.02, "{} vs {threshold}", h.steady_limit_g);
-    let ramp = slow_ramp(tall, 80.0, 200.0);
+    let ramp = slow_ramp(tall.clone(), 80.0, 200.0);
     let lift_handwheel_deg = 2.0 * (ramp.wheel_lift_time_s.unwrap() - 1.0);
     let limit_handwheel_deg = h.points.last().unwrap().handwheel_deg;
     // The ramp reads a little later, by its lag (about 0.4 s near the limit: 2 %).
@@ -135,7 +141,7 @@ fn a_tall_car_tips_spins_or_slides_on_one_wheel_as_the_steady_turns_say() {
 
     // At 30 km/h with ordinary grip the tyres saturate first: the car slides with its
     // inner rear wheel in the air, and the slow ramp does not roll over.
-    let h = of("tall", tall, 30.0);
+    let h = of("tall", tall.clone(), 30.0);
     assert_eq!((h.limited_by, h.wheel_lift_at_limit), (Limit::Slides, true));
     let ramp = slow_ramp(tall, 30.0, 350.0);
     assert!(!ramp.rollover && ramp.wheel_lift_time_s.is_some(), "{ramp:?}");
@@ -150,7 +156,7 @@ fn a_tall_car_tips_spins_or_slides_on_one_wheel_as_the_steady_turns_say() {
 #[test]
 fn an_oversteering_car_spins_and_above_its_critical_speed_has_no_stable_turn() {
     let p = VehicleParams { cg_to_front_axle_m: 1.75, cg_to_rear_axle_m: 0.8, ..Default::default() };
-    let h = of("oversteer", p, 60.0);
+    let h = of("oversteer", p.clone(), 60.0);
     assert!(h.understeer_gradient_deg_per_g < 0.0 && h.characteristic_speed_kmh.is_none());
     let critical = h.critical_speed_kmh.unwrap();
     assert!((80.0..90.0).contains(&critical), "{critical}");
@@ -159,11 +165,11 @@ fn an_oversteering_car_spins_and_above_its_critical_speed_has_no_stable_turn() {
     assert!(h.steady_limit_g > 0.3);
     assert!(h.points.last().unwrap().growth_rate_1_s.abs() < 0.05, "{:?}", h.points.last());
     // And the slow ramp spins (the understeering default car never does).
-    assert!(slow_ramp(p, 60.0, 40.0).peak_sideslip_deg.abs() > 45.0);
+    assert!(slow_ramp(p.clone(), 60.0, 40.0).peak_sideslip_deg.abs() > 45.0);
     assert!(slow_ramp(VehicleParams::default(), 60.0, 200.0).peak_sideslip_deg.abs() < 10.0);
     // The eigenvalues turn straight running unstable at the critical speed, to the
     // README's 0.5 %: stable just below, unstable just above.
-    let fast = of("oversteer", p, 1.005 * critical);
+    let fast = of("oversteer", p.clone(), 1.005 * critical);
     assert_eq!((fast.limited_by, fast.steady_limit_g, fast.points.len()), (Limit::Spins, 0.0, 1));
     let below = of("oversteer", p, 0.995 * critical);
     assert!(below.points[0].growth_rate_1_s < 0.0 && below.steady_limit_g > 0.0, "{:?}", below.points[0]);

@@ -144,7 +144,7 @@ fn compared_runs() -> Vec<RunInput> {
 #[test]
 fn the_comparison_covers_open_and_closed_loop_runs_with_every_event() {
     let outs: Vec<_> = compared_runs().iter().map(|i| simulate(i).unwrap()).collect();
-    assert_eq!(outs.len(), 32);
+    assert_eq!(outs.len(), 8 * library::NAMES.len());
     let s = |f: fn(&rollsweep::sim::RunSummary) -> bool| outs.iter().filter(|o| f(&o.summary)).count();
     assert!(s(|s| s.rollover) > 0 && s(|s| !s.rollover) > 0, "rollovers and runs that stay up");
     assert!(s(|s| s.wheel_lift_time_s.is_some()) > 0);
@@ -167,9 +167,16 @@ fn the_avx2_path_gives_the_sse2_bits_on_every_output() {
     }
 }
 
-/// A sweep with traces, open- and closed-loop manoeuvres.
-const SIMD_SPEC: &str = r#"
+/// A sweep with traces, open- and closed-loop manoeuvres, on the paper's tyre and on a
+/// property file with camber.
+fn simd_spec() -> String {
+    let tir = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/tyres/MagicFormula61_Parameters.tir");
+    format!(
+        r#"
 name = "simd"
+[vehicle]
+camber_gain_front_deg_per_deg = 0.5
+static_camber_rear_deg = -1
 [manoeuvre]
 kind = "case3"
 [trace]
@@ -181,13 +188,18 @@ values = ["case3", "fishhook", "sine_with_dwell", "iso3888_2"]
 [[axis]]
 param = "speed_kmh"
 values = [60, 95]
-"#;
+[[axis]]
+param = "tyre_front"
+values = ["paper", "{tir}"]
+"#
+    )
+}
 
-/// The files of a sweep of [`SIMD_SPEC`] run with `env`, by name.
+/// The files of a sweep of [`simd_spec`] run with `env`, by name.
 fn sweep_files(env: &[(&str, &str)]) -> std::collections::BTreeMap<String, Vec<u8>> {
     let dir = tempfile::tempdir().unwrap();
     let spec = dir.path().join("spec.toml");
-    std::fs::write(&spec, SIMD_SPEC).unwrap();
+    std::fs::write(&spec, simd_spec()).unwrap();
     let out = dir.path().join("out");
     let status = std::process::Command::new(env!("CARGO_BIN_EXE_rollsweep"))
         .args(["sweep", spec.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"])

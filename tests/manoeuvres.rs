@@ -29,7 +29,7 @@ fn steady_ay_g(p: &VehicleParams, speed_kmh: f64, delta_deg: f64) -> f64 {
         method: Method::Dopri5 { rtol: 1e-9, h_max_s: 0.05 },
         ..Default::default()
     };
-    let out = simulate(&RunInput { vehicle: *p, manoeuvre: m, speed_kmh, config }).unwrap();
+    let out = simulate(&RunInput { vehicle: p.clone(), manoeuvre: m, speed_kmh, config }).unwrap();
     speed_kmh / 3.6 * out.final_state[ix::R] / p.gravity_m_per_s2
 }
 
@@ -252,9 +252,11 @@ fn every_new_manoeuvre_is_mirror_symmetric() {
             trace_rate_hz: Some(20.0),
             ..Default::default()
         };
-        let left = simulate(&RunInput { vehicle: p, manoeuvre: m.clone(), speed_kmh: 70.0, config }).unwrap();
+        let left = simulate(&RunInput { vehicle: p.clone(), manoeuvre: m.clone(), speed_kmh: 70.0, config })
+            .unwrap();
         let right =
-            simulate(&RunInput { vehicle: p, manoeuvre: m.mirrored(), speed_kmh: 70.0, config }).unwrap();
+            simulate(&RunInput { vehicle: p.clone(), manoeuvre: m.mirrored(), speed_kmh: 70.0, config })
+                .unwrap();
         let (l, r) = (&left.summary, &right.summary);
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(1.0);
         assert!(

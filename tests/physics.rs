@@ -93,8 +93,8 @@ proptest! {
         // RI) for small signals, since the wheel states' tolerance is near-absolute.
         for (method, tol, floor) in [(Method::Rk4 { dt_s: 0.005 }, 1e-9, 1e-3), (rollsweep::sim::DEFAULT_METHOD, 1e-5, 1.0)] {
             let cfg = SimConfig { trace_rate_hz: Some(20.0), method, ..Default::default() };
-            let left = run_with(make(amp), speed, vehicle, cfg);
-            let right = run_with(make(-amp), speed, vehicle, cfg);
+            let left = run_with(make(amp), speed, vehicle.clone(), cfg);
+            let right = run_with(make(-amp), speed, vehicle.clone(), cfg);
             let (tl, tr) = (left.trace.unwrap(), right.trace.unwrap());
             prop_assert_eq!(tl.len(), tr.len());
             for name in ["roll_deg", "ri", "ltr_front", "yaw_rate_deg_s", "ay_g", "y_m"] {
@@ -113,7 +113,7 @@ proptest! {
 fn steady_turn(vehicle: VehicleParams) -> (f64, f64, f64) {
     let cfg = SimConfig { t_end_s: 20.0, trace_rate_hz: Some(10.0), method: ACCURATE, ..Default::default() };
     let m = Manoeuvre::Ramp { start_s: 1.0, duration_s: 5.0, amplitude_rad: deg(1.0) };
-    let trace = run_with(m, 60.0, vehicle, cfg).trace.unwrap();
+    let trace = run_with(m, 60.0, vehicle.clone(), cfg).trace.unwrap();
     let last = |c: &str| *trace.column(c).unwrap().last().unwrap();
     (
         last("yaw_rate_deg_s").to_radians(),
@@ -133,7 +133,7 @@ fn steady_cornering_matches_the_reference_values() {
 #[test]
 fn steady_yaw_rate_matches_the_linear_bicycle_model() {
     let p = VehicleParams::default();
-    let (r, _, _) = steady_turn(p);
+    let (r, _, _) = steady_turn(p.clone());
     let bicycle = common::Bicycle::of(&p);
     let l = p.wheelbase_m();
     let v = 60.0 / 3.6;
@@ -150,7 +150,7 @@ fn steady_yaw_rate_matches_the_linear_bicycle_model() {
 #[test]
 fn steady_roll_matches_springs_in_series_with_tyres() {
     let p = VehicleParams::default();
-    let (_, roll, ay) = steady_turn(p);
+    let (_, roll, ay) = steady_turn(p.clone());
     let k_eff = common::series_roll_stiffness_nm_per_rad(&p);
     let ms_h = p.sprung_mass_kg * p.height_m;
     let expected = ms_h * ay / (k_eff - ms_h * p.gravity_m_per_s2);

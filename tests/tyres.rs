@@ -177,13 +177,9 @@ proptest::proptest! {
     }
 }
 
-/// The paper's 1987 lateral force is an MF 6.1 lateral force with PKY4 = a4, E linear in
-/// load (a6 = 0 in the paper's set) and no shifts at zero camber. Written as a .tir file
-/// (F_z0 = 4 kN), it gives the same F_y once the conventions are mapped: this model's
-/// slip angle α is the ISO-W one with its sign turned (α_ISO = −α), the force is the
-/// same (both leftward positive), and the 1987 units are kN and degrees.
-#[test]
-fn the_papers_tyre_written_as_mf61_gives_the_same_lateral_force() {
+/// The paper's 1987 lateral force written as an MF 6.1 file, with no aligning or
+/// overturning moment.
+fn papers_tyre_as_mf61() -> String {
     use rollsweep::model::tir::lateral::{ALIGNING, OVERTURNING};
     use rollsweep::model::tyre::MagicFormula;
     let a = MagicFormula::default().a;
@@ -212,6 +208,18 @@ fn the_papers_tyre_written_as_mf61_gives_the_same_lateral_force() {
     for key in ALIGNING.iter().chain(OVERTURNING.iter()) {
         text.push_str(&format!("{key} = 0\n"));
     }
+    text
+}
+
+/// The paper's 1987 lateral force is an MF 6.1 lateral force with PKY4 = a4, E linear in
+/// load (a6 = 0 in the paper's set) and no shifts at zero camber. Written as a .tir file
+/// (F_z0 = 4 kN), it gives the same F_y once the conventions are mapped: this model's
+/// slip angle α is the ISO-W one with its sign turned (α_ISO = −α), the force is the
+/// same (both leftward positive), and the 1987 units are kN and degrees.
+#[test]
+fn the_papers_tyre_written_as_mf61_gives_the_same_lateral_force() {
+    use rollsweep::model::tyre::MagicFormula;
+    let text = papers_tyre_as_mf61();
     let tir = Lateral::of(&parse(&text).unwrap()).unwrap();
     let paper = MagicFormula::default();
     for fz_n in [500.0, 2000.0, 4000.0, 6500.0] {
@@ -226,6 +234,163 @@ fn the_papers_tyre_written_as_mf61_gives_the_same_lateral_force() {
                 (iso - ours).abs() <= (guard + 1e-13) * ours.abs(),
                 "Fz {fz_n} N, alpha {alpha_deg} deg: MF 6.1 {iso} N, 1987 {ours} N"
             );
+        }
+    }
+}
+
+use rollsweep::model::manoeuvre::Manoeuvre;
+use rollsweep::model::params::VehicleParams;
+use rollsweep::model::tir::TyreFile;
+use rollsweep::model::wheels::Tyres;
+use rollsweep::sim::{simulate, RunInput, RunSummary, SimConfig};
+
+/// `text` written to `dir` as `name` and read as a vehicle's tyre file.
+fn tyre_file(dir: &std::path::Path, name: &str, text: &str) -> TyreFile {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    rollsweep::scenario::input::read_tyre_file(&path, name).unwrap()
+}
+
+/// The paper's case 3 at `speed_kmh` with road-wheel amplitude `amplitude_deg`.
+fn case3(vehicle: VehicleParams, speed_kmh: f64, amplitude_deg: f64) -> RunSummary {
+    let manoeuvre = Manoeuvre::Sine {
+        start_s: 1.0,
+        frequency_hz: 0.5,
+        cycles: 1.0,
+        amplitude_rad: amplitude_deg.to_radians(),
+    };
+    let config = SimConfig { t_end_s: 8.0, ..Default::default() };
+    simulate(&RunInput { vehicle, manoeuvre, speed_kmh, config }).unwrap().summary
+}
+
+/// The whole vehicle on the paper's tyre written as MF 6.1 runs as the paper car: the
+/// convention mapping (α_ISO = −α, F_y as it is) holds inside the dynamics, through
+/// every wheel and both axles. Both tyres are without aligning moment here, as the file
+/// has none.
+#[test]
+fn a_vehicle_on_the_papers_tyre_written_as_mf61_runs_as_the_paper_car() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = tyre_file(dir.path(), "paper.tir", &papers_tyre_as_mf61());
+    let mut paper = VehicleParams::default();
+    paper.tyre.c[0] = 0.0;
+    paper.tyre.c[1] = 0.0;
+    let tir = VehicleParams { tyre_front: Some(file.clone()), tyre_rear: Some(file), ..paper.clone() };
+    for (speed_kmh, amplitude_deg) in [(60.0, 4.0), (80.0, 6.0), (100.0, 8.0)] {
+        let (a, b) =
+            (case3(paper.clone(), speed_kmh, amplitude_deg), case3(tir.clone(), speed_kmh, amplitude_deg));
+        assert_eq!(a.rollover, b.rollover);
+        for (name, x, y) in [
+            ("peak roll", a.peak_roll_deg, b.peak_roll_deg),
+            ("peak RI", a.peak_ri, b.peak_ri),
+            ("peak a_y", a.peak_ay_g, b.peak_ay_g),
+            ("peak yaw rate", a.peak_yaw_rate_deg_s, b.peak_yaw_rate_deg_s),
+        ] {
+            assert!(
+                (x - y).abs() <= 1e-6 * x.abs(),
+                "{speed_kmh} km/h, {amplitude_deg} deg: {name} {x} vs {y}"
+            );
+        }
+        assert_eq!(b.tyre_outside_steps, Some(0), "the file has no ranges");
+        assert_eq!(a.tyre_outside_steps, None);
+    }
+}
+
+/// Camber thrust points the way the wheel leans, for both tyre models: static camber
+/// with the tops inward pushes each wheel inward, the two sides equal and opposite;
+/// body roll with a camber gain of 1 leans every wheel with the body.
+#[test]
+fn camber_pushes_each_wheel_the_way_it_leans() {
+    let file = rollsweep::model::library::named("paper_sedan_mf61").unwrap().tyre_front;
+    for tyre_front in [None, file] {
+        let paper = tyre_front.is_none();
+        let p = VehicleParams {
+            tyre_front,
+            static_camber_front_deg: -3.0,
+            camber_gain_rear_deg_per_deg: 1.0,
+            ..Default::default()
+        };
+        let t = Tyres::of(&p).unwrap();
+        let fz = 4000.0;
+        let upright = Tyres::of(&VehicleParams { static_camber_front_deg: 0.0, ..p.clone() }).unwrap();
+        // At zero slip, the left front wheel leaning right (top inward) pushes right and
+        // the right one pushes left, against the same wheels upright (a real tyre pushes
+        // a little at zero slip and camber: its conicity and ply steer).
+        let thrust = |k: usize| t.forces(k, fz, 0.0, 0.0, 20.0).0 - upright.forces(k, fz, 0.0, 0.0, 20.0).0;
+        let (left, right) = (thrust(0), thrust(1));
+        assert!(left < -50.0 && right > 50.0, "inward on both sides: {left} N, {right} N");
+        // The 1987 camber terms are odd in γ; a real tyre's are not quite (PDY3, PEY5).
+        let tolerance = if paper { 1e-9 } else { 0.05 };
+        assert!((left + right).abs() <= tolerance * left.abs(), "equal and opposite: {left} vs {right}");
+        assert!((t.inclination_rad(0, 0.0) - 3f64.to_radians()).abs() < 1e-15);
+        // Rolled 2° (left side up, the top of the body to the right): the rear wheels lean
+        // right with it and push right.
+        let phi = 2f64.to_radians();
+        assert_eq!(t.inclination_rad(2, phi), phi);
+        assert_eq!(t.inclination_rad(3, phi), phi);
+        let (rl, _) = t.forces(2, fz, 0.0, phi, 20.0);
+        let (upright, _) = t.forces(2, fz, 0.0, 0.0, 20.0);
+        assert!(rl < upright, "leaning right pushes right: {rl} N vs {upright} N upright");
+    }
+}
+
+/// The paper's car with every new tyre parameter at its default is the paper's car: no
+/// `Tyres` at all, so its kernels run as before.
+#[test]
+fn the_tyre_parameters_default_to_the_papers_car() {
+    assert!(Tyres::of(&VehicleParams::default()).is_none());
+    let p = VehicleParams { tyre_pressure_front_kpa: 250.0, tyre_scaling: [0.9; 13], ..Default::default() };
+    assert!(Tyres::of(&p).is_none(), "pressure and scaling only act through a property file");
+    for name in rollsweep::model::tir::lateral::SCALING {
+        let key = format!("tyre_{}", name.to_lowercase());
+        assert_eq!(VehicleParams::default().get(&key), Some(1.0), "{key} is registered");
+    }
+}
+
+/// A pressure below the file's PRESMIN, or more slip than ALPMAX, is counted; the MF 6.1
+/// car's ordinary manoeuvre is not.
+#[test]
+fn evaluations_outside_the_files_ranges_are_counted() {
+    let sedan = rollsweep::model::library::named("paper_sedan_mf61").unwrap();
+    let ordinary = case3(sedan.clone(), 60.0, 3.0);
+    assert_eq!(ordinary.tyre_outside_steps, Some(0));
+    let soft = VehicleParams { tyre_pressure_front_kpa: 150.0, ..sedan };
+    let s = case3(soft, 60.0, 3.0);
+    assert_eq!(s.tyre_outside_steps, Some(s.steps), "150 kPa is below PRESMIN = 200 kPa at every step");
+}
+
+/// Camber and mixed axles run on the vector kernel too: its peaks are the scalar
+/// kernel's to 1e-9, and (where the CPU has AVX2) the AVX2 path gives the SSE2 bits.
+#[test]
+fn camber_and_mixed_axles_give_the_scalar_peaks_and_the_same_bits_on_every_path() {
+    use rollsweep::sim::{simulate_on, Kernel, Path};
+    let file = rollsweep::model::library::named("paper_sedan_mf61").unwrap().tyre_front;
+    let cambered = VehicleParams {
+        camber_gain_front_deg_per_deg: 0.7,
+        camber_gain_rear_deg_per_deg: 0.3,
+        static_camber_front_deg: -1.5,
+        ..Default::default()
+    };
+    let front_file =
+        VehicleParams { tyre_front: file.clone(), tyre_pressure_front_kpa: 230.0, ..cambered.clone() };
+    let mut rear_file = VehicleParams { tyre_rear: file, ..cambered.clone() };
+    rear_file.set("tyre_lmuy", 0.9).unwrap();
+    for vehicle in [cambered, front_file, rear_file] {
+        let manoeuvre = Manoeuvre::Case3 { amplitude_rad: 8f64.to_radians() };
+        let input = |kernel| RunInput {
+            vehicle: vehicle.clone(),
+            manoeuvre: manoeuvre.clone(),
+            speed_kmh: 90.0,
+            config: SimConfig { kernel, ..Default::default() },
+        };
+        let (s, v) = (simulate(&input(Kernel::Scalar)).unwrap(), simulate(&input(Kernel::Simd)).unwrap());
+        let rel = |a: f64, b: f64| (a - b).abs() / a.abs();
+        assert!(rel(s.summary.peak_roll_deg, v.summary.peak_roll_deg) < 1e-9, "{vehicle:?}");
+        assert!(rel(s.summary.peak_ri, v.summary.peak_ri) < 1e-9, "{vehicle:?}");
+        if Path::Avx2.supported() {
+            let sse2 = simulate_on(&input(Kernel::Simd), Path::Sse2).unwrap();
+            let avx2 = simulate_on(&input(Kernel::Simd), Path::Avx2).unwrap();
+            assert_eq!(sse2.final_state.map(f64::to_bits), avx2.final_state.map(f64::to_bits));
+            assert_eq!(sse2.summary, avx2.summary);
         }
     }
 }

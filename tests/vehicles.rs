@@ -77,7 +77,11 @@ fn unknown_vehicles_and_bad_vehicle_files_are_located() {
     )
     .unwrap();
     let e = rollsweep::sweep::load(&path, DEFAULT_MAX_RUNS).unwrap_err().to_string();
-    assert!(e.contains(":3:8: `vehicle.base`: `trabant` is not a library vehicle (paper_sedan, ford_escort, bmw_320i, vw_vanagon)"), "{e}");
+    let names = library::NAMES.join(", ");
+    assert!(
+        e.contains(&format!(":3:8: `vehicle.base`: `trabant` is not a library vehicle ({names})")),
+        "{e}"
+    );
     assert!(e.contains(":8:23: `axis[0].values[1]`: `\"zeppelin\"` is not a library vehicle"), "{e}");
 
     std::fs::write(tmp.path().join("bad.toml"), "base = \"bmw_320i\"\nsprung_mass_kg = 0\n").unwrap();
@@ -124,4 +128,104 @@ fn vehicles_lists_the_library_with_its_limits() {
     assert_eq!(rows[3]["tips_before_sliding"], true);
     let text = String::from_utf8(rollsweep(&["vehicles"]).stdout).unwrap();
     assert!(text.contains("vw_vanagon") && text.contains("tips"), "{text}");
+}
+
+const MF61: &str = "sweeps/tyres/MagicFormula61_Parameters.tir";
+
+/// A folder with the shipped MF 6.1 file at `tyres/mf61.tir` and a vehicle file
+/// `cars/real.toml` that fits it to both axles, by paths relative to itself.
+fn tyre_folder() -> tempfile::TempDir {
+    let tmp = tempfile::tempdir().unwrap();
+    for d in ["tyres", "cars"] {
+        std::fs::create_dir(tmp.path().join(d)).unwrap();
+    }
+    std::fs::copy(MF61, tmp.path().join("tyres/mf61.tir")).unwrap();
+    std::fs::write(
+        tmp.path().join("cars/real.toml"),
+        "tyre_front = \"../tyres/mf61.tir\"\ntyre_rear = \"../tyres/mf61.tir\"\n",
+    )
+    .unwrap();
+    tmp
+}
+
+#[test]
+fn a_tyre_axis_and_a_vehicle_file_run_the_same_property_file() {
+    let tmp = tyre_folder();
+    let axis = sweep(
+        tmp.path(),
+        "name = \"t\"\n[manoeuvre]\nkind = \"case3\"\namplitude_deg = 6\n\
+         [[axis]]\nparam = \"tyres\"\nvalues = [\"paper\", \"tyres/mf61.tir\"]\n\
+         [[axis]]\nparam = \"speed_kmh\"\nvalues = [60, 90]\n",
+    );
+    assert_eq!(strings(&axis, "tyres"), ["paper", "paper", "tyres/mf61.tir", "tyres/mf61.tir"]);
+    let roll = floats(&axis, "peak_roll_deg");
+    assert!(roll[2] != roll[0] && roll[3] != roll[1], "the file's tyre is another tyre: {roll:?}");
+    let outside = axis.column_by_name("tyre_outside_steps").expect("a column where files are used");
+    assert_eq!(outside.null_count(), 2, "null for the paper's tyre, counted for the file's");
+    let by_file = sweep(
+        tmp.path(),
+        "name = \"v\"\nvehicle = \"cars/real.toml\"\n[manoeuvre]\nkind = \"case3\"\namplitude_deg = 6\n\
+         [[axis]]\nparam = \"speed_kmh\"\nvalues = [60, 90]\n",
+    );
+    assert_eq!(floats(&by_file, "peak_roll_deg"), roll[2..]);
+    assert_eq!(strings(&by_file, "run_hash"), strings(&axis, "run_hash")[2..], "the same simulation");
+    // Without a file the dataset has no such column, as before tyre files existed.
+    let paper = sweep(tmp.path(), "name = \"p\"\n[manoeuvre]\nkind = \"case3\"\namplitude_deg = 6\n");
+    assert!(paper.column_by_name("tyre_outside_steps").is_none());
+}
+
+#[test]
+fn the_spec_hash_covers_the_tyre_files_bytes() {
+    let tmp = tyre_folder();
+    let spec = "name = \"t\"\n[vehicle]\ntyre_front = \"tyres/mf61.tir\"\n[manoeuvre]\nkind = \"case3\"\n";
+    let path = tmp.path().join("spec.toml");
+    std::fs::write(&path, spec).unwrap();
+    let hash = || rollsweep::sweep::load(&path, DEFAULT_MAX_RUNS).unwrap().spec_hash;
+    let before = hash();
+    let tir = tmp.path().join("tyres/mf61.tir");
+    let text = std::fs::read_to_string(&tir).unwrap();
+    std::fs::write(&tir, format!("$ edited\r\n{text}")).unwrap();
+    assert_ne!(hash(), before, "an edited file is another sweep");
+}
+
+#[test]
+fn a_threshold_search_runs_on_a_property_file() {
+    let tmp = tyre_folder();
+    let spec = tmp.path().join("spec.toml");
+    std::fs::write(
+        &spec,
+        "name = \"th\"\n[manoeuvre]\nkind = \"case3\"\namplitude_deg = 8\n\
+         [threshold]\naxis = \"speed_kmh\"\nrange = [40, 200]\ntolerance = 0.5\ncriterion = \"rollover\"\n\
+         [[axis]]\nparam = \"tyres\"\nvalues = [\"paper\", \"tyres/mf61.tir\"]\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = rollsweep(&["sweep", spec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (schema, batches, _) =
+        rollsweep::output::parquet::read_file(&out.join("thresholds.parquet")).unwrap();
+    let b = arrow_select::concat::concat_batches(&schema, &batches).unwrap();
+    assert_eq!(strings(&b, "tyres"), ["paper", "tyres/mf61.tir"]);
+    // The paper's tyre lets go at 0.86 g, before the sedan can tip; the real tyre grips
+    // to about 1.02 g, and the sine's reversal rolls the car over.
+    assert_eq!(strings(&b, "status"), ["not_reached", "found"]);
+    let v = floats(&b, "threshold_speed_kmh")[1];
+    assert!((60.0..80.0).contains(&v), "{v} km/h");
+}
+
+#[test]
+fn a_missing_or_broken_tyre_file_is_named() {
+    let tmp = tyre_folder();
+    std::fs::write(tmp.path().join("tyres/bad.tir"), "[MODEL]\nFITTYP = 61\n").unwrap();
+    for (value, says) in [("nope.tir", "nope.tir"), ("tyres/bad.tir", "bad.tir")] {
+        let spec = tmp.path().join("spec.toml");
+        std::fs::write(
+            &spec,
+            format!("name = \"t\"\n[manoeuvre]\nkind = \"case3\"\n[[axis]]\nparam = \"tyres\"\nvalues = [\"{value}\"]\n"),
+        )
+        .unwrap();
+        let o = rollsweep(&["plan", spec.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(says), "{err}");
+    }
 }

@@ -158,12 +158,16 @@ pub fn handling(vehicle: &NamedVehicle, speed_kmh: f64) -> Result<Handling, Erro
     let g = p.gravity_m_per_s2;
     let no_turn = |ay_g: f64| Error::NoSteadyTurn { ay_g, speed_kmh };
 
-    // Linear range: a_y → 0, where δ, φ and β are proportional to a_y.
-    let small = Continuation::new(p, speed_kmh)
-        .solve(Condition::LateralAcceleration { ay_m_per_s2: LINEAR_G * g })
-        .ok_or_else(|| no_turn(LINEAR_G))?;
-    let linear = Point::of(&small, p);
-    let understeer = (linear.road_wheel_deg - linear.ackermann_deg) / LINEAR_G;
+    // Linear range: a_y → 0, where δ, φ and β grow in proportion to a_y, read from the
+    // straight-running point (not zero where a tyre pulls at zero slip: a property file's
+    // ply steer and conicity).
+    let solve = |ay_g: f64| {
+        Continuation::new(p, speed_kmh)
+            .solve(Condition::LateralAcceleration { ay_m_per_s2: ay_g * g })
+            .ok_or_else(|| no_turn(ay_g))
+    };
+    let (zero, linear) = (Point::of(&solve(0.0)?, p), Point::of(&solve(LINEAR_G)?, p));
+    let understeer = ((linear.road_wheel_deg - zero.road_wheel_deg) - linear.ackermann_deg) / LINEAR_G;
     let k_rad_per_ms2 = understeer.to_radians() / g;
     let speed = |l_over_k: f64| (l_over_k > 0.0).then(|| 3.6 * l_over_k.sqrt());
 
@@ -176,8 +180,8 @@ pub fn handling(vehicle: &NamedVehicle, speed_kmh: f64) -> Result<Handling, Erro
         vehicle: vehicle.name.clone(),
         speed_kmh,
         understeer_gradient_deg_per_g: understeer,
-        roll_gradient_deg_per_g: linear.roll_deg / LINEAR_G,
-        sideslip_gradient_deg_per_g: linear.sideslip_deg / LINEAR_G,
+        roll_gradient_deg_per_g: (linear.roll_deg - zero.roll_deg) / LINEAR_G,
+        sideslip_gradient_deg_per_g: (linear.sideslip_deg - zero.sideslip_deg) / LINEAR_G,
         characteristic_speed_kmh: speed(p.wheelbase_m() / k_rad_per_ms2),
         critical_speed_kmh: speed(-p.wheelbase_m() / k_rad_per_ms2),
         steady_limit_g: walk.limit_g,

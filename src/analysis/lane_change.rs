@@ -99,7 +99,7 @@ pub struct Options {
 impl Options {
     /// The run of `vehicle` at `speed_kmh` with `config`.
     fn input(&self, vehicle: &NamedVehicle, speed_kmh: f64, config: SimConfig) -> RunInput {
-        RunInput { vehicle: vehicle.params, manoeuvre: self.manoeuvre.clone(), speed_kmh, config }
+        RunInput { vehicle: vehicle.params.clone(), manoeuvre: self.manoeuvre.clone(), speed_kmh, config }
     }
 }
 

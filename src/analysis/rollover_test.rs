@@ -120,7 +120,7 @@ pub fn run(vehicle: &NamedVehicle, opts: Options) -> Result<RolloverTest, Error>
         .into_par_iter()
         .map(|(reversal, mph, manoeuvre)| {
             let speed_kmh = mph * KMH_PER_MPH;
-            let input = RunInput { vehicle: *p, manoeuvre, speed_kmh, config };
+            let input = RunInput { vehicle: p.clone(), manoeuvre, speed_kmh, config };
             match simulate(&input) {
                 Ok(out) => {
                     let s = out.summary;

@@ -290,6 +290,7 @@ mod tests {
             rhs_evals: 0,
             steps: 0,
             lane: None,
+            tyre_outside_steps: None,
         }
     }
 

@@ -120,7 +120,11 @@ fn human_seconds(s: f64) -> String {
 /// The final line of a sweep: counts, time, rate, and where the results are.
 pub fn sweep_line(name: &str, unit: &str, r: &crate::engine::Report) -> String {
     let outcome = if unit == "runs" {
-        format!("{} failed, {} rollovers", r.failed, r.rollovers)
+        let outside = match r.tyre_outside_runs {
+            0 => String::new(),
+            n => format!(", {n} outside a tyre file's ranges"),
+        };
+        format!("{} failed, {} rollovers{outside}", r.failed, r.rollovers)
     } else {
         format!("{} found, {} failed", r.found, r.failed)
     };

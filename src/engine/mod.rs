@@ -149,6 +149,9 @@ pub struct Report {
     pub failed: u64,
     /// Rollovers in the whole dataset.
     pub rollovers: u64,
+    /// Runs of this invocation (of the whole dataset once it is complete) that evaluated a
+    /// tyre outside its property file's ranges.
+    pub tyre_outside_runs: u64,
     /// Items whose status is `found` (threshold searches and calibrations).
     pub found: u64,
     /// Wall time of this invocation (s).

@@ -112,6 +112,8 @@ pub struct Counts {
     pub found: u64,
     /// Runs that rolled over.
     pub rollovers: u64,
+    /// Runs that evaluated a tyre outside its property file's ranges.
+    pub tyre_outside_runs: u64,
 }
 
 impl Counts {
@@ -129,6 +131,10 @@ impl Counts {
             .column_by_name("rollover")
             .and_then(|c| c.as_any().downcast_ref::<BooleanArray>())
             .map_or(0, |b| b.iter().filter(|v| *v == Some(true)).count() as u64);
+        self.tyre_outside_runs += batch
+            .column_by_name("tyre_outside_steps")
+            .and_then(|c| c.as_any().downcast_ref::<arrow_array::UInt64Array>())
+            .map_or(0, |n| n.iter().filter(|v| v.is_some_and(|n| n > 0)).count() as u64);
     }
 }
 

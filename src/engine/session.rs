@@ -276,6 +276,7 @@ impl<'a> Session<'a> {
             computed: selection.to_compute,
             failed: counts.failed,
             rollovers: counts.rollovers,
+            tyre_outside_runs: counts.tyre_outside_runs,
             found: counts.found,
             wall_s: self.started.elapsed().as_secs_f64(),
             write_s,
@@ -329,7 +330,8 @@ impl<'a> Session<'a> {
         };
         let complete = was_complete || now_done.len() as u64 == self.n_chunks;
         let m = &self.manifest;
-        let mut counts = Counts { failed: m.failed, found: m.found, rollovers: m.rollovers };
+        let mut counts =
+            Counts { failed: m.failed, found: m.found, rollovers: m.rollovers, tyre_outside_runs: 0 };
         let mut write_s = executed.write_s;
         if complete && !was_complete {
             let t = Instant::now();

@@ -35,7 +35,7 @@ fn vehicle_at(
             values.push((param, Value::Num(x)));
             plan.resolve(&values).ok().map(|i| i.vehicle)
         }
-        _ => run.input.as_ref().ok().map(|i| i.vehicle),
+        _ => run.input.as_ref().ok().map(|i| i.vehicle.clone()),
     }
 }
 

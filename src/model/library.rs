@@ -1,4 +1,5 @@
-//! Named vehicles: the paper's sedan (the default) and the three parameter sets that the
+//! Named vehicles: the paper's sedan (the default), the same sedan on a real tyre (MFeval's MF 6.1
+//! example file), and the three parameter sets that the
 //! CommonRoad vehicle models publish from US DOT vehicle-dynamics data (their
 //! `parameters_vehicle1..3`: a Ford Escort, a BMW 320i and a VW Vanagon), converted from
 //! US units here with exact factors.
@@ -71,7 +72,32 @@ pub mod us {
 pub const COMMONROAD_MU_Y: f64 = 1.0489;
 
 /// Vehicle names, the default first.
-pub const NAMES: [&str; 4] = ["paper_sedan", "ford_escort", "bmw_320i", "vw_vanagon"];
+pub const NAMES: [&str; 5] = ["paper_sedan", "ford_escort", "bmw_320i", "vw_vanagon", "paper_sedan_mf61"];
+
+/// The file name `paper_sedan_mf61`'s tyres go by: MFeval's MF 6.1 example, shipped as
+/// `sweeps/tyres/MagicFormula61_Parameters.tir` and built into the library byte for byte.
+pub const MF61_EXAMPLE: &str = "MagicFormula61_Parameters.tir";
+
+/// The paper's sedan on MFeval's MF 6.1 example tyre (a 255/55 R20 size) at its inflation
+/// pressure, upright: everything else as `paper_sedan`.
+fn paper_sedan_mf61() -> VehicleParams {
+    static TYRE: std::sync::OnceLock<super::tir::TyreFile> = std::sync::OnceLock::new();
+    let tyre = TYRE.get_or_init(|| {
+        use sha2::{Digest, Sha256};
+        let text = include_str!("../../sweeps/tyres/MagicFormula61_Parameters.tir");
+        let file = super::tir::parse(text).expect("the shipped file reads");
+        super::tir::TyreFile {
+            reference: MF61_EXAMPLE.to_string(),
+            sha256: Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect(),
+            model: std::sync::Arc::new(super::tir::Lateral::of(&file).expect("the shipped file evaluates")),
+        }
+    });
+    VehicleParams {
+        tyre_front: Some(tyre.clone()),
+        tyre_rear: Some(tyre.clone()),
+        ..VehicleParams::default()
+    }
+}
 
 /// A DOT data set in its own (US) units, as CommonRoad lists it.
 struct DotSet {
@@ -222,6 +248,7 @@ fn matched_friction_scale(p: &VehicleParams) -> f64 {
 pub fn named(name: &str) -> Option<VehicleParams> {
     match name {
         "paper_sedan" => Some(VehicleParams::default()),
+        "paper_sedan_mf61" => Some(paper_sedan_mf61()),
         "ford_escort" => Some(from_dot(&FORD_ESCORT)),
         "bmw_320i" => Some(from_dot(&BMW_320I)),
         "vw_vanagon" => Some(from_dot(&VW_VANAGON)),
@@ -236,6 +263,7 @@ pub fn source(name: &str) -> &'static str {
         "ford_escort" => "CommonRoad parameters_vehicle1 (US DOT data)",
         "bmw_320i" => "CommonRoad parameters_vehicle2 (US DOT data)",
         "vw_vanagon" => "CommonRoad parameters_vehicle3 (US DOT data)",
+        "paper_sedan_mf61" => "Table 1 on MFeval's MF 6.1 example tyre",
         _ => "",
     }
 }
@@ -274,7 +302,7 @@ mod tests {
 
     #[test]
     fn friction_is_matched_to_the_commonroad_tyre() {
-        for name in &NAMES[1..] {
+        for name in &NAMES[1..4] {
             let p = named(name).unwrap();
             let l = p.wheelbase_m();
             let fz = 9.81 * (p.sprung_mass_kg * p.cg_to_rear_axle_m / (2.0 * l) + p.unsprung_mass_front_kg);

@@ -6,6 +6,7 @@
 //! - [`library`]: named vehicles (the paper's sedan, three CommonRoad/DOT sets);
 //! - [`tyre`]: the 1987 Magic Formula;
 //! - [`tir`]: tyres from `.tir` property files (MF 6.1 / 6.2), the reader and the lateral force;
+//! - [`wheels`]: the tyres as the vehicle wears them (model per axle, camber, pressure);
 //! - [`vehicle`]: state layout, per-run constants and the right-hand side;
 //! - [`manoeuvre`]: steering inputs;
 //! - [`course`], [`driver`]: the ISO 3888 tracks and the path-following driver;
@@ -27,3 +28,4 @@ pub mod turn;
 pub mod tyre;
 pub mod units;
 pub mod vehicle;
+pub mod wheels;

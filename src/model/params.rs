@@ -2,14 +2,14 @@
 //! the name, and one table of fields that drives validation, sweep paths and docs.
 
 pub use super::quantity::Allowed;
+use super::tir::{lateral::SCALING, TyreFile};
 use super::tyre::MagicFormula;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::fmt;
 
 /// Physical parameters of the 10-DOF vehicle. Defaults are the paper's Table 1 plus the
 /// documented assumptions (h_θ = h, no anti-roll bars, roll axis on the ground).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct VehicleParams {
     /// Suspension spring stiffness of each front corner, K₁₁ = K₁₂ (N/m).
     pub spring_front_n_per_m: f64,
@@ -73,6 +73,53 @@ pub struct VehicleParams {
     /// [`ASSUMED_OVERHANGS_M`]. The body is centred on the wheelbase.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub length_m: Option<f64>,
+    /// The front wheels' tyre property file; `None`: the 1987 formula of `tyre`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tyre_front: Option<TyreFile>,
+    /// The rear wheels' tyre property file; `None`: the 1987 formula of `tyre`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tyre_rear: Option<TyreFile>,
+    /// Factors on a property file's scaling coefficients, in [`SCALING`] order (LFZO,
+    /// LCY, …; dimensionless, 1 = the file as it is).
+    #[serde(skip_serializing_if = "all_one")]
+    pub tyre_scaling: [f64; SCALING.len()],
+    /// Inflation pressure of the front tyres (kPa); 0 = the file's INFLPRES.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub tyre_pressure_front_kpa: f64,
+    /// Inflation pressure of the rear tyres (kPa); 0 = the file's INFLPRES.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub tyre_pressure_rear_kpa: f64,
+    /// Front wheels' inclination per body roll angle (deg/deg): 1 leans the wheel with the
+    /// body as if fixed to it, 0 keeps it at its static camber.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub camber_gain_front_deg_per_deg: f64,
+    /// Rear wheels' inclination per body roll angle (deg/deg).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub camber_gain_rear_deg_per_deg: f64,
+    /// Static camber of the front wheels (deg), negative with the top of the wheel inward.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub static_camber_front_deg: f64,
+    /// Static camber of the rear wheels (deg), negative with the top of the wheel inward.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub static_camber_rear_deg: f64,
+}
+
+fn all_one(v: &[f64; SCALING.len()]) -> bool {
+    v.iter().all(|x| *x == 1.0)
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+/// The parameters of tyre property files, camber and pressure: they are left out of the
+/// run hash where they hold their defaults, so that every run without them keeps the hash
+/// it had before they existed.
+pub fn is_tyre_extension(name: &str) -> bool {
+    name.starts_with("tyre_l")
+        || name.starts_with("tyre_pressure_")
+        || name.starts_with("camber_gain_")
+        || name.starts_with("static_camber_")
 }
 
 /// The tyre section width assumed where a vehicle gives no body width (m): a 205 tyre.
@@ -118,6 +165,15 @@ impl Default for VehicleParams {
             tyre: MagicFormula::default(),
             width_m: None,
             length_m: None,
+            tyre_front: None,
+            tyre_rear: None,
+            tyre_scaling: [1.0; SCALING.len()],
+            tyre_pressure_front_kpa: 0.0,
+            tyre_pressure_rear_kpa: 0.0,
+            camber_gain_front_deg_per_deg: 0.0,
+            camber_gain_rear_deg_per_deg: 0.0,
+            static_camber_front_deg: 0.0,
+            static_camber_rear_deg: 0.0,
         }
     }
 }
@@ -203,6 +259,19 @@ macro_rules! tyre_coef {
             allowed: Allowed::Finite,
             get: |p| p.tyre.$arr[$i],
             set: |p, v| p.tyre.$arr[$i] = v,
+        }
+    };
+}
+
+macro_rules! tyre_scale {
+    ($name:expr, $i:expr) => {
+        Field {
+            name: $name,
+            unit: "-",
+            doc: "factor on the tyre property file's scaling coefficient of that name",
+            allowed: Allowed::AboveUpTo(0.0, 100.0),
+            get: |p| p.tyre_scaling[$i],
+            set: |p, v| p.tyre_scaling[$i] = v,
         }
     };
 }
@@ -301,6 +370,55 @@ pub static FIELDS: &[Field] = &[
     tyre_coef!("tyre.c9", c, 8),
     tyre_coef!("tyre.c10", c, 9),
     tyre_coef!("tyre.c11", c, 10),
+    field!(
+        tyre_pressure_front_kpa,
+        "kPa",
+        "front tyre inflation pressure, property-file tyres (0 = the file's INFLPRES)",
+        Allowed::Between(0.0, 1000.0)
+    ),
+    field!(
+        tyre_pressure_rear_kpa,
+        "kPa",
+        "rear tyre inflation pressure, property-file tyres (0 = the file's INFLPRES)",
+        Allowed::Between(0.0, 1000.0)
+    ),
+    field!(
+        camber_gain_front_deg_per_deg,
+        "deg/deg",
+        "front wheel inclination per body roll (1 = leans with the body)",
+        Allowed::Between(-2.0, 2.0)
+    ),
+    field!(
+        camber_gain_rear_deg_per_deg,
+        "deg/deg",
+        "rear wheel inclination per body roll (1 = leans with the body)",
+        Allowed::Between(-2.0, 2.0)
+    ),
+    field!(
+        static_camber_front_deg,
+        "deg",
+        "front static camber, negative with the wheel's top inward",
+        Allowed::Between(-15.0, 15.0)
+    ),
+    field!(
+        static_camber_rear_deg,
+        "deg",
+        "rear static camber, negative with the wheel's top inward",
+        Allowed::Between(-15.0, 15.0)
+    ),
+    tyre_scale!("tyre_lfzo", 0),
+    tyre_scale!("tyre_lcy", 1),
+    tyre_scale!("tyre_ley", 2),
+    tyre_scale!("tyre_lky", 3),
+    tyre_scale!("tyre_lhy", 4),
+    tyre_scale!("tyre_lvy", 5),
+    tyre_scale!("tyre_lkyc", 6),
+    tyre_scale!("tyre_lmuy", 7),
+    tyre_scale!("tyre_ltr", 8),
+    tyre_scale!("tyre_lres", 9),
+    tyre_scale!("tyre_lkzc", 10),
+    tyre_scale!("tyre_lvmx", 11),
+    tyre_scale!("tyre_lmx", 12),
 ];
 
 /// Looks a parameter up by its path (`spring_front_n_per_m`, `friction_scale`, `tyre.a3`).
@@ -344,6 +462,12 @@ impl VehicleParams {
     /// Reads the parameter at `path`.
     pub fn get(&self, path: &str) -> Option<f64> {
         field(path).map(|f| f.get(self))
+    }
+
+    /// The SHA-256 of the front and rear tyre property files (`None`: the 1987 formula):
+    /// with the scalar fields, what tells two vehicles apart.
+    pub fn tyre_digests(&self) -> [Option<&str>; 2] {
+        [&self.tyre_front, &self.tyre_rear].map(|f| f.as_ref().map(|f| f.sha256.as_str()))
     }
 
     /// Overall body width W (m): as given, else the wider track plus one tyre width.

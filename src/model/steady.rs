@@ -224,7 +224,11 @@ const SEARCH_LIMIT_G: f64 = 10.0;
 /// SSF, the quasi-static rollover threshold and the friction limit of `p`.
 pub fn static_measures(p: &VehicleParams) -> StaticMeasures {
     let m = Model::new(p);
-    let tyre = p.tyre;
+    let tyres = super::wheels::Tyres::of(p);
+    let peak = |axle: usize, fz_n: f64| match &tyres {
+        Some(t) => t.peak_lateral_force_n(axle, fz_n),
+        None => p.tyre.peak_lateral_force_n(fz_n * 1e-3),
+    };
     // Both inner (left, in a left turn) wheels unloaded: |RI| = 1. No equilibrium at all
     // means the body has tipped (it turns freely about the outer tyres).
     let threshold = first_crossing_g(&m, SEARCH_LIMIT_G, |_, e| {
@@ -235,7 +239,7 @@ pub fn static_measures(p: &VehicleParams) -> StaticMeasures {
     let friction = first_crossing_g(&m, SEARCH_LIMIT_G, |ay_g, e| {
         let loads = e.map_or([0.0, 2.0 * m.corners.fz0[1], 0.0, 2.0 * m.corners.fz0[3]], |e| e.fz_n);
         (0..2).any(|axle| {
-            let peak: f64 = (0..2).map(|j| tyre.peak_lateral_force_n(loads[2 * axle + j] * 1e-3)).sum();
+            let peak: f64 = (0..2).map(|j| peak(axle, loads[2 * axle + j])).sum();
             m.mass * ay_g * m.g * m.share[axle] > peak
         })
     });

@@ -96,22 +96,23 @@ impl Curve {
 // curve4's outer sine is `sin_folded`, good for |x| ≤ 3π/2: |C arctan| < C π/2 needs C ≤ 3.
 const _: () = assert!(C_LATERAL <= 3.0 && C_ALIGNING <= 3.0);
 
-/// [`Curve::new`] then [`Curve::eval`] on four lanes at zero camber (S_h = S_v = 0):
-/// y = D sin(C arctan(B κ)), or 0 where B has no value. `c` is C_LATERAL or C_ALIGNING.
+/// [`Curve::new`] then [`Curve::eval`] on four lanes: y = D sin(C arctan(B κ)) + S_v
+/// with κ taken at x + S_h, or S_v where B has no value. `c` is C_LATERAL or C_ALIGNING;
+/// at zero camber S_h = S_v = +0.
 #[inline(always)]
-fn curve4<L: Lanes>(c: L, d: L, (bcd, bcd_den): (L, L), e: L, x: L) -> L {
+fn curve4<L: Lanes>(c: L, d: L, (bcd, bcd_den): (L, L), e: L, x: L, (sh, sv): (L, L)) -> L {
     let zero = L::splat(0.0);
     let one = L::splat(1.0);
     let cd = (c * d) * bcd_den;
     let defined = d.simd_ne(zero) & bcd.simd_ne(zero) & d.is_finite() & bcd.is_finite() & cd.simd_ne(zero);
     // B·x = BCD·x / (C·D) and B·κ = ((1 − E)·BCD·x + E·arctan(B·x)·C·D) / (C·D), kept as
-    // quotients for atan_ratio. Curve::eval adds S_h = a8·0 = +0 first: x + 0 turns −0
+    // quotients for atan_ratio. Curve::eval adds S_h first: at zero camber x + 0 turns −0
     // into +0, as here.
-    let bx_num = defined.select(bcd * (x + zero), zero);
+    let bx_num = defined.select(bcd * (x + sh), zero);
     let den = defined.select(cd, one);
     let b_kappa_num = (one - e) * bx_num + (e * lanes::atan_ratio(bx_num, den)) * den;
-    let y = d * lanes::sin_folded(c * lanes::atan_ratio(b_kappa_num, den)) + zero;
-    defined.select(y, zero)
+    let y = d * lanes::sin_folded(c * lanes::atan_ratio(b_kappa_num, den)) + sv;
+    defined.select(y, sv)
 }
 
 /// S_v = k(F_z)·γ, exactly 0 at zero camber even where k overflows at absurd loads.
@@ -211,10 +212,27 @@ impl MagicFormula {
     /// not positive (or NaN) carry no force.
     #[inline(always)]
     pub fn lateral_and_aligning4<L: Lanes>(&self, fz_kn: L, alpha_deg: L) -> (L, L) {
+        self.forces4(fz_kn, alpha_deg, None)
+    }
+
+    /// [`MagicFormula::lateral_and_aligning4`] with each lane's camber `camber_deg` (deg):
+    /// the shifts S_h and S_v of [`MagicFormula::lateral_curve`] and
+    /// [`MagicFormula::aligning_curve`].
+    #[inline(always)]
+    pub fn lateral_and_aligning4_cambered<L: Lanes>(&self, fz_kn: L, alpha_deg: L, camber_deg: L) -> (L, L) {
+        self.forces4(fz_kn, alpha_deg, Some(camber_deg))
+    }
+
+    #[inline(always)]
+    fn forces4<L: Lanes>(&self, fz_kn: L, alpha_deg: L, camber_deg: Option<L>) -> (L, L) {
         let loaded = fz_kn.simd_gt(L::splat(0.0));
         let fz = loaded.select(fz_kn, L::splat(1.0)); // keeps unloaded lanes finite
         let fz2 = fz * fz;
         let k = |c: f64| L::splat(c);
+        let shifts = |h: f64, v2: f64, v1: f64| match camber_deg {
+            None => (k(0.0), k(0.0)),
+            Some(g) => (k(h) * g, (k(v2) * fz2 + k(v1) * fz) * g),
+        };
         let a = &self.a;
         let d = (k(a[0]) * fz2 + k(a[1]) * fz) * k(self.friction_scale);
         let angle = k(a[3]) * lanes::atan(k(a[4]) * fz);
@@ -222,13 +240,13 @@ impl MagicFormula {
         // paper's tyre); the general sine otherwise.
         let bcd = k(a[2]) * if a[3].abs() <= 3.0 { lanes::sin_folded(angle) } else { lanes::sin(angle) };
         let e = k(a[5]) * fz2 + k(a[6]) * fz + k(a[7]);
-        let fy = curve4(k(C_LATERAL), d, (bcd, k(1.0)), e, alpha_deg);
+        let fy = curve4(k(C_LATERAL), d, (bcd, k(1.0)), e, alpha_deg, shifts(a[8], a[9], a[10]));
         let c = &self.c;
         let d = k(c[0]) * fz2 + k(c[1]) * fz;
         let (decay, decay_den) = lanes::exp_ratio(-k(c[4]) * fz);
         let bcd = ((k(c[2]) * fz2 + k(c[3]) * fz) * decay, decay_den);
         let e = k(c[5]) * fz2 + k(c[6]) * fz + k(c[7]);
-        let mz = curve4(k(C_ALIGNING), d, bcd, e, alpha_deg);
+        let mz = curve4(k(C_ALIGNING), d, bcd, e, alpha_deg, shifts(c[8], c[9], c[10]));
         (loaded.select(fy, L::splat(0.0)), loaded.select(mz, L::splat(0.0)))
     }
 

@@ -25,6 +25,7 @@ use super::lanes::{self, Lanes, Path, F4};
 use super::manoeuvre::Manoeuvre;
 use super::params::VehicleParams;
 use super::tyre::MagicFormula;
+use super::wheels::Tyres;
 use serde::{Deserialize, Serialize};
 
 /// Number of first-order states at constant speed.
@@ -224,6 +225,9 @@ pub struct Vehicle {
     kernel: Kernel,
     path: Path,
     tyre: MagicFormula,
+    /// The tyres where a property file, camber or pressure is set; `None`: the 1987
+    /// formula upright on every wheel, on the kernels below.
+    tyres: Option<Tyres>,
     kinematics: Kinematics,
     vx: f64,
     mass: f64,
@@ -260,10 +264,11 @@ impl Vehicle {
         let h_theta = p.pitch_height_m.unwrap_or(h);
         let corners = Corners::of(p);
         Self {
-            params: *p,
+            params: p.clone(),
             kernel: Kernel::default(),
             path: Path::chosen(),
             tyre: p.tyre,
+            tyres: Tyres::of(p),
             kinematics,
             vx: vx_m_per_s,
             mass: p.total_mass_kg(),
@@ -324,6 +329,11 @@ impl Vehicle {
         &self.params
     }
 
+    /// The lateral kinematics it was built with.
+    pub fn kinematics(&self) -> Kinematics {
+        self.kinematics
+    }
+
     /// Constant forward speed v_x (m/s).
     pub fn vx_m_per_s(&self) -> f64 {
         self.vx
@@ -376,6 +386,10 @@ impl Vehicle {
 
     /// Cornering stiffness of each axle, front and rear (N/rad), at the static loads.
     pub fn axle_cornering_stiffness_n_per_rad(&self) -> [f64; 2] {
+        if let Some(t) = &self.tyres {
+            return [0, 1]
+                .map(|axle| 2.0 * t.cornering_stiffness_n_per_rad(axle, self.corners.fz0[2 * axle]));
+        }
         let per_rad = 180.0 / std::f64::consts::PI;
         [0, 2].map(|k| 2.0 * self.tyre.cornering_stiffness_n_per_deg(self.corners.fz0[k] * 1e-3) * per_rad)
     }
@@ -438,9 +452,10 @@ impl Vehicle {
         let [phi_sc, delta_sc, (sin_psi, cos_psi)] =
             self.angles_sin_cos::<L>(y[ix::PHI], delta_rad, y[ix::PSI]);
         let (fb, fz) = self.suspension_forces::<L>(y);
-        let wheels = match self.kernel {
-            Kernel::Scalar => self.tyre_forces(y, delta_rad, &fz.to_array()),
-            Kernel::Simd => self.tyre_forces4::<L>(y, delta_rad, fz),
+        let wheels = match (&self.tyres, self.kernel) {
+            (Some(tyres), Kernel::Scalar) => self.fitted_tyre_forces(tyres, y, delta_rad, &fz.to_array()),
+            (None, Kernel::Scalar) => self.tyre_forces(y, delta_rad, &fz.to_array()),
+            (_, Kernel::Simd) => self.tyre_forces4::<L>(y, delta_rad, fz),
         };
         let (fy_axle, yaw_moment) = self.in_body_axes(wheels, delta_sc);
         let lateral_force = fy_axle[0] + fy_axle[1] + self.crosswind;
@@ -506,6 +521,40 @@ impl Vehicle {
         (forces.map(|f| f.0), forces.map(|f| f.1))
     }
 
+    /// The slip angle α (rad, the vehicle's sign: steer minus direction of travel) of
+    /// wheel `k` at road-wheel angle `delta_rad`.
+    #[inline(always)]
+    fn slip_angle_rad(&self, y: &State, delta_rad: f64, k: usize) -> f64 {
+        let (vy, r) = (y[ix::VY], y[ix::R]);
+        let u = self.vx - SIDE[k] * self.corners.tw[k] * r;
+        let w = vy + self.corners.x[k] * r;
+        let steer = if FRONT[k] { delta_rad } else { 0.0 };
+        // u = v_x − s t r > 0 at any speed the model runs at; atan2 only as a guard.
+        let slip = if u > 0.0 { (w / u).atan() } else { w.atan2(u) };
+        steer - slip
+    }
+
+    /// [`Vehicle::tyre_forces`] with the wheels' own tyres, camber and pressure.
+    #[inline(always)]
+    fn fitted_tyre_forces(&self, tyres: &Tyres, y: &State, delta_rad: f64, fz: &[f64; 4]) -> WheelForces {
+        let forces = [0, 1, 2, 3]
+            .map(|k| tyres.forces(k, fz[k], self.slip_angle_rad(y, delta_rad, k), y[ix::PHI], self.vx));
+        (forces.map(|f| f.0), forces.map(|f| f.1))
+    }
+
+    /// How many wheels, loaded, are outside their property file's ranges in state `y` at
+    /// road-wheel angle `delta_rad` (0 without property files).
+    pub fn tyres_outside(&self, y: &State, delta_rad: f64) -> usize {
+        let Some(tyres) = &self.tyres else { return 0 };
+        let fz = self.tyre_loads_n(y);
+        (0..4).filter(|&k| tyres.outside(k, fz[k], self.slip_angle_rad(y, delta_rad, k), y[ix::PHI])).count()
+    }
+
+    /// Whether some axle runs a tyre property file.
+    pub fn has_tyre_files(&self) -> bool {
+        self.params.tyre_front.is_some() || self.params.tyre_rear.is_some()
+    }
+
     /// The wheels' lateral forces `fy` (N, wheel axes) and aligning moments `mz` (N·m) as
     /// the lateral force per axle (N, body y) and the yaw moment (N·m) of the tyres and
     /// the crosswind, summed wheel by wheel.
@@ -535,8 +584,10 @@ impl Vehicle {
         let towards = lanes::atan_ratio(w, u);
         let behind = towards + lanes::with_sign_of(k(std::f64::consts::PI), w);
         let slip = u.simd_lt(k(0.0)).select(behind, towards);
-        let alpha_deg = (steer - slip) * k(1f64.to_degrees());
-        let (fy, mz) = self.tyre.lateral_and_aligning4(fz * k(1e-3), alpha_deg);
+        let (fy, mz) = match &self.tyres {
+            None => self.tyre.lateral_and_aligning4(fz * k(1e-3), (steer - slip) * k(1f64.to_degrees())),
+            Some(tyres) => tyres.forces4(fz, steer - slip, y[ix::PHI], self.vx),
+        };
         (fy.to_array(), mz.to_array())
     }
 

@@ -11,7 +11,7 @@ use crate::integrate::Method as Integrator;
 use crate::model::steady::StaticMeasures;
 use crate::sim::{LaneSummary, RunInput, RunSummary};
 use crate::stats::design::Method;
-use crate::sweep::grid::{Param, Value};
+use crate::sweep::grid::{Axles, Param, Value, PAPER_TYRE};
 use crate::sweep::plan::{Plan, PlannedRun};
 
 /// What a row is about: its position, and the run (or combination) it describes.
@@ -31,7 +31,7 @@ pub struct Described {
     /// The row's block of a Saltelli design (`A`, `AB_3`, ..., `B`).
     pub sample_block: Option<String>,
     /// Value of every swept parameter of the plan (`None` where it has none).
-    pub swept: Vec<Option<Value>>,
+    pub swept: Vec<Option<Stated>>,
     /// Vehicle: library name or file.
     pub vehicle: String,
     /// Manoeuvre kind.
@@ -50,6 +50,26 @@ pub struct Described {
     pub statics: Option<StaticMeasures>,
 }
 
+/// A swept value as a row states it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Stated {
+    /// A number.
+    Num(f64),
+    /// A name: a manoeuvre kind, a kinematics, a tyre.
+    Name(String),
+}
+
+impl Stated {
+    /// `v` as a row of `plan` states it.
+    fn of(v: Value, plan: &Plan) -> Stated {
+        match v {
+            Value::Num(x) => Stated::Num(x),
+            Value::Tyre(id) => Stated::Name(plan.tyres[id as usize].0.clone()),
+            other => Stated::Name(other.to_string()),
+        }
+    }
+}
+
 /// The result of one run of a sweep, as stored.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunRow {
@@ -60,27 +80,35 @@ pub struct RunRow {
 }
 
 /// The value of `p` in a resolved run, for rows whose grid does not sweep it.
-fn value_in(input: &RunInput, plan: &Plan, p: Param) -> Option<Value> {
-    Some(match p {
-        Param::SpeedKmh => Value::Num(input.speed_kmh),
-        Param::AmplitudeDeg => Value::Num(steer_degrees_of(input, plan, |_| None).0),
-        Param::Manoeuvre => Value::Kind(crate::scenario::ManoeuvreKind::parse(input.manoeuvre.kind())?),
-        Param::Kinematics => Value::Kin(input.config.kinematics),
-        Param::ManoeuvreParam(name) => Value::Num(plan.base.manoeuvre.parameter(name)?),
-        Param::HandwheelAmplitudeDeg => Value::Num(steer_degrees_of(input, plan, |_| None).1),
-        Param::AmplitudeXDelta03g => Value::Num(plan.base.manoeuvre.amplitude_x_delta03g?),
-        Param::DtS => match input.config.method {
-            Integrator::Rk4 { dt_s } => Value::Num(dt_s),
-            Integrator::Dopri5 { .. } => return None,
+fn value_in(input: &RunInput, plan: &Plan, p: Param) -> Option<Stated> {
+    Some(Stated::of(
+        match p {
+            Param::SpeedKmh => Value::Num(input.speed_kmh),
+            Param::AmplitudeDeg => Value::Num(steer_degrees_of(input, plan, |_| None).0),
+            Param::Manoeuvre => Value::Kind(crate::scenario::ManoeuvreKind::parse(input.manoeuvre.kind())?),
+            Param::Kinematics => Value::Kin(input.config.kinematics),
+            Param::ManoeuvreParam(name) => Value::Num(plan.base.manoeuvre.parameter(name)?),
+            Param::HandwheelAmplitudeDeg => Value::Num(steer_degrees_of(input, plan, |_| None).1),
+            Param::AmplitudeXDelta03g => Value::Num(plan.base.manoeuvre.amplitude_x_delta03g?),
+            Param::DtS => match input.config.method {
+                Integrator::Rk4 { dt_s } => Value::Num(dt_s),
+                Integrator::Dopri5 { .. } => return None,
+            },
+            Param::Rtol => match input.config.method {
+                Integrator::Dopri5 { rtol, .. } => Value::Num(rtol),
+                Integrator::Rk4 { .. } => return None,
+            },
+            Param::TEndS => Value::Num(input.config.t_end_s),
+            Param::VehicleParam(f) => Value::Num(f.get(&input.vehicle)),
+            Param::Vehicle => return None, // stated in its own column, by name
+            Param::Tyre(axles) => {
+                let file =
+                    if axles == Axles::Rear { &input.vehicle.tyre_rear } else { &input.vehicle.tyre_front };
+                return Some(Stated::Name(file.as_ref().map_or(PAPER_TYRE.into(), |f| f.reference.clone())));
+            }
         },
-        Param::Rtol => match input.config.method {
-            Integrator::Dopri5 { rtol, .. } => Value::Num(rtol),
-            Integrator::Rk4 { .. } => return None,
-        },
-        Param::TEndS => Value::Num(input.config.t_end_s),
-        Param::VehicleParam(f) => Value::Num(f.get(&input.vehicle)),
-        Param::Vehicle => return None, // stated in its own column, by name
-    })
+        plan,
+    ))
 }
 
 /// The road-wheel and handwheel amplitudes (deg) of a resolved run, as the user wrote
@@ -120,7 +148,11 @@ impl Described {
                     same_as: None,
                     grid,
                     sample_block: run.block.map(|b| b.to_string()),
-                    swept: plan.swept.iter().map(|p| own(*p).or_else(|| value_in(input, plan, *p))).collect(),
+                    swept: plan
+                        .swept
+                        .iter()
+                        .map(|p| own(*p).map(|v| Stated::of(v, plan)).or_else(|| value_in(input, plan, *p)))
+                        .collect(),
                     vehicle: plan.vehicle_name(&run.values).to_string(),
                     manoeuvre: input.manoeuvre.kind().to_string(),
                     kinematics: input.config.kinematics.name().to_string(),
@@ -138,7 +170,7 @@ impl Described {
                 same_as: None,
                 grid,
                 sample_block: run.block.map(|b| b.to_string()),
-                swept: plan.swept.iter().map(|p| own(*p)).collect(),
+                swept: plan.swept.iter().map(|p| own(*p).map(|v| Stated::of(v, plan))).collect(),
                 vehicle: plan.vehicle_name(&run.values).to_string(),
                 manoeuvre: String::new(),
                 kinematics: String::new(),
@@ -298,9 +330,9 @@ pub fn described_columns<R: 'static>(
                 p.unit(),
                 kind,
                 true,
-                Box::new(move |r: &R| match of(r).swept[i] {
-                    Some(Value::Num(x)) => Cell::F64(Some(x)),
-                    Some(v) => Cell::Str(Some(v.to_string())),
+                Box::new(move |r: &R| match &of(r).swept[i] {
+                    Some(Stated::Num(x)) => Cell::F64(Some(*x)),
+                    Some(Stated::Name(n)) => Cell::Str(Some(n.clone())),
                     None if kind == Kind::Str => Cell::Str(None),
                     None => Cell::F64(None),
                 }),
@@ -411,6 +443,18 @@ pub fn table(plan: &Plan) -> TableDef<RunRow> {
         Column::new("steps", "", Kind::U64, true, Box::new(|r: &RunRow| Cell::U64(ok(r).map(|s| s.steps))))
         .doc("Accepted integration steps."),
     ]);
+    if plan.has_tyre_files() {
+        cols.push(
+            Column::new(
+                "tyre_outside_steps",
+                "",
+                Kind::U64,
+                true,
+                Box::new(|r: &RunRow| Cell::U64(ok(r).and_then(|s| s.tyre_outside_steps))),
+            )
+            .doc("Accepted steps ending with a loaded wheel outside its tyre property file's ranges (the inputs are then held at the range's edge); null without property files."),
+        );
+    }
     if plan.has_lane_changes() {
         cols.extend(lane_columns(ok));
     }

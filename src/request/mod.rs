@@ -287,7 +287,7 @@ fn run_inputs(request: &crate::scenario::RunRequest) -> Result<Inputs> {
         let file = crate::scenario::vehicles::resolve(reference, std::path::Path::new("."))?;
         vehicle_files.insert(reference.clone(), file.params);
     }
-    Ok(Inputs { table, vehicle_files })
+    Ok(Inputs { table, vehicle_files, tyre_files: Default::default() })
 }
 
 /// The plan of the one-run search `run` with the section `section` adds to its spec. The

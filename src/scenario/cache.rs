@@ -8,9 +8,12 @@ use std::collections::HashMap;
 use std::fmt;
 use std::sync::{Arc, Mutex, OnceLock};
 
+/// What identifies a vehicle: every scalar parameter's bits and its tyre files' digests.
+type Key = (Vec<u64>, [Option<String>; 2]);
+
 /// A per-vehicle memo of `T`.
 pub struct PerVehicle<T> {
-    map: Mutex<HashMap<Vec<u64>, Arc<OnceLock<T>>>>,
+    map: Mutex<HashMap<Key, Arc<OnceLock<T>>>>,
 }
 
 impl<T> Default for PerVehicle<T> {
@@ -29,7 +32,8 @@ impl<T> fmt::Debug for PerVehicle<T> {
 impl<T: Clone> PerVehicle<T> {
     /// The value for `p`, computing it with `compute` the first time.
     pub fn get(&self, p: &VehicleParams, compute: impl FnOnce(&VehicleParams) -> T) -> T {
-        let key: Vec<u64> = FIELDS.iter().map(|f| f.get(p).to_bits()).collect();
+        let files = p.tyre_digests().map(|d| d.map(str::to_string));
+        let key: Key = (FIELDS.iter().map(|f| f.get(p).to_bits()).collect(), files);
         let entry = self.map.lock().expect("cache lock").entry(key).or_default().clone();
         entry.get_or_init(|| compute(p)).clone()
     }

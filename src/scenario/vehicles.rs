@@ -22,6 +22,29 @@ pub fn not_a_parameter(name: &str) -> String {
     }
 }
 
+/// The keys of a vehicle table that name tyre property files, front and rear.
+pub const TYRE_KEYS: [&str; 2] = ["tyre_front", "tyre_rear"];
+
+/// Tyre property files by the reference written in a spec or vehicle file.
+pub type TyreFiles = std::collections::BTreeMap<String, crate::model::tir::TyreFile>;
+
+/// The tyre files a vehicle table names (`tyre_front`, `tyre_rear`), as written.
+pub fn tyre_references(table: &toml::Table) -> Vec<String> {
+    TYRE_KEYS.iter().filter_map(|k| table.get(*k).and_then(|v| v.as_str()).map(str::to_string)).collect()
+}
+
+/// Reads every file of `references` (relative to the folder of `origin`, the file that
+/// names them) that `files` does not hold yet.
+pub fn read_tyres(origin: &Path, references: &[String], files: &mut TyreFiles) -> Result<()> {
+    for r in references {
+        if !files.contains_key(r) {
+            let path = crate::scenario::input::relative_to(origin, r);
+            files.insert(r.clone(), crate::scenario::input::read_tyre_file(&path, r)?);
+        }
+    }
+    Ok(())
+}
+
 /// Whether a reference names a file rather than a library vehicle.
 pub fn is_file(reference: &str) -> bool {
     reference.ends_with(".toml") || reference.contains('/')
@@ -34,11 +57,15 @@ pub fn library_names() -> String {
 
 /// Applies the parameter overrides of `table` (nested tables as dotted paths) to `p`,
 /// collecting problems at `root`.
+///
+/// `tyre_front` and `tyre_rear` name property files, looked up in `tyres` (read
+/// beforehand by the reference as written); without `tyres` only their type is checked.
 pub fn apply_overrides(
     table: &toml::Table,
     root: &KeyPath,
     skip: &[&str],
     p: &mut VehicleParams,
+    tyres: Option<&TyreFiles>,
 ) -> Vec<(KeyPath, String)> {
     let mut entries = Vec::new();
     flatten(table, "", &mut entries);
@@ -48,6 +75,19 @@ pub fn apply_overrides(
             continue;
         }
         let key = path.split('.').fold(root.clone(), |k, s| k.key(s));
+        if let Some(axle) = TYRE_KEYS.iter().position(|k| *k == path) {
+            match (value.as_str(), tyres) {
+                (None, _) => problems
+                    .push((key, format!("must be a tyre property file (.tir), not {}", value.type_str()))),
+                (Some(reference), Some(files)) => match files.get(reference) {
+                    Some(f) if axle == 0 => p.tyre_front = Some(f.clone()),
+                    Some(f) => p.tyre_rear = Some(f.clone()),
+                    None => problems.push((key, format!("`{reference}` was not read"))),
+                },
+                (Some(_), None) => {}
+            }
+            continue;
+        }
         let Some(field) = params::field(&path) else {
             problems.push((key, not_a_parameter(&path)));
             continue;
@@ -130,7 +170,9 @@ pub fn read_file(path: &Path) -> Result<VehicleParams> {
             VehicleParams::default()
         }
     };
-    problems.extend(apply_overrides(&table, &KeyPath::root(), &["base"], &mut p));
+    let mut tyres = TyreFiles::new();
+    read_tyres(path, &tyre_references(&table), &mut tyres)?;
+    problems.extend(apply_overrides(&table, &KeyPath::root(), &["base"], &mut p, Some(&tyres)));
     if problems.is_empty() {
         Ok(p)
     } else {

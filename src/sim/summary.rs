@@ -54,6 +54,10 @@ pub struct RunSummary {
     /// How a closed-loop lane change went (cone strikes, path error, the driver's steer).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lane: Option<LaneSummary>,
+    /// Accepted steps at whose end some loaded wheel was outside its tyre property
+    /// file's ranges (load, slip, inclination, pressure); `None` without property files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tyre_outside_steps: Option<u64>,
 }
 
 /// Names of the numeric metrics a calibration can target.
@@ -227,6 +231,8 @@ pub struct Tracker<'a> {
     ay_hist: [(f64, f64); 2],
     trace: Option<TraceRecorder>,
     lane: Option<Watch>,
+    /// Steps ending outside a tyre file's ranges, where the vehicle has tyre files.
+    tyre_outside_steps: Option<u64>,
 }
 
 impl<'a> Tracker<'a> {
@@ -246,6 +252,7 @@ impl<'a> Tracker<'a> {
             ay_hist: [(f64::NAN, f64::NAN); 2],
             trace: trace_rate_hz.map(|r| TraceRecorder::new(r, t_end_s)),
             lane: None,
+            tyre_outside_steps: vehicle.has_tyre_files().then_some(0),
         }
     }
 
@@ -324,6 +331,7 @@ impl<'a> Tracker<'a> {
             rhs_evals: out.stats.rhs_evals,
             steps: out.stats.steps,
             lane: self.lane.as_ref().map(|w| w.finish(rollover)),
+            tyre_outside_steps: self.tyre_outside_steps,
         };
         (summary, self.trace.map(TraceRecorder::finish))
     }
@@ -423,6 +431,9 @@ impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
         }
 
         self.offer_ay(t1, s.aux1.ay_m_per_s2);
+        if let Some(n) = &mut self.tyre_outside_steps {
+            *n += u64::from(self.loads.vehicle.tyres_outside(crate::sim::body(s.y1), s.aux1.delta_rad) > 0);
+        }
         if let Some(tr) = &mut self.trace {
             tr.record_step(sys, s);
         }

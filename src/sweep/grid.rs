@@ -37,7 +37,40 @@ pub enum Param {
     VehicleParam(&'static Field),
     /// The vehicle (categorical: a library name or a vehicle file).
     Vehicle,
+    /// The tyre of one axle or both (categorical: `paper`, the 1987 formula, or a
+    /// property file).
+    Tyre(Axles),
 }
+
+/// Which axles a tyre axis sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Axles {
+    /// The front wheels (`tyre_front`).
+    Front,
+    /// The rear wheels (`tyre_rear`).
+    Rear,
+    /// All four wheels (`tyres`).
+    Both,
+}
+
+impl Axles {
+    /// The parameter's path.
+    pub fn path(self) -> &'static str {
+        match self {
+            Axles::Front => "tyre_front",
+            Axles::Rear => "tyre_rear",
+            Axles::Both => "tyres",
+        }
+    }
+
+    /// Whether it sets the front wheels, and the rear.
+    pub fn sets(self) -> (bool, bool) {
+        (self != Axles::Rear, self != Axles::Front)
+    }
+}
+
+/// The value of a tyre axis that names the 1987 formula.
+pub const PAPER_TYRE: &str = "paper";
 
 use crate::scenario::manoeuvre::{
     self, Parameter, AMPLITUDE_DEG, AMPLITUDE_X_DELTA03G, HANDWHEEL_AMPLITUDE_DEG,
@@ -58,6 +91,9 @@ impl Param {
             "rtol" => Param::Rtol,
             "t_end_s" => Param::TEndS,
             "vehicle" => Param::Vehicle,
+            "tyre_front" => Param::Tyre(Axles::Front),
+            "tyre_rear" => Param::Tyre(Axles::Rear),
+            "tyres" => Param::Tyre(Axles::Both),
             _ => {
                 if let Some(p) = path.strip_prefix("manoeuvre.") {
                     Param::ManoeuvreParam(manoeuvre::parameter(p)?)
@@ -78,6 +114,9 @@ impl Param {
             "manoeuvre",
             "kinematics",
             "vehicle",
+            "tyres",
+            "tyre_front",
+            "tyre_rear",
             "dt_s",
             "rtol",
             "t_end_s",
@@ -96,8 +135,8 @@ impl Param {
         let nearest = super::locate::nearest(&[name], all.iter().map(String::as_str));
         let mut listed: Vec<String> = all
             .iter()
-            .take(10 + manoeuvre::PARAMETERS.len())
-            .filter(|p| !numeric || !["manoeuvre", "kinematics", "vehicle"].contains(&p.as_str()))
+            .take(13 + manoeuvre::PARAMETERS.len())
+            .filter(|p| Param::parse(p).is_some_and(|p| !numeric || !p.is_categorical()))
             .cloned()
             .collect();
         listed.push("or a vehicle parameter (`rollsweep params`)".into());
@@ -120,6 +159,7 @@ impl Param {
             Param::TEndS => "t_end_s".into(),
             Param::VehicleParam(f) => f.name.into(),
             Param::Vehicle => "vehicle".into(),
+            Param::Tyre(a) => a.path().into(),
         }
     }
 
@@ -135,7 +175,7 @@ impl Param {
             Param::AmplitudeDeg => AMPLITUDE_DEG,
             Param::HandwheelAmplitudeDeg => HANDWHEEL_AMPLITUDE_DEG,
             Param::AmplitudeXDelta03g => AMPLITUDE_X_DELTA03G,
-            Param::Manoeuvre | Param::Kinematics | Param::Vehicle => return None,
+            Param::Manoeuvre | Param::Kinematics | Param::Vehicle | Param::Tyre(_) => return None,
             Param::ManoeuvreParam(p) => p.setting.quantity,
             Param::DtS => settings::DT_S,
             Param::Rtol => settings::RTOL,
@@ -178,6 +218,8 @@ pub enum Values {
     Kin(Vec<Kinematics>),
     /// Vehicles: their ids in the plan's vehicle list, with the references as written.
     Veh(Vec<(u32, String)>),
+    /// Tyres: their ids in the plan's tyre list, with the references as written.
+    Tyre(Vec<(u32, String)>),
 }
 
 impl Values {
@@ -188,6 +230,7 @@ impl Values {
             Values::Kind(v) => v.len(),
             Values::Kin(v) => v.len(),
             Values::Veh(v) => v.len(),
+            Values::Tyre(v) => v.len(),
         }
     }
 
@@ -203,13 +246,14 @@ impl Values {
             Values::Kind(v) => Value::Kind(v[i]),
             Values::Kin(v) => Value::Kin(v[i]),
             Values::Veh(v) => Value::Veh(v[i].0),
+            Values::Tyre(v) => Value::Tyre(v[i].0),
         }
     }
 
     /// The i-th value in words.
     pub fn describe(&self, i: usize) -> String {
         match self {
-            Values::Veh(v) => v[i].1.clone(),
+            Values::Veh(v) | Values::Tyre(v) => v[i].1.clone(),
             other => other.get(i).to_string(),
         }
     }
@@ -226,6 +270,8 @@ pub enum Value {
     Kin(Kinematics),
     /// A vehicle: its id in the plan's vehicle list.
     Veh(u32),
+    /// A tyre: its id in the plan's tyre list.
+    Tyre(u32),
 }
 
 impl fmt::Display for Value {
@@ -235,6 +281,7 @@ impl fmt::Display for Value {
             Value::Kind(k) => write!(f, "{}", k.name()),
             Value::Kin(k) => write!(f, "{}", k.name()),
             Value::Veh(i) => write!(f, "vehicle #{i}"),
+            Value::Tyre(i) => write!(f, "tyre #{i}"),
         }
     }
 }

@@ -17,7 +17,7 @@ pub use error::{Error, Result, RunError};
 use locate::{line_col, KeyPath, Locator};
 use plan::{Plan, Problem};
 use spec::SpecFile;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 pub use crate::scenario::error::SpecProblem;
 
@@ -98,7 +98,7 @@ fn vehicle_problems(text: &str) -> Vec<Problem> {
     let Some(toml::Value::Table(vehicle)) = table.get("vehicle") else { return Vec::new() };
     let root = KeyPath::root().key("vehicle");
     let mut scratch = crate::model::params::VehicleParams::default();
-    let problems = crate::scenario::vehicles::apply_overrides(vehicle, &root, &["base"], &mut scratch);
+    let problems = crate::scenario::vehicles::apply_overrides(vehicle, &root, &["base"], &mut scratch, None);
     problems.into_iter().map(|(key, message)| Problem::new(key, message)).collect()
 }
 
@@ -128,7 +128,24 @@ fn read_inputs(path: &Path, spec: &SpecFile) -> Result<plan::Inputs> {
             vehicle_files.insert(reference, params);
         }
     }
-    Ok(plan::Inputs { table, vehicle_files })
+    let mut tyre_files = crate::scenario::vehicles::TyreFiles::new();
+    crate::scenario::vehicles::read_tyres(path, &tyre_references(spec), &mut tyre_files)?;
+    Ok(plan::Inputs { table, vehicle_files, tyre_files })
+}
+
+/// Every tyre file a spec names: in its `[vehicle]` table and as values of tyre axes.
+fn tyre_references(spec: &SpecFile) -> Vec<String> {
+    let mut refs = match &spec.vehicle {
+        Some(toml::Value::Table(t)) => crate::scenario::vehicles::tyre_references(t),
+        _ => Vec::new(),
+    };
+    for axis in spec.axis.iter().chain(spec.grid.iter().flat_map(|g| g.axis.iter())) {
+        if matches!(grid::Param::parse(&axis.param), Some(grid::Param::Tyre(_))) {
+            let named = axis.values.iter().flatten().filter_map(|v| v.as_str());
+            refs.extend(named.filter(|v| *v != grid::PAPER_TYRE).map(str::to_string));
+        }
+    }
+    refs
 }
 
 /// Every vehicle reference of a spec: its base vehicle and the values of vehicle axes.
@@ -151,15 +168,7 @@ fn vehicle_references(spec: &SpecFile) -> Vec<String> {
     refs
 }
 
-/// `file` relative to the folder of `spec_path` (absolute paths stay as they are).
-pub fn relative_to(spec_path: &Path, file: &str) -> PathBuf {
-    let f = Path::new(file);
-    if f.is_absolute() {
-        f.to_path_buf()
-    } else {
-        spec_path.parent().unwrap_or(Path::new(".")).join(f)
-    }
-}
+pub use crate::scenario::input::relative_to;
 
 fn located(path: &Path, text: &str, problems: Vec<Problem>) -> Error {
     let loc = Locator::new(text);

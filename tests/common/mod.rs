@@ -26,6 +26,9 @@ pub struct Bicycle {
 impl Bicycle {
     /// The bicycle model of `p`.
     pub fn of(p: &VehicleParams) -> Self {
+        if let Some(t) = rollsweep::model::wheels::Tyres::of(p) {
+            return Self::of_tyres(p, &t);
+        }
         let tyre = MagicFormula::default();
         let l = p.wheelbase_m();
         let g = p.gravity_m_per_s2;
@@ -42,6 +45,39 @@ impl Bicycle {
             c_n_per_rad: [c(fz_f), c(fz_r)],
             axle_m: [p.cg_to_front_axle_m, p.cg_to_rear_axle_m],
             force_arm_m: [p.cg_to_front_axle_m - trail(fz_f), p.cg_to_rear_axle_m + trail(fz_r)],
+            mass_kg: p.total_mass_kg(),
+            yaw_inertia_kg_m2: p.yaw_inertia_kg_m2,
+        }
+    }
+
+    /// The bicycle of a vehicle on property-file tyres: each axle's cornering stiffness and
+    /// pneumatic trail from central differences of its wheels' F_y and M_z, taken where the
+    /// wheel gives no side force (a real tyre pulls at zero slip, so it runs straight at a
+    /// small slip angle, and its aligning stiffness changes by percents within a few
+    /// milliradians of it).
+    fn of_tyres(p: &VehicleParams, t: &rollsweep::model::wheels::Tyres) -> Self {
+        let vx = 80.0 / 3.6;
+        let v = rollsweep::model::vehicle::Vehicle::new(p, vx, Default::default());
+        let fz = v.static_loads_n();
+        let h = 1e-5;
+        let slope = |k: usize, a: f64| {
+            let (fp, mp) = t.forces(k, fz[k], a + h, 0.0, vx);
+            let (fm, mm) = t.forces(k, fz[k], a - h, 0.0, vx);
+            ((fp - fm) / (2.0 * h), (mp - mm) / (2.0 * h))
+        };
+        let at_zero_force = |k: usize| {
+            let mut a = 0.0;
+            for _ in 0..20 {
+                a -= t.forces(k, fz[k], a, 0.0, vx).0 / slope(k, a).0;
+            }
+            slope(k, a)
+        };
+        let (front, rear) = (at_zero_force(0), at_zero_force(2));
+        let trail = |(c, m): (f64, f64)| -m / c;
+        Self {
+            c_n_per_rad: [2.0 * front.0, 2.0 * rear.0],
+            axle_m: [p.cg_to_front_axle_m, p.cg_to_rear_axle_m],
+            force_arm_m: [p.cg_to_front_axle_m - trail(front), p.cg_to_rear_axle_m + trail(rear)],
             mass_kg: p.total_mass_kg(),
             yaw_inertia_kg_m2: p.yaw_inertia_kg_m2,
         }

@@ -121,7 +121,7 @@ def test_a_bad_spec_raises_with_every_problem():
 
 def test_vehicles_and_params_are_tables():
     v = rollsweep.vehicles()
-    assert v.column("name").to_pylist() == ["paper_sedan", "ford_escort", "bmw_320i", "vw_vanagon"]
+    assert v.column("name").to_pylist() == ["paper_sedan", "ford_escort", "bmw_320i", "vw_vanagon", "paper_sedan_mf61"]
     p = rollsweep.params()
     assert "height_m" in p.column("parameter").to_pylist()
 
@@ -549,3 +549,18 @@ def test_a_tyre_file_evaluates_over_the_product_of_its_lists(tmp_path):
         rollsweep.tyre(TYRE, slip_deg=[120])
     with pytest.raises(ValueError, match="no_such.tir"):
         rollsweep.tyre(tmp_path / "no_such.tir")
+
+
+def test_a_vehicle_runs_on_a_tyre_file_from_a_spec_and_the_library():
+    """A tyre file is a categorical axis beside the paper's tyre, and the library's
+    paper_sedan_mf61 runs on it; both say how often a wheel left the file's ranges."""
+    spec = {"name": "t", "manoeuvre": {"kind": "case3", "amplitude_deg": 6},
+            "axis": [{"param": "tyres", "values": ["paper", str(TYRE)]}]}
+    runs = rollsweep.sweep(spec, progress=False)
+    assert runs.column("tyres").to_pylist() == ["paper", str(TYRE)]
+    assert runs.column("tyre_outside_steps").to_pylist()[0] is None
+    roll = runs.column("peak_roll_deg").to_pylist()
+    assert roll[0] != roll[1]
+    one = rollsweep.sim(vehicle="paper_sedan_mf61", case=3, amplitude_deg=6)
+    assert one["peak_roll_deg"] == roll[1]
+    assert one["tyre_outside_steps"] == runs.column("tyre_outside_steps").to_pylist()[1]

@@ -43,8 +43,13 @@ pub fn read_steer_table(path: &Path) -> Result<SteerTable> {
 /// Reads the tyre property file `path` (MF 6.1 / 6.2) into its lateral model: every
 /// problem of the file is reported together, each with its key and line.
 pub fn read_tyre(path: &Path) -> Result<crate::model::tir::Lateral> {
-    use crate::model::tir::{parse, Lateral};
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    lateral_of(path, &text)
+}
+
+/// The lateral model of the text of tyre file `path`.
+fn lateral_of(path: &Path, text: &str) -> Result<crate::model::tir::Lateral> {
+    use crate::model::tir::{parse, Lateral};
     let located = |e: crate::model::tir::TirError| Error::TyreFile {
         path: path.to_path_buf(),
         problems: e
@@ -57,7 +62,29 @@ pub fn read_tyre(path: &Path) -> Result<crate::model::tir::Lateral> {
             })
             .collect(),
     };
-    Lateral::of(&parse(&text).map_err(located)?).map_err(located)
+    Lateral::of(&parse(text).map_err(located)?).map_err(located)
+}
+
+/// Reads the tyre property file at `path`, named `reference` where it was written, with
+/// the SHA-256 of its bytes.
+pub fn read_tyre_file(path: &Path, reference: &str) -> Result<crate::model::tir::TyreFile> {
+    use sha2::{Digest, Sha256};
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let text = String::from_utf8(bytes)
+        .map_err(|e| Error::io(path, std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
+    let sha256 = Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
+    let model = std::sync::Arc::new(lateral_of(path, &text)?);
+    Ok(crate::model::tir::TyreFile { reference: reference.to_string(), sha256, model })
+}
+
+/// `file` relative to the folder of `origin` (absolute paths stay as they are).
+pub fn relative_to(origin: &Path, file: &str) -> std::path::PathBuf {
+    let f = Path::new(file);
+    if f.is_absolute() {
+        f.to_path_buf()
+    } else {
+        origin.parent().unwrap_or(Path::new(".")).join(f)
+    }
 }
 
 #[cfg(test)]

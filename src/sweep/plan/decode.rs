@@ -45,8 +45,8 @@ impl Plan {
     pub(super) fn apply(&self, values: &[(Param, Value)]) -> State {
         let b = &self.base;
         let mut vehicle = match values.iter().find(|(p, _)| *p == Param::Vehicle) {
-            Some((_, Value::Veh(id))) => self.vehicles[*id as usize].params,
-            _ => b.vehicle,
+            Some((_, Value::Veh(id))) => self.vehicles[*id as usize].params.clone(),
+            _ => b.vehicle.clone(),
         };
         let mut m = b.manoeuvre.clone();
         let mut speed_kmh = b.speed_kmh;
@@ -70,6 +70,16 @@ impl Plan {
                 (Param::TEndS, Value::Num(x)) => config.t_end_s = *x,
                 (Param::VehicleParam(f), Value::Num(x)) => f.set(&mut vehicle, *x),
                 (Param::Vehicle, Value::Veh(_)) => {}
+                (Param::Tyre(axles), Value::Tyre(id)) => {
+                    let file = &self.tyres[*id as usize].1;
+                    let (front, rear) = axles.sets();
+                    if front {
+                        vehicle.tyre_front = file.clone();
+                    }
+                    if rear {
+                        vehicle.tyre_rear = file.clone();
+                    }
+                }
                 _ => {
                     misfit.get_or_insert_with(|| RunError::Misfit {
                         value: v.to_string(),

@@ -105,8 +105,24 @@ pub fn run_hash(input: &RunInput) -> String {
     // The body outline changes only closed-loop runs; leaving it out keeps every
     // open-loop hash what it was before the outline existed.
     let closed = input.manoeuvre.is_closed_loop();
+    let v = &input.vehicle;
+    let defaults = params::VehicleParams::default();
     for f in params::FIELDS.iter().filter(|f| closed || !params::OUTLINE_FIELDS.contains(&f.name)) {
-        h.update(f.get(&input.vehicle).to_bits().to_le_bytes());
+        // The tyre files' parameters count where they are set, and so do the files:
+        // a run without them keeps the hash it had before they existed.
+        if params::is_tyre_extension(f.name) {
+            if f.get(v).to_bits() == f.get(&defaults).to_bits() {
+                continue;
+            }
+            h.update(f.name.as_bytes());
+        }
+        h.update(f.get(v).to_bits().to_le_bytes());
+    }
+    for (axle, digest) in [b"tyre_front", b"tyre_rear\0"].into_iter().zip(v.tyre_digests()) {
+        if let Some(digest) = digest {
+            h.update(axle);
+            h.update(digest.as_bytes());
+        }
     }
     let mut bits = Vec::new();
     input.manoeuvre.parameter_bits(&mut bits);

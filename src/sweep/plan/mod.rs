@@ -125,6 +125,9 @@ pub struct Plan {
     pub sensitivity: Option<super::sample::Sensitivity>,
     /// Every vehicle of a vehicle axis, by id, with the spec's overrides applied.
     pub vehicles: Vec<NamedVehicle>,
+    /// Every value of a tyre axis, by id: the reference as written, and the file (`None`
+    /// for the 1987 formula).
+    pub tyres: Vec<(String, Option<crate::model::tir::TyreFile>)>,
     /// δ_0.3g (handwheel deg) of each vehicle that needs it, computed once.
     pub delta03g:
         std::sync::Arc<crate::scenario::cache::PerVehicle<Result<f64, crate::scenario::Delta03gError>>>,
@@ -156,12 +159,22 @@ pub struct Inputs {
     pub table: Option<SteerTable>,
     /// Vehicle files by the reference written in the spec.
     pub vehicle_files: BTreeMap<String, VehicleParams>,
+    /// Tyre property files by the reference written in the spec.
+    pub tyre_files: crate::scenario::vehicles::TyreFiles,
 }
 
 impl Plan {
     /// Every manoeuvre kind its runs can have.
     pub fn manoeuvre_kinds(&self) -> Vec<ManoeuvreKind> {
         manoeuvre_kinds(&self.base, &self.grids)
+    }
+
+    /// Whether some of its runs use a tyre property file.
+    pub fn has_tyre_files(&self) -> bool {
+        let files = |v: &VehicleParams| v.tyre_digests().iter().any(Option::is_some);
+        files(&self.base.vehicle)
+            || self.vehicles.iter().any(|v| files(&v.params))
+            || self.tyres.iter().any(|(_, f)| f.is_some())
     }
 
     /// Whether some of its runs are closed-loop lane changes.
@@ -174,8 +187,14 @@ impl Plan {
     /// Validates `spec` (with the files it names already read into `inputs`) into a plan;
     /// returns every problem found otherwise.
     pub fn from_spec(spec: &SpecFile, inputs: Inputs, max_runs: u64) -> Result<Plan, Vec<Problem>> {
-        let Inputs { table, vehicle_files } = inputs;
-        let mut ctx = Vehicles { files: &vehicle_files, overrides: toml::Table::new(), list: Vec::new() };
+        let Inputs { table, vehicle_files, tyre_files } = inputs;
+        let mut ctx = Vehicles {
+            files: &vehicle_files,
+            tyre_files: &tyre_files,
+            overrides: toml::Table::new(),
+            list: Vec::new(),
+            tyres: Vec::new(),
+        };
         let mut problems = Vec::new();
         check_name(&spec.name, &mut problems);
         let speed_kmh = speed(spec, &mut problems);
@@ -206,12 +225,15 @@ impl Plan {
         if !problems.is_empty() {
             return Err(problems);
         }
-        let vehicles = ctx.list;
+        let (vehicles, tyres) = (ctx.list, ctx.tyres);
         let mut resolved = resolved_json(spec, &base, &grids, &study, &vehicles);
         if !manoeuvre_kinds(&base, &grids).iter().any(|k| k.standard().is_some()) {
             strip_outline(&mut resolved);
         }
         add_sample(&mut resolved, &grids, sensitivity.as_ref());
+        if !tyres.is_empty() {
+            resolved["tyres"] = serde_json::to_value(&tyres).expect("JSON of plain data");
+        }
         let spec_hash = hex(&Sha256::digest(serde_json::to_vec(&resolved).expect("JSON of plain data")));
         Ok(Plan {
             name: spec.name.clone(),
@@ -224,6 +246,7 @@ impl Plan {
             study,
             sensitivity,
             vehicles,
+            tyres,
             delta03g: Default::default(),
             spec_hash,
             resolved,

@@ -270,6 +270,9 @@ fn feeds(param: Param, delta03g: bool) -> Vec<usize> {
             }
         }
         Param::Vehicle => vec![VEHICLE, OUTLINE, MANOEUVRE],
+        // The tyres change the vehicle's δ_0.3g where the manoeuvre reads it.
+        Param::Tyre(_) if delta03g => vec![VEHICLE, MANOEUVRE],
+        Param::Tyre(_) => vec![VEHICLE],
         Param::AmplitudeDeg
         | Param::HandwheelAmplitudeDeg
         | Param::AmplitudeXDelta03g
@@ -379,6 +382,11 @@ impl Content<'_> {
         digest(|h| {
             for f in params::FIELDS.iter().filter(|f| params::OUTLINE_FIELDS.contains(&f.name) == outline) {
                 h.update(f.get(self.vehicle).to_bits().to_le_bytes());
+            }
+            if !outline {
+                for digest in self.vehicle.tyre_digests() {
+                    h.update(digest.unwrap_or("paper").as_bytes());
+                }
             }
         })
     }

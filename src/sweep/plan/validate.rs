@@ -12,7 +12,7 @@ use crate::model::vehicle::{Kernel, Kinematics};
 use crate::scenario::vehicles::{NamedVehicle, DEFAULT_VEHICLE};
 use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, Steering};
 use crate::sim::{settings, SimConfig};
-use crate::sweep::grid::{arange, linspace, Axis, Dim, Grid, Param, Values};
+use crate::sweep::grid::{arange, linspace, Axis, Dim, Grid, Param, Values, PAPER_TYRE};
 use crate::sweep::locate::KeyPath;
 use crate::sweep::spec::{AxisSpec, SimSection, SpecFile};
 use std::collections::BTreeMap;
@@ -29,8 +29,11 @@ pub(super) fn number(v: &toml::Value) -> Option<f64> {
 /// list of every vehicle the plan uses, with the spec's overrides applied.
 pub(super) struct Vehicles<'a> {
     pub(super) files: &'a BTreeMap<String, VehicleParams>,
+    pub(super) tyre_files: &'a crate::scenario::vehicles::TyreFiles,
     pub(super) overrides: toml::Table,
     pub(super) list: Vec<NamedVehicle>,
+    /// The values of tyre axes, each once.
+    pub(super) tyres: Vec<(String, Option<crate::model::tir::TyreFile>)>,
 }
 
 impl Vehicles<'_> {
@@ -39,16 +42,31 @@ impl Vehicles<'_> {
         if let Some(i) = self.list.iter().position(|v| v.name == reference) {
             return Some(i as u32);
         }
-        let mut params = library::named(reference).or_else(|| self.files.get(reference).copied())?;
+        let mut params = library::named(reference).or_else(|| self.files.get(reference).cloned())?;
         // Problems in the overrides are reported once, for the base vehicle.
         let _ = crate::scenario::vehicles::apply_overrides(
             &self.overrides,
             &KeyPath::root(),
             &["base"],
             &mut params,
+            Some(self.tyre_files),
         );
         self.list.push(NamedVehicle { name: reference.to_string(), params });
         Some(self.list.len() as u32 - 1)
+    }
+
+    /// The id of tyre `reference` (`paper` or a file read beforehand), adding it; `None`
+    /// if it names neither.
+    fn tyre_id(&mut self, reference: &str) -> Option<u32> {
+        if let Some(i) = self.tyres.iter().position(|(r, _)| r == reference) {
+            return Some(i as u32);
+        }
+        let file = match reference {
+            PAPER_TYRE => None,
+            _ => Some(self.tyre_files.get(reference)?.clone()),
+        };
+        self.tyres.push((reference.to_string(), file));
+        Some(self.tyres.len() as u32 - 1)
     }
 }
 
@@ -92,13 +110,17 @@ pub(super) fn base_vehicle(
         }
     };
     let mut base =
-        library::named(&reference).or_else(|| ctx.files.get(&reference).copied()).unwrap_or_else(|| {
+        library::named(&reference).or_else(|| ctx.files.get(&reference).cloned()).unwrap_or_else(|| {
             problems.push(Problem::new(at, unknown_vehicle(&reference)));
             VehicleParams::default()
         });
-    for (key, message) in
-        crate::scenario::vehicles::apply_overrides(&ctx.overrides, &root, &["base"], &mut base)
-    {
+    for (key, message) in crate::scenario::vehicles::apply_overrides(
+        &ctx.overrides,
+        &root,
+        &["base"],
+        &mut base,
+        Some(ctx.tyre_files),
+    ) {
         problems.push(Problem::new(key, message));
     }
     NamedVehicle { name: reference, params: base }
@@ -268,6 +290,17 @@ pub(super) fn listed_values(
                 Ok(())
             });
             Values::Veh(ids)
+        }
+        Param::Tyre(_) => {
+            let mut ids = Vec::new();
+            each(&mut |v| {
+                let reference =
+                    v.as_str().ok_or_else(|| format!("{v} is not `{PAPER_TYRE}` or a tyre property file"))?;
+                let id = ctx.tyre_id(reference).ok_or_else(|| format!("`{reference}` was not read"))?;
+                ids.push((id, reference.to_string()));
+                Ok(())
+            });
+            Values::Tyre(ids)
         }
         Param::Manoeuvre => {
             let mut kinds = Vec::new();
