@@ -199,8 +199,11 @@ fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
 }
 
 fn bench(args: BenchArgs) -> Result<ExitCode> {
-    let report =
+    let mut report =
         rollsweep::cli::bench::run(threads(args.threads.count), args.traces, args.repeat, args.kernel)?;
+    if let Some(file) = &args.tyre {
+        report.tyre = Some(rollsweep::cli::bench::tyre_cost(file, args.kernel)?);
+    }
     if args.output.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {

@@ -350,6 +350,10 @@ pub struct BenchArgs {
     /// scalar kernel's, for `speedup_vs_scalar`.
     #[arg(long, value_parser = choice::<Kernel>(), default_value = "simd")]
     pub kernel: Kernel,
+    /// Also time the bare right-hand side with this tyre property file (.tir) on every
+    /// wheel against the paper's tyre, on the same states.
+    #[arg(long, value_name = "FILE")]
+    pub tyre: Option<PathBuf>,
     /// Print as JSON.
     #[command(flatten)]
     pub output: Output,

@@ -7,6 +7,7 @@
 use crate::engine::{Options, Quiet, Report};
 use crate::error::{Error, Result};
 use crate::jobs::run_plan;
+use crate::model::params::VehicleParams;
 use crate::output::parquet::read_file;
 use crate::sim::Kernel;
 use crate::sweep::estimate::{measure_integrator_ns_per_rhs, measure_ns_per_rhs_with, VisitedStates};
@@ -96,6 +97,51 @@ pub struct BenchReport {
     pub ns_per_rhs_kernel_scalar: Option<f64>,
     /// Every round's wall times, behind the medians.
     pub rounds: Vec<Round>,
+    /// The cost of a tyre property file (`--tyre`), where one was given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tyre: Option<TyreCost>,
+}
+
+/// What a tyre property file costs the right-hand side.
+#[derive(Debug, Clone, Serialize)]
+pub struct TyreCost {
+    /// The file, as given.
+    pub file: String,
+    /// The bare right-hand side with the file on every wheel (ns), over the same states
+    /// as `ns_per_rhs_kernel_paper`.
+    pub ns_per_rhs_kernel: f64,
+    /// The bare right-hand side with the paper's 1987 tyre (ns).
+    pub ns_per_rhs_kernel_paper: f64,
+    /// The file's kernel over the 1987 tyre's, the median of five alternating rounds'
+    /// ratios.
+    pub ratio_to_paper: f64,
+}
+
+/// The bare right-hand side of `kernel` with the tyre file at `path` on every wheel
+/// against the paper's tyre, on the states 24 of the workload's runs pass through (the
+/// same states for both, so that only the tyre differs), alternating, five rounds.
+pub fn tyre_cost(path: &Path, kernel: Kernel) -> Result<TyreCost> {
+    let file = crate::scenario::input::read_tyre_file(path, &path.display().to_string())?;
+    let paper = VisitedStates::of(&workload_plan(false, kernel)?, KERNEL_RUNS);
+    let fitted = paper.refitted(|p| VehicleParams {
+        tyre_front: Some(file.clone()),
+        tyre_rear: Some(file.clone()),
+        ..p.clone()
+    });
+    let (mut ours, mut theirs, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..5 {
+        let (a, b) =
+            (fitted.measure_ns_per_rhs(kernel, KERNEL_ROUND), paper.measure_ns_per_rhs(kernel, KERNEL_ROUND));
+        ours.push(a);
+        theirs.push(b);
+        ratios.push(a / b);
+    }
+    Ok(TyreCost {
+        file: file.reference,
+        ns_per_rhs_kernel: median_of(ours),
+        ns_per_rhs_kernel_paper: median_of(theirs),
+        ratio_to_paper: median_of(ratios),
+    })
 }
 
 /// The workload's description.
@@ -359,6 +405,7 @@ pub fn run(threads: usize, traces: bool, repeat: usize, kernel: Kernel) -> Resul
         kernel_speedup_vs_scalar: ns_kernel_scalar.map(|(_, ratio)| ratio),
         ns_per_rhs_kernel_scalar: ns_kernel_scalar.map(|(ns, _)| ns),
         rounds: passes.rounds,
+        tyre: None,
     })
 }
 
@@ -420,6 +467,12 @@ pub fn table(r: &BenchReport) -> String {
     let mut out = String::new();
     for (k, v) in &rows {
         out.push_str(&format!("{k:<28} {v}\n"));
+    }
+    if let Some(t) = &r.tyre {
+        out.push_str(&format!(
+            "{:<28} {}: {:.0} ns per bare evaluation on every wheel, {:.2}x the 1987 tyre's {:.0} ns\n",
+            "tyre file", t.file, t.ns_per_rhs_kernel, t.ratio_to_paper, t.ns_per_rhs_kernel_paper
+        ));
     }
     out
 }

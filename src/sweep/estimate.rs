@@ -5,6 +5,7 @@ use super::plan::Plan;
 use crate::integrate::{integrate, Method, Observer, OdeSystem, Step};
 use crate::model::lanes::Path;
 use crate::model::manoeuvre::Manoeuvre;
+use crate::model::params::VehicleParams;
 use crate::model::vehicle::{ix, Kernel, Kinematics, State, Vehicle, N_STATES};
 use crate::sim::visited_states;
 use std::time::Instant;
@@ -73,6 +74,19 @@ impl VisitedStates {
                 let vehicle = Vehicle::new(&input.vehicle, input.speed_kmh / 3.6, c.kinematics);
                 let states = visited_states(&vehicle, &input.manoeuvre, c.method, c.t_end_s).ok()?;
                 Some((vehicle, states))
+            })
+            .collect();
+        Self { runs }
+    }
+
+    /// The same states, each run's vehicle changed by `refit` (to time another tyre on
+    /// the states the workload passes through).
+    pub fn refitted(&self, refit: impl Fn(&VehicleParams) -> VehicleParams) -> Self {
+        let runs = self
+            .runs
+            .iter()
+            .map(|(v, states)| {
+                (Vehicle::new(&refit(v.params()), v.vx_m_per_s(), v.kinematics()), states.clone())
             })
             .collect();
         Self { runs }
