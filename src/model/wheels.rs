@@ -112,7 +112,10 @@ impl Tyres {
         }
         let gamma = self.inclination_rad(k, phi_rad);
         match &self.files[axle(k)] {
-            Some(t) => t.lateral_and_aligning(fz_n, -alpha_rad, gamma, self.p_pa[axle(k)], vx_m_s),
+            Some(t) => {
+                let o = t.eval_with_moments(fz_n, -alpha_rad, gamma, self.p_pa[axle(k)], vx_m_s);
+                (o.lateral.fy_n, o.mz_nm)
+            }
             None => self.paper.lateral_and_aligning(fz_n * 1e-3, alpha_rad.to_degrees(), -gamma.to_degrees()),
         }
     }

@@ -368,7 +368,8 @@ mod tests {
         let (fz, alpha, gamma) = (fz.to_array(), alpha.to_array(), gamma.to_array());
         for lane in 0..4 {
             let t = if lane < 2 { &front } else { &rear };
-            let (fy, mz) = t.lateral_and_aligning(fz[lane], alpha[lane], gamma[lane], 240_000.0, 20.0);
+            let one = t.eval_with_moments(fz[lane], alpha[lane], gamma[lane], 240_000.0, 20.0);
+            let (fy, mz) = (one.lateral.fy_n, one.mz_nm);
             assert_eq!(o.fy_n.to_array()[lane], fy, "lane {lane}");
             assert_eq!(o.mz_nm.to_array()[lane], mz, "lane {lane}");
         }

@@ -249,22 +249,6 @@ impl Lateral {
     }
 }
 
-impl Lateral {
-    /// F_y0 (N) and M_z (N·m), as the vehicle needs them, at load `fz_n` (N), slip angle
-    /// `alpha_rad`, inclination `gamma_rad`, pressure `p_pa` (Pa) and speed `vx_m_s`.
-    pub fn lateral_and_aligning(
-        &self,
-        fz_n: f64,
-        alpha_rad: f64,
-        gamma_rad: f64,
-        p_pa: f64,
-        vx_m_s: f64,
-    ) -> (f64, f64) {
-        let o = self.one([fz_n, alpha_rad, gamma_rad, p_pa, vx_m_s], Moments { mz: true, mx: false });
-        (o.fy_n.to_array()[0], o.mz_nm.to_array()[0])
-    }
-}
-
 /// Lane 0 of `o` as a [`LateralForce`].
 fn force(o: &lanes::Out<F4>) -> LateralForce {
     LateralForce {
