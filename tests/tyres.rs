@@ -69,7 +69,12 @@ fn a_file_without_what_the_formula_needs_says_every_missing_key() {
     }
     let bad = MF61.replace("FITTYP                   =    61", "FITTYP                   =    7");
     let e = Lateral::of(&parse(&bad).unwrap()).unwrap_err().to_string();
-    assert!(e.contains("line 14: `FITTYP`: 7: this reader evaluates MF 6.1 (61) and MF 6.2 (62)"), "{e}");
+    assert!(
+        e.contains(
+            "line 14: `FITTYP`: 7: this reader evaluates MF 5.2 (6, 21 or 52), MF 6.1 (61) and MF 6.2 (62)"
+        ),
+        "{e}"
+    );
 }
 
 fn rollsweep(args: &[&str]) -> std::process::Output {
@@ -372,9 +377,12 @@ fn camber_and_mixed_axles_give_the_scalar_peaks_and_the_same_bits_on_every_path(
     };
     let front_file =
         VehicleParams { tyre_front: file.clone(), tyre_pressure_front_kpa: 230.0, ..cambered.clone() };
-    let mut rear_file = VehicleParams { tyre_rear: file, ..cambered.clone() };
+    let mut rear_file = VehicleParams { tyre_rear: file.clone(), ..cambered.clone() };
     rear_file.set("tyre_lmuy", 0.9).unwrap();
-    for vehicle in [cambered, front_file, rear_file] {
+    let dir = tempfile::tempdir().unwrap();
+    let mf52 = Some(tyre_file(dir.path(), "mf52.tir", MF52));
+    let two_versions = VehicleParams { tyre_front: mf52, tyre_rear: file, ..cambered.clone() };
+    for vehicle in [cambered, front_file, rear_file, two_versions] {
         let manoeuvre = Manoeuvre::Case3 { amplitude_rad: 8f64.to_radians() };
         let input = |kernel| RunInput {
             vehicle: vehicle.clone(),
@@ -392,5 +400,79 @@ fn camber_and_mixed_axles_give_the_scalar_peaks_and_the_same_bits_on_every_path(
             assert_eq!(sse2.final_state.map(f64::to_bits), avx2.final_state.map(f64::to_bits));
             assert_eq!(sse2.summary, avx2.summary);
         }
+    }
+}
+
+const MF52: &str = include_str!("fixtures/mf52_from_mf61.tir");
+
+/// `text` with the value of `key` replaced by `value`.
+fn with_value(text: &str, key: &str, value: &str) -> String {
+    text.lines()
+        .map(|l| {
+            if l.split('=').next().is_some_and(|k| k.trim() == key) {
+                format!("{key} = {value}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn an_mf52_file_at_zero_inclination_matches_an_independent_evaluation() {
+    let tyre = Lateral::of(&parse(MF52).unwrap()).unwrap();
+    assert_eq!(tyre.version, Version::Mf52);
+    let rows = include_str!("fixtures/mf52_tyredyn.csv").lines().filter(|l| !l.starts_with('#'));
+    let mut n = 0;
+    for row in rows {
+        let v: Vec<f64> = row.split(',').map(|x| x.parse().unwrap()).collect();
+        let o = tyre.eval_with_moments(v[0], v[1], v[2], v[3], 16.6);
+        for (name, ours, theirs) in
+            [("Fy", o.lateral.fy_n, v[4]), ("Mx", o.mx_nm, v[5]), ("Mz", o.mz_nm, v[6])]
+        {
+            let tolerance = (1e-9 * theirs.abs()).max(1e-6);
+            assert!((ours - theirs).abs() <= tolerance, "{name} at {row}: {ours} vs {theirs}");
+        }
+        n += 1;
+    }
+    assert_eq!(n, 64);
+}
+
+/// MF 5.2's camber acts on F_y as a shift of the slip angle by PHY3·γ (MFeval's FITTYP 6
+/// branch) where it has no other camber terms.
+#[test]
+fn mf52_camber_shifts_the_slip_angle_by_phy3() {
+    let mut text = MF52.to_string();
+    for key in ["PDY3", "PEY3", "PEY4", "PKY3", "PVY3", "PVY4"] {
+        text = with_value(&text, key, "0");
+    }
+    let mf52 = Lateral::of(&parse(&text).unwrap()).unwrap();
+    let phy3 = 0.031415;
+    for gamma in [-0.08, 0.05] {
+        for alpha in [-0.2, -0.01, 0.03, 0.25] {
+            let shifted = mf52.eval(4000.0, alpha, gamma, 260_000.0).fy_n;
+            let flat = mf52.eval(4000.0, alpha + phy3 * gamma, 0.0, 260_000.0).fy_n;
+            assert!((shifted - flat).abs() <= 1e-9 * flat.abs(), "{alpha} {gamma}: {shifted} vs {flat}");
+        }
+    }
+}
+
+#[test]
+fn mf52_is_fittyp_6_21_52_or_a_pac2002_file_and_needs_phy3_not_the_mf6_terms() {
+    for fittyp in ["6", "21", "52"] {
+        let t = Lateral::of(&parse(&with_value(MF52, "FITTYP", fittyp)).unwrap()).unwrap();
+        assert_eq!(t.version, Version::Mf52, "FITTYP {fittyp}");
+    }
+    let pac2002 = with_value(&with_value(MF52, "PROPERTY_FILE_FORMAT", "'PAC2002'"), "FITTYP", "x")
+        .replace("FITTYP = x", "");
+    assert_eq!(Lateral::of(&parse(&pac2002).unwrap()).unwrap().version, Version::Mf52);
+    let without = with_value(MF52, "PHY3", "0").replace("PHY3 = 0", "");
+    let e = Lateral::of(&parse(&without).unwrap()).unwrap_err().to_string();
+    assert!(e.starts_with("1 problem") && e.contains("`PHY3`: is missing"), "{e}");
+    // The same file as MF 6.1 needs what MF 6.1 has and MF 5.2 does not.
+    let e = Lateral::of(&parse(&with_value(MF52, "FITTYP", "61")).unwrap()).unwrap_err().to_string();
+    for key in ["PKY4", "PEY5", "PPY1", "QDZ10"] {
+        assert!(e.contains(&format!("`{key}`: is missing")), "{e}");
     }
 }

@@ -366,7 +366,7 @@ def tyre(
     pressure_kpa: float | Sequence[float] | None = None,
     chart: str | PathLike[str] | None = None,
 ) -> dict[str, Any]:
-    """A tyre property file (.tir, MF 6.1/6.2) evaluated; as `rollsweep tyre --json`.
+    """A tyre property file (.tir, MF 5.2/6.1/6.2) evaluated; as `rollsweep tyre --json`.
 
     Every combination of the lists `fz_n`, `slip_deg`, `camber_deg` and `pressure_kpa` is a
     point under "points" (fy_n, mx_nm, mz_nm, ISO-W signs); "loads" has the cornering

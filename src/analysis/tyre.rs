@@ -57,7 +57,7 @@ pub struct AtLoad {
 pub struct TyreView {
     /// The file, as given.
     pub file: String,
-    /// Its Magic Formula version (61 or 62).
+    /// Its Magic Formula version (52, 61 or 62).
     pub fittyp: u32,
     /// Nominal load FNOMIN (N).
     pub fnomin_n: f64,
@@ -125,6 +125,7 @@ pub fn view(file: &str, tyre: &Lateral, grid: &Grid, speed_m_s: f64) -> TyreView
         .collect();
     let outside_range = points.iter().filter(|p| p.outside_range).count();
     let fittyp = match tyre.version {
+        crate::model::tir::Version::Mf52 => 52,
         crate::model::tir::Version::Mf61 => 61,
         crate::model::tir::Version::Mf62 => 62,
     };
@@ -146,13 +147,16 @@ pub fn view(file: &str, tyre: &Lateral, grid: &Grid, speed_m_s: f64) -> TyreView
 
 /// The key numbers as a table.
 pub fn table(v: &TyreView) -> String {
+    let pressure = match v.fittyp {
+        52 => "no pressure terms".to_string(),
+        _ => format!("NOMPRES {} kPa", v.nompres_kpa),
+    };
     let mut s = format!(
-        "tyre {}: MF {}.{}, FNOMIN {} N, NOMPRES {} kPa (ISO-W signs)\n",
+        "tyre {}: MF {}.{}, FNOMIN {} N, {pressure} (ISO-W signs)\n",
         v.file,
         v.fittyp / 10,
         v.fittyp % 10,
         v.fnomin_n,
-        v.nompres_kpa
     );
     s.push_str("      Fz (N)   K_ya (N/deg)     mu_y   peak |Fy|/Fz\n");
     for l in &v.loads {

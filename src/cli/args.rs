@@ -99,7 +99,7 @@ pub enum Command {
     /// through the cones without a strike or a rollover, and the path through them.
     #[command(allow_negative_numbers = true)]
     LaneChange(LaneChangeArgs),
-    /// Show a tyre property file (.tir, MF 6.1/6.2): F_y, M_x and M_z over loads, slip
+    /// Show a tyre property file (.tir, MF 5.2/6.1/6.2): F_y, M_x and M_z over loads, slip
     /// angles, inclinations and pressures, its cornering stiffness and friction at each
     /// load, and with --chart its curves.
     #[command(allow_negative_numbers = true)]

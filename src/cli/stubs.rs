@@ -257,7 +257,7 @@ const LANE_CHANGE: &str =
     and the runs either side under `passing` and `failing`, each with its path as a
     pyarrow.Table under \"trace\". `out=\"path.png\"` also draws the path through the cones.";
 
-const TYRE: &str = "A tyre property file (.tir, MF 6.1/6.2) evaluated; as `rollsweep tyre --json`.
+const TYRE: &str = "A tyre property file (.tir, MF 5.2/6.1/6.2) evaluated; as `rollsweep tyre --json`.
 
     Every combination of the lists `fz_n`, `slip_deg`, `camber_deg` and `pressure_kpa` is a
     point under \"points\" (fy_n, mx_nm, mz_nm, ISO-W signs); \"loads\" has the cornering

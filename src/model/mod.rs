@@ -5,7 +5,7 @@
 //! - [`params`]: vehicle parameters (the paper's Table 1) and their validation;
 //! - [`library`]: named vehicles (the paper's sedan, three CommonRoad/DOT sets);
 //! - [`tyre`]: the 1987 Magic Formula;
-//! - [`tir`]: tyres from `.tir` property files (MF 6.1 / 6.2), the reader and the lateral force;
+//! - [`tir`]: tyres from `.tir` property files (MF 5.2, 6.1, 6.2), the reader and the lateral force;
 //! - [`wheels`]: the tyres as the vehicle wears them (model per axle, camber, pressure);
 //! - [`vehicle`]: state layout, per-run constants and the right-hand side;
 //! - [`manoeuvre`]: steering inputs;

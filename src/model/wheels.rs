@@ -1,5 +1,5 @@
 //! The tyres as the vehicle wears them: which model each axle runs (the 1987 Magic
-//! Formula, or a property file's MF 6.1 / 6.2), at which inflation pressure, and each
+//! Formula, or a property file's MF 5.2, 6.1 or 6.2), at which inflation pressure, and each
 //! wheel's inclination angle from body roll and static camber.
 //!
 //! Conventions. The vehicle's axes are ISO 8855 (x forward, y left, z up), and so are a

@@ -18,7 +18,7 @@ pub const DEFAULT_SPEED_M_S: f64 = 16.7;
 #[derive(Debug, Clone, Default, PartialEq, Args, Deserialize)]
 #[serde(default)]
 pub struct TyreRequest {
-    /// The tyre property file (.tir, MF 6.1 or 6.2).
+    /// The tyre property file (.tir, MF 5.2, 6.1 or 6.2).
     #[arg(value_name = "FILE")]
     pub file: PathBuf,
     /// Vertical loads (N), repeated or comma separated [default: the file's FNOMIN].

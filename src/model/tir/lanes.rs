@@ -1,4 +1,4 @@
-//! The MF 6.1 / 6.2 evaluation of [`super::lateral`] on four lanes at once: one lane per
+//! The MF 5.2 / 6.1 / 6.2 evaluation of [`super::lateral`] on four lanes at once: one lane per
 //! wheel, each with its own coefficients (the front and rear axles may run different
 //! files). Built from the IEEE-exact operations of [`crate::model::lanes`] (its `atan`,
 //! `sin` and `cos` within 2 ulp of libm), so the bits are the same on every CPU and every
@@ -31,6 +31,10 @@ pub struct Coefs {
     pub(super) alpha: [[f64; 4]; 2],
     pub(super) gamma: [[f64; 4]; 2],
     pub(super) p: [[f64; 4]; 2],
+    /// PHY3 (rad per rad), MF 5.2's camber shift of the slip angle (0 for MF 6).
+    pub(super) phy3: [f64; 4],
+    /// 1 in the lanes of an MF 5.2 file, 0 in those of MF 6.1 / 6.2.
+    pub(super) mf52: [f64; 4],
     /// Whether every lane's sine arguments stay within ±3π/2 (|PKY4| ≤ 3 and
     /// |PCY1·LCY| ≤ 3), so the folded sine holds; and the cosines' within ±2π (|QCZ1| ≤ 4).
     pub(super) folded: bool,
@@ -57,6 +61,8 @@ impl Coefs {
             alpha: mix(&front.alpha, &rear.alpha),
             gamma: mix(&front.gamma, &rear.gamma),
             p: mix(&front.p, &rear.p),
+            phy3: one(&front.phy3, &rear.phy3),
+            mf52: one(&front.mf52, &rear.mf52),
             folded: false,
             alpha_bounded: false,
         }
@@ -254,7 +260,17 @@ fn fy0<L: Lanes>(co: &Coefs, fz: L, alpha: L, gamma: L, p: L) -> Fy0<L> {
         * lky;
     let svyg = fz * (pvy3 + pvy4 * dfz) * gamma * lkyc * lmuy;
     let kyg0 = fz * (pky6 + pky7 * dfz) * (one + ppy5 * dpi) * lkyc;
-    let shy = (phy1 + phy2 * dfz) * lhy + (kyg0 * gamma - svyg) / (kya + eps * sign(kya));
+    let shy = match co.mf52 {
+        [0.0, 0.0, 0.0, 0.0] => (phy1 + phy2 * dfz) * lhy + (kyg0 * gamma - svyg) / (kya + eps * sign(kya)),
+        // MF 5.2 (MFeval's FITTYP 6 branch, from the MF-Tyre equation manual): the camber
+        // shifts the slip angle by PHY3·γ.
+        [1.0, 1.0, 1.0, 1.0] => (phy1 + phy2 * dfz) * lhy + k::<L>(co.phy3) * gamma * lkyc,
+        _ => {
+            let mf6 = (phy1 + phy2 * dfz) * lhy + (kyg0 * gamma - svyg) / (kya + eps * sign(kya));
+            let mf52 = (phy1 + phy2 * dfz) * lhy + k::<L>(co.phy3) * gamma * lkyc;
+            k::<L>(co.mf52).simd_ne(L::splat(0.0)).select(mf52, mf6)
+        }
+    };
     let svy = fz * (pvy1 + pvy2 * dfz) * lvy * lmuy + svyg;
     let alpha_y = alpha + shy;
     let cy = pcy1 * lcy;

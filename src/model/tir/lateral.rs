@@ -1,4 +1,4 @@
-//! The MF 6.1 / 6.2 steady-state pure-slip lateral force F_y0(α, F_z, γ, p), as MFeval's
+//! The MF 5.2 / 6.1 / 6.2 steady-state pure-slip lateral force F_y0(α, F_z, γ, p), as MFeval's
 //! `Solver.calculateFy0` evaluates it in `useMode` 111 (Pacejka 2012, eqs. 4.E19–4.E30):
 //!
 //! - F_z0' = LFZO·FNOMIN, df_z = (F_z − F_z0')/F_z0', dp_i = (p − NOMPRES)/NOMPRES;
@@ -13,7 +13,15 @@
 //! - B_y = K_yα/(C_y·D_y + ε·sgn D_y)
 //! - F_y0 = D_y·sin(C_y·atan(B_y·α_y − E_y·(B_y·α_y − atan(B_y·α_y)))) + S_Vy   (4.E19)
 //!
-//! with LMUY' = LMUY (MFeval's A_μ = 1, no slip-speed decay) and ε = 1e-6. Inputs outside
+//! with LMUY' = LMUY (MFeval's A_μ = 1, no slip-speed decay) and ε = 1e-6.
+//!
+//! MF 5.2 (FITTYP 6 or 21 as MFeval reads them, or 52; or a PAC2002 file without FITTYP)
+//! is MFeval's FITTYP 6 branch: S_Hy = (PHY1 + PHY2·df_z)·LHY + PHY3·γ·LKYC, and the MF 6
+//! terms a 5.2 file does not have are 0 (pressure, K_yγ0's PKY6/PKY7, PEY5, PKY5, QBZ10,
+//! QDZ10/11, PPZ, QSX4–QSX14), with PKY4 = 2. The aligning and overturning moments are the
+//! same equations (MFeval does not branch on the version there).
+//!
+//! Inputs outside
 //! the file's ranges are saturated as MFeval's limit check does: α to [ALPMIN, ALPMAX],
 //! γ to [CAMMIN, CAMMAX], p to [PRESMIN, PRESMAX], F_z to at most FZMAX (and at least 0).
 //! A load below FZMIN is evaluated as it is. Every evaluation says whether an input was
@@ -63,7 +71,7 @@ pub struct Limits {
     pub p_pa: Range,
 }
 
-/// The lateral coefficients of one tyre (MF 6.1 / 6.2), ready to evaluate.
+/// The lateral coefficients of one tyre (MF 5.2, 6.1, 6.2), ready to evaluate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lateral {
     /// The file's Magic Formula version.
@@ -108,6 +116,52 @@ pub const OVERTURNING: [&str; 15] = [
     "QSX13", "QSX14", "PPMX1",
 ];
 
+/// The keys an MF 5.2 file may leave out, with the value MF 5.2 implies: the MF 6 terms
+/// (pressure, the camber stiffness, PEY5, PKY5, the residual torque's camber squared, the
+/// overturning moment beyond QSX1–QSX3) are 0, and PKY4 is the 2 of MF 5.2's
+/// K_yα = PKY1·F_z0'·sin(2·atan(F_z/(PKY2·F_z0'))). NOMPRES only scales the pressure terms,
+/// which are 0: 100 kPa where the file gives none.
+fn mf52_default(key: &str) -> Option<f64> {
+    match key {
+        "PKY4" => Some(2.0),
+        "NOMPRES" => Some(100_000.0),
+        "PEY5" | "PKY5" | "PKY6" | "PKY7" | "PPY1" | "PPY2" | "PPY3" | "PPY4" | "PPY5" => Some(0.0),
+        "QBZ10" | "QDZ10" | "QDZ11" | "PPZ1" | "PPZ2" | "PPMX1" => Some(0.0),
+        k if k.starts_with("QSX") => Some(0.0),
+        _ => None,
+    }
+}
+
+/// The Magic Formula version of `file`: its FITTYP, or MF 5.2 for a PAC2002 property file
+/// that gives none; a problem where there is neither or FITTYP names another.
+fn version_of(file: &TirFile, problems: &mut Vec<Problem>) -> Option<Version> {
+    let problem = |message: String| Problem { line: file.line("FITTYP"), key: "FITTYP".into(), message };
+    match (file.number("FITTYP"), file.entries.get("FITTYP")) {
+        (Some(fittyp), _) => {
+            let v = Version::of_fittyp(fittyp);
+            if v.is_none() {
+                problems.push(problem(format!(
+                    "{fittyp}: this reader evaluates MF 5.2 (6, 21 or 52), MF 6.1 (61) and MF 6.2 (62)"
+                )));
+            }
+            v
+        }
+        (None, Some(_)) => {
+            problems.push(problem("must be a number".into()));
+            None
+        }
+        (None, None)
+            if file.text("PROPERTY_FILE_FORMAT").is_some_and(|f| f.eq_ignore_ascii_case("PAC2002")) =>
+        {
+            Some(Version::Mf52)
+        }
+        (None, None) => {
+            problems.push(problem("is missing: the lateral force needs it (in [MODEL])".into()));
+            None
+        }
+    }
+}
+
 /// One evaluation of the lateral force.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LateralForce {
@@ -126,7 +180,12 @@ impl Lateral {
     /// The lateral model of `file`: every missing or unusable key is reported together.
     pub fn of(file: &TirFile) -> Result<Lateral, TirError> {
         let mut problems = Vec::new();
+        let version = version_of(file, &mut problems);
+        let mf52 = version == Some(Version::Mf52);
         let mut need = |key: &str, section: &str| {
+            if let (true, None, Some(default)) = (mf52, file.entries.get(key), mf52_default(key)) {
+                return default;
+            }
             file.number(key).unwrap_or_else(|| {
                 let message = match file.entries.get(key) {
                     Some(_) => "must be a number".to_string(),
@@ -136,21 +195,13 @@ impl Lateral {
                 f64::NAN
             })
         };
-        let fittyp = need("FITTYP", "MODEL");
         let fnomin_n = need("FNOMIN", "VERTICAL");
         let nompres_pa = need("NOMPRES", "OPERATING_CONDITIONS");
         let c = KEYS.map(|k| need(k, "LATERAL_COEFFICIENTS"));
+        let phy3 = if mf52 { need("PHY3", "LATERAL_COEFFICIENTS") } else { 0.0 };
         let z = ALIGNING.map(|k| need(k, "ALIGNING_COEFFICIENTS"));
         let x = OVERTURNING.map(|k| need(k, "OVERTURNING_COEFFICIENTS"));
         let r0_m = need("UNLOADED_RADIUS", "DIMENSION");
-        let version = Version::of_fittyp(fittyp);
-        if version.is_none() && fittyp.is_finite() {
-            problems.push(Problem {
-                line: file.line("FITTYP"),
-                key: "FITTYP".into(),
-                message: format!("{fittyp}: this reader evaluates MF 6.1 (61) and MF 6.2 (62)"),
-            });
-        }
         for (key, positive) in [("FNOMIN", fnomin_n), ("NOMPRES", nompres_pa), ("UNLOADED_RADIUS", r0_m)] {
             if positive.is_finite() && positive <= 0.0 {
                 problems.push(Problem {
@@ -184,6 +235,8 @@ impl Lateral {
             alpha: range(limits.alpha_rad),
             gamma: range(limits.gamma_rad),
             p: range(limits.p_pa),
+            phy3: splat(phy3),
+            mf52: splat(if mf52 { 1.0 } else { 0.0 }),
             folded: false,
             alpha_bounded: false,
         }

@@ -1,6 +1,6 @@
 //! Tyres from MF-Tyre / ADAMS property files (`.tir`): the reader ([`read`]) and the
-//! Magic Formula 6.1 / 6.2 steady-state pure-slip lateral force, aligning and overturning
-//! moments ([`lateral`]).
+//! Magic Formula 5.2 / 6.1 / 6.2 steady-state pure-slip lateral force, aligning and
+//! overturning moments ([`lateral`]), evaluated on vector lanes ([`lanes`]).
 //!
 //! The equations are those of MFeval (M. Furlan Tassara, BSD-3), the de-facto open
 //! reference validated against TNO's MF-Tyre, in its default mode (`useMode` 111: limit
@@ -47,6 +47,8 @@ impl fmt::Display for TirError {
 /// The Magic Formula version a file is fitted for (`[MODEL] FITTYP`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Version {
+    /// MF 5.2 (`FITTYP` 6 or 21, MFeval's, or 52; or a PAC2002 file without one).
+    Mf52,
     /// MF 6.1 (`FITTYP = 61`).
     Mf61,
     /// MF 6.2 (`FITTYP = 62`).
@@ -56,7 +58,11 @@ pub enum Version {
 impl Version {
     /// The version a `FITTYP` value names, if it is one this reader evaluates.
     pub fn of_fittyp(fittyp: f64) -> Option<Version> {
+        if fittyp.fract() != 0.0 {
+            return None;
+        }
         match fittyp as i64 {
+            6 | 21 | 52 => Some(Version::Mf52),
             61 => Some(Version::Mf61),
             62 => Some(Version::Mf62),
             _ => None,

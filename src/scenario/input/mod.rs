@@ -40,7 +40,7 @@ pub fn read_steer_table(path: &Path) -> Result<SteerTable> {
     SteerTable::new(times, angles).map_err(|e| fail(e.to_string()))
 }
 
-/// Reads the tyre property file `path` (MF 6.1 / 6.2) into its lateral model: every
+/// Reads the tyre property file `path` (MF 5.2, 6.1 or 6.2) into its lateral model: every
 /// problem of the file is reported together, each with its key and line.
 pub fn read_tyre(path: &Path) -> Result<crate::model::tir::Lateral> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
