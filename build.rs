@@ -3,6 +3,8 @@
 //! without having compared anything:
 //! - `slurm_test`: tests/cluster.rs needs root and Slurm's daemons. Under CI (`CI=true`,
 //!   where `.ci/run` installs Slurm) it always runs, so a missing prerequisite fails it.
+//! - `browser_test`: tests/report.rs's browser check needs Chromium (Debian's `chromium`,
+//!   which `.ci/run` installs); under CI it always runs.
 //! - `cpu_avx2`, `cpu_fma`: the tests that compare the AVX2 path with the SSE2 baseline,
 //!   and glibc's FMA variants with its others, need a CPU that has them.
 
@@ -36,6 +38,16 @@ fn main() {
     }
     if ci || (slurm && is_root()) {
         println!("cargo::rustc-cfg=slurm_test");
+    }
+    println!("cargo::rustc-check-cfg=cfg(browser_test)");
+    let chromium = on_path("chromium");
+    if !chromium && slurm {
+        for d in path_dirs().iter().filter(|d| d.is_dir()) {
+            println!("cargo::rerun-if-changed={}", d.display());
+        }
+    }
+    if ci || chromium {
+        println!("cargo::rustc-cfg=browser_test");
     }
     println!("cargo::rustc-check-cfg=cfg(cpu_avx2)");
     println!("cargo::rustc-check-cfg=cfg(cpu_fma)");

@@ -33,6 +33,9 @@ pub enum Error {
     /// Sensitivity indices could not be computed.
     #[error(transparent)]
     Sensitivity(#[from] sensitivity::Error),
+    /// A results directory's page could not be made.
+    #[error(transparent)]
+    Report(#[from] crate::report::Error),
 }
 
 /// Result with the library's [`Error`].

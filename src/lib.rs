@@ -24,6 +24,7 @@
 //! - [`jobs`]: what one item of a plan is (a run, a search, a calibration);
 //! - [`sensitivity`]: Sobol' and Morris indices of a finished sampled dataset;
 //! - [`plot`]: the charts of results directories;
+//! - [`report`]: one self-contained HTML page of a results directory;
 //! - [`request`]: typed requests (a simulation, a threshold search, a calibration, a
 //!   lane change, a sweep) that the command line parses into and Python fills from keywords;
 //! - [`error`]: the library's top-level error, into which each layer's own error
@@ -48,6 +49,7 @@ pub mod jobs;
 pub mod model;
 pub mod output;
 pub mod plot;
+pub mod report;
 pub mod request;
 pub mod scenario;
 pub mod sensitivity;

@@ -75,6 +75,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::RolloverTest(args) => rollover_test(args),
         Command::LaneChange(args) => lane_change(args),
         Command::Plot(args) => plot(args),
+        Command::Report(args) => report(&args.dir, args.out.as_deref()),
         Command::Figures(args) => figures(args),
         Command::Reference { dir, check } => reference(&dir, check),
         Command::Stubs { file, check } => stubs(&file, check),
@@ -131,6 +132,10 @@ fn sweep(args: SweepArgs) -> Result<ExitCode> {
             return Ok(ExitCode::from(130));
         }
         let indices = configured_sensitivity(&report);
+        if args.report && report.complete {
+            let page = rollsweep::report::write(&report.out_dir, None)?;
+            errln!("report: {}", page.path.display());
+        }
         if args.output.json {
             let mut json = rollsweep::cli::report::sweep_json(name, unit, &report);
             if let Some(Ok(a)) = &indices {
@@ -195,6 +200,18 @@ fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
             return Ok(ExitCode::from(3));
         }
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn report(dir: &std::path::Path, out: Option<&std::path::Path>) -> Result<ExitCode> {
+    let page = rollsweep::report::write(dir, out)?;
+    outln!(
+        "{}: {} charts, {} kB ({})",
+        page.path.display(),
+        page.charts,
+        page.bytes.div_ceil(1024),
+        page.state
+    );
     Ok(ExitCode::SUCCESS)
 }
 
@@ -327,6 +344,7 @@ fn plot(args: PlotArgs) -> Result<ExitCode> {
         filters: args.filters,
         grid: args.grid,
         size,
+        run_ids: Vec::new(),
     };
     let written = rollsweep::plot::plot(&request)?;
     outln!(

@@ -429,6 +429,9 @@ def plan(
 def merge(out: str | PathLike[str]) -> pyarrow.Table:
     """The shards of a sweep in `out` merged into its final table, as `rollsweep merge` does."""
 
+def report(dir: str | PathLike[str], out: str | PathLike[str] | None = None) -> str:
+    """The results directory's self-contained HTML page, as `rollsweep report` writes it; its path."""
+
 def runs(
     spec: str | PathLike[str] | Mapping[str, Any],
     indices: Sequence[int],

@@ -479,6 +479,15 @@ fn merge(py: Python<'_>, out: PathBuf) -> PyResult<Py<PyAny>> {
     table_file(py, &out.join(format!("{}.parquet", report.table)))
 }
 
+/// `report(dir, out=None) -> str`: the self-contained HTML page of the results directory
+/// `dir`, as `rollsweep report` writes it (default `dir/report.html`); returns its path.
+#[pyfunction]
+#[pyo3(signature = (dir, out=None))]
+fn report(py: Python<'_>, dir: PathBuf, out: Option<PathBuf>) -> PyResult<String> {
+    let page = detached(py, || rsw::report::write(&dir, out.as_deref()))?.map_err(|e| py_err(e.into()))?;
+    Ok(page.path.display().to_string())
+}
+
 /// `runs(spec, indices, threads=None, max_runs=10_000_000) -> pyarrow.Table`: the items
 /// `indices` of the spec's plan computed in memory, without a directory: the rows its
 /// table would hold at those indices, in the order given. What a `dask.dataframe` or a
@@ -563,6 +572,7 @@ fn rollsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(params, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(merge, m)?)?;
+    m.add_function(wrap_pyfunction!(report, m)?)?;
     m.add_function(wrap_pyfunction!(runs, m)?)?;
     m.add_class::<Plan>()?;
     Ok(())

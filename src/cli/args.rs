@@ -107,6 +107,9 @@ pub enum Command {
     /// Draw a chart (PNG or SVG) of one or more results directories.
     #[command(allow_negative_numbers = true)]
     Plot(PlotArgs),
+    /// Write one self-contained HTML page of a results directory: what was run, the charts
+    /// that fit it, its tables, and what state it is in.
+    Report(ReportArgs),
     /// Regenerate the figures of the README and the guide from the shipped sweeps (runs what is missing).
     Figures(FiguresArgs),
     /// Write the Python module's type stubs, generated from these definitions and the
@@ -295,12 +298,25 @@ pub struct SweepArgs {
     /// How to run them.
     #[command(flatten)]
     pub request: crate::request::SweepRequest,
+    /// Write DIR/report.html when a sweep completes (as `rollsweep report DIR`).
+    #[arg(long)]
+    pub report: bool,
     /// No progress bar.
     #[command(flatten)]
     pub quiet: Quiet,
     /// Print as JSON.
     #[command(flatten)]
     pub output: Output,
+}
+
+/// `rollsweep report`.
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// The results directory.
+    pub dir: PathBuf,
+    /// The page to write [default: DIR/report.html].
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
 }
 
 /// `rollsweep merge`.

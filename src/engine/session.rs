@@ -258,6 +258,7 @@ impl<'a> Session<'a> {
             computed,
             threads: self.threads,
             shard: self.shard.map(|s| s.to_string()),
+            host: Some(crate::output::parquet::host()),
         }
     }
 

@@ -45,6 +45,7 @@ pub const SESSION_FIELDS: &[(&str, &str, &str)] = &[
     ("computed", "integer", "Items it computed."),
     ("threads", "integer", "Worker threads."),
     ("shard", "string", "The shard it ran, `K/N` (absent when not sharded)."),
+    ("host", "string", "The machine's host name (absent in datasets written before it was recorded)."),
 ];
 
 /// One invocation that worked on the directory.
@@ -61,6 +62,9 @@ pub struct Session {
     /// The shard it ran, `K/N`, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shard: Option<String>,
+    /// The machine's host name (`None` in datasets written before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub host: Option<String>,
 }
 
 /// The manifest of a results directory.
@@ -167,6 +171,7 @@ mod tests {
             computed: 1,
             threads: 1,
             shard: Some("1/2".into()),
+            host: Some("h".into()),
         };
         let m = Manifest {
             rollsweep_version: "v".into(),

@@ -90,6 +90,8 @@ pub struct Request {
     pub grid: Option<String>,
     /// Image size in pixels.
     pub size: Option<(u32, u32)>,
+    /// Only these runs (by `run_id`; time and steering charts); empty: every run selected.
+    pub run_ids: Vec<String>,
 }
 
 /// What was written.

@@ -83,7 +83,7 @@ fn read_traces(
     Ok((out, units))
 }
 
-/// The selected runs: filters, one grid, successful runs only.
+/// The selected runs: filters, one grid, the chosen run ids (if any), successful runs only.
 fn select(l: &Loaded, req: &Request, kind: super::Kind) -> Result<(Frame, Option<String>)> {
     let runs = l.runs(kind)?;
     if !l.has_traces() {
@@ -105,6 +105,12 @@ fn select(l: &Loaded, req: &Request, kind: super::Kind) -> Result<(Frame, Option
             e => e,
         })?;
         grid = Some(g);
+    }
+    if !req.run_ids.is_empty() {
+        let keep: Vec<usize> = (0..f.rows)
+            .filter(|&i| f.text("run_id", i).is_some_and(|id| req.run_ids.contains(&id)))
+            .collect();
+        f = f.take(&keep);
     }
     if f.rows == 0 {
         return Err(Error::Chart(format!("{}: no successful run matches", l.dirs_text())));

@@ -564,3 +564,17 @@ def test_a_vehicle_runs_on_a_tyre_file_from_a_spec_and_the_library():
     one = rollsweep.sim(vehicle="paper_sedan_mf61", case=3, amplitude_deg=6)
     assert one["peak_roll_deg"] == roll[1]
     assert one["tyre_outside_steps"] == runs.column("tyre_outside_steps").to_pylist()[1]
+
+
+def test_report_writes_the_page_of_a_results_directory(tmp_path):
+    """report() is `rollsweep report`: the page beside the dataset, or where asked."""
+    out = tmp_path / "out"
+    rollsweep.sweep(ROOT / "sweeps" / "paper_case1.toml", out=out, progress=False)
+    page = rollsweep.report(out)
+    assert page == str(out / "report.html")
+    text = (out / "report.html").read_text()
+    assert "<svg" in text and "paper_case1" in text
+    elsewhere = rollsweep.report(out, out=tmp_path / "page.html")
+    assert elsewhere == str(tmp_path / "page.html")
+    with pytest.raises(rollsweep.RollsweepError, match="it has no manifest.json"):
+        rollsweep.report(tmp_path)

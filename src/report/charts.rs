@@ -1,0 +1,152 @@
+//! The charts that fit a dataset, chosen from what it holds, drawn as SVG by the plot
+//! layer and kept as text to go inline.
+
+use super::{Dataset, Error, Result};
+use crate::plot::{self, Kind, Request};
+
+/// The most runs of one grid whose time histories are drawn as lines: beyond, the runs
+/// that rolled over (to this many), or else the three with the largest peak |RI|.
+const MAX_TRACED_RUNS: usize = 20;
+
+/// The runs of `grid` whose time histories the page draws: every run of a small grid
+/// (empty: no selection); of a larger one those that rolled over, or the worst three.
+fn traced_runs(table: &crate::plot::data::Frame, grid: &str) -> Vec<String> {
+    let rows: Vec<usize> = (0..table.rows)
+        .filter(|&i| {
+            table.text("grid", i).as_deref() == Some(grid)
+                && table.text("status", i).as_deref() != Some("failed")
+        })
+        .collect();
+    if rows.len() <= MAX_TRACED_RUNS {
+        return Vec::new();
+    }
+    let ri = |i: usize| table.num("peak_ri").ok().and_then(|v| v[i]).unwrap_or(f64::NEG_INFINITY);
+    let mut by_ri = rows.clone();
+    by_ri.sort_by(|&a, &b| ri(b).total_cmp(&ri(a)));
+    let rolled: Vec<usize> =
+        by_ri.iter().copied().filter(|&i| table.text("rollover", i).as_deref() == Some("true")).collect();
+    let chosen: Vec<usize> = if rolled.is_empty() {
+        by_ri.into_iter().take(3).collect()
+    } else {
+        rolled.into_iter().take(MAX_TRACED_RUNS).collect()
+    };
+    chosen.into_iter().filter_map(|i| table.text("run_id", i)).collect()
+}
+
+/// One chart of the page.
+pub struct Chart {
+    /// The chart's title, as the plot layer gives it.
+    pub title: String,
+    /// The SVG document.
+    pub svg: String,
+    /// How to read it, in one sentence.
+    pub how_to_read: &'static str,
+}
+
+/// Every chart that fits `d`.
+pub fn draw(d: &Dataset) -> Result<Vec<Chart>> {
+    let Some(table) = &d.table else { return Ok(Vec::new()) };
+    let mut wanted: Vec<Request> = Vec::new();
+    let request = |kind: Kind| Request { dirs: vec![d.dir.clone()], kind: Some(kind), ..Default::default() };
+    match d.manifest.table.as_str() {
+        "runs" => {
+            if d.traces {
+                for grid in table.distinct_text("grid") {
+                    let run_ids = traced_runs(table, &grid);
+                    wanted.push(Request { grid: Some(grid), run_ids, ..request(Kind::Time) });
+                }
+            }
+            for grid in table.distinct_text("grid") {
+                if is_a_grid(table, &grid) {
+                    let filters = vec![("grid".to_string(), grid)];
+                    wanted.push(Request { filters, ..request(Kind::Map) });
+                }
+            }
+        }
+        "thresholds" => wanted.push(request(Kind::Envelope)),
+        _ => {}
+    }
+    if d.sensitivity.is_some() {
+        wanted.push(request(Kind::Sensitivity));
+    }
+    let scratch = Scratch::new()?;
+    wanted
+        .into_iter()
+        .enumerate()
+        .filter_map(|(i, req)| one(req, &scratch.0.join(format!("{i}.svg"))))
+        .collect()
+}
+
+/// A directory of this process for the charts on their way into the page, removed when
+/// the page is done.
+struct Scratch(std::path::PathBuf);
+
+impl Scratch {
+    fn new() -> Result<Scratch> {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        static NEXT: AtomicU64 = AtomicU64::new(0);
+        let n = NEXT.fetch_add(1, Ordering::Relaxed);
+        let dir = std::env::temp_dir().join(format!("rollsweep-report-{}-{n}", std::process::id()));
+        std::fs::create_dir_all(&dir).map_err(|e| Error::Io { path: dir.clone(), source: e })?;
+        Ok(Scratch(dir))
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// The most distinct values an axis of a map may have: more, and the rows are a sample
+/// (each point its own value), not a grid.
+const MAX_MAP_VALUES: usize = 200;
+
+/// Whether `grid`'s rows vary over two inputs or more, each in few enough values to be
+/// a grid's axis: what a map of it can show without gaps that are not in the data.
+fn is_a_grid(table: &crate::plot::data::Frame, grid: &str) -> bool {
+    let rows: Vec<usize> =
+        (0..table.rows).filter(|&i| table.text("grid", i).as_deref() == Some(grid)).collect();
+    let part = table.take(&rows);
+    let inputs = plot::varying_inputs(&part, &["grid", "sample_block"]);
+    inputs.len() >= 2 && inputs.iter().all(|c| part.distinct_text(c).len() <= MAX_MAP_VALUES)
+}
+
+/// `req` drawn into `path` and read back; `None` where the dataset cannot give that
+/// chart (a grid with nothing to draw), an error where drawing or reading failed.
+fn one(req: Request, path: &std::path::Path) -> Option<Result<Chart>> {
+    let kind = req.kind.expect("the report names every chart's kind");
+    let written = match plot::plot(&Request { out: Some(path.to_path_buf()), ..req }) {
+        Ok(w) => w,
+        Err(plot::Error::Chart(_)) => return None,
+        Err(e) => return Some(Err(e.into())),
+    };
+    Some(
+        std::fs::read_to_string(&written.path)
+            .map(|svg| Chart { title: written.title, svg, how_to_read: how_to_read(kind) })
+            .map_err(|e| Error::Io { path: written.path.clone(), source: e }),
+    )
+}
+
+/// The sentence under a chart of `kind`.
+fn how_to_read(kind: Kind) -> &'static str {
+    match kind {
+        Kind::Time | Kind::Steering => {
+            "Each line is one run (of a large grid, those that rolled over, or else the three nearest to \
+             it): its roll angle and roll index RI against time. |RI| = 1 means both wheels of one side \
+             have lifted: the car rolls over."
+        }
+        Kind::Map => {
+            "Each cell is one combination of the two inputs, coloured by its peak |RI| (the largest over \
+             the other inputs); the black line is RI = 1, beyond which the car rolls over."
+        }
+        Kind::Envelope => {
+            "Each line is the lowest value at which the criterion is met, against the swept input; a \
+             triangle at the top means it was not met anywhere in the searched range."
+        }
+        Kind::Sensitivity => {
+            "Each bar is a parameter's share of the metric's variance (S1 alone, ST with its \
+             interactions, or Morris' mu* and sigma); the whiskers are the confidence intervals."
+        }
+    }
+}

@@ -1,0 +1,196 @@
+//! The page's sections, top to bottom: the header, the charts, the tables, the
+//! vehicles and the spec as written.
+
+use super::charts::Chart;
+use super::html::{escape, table, Cell};
+use super::Dataset;
+use crate::plot::data::Frame;
+use std::fmt::Write;
+
+/// The most rows a results table shows (the dataset has them all).
+const MAX_ROWS: usize = 500;
+/// Rows nearest to rollover shown.
+const TOP_ROWS: usize = 20;
+
+/// The page's body.
+pub fn body(d: &Dataset, state: &str, charts: &[Chart]) -> String {
+    let m = &d.manifest;
+    let mut s = format!("<h1>{}</h1>\n", escape(&m.name));
+    if let Some(desc) = &m.description {
+        let _ = writeln!(s, "<p>{}</p>", escape(desc));
+    }
+    let _ = writeln!(s, "<p class=\"state\" id=\"state\">{}</p>", escape(state));
+    s.push_str(&summary(d));
+    if !charts.is_empty() {
+        s.push_str("<h2>Charts</h2>\n");
+    }
+    for c in charts {
+        let _ = write!(
+            s,
+            "<figure class=\"chart\" aria-label=\"{}\">\n{}\n<p class=\"read\">{}</p></figure>\n",
+            escape(&c.title),
+            svg_body(&c.svg),
+            escape(c.how_to_read)
+        );
+    }
+    if let Some(t) = &d.table {
+        s.push_str(&results(t, &m.table));
+        s.push_str(&failures(t));
+        s.push_str(&vehicles(t));
+    }
+    if let Some(t) = &d.sensitivity {
+        s.push_str("<h2>Sensitivity indices</h2>\n");
+        s.push_str(&whole("sensitivity", t));
+    }
+    let _ = write!(s, "<h2>The spec as written</h2>\n<pre>{}</pre>\n", escape(&m.spec_text));
+    s
+}
+
+/// The SVG document without its XML declaration, ready to sit inside HTML.
+fn svg_body(svg: &str) -> &str {
+    svg.find("<svg").map_or(svg, |i| &svg[i..])
+}
+
+/// Runs, failures, rollovers, time, version, hash, hosts.
+fn summary(d: &Dataset) -> String {
+    let m = &d.manifest;
+    let failed = match m.failed {
+        0 => Cell::count(0),
+        n => Cell { href: Some("#failures".into()), ..Cell::count(n) },
+    };
+    let mut hosts: Vec<String> = m.sessions.iter().filter_map(|s| s.host.clone()).collect();
+    hosts.dedup();
+    let rows = [
+        ("items in the plan", Cell::count(m.total)),
+        ("done", Cell::count(m.completed)),
+        ("failed", failed),
+        ("rolled over", Cell::count(m.rollovers)),
+        ("found (searches)", Cell::count(m.found)),
+        ("wall time (s)", Cell::number(Some(m.wall_time_s))),
+        ("rollsweep", Cell::text(m.rollsweep_version.clone())),
+        ("spec hash", Cell::text(m.spec_hash.clone())),
+        ("hosts", Cell::text(if hosts.is_empty() { "not recorded".into() } else { hosts.join(", ") })),
+    ];
+    let rows: Vec<Vec<Cell>> = rows.into_iter().map(|(k, v)| vec![Cell::text(k), v]).collect();
+    table("summary", &["".into(), "".into()], &rows)
+}
+
+/// The main results: thresholds or calibrations in full (to [`MAX_ROWS`]), or the runs
+/// nearest to rollover.
+fn results(t: &Frame, kind: &str) -> String {
+    let inputs = crate::plot::varying_inputs(t, &["sample_block"]);
+    let outputs: Vec<String> = t
+        .columns
+        .iter()
+        .map(|(n, _)| n.clone())
+        .filter(|n| n.starts_with("threshold_") || n.starts_with("calibrated_") || n == "status")
+        .collect();
+    match kind {
+        "runs" => {
+            let mut order: Vec<usize> = (0..t.rows).collect();
+            let ri = |i: usize| t.num("peak_ri").ok().and_then(|v| v[i]).unwrap_or(f64::NEG_INFINITY);
+            order.sort_by(|&a, &b| ri(b).total_cmp(&ri(a)));
+            order.truncate(TOP_ROWS);
+            let columns: Vec<String> = ["run_id".to_string()]
+                .into_iter()
+                .chain(inputs)
+                .chain(["peak_ri", "peak_roll_deg", "rollover"].map(String::from))
+                .collect();
+            format!("<h2>The runs nearest to rollover</h2>\n{}", rows_of("top", t, &columns, &order))
+        }
+        _ => {
+            let rows: Vec<usize> = (0..t.rows.min(MAX_ROWS)).collect();
+            let columns: Vec<String> = inputs.into_iter().chain(outputs).collect();
+            let more = if t.rows > MAX_ROWS {
+                format!("<p>The first {MAX_ROWS} of {} rows.</p>\n", t.rows)
+            } else {
+                String::new()
+            };
+            format!(
+                "<h2>{}</h2>\n{more}{}",
+                if kind == "thresholds" { "Thresholds" } else { "Calibrations" },
+                rows_of(kind, t, &columns, &rows)
+            )
+        }
+    }
+}
+
+/// The failed rows, each with an `id` to link to.
+fn failures(t: &Frame) -> String {
+    let failed: Vec<usize> =
+        (0..t.rows).filter(|&i| t.text("status", i).as_deref() == Some("failed")).collect();
+    if failed.is_empty() {
+        return String::new();
+    }
+    let key = if t.has("run_id") { "run_id" } else { "index" };
+    let rows: Vec<Vec<Cell>> = failed
+        .iter()
+        .take(MAX_ROWS)
+        .map(|&i| {
+            let id = t.text(key, i).unwrap_or_default();
+            vec![
+                Cell { value: Some(id.clone()), id: Some(format!("row-{id}")), ..Cell::text(id.clone()) },
+                Cell::text(t.text("message", i).unwrap_or_default()),
+            ]
+        })
+        .collect();
+    format!(
+        "<h2 id=\"failures\">Failures</h2>\n{}",
+        table("failures", &[key.into(), "message".into()], &rows)
+    )
+}
+
+/// Each vehicle once, with its static measures.
+fn vehicles(t: &Frame) -> String {
+    let columns: Vec<String> =
+        ["vehicle", "h_cg_m", "ssf", "static_rollover_threshold_g", "friction_limit_g", "steady_state_limit"]
+            .into_iter()
+            .filter(|c| t.has(c))
+            .map(String::from)
+            .collect();
+    if !t.has("vehicle") || columns.len() < 2 {
+        return String::new();
+    }
+    let mut seen = Vec::new();
+    let rows: Vec<usize> = (0..t.rows)
+        .filter(|&i| {
+            let v = t.text("vehicle", i);
+            let first = !seen.contains(&v) && t.text("ssf", i).is_some();
+            if first {
+                seen.push(v);
+            }
+            first
+        })
+        .collect();
+    format!("<h2>Vehicles</h2>\n{}", rows_of("vehicles", t, &columns, &rows))
+}
+
+/// Every column and row of `t` (to [`MAX_ROWS`]).
+fn whole(class: &str, t: &Frame) -> String {
+    let columns: Vec<String> = t.columns.iter().map(|(n, _)| n.clone()).collect();
+    rows_of(class, t, &columns, &(0..t.rows.min(MAX_ROWS)).collect::<Vec<_>>())
+}
+
+/// `rows` of `t` in `columns`, each header with its unit.
+fn rows_of(class: &str, t: &Frame, columns: &[String], rows: &[usize]) -> String {
+    let header: Vec<String> = columns
+        .iter()
+        .map(|c| match t.unit(c).filter(|u| !u.is_empty()) {
+            Some(u) => format!("{c} ({u})"),
+            None => c.clone(),
+        })
+        .collect();
+    let cells: Vec<Vec<Cell>> = rows
+        .iter()
+        .map(|&i| {
+            columns
+                .iter()
+                .map(|c| match t.num(c) {
+                    Ok(v) => Cell::number(v[i]),
+                    Err(_) => Cell::text(t.text(c, i).unwrap_or_else(|| "—".into())),
+                })
+                .collect()
+        })
+        .collect();
+    table(class, &header, &cells)
+}
