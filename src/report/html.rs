@@ -101,7 +101,7 @@ const STYLE: &str = "body{font-family:sans-serif;max-width:1200px;margin:1em aut
 h1{font-size:1.6em}h2{font-size:1.25em;border-bottom:1px solid #ccc;margin-top:2em}\
 table{border-collapse:collapse;margin:0.5em 0;font-size:0.9em}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}\
 th{background:#f4f4f4}td:first-child,th:first-child{text-align:left}pre{background:#f7f7f7;padding:0.6em;overflow:auto}\
-.chart svg{max-width:100%;height:auto}.read{color:#444;font-style:italic}.state{font-weight:bold}";
+.chart svg{max-width:100%;height:auto}.wide{overflow-x:auto}.read{color:#444;font-style:italic}.state{font-weight:bold}";
 
 /// The whole page: `title` and the already-built `body`.
 pub fn page(title: &str, body: &str) -> String {

@@ -78,7 +78,7 @@ fn summary(d: &Dataset) -> String {
 /// The main results: thresholds or calibrations in full (to [`MAX_ROWS`]), or the runs
 /// nearest to rollover.
 fn results(t: &Frame, kind: &str) -> String {
-    let inputs = crate::plot::varying_inputs(t, &["sample_block"]);
+    let inputs = inputs_of(t);
     let outputs: Vec<String> = t
         .columns
         .iter()
@@ -115,6 +115,18 @@ fn results(t: &Frame, kind: &str) -> String {
     }
 }
 
+/// The inputs that vary in `t`: of a grid without those another determines (a handwheel
+/// amplitude beside its road-wheel one); of a sample every varying one (each row of a
+/// sample is unique, so any one column would seem to determine the rest).
+fn inputs_of(t: &Frame) -> Vec<String> {
+    if t.has("sample_block") || t.text("grid", 0).is_some_and(|g| g == "sample") {
+        let all = crate::plot::input_columns(t);
+        all.into_iter().filter(|c| c != "sample_block" && t.varies(c)).collect()
+    } else {
+        crate::plot::varying_inputs(t, &["sample_block"])
+    }
+}
+
 /// The failed rows, each with an `id` to link to.
 fn failures(t: &Frame) -> String {
     let failed: Vec<usize> =
@@ -140,29 +152,59 @@ fn failures(t: &Frame) -> String {
     )
 }
 
-/// Each vehicle once, with its static measures.
+/// Each vehicle once, with its static measures: a value where every row of the vehicle
+/// has the same, its range where they differ (a swept height or spring changes them).
 fn vehicles(t: &Frame) -> String {
-    let columns: Vec<String> =
-        ["vehicle", "h_cg_m", "ssf", "static_rollover_threshold_g", "friction_limit_g", "steady_state_limit"]
-            .into_iter()
-            .filter(|c| t.has(c))
-            .map(String::from)
-            .collect();
-    if !t.has("vehicle") || columns.len() < 2 {
+    const MEASURES: [&str; 4] = ["h_cg_m", "ssf", "static_rollover_threshold_g", "friction_limit_g"];
+    if !t.has("vehicle") || !t.has("ssf") {
         return String::new();
     }
-    let mut seen = Vec::new();
-    let rows: Vec<usize> = (0..t.rows)
-        .filter(|&i| {
-            let v = t.text("vehicle", i);
-            let first = !seen.contains(&v) && t.text("ssf", i).is_some();
-            if first {
-                seen.push(v);
-            }
-            first
+    let columns: Vec<&str> = MEASURES.into_iter().filter(|c| t.has(c)).collect();
+    let rows: Vec<Vec<Cell>> = t
+        .distinct_text("vehicle")
+        .into_iter()
+        .map(|name| {
+            let own: Vec<usize> =
+                (0..t.rows).filter(|&i| t.text("vehicle", i).as_deref() == Some(&name)).collect();
+            let mut row = vec![Cell::text(name)];
+            row.extend(columns.iter().map(|c| measure(t, c, &own)));
+            row
         })
         .collect();
-    format!("<h2>Vehicles</h2>\n{}", rows_of("vehicles", t, &columns, &rows))
+    let header: Vec<String> =
+        ["vehicle".to_string()].into_iter().chain(columns.iter().map(|c| with_unit(t, c))).collect();
+    format!(
+        "<h2>Vehicles</h2>\n{}<p class=\"read\">static_rollover_threshold_g is the tilt-table ratio: the \
+         lateral acceleration at which the inner wheels lift in a steady equilibrium, friction ignored; \
+         friction_limit_g the most the tyres hold. A range means the swept parameters change them.</p>\n",
+        wide(table("vehicles", &header, &rows))
+    )
+}
+
+/// Column `c` over `rows` of `t`: one number, or its range where the rows differ.
+fn measure(t: &Frame, c: &str, rows: &[usize]) -> Cell {
+    let Ok(v) = t.num(c) else { return Cell::text("—") };
+    let values: Vec<f64> = rows.iter().filter_map(|&i| v[i]).collect();
+    let (lo, hi) =
+        values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+    match values.len() {
+        0 => Cell::text("—"),
+        _ if lo == hi => Cell::number(Some(lo)),
+        _ => Cell::text(format!("{} – {}", super::html::shown(lo), super::html::shown(hi))),
+    }
+}
+
+/// `c` with its unit, as a table header.
+fn with_unit(t: &Frame, c: &str) -> String {
+    match t.unit(c).filter(|u| !u.is_empty()) {
+        Some(u) => format!("{c} ({u})"),
+        None => c.to_string(),
+    }
+}
+
+/// `html` in a box that scrolls sideways where the table is wider than the page.
+fn wide(html: String) -> String {
+    format!("<div class=\"wide\">{html}</div>\n")
 }
 
 /// Every column and row of `t` (to [`MAX_ROWS`]).
@@ -173,13 +215,7 @@ fn whole(class: &str, t: &Frame) -> String {
 
 /// `rows` of `t` in `columns`, each header with its unit.
 fn rows_of(class: &str, t: &Frame, columns: &[String], rows: &[usize]) -> String {
-    let header: Vec<String> = columns
-        .iter()
-        .map(|c| match t.unit(c).filter(|u| !u.is_empty()) {
-            Some(u) => format!("{c} ({u})"),
-            None => c.clone(),
-        })
-        .collect();
+    let header: Vec<String> = columns.iter().map(|c| with_unit(t, c)).collect();
     let cells: Vec<Vec<Cell>> = rows
         .iter()
         .map(|&i| {
@@ -192,5 +228,5 @@ fn rows_of(class: &str, t: &Frame, columns: &[String], rows: &[usize]) -> String
                 .collect()
         })
         .collect();
-    table(class, &header, &cells)
+    wide(table(class, &header, &cells))
 }
