@@ -99,6 +99,47 @@ fn thresholds_show_their_table_envelope_and_vehicles() {
 }
 
 #[test]
+fn a_lane_change_search_shows_its_first_rows_path_through_the_cones() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run(
+        tmp.path(),
+        "name = \"lc\"\n[manoeuvre]\nkind = \"iso3888_2\"\n[threshold]\naxis = \"speed_kmh\"\nrange = [30, 90]\n\
+         tolerance = 0.5\ncriterion = \"cone_strike\"\n[[axis]]\nparam = \"friction_scale\"\nvalues = [0.7, 1.0]\n",
+        None,
+    );
+    let page = rollsweep::report::write(&out, None).unwrap();
+    assert_eq!(page.charts, 2, "the envelope and the path");
+    let text = std::fs::read_to_string(&page.path).unwrap();
+    let t = table(&out, "thresholds.parquet");
+    let bracket =
+        |c: &str| t.column_by_name(c).unwrap().as_any().downcast_ref::<Float64Array>().unwrap().value(0);
+    let (lo, hi) = (bracket("bracket_lo_speed_kmh"), bracket("bracket_hi_speed_kmh"));
+    // The path is the first row's, driven again at the speeds the row found.
+    assert!(text.contains(&format!("passes up to {lo:.2} km/h, fails at {hi:.2} km/h")), "{lo} {hi}");
+    assert!(text.contains("The track from above"));
+}
+
+#[test]
+fn a_vehicles_delta_03g_is_shown_where_the_sweep_computed_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run(
+        tmp.path(),
+        "name = \"d\"\n[manoeuvre]\nkind = \"fishhook\"\namplitude_x_delta03g = 6.5\n[sim]\nt_end_s = 3\n\
+         [[axis]]\nparam = \"speed_kmh\"\nvalues = [50, 60]\n",
+        None,
+    );
+    let text = std::fs::read_to_string(rollsweep::report::write(&out, None).unwrap().path).unwrap();
+    let o = rollsweep(&["delta03g", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let expected = v[0]["delta_03g_deg"].as_f64().or_else(|| v["delta_03g_deg"].as_f64()).unwrap();
+    let vehicles = text.split("<table class=\"vehicles\">").nth(1).unwrap().split("</table>").next().unwrap();
+    assert!(vehicles.contains("delta_03g (handwheel deg)"), "{vehicles}");
+    let shown: f64 =
+        vehicles.rsplit("data-value=\"").next().unwrap().split('"').next().unwrap().parse().unwrap();
+    assert!((shown - expected).abs() <= 1e-9 * expected, "{shown} vs rollsweep delta03g's {expected}");
+}
+
+#[test]
 fn failed_rows_are_listed_and_linked_from_the_header() {
     let tmp = tempfile::tempdir().unwrap();
     let out = run(

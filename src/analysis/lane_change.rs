@@ -144,6 +144,41 @@ pub fn run(vehicle: &NamedVehicle, opts: &Options) -> Result<LaneChange, Error> 
         Status::Found if outcome.message.is_some() => (None, Some(lo)), // failed at the range's start
         Status::Found => (Some(outcome.bracket[0]), Some(outcome.bracket[1])),
     };
+    let found = Found { status: outcome.status, passing, failing, simulations: outcome.simulations };
+    at_speeds(vehicle, opts, &found, (standard, left_first, driver))
+}
+
+/// What a search found: its status, the highest passing and the first failing speed
+/// (km/h), and the simulations it took.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Found {
+    /// The search's status.
+    pub status: Status,
+    /// The highest speed that passed, if any did.
+    pub passing: Option<f64>,
+    /// The lowest speed that failed, if any did.
+    pub failing: Option<f64>,
+    /// Simulations the search took.
+    pub simulations: u32,
+}
+
+/// The lane change of `vehicle` driven again, with traces, at the speeds a search found
+/// (`rollsweep lane-change`'s own, or a dataset's row).
+pub fn drives_at(vehicle: &NamedVehicle, opts: &Options, found: &Found) -> Result<LaneChange, Error> {
+    let Manoeuvre::ClosedLoop { target: Target::Track { standard, left_first }, driver } = opts.manoeuvre
+    else {
+        return Err(Error::WrongManoeuvre("lane-change needs an ISO 3888 manoeuvre"));
+    };
+    at_speeds(vehicle, opts, found, (standard, left_first, driver))
+}
+
+fn at_speeds(
+    vehicle: &NamedVehicle,
+    opts: &Options,
+    found: &Found,
+    (standard, left_first, driver): (Standard, bool, DriverParams),
+) -> Result<LaneChange, Error> {
+    let &Found { status, passing, failing, simulations } = found;
     let p = &vehicle.params;
     Ok(LaneChange {
         vehicle: vehicle.name.clone(),
@@ -153,11 +188,11 @@ pub fn run(vehicle: &NamedVehicle, opts: &Options) -> Result<LaneChange, Error> 
         length_m: p.body_length_m(),
         driver,
         course: Course::new(standard, p.body_width_m(), left_first),
-        status: outcome.status,
+        status,
         highest_passing_kmh: passing,
         first_failing_kmh: failing,
         range_kmh: opts.range_kmh,
-        simulations: outcome.simulations,
+        simulations,
         passing: passing.map(|v| drive(vehicle, opts, v)).transpose()?,
         failing: failing.map(|v| drive(vehicle, opts, v)).transpose()?,
         outline: Outline::of(p),

@@ -3,6 +3,7 @@
 
 use super::{Dataset, Error, Result};
 use crate::plot::{self, Kind, Request};
+use std::path::Path;
 
 /// The most runs of one grid whose time histories are drawn as lines: beyond, the runs
 /// that rolled over (to this many), or else the three with the largest peak |RI|.
@@ -70,11 +71,68 @@ pub fn draw(d: &Dataset) -> Result<Vec<Chart>> {
         wanted.push(request(Kind::Sensitivity));
     }
     let scratch = Scratch::new()?;
-    wanted
+    let mut charts: Vec<Chart> = wanted
         .into_iter()
         .enumerate()
         .filter_map(|(i, req)| one(req, &scratch.0.join(format!("{i}.svg"))))
-        .collect()
+        .collect::<Result<_>>()?;
+    if let Some(lc) = lane_change(d, table) {
+        charts.push(svg_of(&lc, &scratch.0.join("lane_change.svg"), lc.title(), LANE_CHANGE)?);
+    }
+    Ok(charts)
+}
+
+/// How to read the path through the cones.
+const LANE_CHANGE: &str = "The track from above, for the first row's search: the path of the car at the \
+    highest speed that passed and at the first that failed, with the gates, the driver's reference line, \
+    the body every half second and, where it struck a cone, the body in black. The lateral axis is \
+    stretched (its label says by how much).";
+
+/// The first row's lane change of a search over closed-loop lane changes, driven again
+/// with traces at the speeds the row found: `None` for other datasets, and where the spec
+/// can no longer be planned here (a file it names has moved).
+fn lane_change(
+    d: &Dataset,
+    t: &crate::plot::data::Frame,
+) -> Option<crate::analysis::lane_change::LaneChange> {
+    use crate::analysis::lane_change::{drives_at, Found, Options};
+    use crate::analysis::threshold::Status;
+    if d.manifest.table != "thresholds" || !t.text("manoeuvre", 0)?.starts_with("iso3888") {
+        return None;
+    }
+    let m = &d.manifest;
+    let (spec, inputs) = crate::sweep::parse(Path::new(&m.spec_file), &m.spec_text).ok()?;
+    let plan = crate::sweep::plan::Plan::from_spec(&spec, inputs, u64::MAX).ok()?;
+    let crate::sweep::plan::Study::Threshold { search, .. } = &plan.study else { return None };
+    let input = plan.run(t.num("index").ok()?[0]? as u64).input.ok()?;
+    let num = |c: &str| t.num(c).ok().and_then(|v| v[0]);
+    let (status, passing, failing) = match t.text("status", 0)?.as_str() {
+        "found" => (Status::Found, num("bracket_lo_speed_kmh"), num("bracket_hi_speed_kmh")),
+        "not_reached" => (Status::NotReached, Some(search.hi), None),
+        _ => return None,
+    };
+    let found = Found { status, passing, failing, simulations: num("simulations").unwrap_or(0.0) as u32 };
+    let vehicle =
+        crate::scenario::vehicles::NamedVehicle { name: t.text("vehicle", 0)?, params: input.vehicle };
+    let opts = Options {
+        manoeuvre: input.manoeuvre,
+        range_kmh: [search.lo, search.hi],
+        tolerance_kmh: search.tolerance,
+        config: input.config,
+    };
+    drives_at(&vehicle, &opts, &found).ok()
+}
+
+/// `chart` drawn as SVG into `path` and read back.
+fn svg_of<C: crate::plot::render::Chart>(
+    chart: &C,
+    path: &Path,
+    title: String,
+    how_to_read: &'static str,
+) -> Result<Chart> {
+    crate::plot::render::render(chart, path, (1400, 900))?;
+    let svg = std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
+    Ok(Chart { title, svg, how_to_read })
 }
 
 /// A directory of this process for the charts on their way into the page, removed when

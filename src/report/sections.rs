@@ -36,7 +36,7 @@ pub fn body(d: &Dataset, state: &str, charts: &[Chart]) -> String {
     if let Some(t) = &d.table {
         s.push_str(&results(t, &m.table));
         s.push_str(&failures(t));
-        s.push_str(&vehicles(t));
+        s.push_str(&vehicles(t, &m.resolved));
     }
     if let Some(t) = &d.sensitivity {
         s.push_str("<h2>Sensitivity indices</h2>\n");
@@ -154,12 +154,16 @@ fn failures(t: &Frame) -> String {
 
 /// Each vehicle once, with its static measures: a value where every row of the vehicle
 /// has the same, its range where they differ (a swept height or spring changes them).
-fn vehicles(t: &Frame) -> String {
+fn vehicles(t: &Frame, resolved: &serde_json::Value) -> String {
     const MEASURES: [&str; 4] = ["h_cg_m", "ssf", "static_rollover_threshold_g", "friction_limit_g"];
     if !t.has("vehicle") || !t.has("ssf") {
         return String::new();
     }
-    let columns: Vec<&str> = MEASURES.into_iter().filter(|c| t.has(c)).collect();
+    let mut columns: Vec<(String, Vec<Option<f64>>)> =
+        MEASURES.into_iter().filter_map(|c| t.num(c).ok().map(|v| (with_unit(t, c), v.to_vec()))).collect();
+    if let Some(d) = delta_03g(t, resolved) {
+        columns.push(("delta_03g (handwheel deg)".into(), d));
+    }
     let rows: Vec<Vec<Cell>> = t
         .distinct_text("vehicle")
         .into_iter()
@@ -167,24 +171,39 @@ fn vehicles(t: &Frame) -> String {
             let own: Vec<usize> =
                 (0..t.rows).filter(|&i| t.text("vehicle", i).as_deref() == Some(&name)).collect();
             let mut row = vec![Cell::text(name)];
-            row.extend(columns.iter().map(|c| measure(t, c, &own)));
+            row.extend(columns.iter().map(|(_, v)| measure(v, &own)));
             row
         })
         .collect();
     let header: Vec<String> =
-        ["vehicle".to_string()].into_iter().chain(columns.iter().map(|c| with_unit(t, c))).collect();
+        ["vehicle".to_string()].into_iter().chain(columns.into_iter().map(|(h, _)| h)).collect();
     format!(
         "<h2>Vehicles</h2>\n{}<p class=\"read\">static_rollover_threshold_g is the tilt-table ratio: the \
          lateral acceleration at which the inner wheels lift in a steady equilibrium, friction ignored; \
-         friction_limit_g the most the tyres hold. A range means the swept parameters change them.</p>\n",
+         friction_limit_g the most the tyres hold; delta_03g, where the sweep computed it for an amplitude \
+         in its multiples, NHTSA's reference steer. A range means the swept parameters change them.</p>\n",
         wide(table("vehicles", &header, &rows))
     )
 }
 
-/// Column `c` over `rows` of `t`: one number, or its range where the rows differ.
-fn measure(t: &Frame, c: &str, rows: &[usize]) -> Cell {
-    let Ok(v) = t.num(c) else { return Cell::text("—") };
-    let values: Vec<f64> = rows.iter().filter_map(|&i| v[i]).collect();
+/// Each row's δ_0.3g (handwheel deg), where the sweep gave its amplitude in multiples of
+/// it (swept, or the spec's `amplitude_x_delta03g`): the handwheel amplitude over the
+/// multiple.
+fn delta_03g(t: &Frame, resolved: &serde_json::Value) -> Option<Vec<Option<f64>>> {
+    let hw = t.num("handwheel_amplitude_deg").ok()?;
+    let base = resolved["base"]["manoeuvre"]["amplitude_x_delta03g"].as_f64();
+    let x: Vec<Option<f64>> = match t.num("amplitude_x_delta03g") {
+        Ok(v) => v.to_vec(),
+        Err(_) => vec![Some(base?); t.rows],
+    };
+    let per_row =
+        x.iter().zip(hw).map(|(x, hw)| x.zip(*hw).filter(|(x, _)| *x != 0.0).map(|(x, hw)| (hw / x).abs()));
+    Some(per_row.collect())
+}
+
+/// `values` over `rows`: one number, or its range where the rows differ.
+fn measure(values: &[Option<f64>], rows: &[usize]) -> Cell {
+    let values: Vec<f64> = rows.iter().filter_map(|&i| values[i]).collect();
     let (lo, hi) =
         values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)));
     match values.len() {
