@@ -83,14 +83,8 @@ pub const MF61_EXAMPLE: &str = "MagicFormula61_Parameters.tir";
 fn paper_sedan_mf61() -> VehicleParams {
     static TYRE: std::sync::OnceLock<super::tir::TyreFile> = std::sync::OnceLock::new();
     let tyre = TYRE.get_or_init(|| {
-        use sha2::{Digest, Sha256};
         let text = include_str!("../../sweeps/tyres/MagicFormula61_Parameters.tir");
-        let file = super::tir::parse(text).expect("the shipped file reads");
-        super::tir::TyreFile {
-            reference: MF61_EXAMPLE.to_string(),
-            sha256: Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect(),
-            model: std::sync::Arc::new(super::tir::Lateral::of(&file).expect("the shipped file evaluates")),
-        }
+        super::tir::TyreFile::of_text(MF61_EXAMPLE, text).expect("the shipped file evaluates")
     });
     VehicleParams {
         tyre_front: Some(tyre.clone()),

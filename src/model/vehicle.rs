@@ -507,14 +507,8 @@ impl Vehicle {
     /// wheel's lateral force (N, wheel axes) and aligning moment (N·m).
     #[inline(always)]
     fn tyre_forces(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> WheelForces {
-        let (vy, r) = (y[ix::VY], y[ix::R]);
         let wheel = |k: usize| {
-            let u = self.vx - SIDE[k] * self.corners.tw[k] * r;
-            let w = vy + self.corners.x[k] * r;
-            let steer = if FRONT[k] { delta_rad } else { 0.0 };
-            // u = v_x − s t r > 0 at any speed the model runs at; atan2 only as a guard.
-            let slip = if u > 0.0 { (w / u).atan() } else { w.atan2(u) };
-            let alpha_deg = (steer - slip).to_degrees();
+            let alpha_deg = self.slip_angle_rad(y, delta_rad, k).to_degrees();
             self.tyre.lateral_and_aligning(fz[k] * 1e-3, alpha_deg, 0.0)
         };
         let forces = [0, 1, 2, 3].map(wheel);

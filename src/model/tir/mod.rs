@@ -83,6 +83,17 @@ pub struct TyreFile {
     pub model: Arc<Lateral>,
 }
 
+impl TyreFile {
+    /// The file whose text is `text`, named `reference`: parsed, evaluated and hashed;
+    /// every problem of the file together.
+    pub fn of_text(reference: &str, text: &str) -> Result<TyreFile, TirError> {
+        use sha2::{Digest, Sha256};
+        let model = Arc::new(Lateral::of(&parse(text)?)?);
+        let sha256 = Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
+        Ok(TyreFile { reference: reference.to_string(), sha256, model })
+    }
+}
+
 impl PartialEq for TyreFile {
     fn eq(&self, other: &Self) -> bool {
         self.sha256 == other.sha256 && self.reference == other.reference

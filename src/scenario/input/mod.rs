@@ -43,14 +43,14 @@ pub fn read_steer_table(path: &Path) -> Result<SteerTable> {
 /// Reads the tyre property file `path` (MF 5.2, 6.1 or 6.2) into its lateral model: every
 /// problem of the file is reported together, each with its key and line.
 pub fn read_tyre(path: &Path) -> Result<crate::model::tir::Lateral> {
+    use crate::model::tir::{parse, Lateral};
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    lateral_of(path, &text)
+    Lateral::of(&parse(&text).map_err(located(path))?).map_err(located(path))
 }
 
-/// The lateral model of the text of tyre file `path`.
-fn lateral_of(path: &Path, text: &str) -> Result<crate::model::tir::Lateral> {
-    use crate::model::tir::{parse, Lateral};
-    let located = |e: crate::model::tir::TirError| Error::TyreFile {
+/// A tyre file's problems as this layer's error, each with its line.
+fn located(path: &Path) -> impl Fn(crate::model::tir::TirError) -> Error + '_ {
+    move |e| Error::TyreFile {
         path: path.to_path_buf(),
         problems: e
             .problems
@@ -61,20 +61,16 @@ fn lateral_of(path: &Path, text: &str) -> Result<crate::model::tir::Lateral> {
                 message: p.message,
             })
             .collect(),
-    };
-    Lateral::of(&parse(text).map_err(located)?).map_err(located)
+    }
 }
 
 /// Reads the tyre property file at `path`, named `reference` where it was written, with
 /// the SHA-256 of its bytes.
 pub fn read_tyre_file(path: &Path, reference: &str) -> Result<crate::model::tir::TyreFile> {
-    use sha2::{Digest, Sha256};
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let text = String::from_utf8(bytes)
         .map_err(|e| Error::io(path, std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
-    let sha256 = Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
-    let model = std::sync::Arc::new(lateral_of(path, &text)?);
-    Ok(crate::model::tir::TyreFile { reference: reference.to_string(), sha256, model })
+    crate::model::tir::TyreFile::of_text(reference, &text).map_err(located(path))
 }
 
 /// `file` relative to the folder of `origin` (absolute paths stay as they are).
