@@ -161,19 +161,16 @@ pub fn handling(vehicle: &NamedVehicle, speed_kmh: f64) -> Result<Handling, Erro
     // Linear range: a_y → 0, where δ, φ and β grow in proportion to a_y, read from the
     // straight-running point (not zero where a tyre pulls at zero slip: a property file's
     // ply steer and conicity).
-    let solve = |ay_g: f64| {
-        Continuation::new(p, speed_kmh)
-            .solve(Condition::LateralAcceleration { ay_m_per_s2: ay_g * g })
-            .ok_or_else(|| no_turn(ay_g))
-    };
-    let (zero, linear) = (Point::of(&solve(0.0)?, p), Point::of(&solve(LINEAR_G)?, p));
-    let understeer = ((linear.road_wheel_deg - zero.road_wheel_deg) - linear.ackermann_deg) / LINEAR_G;
-    let k_rad_per_ms2 = understeer.to_radians() / g;
-    let speed = |l_over_k: f64| (l_over_k > 0.0).then(|| 3.6 * l_over_k.sqrt());
-
     let mut path = Follow { turns: Continuation::new(p, speed_kmh), delta_rad: 0.0, refused: None, g };
     let straight =
         path.turns.solve(Condition::LateralAcceleration { ay_m_per_s2: 0.0 }).ok_or_else(|| no_turn(0.0))?;
+    let small = Continuation::new(p, speed_kmh)
+        .solve(Condition::LateralAcceleration { ay_m_per_s2: LINEAR_G * g })
+        .ok_or_else(|| no_turn(LINEAR_G))?;
+    let (zero, linear) = (Point::of(&straight, p), Point::of(&small, p));
+    let understeer = ((linear.road_wheel_deg - zero.road_wheel_deg) - linear.ackermann_deg) / LINEAR_G;
+    let k_rad_per_ms2 = understeer.to_radians() / g;
+    let speed = |l_over_k: f64| (l_over_k > 0.0).then(|| 3.6 * l_over_k.sqrt());
     let walk = walk_to_limit(&mut path, straight, p);
     let last = walk.points.last().expect("the straight-running point");
     Ok(Handling {
