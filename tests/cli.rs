@@ -456,6 +456,11 @@ fn the_registry_walk_every_listed_entry_is_settable_and_checked_on_the_command_l
             args.extend(["--t-end-s".to_string(), "0.3".to_string()]);
         }
         args.extend(kind_args(kind));
+        if row["group"] == "speed" {
+            // Each speed parameter belongs to a mode: the brake's, the hold's, or the start of both.
+            let mode = ["brake", "hold"].into_iter().find(|m| key.starts_with(m)).unwrap_or("coast");
+            args.extend(["--speed".to_string(), mode.to_string()]);
+        }
         if NO_DEFAULT_AMPLITUDE.contains(&kind) && !key.contains("amplitude") {
             args.extend(["--amplitude-deg".to_string(), "4".to_string()]);
         }

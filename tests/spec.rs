@@ -364,12 +364,22 @@ fn spec_setting(entry: &rollsweep::scenario::registry::Entry, value: f64) -> Str
     {
         text += "amplitude_deg = 4.0\n";
     }
+    if let Some(mode) = speed_mode(entry) {
+        text += &format!("speed = \"{mode}\"\n");
+    }
     match table {
         Some("manoeuvre") | None => {}
         Some("trace") => text += &format!("[trace]\nenabled = true\n{line}"),
         Some(t) => text += &format!("[{t}]\n{line}"),
     }
     text
+}
+
+/// The speed mode a speed program's parameter belongs to (its start: the coast's).
+fn speed_mode(entry: &rollsweep::scenario::registry::Entry) -> Option<&'static str> {
+    let key = entry.key();
+    (entry.group == rollsweep::scenario::registry::Group::Speed)
+        .then(|| ["brake", "hold"].into_iter().find(|m| key.starts_with(m)).unwrap_or("coast"))
 }
 
 /// The kind a registry walk sets `entry` on: the first that reads it (not a table kind,
@@ -654,6 +664,10 @@ fn every_registry_entry_is_settable_by_flag_and_by_python_keyword() {
         {
             flags.extend(["--amplitude-deg".into(), "4".into()]);
             keywords["amplitude_deg"] = serde_json::json!(4.0);
+        }
+        if let Some(mode) = speed_mode(&e) {
+            flags.extend(["--speed".into(), mode.into()]);
+            keywords["speed"] = serde_json::json!(mode);
         }
         match e.group {
             Group::Run => {

@@ -43,6 +43,13 @@ def sim(
     roll_rate_trigger_deg_s: float | None = None,
     hold_s: float | None = None,
     pause_s: float | None = None,
+    speed: Literal["constant", "coast", "brake", "hold"] | None = None,
+    speed_start_s: float | None = None,
+    brake_decel_g: float | None = None,
+    brake_ramp_s: float | None = None,
+    hold_gain_per_s: float | None = None,
+    hold_integral_gain_per_s2: float | None = None,
+    air_density_kg_m3: float | None = None,
     direction: Literal["left", "right"] | None = None,
     preview_time_s: float | None = None,
     driver_gain: float | None = None,
@@ -93,6 +100,13 @@ def sim(
     - `roll_rate_trigger_deg_s`: deg/s, a number in [0, 100]: The fishhook's roll-rate trigger (deg/s) [default: 1.5]
     - `hold_s`: s, a number in [0, 3600]: The fishhook's hold at −A (s) [default: 3]
     - `pause_s`: s, a number in [0, 3600]: The double lane change's pause (s) [default: 1]
+    - `speed`: How forward speed evolves [default: constant]
+    - `speed_start_s`: s, a number in [0, 3600]: When a coast releases the throttle or a brake begins (s) [default: 1]
+    - `brake_decel_g`: g, a number in [0, 3]: Braking demand, as a deceleration of the whole vehicle (g) [default: 0.5]
+    - `brake_ramp_s`: s, a number in [0, 60]: Time for the braking demand to reach full (s) [default: 0.2]
+    - `hold_gain_per_s`: 1/s, a number in [0, 100]: Speed controller's proportional gain (1/s) [default: 2]
+    - `hold_integral_gain_per_s2`: 1/s^2, a number in [0, 100]: Speed controller's integral gain (1/s²) [default: 0.5]
+    - `air_density_kg_m3`: kg/m^3, a number in (0, 10]: Air density for the aerodynamic drag, where speed is a state (kg/m³) [default: 1.225]
     - `direction`: ISO 3888: the first lane change's direction [default: left]
     - `preview_time_s`: s, a number in (0, 5]: ISO 3888 driver: preview time (s) [default: 0.45]
     - `driver_gain`: 1, a number in (0, 10]: ISO 3888 driver: gain on the steady-turn preview gain [default: 1]
@@ -135,6 +149,13 @@ def threshold(
     roll_rate_trigger_deg_s: float | None = None,
     hold_s: float | None = None,
     pause_s: float | None = None,
+    speed: Literal["constant", "coast", "brake", "hold"] | None = None,
+    speed_start_s: float | None = None,
+    brake_decel_g: float | None = None,
+    brake_ramp_s: float | None = None,
+    hold_gain_per_s: float | None = None,
+    hold_integral_gain_per_s2: float | None = None,
+    air_density_kg_m3: float | None = None,
     direction: Literal["left", "right"] | None = None,
     preview_time_s: float | None = None,
     driver_gain: float | None = None,
@@ -187,6 +208,13 @@ def threshold(
     - `roll_rate_trigger_deg_s`: deg/s, a number in [0, 100]: The fishhook's roll-rate trigger (deg/s) [default: 1.5]
     - `hold_s`: s, a number in [0, 3600]: The fishhook's hold at −A (s) [default: 3]
     - `pause_s`: s, a number in [0, 3600]: The double lane change's pause (s) [default: 1]
+    - `speed`: How forward speed evolves [default: constant]
+    - `speed_start_s`: s, a number in [0, 3600]: When a coast releases the throttle or a brake begins (s) [default: 1]
+    - `brake_decel_g`: g, a number in [0, 3]: Braking demand, as a deceleration of the whole vehicle (g) [default: 0.5]
+    - `brake_ramp_s`: s, a number in [0, 60]: Time for the braking demand to reach full (s) [default: 0.2]
+    - `hold_gain_per_s`: 1/s, a number in [0, 100]: Speed controller's proportional gain (1/s) [default: 2]
+    - `hold_integral_gain_per_s2`: 1/s^2, a number in [0, 100]: Speed controller's integral gain (1/s²) [default: 0.5]
+    - `air_density_kg_m3`: kg/m^3, a number in (0, 10]: Air density for the aerodynamic drag, where speed is a state (kg/m³) [default: 1.225]
     - `direction`: ISO 3888: the first lane change's direction [default: left]
     - `preview_time_s`: s, a number in (0, 5]: ISO 3888 driver: preview time (s) [default: 0.45]
     - `driver_gain`: 1, a number in (0, 10]: ISO 3888 driver: gain on the steady-turn preview gain [default: 1]
@@ -234,6 +262,13 @@ def calibrate(
     roll_rate_trigger_deg_s: float | None = None,
     hold_s: float | None = None,
     pause_s: float | None = None,
+    speed: Literal["constant", "coast", "brake", "hold"] | None = None,
+    speed_start_s: float | None = None,
+    brake_decel_g: float | None = None,
+    brake_ramp_s: float | None = None,
+    hold_gain_per_s: float | None = None,
+    hold_integral_gain_per_s2: float | None = None,
+    air_density_kg_m3: float | None = None,
     direction: Literal["left", "right"] | None = None,
     preview_time_s: float | None = None,
     driver_gain: float | None = None,
@@ -285,6 +320,13 @@ def calibrate(
     - `roll_rate_trigger_deg_s`: deg/s, a number in [0, 100]: The fishhook's roll-rate trigger (deg/s) [default: 1.5]
     - `hold_s`: s, a number in [0, 3600]: The fishhook's hold at −A (s) [default: 3]
     - `pause_s`: s, a number in [0, 3600]: The double lane change's pause (s) [default: 1]
+    - `speed`: How forward speed evolves [default: constant]
+    - `speed_start_s`: s, a number in [0, 3600]: When a coast releases the throttle or a brake begins (s) [default: 1]
+    - `brake_decel_g`: g, a number in [0, 3]: Braking demand, as a deceleration of the whole vehicle (g) [default: 0.5]
+    - `brake_ramp_s`: s, a number in [0, 60]: Time for the braking demand to reach full (s) [default: 0.2]
+    - `hold_gain_per_s`: 1/s, a number in [0, 100]: Speed controller's proportional gain (1/s) [default: 2]
+    - `hold_integral_gain_per_s2`: 1/s^2, a number in [0, 100]: Speed controller's integral gain (1/s²) [default: 0.5]
+    - `air_density_kg_m3`: kg/m^3, a number in (0, 10]: Air density for the aerodynamic drag, where speed is a state (kg/m³) [default: 1.225]
     - `direction`: ISO 3888: the first lane change's direction [default: left]
     - `preview_time_s`: s, a number in (0, 5]: ISO 3888 driver: preview time (s) [default: 0.45]
     - `driver_gain`: 1, a number in (0, 10]: ISO 3888 driver: gain on the steady-turn preview gain [default: 1]

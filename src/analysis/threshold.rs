@@ -291,6 +291,7 @@ mod tests {
             steps: 0,
             lane: None,
             tyre_outside_steps: None,
+            speed: None,
         }
     }
 

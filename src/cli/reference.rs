@@ -70,7 +70,7 @@ fn code(text: &str) -> String {
 fn parameters() -> String {
     let mut out = format!(
         "{GENERATED}# Parameters\n\n\
-         Every parameter a run has, in four groups. **Spec** is where a sweep spec writes it; \
+         Every parameter a run has, in five groups. **Spec** is where a sweep spec writes it; \
          **axis** is the name an `[[axis]]`, a `[[sample.param]]` or a search gives it (blank: \
          it cannot be swept). The same key is a `--set KEY=VALUE` of the run commands and a \
          keyword of the Python functions. `rollsweep params` prints this list.\n"

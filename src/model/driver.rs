@@ -186,12 +186,22 @@ impl Driver {
     /// rate ė (m/s) given the state's rates `dy`.
     #[inline]
     pub fn preview_error(&self, y: &State, dy: &State) -> (f64, f64) {
+        self.preview_error_at(y, dy, (self.vx, None))
+    }
+
+    /// [`Driver::preview_error`] at forward speed `v` (m/s) changing at `v_dot` (m/s²),
+    /// where speed is a state (`None`: constant).
+    #[inline]
+    fn preview_error_at(&self, y: &State, dy: &State, (v, v_dot): (f64, Option<f64>)) -> (f64, f64) {
         let (s, c) = super::lanes::sin_cos1(y[ix::PSI]);
         let (vy, r, vy_dot) = (y[ix::VY], y[ix::R], dy[ix::VY]);
-        let (v, tp) = (self.vx, self.preview_s);
+        let tp = self.preview_s;
         // Ground-frame velocity and acceleration of the CG.
         let (xd, yd) = (v * c - vy * s, v * s + vy * c);
-        let (xdd, ydd) = (-(v * s + vy * c) * r - vy_dot * s, (v * c - vy * s) * r + vy_dot * c);
+        let (mut xdd, mut ydd) = (-(v * s + vy * c) * r - vy_dot * s, (v * c - vy * s) * r + vy_dot * c);
+        if let Some(a) = v_dot {
+            (xdd, ydd) = (xdd + a * c, ydd + a * s);
+        }
         let (e, ex, ey) = self.route.lateral_error_with_gradient(y[ix::X] + tp * xd, y[ix::Y] + tp * yd);
         (e, ex * (xd + tp * xdd) + ey * (yd + tp * ydd))
     }
@@ -200,7 +210,22 @@ impl Driver {
     /// `delta_rad` and the delay state `q_rad`.
     #[inline]
     pub fn rates(&self, y: &State, dy: &State, delta_rad: f64, q_rad: f64) -> (f64, f64) {
-        let (e, e_rate) = self.preview_error(y, dy);
+        self.rates_at(y, dy, (self.vx, None), delta_rad, q_rad)
+    }
+
+    /// [`Driver::rates`] where forward speed is a state: `speed` is v_x (m/s) and v̇_x
+    /// (m/s²). The driver previews along the velocity the car has; its gain stays the one
+    /// tuned to the entry speed.
+    #[inline]
+    pub fn rates_at(
+        &self,
+        y: &State,
+        dy: &State,
+        speed: (f64, Option<f64>),
+        delta_rad: f64,
+        q_rad: f64,
+    ) -> (f64, f64) {
+        let (e, e_rate) = self.preview_error_at(y, dy, speed);
         let command = self.gain_rad_per_m * (e + self.lead_s * e_rate);
         let (delayed, dq) = if self.delay_s > 0.0 {
             (2.0 * q_rad - command, 2.0 * (command - q_rad) / self.delay_s)

@@ -9,6 +9,7 @@
 //! - [`wheels`]: the tyres as the vehicle wears them (model per axle, camber, pressure);
 //! - [`vehicle`]: state layout, per-run constants and the right-hand side;
 //! - [`manoeuvre`]: steering inputs;
+//! - [`speed`]: speed programs (constant, coast, brake, hold);
 //! - [`course`], [`driver`]: the ISO 3888 tracks and the path-following driver;
 //! - [`steady`]: steady-state equilibrium and the static stability measures;
 //! - [`turn`]: steady turns of the full dynamic model (every rate zero);
@@ -21,6 +22,7 @@ pub mod library;
 pub mod manoeuvre;
 pub mod params;
 pub mod quantity;
+pub mod speed;
 pub mod steady;
 pub mod steer_table;
 pub mod tir;

@@ -102,6 +102,51 @@ pub struct VehicleParams {
     /// Static camber of the rear wheels (deg), negative with the top of the wheel inward.
     #[serde(skip_serializing_if = "is_zero")]
     pub static_camber_rear_deg: f64,
+    /// Rolling-resistance coefficient f_r: each wheel's rolling resistance per unit of its
+    /// load (dimensionless). Acts only where forward speed is a state.
+    #[serde(skip_serializing_if = "is_default_rolling_resistance")]
+    pub rolling_resistance: f64,
+    /// Aerodynamic drag area C_d·A (m²). Acts only where forward speed is a state.
+    #[serde(skip_serializing_if = "is_default_drag_area")]
+    pub drag_area_m2: f64,
+    /// Front axle's share of the braking force (dimensionless, 0..1).
+    #[serde(skip_serializing_if = "is_default_brake_share")]
+    pub brake_front_share: f64,
+    /// Front axle's share of the drive force (dimensionless: 1 front-wheel drive, 0 rear).
+    #[serde(skip_serializing_if = "is_default_drive_share")]
+    pub drive_front_share: f64,
+}
+
+/// Rolling-resistance coefficient of a passenger-car radial tyre on a hard road at
+/// moderate speed (Gillespie, *Fundamentals of Vehicle Dynamics*, 1992, ch. 4: about
+/// 0.013).
+pub const DEFAULT_ROLLING_RESISTANCE: f64 = 0.013;
+/// Drag area of a mid-size saloon, C_d = 0.30 on A = 2.2 m² (m²).
+pub const DEFAULT_DRAG_AREA_M2: f64 = 0.66;
+/// Front share of a passenger car's braking force, 70 %.
+pub const DEFAULT_BRAKE_FRONT_SHARE: f64 = 0.7;
+/// Front share of the drive force: front-wheel drive.
+pub const DEFAULT_DRIVE_FRONT_SHARE: f64 = 1.0;
+
+/// The longitudinal parameters: they change only runs whose forward speed is a state, so
+/// only those hash them.
+pub const LONGITUDINAL_FIELDS: [&str; 4] =
+    ["rolling_resistance", "drag_area_m2", "brake_front_share", "drive_front_share"];
+
+fn is_default_rolling_resistance(x: &f64) -> bool {
+    *x == DEFAULT_ROLLING_RESISTANCE
+}
+
+fn is_default_drag_area(x: &f64) -> bool {
+    *x == DEFAULT_DRAG_AREA_M2
+}
+
+fn is_default_brake_share(x: &f64) -> bool {
+    *x == DEFAULT_BRAKE_FRONT_SHARE
+}
+
+fn is_default_drive_share(x: &f64) -> bool {
+    *x == DEFAULT_DRIVE_FRONT_SHARE
 }
 
 fn all_one(v: &[f64; SCALING.len()]) -> bool {
@@ -174,6 +219,10 @@ impl Default for VehicleParams {
             camber_gain_rear_deg_per_deg: 0.0,
             static_camber_front_deg: 0.0,
             static_camber_rear_deg: 0.0,
+            rolling_resistance: DEFAULT_ROLLING_RESISTANCE,
+            drag_area_m2: DEFAULT_DRAG_AREA_M2,
+            brake_front_share: DEFAULT_BRAKE_FRONT_SHARE,
+            drive_front_share: DEFAULT_DRIVE_FRONT_SHARE,
         }
     }
 }
@@ -406,6 +455,20 @@ pub static FIELDS: &[Field] = &[
         "rear static camber, negative with the wheel's top inward",
         Allowed::Between(-15.0, 15.0)
     ),
+    field!(
+        rolling_resistance,
+        "-",
+        "rolling-resistance coefficient f_r (where speed is a state)",
+        Allowed::Between(0.0, 0.5)
+    ),
+    field!(
+        drag_area_m2,
+        "m^2",
+        "aerodynamic drag area C_d*A (where speed is a state)",
+        Allowed::Between(0.0, 50.0)
+    ),
+    field!(brake_front_share, "-", "front axle's share of the braking force", Allowed::Between(0.0, 1.0)),
+    field!(drive_front_share, "-", "front axle's share of the drive force", Allowed::Between(0.0, 1.0)),
     tyre_scale!("tyre_lfzo", 0),
     tyre_scale!("tyre_lcy", 1),
     tyre_scale!("tyre_ley", 2),

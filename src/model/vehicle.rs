@@ -165,6 +165,34 @@ pub struct Aux {
     pub ay_m_per_s2: f64,
     /// Lateral tyre force of each axle in body axes, front and rear (N).
     pub fy_axle_n: [f64; 2],
+    /// Longitudinal acceleration of the body a_x = v̇_x − r v_y (m/s²): 0 at constant
+    /// speed and while a speed program holds the speed.
+    pub ax_m_per_s2: f64,
+}
+
+/// Forward speed as a state: the speed and what the pedals ask of the tyres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drive {
+    /// Forward speed v_x (m/s).
+    pub vx_m_per_s: f64,
+    /// The longitudinal force asked of the tyres in total (N, positive forward), or `None`
+    /// while the speed is held exactly (no longitudinal force or acceleration, as at
+    /// constant speed).
+    pub demand_n: Option<f64>,
+}
+
+/// The per-run constants of the longitudinal equation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Longitudinal {
+    /// Rolling-resistance coefficient f_r (-).
+    rolling_resistance: f64,
+    /// ½ ρ C_d A (kg/m).
+    half_rho_cda: f64,
+    /// Each wheel's share of a braking and of a drive demand (-), FL FR RL RR.
+    brake_share: [f64; 4],
+    drive_share: [f64; 4],
+    /// m_s h_θ (kg·m): the pitch moment per unit of a_x.
+    ms_h_theta: f64,
 }
 
 /// Each wheel's lateral force (N, wheel axes) and aligning moment (N·m), FL FR RL RR.
@@ -253,6 +281,7 @@ pub struct Vehicle {
     g: f64,
     crosswind: f64,
     crosswind_arm: f64,
+    long: Longitudinal,
 }
 
 impl Vehicle {
@@ -294,7 +323,26 @@ impl Vehicle {
             g,
             crosswind: p.crosswind_n,
             crosswind_arm: p.crosswind_arm_m,
+            long: Longitudinal {
+                rolling_resistance: p.rolling_resistance,
+                half_rho_cda: 0.5 * DEFAULT_AIR_DENSITY_KG_M3 * p.drag_area_m2,
+                brake_share: axle_shares(p.brake_front_share),
+                drive_share: axle_shares(p.drive_front_share),
+                ms_h_theta: p.sprung_mass_kg * h_theta,
+            },
         }
+    }
+
+    /// The same vehicle in air of density `rho_kg_m3` (kg/m³; by default
+    /// [`DEFAULT_AIR_DENSITY_KG_M3`]), which only runs whose speed is a state feel.
+    pub fn with_air_density(mut self, rho_kg_m3: f64) -> Self {
+        self.long.half_rho_cda = 0.5 * rho_kg_m3 * self.params.drag_area_m2;
+        self
+    }
+
+    /// Total mass m (kg).
+    pub fn mass_kg(&self) -> f64 {
+        self.mass
     }
 
     /// The same vehicle evaluated with `kernel`.
@@ -428,11 +476,19 @@ impl Vehicle {
     /// vector too; the scalar kernel runs on the baseline.
     #[inline]
     pub fn derivatives(&self, y: &State, delta_rad: f64, dy: &mut State) -> Aux {
+        self.derivatives_driven(y, delta_rad, None, dy)
+    }
+
+    /// [`Vehicle::derivatives`] with forward speed a state: `drive` gives v_x and the
+    /// longitudinal force asked of the tyres (`None`: the constant speed of
+    /// [`Vehicle::new`]). The caller integrates v̇_x = a_x + r v_y from [`Aux::ax_m_per_s2`].
+    #[inline]
+    pub fn derivatives_driven(&self, y: &State, delta_rad: f64, drive: Option<Drive>, dy: &mut State) -> Aux {
         match self.kernel.runs_on(self.path) {
             // SAFETY: `with_path` and `Path::chosen` only ever pick Avx2 on a CPU with AVX2.
             #[cfg(target_arch = "x86_64")]
-            Path::Avx2 => unsafe { self.derivatives_avx2(y, delta_rad, dy) },
-            _ => self.derivatives_on::<F4>(y, delta_rad, dy),
+            Path::Avx2 => unsafe { self.derivatives_avx2(y, delta_rad, drive, dy) },
+            _ => self.derivatives_on::<F4>(y, delta_rad, drive, dy),
         }
     }
 
@@ -442,33 +498,112 @@ impl Vehicle {
     /// The CPU must have AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn derivatives_avx2(&self, y: &State, delta_rad: f64, dy: &mut State) -> Aux {
-        self.derivatives_on::<lanes::avx2::Avx4>(y, delta_rad, dy)
+    unsafe fn derivatives_avx2(
+        &self,
+        y: &State,
+        delta_rad: f64,
+        drive: Option<Drive>,
+        dy: &mut State,
+    ) -> Aux {
+        self.derivatives_on::<lanes::avx2::Avx4>(y, delta_rad, drive, dy)
     }
 
     /// The right-hand side with the vector kernel's lanes `L`.
     #[inline(always)]
-    fn derivatives_on<L: Lanes>(&self, y: &State, delta_rad: f64, dy: &mut State) -> Aux {
+    fn derivatives_on<L: Lanes>(
+        &self,
+        y: &State,
+        delta_rad: f64,
+        drive: Option<Drive>,
+        dy: &mut State,
+    ) -> Aux {
+        let vx = drive.map_or(self.vx, |d| d.vx_m_per_s);
         let [phi_sc, delta_sc, (sin_psi, cos_psi)] =
             self.angles_sin_cos::<L>(y[ix::PHI], delta_rad, y[ix::PSI]);
         let (fb, fz) = self.suspension_forces::<L>(y);
         let wheels = match (&self.tyres, self.kernel) {
-            (Some(tyres), Kernel::Scalar) => self.fitted_tyre_forces(tyres, y, delta_rad, &fz.to_array()),
-            (None, Kernel::Scalar) => self.tyre_forces(y, delta_rad, &fz.to_array()),
-            (_, Kernel::Simd) => self.tyre_forces4::<L>(y, delta_rad, fz),
+            (Some(tyres), Kernel::Scalar) => self.fitted_tyre_forces(tyres, y, vx, delta_rad, &fz.to_array()),
+            (None, Kernel::Scalar) => self.tyre_forces(y, vx, delta_rad, &fz.to_array()),
+            (_, Kernel::Simd) => self.tyre_forces4::<L>(y, vx, delta_rad, fz),
         };
-        let (fy_axle, yaw_moment) = self.in_body_axes(wheels, delta_sc);
+        let (fy_axle, yaw_moment, ax) = match drive.and_then(|d| d.demand_n) {
+            None => {
+                let (fy_axle, yaw_moment) = self.in_body_axes(wheels, delta_sc);
+                (fy_axle, yaw_moment, None)
+            }
+            Some(demand_n) => {
+                let (wheels, fx) = self.friction_ellipse(wheels, demand_n, &fz.to_array());
+                let (fy_axle, yaw_moment, fx_body) = self.in_body_axes_driven(wheels, &fx, delta_sc);
+                let drag = self.long.half_rho_cda * vx * vx.abs();
+                (fy_axle, yaw_moment, Some((fx_body - drag) * self.inv_mass))
+            }
+        };
         let lateral_force = fy_axle[0] + fy_axle[1] + self.crosswind;
         let ay = lateral_force * self.inv_mass;
-        self.body_accelerations(y, phi_sc, ay, &fb.to_array(), dy);
+        self.body_accelerations(y, phi_sc, ay, ax, &fb.to_array(), dy);
         self.wheel_accelerations::<L>(y, ay, fb, fz, &fy_axle, dy);
         let (vy, r) = (y[ix::VY], y[ix::R]);
-        dy[ix::VY] = self.vy_dot(vy, r, ay);
+        dy[ix::VY] = self.vy_dot(vy, r, vx, ay);
         dy[ix::R] = yaw_moment * self.inv_yaw_inertia;
         dy[ix::PSI] = r;
-        dy[ix::X] = self.vx * cos_psi - vy * sin_psi;
-        dy[ix::Y] = self.vx * sin_psi + vy * cos_psi;
-        Aux { delta_rad, ay_m_per_s2: ay, fy_axle_n: fy_axle }
+        dy[ix::X] = vx * cos_psi - vy * sin_psi;
+        dy[ix::Y] = vx * sin_psi + vy * cos_psi;
+        Aux { delta_rad, ay_m_per_s2: ay, fy_axle_n: fy_axle, ax_m_per_s2: ax.unwrap_or(0.0) }
+    }
+
+    /// Each wheel's longitudinal force (N, wheel axes) for a total demand `demand_n`
+    /// (N), its lateral force and aligning moment reduced by the friction ellipse, and
+    /// rolling resistance added: F_x = clamp(share·demand, ±D_x) − f_r F_z, with
+    /// F_y and M_z multiplied by √(1 − (F_x / D_x)²), D_x the 1987 formula's peak
+    /// longitudinal force at the wheel's load (Pacejka, *Tyre and Vehicle Dynamics*,
+    /// 3rd ed. 2012, §4.3: the friction ellipse). A lifted wheel gives nothing.
+    #[inline(always)]
+    fn friction_ellipse(
+        &self,
+        (mut fy, mut mz): WheelForces,
+        demand_n: f64,
+        fz: &[f64; 4],
+    ) -> (WheelForces, [f64; 4]) {
+        let share = if demand_n < 0.0 { &self.long.brake_share } else { &self.long.drive_share };
+        let mut fx = [0.0; 4];
+        for k in 0..4 {
+            if fz[k] <= 0.0 {
+                continue;
+            }
+            let d_x = self.tyre.longitudinal_curve(fz[k] * 1e-3).d;
+            let f = (share[k] * demand_n).clamp(-d_x, d_x);
+            let used = f / d_x;
+            let keep = (1.0 - used * used).max(0.0).sqrt();
+            fy[k] *= keep;
+            mz[k] *= keep;
+            fx[k] = f - self.long.rolling_resistance * fz[k];
+        }
+        ((fy, mz), fx)
+    }
+
+    /// [`Vehicle::in_body_axes`] with longitudinal wheel forces `fx` (N, wheel axes):
+    /// F_X = F_x cos δ − F_y sin δ and F_Y = F_x sin δ + F_y cos δ on the steered wheels.
+    /// Returns the lateral force per axle (N), the yaw moment (N·m) and Σ F_X (N).
+    #[inline(always)]
+    fn in_body_axes_driven(
+        &self,
+        (fy, mz): WheelForces,
+        fx: &[f64; 4],
+        (sin_d, cos_d): (f64, f64),
+    ) -> ([f64; 2], f64, f64) {
+        let mut fy_axle = [0.0; 2];
+        let mut yaw_moment = self.crosswind_arm * self.crosswind;
+        let mut fx_body = 0.0;
+        for k in 0..4 {
+            let (f_yb, f_xb) = match FRONT[k] {
+                true => (fx[k] * sin_d + fy[k] * cos_d, fx[k] * cos_d - fy[k] * sin_d),
+                false => (fy[k], fx[k]),
+            };
+            fy_axle[k / 2] += f_yb;
+            fx_body += f_xb;
+            yaw_moment += self.corners.x[k] * f_yb - SIDE[k] * self.corners.tw[k] * f_xb + mz[k];
+        }
+        (fy_axle, yaw_moment, fx_body)
     }
 
     /// Suspension and anti-roll-bar forces on the body at each corner, F_b (N, up on the
@@ -506,9 +641,9 @@ impl Vehicle {
     /// Tyre forces: the slip angle per wheel, then the Magic Formula. Returns each
     /// wheel's lateral force (N, wheel axes) and aligning moment (N·m).
     #[inline(always)]
-    fn tyre_forces(&self, y: &State, delta_rad: f64, fz: &[f64; 4]) -> WheelForces {
+    fn tyre_forces(&self, y: &State, vx: f64, delta_rad: f64, fz: &[f64; 4]) -> WheelForces {
         let wheel = |k: usize| {
-            let alpha_deg = self.slip_angle_rad(y, delta_rad, k).to_degrees();
+            let alpha_deg = self.slip_angle_rad(y, vx, delta_rad, k).to_degrees();
             self.tyre.lateral_and_aligning(fz[k] * 1e-3, alpha_deg, 0.0)
         };
         let forces = [0, 1, 2, 3].map(wheel);
@@ -516,11 +651,11 @@ impl Vehicle {
     }
 
     /// The slip angle α (rad, the vehicle's sign: steer minus direction of travel) of
-    /// wheel `k` at road-wheel angle `delta_rad`.
+    /// wheel `k` at forward speed `vx` (m/s) and road-wheel angle `delta_rad`.
     #[inline(always)]
-    fn slip_angle_rad(&self, y: &State, delta_rad: f64, k: usize) -> f64 {
+    fn slip_angle_rad(&self, y: &State, vx: f64, delta_rad: f64, k: usize) -> f64 {
         let (vy, r) = (y[ix::VY], y[ix::R]);
-        let u = self.vx - SIDE[k] * self.corners.tw[k] * r;
+        let u = vx - SIDE[k] * self.corners.tw[k] * r;
         let w = vy + self.corners.x[k] * r;
         let steer = if FRONT[k] { delta_rad } else { 0.0 };
         // u = v_x − s t r > 0 at any speed the model runs at; atan2 only as a guard.
@@ -530,9 +665,16 @@ impl Vehicle {
 
     /// [`Vehicle::tyre_forces`] with the wheels' own tyres, camber and pressure.
     #[inline(always)]
-    fn fitted_tyre_forces(&self, tyres: &Tyres, y: &State, delta_rad: f64, fz: &[f64; 4]) -> WheelForces {
+    fn fitted_tyre_forces(
+        &self,
+        tyres: &Tyres,
+        y: &State,
+        vx: f64,
+        delta_rad: f64,
+        fz: &[f64; 4],
+    ) -> WheelForces {
         let forces = [0, 1, 2, 3]
-            .map(|k| tyres.forces(k, fz[k], self.slip_angle_rad(y, delta_rad, k), y[ix::PHI], self.vx));
+            .map(|k| tyres.forces(k, fz[k], self.slip_angle_rad(y, vx, delta_rad, k), y[ix::PHI], vx));
         (forces.map(|f| f.0), forces.map(|f| f.1))
     }
 
@@ -541,7 +683,9 @@ impl Vehicle {
     pub fn tyres_outside(&self, y: &State, delta_rad: f64) -> usize {
         let Some(tyres) = &self.tyres else { return 0 };
         let fz = self.tyre_loads_n(y);
-        (0..4).filter(|&k| tyres.outside(k, fz[k], self.slip_angle_rad(y, delta_rad, k), y[ix::PHI])).count()
+        (0..4)
+            .filter(|&k| tyres.outside(k, fz[k], self.slip_angle_rad(y, self.vx, delta_rad, k), y[ix::PHI]))
+            .count()
     }
 
     /// Whether some axle runs a tyre property file.
@@ -567,11 +711,11 @@ impl Vehicle {
     /// [`Vehicle::tyre_forces`] with the four wheels as four lanes: slip angles and the
     /// Magic Formula vectorised, the sums over wheels in the scalar kernel's order.
     #[inline(always)]
-    fn tyre_forces4<L: Lanes>(&self, y: &State, delta_rad: f64, fz: L) -> WheelForces {
+    fn tyre_forces4<L: Lanes>(&self, y: &State, vx: f64, delta_rad: f64, fz: L) -> WheelForces {
         let (vy, r) = (y[ix::VY], y[ix::R]);
         let k = L::splat;
         let side_t = L::from_array(self.side_tw);
-        let u = k(self.vx) - side_t * k(r);
+        let u = k(vx) - side_t * k(r);
         let w = k(vy) + L::from_array(self.corners.x) * k(r);
         let steer = L::from_array([delta_rad, delta_rad, 0.0, 0.0]);
         // u = v_x − s t r > 0 at any speed the model runs at; otherwise atan2's quadrant.
@@ -580,7 +724,7 @@ impl Vehicle {
         let slip = u.simd_lt(k(0.0)).select(behind, towards);
         let (fy, mz) = match &self.tyres {
             None => self.tyre.lateral_and_aligning4(fz * k(1e-3), (steer - slip) * k(1f64.to_degrees())),
-            Some(tyres) => tyres.forces4(fz, steer - slip, y[ix::PHI], self.vx),
+            Some(tyres) => tyres.forces4(fz, steer - slip, y[ix::PHI], vx),
         };
         (fy.to_array(), mz.to_array())
     }
@@ -604,24 +748,27 @@ impl Vehicle {
 
     /// v̇_y (m/s²) from the lateral acceleration `ay`, by the kinematics chosen.
     #[inline(always)]
-    fn vy_dot(&self, vy: f64, r: f64, ay: f64) -> f64 {
+    fn vy_dot(&self, vy: f64, r: f64, vx: f64, ay: f64) -> f64 {
         match self.kinematics {
-            Kinematics::Body => ay - r * self.vx,
+            Kinematics::Body => ay - r * vx,
             Kinematics::Paper => {
                 // m v̇_y + m (β̇ + r) v_x = ΣF_Y with β̇ = v̇_y v_x / (v_x² + v_y²).
-                let v2 = self.vx * self.vx;
-                (ay - r * self.vx) / (1.0 + v2 / (v2 + vy * vy))
+                let v2 = vx * vx;
+                (ay - r * vx) / (1.0 + v2 / (v2 + vy * vy))
             }
         }
     }
 
-    /// The sprung mass: heave, roll and pitch rates and accelerations.
+    /// The sprung mass: heave, roll and pitch rates and accelerations; `ax` (m/s²) is
+    /// the longitudinal acceleration where speed is a state and changing, whose pitch
+    /// moment m_s h_θ a_x is then added.
     #[inline(always)]
     fn body_accelerations(
         &self,
         y: &State,
         (sin_phi, cos_phi): (f64, f64),
         ay: f64,
+        ax: Option<f64>,
         fb: &[f64; 4],
         dy: &mut State,
     ) {
@@ -634,6 +781,9 @@ impl Vehicle {
             pitch += self.corners.x[k] * fb[k];
         }
         let roll = suspension_roll + self.ms_h * (ay * cos_phi + self.g * sin_phi);
+        if let Some(ax) = ax {
+            pitch += self.long.ms_h_theta * ax;
+        }
         dy[ix::ZS] = y[ix::ZS_DOT];
         dy[ix::PHI] = y[ix::PHI_DOT];
         dy[ix::THETA] = y[ix::THETA_DOT];
@@ -673,6 +823,15 @@ impl Vehicle {
     pub fn derivatives_at(&self, t_s: f64, y: &State, manoeuvre: &Manoeuvre, dy: &mut State) -> Aux {
         self.derivatives(y, manoeuvre.road_wheel_angle_rad(t_s), dy)
     }
+}
+
+/// Sea-level air density of the ISO standard atmosphere (kg/m³).
+pub const DEFAULT_AIR_DENSITY_KG_M3: f64 = 1.225;
+
+/// Each wheel's share (FL FR RL RR) of a force of which the front axle takes `front`.
+fn axle_shares(front: f64) -> [f64; 4] {
+    let rear = 1.0 - front;
+    [0.5 * front, 0.5 * front, 0.5 * rear, 0.5 * rear]
 }
 
 /// Q_geo / F_Y,axle = s h_rc / (2 t_w) at corner `i` (-).

@@ -87,6 +87,7 @@ fn value_in(input: &RunInput, plan: &Plan, p: Param) -> Option<Stated> {
             Param::AmplitudeDeg => Value::Num(steer_degrees_of(input, plan, |_| None).0),
             Param::Manoeuvre => Value::Kind(crate::scenario::ManoeuvreKind::parse(input.manoeuvre.kind())?),
             Param::Kinematics => Value::Kin(input.config.kinematics),
+            Param::SpeedMode => Value::Speed(input.config.speed.mode),
             Param::ManoeuvreParam(name) => Value::Num(plan.base.manoeuvre.parameter(name)?),
             Param::HandwheelAmplitudeDeg => Value::Num(steer_degrees_of(input, plan, |_| None).1),
             Param::AmplitudeXDelta03g => Value::Num(plan.base.manoeuvre.amplitude_x_delta03g?),

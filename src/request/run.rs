@@ -4,6 +4,7 @@
 
 use super::{choice, named, named_one};
 use crate::integrate::{Integrator, Method};
+use crate::model::speed::SpeedMode;
 use crate::model::vehicle::{Kernel, Kinematics};
 use crate::scenario::{Direction, ManoeuvreKind, ManoeuvreSpec, ReversalKind, RunRequest};
 use crate::sim::settings::{DEFAULT_SPEED_KMH, DEFAULT_T_END_S};
@@ -196,6 +197,28 @@ pub struct RunOptions {
     /// The double lane change's pause (s) [default: 1].
     #[arg(long)]
     pub pause_s: Option<f64>,
+    /// How forward speed evolves [default: constant].
+    #[arg(long, value_parser = choice::<SpeedMode>())]
+    #[serde(deserialize_with = "named")]
+    pub speed: Option<SpeedMode>,
+    /// When a coast releases the throttle or a brake begins (s) [default: 1].
+    #[arg(long)]
+    pub speed_start_s: Option<f64>,
+    /// Braking demand, as a deceleration of the whole vehicle (g) [default: 0.5].
+    #[arg(long)]
+    pub brake_decel_g: Option<f64>,
+    /// Time for the braking demand to reach full (s) [default: 0.2].
+    #[arg(long)]
+    pub brake_ramp_s: Option<f64>,
+    /// Speed controller's proportional gain (1/s) [default: 2].
+    #[arg(long)]
+    pub hold_gain_per_s: Option<f64>,
+    /// Speed controller's integral gain (1/s²) [default: 0.5].
+    #[arg(long)]
+    pub hold_integral_gain_per_s2: Option<f64>,
+    /// Air density for the aerodynamic drag, where speed is a state (kg/m³).
+    #[arg(long, default_value_t = crate::model::vehicle::DEFAULT_AIR_DENSITY_KG_M3)]
+    pub air_density_kg_m3: f64,
     /// The ISO 3888 driver.
     #[command(flatten)]
     #[serde(flatten)]
@@ -277,6 +300,12 @@ impl RunOptions {
             roll_rate_trigger_deg_s: self.roll_rate_trigger_deg_s,
             hold_s: self.hold_s,
             pause_s: self.pause_s,
+            speed: self.speed,
+            speed_start_s: self.speed_start_s,
+            brake_decel_g: self.brake_decel_g,
+            brake_ramp_s: self.brake_ramp_s,
+            hold_gain_per_s: self.hold_gain_per_s,
+            hold_integral_gain_per_s2: self.hold_integral_gain_per_s2,
             table: self.table.as_ref().map(|p| p.display().to_string()),
             ..ManoeuvreSpec::of_kind(kind)
         };
@@ -315,6 +344,8 @@ impl RunOptions {
                 stop_at_rollover: !self.continue_after_rollover,
                 trace_rate_hz,
                 kernel: self.kernel,
+                speed: crate::model::speed::SpeedProgram::CONSTANT,
+                air_density_kg_m3: self.air_density_kg_m3,
             },
         })
     }

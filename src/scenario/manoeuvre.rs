@@ -9,6 +9,7 @@ use crate::model::course::Target;
 use crate::model::driver::{self, DriverParams};
 use crate::model::manoeuvre::{Manoeuvre, Reversal, SteerTable};
 use crate::model::quantity::{Allowed, Quantity, Setting};
+use crate::model::speed::{SpeedMode, SpeedProgram};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -178,6 +179,64 @@ pub const PAUSE_S: Parameter = parameter!(
     &[K::DoubleLaneChange]
 );
 
+/// Every kind: a speed program goes with any steering input.
+const EVERY: &[ManoeuvreKind] = &ManoeuvreKind::ALL;
+
+/// When a coast releases the throttle or a brake begins (s).
+pub const SPEED_START_S: Parameter = parameter!(
+    speed_start_s,
+    "s",
+    Allowed::Between(0.0, 3600.0),
+    1.0,
+    "when the throttle is released (speed = coast) or braking begins (brake)",
+    EVERY
+);
+/// The braking demand (g).
+pub const BRAKE_DECEL_G: Parameter = parameter!(
+    brake_decel_g,
+    "g",
+    Allowed::Between(0.0, 3.0),
+    0.5,
+    "braking demand as a deceleration of the whole vehicle (speed = brake)",
+    EVERY
+);
+/// The braking demand's ramp (s).
+pub const BRAKE_RAMP_S: Parameter = parameter!(
+    brake_ramp_s,
+    "s",
+    Allowed::Between(0.0, 60.0),
+    0.2,
+    "time for the braking demand to reach full (speed = brake; 0 is a step)",
+    EVERY
+);
+/// The speed controller's proportional gain (1/s).
+pub const HOLD_GAIN_PER_S: Parameter = parameter!(
+    hold_gain_per_s,
+    "1/s",
+    Allowed::Between(0.0, 100.0),
+    2.0,
+    "speed controller: drive force per unit mass per unit speed error (speed = hold)",
+    EVERY
+);
+/// The speed controller's integral gain (1/s²).
+pub const HOLD_INTEGRAL_GAIN_PER_S2: Parameter = parameter!(
+    hold_integral_gain_per_s2,
+    "1/s^2",
+    Allowed::Between(0.0, 100.0),
+    0.5,
+    "speed controller: integral gain on the speed error (speed = hold)",
+    EVERY
+);
+
+/// The speed program's parameters, and the modes that read each.
+pub const SPEED_PARAMETERS: [(Parameter, &[SpeedMode]); 5] = [
+    (SPEED_START_S, &[SpeedMode::Coast, SpeedMode::Brake]),
+    (BRAKE_DECEL_G, &[SpeedMode::Brake]),
+    (BRAKE_RAMP_S, &[SpeedMode::Brake]),
+    (HOLD_GAIN_PER_S, &[SpeedMode::Hold]),
+    (HOLD_INTEGRAL_GAIN_PER_S2, &[SpeedMode::Hold]),
+];
+
 /// The closed-loop kinds' driver, in [`driver::SETTINGS`] order.
 pub const DRIVER_PARAMETERS: [Parameter; 7] = [
     driver_parameter!(0, preview_time_s),
@@ -190,7 +249,7 @@ pub const DRIVER_PARAMETERS: [Parameter; 7] = [
 ];
 
 /// Every numeric manoeuvre parameter, in the order of the spec's fields.
-pub static PARAMETERS: [Parameter; 16] = [
+pub static PARAMETERS: [Parameter; 21] = [
     START_S,
     DURATION_S,
     FREQUENCY_HZ,
@@ -207,6 +266,11 @@ pub static PARAMETERS: [Parameter; 16] = [
     DRIVER_PARAMETERS[4],
     DRIVER_PARAMETERS[5],
     DRIVER_PARAMETERS[6],
+    SPEED_START_S,
+    BRAKE_DECEL_G,
+    BRAKE_RAMP_S,
+    HOLD_GAIN_PER_S,
+    HOLD_INTEGRAL_GAIN_PER_S2,
 ];
 
 /// The numeric manoeuvre parameter `key` (`dwell_s`).
@@ -327,6 +391,24 @@ pub struct ManoeuvreSpec {
     /// ISO 3888 driver: reaction delay (s); default 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reaction_delay_s: Option<f64>,
+    /// How forward speed evolves: constant (default), coast, brake or hold.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<SpeedMode>,
+    /// When a coast releases the throttle or a brake begins (s); default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_start_s: Option<f64>,
+    /// Braking demand (g); default 0.5.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub brake_decel_g: Option<f64>,
+    /// Time for the braking demand to reach full (s); default 0.2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub brake_ramp_s: Option<f64>,
+    /// Speed controller's proportional gain (1/s); default 2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold_gain_per_s: Option<f64>,
+    /// Speed controller's integral gain (1/s²); default 0.5.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold_integral_gain_per_s2: Option<f64>,
 }
 
 /// Collects every problem of a manoeuvre, keys prefixed (`manoeuvre.`).
@@ -381,6 +463,12 @@ impl ManoeuvreSpec {
             handwheel_rate_limit_deg_s: None,
             handwheel_limit_deg: None,
             reaction_delay_s: None,
+            speed: None,
+            speed_start_s: None,
+            brake_decel_g: None,
+            brake_ramp_s: None,
+            hold_gain_per_s: None,
+            hold_integral_gain_per_s2: None,
         }
     }
 
@@ -392,6 +480,7 @@ impl ManoeuvreSpec {
             ("reversal", self.reversal.is_some()),
             ("table", self.table.is_some()),
             ("direction", self.direction.is_some()),
+            ("speed", self.speed.is_some()),
         ];
         numeric.chain(choices.into_iter().filter_map(|(name, set)| set.then_some(name))).collect()
     }
@@ -451,6 +540,35 @@ impl ManoeuvreSpec {
                 errors.splice(0..0, e);
                 Err(errors)
             }
+        }
+    }
+
+    /// The speed program, each parameter checked against its range and against the mode
+    /// (a braking demand does not apply to a coast). All problems at once, keys prefixed
+    /// with `prefix`.
+    pub fn speed_program(&self, prefix: &str) -> Result<SpeedProgram, Vec<FieldError>> {
+        let mut c = Check { errors: Vec::new(), prefix: prefix.to_string() };
+        let mode = self.speed.unwrap_or_default();
+        for (p, modes) in &SPEED_PARAMETERS {
+            if self.parameter(p).is_some() && !modes.contains(&mode) {
+                let names: Vec<_> = modes.iter().map(|m| m.name()).collect();
+                c.fail(
+                    p.key(),
+                    format!("applies to speed = {} only, not {}", names.join(" or "), mode.name()),
+                );
+            }
+        }
+        let program = SpeedProgram {
+            mode,
+            start_s: c.param(&SPEED_START_S, self),
+            brake_decel_g: c.param(&BRAKE_DECEL_G, self),
+            brake_ramp_s: c.param(&BRAKE_RAMP_S, self),
+            hold_gain_per_s: c.param(&HOLD_GAIN_PER_S, self),
+            hold_integral_gain_per_s2: c.param(&HOLD_INTEGRAL_GAIN_PER_S2, self),
+        };
+        match c.errors.is_empty() {
+            true => Ok(program),
+            false => Err(c.errors),
         }
     }
 
@@ -670,10 +788,10 @@ impl ManoeuvreKind {
     pub fn parameters(self) -> Vec<&'static str> {
         let numeric = PARAMETERS.iter().filter(|p| p.applies_to(self)).map(|p| p.key());
         let choices: &[&str] = match self {
-            ManoeuvreKind::Table => &["table"],
-            ManoeuvreKind::Fishhook => &["reversal"],
-            ManoeuvreKind::Iso3888_1 | ManoeuvreKind::Iso3888_2 => &["direction"],
-            _ => &[],
+            ManoeuvreKind::Iso3888_1 | ManoeuvreKind::Iso3888_2 => &["direction", "speed"],
+            ManoeuvreKind::Table => &["table", "speed"],
+            ManoeuvreKind::Fishhook => &["reversal", "speed"],
+            _ => &["speed"],
         };
         numeric.chain(choices.iter().copied()).collect()
     }

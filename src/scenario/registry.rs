@@ -22,6 +22,8 @@ pub enum Group {
     Manoeuvre,
     /// The ISO 3888 closed-loop driver (a manoeuvre parameter of the closed-loop kinds).
     Driver,
+    /// The speed program (a manoeuvre parameter of every kind).
+    Speed,
     /// The vehicle and its tyre.
     Vehicle,
 }
@@ -33,6 +35,7 @@ impl Group {
             Group::Run => "run",
             Group::Manoeuvre => "manoeuvre",
             Group::Driver => "driver",
+            Group::Speed => "speed",
             Group::Vehicle => "vehicle",
         }
     }
@@ -114,15 +117,20 @@ fn manoeuvre_entries() -> Vec<Entry> {
         toml: format!("[manoeuvre] {}", q.key),
         axis: Some(q.key.to_string()),
     });
-    let parameters = manoeuvre::PARAMETERS.iter().map(|p| Entry {
-        group: match manoeuvre::DRIVER_PARAMETERS.contains(p) {
-            true => Group::Driver,
-            false => Group::Manoeuvre,
+    let speed = |p: &manoeuvre::Parameter| manoeuvre::SPEED_PARAMETERS.iter().any(|(q, _)| q == p);
+    let parameters = manoeuvre::PARAMETERS.iter().map(move |p| Entry {
+        group: match (manoeuvre::DRIVER_PARAMETERS.contains(p), speed(p)) {
+            (true, _) => Group::Driver,
+            (_, true) => Group::Speed,
+            _ => Group::Manoeuvre,
         },
         quantity: p.setting.quantity,
         default: p.default_text(),
         default_value: Some(p.setting.default),
-        kinds: p.kinds.to_vec(),
+        kinds: match p.kinds.len() == ManoeuvreKind::ALL.len() {
+            true => Vec::new(),
+            false => p.kinds.to_vec(),
+        },
         toml: format!("[manoeuvre] {}", p.key()),
         axis: Some(format!("manoeuvre.{}", p.key())),
     });

@@ -58,6 +58,11 @@ impl RunRequest {
         let steering = Steering { ratio: vehicle.steering_ratio, delta03g_deg: &|| delta03g(&vehicle) };
         let manoeuvre =
             self.manoeuvre.resolve(table.as_ref(), &steering, "").map_err(|e| errors.extend(e)).ok();
+        let mut config = self.config;
+        match self.manoeuvre.speed_program("") {
+            Ok(program) => config.speed = program,
+            Err(e) => errors.extend(e),
+        }
         let speed = validate_speed(self.speed_kmh).err();
         for problem in speed.into_iter().chain(crate::sim::settings::problems(&self.config)) {
             if let SimError::Setting { field, value, allowed } = problem {
@@ -66,7 +71,7 @@ impl RunRequest {
         }
         match manoeuvre {
             Some(manoeuvre) if errors.is_empty() => {
-                Ok(RunInput { vehicle, manoeuvre, speed_kmh: self.speed_kmh, config: self.config })
+                Ok(RunInput { vehicle, manoeuvre, speed_kmh: self.speed_kmh, config })
             }
             _ => Err(Error::Fields { origin: origin.to_string(), fields: errors }),
         }

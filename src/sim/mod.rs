@@ -15,8 +15,11 @@ use crate::model::driver::{Driver, DELAY, DELTA, N_CLOSED};
 pub use crate::model::lanes::Path;
 use crate::model::manoeuvre::{Manoeuvre, Progress, RollRateTrigger};
 use crate::model::params::{ParamError, VehicleParams};
+use crate::model::speed::{Pedals, SpeedMode, SpeedProgram, STOP_SPEED_M_S};
 pub use crate::model::vehicle::Kernel;
-use crate::model::vehicle::{ix, Aux, Kinematics, State, Vehicle, N_STATES};
+use crate::model::vehicle::{
+    ix, Aux, Drive, Kinematics, State, Vehicle, DEFAULT_AIR_DENSITY_KG_M3, N_STATES,
+};
 pub use lane::LaneSummary;
 use serde::{Deserialize, Serialize};
 pub use summary::RunSummary;
@@ -58,6 +61,25 @@ pub struct SimConfig {
     /// reference. The two agree to about 1e-13 relative in each evaluation.
     #[serde(default)]
     pub kernel: Kernel,
+    /// How forward speed evolves: `constant` (the default), or a program under which it
+    /// is a state of the run.
+    #[serde(default, skip_serializing_if = "is_constant")]
+    pub speed: SpeedProgram,
+    /// Air density ρ for the aerodynamic drag (kg/m³), where speed is a state.
+    #[serde(default = "default_air_density", skip_serializing_if = "is_default_air_density")]
+    pub air_density_kg_m3: f64,
+}
+
+fn is_constant(p: &SpeedProgram) -> bool {
+    !p.is_state()
+}
+
+fn default_air_density() -> f64 {
+    DEFAULT_AIR_DENSITY_KG_M3
+}
+
+fn is_default_air_density(rho: &f64) -> bool {
+    *rho == DEFAULT_AIR_DENSITY_KG_M3
 }
 
 impl Default for SimConfig {
@@ -69,6 +91,8 @@ impl Default for SimConfig {
             stop_at_rollover: true,
             trace_rate_hz: None,
             kernel: Kernel::default(),
+            speed: SpeedProgram::CONSTANT,
+            air_density_kg_m3: DEFAULT_AIR_DENSITY_KG_M3,
         }
     }
 }
@@ -148,9 +172,12 @@ pub struct RunSystem<'a, const N: usize = N_STATES> {
     /// What the manoeuvre has done (a fishhook's reversal).
     pub progress: Progress,
     trigger: Option<RollRateTrigger>,
-    /// Four wheel-lift functions, then the roll-rate trigger while it is armed.
-    events: [EventFn; 5],
+    /// Four wheel-lift functions, the stop (where speed is a state), then the roll-rate
+    /// trigger while it is armed.
+    events: [EventFn; 6],
     active_events: usize,
+    /// Where the trigger is in `events` (4, or 5 after the stop).
+    trigger_at: usize,
     lifted: [bool; 4],
     /// Which wheels lifted at some point (their smallest load is then exactly 0).
     pub ever_lifted: [bool; 4],
@@ -161,6 +188,30 @@ pub struct RunSystem<'a, const N: usize = N_STATES> {
     pub rollover_s: Option<f64>,
     /// The driver, for a closed-loop run.
     pub driver: Option<&'a Driver>,
+    /// Forward speed as a state, where the speed program is not `constant`.
+    pub speed: Option<SpeedState>,
+    /// When the car came to rest (its speed fell to [`STOP_SPEED_M_S`]) (s).
+    pub stopped_s: Option<f64>,
+}
+
+/// Forward speed as the last two states of a run: v_x, then the integral of the speed
+/// error for `hold`'s controller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedState {
+    /// The program.
+    pub program: SpeedProgram,
+    /// The entry speed (m/s).
+    pub vx0_m_per_s: f64,
+    /// Index of v_x in the run's state; the error integral follows it.
+    pub at: usize,
+}
+
+impl SpeedState {
+    /// v_x (m/s) of state `y`.
+    #[inline]
+    pub fn vx<const N: usize>(&self, y: &[f64; N]) -> f64 {
+        y[self.at]
+    }
 }
 
 impl<'a> RunSystem<'a, N_CLOSED> {
@@ -180,7 +231,7 @@ impl<'a, const N: usize> RunSystem<'a, N> {
     pub fn new(vehicle: &'a Vehicle, manoeuvre: &'a Manoeuvre, stop_at_rollover: bool) -> Self {
         // g_k = K_T z_u,k − F_z0,k, exactly the negated unclipped tyre load (IEEE
         // subtraction is antisymmetric), so g > 0 exactly when the clipped load is 0.
-        let mut events = [EventFn { component: 0, scale: 0.0, offset: 0.0 }; 5];
+        let mut events = [EventFn { component: 0, scale: 0.0, offset: 0.0 }; 6];
         for (k, e) in events.iter_mut().take(4).enumerate() {
             *e = EventFn {
                 component: ix::ZU[k],
@@ -200,13 +251,39 @@ impl<'a, const N: usize> RunSystem<'a, N> {
             trigger,
             events,
             active_events: 4,
+            trigger_at: 4,
             lifted: [false; 4],
             ever_lifted: [false; 4],
             stop_at_rollover,
             first_lift_s: None,
             rollover_s: None,
             driver: None,
+            speed: None,
+            stopped_s: None,
         }
+    }
+
+    /// The same run with forward speed a state under `program` from the vehicle's speed:
+    /// v_x is state `N − 2` and the speed error's integral `N − 1`, after the vehicle's
+    /// and the driver's. A run whose speed falls to [`STOP_SPEED_M_S`] ends there.
+    ///
+    /// # Panics
+    /// If `N` leaves no room for the two states.
+    pub fn with_speed(mut self, program: SpeedProgram) -> Self {
+        let taken = if self.driver.is_some() { N_CLOSED } else { N_STATES };
+        assert_eq!(N, taken + 2, "a run with speed as a state has two more states");
+        let at = N - 2;
+        self.speed = Some(SpeedState { program, vx0_m_per_s: self.vehicle.vx_m_per_s(), at });
+        // g = STOP − v_x rises through 0 as the car slows to a stop.
+        self.events[5] = self.events[4];
+        self.events[4] = EventFn { component: at, scale: -1.0, offset: STOP_SPEED_M_S };
+        (self.active_events, self.trigger_at) = (5, 5);
+        self
+    }
+
+    /// The events that are always watched: the lifts, and the stop.
+    fn base_events(&self) -> usize {
+        self.trigger_at
     }
 
     /// The road-wheel angle δ (rad) at time `t` in state `y`: the driver's state in a
@@ -225,6 +302,9 @@ impl<const N: usize> OdeSystem<N> for RunSystem<'_, N> {
 
     #[inline]
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) -> Aux {
+        if let Some(speed) = &self.speed {
+            return self.rhs_driven(speed, t, y, dy);
+        }
         let delta = self.steer_rad(t, y);
         let (dbody, driver_rates) =
             dy.split_first_chunk_mut::<N_STATES>().expect("a run's state holds the vehicle's");
@@ -238,7 +318,8 @@ impl<const N: usize> OdeSystem<N> for RunSystem<'_, N> {
     }
 
     fn next_breakpoint(&self, t: f64) -> f64 {
-        let next = self.manoeuvre.next_breakpoint_at(t, &self.progress);
+        let steer = self.manoeuvre.next_breakpoint_at(t, &self.progress);
+        let next = self.speed.map_or(steer, |s| steer.min(s.program.next_breakpoint(t)));
         match self.trigger {
             // The instant the trigger arms is a breakpoint, so a step lands on it.
             Some(tr) if self.progress.reversal_s.is_none() && tr.arm_s > t => next.min(tr.arm_s),
@@ -250,12 +331,12 @@ impl<const N: usize> OdeSystem<N> for RunSystem<'_, N> {
         if let Some(tr) = self.trigger {
             if self.progress.reversal_s.is_none()
                 && (t - tr.arm_s).abs() <= 1e-9 * t.max(1.0)
-                && self.active_events == 4
+                && self.active_events == self.base_events()
             {
                 if tr.sign * y[ix::PHI_DOT] <= tr.trigger_rad_s {
                     self.progress.reversal_s = Some(t); // already below the trigger: reverse now
                 } else {
-                    self.active_events = 5; // arm
+                    self.active_events = self.trigger_at + 1; // arm
                 }
             }
         }
@@ -267,10 +348,18 @@ impl<const N: usize> OdeSystem<N> for RunSystem<'_, N> {
     }
 
     fn on_event(&mut self, which: usize, rising: bool, t: f64, _y: &[f64; N]) -> Action {
-        if which == 4 {
+        if which == self.trigger_at {
             if !rising {
                 self.progress.reversal_s = Some(t);
-                self.active_events = 4;
+                self.active_events = self.base_events();
+            }
+            return Action::Continue;
+        }
+        if which == 4 {
+            // The stop (the trigger, where there is no stop, was handled above).
+            if rising {
+                self.stopped_s = Some(t);
+                return Action::Stop;
             }
             return Action::Continue;
         }
@@ -342,7 +431,48 @@ impl<const N: usize> OdeSystem<N> for RunSystem<'_, N> {
             s[DELTA] = 0.005; // rad
             s[DELAY] = 0.005; // rad
         }
+        if let Some(speed) = &self.speed {
+            s[speed.at] = 0.5; // m/s
+            if speed.program.mode == SpeedMode::Hold {
+                s[speed.at + 1] = 0.5; // m
+            }
+        }
         s // open loop: ψ, X, Y left out (pure integrals that feed nothing back)
+    }
+}
+
+impl<const N: usize> RunSystem<'_, N> {
+    /// The right-hand side where forward speed is a state: the pedals' demand at `t`,
+    /// the vehicle at the state's v_x, then v̇_x = a_x + r v_y (0 while the speed is
+    /// held) and the integral of the speed error.
+    #[inline]
+    fn rhs_driven(&self, speed: &SpeedState, t: f64, y: &[f64; N], dy: &mut [f64; N]) -> Aux {
+        let delta = self.steer_rad(t, y);
+        let vx = speed.vx(y);
+        let error = speed.vx0_m_per_s - vx;
+        let (m, g) = (self.vehicle.mass_kg(), self.vehicle.params().gravity_m_per_s2);
+        let demand_n = match speed.program.pedals(t, m, g, error, y[speed.at + 1]) {
+            Pedals::Held => None,
+            Pedals::Demand(f) => Some(f),
+        };
+        let drive = Drive { vx_m_per_s: vx, demand_n };
+        let (dbody, rest) =
+            dy.split_first_chunk_mut::<N_STATES>().expect("a run's state holds the vehicle's");
+        let aux = self.vehicle.derivatives_driven(body(y), delta, Some(drive), dbody);
+        let vx_dot = match demand_n {
+            Some(_) => aux.ax_m_per_s2 + y[ix::R] * y[ix::VY],
+            None => 0.0,
+        };
+        if let Some(d) = self.driver {
+            let moving = (vx, demand_n.map(|_| vx_dot));
+            let (d_delta, dq) = d.rates_at(body(y), dbody, moving, y[DELTA], y[DELAY]);
+            rest[0] = d_delta;
+            rest[1] = dq;
+        }
+        let at = speed.at - N_STATES;
+        rest[at] = vx_dot;
+        rest[at + 1] = if speed.program.mode == SpeedMode::Hold { error } else { 0.0 };
+        aux
     }
 }
 
@@ -407,9 +537,11 @@ pub fn simulate_on(input: &RunInput, path: Path) -> Result<RunOutput, SimError> 
     let cfg = &input.config;
     let vehicle = Vehicle::new(&input.vehicle, input.speed_kmh / 3.6, cfg.kinematics)
         .with_kernel(cfg.kernel)
-        .with_path(path);
+        .with_path(path)
+        .with_air_density(cfg.air_density_kg_m3);
     check_stability(&vehicle, cfg.method)?;
     let tracker = |t_end_s| summary::Tracker::new(&vehicle, cfg.trace_rate_hz, t_end_s);
+    let moving = cfg.speed.is_state();
     match &input.manoeuvre {
         Manoeuvre::ClosedLoop { target, driver } => {
             let p = &input.vehicle;
@@ -417,15 +549,38 @@ pub fn simulate_on(input: &RunInput, path: Path) -> Result<RunOutput, SimError> 
             let vx = vehicle.vx_m_per_s();
             let driver = Driver::new(driver, route, p, vx, vehicle.understeer_gradient_rad_per_m_s2());
             let t_end_s = duration_s(input);
-            let system = RunSystem::closed_loop(&vehicle, &input.manoeuvre, &driver, cfg.stop_at_rollover);
             let observer = tracker(t_end_s).with_lane(lane::Watch::new(&driver, p));
+            let stop = cfg.stop_at_rollover;
+            if moving {
+                let system = RunSystem::<{ N_CLOSED + 2 }>::new(&vehicle, &input.manoeuvre, stop);
+                let system = RunSystem { driver: Some(&driver), ..system }.with_speed(cfg.speed);
+                return run(
+                    system,
+                    observer.with_speed(system_speed(&vehicle, N_CLOSED)),
+                    &vehicle,
+                    cfg.method,
+                    t_end_s,
+                );
+            }
+            let system = RunSystem::closed_loop(&vehicle, &input.manoeuvre, &driver, stop);
             run(system, observer, &vehicle, cfg.method, t_end_s)
+        }
+        _ if moving => {
+            let system = RunSystem::<{ N_STATES + 2 }>::new(&vehicle, &input.manoeuvre, cfg.stop_at_rollover)
+                .with_speed(cfg.speed);
+            let observer = tracker(cfg.t_end_s).with_speed(system_speed(&vehicle, N_STATES));
+            run(system, observer, &vehicle, cfg.method, cfg.t_end_s)
         }
         _ => {
             let system = RunSystem::<N_STATES>::new(&vehicle, &input.manoeuvre, cfg.stop_at_rollover);
             run(system, tracker(cfg.t_end_s), &vehicle, cfg.method, cfg.t_end_s)
         }
     }
+}
+
+/// Where a run's speed states start (after `taken` states) and its entry speed, for the tracker.
+fn system_speed(vehicle: &Vehicle, taken: usize) -> (usize, f64) {
+    (taken, vehicle.vx_m_per_s())
 }
 
 /// How long `input` runs (s): an ISO 3888 run until the car has cleared the last gate
@@ -485,6 +640,9 @@ fn run<'a, const N: usize>(
 ) -> Result<RunOutput, SimError> {
     let mut y0 = [0.0; N];
     y0[..N_STATES].copy_from_slice(&vehicle.initial_state());
+    if let Some(speed) = &system.speed {
+        y0[speed.at] = speed.vx0_m_per_s;
+    }
     let outcome = integrate::integrate(&mut system, method, 0.0, y0, t_end_s, &mut observer)?;
     let (summary, trace) = observer.finish(&system, &outcome);
     Ok(RunOutput { summary, trace, final_state: *body(&outcome.y) })

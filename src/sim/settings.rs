@@ -45,19 +45,28 @@ pub const TRACE_RATE_HZ: Quantity = Quantity {
     allowed: Allowed::AboveUpTo(0.0, 100_000.0),
 };
 
+/// Air density for the aerodynamic drag (kg/m³).
+pub const AIR_DENSITY_KG_M3: Quantity = Quantity {
+    key: "air_density_kg_m3",
+    unit: "kg/m^3",
+    doc: "air density for the aerodynamic drag, where speed is a state",
+    allowed: Allowed::AboveUpTo(0.0, 10.0),
+};
+
 /// Forward speed of a run when none is given (km/h).
 pub const DEFAULT_SPEED_KMH: f64 = 60.0;
 /// Simulated duration of a run when none is given (s).
 pub const DEFAULT_T_END_S: f64 = 12.0;
 
 /// Every run setting with its default, in the order `rollsweep params` lists them.
-pub const SETTINGS: [(Quantity, f64); 6] = [
+pub const SETTINGS: [(Quantity, f64); 7] = [
     (SPEED_KMH, DEFAULT_SPEED_KMH),
     (T_END_S, DEFAULT_T_END_S),
     (DT_S, DEFAULT_DT_S),
     (RTOL, DEFAULT_RTOL),
     (H_MAX_S, DEFAULT_H_MAX_S),
     (TRACE_RATE_HZ, DEFAULT_TRACE_RATE_HZ),
+    (AIR_DENSITY_KG_M3, crate::model::vehicle::DEFAULT_AIR_DENSITY_KG_M3),
 ];
 
 /// The default of the run setting `q` (one of [`SETTINGS`]).
@@ -81,5 +90,6 @@ pub fn problems(cfg: &SimConfig) -> Vec<SimError> {
         Method::Dopri5 { rtol, h_max_s } => checks.extend([(RTOL, rtol), (H_MAX_S, h_max_s)]),
     }
     checks.extend(cfg.trace_rate_hz.map(|r| (TRACE_RATE_HZ, r)));
+    checks.push((AIR_DENSITY_KG_M3, cfg.air_density_kg_m3));
     checks.iter().filter_map(|(q, v)| check(q, *v).err()).collect()
 }

@@ -11,6 +11,7 @@ use super::trace::{Trace, TraceRecorder};
 use super::RunSystem;
 use crate::integrate::roots::first_crossing;
 use crate::integrate::{Dense, Observer, Outcome, Step};
+use crate::model::speed::STOP_SPEED_M_S;
 use crate::model::vehicle::{ix, load_transfer_ratios, roll_index, Aux, State, Vehicle};
 use serde::{Deserialize, Serialize};
 
@@ -58,6 +59,35 @@ pub struct RunSummary {
     /// file's ranges (load, slip, inclination, pressure); `None` without property files.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tyre_outside_steps: Option<u64>,
+    /// How forward speed went, where it is a state of the run (`None` at constant speed,
+    /// where it stays the entry speed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<SpeedSummary>,
+}
+
+/// Forward speed over a run whose speed is a state.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SpeedSummary {
+    /// Speed where the run ended (km/h).
+    pub final_kmh: f64,
+    /// Lowest speed at the end of an integration step (km/h).
+    pub min_kmh: f64,
+    /// Speed at the peak |φ| (km/h).
+    pub at_peak_roll_kmh: f64,
+    /// When the car came to rest (speed below 3.6 km/h), ending the run (s).
+    pub stopped_time_s: Option<f64>,
+}
+
+/// The tracker's record of forward speed.
+#[derive(Debug, Clone, Copy)]
+struct SpeedTrack {
+    /// Index of v_x in the run's state.
+    at: usize,
+    min: f64,
+    last: f64,
+    at_peak_roll: f64,
+    /// Peak |v_y / v_x|: the side-slip angle's tangent, the speed being a state.
+    slip: Peak,
 }
 
 /// Names of the numeric metrics a calibration can target.
@@ -233,6 +263,7 @@ pub struct Tracker<'a> {
     lane: Option<Watch>,
     /// Steps ending outside a tyre file's ranges, where the vehicle has tyre files.
     tyre_outside_steps: Option<u64>,
+    speed: Option<SpeedTrack>,
 }
 
 impl<'a> Tracker<'a> {
@@ -253,7 +284,15 @@ impl<'a> Tracker<'a> {
             trace: trace_rate_hz.map(|r| TraceRecorder::new(r, t_end_s)),
             lane: None,
             tyre_outside_steps: vehicle.has_tyre_files().then_some(0),
+            speed: None,
         }
+    }
+
+    /// The same tracker for a run whose forward speed is a state, at index `at` after
+    /// the first `at` states, entering at `vx0` (m/s); the trace gains `speed_kmh`.
+    pub fn with_speed(self, (at, vx0): (usize, f64)) -> Self {
+        let track = SpeedTrack { at, min: vx0, last: vx0, at_peak_roll: vx0, slip: Peak::default() };
+        Self { speed: Some(track), trace: self.trace.map(TraceRecorder::with_speed), ..self }
     }
 
     /// The same tracker also judging a closed-loop lane change.
@@ -325,13 +364,22 @@ impl<'a> Tracker<'a> {
             rollover_time_s: sys.rollover_s,
             peak_ay_g: self.ay.value / self.g,
             peak_yaw_rate_deg_s: self.yaw_rate.value.to_degrees(),
-            peak_sideslip_deg: crate::model::lanes::atan1(self.vy.value / self.vx).to_degrees(),
+            peak_sideslip_deg: match &self.speed {
+                Some(sp) => crate::model::lanes::atan1(sp.slip.value).to_degrees(),
+                None => crate::model::lanes::atan1(self.vy.value / self.vx).to_degrees(),
+            },
             reversal_time_s: sys.manoeuvre.reversal_time_s(&sys.progress).filter(|t| *t <= out.t),
             t_final_s: out.t,
             rhs_evals: out.stats.rhs_evals,
             steps: out.stats.steps,
             lane: self.lane.as_ref().map(|w| w.finish(rollover)),
             tyre_outside_steps: self.tyre_outside_steps,
+            speed: self.speed.map(|sp| SpeedSummary {
+                final_kmh: sp.last * 3.6,
+                min_kmh: sp.min * 3.6,
+                at_peak_roll_kmh: sp.at_peak_roll * 3.6,
+                stopped_time_s: sys.stopped_s,
+            }),
         };
         (summary, self.trace.map(TraceRecorder::finish))
     }
@@ -339,6 +387,14 @@ impl<'a> Tracker<'a> {
     /// Offers the values at a step end; returns the load indices' rates there.
     fn offer_point<const N: usize>(&mut self, t: f64, y: &[f64; N]) -> [f64; 3] {
         self.roll.offer(t, y[ix::PHI]);
+        if let Some(sp) = &mut self.speed {
+            let vx = y[sp.at];
+            (sp.min, sp.last) = (sp.min.min(vx), vx);
+            if self.roll.time == t {
+                sp.at_peak_roll = vx;
+            }
+            sp.slip.offer(t, y[ix::VY] / vx);
+        }
         self.yaw_rate.offer(t, y[ix::R]);
         self.vy.offer(t, y[ix::VY]);
         let (zu, zu_d) = Loads::wheels_of(y);
@@ -375,6 +431,7 @@ impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
             lo.abs().max(hi.abs())
         };
         let span = (t0, t1);
+        let roll_time = self.roll.time;
         Self::refine(
             &mut self.roll,
             span,
@@ -383,6 +440,19 @@ impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
             |t| d.value(ix::PHI_DOT, t),
             |t| d.value(ix::PHI, t),
         );
+        if let Some(sp) = &mut self.speed {
+            if self.roll.time != roll_time {
+                sp.at_peak_roll = d.value(sp.at, self.roll.time);
+            }
+            let at = sp.at;
+            let slip = |t: f64| d.value(ix::VY, t) / d.value(at, t);
+            let slip_rate = |t: f64| {
+                let (vy, vx) = (d.value(ix::VY, t), d.value(at, t));
+                (d.rate(ix::VY, t) * vx - vy * d.rate(at, t)) / (vx * vx)
+            };
+            let bound = || magnitude_bound(ix::VY) / d.bounds(at).0.max(STOP_SPEED_M_S);
+            Self::refine(&mut sp.slip, span, (slip_rate(t0), slip_rate(t1)), bound, slip_rate, slip);
+        }
         for (i, peak) in [(ix::R, &mut self.yaw_rate), (ix::VY, &mut self.vy)] {
             Self::refine(
                 peak,

@@ -28,6 +28,9 @@ pub const TRACE_COLUMNS: [(&str, &str, &str); 19] = [
     ("yaw_deg", "deg", "Heading: the yaw angle from the ground's X axis."),
 ];
 
+/// The column a trace gains where forward speed is a state of the run.
+pub const SPEED_COLUMN: (&str, &str, &str) = ("speed_kmh", "km/h", "Forward speed v_x of the body.");
+
 /// Number of trace columns.
 pub const N_TRACE_COLUMNS: usize = TRACE_COLUMNS.len();
 
@@ -51,7 +54,10 @@ impl Trace {
 
     /// The column called `name`, if any.
     pub fn column(&self, name: &str) -> Option<&[f64]> {
-        let i = TRACE_COLUMNS.iter().position(|(n, ..)| *n == name)?;
+        let i = match name == SPEED_COLUMN.0 {
+            true => N_TRACE_COLUMNS,
+            false => TRACE_COLUMNS.iter().position(|(n, ..)| *n == name)?,
+        };
         self.columns.get(i).map(Vec::as_slice)
     }
 }
@@ -68,6 +74,13 @@ impl TraceRecorder {
         // Reserve the whole trace up front: nothing allocates while integrating.
         let n = (t_end_s * rate_hz).floor() as usize + 2;
         Self { rate_hz, next: 0, columns: (0..N_TRACE_COLUMNS).map(|_| Vec::with_capacity(n)).collect() }
+    }
+
+    /// The same recorder also sampling [`SPEED_COLUMN`].
+    pub fn with_speed(mut self) -> Self {
+        let n = self.columns[0].capacity();
+        self.columns.push(Vec::with_capacity(n));
+        self
     }
 
     fn time_of(&self, k: u64) -> f64 {
@@ -102,6 +115,9 @@ impl TraceRecorder {
         ];
         for (c, v) in self.columns.iter_mut().zip(row) {
             c.push(v);
+        }
+        if let Some(speed) = &sys.speed {
+            self.columns[N_TRACE_COLUMNS].push(speed.vx(y) * 3.6);
         }
         self.next += 1;
     }

@@ -3,6 +3,7 @@
 
 use crate::model::params::{self, Field};
 use crate::model::quantity::{Allowed, Quantity};
+use crate::model::speed::SpeedMode;
 use crate::model::vehicle::Kinematics;
 use crate::scenario::ManoeuvreKind;
 use crate::stats::design::{Block, Design};
@@ -25,6 +26,8 @@ pub enum Param {
     Manoeuvre,
     /// Lateral kinematics (categorical).
     Kinematics,
+    /// The speed program's mode, `manoeuvre.speed` (categorical).
+    SpeedMode,
     /// A numeric manoeuvre parameter (`manoeuvre.start_s`, `manoeuvre.dwell_s`, ...).
     ManoeuvreParam(&'static Parameter),
     /// RK4 step (s).
@@ -87,6 +90,7 @@ impl Param {
             "amplitude_x_delta03g" => Param::AmplitudeXDelta03g,
             "manoeuvre" => Param::Manoeuvre,
             "kinematics" => Param::Kinematics,
+            "manoeuvre.speed" => Param::SpeedMode,
             "dt_s" => Param::DtS,
             "rtol" => Param::Rtol,
             "t_end_s" => Param::TEndS,
@@ -113,6 +117,7 @@ impl Param {
             "amplitude_x_delta03g",
             "manoeuvre",
             "kinematics",
+            "manoeuvre.speed",
             "vehicle",
             "tyres",
             "tyre_front",
@@ -153,6 +158,7 @@ impl Param {
             Param::AmplitudeXDelta03g => "amplitude_x_delta03g".into(),
             Param::Manoeuvre => "manoeuvre".into(),
             Param::Kinematics => "kinematics".into(),
+            Param::SpeedMode => "manoeuvre.speed".into(),
             Param::ManoeuvreParam(p) => format!("manoeuvre.{}", p.key()),
             Param::DtS => "dt_s".into(),
             Param::Rtol => "rtol".into(),
@@ -175,7 +181,9 @@ impl Param {
             Param::AmplitudeDeg => AMPLITUDE_DEG,
             Param::HandwheelAmplitudeDeg => HANDWHEEL_AMPLITUDE_DEG,
             Param::AmplitudeXDelta03g => AMPLITUDE_X_DELTA03G,
-            Param::Manoeuvre | Param::Kinematics | Param::Vehicle | Param::Tyre(_) => return None,
+            Param::Manoeuvre | Param::Kinematics | Param::SpeedMode | Param::Vehicle | Param::Tyre(_) => {
+                return None
+            }
             Param::ManoeuvreParam(p) => p.setting.quantity,
             Param::DtS => settings::DT_S,
             Param::Rtol => settings::RTOL,
@@ -216,6 +224,8 @@ pub enum Values {
     Kind(Vec<ManoeuvreKind>),
     /// Kinematics.
     Kin(Vec<Kinematics>),
+    /// Speed modes.
+    Speed(Vec<SpeedMode>),
     /// Vehicles: their ids in the plan's vehicle list, with the references as written.
     Veh(Vec<(u32, String)>),
     /// Tyres: their ids in the plan's tyre list, with the references as written.
@@ -229,6 +239,7 @@ impl Values {
             Values::Num(v) => v.len(),
             Values::Kind(v) => v.len(),
             Values::Kin(v) => v.len(),
+            Values::Speed(v) => v.len(),
             Values::Veh(v) => v.len(),
             Values::Tyre(v) => v.len(),
         }
@@ -245,6 +256,7 @@ impl Values {
             Values::Num(v) => Value::Num(v[i]),
             Values::Kind(v) => Value::Kind(v[i]),
             Values::Kin(v) => Value::Kin(v[i]),
+            Values::Speed(v) => Value::Speed(v[i]),
             Values::Veh(v) => Value::Veh(v[i].0),
             Values::Tyre(v) => Value::Tyre(v[i].0),
         }
@@ -268,6 +280,8 @@ pub enum Value {
     Kind(ManoeuvreKind),
     /// A kinematics choice.
     Kin(Kinematics),
+    /// A speed mode.
+    Speed(SpeedMode),
     /// A vehicle: its id in the plan's vehicle list.
     Veh(u32),
     /// A tyre: its id in the plan's tyre list.
@@ -280,6 +294,7 @@ impl fmt::Display for Value {
             Value::Num(x) => write!(f, "{x}"),
             Value::Kind(k) => write!(f, "{}", k.name()),
             Value::Kin(k) => write!(f, "{}", k.name()),
+            Value::Speed(m) => write!(f, "{}", m.name()),
             Value::Veh(i) => write!(f, "vehicle #{i}"),
             Value::Tyre(i) => write!(f, "tyre #{i}"),
         }

@@ -170,6 +170,9 @@ pub struct SimSection {
     /// `simd` (default) or `scalar`: how the tyres are evaluated.
     #[serde(default)]
     pub kernel: Option<String>,
+    /// Air density for the aerodynamic drag (kg/m³), where speed is a state; default 1.225.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub air_density_kg_m3: Option<f64>,
 }
 
 /// `[trace]`: time histories.
@@ -252,6 +255,8 @@ impl SpecFile {
                 kinematics: Some(c.kinematics.name().to_string()),
                 stop_at_rollover: Some(c.stop_at_rollover),
                 kernel: Some(c.kernel.name().to_string()),
+                air_density_kg_m3: (c.air_density_kg_m3 != crate::model::vehicle::DEFAULT_AIR_DENSITY_KG_M3)
+                    .then_some(c.air_density_kg_m3),
             },
             trace: TraceSection::default(),
             axis: Vec::new(),

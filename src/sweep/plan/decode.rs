@@ -60,6 +60,7 @@ impl Plan {
                 (Param::AmplitudeXDelta03g, Value::Num(x)) => m.set_amplitude(None, None, Some(*x)),
                 (Param::Manoeuvre, Value::Kind(k)) => m.kind = *k,
                 (Param::Kinematics, Value::Kin(k)) => config.kinematics = *k,
+                (Param::SpeedMode, Value::Speed(mode)) => m.speed = Some(*mode),
                 (Param::ManoeuvreParam(p), Value::Num(x)) => m.set_parameter(p, *x),
                 (Param::DtS, Value::Num(x)) => config.method = Method::Rk4 { dt_s: *x },
                 (Param::Rtol, Value::Num(x)) => {
@@ -94,7 +95,9 @@ impl Plan {
     /// Builds a run's manoeuvre into the run's input.
     pub(super) fn build(&self, state: State) -> Result<RunInput, RunError> {
         let manoeuvre = self.manoeuvre(&state)?;
-        let State { vehicle, speed_kmh, config, .. } = state;
+        let speed = state.manoeuvre.speed_program("manoeuvre.").map_err(RunError::Manoeuvre)?;
+        let State { vehicle, speed_kmh, mut config, .. } = state;
+        config.speed = speed;
         Ok(RunInput { vehicle, manoeuvre, speed_kmh, config })
     }
 

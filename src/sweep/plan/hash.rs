@@ -107,7 +107,13 @@ pub fn run_hash(input: &RunInput) -> String {
     let closed = input.manoeuvre.is_closed_loop();
     let v = &input.vehicle;
     let defaults = params::VehicleParams::default();
-    for f in params::FIELDS.iter().filter(|f| closed || !params::OUTLINE_FIELDS.contains(&f.name)) {
+    // Likewise the longitudinal parameters change only runs whose speed is a state.
+    let moving = input.config.speed.is_state();
+    let counts = |f: &&params::Field| {
+        (closed || !params::OUTLINE_FIELDS.contains(&f.name))
+            && (moving || !params::LONGITUDINAL_FIELDS.contains(&f.name))
+    };
+    for f in params::FIELDS.iter().filter(counts) {
         // The tyre files' parameters count where they are set, and so do the files:
         // a run without them keeps the hash it had before they existed.
         if params::is_tyre_extension(f.name) {
@@ -146,5 +152,15 @@ pub fn run_hash(input: &RunInput) -> String {
     }
     h.update(c.kinematics.name().as_bytes());
     h.update([c.stop_at_rollover as u8]);
+    if moving {
+        h.update(b"speed");
+        h.update(c.speed.mode.name().as_bytes());
+        let mut bits = Vec::new();
+        c.speed.parameter_bits(&mut bits);
+        bits.push(c.air_density_kg_m3.to_bits());
+        for b in bits {
+            h.update(b.to_le_bytes());
+        }
+    }
     hex(&h.finalize()[..8])
 }

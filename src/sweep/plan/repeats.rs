@@ -20,6 +20,7 @@ use super::{Plan, PlannedRun};
 use crate::integrate::Method;
 use crate::model::manoeuvre::Manoeuvre;
 use crate::model::params::{self, VehicleParams};
+use crate::model::speed::SpeedProgram;
 use crate::scenario::ManoeuvreKind;
 use crate::sim::SimConfig;
 use crate::sweep::grid::{Grid, Param, Value, Values};
@@ -161,7 +162,7 @@ impl Repeats {
         let d = Content {
             vehicle: &input.vehicle,
             closed: input.manoeuvre.is_closed_loop(),
-            manoeuvre: Some(&input.manoeuvre),
+            manoeuvre: Some((&input.manoeuvre, &input.config.speed)),
             speed_kmh: input.speed_kmh,
             config: &input.config,
         }
@@ -278,6 +279,7 @@ fn feeds(param: Param, delta03g: bool) -> Vec<usize> {
         | Param::AmplitudeXDelta03g
         | Param::ManoeuvreParam(_) => vec![MANOEUVRE],
         Param::Manoeuvre => vec![MANOEUVRE, OUTLINE],
+        Param::SpeedMode => vec![MANOEUVRE],
     }
 }
 
@@ -310,14 +312,14 @@ fn digests(plan: &Plan, s: &State, parts: &[usize]) -> Option<Vec<u128>> {
         return None;
     }
     let manoeuvre = match parts.contains(&MANOEUVRE) {
-        true => Some(plan.manoeuvre(s).ok()?),
+        true => Some((plan.manoeuvre(s).ok()?, s.manoeuvre.speed_program("").ok()?)),
         false => None,
     };
     let closed = s.manoeuvre.kind.standard().is_some();
     let c = Content {
         vehicle: &s.vehicle,
         closed,
-        manoeuvre: manoeuvre.as_ref(),
+        manoeuvre: manoeuvre.as_ref().map(|(m, p)| (m, p)),
         speed_kmh: s.speed_kmh,
         config: &s.config,
     };
@@ -329,8 +331,8 @@ struct Content<'a> {
     vehicle: &'a VehicleParams,
     /// Whether it is a closed-loop run (which reads the body outline).
     closed: bool,
-    /// The built manoeuvre, where it is needed.
-    manoeuvre: Option<&'a Manoeuvre>,
+    /// The built manoeuvre and the speed program, where they are needed.
+    manoeuvre: Option<(&'a Manoeuvre, &'a SpeedProgram)>,
     speed_kmh: f64,
     config: &'a SimConfig,
 }
@@ -365,13 +367,20 @@ impl Content<'_> {
             VEHICLE => self.fields(false),
             OUTLINE if self.closed => self.fields(true),
             OUTLINE => 1,
-            _ => self.manoeuvre.map_or(0, |m| {
+            _ => self.manoeuvre.map_or(0, |(m, speed)| {
                 digest(|h| {
                     let mut bits = Vec::new();
                     m.parameter_bits(&mut bits);
                     h.update(m.kind().as_bytes());
                     h.update([0u8]);
                     bits.iter().for_each(|b| h.update(b.to_le_bytes()));
+                    if speed.is_state() {
+                        // The longitudinal parameters go with the program: they act only with it.
+                        let mut bits = Vec::new();
+                        speed.parameter_bits(&mut bits);
+                        h.update(speed.mode.name().as_bytes());
+                        bits.iter().for_each(|b| h.update(b.to_le_bytes()));
+                    }
                 })
             }),
         }

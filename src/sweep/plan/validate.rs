@@ -8,6 +8,7 @@ use crate::integrate::Method;
 use crate::model::library;
 use crate::model::params::{self, VehicleParams};
 use crate::model::quantity::Quantity;
+use crate::model::speed::SpeedMode;
 use crate::model::vehicle::{Kernel, Kinematics};
 use crate::scenario::vehicles::{NamedVehicle, DEFAULT_VEHICLE};
 use crate::scenario::{ManoeuvreKind, ManoeuvreSpec, Steering};
@@ -146,6 +147,7 @@ pub(super) fn config(spec: &SpecFile, problems: &mut Vec<Problem>) -> SimConfig 
     let dt_s = check(&settings::DT_S, s.dt_s);
     let rtol = check(&settings::RTOL, s.rtol);
     let h_max_s = check(&settings::H_MAX_S, s.h_max_s);
+    let air_density_kg_m3 = check(&settings::AIR_DENSITY_KG_M3, s.air_density_kg_m3);
     SimConfig {
         t_end_s,
         method: method(s, (dt_s, rtol, h_max_s), problems),
@@ -153,6 +155,8 @@ pub(super) fn config(spec: &SpecFile, problems: &mut Vec<Problem>) -> SimConfig 
         stop_at_rollover: s.stop_at_rollover.unwrap_or(true),
         trace_rate_hz: trace_rate(spec, problems),
         kernel: kernel(s, problems),
+        speed: crate::model::speed::SpeedProgram::CONSTANT,
+        air_density_kg_m3,
     }
 }
 
@@ -323,6 +327,16 @@ pub(super) fn listed_values(
             });
             Values::Kin(kins)
         }
+        Param::SpeedMode => {
+            let mut modes = Vec::new();
+            each(&mut |v| {
+                let m = SpeedMode::parse(v.as_str().unwrap_or(""))
+                    .ok_or_else(|| format!("{v} is not a speed mode: use constant, coast, brake or hold"))?;
+                modes.push(m);
+                Ok(())
+            });
+            Values::Speed(modes)
+        }
         _ => {
             let mut nums = Vec::new();
             each(&mut |v| {
@@ -462,6 +476,9 @@ pub(super) fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<P
     let root = KeyPath::root().key("manoeuvre");
     for e in base.manoeuvre.check_applicable(&kinds, "") {
         problems.push(Problem::new(root.key(&e.key), e.message));
+    }
+    if let Err(errs) = base.manoeuvre.speed_program("") {
+        problems.extend(errs.into_iter().map(|e| Problem::new(root.key(&e.key), e.message)));
     }
     for k in &kinds {
         let mut m = ManoeuvreSpec { kind: *k, ..base.manoeuvre.clone() };

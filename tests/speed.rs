@@ -1,0 +1,249 @@
+//! Forward speed as a state, against closed forms: the coast-down with rolling resistance
+//! and quadratic drag, straight braking below and above the friction limit with its load
+//! transfer, the cornering drag of a steady turn, and the energy balance.
+
+use rollsweep::integrate::Method;
+use rollsweep::model::manoeuvre::Manoeuvre;
+use rollsweep::model::params::VehicleParams;
+use rollsweep::model::speed::{SpeedMode, SpeedProgram};
+use rollsweep::model::turn::{steady_turn, Condition};
+use rollsweep::model::vehicle::{ix, Drive, Kinematics, Vehicle, DEFAULT_AIR_DENSITY_KG_M3, N_STATES};
+use rollsweep::sim::{simulate, RunInput, RunOutput, SimConfig};
+
+const TIGHT: Method = Method::Dopri5 { rtol: 1e-10, h_max_s: 0.02 };
+
+fn straight(vehicle: VehicleParams, speed_kmh: f64, program: SpeedProgram, t_end_s: f64) -> RunOutput {
+    let config = SimConfig {
+        t_end_s,
+        method: TIGHT,
+        speed: program,
+        trace_rate_hz: Some(100.0),
+        ..SimConfig::default()
+    };
+    let input = RunInput { vehicle, manoeuvre: Manoeuvre::Case1 { amplitude_rad: 0.0 }, speed_kmh, config };
+    simulate(&input).unwrap()
+}
+
+fn program(mode: SpeedMode, start_s: f64) -> SpeedProgram {
+    SpeedProgram { mode, start_s, ..SpeedProgram::CONSTANT }
+}
+
+fn speed_trace(out: &RunOutput) -> (Vec<f64>, Vec<f64>) {
+    let trace = out.trace.as_ref().unwrap();
+    let t = trace.column("t_s").unwrap().to_vec();
+    let v = trace.column("speed_kmh").unwrap().iter().map(|v| v / 3.6).collect();
+    (t, v)
+}
+
+/// u(t) = √(a/b)·tan(atan(u₀√(b/a)) − √(ab)·t) with a = f_r g, b = ρ C_d A / (2m).
+#[test]
+fn a_coast_down_follows_the_closed_form() {
+    let p = VehicleParams { rolling_resistance: 0.015, drag_area_m2: 0.8, ..Default::default() };
+    let (u0, start) = (100.0 / 3.6, 0.5);
+    let out = straight(p.clone(), 100.0, program(SpeedMode::Coast, start), 20.0);
+    let a = p.rolling_resistance * p.gravity_m_per_s2;
+    let b = DEFAULT_AIR_DENSITY_KG_M3 * p.drag_area_m2 / (2.0 * p.total_mass_kg());
+    let closed = |t: f64| match t <= start {
+        true => u0,
+        false => (a / b).sqrt() * ((u0 * (b / a).sqrt()).atan() - (a * b).sqrt() * (t - start)).tan(),
+    };
+    let (t, v) = speed_trace(&out);
+    let worst = t.iter().zip(&v).map(|(t, v)| (v / closed(*t) - 1.0).abs()).fold(0.0, f64::max);
+    // The rolling resistance acts on the tyre loads, which the pitch settling after the
+    // release stirs by a few newtons: that, not the integrator, sets the agreement.
+    assert!(worst < 2e-6, "coast-down off the closed form by {worst:e}");
+    assert!(v.last().unwrap() < &(0.8 * u0), "it slowed: {}", v.last().unwrap());
+    let s = out.summary.speed.unwrap();
+    assert_eq!(s.final_kmh, *v.last().unwrap() * 3.6);
+    assert!(s.stopped_time_s.is_none());
+}
+
+/// Below the friction limit the demand is met: u = u₀ − a (t − t₀), and in the steady
+/// state the front axle gains m_s a h_θ / L of load.
+#[test]
+fn straight_braking_below_the_limit_is_the_demand_with_its_load_transfer() {
+    let p = VehicleParams { rolling_resistance: 0.0, drag_area_m2: 0.0, ..Default::default() };
+    let decel_g = 0.3;
+    let prog = SpeedProgram { brake_ramp_s: 0.0, brake_decel_g: decel_g, ..program(SpeedMode::Brake, 1.0) };
+    // The pitch and heave settle at about 3/s: by 8 s of braking they are within 1e-9.
+    let out = straight(p.clone(), 108.0, prog, 9.0);
+    let a = decel_g * p.gravity_m_per_s2;
+    let (t, v) = speed_trace(&out);
+    for (t, v) in t.iter().zip(&v) {
+        let want = 30.0 - a * (t - 1.0).max(0.0);
+        assert!((v - want).abs() < 1e-7 * 30.0, "t {t}: {v} vs {want}");
+    }
+    let vehicle = Vehicle::new(&p, 30.0, Kinematics::Body);
+    let fz = vehicle.tyre_loads_n(&out.final_state);
+    let fz0 = vehicle.static_loads_n();
+    let front_gain = fz[0] + fz[1] - fz0[0] - fz0[1];
+    let want = p.sprung_mass_kg * a * p.height_m / p.wheelbase_m();
+    assert!((front_gain / want - 1.0).abs() < 1e-6, "front axle gains {front_gain} N, m a h / L = {want}");
+    assert!(out.final_state[ix::THETA] < 0.0, "the nose dives");
+}
+
+/// Above the front tyres' limit the front axle gives its peak force D_x at its load and
+/// the rear its share of the demand: m a = 2 D_x(F_z0,f + m_s a h / (2L)) + 0.3 m g d.
+#[test]
+fn straight_braking_above_the_front_limit_decelerates_at_the_hand_computed_rate() {
+    let mut p = VehicleParams { rolling_resistance: 0.0, drag_area_m2: 0.0, ..Default::default() };
+    p.tyre.friction_scale = 0.5;
+    let demand_g = 0.6;
+    let prog = SpeedProgram { brake_ramp_s: 0.0, brake_decel_g: demand_g, ..program(SpeedMode::Brake, 0.2) };
+    let out = straight(p.clone(), 126.0, prog, 6.5);
+    let (m, g, l) = (p.total_mass_kg(), p.gravity_m_per_s2, p.wheelbase_m());
+    let fz0_front = g * (p.sprung_mass_kg * p.cg_to_rear_axle_m / (2.0 * l) + p.unsprung_mass_front_kg);
+    let fz0_rear = g * (p.sprung_mass_kg * p.cg_to_front_axle_m / (2.0 * l) + p.unsprung_mass_rear_kg);
+    let b = p.tyre.b;
+    let d_x = |fz_n: f64| {
+        let k = fz_n * 1e-3;
+        (b[0] * k * k + b[1] * k) * 0.5
+    };
+    let rear = (1.0 - p.brake_front_share) * m * g * demand_g;
+    let mut a = demand_g * g;
+    for _ in 0..100 {
+        let transfer = p.sprung_mass_kg * a * p.height_m / (2.0 * l);
+        a = (2.0 * d_x(fz0_front + transfer) + rear) / m;
+    }
+    let transfer = p.sprung_mass_kg * a * p.height_m / (2.0 * l);
+    assert!(0.5 * rear < d_x(fz0_rear - transfer), "the rear stays below its limit");
+    assert!(a < 0.95 * demand_g * g, "the front is at its limit: {a} m/s²");
+    let (t, v) = speed_trace(&out);
+    let at = |s: f64| v[t.iter().position(|t| (*t - s).abs() < 1e-9).unwrap()];
+    // Measured after the pitch has settled (it decays at about 3/s).
+    let measured = (at(5.5) - at(6.5)) / 1.0;
+    assert!((measured / a - 1.0).abs() < 1e-5, "decelerates at {measured} m/s², by hand {a}");
+}
+
+/// The cornering drag of a steady turn: with no rolling resistance and no air, the only
+/// longitudinal force is the steered wheels' lateral force projected backwards,
+/// m a_x = −Σ_front F_y sin δ, each F_y from the 1987 formula at the solver's loads and
+/// slip angles.
+#[test]
+fn the_cornering_drag_of_a_steady_turn_is_the_front_lateral_force_times_sin_delta() {
+    let p = VehicleParams { rolling_resistance: 0.0, drag_area_m2: 0.0, ..Default::default() };
+    let speed_kmh = 70.0;
+    let turn = steady_turn(&p, speed_kmh, Condition::LateralAcceleration { ay_m_per_s2: 5.0 }).unwrap();
+    let vehicle = Vehicle::new(&p, turn.vx_m_per_s, Kinematics::Body);
+    let mut y = [0.0; N_STATES];
+    let fz0 = vehicle.static_loads_n();
+    for k in 0..4 {
+        y[ix::ZU[k]] = (fz0[k] - turn.fz_n[k]) / p.tyre_vertical_stiffness_n_per_m;
+    }
+    (y[ix::PHI], y[ix::VY], y[ix::R]) = (turn.roll_rad, turn.vy_m_per_s, turn.yaw_rate_rad_s);
+    let drive = Drive { vx_m_per_s: turn.vx_m_per_s, demand_n: Some(0.0) };
+    let mut dy = [0.0; N_STATES];
+    let aux = vehicle.derivatives_driven(&y, turn.delta_rad, Some(drive), &mut dy);
+    let (x, t) = ([p.cg_to_front_axle_m, -p.cg_to_rear_axle_m], [p.half_track_front_m, p.half_track_rear_m]);
+    let mut drag = 0.0;
+    for (k, side) in [(0, 1.0), (1, -1.0)] {
+        let u = turn.vx_m_per_s - side * t[0] * turn.yaw_rate_rad_s;
+        let w = turn.vy_m_per_s + x[0] * turn.yaw_rate_rad_s;
+        let alpha_deg = (turn.delta_rad - (w / u).atan()).to_degrees();
+        let fy = p.tyre.lateral_force_n(turn.fz_n[k] * 1e-3, alpha_deg, 0.0);
+        drag += fy * turn.delta_rad.sin();
+    }
+    let ax = aux.ax_m_per_s2 * p.total_mass_kg();
+    assert!(drag > 50.0, "a real drag: {drag} N");
+    assert!((ax / -drag - 1.0).abs() < 1e-9, "m a_x = {ax} N, -Σ F_y sin δ = {}", -drag);
+}
+
+/// Kinetic energy: ½ m (u₁² − u₀²) equals the work of the braking demand along the path,
+/// ∫ F u dt (Simpson's rule on the 1 kHz trace), straight below the limit.
+#[test]
+fn the_kinetic_energy_lost_is_the_work_of_the_brakes() {
+    let p = VehicleParams { rolling_resistance: 0.0, drag_area_m2: 0.0, ..Default::default() };
+    let prog = SpeedProgram { brake_ramp_s: 0.5, brake_decel_g: 0.4, ..program(SpeedMode::Brake, 1.0) };
+    let config = SimConfig {
+        t_end_s: 4.0,
+        method: TIGHT,
+        speed: prog,
+        trace_rate_hz: Some(1000.0),
+        ..Default::default()
+    };
+    let input = RunInput {
+        vehicle: p.clone(),
+        manoeuvre: Manoeuvre::Case1 { amplitude_rad: 0.0 },
+        speed_kmh: 100.0,
+        config,
+    };
+    let out = simulate(&input).unwrap();
+    let (t, v) = speed_trace(&out);
+    let m = p.total_mass_kg();
+    let force = |t: f64| -m * p.gravity_m_per_s2 * 0.4 * ((t - 1.0) / 0.5).clamp(0.0, 1.0);
+    let n = t.len() - 1;
+    assert_eq!(n % 2, 0);
+    let h = t[1] - t[0];
+    let work: f64 = (0..=n)
+        .map(|i| {
+            let w = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            w * force(t[i]) * v[i]
+        })
+        .sum::<f64>()
+        * h
+        / 3.0;
+    let kinetic = 0.5 * m * (v[n] * v[n] - v[0] * v[0]);
+    assert!((kinetic / work - 1.0).abs() < 1e-7, "ΔKE {kinetic} J, work {work} J");
+}
+
+/// Coasting through a turn loses speed to the tyres' drag, and the coast costs about the
+/// evaluations of the constant-speed run.
+#[test]
+fn a_coast_through_case_3_slows_and_costs_what_constant_speed_does() {
+    let input = |speed| RunInput {
+        vehicle: Default::default(),
+        manoeuvre: Manoeuvre::Case3 { amplitude_rad: 6.662363f64.to_radians() },
+        speed_kmh: 80.0,
+        config: SimConfig { speed, ..Default::default() },
+    };
+    let constant = simulate(&input(SpeedProgram::CONSTANT)).unwrap().summary;
+    let coast = simulate(&input(program(SpeedMode::Coast, 1.0))).unwrap().summary;
+    let s = coast.speed.unwrap();
+    assert!(constant.speed.is_none());
+    assert!(s.final_kmh < 75.0 && s.min_kmh == s.final_kmh, "{s:?}");
+    assert!(s.at_peak_roll_kmh < 80.0 && s.at_peak_roll_kmh > s.final_kmh);
+    assert!(coast.peak_roll_deg < constant.peak_roll_deg);
+    let ratio = coast.rhs_evals as f64 / constant.rhs_evals as f64;
+    assert!(ratio <= 1.2, "a coast takes {ratio}x the evaluations of constant speed");
+}
+
+/// Until the throttle is released a coast is the constant-speed run, bit for bit.
+#[test]
+fn before_the_release_a_coast_is_the_constant_speed_run() {
+    let input = |speed| RunInput {
+        vehicle: Default::default(),
+        manoeuvre: Manoeuvre::Case3 { amplitude_rad: 6.662363f64.to_radians() },
+        speed_kmh: 70.0,
+        config: SimConfig { speed, trace_rate_hz: Some(100.0), t_end_s: 3.0, ..Default::default() },
+    };
+    let constant = simulate(&input(SpeedProgram::CONSTANT)).unwrap();
+    let late = simulate(&input(program(SpeedMode::Coast, 5.0))).unwrap();
+    let (a, b) = (constant.trace.unwrap(), late.trace.unwrap());
+    let roll = |t: &rollsweep::sim::Trace| t.column("roll_deg").unwrap().to_vec();
+    let close = roll(&a).iter().zip(roll(&b)).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    // The error norm counts one more state, so the steps differ; the solutions do not.
+    assert!(close < 1e-5, "{close}");
+    assert!(b.column("speed_kmh").unwrap().iter().all(|v| *v == 70.0));
+}
+
+/// A hold keeps the entry speed against the cornering drag, to within a few km/h.
+#[test]
+fn a_hold_keeps_the_speed_where_a_coast_loses_it() {
+    let input = |speed| RunInput {
+        vehicle: Default::default(),
+        manoeuvre: Manoeuvre::Case1 { amplitude_rad: 5.04984f64.to_radians() },
+        speed_kmh: 60.0,
+        config: SimConfig { speed, ..Default::default() },
+    };
+    let hold = simulate(&input(program(SpeedMode::Hold, 0.0))).unwrap().summary.speed.unwrap();
+    let coast = simulate(&input(program(SpeedMode::Coast, 0.0))).unwrap().summary.speed.unwrap();
+    assert!((hold.final_kmh - 60.0).abs() < 0.5, "{hold:?}");
+    assert!(hold.min_kmh > 57.0, "{hold:?}");
+    assert!(coast.final_kmh < 55.0, "{coast:?}");
+}
