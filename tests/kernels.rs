@@ -94,6 +94,10 @@ fn bits(out: &rollsweep::RunOutput) -> Vec<u64> {
         v.extend([time(l.first_strike_time_s), u64::from(l.passed)]);
         v.extend([l.max_path_error_m, l.peak_handwheel_deg, l.peak_handwheel_rate_deg_s].map(f64::to_bits));
     }
+    if let Some(sp) = &s.speed {
+        v.extend([sp.final_kmh, sp.min_kmh, sp.at_peak_roll_kmh].map(f64::to_bits));
+        v.push(time(sp.stopped_time_s));
+    }
     v.extend(out.final_state.iter().map(|x| x.to_bits()));
     if let Some(t) = &out.trace {
         v.extend(t.columns.iter().flatten().map(|x| x.to_bits()));
@@ -164,6 +168,44 @@ fn the_avx2_path_gives_the_sse2_bits_on_every_output() {
             reference,
             "avx2 differs from sse2 on {input:?}"
         );
+    }
+}
+
+/// Runs whose forward speed is a state: a coast, a brake and a hold through case 3 on
+/// every library vehicle with the 1987 tyre, and a coast through ISO 3888-2.
+fn speed_runs() -> Vec<RunInput> {
+    use rollsweep::model::course::{Standard, Target};
+    use rollsweep::model::driver::DriverParams;
+    use rollsweep::model::speed::{SpeedMode, SpeedProgram};
+    let mut inputs = Vec::new();
+    for mode in [SpeedMode::Coast, SpeedMode::Brake, SpeedMode::Hold] {
+        let speed = SpeedProgram { mode, brake_decel_g: 0.3, ..SpeedProgram::CONSTANT };
+        let config = SimConfig { trace_rate_hz: Some(100.0), speed, ..SimConfig::default() };
+        for name in library::NAMES.iter().filter(|n| !n.ends_with("mf61")) {
+            let vehicle = library::named(name).unwrap();
+            let manoeuvre = Manoeuvre::Case3 { amplitude_rad: CASE3_AMPLITUDE_DEG.to_radians() };
+            inputs.push(RunInput { vehicle, manoeuvre, speed_kmh: 80.0, config });
+        }
+        let target = Target::Track { standard: Standard::Iso3888_2, left_first: true };
+        let manoeuvre = Manoeuvre::ClosedLoop { target, driver: DriverParams::default() };
+        inputs.push(RunInput {
+            vehicle: library::named("paper_sedan").unwrap(),
+            manoeuvre,
+            speed_kmh: 62.0,
+            config,
+        });
+    }
+    inputs
+}
+
+#[test]
+#[cfg_attr(not(cpu_avx2), ignore = "SKIPPED: this CPU has no AVX2 path to compare with SSE2")]
+fn the_avx2_path_gives_the_sse2_bits_with_speed_as_a_state() {
+    use rollsweep::sim::{simulate_on, Path};
+    for input in &speed_runs() {
+        let reference = simulate_on(input, Path::Sse2).unwrap();
+        assert!(reference.summary.speed.is_some());
+        assert_eq!(bits(&simulate_on(input, Path::Avx2).unwrap()), bits(&reference), "{input:?}");
     }
 }
 

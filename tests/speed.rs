@@ -247,3 +247,34 @@ fn a_hold_keeps_the_speed_where_a_coast_loses_it() {
     assert!(hold.min_kmh > 57.0, "{hold:?}");
     assert!(coast.final_kmh < 55.0, "{coast:?}");
 }
+
+/// On an ISO 3888 track a coast releases the throttle when the car reaches gate 1 (10 m
+/// from its start): until then the speed is the entry speed exactly, after it falls; the
+/// run ends where the car has cleared the course, however much it slowed.
+#[test]
+fn an_iso_3888_coast_releases_at_gate_1_and_runs_to_the_end_of_the_course() {
+    use rollsweep::scenario::{ManoeuvreKind, ManoeuvreSpec, RunRequest};
+    let spec =
+        ManoeuvreSpec { speed: Some(SpeedMode::Coast), ..ManoeuvreSpec::of_kind(ManoeuvreKind::Iso3888_2) };
+    let request = RunRequest {
+        vehicle: None,
+        manoeuvre: spec,
+        speed_kmh: 54.0,
+        overrides: Vec::new(),
+        config: SimConfig { trace_rate_hz: Some(100.0), ..Default::default() },
+    };
+    let input = request.resolve("test").unwrap();
+    assert_eq!(input.config.speed.start_s, 10.0 / 15.0);
+    let out = simulate(&input).unwrap();
+    let (t, v) = speed_trace(&out);
+    for (t, v) in t.iter().zip(&v) {
+        match *t <= 10.0 / 15.0 {
+            true => assert_eq!(*v, 15.0, "held before gate 1, t = {t}"),
+            false => assert!(*v < 15.0, "coasting after gate 1, t = {t}: {v}"),
+        }
+    }
+    let x = out.trace.as_ref().unwrap().column("x_m").unwrap();
+    let course = 10.0 + 61.0;
+    assert!(*x.last().unwrap() > course, "ran past the course: {}", x.last().unwrap());
+    assert!(out.summary.lane.is_some() && out.summary.speed.unwrap().final_kmh < 54.0);
+}

@@ -36,7 +36,7 @@ const fn fig(file: &'static str, sweeps: &'static [&'static str], kind: Kind) ->
 }
 
 /// The README's figures.
-const FIGURES: [Figure; 15] = [
+const FIGURES: [Figure; 16] = [
     fig("paper_fig3_steering.png", &["paper_case1", "paper_case2", "paper_case3"], Kind::Steering),
     Figure { grid: Some("speed"), ..fig("paper_case1_speed.png", &["paper_case1"], Kind::Time) },
     Figure { grid: Some("height"), ..fig("paper_case1_height.png", &["paper_case1"], Kind::Time) },
@@ -53,6 +53,7 @@ const FIGURES: [Figure; 15] = [
         ..fig("vehicles_envelope.png", &["vehicles_envelope"], Kind::Envelope)
     },
     Figure { x: Some("amplitude_deg"), ..fig("tyres_case3.png", &["tyres_case3"], Kind::Envelope) },
+    Figure { x: Some("height_m"), ..fig("coast_case3.png", &["coast_case3"], Kind::Envelope) },
     Figure {
         filters: &[("amplitude_deg", "8"), ("spring_front_n_per_m", "45000")],
         x: Some("speed_kmh"),

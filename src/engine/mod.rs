@@ -80,6 +80,10 @@ pub trait Job: Sync {
     fn compute(&self, index: u64) -> Computed<Self::Row>;
     /// Whether items carry traces.
     fn traces(&self) -> bool;
+    /// Whether the traces have a `speed_kmh` column (some runs' speed is a state).
+    fn traces_speed(&self) -> bool {
+        false
+    }
     /// The spec's identity.
     fn identity(&self) -> &Identity;
 }
@@ -423,10 +427,11 @@ fn encode_chunk<J: Job>(
         let path = dir.join(TRACES_DIR).join(trace_name(chunk));
         let traced: Vec<(&str, &Trace)> =
             items.iter().filter_map(|c| c.trace.as_ref().map(|(id, t)| (id.as_str(), t))).collect();
-        let batch = crate::output::trace::batch(&traced, true, &path)?;
+        let speed = job.traces_speed();
+        let batch = crate::output::trace::batch(&traced, true, speed, &path)?;
         let props = crate::output::parquet::trace_properties(meta);
         Some(
-            crate::output::parquet::encode(crate::output::trace::schema(true), &[batch], props)
+            crate::output::parquet::encode(crate::output::trace::schema(true, speed), &[batch], props)
                 .map_err(|e| Error::parquet(&path, e))?,
         )
     } else {

@@ -98,6 +98,10 @@ impl Job for RunJob<'_> {
         self.plan.base.config.trace_rate_hz.is_some()
     }
 
+    fn traces_speed(&self) -> bool {
+        self.plan.has_speed_states()
+    }
+
     fn identity(&self) -> &Identity {
         &self.identity
     }

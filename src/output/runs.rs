@@ -456,6 +456,19 @@ pub fn table(plan: &Plan) -> TableDef<RunRow> {
             .doc("Accepted steps ending with a loaded wheel outside its tyre property file's ranges (the inputs are then held at the range's edge); null without property files."),
         );
     }
+    if plan.has_speed_states() {
+        let sp = |name: &str, f: fn(&RunSummary) -> Option<f64>| summary_column(name, "km/h", ok, f);
+        cols.extend([
+            sp("speed_final_kmh", |s| s.speed.map(|v| v.final_kmh))
+                .doc("Forward speed where the run ended; null at constant speed (it stays speed_kmh)."),
+            sp("speed_min_kmh", |s| s.speed.map(|v| v.min_kmh))
+                .doc("Lowest forward speed at the end of an integration step; null at constant speed."),
+            sp("speed_at_peak_roll_kmh", |s| s.speed.map(|v| v.at_peak_roll_kmh))
+                .doc("Forward speed at the roll peak; null at constant speed."),
+            summary_column("stopped_time_s", "s", ok, |s| s.speed.and_then(|v| v.stopped_time_s))
+                .doc("When the car slowed below 3.6 km/h, ending the run; null if it did not."),
+        ]);
+    }
     if plan.has_lane_changes() {
         cols.extend(lane_columns(ok));
     }

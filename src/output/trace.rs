@@ -3,14 +3,15 @@
 
 use super::parquet::field;
 use crate::output::{Error, Result};
-use crate::sim::trace::{Trace, TRACE_COLUMNS};
+use crate::sim::trace::{Trace, SPEED_COLUMN, TRACE_COLUMNS};
 use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray};
 use arrow_schema::{DataType, Schema, SchemaRef};
 use std::path::Path;
 use std::sync::Arc;
 
-/// The trace schema, with a leading `run_id` column if `with_run_id`.
-pub fn schema(with_run_id: bool) -> SchemaRef {
+/// The trace schema, with a leading `run_id` column if `with_run_id`, and a last
+/// `speed_kmh` column if `speed` (null for the runs at constant speed).
+pub fn schema(with_run_id: bool, speed: bool) -> SchemaRef {
     let mut fields = Vec::new();
     if with_run_id {
         fields.push(field("run_id", DataType::Utf8, false, ""));
@@ -18,11 +19,14 @@ pub fn schema(with_run_id: bool) -> SchemaRef {
     for (name, unit, _) in TRACE_COLUMNS {
         fields.push(field(name, DataType::Float64, false, unit));
     }
+    if speed {
+        fields.push(field(SPEED_COLUMN.0, DataType::Float64, true, SPEED_COLUMN.1));
+    }
     Arc::new(Schema::new(fields))
 }
 
 /// One record batch holding `traces`, each tagged with its run id if ids are given.
-pub fn batch(traces: &[(&str, &Trace)], with_run_id: bool, path: &Path) -> Result<RecordBatch> {
+pub fn batch(traces: &[(&str, &Trace)], with_run_id: bool, speed: bool, path: &Path) -> Result<RecordBatch> {
     let mut columns: Vec<ArrayRef> = Vec::new();
     if with_run_id {
         let ids: Vec<&str> = traces.iter().flat_map(|(id, t)| std::iter::repeat_n(*id, t.len())).collect();
@@ -32,12 +36,23 @@ pub fn batch(traces: &[(&str, &Trace)], with_run_id: bool, path: &Path) -> Resul
         let values: Vec<f64> = traces.iter().flat_map(|(_, t)| t.columns[c].iter().copied()).collect();
         columns.push(Arc::new(Float64Array::from(values)));
     }
-    RecordBatch::try_new(schema(with_run_id), columns)
+    if speed {
+        let values: Vec<Option<f64>> = traces
+            .iter()
+            .flat_map(|(_, t)| match t.column(SPEED_COLUMN.0) {
+                Some(v) => v.iter().map(|x| Some(*x)).collect::<Vec<_>>(),
+                None => vec![None; t.len()],
+            })
+            .collect();
+        columns.push(Arc::new(Float64Array::from(values)));
+    }
+    RecordBatch::try_new(schema(with_run_id, speed), columns)
         .map_err(|e| Error::Arrow { path: path.to_path_buf(), cause: e })
 }
 
 /// Writes one run's trace to `path` (no `run_id` column) with `metadata`.
 pub fn write_single(path: &Path, trace: &Trace, metadata: &[(String, String)]) -> Result<()> {
-    let b = batch(&[("", trace)], false, path)?;
-    super::parquet::write_file(path, schema(false), &[b], metadata)
+    let speed = trace.column(SPEED_COLUMN.0).is_some();
+    let b = batch(&[("", trace)], false, speed, path)?;
+    super::parquet::write_file(path, schema(false, speed), &[b], metadata)
 }

@@ -182,15 +182,22 @@ pub const PAUSE_S: Parameter = parameter!(
 /// Every kind: a speed program goes with any steering input.
 const EVERY: &[ManoeuvreKind] = &ManoeuvreKind::ALL;
 
-/// When a coast releases the throttle or a brake begins (s).
+/// When a coast releases the throttle or a brake begins (s): by default where the
+/// steering input starts (1 s, case 2's 1.5 s, a timed kind's `start_s`, a table's 0), and
+/// for the ISO 3888 lane changes where the car reaches gate 1.
 pub const SPEED_START_S: Parameter = parameter!(
     speed_start_s,
     "s",
     Allowed::Between(0.0, 3600.0),
     1.0,
     "when the throttle is released (speed = coast) or braking begins (brake)",
-    EVERY
+    EVERY,
+    &[(K::Case2, 1.5), (K::Table, 0.0)]
 );
+
+/// The default of `speed_start_s` in words, for the registry.
+pub const SPEED_START_DEFAULT: &str =
+    "the steering input's start: 1 (1.5 for case2, start_s for the timed kinds, 0 for table); for iso3888_1 and iso3888_2 when the car reaches gate 1";
 /// The braking demand (g).
 pub const BRAKE_DECEL_G: Parameter = parameter!(
     brake_decel_g,
@@ -543,24 +550,41 @@ impl ManoeuvreSpec {
         }
     }
 
-    /// The speed program, each parameter checked against its range and against the mode
-    /// (a braking demand does not apply to a coast). All problems at once, keys prefixed
-    /// with `prefix`.
-    pub fn speed_program(&self, prefix: &str) -> Result<SpeedProgram, Vec<FieldError>> {
+    /// Errors for the speed program's parameters that none of `modes` reads (a braking
+    /// demand does not apply to a coast), keys prefixed with `prefix`.
+    pub fn check_speed_applicable(&self, modes: &[SpeedMode], prefix: &str) -> Vec<FieldError> {
         let mut c = Check { errors: Vec::new(), prefix: prefix.to_string() };
-        let mode = self.speed.unwrap_or_default();
-        for (p, modes) in &SPEED_PARAMETERS {
-            if self.parameter(p).is_some() && !modes.contains(&mode) {
-                let names: Vec<_> = modes.iter().map(|m| m.name()).collect();
-                c.fail(
-                    p.key(),
-                    format!("applies to speed = {} only, not {}", names.join(" or "), mode.name()),
-                );
+        for (p, reads) in &SPEED_PARAMETERS {
+            if self.parameter(p).is_some() && !modes.iter().any(|m| reads.contains(m)) {
+                let names: Vec<_> = reads.iter().map(|m| m.name()).collect();
+                let asked: Vec<_> = modes.iter().map(|m| m.name()).collect();
+                let message =
+                    format!("applies to speed = {} only, not {}", names.join(" or "), asked.join(", "));
+                c.fail(p.key(), message);
             }
         }
+        c.errors
+    }
+
+    /// The speed program, each parameter checked against its range (all problems at
+    /// once, keys prefixed with `prefix`); [`ManoeuvreSpec::check_speed_applicable`] checks
+    /// that each one set is read.
+    ///
+    /// Where `speed_start_s` is not given, the program starts with the steering input (a
+    /// timed kind's `start_s`) or, on an ISO 3888 track, when the car at its entry speed
+    /// `speed_kmh` reaches gate 1.
+    pub fn speed_program(&self, speed_kmh: f64, prefix: &str) -> Result<SpeedProgram, Vec<FieldError>> {
+        let mut c = Check { errors: Vec::new(), prefix: prefix.to_string() };
+        let mode = self.speed.unwrap_or_default();
+        let start_s = match (self.speed_start_s, self.kind.standard()) {
+            (None, Some(_)) => crate::model::course::ENTRY_X_M / (speed_kmh / 3.6),
+            // Checked with the steering input's parameters.
+            (None, None) if TIMED.contains(&self.kind) => START_S.value(self),
+            _ => c.param(&SPEED_START_S, self),
+        };
         let program = SpeedProgram {
             mode,
-            start_s: c.param(&SPEED_START_S, self),
+            start_s,
             brake_decel_g: c.param(&BRAKE_DECEL_G, self),
             brake_ramp_s: c.param(&BRAKE_RAMP_S, self),
             hold_gain_per_s: c.param(&HOLD_GAIN_PER_S, self),

@@ -125,7 +125,10 @@ fn manoeuvre_entries() -> Vec<Entry> {
             _ => Group::Manoeuvre,
         },
         quantity: p.setting.quantity,
-        default: p.default_text(),
+        default: match p == &manoeuvre::SPEED_START_S {
+            true => manoeuvre::SPEED_START_DEFAULT.to_string(),
+            false => p.default_text(),
+        },
         default_value: Some(p.setting.default),
         kinds: match p.kinds.len() == ManoeuvreKind::ALL.len() {
             true => Vec::new(),

@@ -59,7 +59,8 @@ impl RunRequest {
         let manoeuvre =
             self.manoeuvre.resolve(table.as_ref(), &steering, "").map_err(|e| errors.extend(e)).ok();
         let mut config = self.config;
-        match self.manoeuvre.speed_program("") {
+        errors.extend(self.manoeuvre.check_speed_applicable(&[self.manoeuvre.speed.unwrap_or_default()], ""));
+        match self.manoeuvre.speed_program(self.speed_kmh, "") {
             Ok(program) => config.speed = program,
             Err(e) => errors.extend(e),
         }

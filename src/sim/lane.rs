@@ -92,8 +92,13 @@ impl Outline {
 /// How long an ISO 3888 run lasts at `vx_m_s` (s): until the rear of the body is
 /// [`EXIT_MARGIN_M`] past the last gate. `None` for other routes (the run's own t_end).
 pub fn run_duration_s(route: &Route, p: &VehicleParams, vx_m_s: f64) -> Option<f64> {
+    clear_x_m(route, p).map(|x| x / vx_m_s)
+}
+
+/// Where the CG of a car of `p` has cleared a track's last gate, with the margin (m).
+pub fn clear_x_m(route: &Route, p: &VehicleParams) -> Option<f64> {
     match route {
-        Route::Track(c) => Some((c.end_x_m() + Outline::of(p).rear_m + EXIT_MARGIN_M) / vx_m_s),
+        Route::Track(c) => Some(c.end_x_m() + Outline::of(p).rear_m + EXIT_MARGIN_M),
         _ => None,
     }
 }

@@ -126,6 +126,16 @@ pub enum SimError {
         /// Which mode sets it.
         mode: String,
     },
+    /// A speed program on a vehicle whose tyres come from property files: their
+    /// combined-slip model is not built yet, so their longitudinal limit is unknown.
+    #[error(
+        "speed = {mode} needs the 1987 tyre on both axles: a tyre property file's combined slip \
+         (its longitudinal force limit) is not modelled yet; use speed = constant with .tir tyres"
+    )]
+    SpeedWithTyreFile {
+        /// The speed mode asked for.
+        mode: &'static str,
+    },
     /// The integration failed (blow-up, non-finite state).
     #[error(transparent)]
     Integrate(#[from] IntegrateError),
@@ -281,6 +291,18 @@ impl<'a, const N: usize> RunSystem<'a, N> {
         self
     }
 
+    /// The same closed-loop run ending when its CG passes `x_m` (the end of the course,
+    /// where a run whose speed is a state has cleared it however much it slowed).
+    ///
+    /// # Panics
+    /// Unless speed is a state of the run and the manoeuvre has no roll-rate trigger.
+    pub fn ending_at_x(mut self, x_m: f64) -> Self {
+        assert!(self.speed.is_some() && self.trigger.is_none(), "a closed-loop run with speed as a state");
+        self.events[5] = EventFn { component: ix::X, scale: 1.0, offset: -x_m };
+        (self.active_events, self.trigger_at) = (6, 6);
+        self
+    }
+
     /// The events that are always watched: the lifts, and the stop.
     fn base_events(&self) -> usize {
         self.trigger_at
@@ -355,13 +377,13 @@ impl<const N: usize> OdeSystem<N> for RunSystem<'_, N> {
             }
             return Action::Continue;
         }
-        if which == 4 {
-            // The stop (the trigger, where there is no stop, was handled above).
-            if rising {
+        if which == 4 || which == 5 {
+            // The stop, or the end of the course (the trigger, where there is no stop, was
+            // handled above).
+            if rising && which == 4 {
                 self.stopped_s = Some(t);
-                return Action::Stop;
             }
-            return Action::Continue;
+            return if rising { Action::Stop } else { Action::Continue };
         }
         self.lifted[which] = rising;
         if !rising {
@@ -535,6 +557,9 @@ pub fn simulate_on(input: &RunInput, path: Path) -> Result<RunOutput, SimError> 
     validate_config(&input.config)?;
     validate_speed(input.speed_kmh)?;
     let cfg = &input.config;
+    if cfg.speed.is_state() && (input.vehicle.tyre_front.is_some() || input.vehicle.tyre_rear.is_some()) {
+        return Err(SimError::SpeedWithTyreFile { mode: cfg.speed.mode.name() });
+    }
     let vehicle = Vehicle::new(&input.vehicle, input.speed_kmh / 3.6, cfg.kinematics)
         .with_kernel(cfg.kernel)
         .with_path(path)
@@ -553,7 +578,12 @@ pub fn simulate_on(input: &RunInput, path: Path) -> Result<RunOutput, SimError> 
             let stop = cfg.stop_at_rollover;
             if moving {
                 let system = RunSystem::<{ N_CLOSED + 2 }>::new(&vehicle, &input.manoeuvre, stop);
+                let end = lane::clear_x_m(&target.route(p.body_width_m()), p);
                 let system = RunSystem { driver: Some(&driver), ..system }.with_speed(cfg.speed);
+                let system = match end {
+                    Some(x) => system.ending_at_x(x),
+                    None => system,
+                };
                 return run(
                     system,
                     observer.with_speed(system_speed(&vehicle, N_CLOSED)),
@@ -584,12 +614,14 @@ fn system_speed(vehicle: &Vehicle, taken: usize) -> (usize, f64) {
 }
 
 /// How long `input` runs (s): an ISO 3888 run until the car has cleared the last gate
-/// ([`lane::run_duration_s`]), any other its `t_end_s`.
+/// ([`lane::run_duration_s`]; where speed is a state, for as long as the car would take at
+/// half its entry speed), any other its `t_end_s`.
 pub fn duration_s(input: &RunInput) -> f64 {
     match &input.manoeuvre {
         Manoeuvre::ClosedLoop { target, .. } => {
             let route = target.route(input.vehicle.body_width_m());
-            lane::run_duration_s(&route, &input.vehicle, input.speed_kmh / 3.6)
+            let slowest = if input.config.speed.is_state() { 0.5 } else { 1.0 };
+            lane::run_duration_s(&route, &input.vehicle, slowest * input.speed_kmh / 3.6)
                 .unwrap_or(input.config.t_end_s)
         }
         _ => input.config.t_end_s,

@@ -95,7 +95,8 @@ impl Plan {
     /// Builds a run's manoeuvre into the run's input.
     pub(super) fn build(&self, state: State) -> Result<RunInput, RunError> {
         let manoeuvre = self.manoeuvre(&state)?;
-        let speed = state.manoeuvre.speed_program("manoeuvre.").map_err(RunError::Manoeuvre)?;
+        let speed =
+            state.manoeuvre.speed_program(state.speed_kmh, "manoeuvre.").map_err(RunError::Manoeuvre)?;
         let State { vehicle, speed_kmh, mut config, .. } = state;
         config.speed = speed;
         Ok(RunInput { vehicle, manoeuvre, speed_kmh, config })

@@ -177,6 +177,13 @@ impl Plan {
             || self.tyres.iter().any(|(_, f)| f.is_some())
     }
 
+    /// Whether some of its runs have forward speed as a state (a speed program other
+    /// than constant in the spec, or a speed axis).
+    pub fn has_speed_states(&self) -> bool {
+        let base = self.base.manoeuvre.speed.is_some_and(|m| m != crate::model::speed::SpeedMode::Constant);
+        base || self.grids.iter().any(|g| g.varied().contains(&Param::SpeedMode))
+    }
+
     /// Whether some of its runs are closed-loop lane changes.
     pub fn has_lane_changes(&self) -> bool {
         self.manoeuvre_kinds().iter().any(|k| k.standard().is_some())

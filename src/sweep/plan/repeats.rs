@@ -312,7 +312,7 @@ fn digests(plan: &Plan, s: &State, parts: &[usize]) -> Option<Vec<u128>> {
         return None;
     }
     let manoeuvre = match parts.contains(&MANOEUVRE) {
-        true => Some((plan.manoeuvre(s).ok()?, s.manoeuvre.speed_program("").ok()?)),
+        true => Some((plan.manoeuvre(s).ok()?, s.manoeuvre.speed_program(s.speed_kmh, "").ok()?)),
         false => None,
     };
     let closed = s.manoeuvre.kind.standard().is_some();

@@ -477,9 +477,17 @@ pub(super) fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<P
     for e in base.manoeuvre.check_applicable(&kinds, "") {
         problems.push(Problem::new(root.key(&e.key), e.message));
     }
-    if let Err(errs) = base.manoeuvre.speed_program("") {
-        problems.extend(errs.into_iter().map(|e| Problem::new(root.key(&e.key), e.message)));
+    let mut modes = vec![base.manoeuvre.speed.unwrap_or_default()];
+    for g in grids {
+        for axis in g.axes() {
+            if let Values::Speed(v) = &axis.values {
+                modes.extend(v);
+            }
+        }
     }
+    let speed = base.manoeuvre.check_speed_applicable(&modes, "");
+    let ranges = base.manoeuvre.speed_program(base.speed_kmh, "").err().unwrap_or_default();
+    problems.extend(speed.into_iter().chain(ranges).map(|e| Problem::new(root.key(&e.key), e.message)));
     for k in &kinds {
         let mut m = ManoeuvreSpec { kind: *k, ..base.manoeuvre.clone() };
         if amplitude_swept {
