@@ -193,7 +193,7 @@ fn sim(py: Python<'_>, trace: bool, options: Option<&Bound<'_, PyDict>>) -> PyRe
     let (input, vehicle, out) = detached(py, || request.simulate(trace))?.map_err(request_error)?;
     let result = to_py(py, &rsw::cli::sim_json(&input, &vehicle, &out))?;
     if let Some(t) = &out.trace {
-        let batch = rsw::output::trace::batch(&[("", t)], false, Path::new("trace"))
+        let batch = rsw::output::trace::single(t, Path::new("trace"))
             .map_err(|e| RollsweepError::new_err(e.to_string()))?;
         result.bind(py).set_item("trace", to_table(py, batch)?)?;
     }
@@ -247,7 +247,7 @@ fn lane_change(py: Python<'_>, standard: &str, options: Option<&Bound<'_, PyDict
     let result = to_py(py, &report)?;
     for (key, drive) in [("passing", &report.passing), ("failing", &report.failing)] {
         if let Some(d) = drive {
-            let batch = rsw::output::trace::batch(&[("", &d.trace)], false, Path::new("trace"))
+            let batch = rsw::output::trace::single(&d.trace, Path::new("trace"))
                 .map_err(|e| RollsweepError::new_err(e.to_string()))?;
             result.bind(py).get_item(key)?.set_item("trace", to_table(py, batch)?)?;
         }

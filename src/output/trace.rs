@@ -50,9 +50,14 @@ pub fn batch(traces: &[(&str, &Trace)], with_run_id: bool, speed: bool, path: &P
         .map_err(|e| Error::Arrow { path: path.to_path_buf(), cause: e })
 }
 
+/// One run's trace as a record batch (no `run_id` column; `speed_kmh` where its speed is a
+/// state), `path` naming it in errors.
+pub fn single(trace: &Trace, path: &Path) -> Result<RecordBatch> {
+    batch(&[("", trace)], false, trace.column(SPEED_COLUMN.0).is_some(), path)
+}
+
 /// Writes one run's trace to `path` (no `run_id` column) with `metadata`.
 pub fn write_single(path: &Path, trace: &Trace, metadata: &[(String, String)]) -> Result<()> {
-    let speed = trace.column(SPEED_COLUMN.0).is_some();
-    let b = batch(&[("", trace)], false, speed, path)?;
-    super::parquet::write_file(path, schema(false, speed), &[b], metadata)
+    let b = single(trace, path)?;
+    super::parquet::write_file(path, b.schema(), &[b], metadata)
 }

@@ -35,6 +35,18 @@ def test_sim_equals_the_cli_key_for_key_and_bit_for_bit():
             assert ours[key].hex() == value.hex(), key
 
 
+def test_a_coast_slows_the_car_and_its_trace_says_how_fast_it_went():
+    run = rollsweep.sim(case=3, speed_kmh=80, speed="coast", trace=True)
+    theirs = json.loads(cli("sim", "--case", "3", "--speed-kmh", "80", "--speed", "coast", "--json"))
+    speed = run["speed"]
+    assert speed == theirs["speed"]
+    assert speed["final_kmh"] < speed["at_peak_roll_kmh"] < 80
+    kmh = run["trace"].column("speed_kmh").to_pylist()
+    assert kmh[0] == 80 and min(kmh) == kmh[-1] and abs(kmh[-1] - speed["final_kmh"]) < 0.5
+    with pytest.raises(TypeError, match="brake_decel_g"):
+        rollsweep.sim(case=3, speed="brake", brake_decel=0.3)
+
+
 def test_threshold_and_calibrate_equal_the_cli():
     ours = rollsweep.threshold(case=2, amplitude_deg=8, height_m=0.9, axis="speed_kmh", range=[40, 200], tolerance=0.5)
     theirs = json.loads(cli("threshold", "--case", "2", "--amplitude-deg", "8", "--height-m", "0.9",
@@ -282,9 +294,17 @@ def _kind_kwargs(row):
     kinds = [k for k in row["applies_to"].split(", ") if k not in ("all", "table")]
     kind = "fishhook" if row["parameter"] == "amplitude_x_delta03g" else (kinds[0] if kinds else "case1")
     if kind.startswith("case"):
-        return {"case": int(kind[4:])}
+        return {"case": int(kind[4:]), **_speed_kwargs(row)}
     needs = kind in ("ramp", "sine", "step_steer", "double_lane_change") and "amplitude" not in row["parameter"]
-    return {"manoeuvre": kind, **({"amplitude_deg": 4} if needs else {})}
+    return {"manoeuvre": kind, **({"amplitude_deg": 4} if needs else {}), **_speed_kwargs(row)}
+
+
+def _speed_kwargs(row):
+    """A speed program's parameter needs its mode: the brake's, the hold's, or the coast's start."""
+    if row["group"] != "speed":
+        return {}
+    key = row["parameter"]
+    return {"speed": next((m for m in ("brake", "hold") if key.startswith(m)), "coast")}
 
 
 def test_the_registry_walk_every_listed_entry_is_settable_and_checked_from_python():
