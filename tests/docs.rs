@@ -135,6 +135,26 @@ fn the_rollover_report_is_the_one_the_readme_shows() {
 }
 
 #[test]
+fn the_braking_in_a_turn_threshold_is_the_one_the_guide_shows() {
+    shown_in_readme(&[
+        "threshold",
+        "--manoeuvre",
+        "braking_in_turn",
+        "--speed-kmh",
+        "80",
+        "--height-m",
+        "1.0",
+        "--axis",
+        "manoeuvre.brake_decel_g",
+        "--range",
+        "0",
+        "1.5",
+        "--tolerance",
+        "0.01",
+    ]);
+}
+
+#[test]
 fn the_validation_example_is_what_plan_prints() {
     error_shown_in_readme(&["plan", "tests/fixtures/typos.toml"]);
 }

@@ -278,3 +278,45 @@ fn an_iso_3888_coast_releases_at_gate_1_and_runs_to_the_end_of_the_course() {
     assert!(*x.last().unwrap() > course, "ran past the course: {}", x.last().unwrap());
     assert!(out.summary.lane.is_some() && out.summary.speed.unwrap().final_kmh < 54.0);
 }
+
+/// Braking in a turn (ISO 7975): the run settles on the steady circle of the radius asked
+/// (yaw rate v/R, lateral acceleration v²/R at the onset of braking), then brakes; the
+/// harder it brakes, the slower it is 1 s later; and the braking demand is a threshold
+/// axis (the lowest demand that rolls a tall car over).
+#[test]
+fn braking_in_a_turn_starts_on_its_circle_and_is_a_threshold_axis() {
+    use rollsweep::analysis::threshold::{search, Criterion, Search};
+    use rollsweep::scenario::{ManoeuvreKind, ManoeuvreSpec, RunRequest};
+    let request = |decel: f64, height_m: f64| {
+        let spec = ManoeuvreSpec {
+            brake_decel_g: Some(decel),
+            ..ManoeuvreSpec::of_kind(ManoeuvreKind::BrakingInTurn)
+        };
+        let overrides = vec![("height_m".to_string(), height_m)];
+        RunRequest {
+            vehicle: None,
+            manoeuvre: spec,
+            speed_kmh: 72.0,
+            overrides,
+            config: SimConfig::default(),
+        }
+    };
+    let (v, radius) = (20.0, 100.0);
+    let mut slower = f64::INFINITY;
+    for decel in [0.1, 0.3, 0.5] {
+        let input = request(decel, 0.55).resolve("test").unwrap();
+        assert_eq!(input.config.speed.mode, SpeedMode::Brake);
+        assert_eq!(input.config.speed.start_s, 5.0);
+        let b = simulate(&input).unwrap().summary.braking.unwrap();
+        assert!((b.yaw_rate_initial_deg_s.to_radians() / (v / radius) - 1.0).abs() < 1e-5, "{b:?}");
+        assert!((b.ay_initial_g * 9.81 / (v * v / radius) - 1.0).abs() < 1e-5, "{b:?}");
+        let at_1s = b.speed_1s_kmh.unwrap();
+        assert!(at_1s < slower && at_1s < 72.0, "{b:?}");
+        slower = at_1s;
+    }
+    let s = Search { lo: 0.0, hi: 1.5, tolerance: 0.01, scan_points: 7, criterion: Criterion::Rollover };
+    let found =
+        search(&s, |decel| simulate(&request(decel, 1.0).resolve("test").unwrap()).map(|o| o.summary));
+    let at = found.value.expect("a braking demand that rolls the tall car over");
+    assert!(at > 0.3 && at < 1.5, "{at}");
+}

@@ -28,7 +28,7 @@ def sim(
     *,
     trace: bool = False,
     case: int | None = None,
-    manoeuvre: Literal["case1", "case2", "case3", "ramp", "sine", "table", "slowly_increasing_steer", "step_steer", "sine_with_dwell", "double_lane_change", "fishhook", "iso3888_1", "iso3888_2"] | None = None,
+    manoeuvre: Literal["case1", "case2", "case3", "ramp", "sine", "table", "slowly_increasing_steer", "step_steer", "sine_with_dwell", "double_lane_change", "fishhook", "iso3888_1", "iso3888_2", "braking_in_turn"] | None = None,
     amplitude_deg: float | None = None,
     start_s: float | None = None,
     duration_s: float | None = None,
@@ -134,7 +134,7 @@ def sim(
 def threshold(
     *,
     case: int | None = None,
-    manoeuvre: Literal["case1", "case2", "case3", "ramp", "sine", "table", "slowly_increasing_steer", "step_steer", "sine_with_dwell", "double_lane_change", "fishhook", "iso3888_1", "iso3888_2"] | None = None,
+    manoeuvre: Literal["case1", "case2", "case3", "ramp", "sine", "table", "slowly_increasing_steer", "step_steer", "sine_with_dwell", "double_lane_change", "fishhook", "iso3888_1", "iso3888_2", "braking_in_turn"] | None = None,
     amplitude_deg: float | None = None,
     start_s: float | None = None,
     duration_s: float | None = None,
@@ -247,7 +247,7 @@ def threshold(
 def calibrate(
     *,
     case: int | None = None,
-    manoeuvre: Literal["case1", "case2", "case3", "ramp", "sine", "table", "slowly_increasing_steer", "step_steer", "sine_with_dwell", "double_lane_change", "fishhook", "iso3888_1", "iso3888_2"] | None = None,
+    manoeuvre: Literal["case1", "case2", "case3", "ramp", "sine", "table", "slowly_increasing_steer", "step_steer", "sine_with_dwell", "double_lane_change", "fishhook", "iso3888_1", "iso3888_2", "braking_in_turn"] | None = None,
     amplitude_deg: float | None = None,
     start_s: float | None = None,
     duration_s: float | None = None,

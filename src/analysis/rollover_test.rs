@@ -99,7 +99,11 @@ fn fishhook(
         amplitude_x_delta03g: Some(x),
         ..ManoeuvreSpec::of_kind(ManoeuvreKind::Fishhook)
     };
-    let steering = Steering { ratio: vehicle.params.steering_ratio, delta03g_deg: &|| Ok(delta03g_deg) };
+    let steering = Steering {
+        ratio: vehicle.params.steering_ratio,
+        delta03g_deg: &|| Ok(delta03g_deg),
+        circle_deg: &|_| Err("the rollover test has no circle".into()),
+    };
     spec.resolve(None, &steering, "").map_err(Error::Manoeuvre)
 }
 

@@ -292,6 +292,7 @@ mod tests {
             lane: None,
             tyre_outside_steps: None,
             speed: None,
+            braking: None,
         }
     }
 

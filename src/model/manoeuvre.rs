@@ -85,6 +85,19 @@ pub enum Manoeuvre {
         /// Sine amplitude of the road-wheel angle (rad).
         amplitude_rad: f64,
     },
+    /// Braking in a turn (ISO 7975): a ramp to the steer `amplitude_rad` that holds a
+    /// steady circle of `radius_m` at the run's speed, held; the braking is the run's
+    /// speed program.
+    BrakingInTurn {
+        /// Time the ramp starts (s).
+        start_s: f64,
+        /// Ramp duration (s).
+        duration_s: f64,
+        /// The steady circle's road-wheel angle (rad).
+        amplitude_rad: f64,
+        /// The circle's radius (m).
+        radius_m: f64,
+    },
     /// Ramp (J-turn): 0 until `start_s`, linear to `amplitude_rad` over `duration_s`, held.
     Ramp {
         /// Time the ramp starts (s).
@@ -216,6 +229,7 @@ impl Manoeuvre {
             Manoeuvre::Case2 { .. } => "case2",
             Manoeuvre::Case3 { .. } => "case3",
             Manoeuvre::Ramp { .. } => "ramp",
+            Manoeuvre::BrakingInTurn { .. } => "braking_in_turn",
             Manoeuvre::Sine { .. } => "sine",
             Manoeuvre::Table(_) => "table",
             Manoeuvre::SlowlyIncreasing { .. } => "slowly_increasing_steer",
@@ -265,7 +279,8 @@ impl Manoeuvre {
             Manoeuvre::Case1 { amplitude_rad } => ramp(t, 1.0, 1.0, amplitude_rad),
             Manoeuvre::Case2 { amplitude_rad } => ramp(t, 1.5, 0.5, amplitude_rad),
             Manoeuvre::Case3 { amplitude_rad } => sine(t, 1.0, 0.5, 1.0, amplitude_rad),
-            Manoeuvre::Ramp { start_s, duration_s, amplitude_rad } => {
+            Manoeuvre::Ramp { start_s, duration_s, amplitude_rad }
+            | Manoeuvre::BrakingInTurn { start_s, duration_s, amplitude_rad, .. } => {
                 ramp(t, start_s, duration_s, amplitude_rad)
             }
             Manoeuvre::Sine { start_s, frequency_hz, cycles, amplitude_rad } => {
@@ -321,7 +336,8 @@ impl Manoeuvre {
             Manoeuvre::Case1 { .. } => set(&[1.0, 2.0]),
             Manoeuvre::Case2 { .. } => set(&[1.5, 2.0]),
             Manoeuvre::Case3 { .. } => set(&[1.0, 3.0]),
-            Manoeuvre::Ramp { start_s, duration_s, .. } => set(&[start_s, start_s + duration_s]),
+            Manoeuvre::Ramp { start_s, duration_s, .. }
+            | Manoeuvre::BrakingInTurn { start_s, duration_s, .. } => set(&[start_s, start_s + duration_s]),
             Manoeuvre::Sine { start_s, frequency_hz, cycles, .. } => {
                 set(&[start_s, start_s + cycles / frequency_hz])
             }
@@ -388,6 +404,7 @@ impl Manoeuvre {
             | Manoeuvre::Case2 { amplitude_rad }
             | Manoeuvre::Case3 { amplitude_rad }
             | Manoeuvre::Ramp { amplitude_rad, .. }
+            | Manoeuvre::BrakingInTurn { amplitude_rad, .. }
             | Manoeuvre::Sine { amplitude_rad, .. }
             | Manoeuvre::SlowlyIncreasing { amplitude_rad, .. }
             | Manoeuvre::StepSteer { amplitude_rad, .. }
@@ -444,6 +461,9 @@ impl Manoeuvre {
             | Manoeuvre::Case3 { amplitude_rad } => push(&[amplitude_rad]),
             Manoeuvre::Ramp { start_s, duration_s, amplitude_rad } => {
                 push(&[start_s, duration_s, amplitude_rad])
+            }
+            Manoeuvre::BrakingInTurn { start_s, duration_s, amplitude_rad, radius_m } => {
+                push(&[start_s, duration_s, amplitude_rad, radius_m])
             }
             Manoeuvre::Sine { start_s, frequency_hz, cycles, amplitude_rad } => {
                 push(&[start_s, frequency_hz, cycles, amplitude_rad])

@@ -469,6 +469,9 @@ pub fn table(plan: &Plan) -> TableDef<RunRow> {
                 .doc("When the car slowed below 3.6 km/h, ending the run; null if it did not."),
         ]);
     }
+    if plan.manoeuvre_kinds().contains(&crate::scenario::ManoeuvreKind::BrakingInTurn) {
+        cols.extend(braking_columns());
+    }
     if plan.has_lane_changes() {
         cols.extend(lane_columns(ok));
     }
@@ -477,6 +480,21 @@ pub fn table(plan: &Plan) -> TableDef<RunRow> {
         (if r.result.is_ok() { "ok" } else { "failed" }, r.result.as_ref().err().map(|e| e.to_string()))
     }));
     TableDef::new(cols)
+}
+
+/// Braking in a turn's columns (null for other manoeuvres, and at 1 s for runs that
+/// ended sooner).
+fn braking_columns() -> Vec<Column<RunRow>> {
+    let b =
+        |name: &str, unit: &'static str, f: fn(&RunSummary) -> Option<f64>| summary_column(name, unit, ok, f);
+    vec![
+        b("braking_yaw_rate_initial_deg_s", "deg/s", |s| s.braking.map(|b| b.yaw_rate_initial_deg_s)).doc("Braking in a turn: yaw rate at the onset of braking (the steady circle's)."),
+        b("braking_ay_initial_g", "g", |s| s.braking.map(|b| b.ay_initial_g)).doc("Braking in a turn: lateral acceleration at the onset of braking."),
+        b("braking_yaw_rate_1s_deg_s", "deg/s", |s| s.braking.and_then(|b| b.yaw_rate_1s_deg_s)).doc("Braking in a turn: yaw rate 1 s after the onset of braking."),
+        b("braking_yaw_rate_ratio_1s", "1", |s| s.braking.and_then(|b| b.yaw_rate_ratio_1s)).doc("Braking in a turn: the yaw rate 1 s after the onset over the one that keeps the initial radius at the speed then (above 1: the car turns in)."),
+        b("braking_path_deviation_1s_m", "m", |s| s.braking.and_then(|b| b.path_deviation_1s_m)).doc("Braking in a turn: distance of the CG outside the initial circle 1 s after the onset (negative: inside)."),
+        b("braking_speed_1s_kmh", "km/h", |s| s.braking.and_then(|b| b.speed_1s_kmh)).doc("Braking in a turn: forward speed 1 s after the onset of braking."),
+    ]
 }
 
 /// The closed-loop lane change's columns (null for other manoeuvres): `passed`,

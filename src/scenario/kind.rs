@@ -49,11 +49,15 @@ pub enum ManoeuvreKind {
     /// ISO 3888-2 obstacle avoidance ("moose" test), closed loop.
     #[serde(rename = "iso3888_2", alias = "iso3888-2")]
     Iso3888_2,
+    /// ISO 7975 braking in a turn: the steer of a steady circle of `radius_m`, held, then
+    /// a braking demand.
+    #[serde(alias = "braking-in-turn")]
+    BrakingInTurn,
 }
 
 impl ManoeuvreKind {
     /// Every kind, in a fixed order.
-    pub const ALL: [ManoeuvreKind; 13] = [
+    pub const ALL: [ManoeuvreKind; 14] = [
         ManoeuvreKind::Case1,
         ManoeuvreKind::Case2,
         ManoeuvreKind::Case3,
@@ -67,6 +71,7 @@ impl ManoeuvreKind {
         ManoeuvreKind::Fishhook,
         ManoeuvreKind::Iso3888_1,
         ManoeuvreKind::Iso3888_2,
+        ManoeuvreKind::BrakingInTurn,
     ];
 
     /// The kind's name in specs, flags and columns.
@@ -85,6 +90,7 @@ impl ManoeuvreKind {
             ManoeuvreKind::Fishhook => "fishhook",
             ManoeuvreKind::Iso3888_1 => "iso3888_1",
             ManoeuvreKind::Iso3888_2 => "iso3888_2",
+            ManoeuvreKind::BrakingInTurn => "braking_in_turn",
         }
     }
 
@@ -148,6 +154,9 @@ impl Choice for ManoeuvreKind {
                 "ISO 3888-1 double lane change, closed loop: a driver steers (preview_time_s, ...)."
             }
             K::Iso3888_2 => "ISO 3888-2 obstacle avoidance (\"moose\"), closed loop: a driver steers.",
+            K::BrakingInTurn => {
+                "ISO 7975 braking in a turn: the steady steer of radius_m (100), then brake_decel_g from speed_start_s (5)."
+            }
         }
     }
     fn aliases(self) -> &'static [&'static str] {
@@ -159,6 +168,7 @@ impl Choice for ManoeuvreKind {
             K::DoubleLaneChange => &["double-lane-change"],
             K::Iso3888_1 => &["iso3888-1"],
             K::Iso3888_2 => &["iso3888-2"],
+            K::BrakingInTurn => &["braking-in-turn"],
             _ => &[],
         }
     }

@@ -79,6 +79,7 @@ const TIMED: &[ManoeuvreKind] = &[
     K::SineWithDwell,
     K::DoubleLaneChange,
     K::Fishhook,
+    K::BrakingInTurn,
 ];
 /// The closed-loop kinds, which read the driver's settings.
 const CLOSED_LOOP: &[ManoeuvreKind] = &[K::Iso3888_1, K::Iso3888_2];
@@ -122,8 +123,23 @@ macro_rules! driver_parameter {
 pub const START_S: Parameter =
     parameter!(start_s, "s", Allowed::Between(0.0, 3600.0), 1.0, "start of the steering input", TIMED);
 /// Duration of a ramp (s).
-pub const DURATION_S: Parameter =
-    parameter!(duration_s, "s", Allowed::Between(0.0, 3600.0), 1.0, "ramp duration", &[K::Ramp]);
+pub const DURATION_S: Parameter = parameter!(
+    duration_s,
+    "s",
+    Allowed::Between(0.0, 3600.0),
+    1.0,
+    "ramp duration",
+    &[K::Ramp, K::BrakingInTurn]
+);
+/// The steady circle's radius of braking in a turn (m).
+pub const RADIUS_M: Parameter = parameter!(
+    radius_m,
+    "m",
+    Allowed::AboveUpTo(0.0, 10_000.0),
+    100.0,
+    "radius of the steady circle braking in a turn starts from (ISO 7975 prefers 100 m)",
+    &[K::BrakingInTurn]
+);
 /// Sine frequency (Hz).
 pub const FREQUENCY_HZ: Parameter = parameter!(
     frequency_hz,
@@ -192,12 +208,12 @@ pub const SPEED_START_S: Parameter = parameter!(
     1.0,
     "when the throttle is released (speed = coast) or braking begins (brake)",
     EVERY,
-    &[(K::Case2, 1.5), (K::Table, 0.0)]
+    &[(K::Case2, 1.5), (K::Table, 0.0), (K::BrakingInTurn, 5.0)]
 );
 
 /// The default of `speed_start_s` in words, for the registry.
 pub const SPEED_START_DEFAULT: &str =
-    "the steering input's start: 1 (1.5 for case2, start_s for the timed kinds, 0 for table); for iso3888_1 and iso3888_2 when the car reaches gate 1";
+    "the steering input's start: 1 (1.5 for case2, start_s for the timed kinds, 0 for table); for iso3888_1 and iso3888_2 when the car reaches gate 1; 5 for braking_in_turn";
 /// The braking demand (g).
 pub const BRAKE_DECEL_G: Parameter = parameter!(
     brake_decel_g,
@@ -256,9 +272,10 @@ pub const DRIVER_PARAMETERS: [Parameter; 7] = [
 ];
 
 /// Every numeric manoeuvre parameter, in the order of the spec's fields.
-pub static PARAMETERS: [Parameter; 21] = [
+pub static PARAMETERS: [Parameter; 22] = [
     START_S,
     DURATION_S,
+    RADIUS_M,
     FREQUENCY_HZ,
     CYCLES,
     HANDWHEEL_RATE_DEG_S,
@@ -307,19 +324,48 @@ pub const AMPLITUDE_X_DELTA03G: Quantity = Quantity {
     allowed: Allowed::Between(-100.0, 100.0),
 };
 
-/// What resolving a manoeuvre needs to know of the vehicle: its steering ratio, and its
-/// δ_0.3g (handwheel deg), computed only if an amplitude is a multiple of it.
+/// What resolving a manoeuvre needs to know of the vehicle: its steering ratio, its
+/// δ_0.3g (handwheel deg), computed only if an amplitude is a multiple of it, and the
+/// road-wheel angle (deg) that holds a steady circle of a radius (m) at the run's speed,
+/// computed only for braking in a turn.
 pub struct Steering<'a> {
     /// Handwheel angle per road-wheel angle.
     pub ratio: f64,
     /// The vehicle's δ_0.3g (handwheel deg).
     pub delta03g_deg: &'a dyn Fn() -> Result<f64, crate::scenario::error::Delta03gError>,
+    /// The steady steer (road-wheel deg) of a circle of the radius given (m), or why
+    /// there is none.
+    pub circle_deg: &'a dyn Fn(f64) -> Result<f64, String>,
 }
 
 impl Steering<'_> {
-    /// A steering context that must not need δ_0.3g (it reports an error if asked).
+    /// A steering context that must not need δ_0.3g or a steady circle (it reports an
+    /// error if asked).
     pub fn without_delta03g(ratio: f64) -> Steering<'static> {
-        Steering { ratio, delta03g_deg: &|| Err(crate::scenario::error::Delta03gError::Unavailable) }
+        Steering {
+            ratio,
+            delta03g_deg: &|| Err(crate::scenario::error::Delta03gError::Unavailable),
+            circle_deg: &|_| Err("no vehicle to solve the steady circle of".to_string()),
+        }
+    }
+}
+
+/// The road-wheel angle (deg) of `vehicle`'s steady circle of `radius_m` at `speed_kmh`
+/// (lateral acceleration v² / R), by the steady-turn solver of the dynamic model.
+pub fn circle_steer_deg(
+    vehicle: &crate::model::params::VehicleParams,
+    speed_kmh: f64,
+    radius_m: f64,
+) -> Result<f64, String> {
+    use crate::model::turn::{steady_turn, Condition};
+    let v = speed_kmh / 3.6;
+    let ay = v * v / radius_m;
+    match steady_turn(vehicle, speed_kmh, Condition::LateralAcceleration { ay_m_per_s2: ay }) {
+        Some(turn) => Ok(turn.delta_rad.to_degrees()),
+        None => Err(format!(
+            "no steady circle of {radius_m} m at {speed_kmh} km/h ({:.2} g): past the tyres' limit",
+            ay / vehicle.gravity_m_per_s2
+        )),
     }
 }
 
@@ -346,6 +392,9 @@ pub struct ManoeuvreSpec {
     /// Ramp duration (s); default 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub duration_s: Option<f64>,
+    /// Braking in a turn: the steady circle's radius (m); default 100.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius_m: Option<f64>,
     /// Sine frequency (Hz); default 0.5 (0.7 for the sine with dwell).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frequency_hz: Option<f64>,
@@ -453,6 +502,7 @@ impl ManoeuvreSpec {
             amplitude_x_delta03g: None,
             start_s: None,
             duration_s: None,
+            radius_m: None,
             frequency_hz: None,
             cycles: None,
             handwheel_rate_deg_s: None,
@@ -550,6 +600,16 @@ impl ManoeuvreSpec {
         }
     }
 
+    /// The speed mode: as given, else `brake` for braking in a turn and `constant` for
+    /// every other kind.
+    pub fn speed_mode(&self) -> SpeedMode {
+        match (self.speed, self.kind) {
+            (Some(m), _) => m,
+            (None, ManoeuvreKind::BrakingInTurn) => SpeedMode::Brake,
+            (None, _) => SpeedMode::Constant,
+        }
+    }
+
     /// Errors for the speed program's parameters that none of `modes` reads (a braking
     /// demand does not apply to a coast), keys prefixed with `prefix`.
     pub fn check_speed_applicable(&self, modes: &[SpeedMode], prefix: &str) -> Vec<FieldError> {
@@ -575,9 +635,10 @@ impl ManoeuvreSpec {
     /// `speed_kmh` reaches gate 1.
     pub fn speed_program(&self, speed_kmh: f64, prefix: &str) -> Result<SpeedProgram, Vec<FieldError>> {
         let mut c = Check { errors: Vec::new(), prefix: prefix.to_string() };
-        let mode = self.speed.unwrap_or_default();
+        let mode = self.speed_mode();
         let start_s = match (self.speed_start_s, self.kind.standard()) {
             (None, Some(_)) => crate::model::course::ENTRY_X_M / (speed_kmh / 3.6),
+            (None, None) if self.kind == ManoeuvreKind::BrakingInTurn => SPEED_START_S.value(self),
             // Checked with the steering input's parameters.
             (None, None) if TIMED.contains(&self.kind) => START_S.value(self),
             _ => c.param(&SPEED_START_S, self),
@@ -622,6 +683,9 @@ impl ManoeuvreSpec {
             }
         };
         let kind = self.kind;
+        if kind == ManoeuvreKind::BrakingInTurn {
+            return self.circle_amplitude(c, steering);
+        }
         if kind.standard().is_some() {
             for (key, set) in [
                 ("amplitude_deg", self.amplitude_deg.is_some()),
@@ -675,6 +739,30 @@ impl ManoeuvreSpec {
         road
     }
 
+    /// Braking in a turn's steer: the steady circle's (deg), no amplitude being given.
+    fn circle_amplitude(&self, c: &mut Check, steering: &Steering<'_>) -> f64 {
+        for (key, set) in [
+            ("amplitude_deg", self.amplitude_deg.is_some()),
+            ("handwheel_amplitude_deg", self.handwheel_amplitude_deg.is_some()),
+            ("amplitude_x_delta03g", self.amplitude_x_delta03g.is_some()),
+        ] {
+            if set {
+                c.fail(
+                    key,
+                    "does not apply to manoeuvre braking_in_turn: its steer holds the circle of radius_m",
+                );
+            }
+        }
+        let radius = c.param(&RADIUS_M, self);
+        match (steering.circle_deg)(radius) {
+            Ok(deg) => deg,
+            Err(e) => {
+                c.fail("radius_m", e);
+                0.0
+            }
+        }
+    }
+
     /// Like [`ManoeuvreSpec::resolve`] but ignoring parameters this kind does not read
     /// (a sweep over several kinds checks applicability once, over all of them).
     pub fn build(
@@ -722,6 +810,12 @@ impl ManoeuvreSpec {
             ManoeuvreKind::Case2 => Manoeuvre::Case2 { amplitude_rad: a },
             ManoeuvreKind::Case3 => Manoeuvre::Case3 { amplitude_rad: a },
             ManoeuvreKind::Ramp => Manoeuvre::Ramp { start_s, duration_s: t.duration_s, amplitude_rad: a },
+            ManoeuvreKind::BrakingInTurn => Manoeuvre::BrakingInTurn {
+                start_s,
+                duration_s: t.duration_s,
+                amplitude_rad: a,
+                radius_m: RADIUS_M.value(self),
+            },
             ManoeuvreKind::Sine => {
                 Manoeuvre::Sine { start_s, frequency_hz: t.frequency_hz, cycles: t.cycles, amplitude_rad: a }
             }

@@ -55,11 +55,17 @@ impl RunRequest {
             _ => None,
         };
         let delta03g = |v: &VehicleParams| crate::scenario::nhtsa::delta_03g(v).map(|d| d.handwheel_deg);
-        let steering = Steering { ratio: vehicle.steering_ratio, delta03g_deg: &|| delta03g(&vehicle) };
+        let circle =
+            |radius_m| crate::scenario::manoeuvre::circle_steer_deg(&vehicle, self.speed_kmh, radius_m);
+        let steering = Steering {
+            ratio: vehicle.steering_ratio,
+            delta03g_deg: &|| delta03g(&vehicle),
+            circle_deg: &circle,
+        };
         let manoeuvre =
             self.manoeuvre.resolve(table.as_ref(), &steering, "").map_err(|e| errors.extend(e)).ok();
         let mut config = self.config;
-        errors.extend(self.manoeuvre.check_speed_applicable(&[self.manoeuvre.speed.unwrap_or_default()], ""));
+        errors.extend(self.manoeuvre.check_speed_applicable(&[self.manoeuvre.speed_mode()], ""));
         match self.manoeuvre.speed_program(self.speed_kmh, "") {
             Ok(program) => config.speed = program,
             Err(e) => errors.extend(e),

@@ -599,6 +599,10 @@ pub fn simulate_on(input: &RunInput, path: Path) -> Result<RunOutput, SimError> 
             let system = RunSystem::<{ N_STATES + 2 }>::new(&vehicle, &input.manoeuvre, cfg.stop_at_rollover)
                 .with_speed(cfg.speed);
             let observer = tracker(cfg.t_end_s).with_speed(system_speed(&vehicle, N_STATES));
+            let observer = match input.manoeuvre {
+                Manoeuvre::BrakingInTurn { .. } => observer.with_braking(cfg.speed.start_s),
+                _ => observer,
+            };
             run(system, observer, &vehicle, cfg.method, cfg.t_end_s)
         }
         _ => {

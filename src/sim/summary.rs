@@ -63,6 +63,78 @@ pub struct RunSummary {
     /// where it stays the entry speed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed: Option<SpeedSummary>,
+    /// Braking in a turn's measures at the onset of braking and 1 s after it, where the
+    /// manoeuvre is braking in a turn.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub braking: Option<BrakingSummary>,
+}
+
+/// Braking in a turn (ISO 7975): the steady circle at the onset of braking t₀ and the
+/// response at t₀ + 1 s, the standard's first time point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BrakingSummary {
+    /// Yaw rate at the onset of braking (deg/s).
+    pub yaw_rate_initial_deg_s: f64,
+    /// Lateral acceleration at the onset, r·v_x (g).
+    pub ay_initial_g: f64,
+    /// Yaw rate 1 s after the onset (deg/s), if the run lasted that long.
+    pub yaw_rate_1s_deg_s: Option<f64>,
+    /// Yaw rate 1 s after the onset over the yaw rate that would keep the initial radius
+    /// at the speed then, r(t₀+1) / (r(t₀) V(t₀+1)/V(t₀)): above 1 the car turns in.
+    pub yaw_rate_ratio_1s: Option<f64>,
+    /// Distance of the CG outside the initial circle 1 s after the onset (m): positive
+    /// where the car runs wide.
+    pub path_deviation_1s_m: Option<f64>,
+    /// Forward speed 1 s after the onset (km/h).
+    pub speed_1s_kmh: Option<f64>,
+}
+
+/// The braking-in-a-turn watch: the circle at t₀, the response at t₀ + 1 s.
+#[derive(Debug, Clone, Copy)]
+struct BrakingWatch {
+    t0: f64,
+    /// At t₀: yaw rate (rad/s), speed over ground (m/s), lateral acceleration r·v_x
+    /// (m/s²), the centre (m) and radius (m) of the circle the CG runs on.
+    initial: Option<(f64, f64, f64, [f64; 2], f64)>,
+    /// At t₀ + 1 s: yaw rate, speed over ground, forward speed, CG position.
+    later: Option<(f64, f64, f64, [f64; 2])>,
+}
+
+impl BrakingWatch {
+    /// Reads the watched instants inside the step (t_a, t_b] on its dense output; `at` is
+    /// the index of v_x.
+    fn record<const N: usize>(&mut self, d: &Dense<N>, (ta, tb): (f64, f64), at: usize) {
+        let state = |t: f64| {
+            let (vx, vy) = (d.value(at, t), d.value(ix::VY, t));
+            (d.value(ix::R, t), vx, vy, [d.value(ix::X, t), d.value(ix::Y, t)], d.value(ix::PSI, t))
+        };
+        if self.initial.is_none() && ta < self.t0 && self.t0 <= tb {
+            let (r, vx, vy, p, psi) = state(self.t0);
+            let v = vx.hypot(vy);
+            let course = psi + vy.atan2(vx);
+            let rho = v / r; // signed: positive turning left
+            let centre = [p[0] - rho * course.sin(), p[1] + rho * course.cos()];
+            self.initial = Some((r, v, r * vx, centre, rho.abs()));
+        }
+        let tn = self.t0 + 1.0;
+        if self.initial.is_some() && self.later.is_none() && ta < tn && tn <= tb {
+            let (r, vx, vy, p, _) = state(tn);
+            self.later = Some((r, vx.hypot(vy), vx, p));
+        }
+    }
+
+    fn finish(&self, g: f64) -> Option<BrakingSummary> {
+        let (r0, v0, ay0, centre, radius) = self.initial?;
+        let later = self.later;
+        Some(BrakingSummary {
+            yaw_rate_initial_deg_s: r0.to_degrees(),
+            ay_initial_g: ay0 / g,
+            yaw_rate_1s_deg_s: later.map(|l| l.0.to_degrees()),
+            yaw_rate_ratio_1s: later.map(|l| l.0 / (r0 * l.1 / v0)),
+            path_deviation_1s_m: later.map(|l| (l.3[0] - centre[0]).hypot(l.3[1] - centre[1]) - radius),
+            speed_1s_kmh: later.map(|l| l.2 * 3.6),
+        })
+    }
 }
 
 /// Forward speed over a run whose speed is a state.
@@ -264,6 +336,7 @@ pub struct Tracker<'a> {
     /// Steps ending outside a tyre file's ranges, where the vehicle has tyre files.
     tyre_outside_steps: Option<u64>,
     speed: Option<SpeedTrack>,
+    braking: Option<BrakingWatch>,
 }
 
 impl<'a> Tracker<'a> {
@@ -285,7 +358,14 @@ impl<'a> Tracker<'a> {
             lane: None,
             tyre_outside_steps: vehicle.has_tyre_files().then_some(0),
             speed: None,
+            braking: None,
         }
+    }
+
+    /// The same tracker also measuring braking in a turn, whose braking begins at `t0_s`
+    /// (the run's speed must be a state: [`Tracker::with_speed`]).
+    pub fn with_braking(self, t0_s: f64) -> Self {
+        Self { braking: Some(BrakingWatch { t0: t0_s, initial: None, later: None }), ..self }
     }
 
     /// The same tracker for a run whose forward speed is a state, at index `at` after
@@ -380,6 +460,7 @@ impl<'a> Tracker<'a> {
                 at_peak_roll_kmh: sp.at_peak_roll * 3.6,
                 stopped_time_s: sys.stopped_s,
             }),
+            braking: self.braking.and_then(|b| b.finish(self.g)),
         };
         (summary, self.trace.map(TraceRecorder::finish))
     }
@@ -452,6 +533,9 @@ impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
             };
             let bound = || magnitude_bound(ix::VY) / d.bounds(at).0.max(STOP_SPEED_M_S);
             Self::refine(&mut sp.slip, span, (slip_rate(t0), slip_rate(t1)), bound, slip_rate, slip);
+            if let Some(b) = &mut self.braking {
+                b.record(d, span, at);
+            }
         }
         for (i, peak) in [(ix::R, &mut self.yaw_rate), (ix::VY, &mut self.vy)] {
             Self::refine(

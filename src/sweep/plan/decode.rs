@@ -111,7 +111,10 @@ impl Plan {
         let vehicle = &state.vehicle;
         let delta03g =
             || self.delta03g.get(vehicle, |v| crate::scenario::nhtsa::delta_03g(v).map(|d| d.handwheel_deg));
-        let steering = Steering { ratio: vehicle.steering_ratio, delta03g_deg: &delta03g };
+        let circle =
+            |radius_m| crate::scenario::manoeuvre::circle_steer_deg(vehicle, state.speed_kmh, radius_m);
+        let steering =
+            Steering { ratio: vehicle.steering_ratio, delta03g_deg: &delta03g, circle_deg: &circle };
         state.manoeuvre.build(self.base.table.as_ref(), &steering, "manoeuvre.").map_err(RunError::Manoeuvre)
     }
 }

@@ -180,8 +180,11 @@ impl Plan {
     /// Whether some of its runs have forward speed as a state (a speed program other
     /// than constant in the spec, or a speed axis).
     pub fn has_speed_states(&self) -> bool {
-        let base = self.base.manoeuvre.speed.is_some_and(|m| m != crate::model::speed::SpeedMode::Constant);
-        base || self.grids.iter().any(|g| g.varied().contains(&Param::SpeedMode))
+        let m = &self.base.manoeuvre;
+        let braking = self.manoeuvre_kinds().contains(&crate::scenario::ManoeuvreKind::BrakingInTurn);
+        let base = m.speed_mode() != crate::model::speed::SpeedMode::Constant;
+        base || (braking && m.speed.is_none())
+            || self.grids.iter().any(|g| g.varied().contains(&Param::SpeedMode))
     }
 
     /// Whether some of its runs are closed-loop lane changes.

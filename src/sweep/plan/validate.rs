@@ -477,7 +477,10 @@ pub(super) fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<P
     for e in base.manoeuvre.check_applicable(&kinds, "") {
         problems.push(Problem::new(root.key(&e.key), e.message));
     }
-    let mut modes = vec![base.manoeuvre.speed.unwrap_or_default()];
+    let mut modes = vec![base.manoeuvre.speed_mode()];
+    if base.manoeuvre.speed.is_none() && kinds.contains(&ManoeuvreKind::BrakingInTurn) {
+        modes.push(SpeedMode::Brake);
+    }
     for g in grids {
         for axis in g.axes() {
             if let Values::Speed(v) = &axis.values {
@@ -495,7 +498,11 @@ pub(super) fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<P
         }
         // A stand-in δ_0.3g: plan-time checks must not run simulations; the runs resolve
         // their own.
-        let steering = Steering { ratio: base.vehicle.steering_ratio, delta03g_deg: &|| Ok(20.0) };
+        let steering = Steering {
+            ratio: base.vehicle.steering_ratio,
+            delta03g_deg: &|| Ok(20.0),
+            circle_deg: &|_| Ok(1.0),
+        };
         if let Err(errs) = m.build(base.table.as_ref(), &steering, "") {
             for e in errs {
                 let msg =
