@@ -163,6 +163,7 @@ fn highest_passing(vehicle: &str, standard: Standard, friction: f64) -> (f64, bo
     let opts = Options {
         manoeuvre: track(standard, true),
         range_kmh: [20.0, 160.0],
+        release_at_gate_1: false,
         tolerance_kmh: 0.1,
         config: SimConfig::default(),
     };
@@ -200,6 +201,7 @@ fn the_search_brackets_the_first_failing_speed() {
     let opts = Options {
         manoeuvre: track(Standard::Iso3888_2, true),
         range_kmh: [20.0, 160.0],
+        release_at_gate_1: false,
         tolerance_kmh: 0.1,
         config: SimConfig::default(),
     };
@@ -482,4 +484,25 @@ fn the_gates_are_the_cone_lines_of_chronos_iso3888_helper() {
             );
         }
     }
+}
+
+/// With the throttle released at gate 1 the car reaches gate 2 slower, so it passes at a
+/// higher entry speed than at constant speed, by the few tenths the guide quotes.
+#[test]
+fn a_coast_from_gate_1_passes_faster_than_constant_speed() {
+    use rollsweep::model::speed::{SpeedMode, SpeedProgram};
+    let v = NamedVehicle { name: "paper_sedan".into(), params: library::named("paper_sedan").unwrap() };
+    let at = |speed: SpeedProgram| {
+        let opts = Options {
+            manoeuvre: track(Standard::Iso3888_2, true),
+            range_kmh: [20.0, 160.0],
+            tolerance_kmh: 0.1,
+            config: SimConfig { speed, ..SimConfig::default() },
+            release_at_gate_1: true,
+        };
+        lane_change(&v, &opts).unwrap().highest_passing_kmh.unwrap()
+    };
+    let constant = at(SpeedProgram::CONSTANT);
+    let coast = at(SpeedProgram { mode: SpeedMode::Coast, ..SpeedProgram::CONSTANT });
+    assert!(coast > constant && coast < constant + 1.0, "coast {coast}, constant {constant}");
 }

@@ -369,6 +369,7 @@ def lane_change(
     reaction_delay_s: float | None = None,
     range_kmh: Sequence[float] | None = None,
     tolerance_kmh: float | None = None,
+    speed: Literal["constant", "coast"] | None = None,
     height_m: float | None = None,
     friction_scale: float | None = None,
     set: Mapping[str, float | str] | None = None,
@@ -393,6 +394,7 @@ def lane_change(
     - `reaction_delay_s`: s, a number in [0, 1]: ISO 3888 driver: reaction delay (s) [default: 0]
     - `range_kmh`: Entry speeds searched (km/h) [default: 20 160]
     - `tolerance_kmh`: Bracket width to stop at (km/h) [default: 0.1]
+    - `speed`: The speed: constant, or a coast from gate 1, as the standards' throttle release [default: constant]
     - `height_m`: m, a number in [0, 10]: Sprung CG to roll axis, h (m) [default: the vehicle's; 0.55 for paper_sedan]
     - `friction_scale`: -, a number in (0, 10]: Peak-friction scale of the tyre (λμ) [default 1]
     - `set`: Set any vehicle, manoeuvre or driver parameter by name (repeatable), e.g. --set spring_front_n_per_m=60000 or --set dwell_s=0.3 (`rollsweep params` lists them)

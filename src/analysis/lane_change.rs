@@ -94,11 +94,17 @@ pub struct Options {
     pub tolerance_kmh: f64,
     /// Settings of every run (the duration is the track's).
     pub config: SimConfig,
+    /// Whether the speed program (a coast or a brake) starts as the car reaches gate 1,
+    /// whatever the entry speed, rather than at `config.speed.start_s`.
+    pub release_at_gate_1: bool,
 }
 
 impl Options {
     /// The run of `vehicle` at `speed_kmh` with `config`.
-    fn input(&self, vehicle: &NamedVehicle, speed_kmh: f64, config: SimConfig) -> RunInput {
+    fn input(&self, vehicle: &NamedVehicle, speed_kmh: f64, mut config: SimConfig) -> RunInput {
+        if self.release_at_gate_1 {
+            config.speed.start_s = crate::model::course::ENTRY_X_M / (speed_kmh / 3.6);
+        }
         RunInput { vehicle: vehicle.params.clone(), manoeuvre: self.manoeuvre.clone(), speed_kmh, config }
     }
 }

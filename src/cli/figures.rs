@@ -103,6 +103,7 @@ fn lane_change_figure(
         range_kmh: DEFAULT_RANGE_KMH,
         tolerance_kmh: DEFAULT_TOLERANCE_KMH,
         config: crate::sim::SimConfig::default(),
+        release_at_gate_1: false,
     };
     let report =
         run(&v, &lane).map_err(|m| crate::plot::Error::Chart(format!("lane change of {name}: {m}")))?;

@@ -119,6 +119,7 @@ fn lane_change(
         range_kmh: [search.lo, search.hi],
         tolerance_kmh: search.tolerance,
         config: input.config,
+        release_at_gate_1: plan.base.manoeuvre.speed_start_s.is_none(),
     };
     drives_at(&vehicle, &opts, &found).ok()
 }

@@ -247,6 +247,10 @@ pub struct LaneChangeRequest {
     /// Bracket width to stop at (km/h).
     #[arg(long, default_value_t = crate::analysis::lane_change::DEFAULT_TOLERANCE_KMH)]
     pub tolerance_kmh: f64,
+    /// The speed: constant, or a coast from gate 1, as the standards' throttle release.
+    #[arg(long, value_parser = choice::<LaneSpeed>(), default_value = "constant")]
+    #[serde(deserialize_with = "named_one")]
+    pub speed: LaneSpeed,
     /// Changes to the vehicle.
     #[command(flatten)]
     #[serde(flatten)]
@@ -261,7 +265,45 @@ impl Default for LaneChangeRequest {
             driver: DriverOptions::default(),
             range_kmh: crate::analysis::lane_change::DEFAULT_RANGE_KMH.to_vec(),
             tolerance_kmh: crate::analysis::lane_change::DEFAULT_TOLERANCE_KMH,
+            speed: LaneSpeed::Constant,
             tweaks: VehicleTweaks::default(),
+        }
+    }
+}
+
+/// The speed of a lane-change search.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LaneSpeed {
+    /// The entry speed held through the track.
+    #[default]
+    Constant,
+    /// The throttle released as the car reaches gate 1.
+    Coast,
+}
+
+impl LaneSpeed {
+    /// The speed program of every run.
+    fn program(self) -> crate::model::speed::SpeedProgram {
+        use crate::model::speed::{SpeedMode, SpeedProgram};
+        match self {
+            LaneSpeed::Constant => SpeedProgram::CONSTANT,
+            LaneSpeed::Coast => SpeedProgram { mode: SpeedMode::Coast, ..SpeedProgram::CONSTANT },
+        }
+    }
+}
+
+impl crate::model::quantity::Choice for LaneSpeed {
+    const ALL: &'static [Self] = &[LaneSpeed::Constant, LaneSpeed::Coast];
+    fn name(self) -> &'static str {
+        match self {
+            LaneSpeed::Constant => "constant",
+            LaneSpeed::Coast => "coast",
+        }
+    }
+    fn doc(self) -> &'static str {
+        match self {
+            LaneSpeed::Constant => "The entry speed held through the track (default).",
+            LaneSpeed::Coast => "The throttle released as the car reaches gate 1.",
         }
     }
 }
@@ -437,7 +479,8 @@ pub fn lane_change(args: &LaneChangeRequest) -> Result<crate::analysis::lane_cha
         manoeuvre,
         range_kmh: [lo, hi],
         tolerance_kmh: args.tolerance_kmh,
-        config: crate::sim::SimConfig::default(),
+        config: crate::sim::SimConfig { speed: args.speed.program(), ..Default::default() },
+        release_at_gate_1: true,
     };
     run(&vehicle, &opts).map_err(Error::LaneChange)
 }
