@@ -78,7 +78,51 @@ pub fn summary_table(input: &RunInput, vehicle: &str, s: &RunSummary) -> String 
             let _ = writeln!(out, "  {k:<22} {v}");
         }
     }
+    for (k, v) in speed_rows(input, s) {
+        let _ = writeln!(out, "  {k:<22} {v}");
+    }
     out
+}
+
+/// The lines of a run whose speed is a state: its program, its speeds and, braking in a
+/// turn, the response 1 s after the onset of braking.
+fn speed_rows(input: &crate::sim::RunInput, s: &crate::sim::RunSummary) -> Vec<(&'static str, String)> {
+    let Some(sp) = &s.speed else { return Vec::new() };
+    let p = &input.config.speed;
+    let program = match p.mode {
+        crate::model::speed::SpeedMode::Brake => {
+            format!("brake {} g from {:.4} s over {} s", p.brake_decel_g, p.start_s, p.brake_ramp_s)
+        }
+        crate::model::speed::SpeedMode::Hold => {
+            format!("hold, gains {} 1/s and {} 1/s^2", p.hold_gain_per_s, p.hold_integral_gain_per_s2)
+        }
+        mode => format!("{} from {:.4} s", mode.name(), p.start_s),
+    };
+    let stopped = sp.stopped_time_s.map(|t| format!(", stopped at {t:.4} s")).unwrap_or_default();
+    let mut rows = vec![
+        ("speed program", program),
+        (
+            "speed final/min",
+            format!(
+                "{:.2} / {:.2} km/h, {:.2} km/h at the roll peak{stopped}",
+                sp.final_kmh, sp.min_kmh, sp.at_peak_roll_kmh
+            ),
+        ),
+    ];
+    if let Some(b) = &s.braking {
+        let at_1s = match (b.yaw_rate_1s_deg_s, b.yaw_rate_ratio_1s, b.path_deviation_1s_m) {
+            (Some(r), Some(q), Some(d)) => {
+                format!("yaw rate {r:.3} deg/s (ratio {q:.4}), {d:.3} m outside the circle")
+            }
+            _ => "the run ended sooner".into(),
+        };
+        rows.push((
+            "circle at braking",
+            format!("yaw rate {:.3} deg/s, a_y {:.4} g", b.yaw_rate_initial_deg_s, b.ay_initial_g),
+        ));
+        rows.push(("1 s after braking", at_1s));
+    }
+    rows
 }
 
 /// The lines of a closed-loop run's results.
