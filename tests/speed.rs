@@ -320,3 +320,30 @@ fn braking_in_a_turn_starts_on_its_circle_and_is_a_threshold_axis() {
     let at = found.value.expect("a braking demand that rolls the tall car over");
     assert!(at > 0.3 && at < 1.5, "{at}");
 }
+
+/// A speed program on a vehicle with a tyre property file is refused, before any run in
+/// a sweep and with the reason in a single run.
+#[test]
+fn a_speed_program_on_a_tyre_file_is_refused_with_the_reason() {
+    let tir = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/tyres/MagicFormula61_Parameters.tir");
+    let spec = format!(
+        "name = \"t\"\n[vehicle]\ntyre_front = \"{tir}\"\n[manoeuvre]\nkind = \"case3\"\nspeed = \"coast\"\n"
+    );
+    let dir = std::env::temp_dir().join(format!("rollsweep-speed-tir-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("spec.toml");
+    std::fs::write(&path, spec).unwrap();
+    let out =
+        std::process::Command::new(env!("CARGO_BIN_EXE_rollsweep")).arg("plan").arg(&path).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("spec.toml:6:9: `manoeuvre.speed`: a speed program needs the 1987 tyre"), "{err}");
+    let mut vehicle = rollsweep::model::library::named("paper_sedan_mf61").unwrap();
+    vehicle.height_m = 0.55;
+    let config = SimConfig { speed: program(SpeedMode::Coast, 1.0), ..Default::default() };
+    let input =
+        RunInput { vehicle, manoeuvre: Manoeuvre::Case1 { amplitude_rad: 0.05 }, speed_kmh: 60.0, config };
+    let e = simulate(&input).unwrap_err().to_string();
+    assert!(e.contains("speed = coast needs the 1987 tyre on both axles"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

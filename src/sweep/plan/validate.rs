@@ -488,6 +488,11 @@ pub(super) fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<P
             }
         }
     }
+    let files = base.vehicle.tyre_digests().iter().any(Option::is_some);
+    if files && modes.iter().any(|m| *m != SpeedMode::Constant) {
+        let why = "a speed program needs the 1987 tyre: the vehicle's tyre property file has no combined-slip model here yet (use speed = \"constant\")";
+        problems.push(Problem::new(root.key("speed"), why));
+    }
     let speed = base.manoeuvre.check_speed_applicable(&modes, "");
     let ranges = base.manoeuvre.speed_program(base.speed_kmh, "").err().unwrap_or_default();
     problems.extend(speed.into_iter().chain(ranges).map(|e| Problem::new(root.key(&e.key), e.message)));
