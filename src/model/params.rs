@@ -527,6 +527,11 @@ impl VehicleParams {
         field(path).map(|f| f.get(self))
     }
 
+    /// Whether some axle runs a tyre property file.
+    pub fn has_tyre_files(&self) -> bool {
+        self.tyre_front.is_some() || self.tyre_rear.is_some()
+    }
+
     /// The SHA-256 of the front and rear tyre property files (`None`: the 1987 formula):
     /// with the scalar fields, what tells two vehicles apart.
     pub fn tyre_digests(&self) -> [Option<&str>; 2] {

@@ -690,7 +690,7 @@ impl Vehicle {
 
     /// Whether some axle runs a tyre property file.
     pub fn has_tyre_files(&self) -> bool {
-        self.params.tyre_front.is_some() || self.params.tyre_rear.is_some()
+        self.params.has_tyre_files()
     }
 
     /// The wheels' lateral forces `fy` (N, wheel axes) and aligning moments `mz` (N·m) as

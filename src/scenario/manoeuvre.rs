@@ -687,15 +687,7 @@ impl ManoeuvreSpec {
             return self.circle_amplitude(c, steering);
         }
         if kind.standard().is_some() {
-            for (key, set) in [
-                ("amplitude_deg", self.amplitude_deg.is_some()),
-                ("handwheel_amplitude_deg", self.handwheel_amplitude_deg.is_some()),
-                ("amplitude_x_delta03g", self.amplitude_x_delta03g.is_some()),
-            ] {
-                if set {
-                    c.fail(key, format!("does not apply to manoeuvre {kind}: its driver steers"));
-                }
-            }
+            self.refuse_amplitudes(c, "its driver steers");
             return 0.0;
         }
         let handwheel = if let Some(a) = self.amplitude_deg {
@@ -739,20 +731,23 @@ impl ManoeuvreSpec {
         road
     }
 
-    /// Braking in a turn's steer: the steady circle's (deg), no amplitude being given.
-    fn circle_amplitude(&self, c: &mut Check, steering: &Steering<'_>) -> f64 {
+    /// An error for each form of the amplitude that is given, for a kind whose steer is
+    /// not an amplitude (`why`).
+    fn refuse_amplitudes(&self, c: &mut Check, why: &str) {
         for (key, set) in [
             ("amplitude_deg", self.amplitude_deg.is_some()),
             ("handwheel_amplitude_deg", self.handwheel_amplitude_deg.is_some()),
             ("amplitude_x_delta03g", self.amplitude_x_delta03g.is_some()),
         ] {
             if set {
-                c.fail(
-                    key,
-                    "does not apply to manoeuvre braking_in_turn: its steer holds the circle of radius_m",
-                );
+                c.fail(key, format!("does not apply to manoeuvre {}: {why}", self.kind));
             }
         }
+    }
+
+    /// Braking in a turn's steer: the steady circle's (deg), no amplitude being given.
+    fn circle_amplitude(&self, c: &mut Check, steering: &Steering<'_>) -> f64 {
+        self.refuse_amplitudes(c, "its steer holds the circle of radius_m");
         let radius = c.param(&RADIUS_M, self);
         match (steering.circle_deg)(radius) {
             Ok(deg) => deg,
@@ -906,12 +901,13 @@ impl ManoeuvreKind {
     pub fn parameters(self) -> Vec<&'static str> {
         let numeric = PARAMETERS.iter().filter(|p| p.applies_to(self)).map(|p| p.key());
         let choices: &[&str] = match self {
-            ManoeuvreKind::Iso3888_1 | ManoeuvreKind::Iso3888_2 => &["direction", "speed"],
-            ManoeuvreKind::Table => &["table", "speed"],
-            ManoeuvreKind::Fishhook => &["reversal", "speed"],
-            _ => &["speed"],
+            ManoeuvreKind::Iso3888_1 | ManoeuvreKind::Iso3888_2 => &["direction"],
+            ManoeuvreKind::Table => &["table"],
+            ManoeuvreKind::Fishhook => &["reversal"],
+            _ => &[],
         };
-        numeric.chain(choices.iter().copied()).collect()
+        // Every kind takes a speed program.
+        numeric.chain(choices.iter().copied()).chain(["speed"]).collect()
     }
 }
 

@@ -204,6 +204,11 @@ pub struct RunSystem<'a, const N: usize = N_STATES> {
     pub stopped_s: Option<f64>,
 }
 
+/// Where the stop is among a run's events, where speed is a state (after the four lifts).
+const STOP_EVENT: usize = 4;
+/// Where the end of the course is among a closed-loop run's events, after the stop.
+const COURSE_END_EVENT: usize = STOP_EVENT + 1;
+
 /// Forward speed as the last two states of a run: v_x, then the integral of the speed
 /// error for `hold`'s controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -224,8 +229,9 @@ impl SpeedState {
     }
 }
 
-impl<'a> RunSystem<'a, N_CLOSED> {
-    /// Wraps `vehicle` steered by `driver` (`manoeuvre` is the closed-loop input).
+impl<'a, const N: usize> RunSystem<'a, N> {
+    /// Wraps `vehicle` steered by `driver` (`manoeuvre` is the closed-loop input): `N` is
+    /// [`N_CLOSED`], or two more with [`RunSystem::with_speed`].
     pub fn closed_loop(
         vehicle: &'a Vehicle,
         manoeuvre: &'a Manoeuvre,
@@ -234,9 +240,7 @@ impl<'a> RunSystem<'a, N_CLOSED> {
     ) -> Self {
         Self { driver: Some(driver), ..Self::new(vehicle, manoeuvre, stop_at_rollover) }
     }
-}
 
-impl<'a, const N: usize> RunSystem<'a, N> {
     /// Wraps `vehicle` driven by `manoeuvre`.
     pub fn new(vehicle: &'a Vehicle, manoeuvre: &'a Manoeuvre, stop_at_rollover: bool) -> Self {
         // g_k = K_T z_u,k − F_z0,k, exactly the negated unclipped tyre load (IEEE
@@ -285,9 +289,10 @@ impl<'a, const N: usize> RunSystem<'a, N> {
         let at = N - 2;
         self.speed = Some(SpeedState { program, vx0_m_per_s: self.vehicle.vx_m_per_s(), at });
         // g = STOP − v_x rises through 0 as the car slows to a stop.
-        self.events[5] = self.events[4];
-        self.events[4] = EventFn { component: at, scale: -1.0, offset: STOP_SPEED_M_S };
-        (self.active_events, self.trigger_at) = (5, 5);
+        // The roll-rate trigger, if any, moves behind the stop.
+        self.events[STOP_EVENT + 1] = self.events[STOP_EVENT];
+        self.events[STOP_EVENT] = EventFn { component: at, scale: -1.0, offset: STOP_SPEED_M_S };
+        (self.active_events, self.trigger_at) = (STOP_EVENT + 1, STOP_EVENT + 1);
         self
     }
 
@@ -298,8 +303,8 @@ impl<'a, const N: usize> RunSystem<'a, N> {
     /// Unless speed is a state of the run and the manoeuvre has no roll-rate trigger.
     pub fn ending_at_x(mut self, x_m: f64) -> Self {
         assert!(self.speed.is_some() && self.trigger.is_none(), "a closed-loop run with speed as a state");
-        self.events[5] = EventFn { component: ix::X, scale: 1.0, offset: -x_m };
-        (self.active_events, self.trigger_at) = (6, 6);
+        self.events[COURSE_END_EVENT] = EventFn { component: ix::X, scale: 1.0, offset: -x_m };
+        (self.active_events, self.trigger_at) = (COURSE_END_EVENT + 1, COURSE_END_EVENT + 1);
         self
     }
 
@@ -377,10 +382,10 @@ impl<const N: usize> OdeSystem<N> for RunSystem<'_, N> {
             }
             return Action::Continue;
         }
-        if which == 4 || which == 5 {
+        if which == STOP_EVENT || which == COURSE_END_EVENT {
             // The stop, or the end of the course (the trigger, where there is no stop, was
             // handled above).
-            if rising && which == 4 {
+            if rising && which == STOP_EVENT {
                 self.stopped_s = Some(t);
             }
             return if rising { Action::Stop } else { Action::Continue };
@@ -557,7 +562,7 @@ pub fn simulate_on(input: &RunInput, path: Path) -> Result<RunOutput, SimError> 
     validate_config(&input.config)?;
     validate_speed(input.speed_kmh)?;
     let cfg = &input.config;
-    if cfg.speed.is_state() && (input.vehicle.tyre_front.is_some() || input.vehicle.tyre_rear.is_some()) {
+    if cfg.speed.is_state() && input.vehicle.has_tyre_files() {
         return Err(SimError::SpeedWithTyreFile { mode: cfg.speed.mode.name() });
     }
     let vehicle = Vehicle::new(&input.vehicle, input.speed_kmh / 3.6, cfg.kinematics)
@@ -577,31 +582,24 @@ pub fn simulate_on(input: &RunInput, path: Path) -> Result<RunOutput, SimError> 
             let observer = tracker(t_end_s).with_lane(lane::Watch::new(&driver, p));
             let stop = cfg.stop_at_rollover;
             if moving {
-                let system = RunSystem::<{ N_CLOSED + 2 }>::new(&vehicle, &input.manoeuvre, stop);
-                let end = lane::clear_x_m(&target.route(p.body_width_m()), p);
-                let system = RunSystem { driver: Some(&driver), ..system }.with_speed(cfg.speed);
-                let system = match end {
+                let system =
+                    RunSystem::<{ N_CLOSED + 2 }>::closed_loop(&vehicle, &input.manoeuvre, &driver, stop)
+                        .with_speed(cfg.speed);
+                let system = match lane::clear_x_m(&target.route(p.body_width_m()), p) {
                     Some(x) => system.ending_at_x(x),
                     None => system,
                 };
-                return run(
-                    system,
-                    observer.with_speed(system_speed(&vehicle, N_CLOSED)),
-                    &vehicle,
-                    cfg.method,
-                    t_end_s,
-                );
+                return run(system, observer, &vehicle, cfg.method, t_end_s);
             }
-            let system = RunSystem::closed_loop(&vehicle, &input.manoeuvre, &driver, stop);
+            let system = RunSystem::<N_CLOSED>::closed_loop(&vehicle, &input.manoeuvre, &driver, stop);
             run(system, observer, &vehicle, cfg.method, t_end_s)
         }
         _ if moving => {
             let system = RunSystem::<{ N_STATES + 2 }>::new(&vehicle, &input.manoeuvre, cfg.stop_at_rollover)
                 .with_speed(cfg.speed);
-            let observer = tracker(cfg.t_end_s).with_speed(system_speed(&vehicle, N_STATES));
             let observer = match input.manoeuvre {
-                Manoeuvre::BrakingInTurn { .. } => observer.with_braking(cfg.speed.start_s),
-                _ => observer,
+                Manoeuvre::BrakingInTurn { .. } => tracker(cfg.t_end_s).with_braking(cfg.speed.start_s),
+                _ => tracker(cfg.t_end_s),
             };
             run(system, observer, &vehicle, cfg.method, cfg.t_end_s)
         }
@@ -610,11 +608,6 @@ pub fn simulate_on(input: &RunInput, path: Path) -> Result<RunOutput, SimError> 
             run(system, tracker(cfg.t_end_s), &vehicle, cfg.method, cfg.t_end_s)
         }
     }
-}
-
-/// Where a run's speed states start (after `taken` states) and its entry speed, for the tracker.
-fn system_speed(vehicle: &Vehicle, taken: usize) -> (usize, f64) {
-    (taken, vehicle.vx_m_per_s())
 }
 
 /// How long `input` runs (s): an ISO 3888 run until the car has cleared the last gate
@@ -666,19 +659,24 @@ impl integrate::Observer<N_STATES, RunSystem<'_, N_STATES>> for Visits {
     }
 }
 
-/// Integrates `system` from rest to `t_end_s` under `observer`.
+/// Integrates `system` from rest to `t_end_s` under `observer` (which also follows the
+/// forward speed where it is a state of `system`).
 fn run<'a, const N: usize>(
     mut system: RunSystem<'a, N>,
-    mut observer: summary::Tracker<'a>,
+    observer: summary::Tracker<'a>,
     vehicle: &Vehicle,
     method: Method,
     t_end_s: f64,
 ) -> Result<RunOutput, SimError> {
     let mut y0 = [0.0; N];
     y0[..N_STATES].copy_from_slice(&vehicle.initial_state());
-    if let Some(speed) = &system.speed {
-        y0[speed.at] = speed.vx0_m_per_s;
-    }
+    let mut observer = match &system.speed {
+        Some(speed) => {
+            y0[speed.at] = speed.vx0_m_per_s;
+            observer.with_speed(speed)
+        }
+        None => observer,
+    };
     let outcome = integrate::integrate(&mut system, method, 0.0, y0, t_end_s, &mut observer)?;
     let (summary, trace) = observer.finish(&system, &outcome);
     Ok(RunOutput { summary, trace, final_state: *body(&outcome.y) })

@@ -8,7 +8,7 @@
 
 use super::lane::{LaneSummary, Watch};
 use super::trace::{Trace, TraceRecorder};
-use super::RunSystem;
+use super::{RunSystem, SpeedState};
 use crate::integrate::roots::first_crossing;
 use crate::integrate::{Dense, Observer, Outcome, Step};
 use crate::model::speed::STOP_SPEED_M_S;
@@ -368,9 +368,10 @@ impl<'a> Tracker<'a> {
         Self { braking: Some(BrakingWatch { t0: t0_s, initial: None, later: None }), ..self }
     }
 
-    /// The same tracker for a run whose forward speed is a state, at index `at` after
-    /// the first `at` states, entering at `vx0` (m/s); the trace gains `speed_kmh`.
-    pub fn with_speed(self, (at, vx0): (usize, f64)) -> Self {
+    /// The same tracker for a run whose forward speed is the state `speed`; the trace
+    /// gains `speed_kmh`.
+    pub fn with_speed(self, speed: &SpeedState) -> Self {
+        let (at, vx0) = (speed.at, speed.vx0_m_per_s);
         let track = SpeedTrack { at, min: vx0, last: vx0, at_peak_roll: vx0, slip: Peak::default() };
         Self { speed: Some(track), trace: self.trace.map(TraceRecorder::with_speed), ..self }
     }

@@ -171,20 +171,15 @@ impl Plan {
 
     /// Whether some of its runs use a tyre property file.
     pub fn has_tyre_files(&self) -> bool {
-        let files = |v: &VehicleParams| v.tyre_digests().iter().any(Option::is_some);
-        files(&self.base.vehicle)
-            || self.vehicles.iter().any(|v| files(&v.params))
+        self.base.vehicle.has_tyre_files()
+            || self.vehicles.iter().any(|v| v.params.has_tyre_files())
             || self.tyres.iter().any(|(_, f)| f.is_some())
     }
 
-    /// Whether some of its runs have forward speed as a state (a speed program other
-    /// than constant in the spec, or a speed axis).
+    /// Whether some of its runs have forward speed as a state: a speed program other than
+    /// constant, in the spec, by its kind or on an axis.
     pub fn has_speed_states(&self) -> bool {
-        let m = &self.base.manoeuvre;
-        let braking = self.manoeuvre_kinds().contains(&crate::scenario::ManoeuvreKind::BrakingInTurn);
-        let base = m.speed_mode() != crate::model::speed::SpeedMode::Constant;
-        base || (braking && m.speed.is_none())
-            || self.grids.iter().any(|g| g.varied().contains(&Param::SpeedMode))
+        speed_modes(&self.base, &self.grids).iter().any(|m| *m != crate::model::speed::SpeedMode::Constant)
     }
 
     /// Whether some of its runs are closed-loop lane changes.

@@ -466,6 +466,22 @@ pub(super) fn manoeuvre_kinds(base: &Base, grids: &[Grid]) -> Vec<ManoeuvreKind>
     kinds
 }
 
+/// The speed modes the runs of a plan can have: the spec's (or its kind's), `brake` for
+/// a braking-in-a-turn kind on an axis where the spec sets none, and a speed axis's values.
+pub(super) fn speed_modes(base: &Base, grids: &[Grid]) -> Vec<SpeedMode> {
+    let m = &base.manoeuvre;
+    let mut modes = vec![m.speed_mode()];
+    if m.speed.is_none() && manoeuvre_kinds(base, grids).contains(&ManoeuvreKind::BrakingInTurn) {
+        modes.push(SpeedMode::Brake);
+    }
+    for axis in grids.iter().flat_map(|g| g.axes()) {
+        if let Values::Speed(v) = &axis.values {
+            modes.extend(v);
+        }
+    }
+    modes
+}
+
 pub(super) fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<Problem>) {
     let kinds = manoeuvre_kinds(base, grids);
     let amplitude_swept = grids.iter().any(|g| {
@@ -477,19 +493,8 @@ pub(super) fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<P
     for e in base.manoeuvre.check_applicable(&kinds, "") {
         problems.push(Problem::new(root.key(&e.key), e.message));
     }
-    let mut modes = vec![base.manoeuvre.speed_mode()];
-    if base.manoeuvre.speed.is_none() && kinds.contains(&ManoeuvreKind::BrakingInTurn) {
-        modes.push(SpeedMode::Brake);
-    }
-    for g in grids {
-        for axis in g.axes() {
-            if let Values::Speed(v) = &axis.values {
-                modes.extend(v);
-            }
-        }
-    }
-    let files = base.vehicle.tyre_digests().iter().any(Option::is_some);
-    if files && modes.iter().any(|m| *m != SpeedMode::Constant) {
+    let modes = speed_modes(base, grids);
+    if base.vehicle.has_tyre_files() && modes.iter().any(|m| *m != SpeedMode::Constant) {
         let why = "a speed program needs the 1987 tyre: the vehicle's tyre property file has no combined-slip model here yet (use speed = \"constant\")";
         problems.push(Problem::new(root.key("speed"), why));
     }
