@@ -476,3 +476,45 @@ fn mf52_is_fittyp_6_21_52_or_a_pac2002_file_and_needs_phy3_not_the_mf6_terms() {
         assert!(e.contains(&format!("`{key}`: is missing")), "{e}");
     }
 }
+
+/// Every point of a reference table (`tests/fixtures/*_tyredyn.csv`, its provenance in its
+/// header) matches `tyre` to 1e-9 relative, 1e-6 N (N m) near zero; the number of points.
+fn matches_reference(tyre: &Lateral, table: &str) -> usize {
+    let close = |ours: f64, theirs: f64| (ours - theirs).abs() <= (1e-9 * theirs.abs()).max(1e-6);
+    let mut n = 0;
+    for row in table.lines().filter(|l| !l.starts_with('#')) {
+        let v: Vec<f64> = row.split(',').map(|x| x.parse().unwrap()).collect();
+        let [fz, alpha, gamma, p, fy, mx, mz] = v[..] else { panic!("seven columns: {row}") };
+        let o = tyre.eval_with_moments(fz, alpha, gamma, p, 16.6);
+        for (name, ours, theirs) in [("Fy", o.lateral.fy_n, fy), ("Mx", o.mx_nm, mx), ("Mz", o.mz_nm, mz)] {
+            assert!(close(ours, theirs), "{name} at {row}: ours {ours}, TyreDyn {theirs}");
+        }
+        assert!(!o.lateral.outside, "every reference point is inside the file's ranges: {row}");
+        n += 1;
+    }
+    n
+}
+
+/// The grid of the tests (slip −15…15°, loads 0.2…2 × FNOMIN, camber −8…8° within the
+/// file's range, pressure ±20 %) on MFeval's example read as MF 6.1 and as MF 6.2.
+#[test]
+fn mf61_and_mf62_match_tyredyn_on_the_whole_grid() {
+    let table = include_str!("fixtures/grid_mf6x_tyredyn.csv");
+    assert_eq!(matches_reference(&mf61(), table), 1260);
+    let as_62 = MF61.replace("FITTYP                   =    61", "FITTYP                   =    62");
+    let mf62 = Lateral::of(&parse(&as_62).unwrap()).unwrap();
+    assert_eq!(mf62.version, Version::Mf62);
+    assert_eq!(matches_reference(&mf62, table), 1260);
+}
+
+const CHRONO_MF52: &str = include_str!("../sweeps/tyres/mf_185_80R14.tir");
+
+/// Project Chrono's PAC2002 file (MF 5.2, no FITTYP) on the same grid, camber −8…8°.
+#[test]
+fn chronos_mf52_file_matches_an_independent_evaluation_with_camber() {
+    let tyre =
+        Lateral::of(&parse(CHRONO_MF52).expect("Chrono's file reads")).expect("it has what MF 5.2 needs");
+    assert_eq!(tyre.version, Version::Mf52);
+    assert_eq!((tyre.fnomin_n, tyre.r0_m), (3800.0, 0.376));
+    assert_eq!(matches_reference(&tyre, include_str!("fixtures/grid_mf52_tyredyn.csv")), 1260);
+}
