@@ -518,3 +518,135 @@ fn chronos_mf52_file_matches_an_independent_evaluation_with_camber() {
     assert_eq!((tyre.fnomin_n, tyre.r0_m), (3800.0, 0.376));
     assert_eq!(matches_reference(&tyre, include_str!("fixtures/grid_mf52_tyredyn.csv")), 1260);
 }
+
+/// One change to a shipped file: what a careless edit or a broken export does to it.
+#[derive(Debug, Clone)]
+enum Mutation {
+    /// The line at this index is dropped.
+    Drop(proptest::sample::Index),
+    /// The value of the line at this index (the whole line, if it has no `=`) is garbage.
+    Garble(proptest::sample::Index, proptest::sample::Index),
+    /// A `[UNITS]` line names another unit, known or not.
+    Unit(proptest::sample::Index, proptest::sample::Index),
+    /// The section holding this line is written again at the end, its first number changed
+    /// or not.
+    Repeat(proptest::sample::Index, bool),
+}
+
+const GARBAGE: [&str; 10] = ["", "1.2.3", "nan", "inf", "-1e999", "abc", "'", "= 4", "--5", "1e308"];
+const UNITS: [&str; 8] = ["'mm'", "'kN'", "'deg'", "'furlong'", "'psi'", "'kilo_newton'", "12", "''"];
+
+fn mutation() -> impl proptest::strategy::Strategy<Value = Mutation> {
+    use proptest::prelude::*;
+    prop_oneof![
+        any::<proptest::sample::Index>().prop_map(Mutation::Drop),
+        (any::<proptest::sample::Index>(), any::<proptest::sample::Index>())
+            .prop_map(|(l, g)| Mutation::Garble(l, g)),
+        (any::<proptest::sample::Index>(), any::<proptest::sample::Index>())
+            .prop_map(|(l, u)| Mutation::Unit(l, u)),
+        (any::<proptest::sample::Index>(), any::<bool>()).prop_map(|(l, c)| Mutation::Repeat(l, c)),
+    ]
+}
+
+/// The lines of the section holding line `at`: from its header to the next one.
+fn section_of(lines: &[String], at: usize) -> std::ops::Range<usize> {
+    let header = |l: &String| l.trim_start().starts_with('[');
+    let start = (0..=at).rev().find(|&i| header(&lines[i])).unwrap_or(0);
+    let end = (start + 1..lines.len()).find(|&i| header(&lines[i])).unwrap_or(lines.len());
+    start..end
+}
+
+fn mutate(text: &str, mutations: &[Mutation]) -> String {
+    let mut lines: Vec<String> = text.split('\n').map(str::to_string).collect();
+    for m in mutations {
+        match m {
+            Mutation::Drop(i) => {
+                lines.remove(i.index(lines.len()));
+            }
+            Mutation::Garble(i, g) => {
+                let at = i.index(lines.len());
+                let garbage = GARBAGE[g.index(GARBAGE.len())];
+                lines[at] = match lines[at].split_once('=') {
+                    Some((key, _)) => format!("{key}= {garbage}"),
+                    None => garbage.to_string(),
+                };
+            }
+            Mutation::Unit(i, u) => {
+                let Some(units) = lines.iter().position(|l| l.trim().eq_ignore_ascii_case("[UNITS]")) else {
+                    continue;
+                };
+                let body: Vec<usize> =
+                    section_of(&lines, units).skip(1).filter(|&l| lines[l].contains('=')).collect();
+                if let Some(&at) = body.get(i.index(body.len().max(1))) {
+                    let key = lines[at].split('=').next().unwrap().to_string();
+                    lines[at] = format!("{key}= {}", UNITS[u.index(UNITS.len())]);
+                }
+            }
+            Mutation::Repeat(i, change) => {
+                let mut copy: Vec<String> = lines[section_of(&lines, i.index(lines.len()))].to_vec();
+                if *change {
+                    if let Some(l) = copy
+                        .iter_mut()
+                        .find(|l| l.split('=').nth(1).is_some_and(|v| v.trim().parse::<f64>().is_ok()))
+                    {
+                        let key = l.split('=').next().unwrap().to_string();
+                        *l = format!("{key}= 12345.5");
+                    }
+                }
+                lines.extend(copy);
+            }
+        }
+    }
+    lines.join("\n")
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+    /// Both shipped files, mutated: never a panic; each is either read (and then evaluates
+    /// without one) or refused with every problem naming its line (a missing key names its
+    /// section's header, or says the section is missing too).
+    #[test]
+    fn a_mutated_shipped_file_is_read_or_refused_with_its_lines(
+        chrono in proptest::prelude::any::<bool>(),
+        mutations in proptest::collection::vec(mutation(), 1..5),
+    ) {
+        let text = mutate(if chrono { CHRONO_MF52 } else { MF61 }, &mutations);
+        match parse(&text).and_then(|file| Lateral::of(&file)) {
+            Ok(tyre) => {
+                for (fz, alpha, gamma) in [(0.0, 0.0, 0.0), (4000.0, 0.1, 0.02), (9000.0, -0.3, -0.05)] {
+                    let _ = tyre.eval_with_moments(fz, alpha, gamma, 250_000.0, 16.6);
+                }
+            }
+            Err(e) => {
+                proptest::prop_assert!(!e.problems.is_empty());
+                for p in &e.problems {
+                    proptest::prop_assert!(
+                        p.line.is_some() || p.message.contains("the file has no ["),
+                        "a problem without a line: {p:?}\n{e}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_key_given_twice_with_two_values_is_refused_and_a_range_the_wrong_way_round_too() {
+    let twice = format!("{MF61}\n[LATERAL_COEFFICIENTS]\nPCY1 = 1.5\nPDY1 = 0.9\n");
+    let e = parse(&twice).unwrap_err().to_string();
+    assert!(e.starts_with("2 problems"), "{e}");
+    assert!(e.contains("`PCY1`: given twice in [LATERAL_COEFFICIENTS], 1.5 here and"), "{e}");
+    let again = format!(
+        "{MF61}\n[LATERAL_COEFFICIENTS]\n{}\n",
+        MF61.lines().find(|l| l.starts_with("PCY1")).unwrap()
+    );
+    assert_eq!(Lateral::of(&parse(&again).unwrap()).unwrap(), mf61(), "the same value twice is harmless");
+    let swapped = with_value(&with_value(MF61, "FZMIN", "20000"), "PRESMAX", "1e5");
+    let e = Lateral::of(&parse(&swapped).unwrap()).unwrap_err().to_string();
+    assert!(e.starts_with("2 problems"), "{e}");
+    assert!(e.contains("`FZMIN`: 20000 is above FZMAX = 18000 (SI units): the range is empty"), "{e}");
+    assert!(e.contains("`PRESMIN`: 200000 is above PRESMAX = 100000"), "{e}");
+    let no_pky4 = MF61.replace("PKY4 ", "XKY4 ");
+    let e = Lateral::of(&parse(&no_pky4).unwrap()).unwrap_err().to_string();
+    assert!(e.contains("line 196: `PKY4`: is missing from [LATERAL_COEFFICIENTS], which starts here"), "{e}");
+}

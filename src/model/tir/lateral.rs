@@ -50,11 +50,32 @@ pub struct Range {
 }
 
 impl Range {
-    fn of(file: &TirFile, min: &str, max: &str) -> Range {
-        Range {
-            min: file.number(min).unwrap_or(f64::NEG_INFINITY),
-            max: file.number(max).unwrap_or(f64::INFINITY),
+    /// The range `[min, max]` of `file` (unbounded on a side it does not give); a problem
+    /// where a limit is not a number or the two are the wrong way round.
+    fn of(file: &TirFile, min: &str, max: &str, problems: &mut Vec<Problem>) -> Range {
+        let mut limit = |key: &str, unbounded: f64| match file.entries.get(key) {
+            None => unbounded,
+            Some(e) => file.number(key).unwrap_or_else(|| {
+                problems.push(Problem {
+                    line: Some(e.line),
+                    key: key.into(),
+                    message: "must be a number".into(),
+                });
+                unbounded
+            }),
+        };
+        let range = Range { min: limit(min, f64::NEG_INFINITY), max: limit(max, f64::INFINITY) };
+        if range.min > range.max {
+            problems.push(Problem {
+                line: file.line(min),
+                key: min.into(),
+                message: format!(
+                    "{} is above {max} = {} (SI units): the range is empty",
+                    range.min, range.max
+                ),
+            });
         }
+        range
     }
 }
 
@@ -156,7 +177,7 @@ fn version_of(file: &TirFile, problems: &mut Vec<Problem>) -> Option<Version> {
             Some(Version::Mf52)
         }
         (None, None) => {
-            problems.push(problem("is missing: the lateral force needs it (in [MODEL])".into()));
+            problems.push(file.missing("FITTYP", "MODEL", "the lateral force"));
             None
         }
     }
@@ -187,11 +208,14 @@ impl Lateral {
                 return default;
             }
             file.number(key).unwrap_or_else(|| {
-                let message = match file.entries.get(key) {
-                    Some(_) => "must be a number".to_string(),
-                    None => format!("is missing: the lateral force needs it (in [{section}])"),
-                };
-                problems.push(Problem { line: file.line(key), key: key.to_string(), message });
+                problems.push(match file.entries.get(key) {
+                    Some(e) => Problem {
+                        line: Some(e.line),
+                        key: key.to_string(),
+                        message: "must be a number".into(),
+                    },
+                    None => file.missing(key, section, "the lateral force"),
+                });
                 f64::NAN
             })
         };
@@ -211,20 +235,31 @@ impl Lateral {
                 });
             }
         }
+        let scaling = SCALING.map(|k| match file.entries.get(k) {
+            None => 1.0,
+            Some(e) => file.number(k).unwrap_or_else(|| {
+                problems.push(Problem {
+                    line: Some(e.line),
+                    key: k.into(),
+                    message: "must be a number".into(),
+                });
+                f64::NAN
+            }),
+        });
+        let limits = Limits {
+            fz_n: Range::of(file, "FZMIN", "FZMAX", &mut problems),
+            alpha_rad: Range::of(file, "ALPMIN", "ALPMAX", &mut problems),
+            gamma_rad: Range::of(file, "CAMMIN", "CAMMAX", &mut problems),
+            p_pa: Range::of(file, "PRESMIN", "PRESMAX", &mut problems),
+        };
         if !problems.is_empty() {
             return Err(TirError { problems });
         }
-        let limits = Limits {
-            fz_n: Range::of(file, "FZMIN", "FZMAX"),
-            alpha_rad: Range::of(file, "ALPMIN", "ALPMAX"),
-            gamma_rad: Range::of(file, "CAMMIN", "CAMMAX"),
-            p_pa: Range::of(file, "PRESMIN", "PRESMAX"),
-        };
         let splat = |v: f64| [v; 4];
         let range = |r: Range| [splat(r.min), splat(r.max)];
         let lanes = Coefs {
             c: c.map(splat),
-            s: SCALING.map(|k| splat(file.number(k).unwrap_or(1.0))),
+            s: scaling.map(splat),
             z: z.map(splat),
             x: x.map(splat),
             fnomin: splat(fnomin_n),

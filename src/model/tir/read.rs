@@ -41,6 +41,8 @@ pub enum Value {
 pub struct TirFile {
     /// The entries by key.
     pub entries: BTreeMap<String, Entry>,
+    /// The line of each section's first `[SECTION]` header, by name (upper case).
+    pub sections: BTreeMap<String, usize>,
 }
 
 /// A problem at one line of a `.tir` file.
@@ -223,11 +225,13 @@ fn parse_value(text: &str) -> Value {
 pub fn parse(text: &str) -> Result<TirFile, TirError> {
     let mut raw: Vec<(String, String, Value, usize)> = Vec::new();
     let mut problems = Vec::new();
+    let mut file = TirFile::default();
     let mut section = String::new();
     for (i, line) in text.split('\n').enumerate() {
         let Some(s) = content(line) else { continue };
         if let Some(name) = s.strip_prefix('[').and_then(|s| s.strip_suffix(']')) {
             section = name.trim().to_ascii_uppercase();
+            file.sections.entry(section.clone()).or_insert(i + 1);
             continue;
         }
         let Some((key, value)) = s.split_once('=') else { continue }; // a table row or header
@@ -246,7 +250,7 @@ pub fn parse(text: &str) -> Result<TirFile, TirError> {
             }
         }
     }
-    let mut file = TirFile::default();
+    let mut first: BTreeMap<(String, String), (Value, usize)> = BTreeMap::new();
     for (section, key, value, line) in raw {
         let value = match (value, dimension(&key)) {
             (Value::Number(x), _) if !x.is_finite() => {
@@ -260,12 +264,51 @@ pub fn parse(text: &str) -> Result<TirFile, TirError> {
             (Value::Number(x), Some(d)) if section != "UNITS" => Value::Number(x * units.factor(d)),
             (v, _) => v,
         };
+        if let Some(problem) = given_twice(&mut first, &section, &key, &value, line) {
+            problems.push(problem);
+            continue;
+        }
         file.entries.insert(key, Entry { section, value, line });
     }
     if problems.is_empty() {
         Ok(file)
     } else {
         Err(TirError { problems })
+    }
+}
+
+/// A problem if `key` was given before in `section` with another value (the same value
+/// twice is allowed: a repeated section is harmless where it agrees with itself).
+fn given_twice(
+    first: &mut BTreeMap<(String, String), (Value, usize)>,
+    section: &str,
+    key: &str,
+    value: &Value,
+    line: usize,
+) -> Option<Problem> {
+    match first.get(&(section.to_string(), key.to_string())) {
+        Some((earlier, _)) if earlier == value => None,
+        Some((earlier, at)) => Some(Problem {
+            line: Some(line),
+            key: key.to_string(),
+            message: format!(
+                "given twice in [{section}], {} here and {} at line {at}: keep one",
+                shown(value),
+                shown(earlier)
+            ),
+        }),
+        None => {
+            first.insert((section.to_string(), key.to_string()), (value.clone(), line));
+            None
+        }
+    }
+}
+
+/// A value as a message shows it.
+fn shown(value: &Value) -> String {
+    match value {
+        Value::Number(x) => x.to_string(),
+        Value::Text(s) => format!("'{s}'"),
     }
 }
 
@@ -289,6 +332,20 @@ impl TirFile {
     /// The line of `key`, if the file has it.
     pub fn line(&self, key: &str) -> Option<usize> {
         self.entries.get(key).map(|e| e.line)
+    }
+
+    /// The problem of a key the file lacks that it needs `for_what`, in `section`: at
+    /// the section's header where the file has the section.
+    pub fn missing(&self, key: &str, section: &str, for_what: &str) -> Problem {
+        let (line, message) = match self.sections.get(section) {
+            Some(&line) => {
+                (Some(line), format!("is missing from [{section}], which starts here: {for_what} needs it"))
+            }
+            None => {
+                (None, format!("is missing, and the file has no [{section}] section: {for_what} needs it"))
+            }
+        };
+        Problem { line, key: key.to_string(), message }
     }
 }
 
