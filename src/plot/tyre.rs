@@ -23,8 +23,13 @@ impl Chart for Curves {
         let (w, _) = root.dim_in_pixel();
         let first = v.points.first().copied();
         let (camber, pressure) = first.map_or((0.0, 0.0), |p| (p.camber_deg, p.pressure_kpa));
+        // MF 5.2 has no pressure terms: naming a pressure would suggest it mattered.
+        let pressure = match v.fittyp {
+            52 => "no pressure terms".to_string(),
+            _ => format!("{pressure} kPa"),
+        };
         let title = format!(
-            "{}: MF {}.{} at inclination {camber}°, {pressure} kPa (ISO-W signs)",
+            "{}: MF {}.{} at inclination {camber}°, {pressure} (ISO-W signs)",
             v.file,
             v.fittyp / 10,
             v.fittyp % 10
