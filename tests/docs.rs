@@ -117,6 +117,7 @@ fn compare_with_readme(args: &[&str], output: &str) {
 #[test]
 fn the_tyre_table_is_the_one_the_guide_shows() {
     shown_in_readme(&["tyre", "sweeps/tyres/MagicFormula61_Parameters.tir", "--fz-n", "2000,4000,6752,9000"]);
+    shown_in_readme(&["tyre", "sweeps/tyres/mf_185_80R14.tir", "--fz-n", "1000,2000,3800,6000"]);
 }
 
 #[test]
