@@ -650,3 +650,65 @@ fn a_key_given_twice_with_two_values_is_refused_and_a_range_the_wrong_way_round_
     let e = Lateral::of(&parse(&no_pky4).unwrap()).unwrap_err().to_string();
     assert!(e.contains("line 196: `PKY4`: is missing from [LATERAL_COEFFICIENTS], which starts here"), "{e}");
 }
+
+/// Both shipped files, each read.
+fn shipped() -> [(&'static str, Lateral); 2] {
+    let read = |text: &str| Lateral::of(&parse(text).unwrap()).unwrap();
+    [("MFeval's MF 6.1", read(MF61)), ("Chrono's MF 5.2", read(CHRONO_MF52))]
+}
+
+#[test]
+fn at_zero_load_there_is_no_force_and_no_moment() {
+    for (name, tyre) in shipped() {
+        for alpha in [-0.2, -0.01, 0.0, 0.05, 0.3] {
+            for gamma in [-0.08, 0.0, 0.05] {
+                let o = tyre.eval_with_moments(0.0, alpha, gamma, 240_000.0, 16.6);
+                assert_eq!(
+                    (o.lateral.fy_n, o.mx_nm, o.mz_nm),
+                    (0.0, 0.0, 0.0),
+                    "{name} at {alpha} rad, {gamma} rad"
+                );
+            }
+        }
+    }
+}
+
+/// With a file's shifts zeroed (S_Hy, S_Vy, the trail's S_Ht, the residual torque's
+/// offset QDZ6/7 and M_x's QSX1) and its curvatures' sign terms (PEY3, QEZ4), upright, the
+/// force and both moments are odd in the slip angle.
+#[test]
+fn with_the_files_shifts_zero_the_tyre_is_symmetric() {
+    let zero = ["PHY1", "PHY2", "PVY1", "PVY2", "PEY3", "QHZ1", "QHZ2", "QEZ4", "QDZ6", "QDZ7", "QSX1"];
+    for (name, text) in [("MFeval's MF 6.1", MF61), ("Chrono's MF 5.2", CHRONO_MF52)] {
+        let text = zero.iter().fold(text.to_string(), |t, key| with_value(&t, key, "0"));
+        let tyre = Lateral::of(&parse(&text).unwrap()).unwrap();
+        for fz in [800.0, 3800.0, 7000.0] {
+            for alpha in [0.002, 0.03, 0.1, 0.25] {
+                let (l, r) = (
+                    tyre.eval_with_moments(fz, alpha, 0.0, 240_000.0, 16.6),
+                    tyre.eval_with_moments(fz, -alpha, 0.0, 240_000.0, 16.6),
+                );
+                let at = format!("{name} at {fz} N, {alpha} rad");
+                assert!(
+                    (l.lateral.fy_n + r.lateral.fy_n).abs() <= 1e-12 * l.lateral.fy_n.abs(),
+                    "{at}: Fy {} {}",
+                    l.lateral.fy_n,
+                    r.lateral.fy_n
+                );
+                assert!(
+                    (l.mz_nm + r.mz_nm).abs() <= 1e-12 * l.mz_nm.abs().max(1.0),
+                    "{at}: Mz {} {}",
+                    l.mz_nm,
+                    r.mz_nm
+                );
+                assert!(
+                    (l.mx_nm + r.mx_nm).abs() <= 1e-12 * l.mx_nm.abs().max(1.0),
+                    "{at}: Mx {} {}",
+                    l.mx_nm,
+                    r.mx_nm
+                );
+                assert!(l.lateral.fy_n != 0.0 && l.mz_nm != 0.0, "{at}: a test of something");
+            }
+        }
+    }
+}
