@@ -126,6 +126,12 @@ fn vehicles_lists_the_library_with_its_limits() {
     // The paper's sedan slides long before it could tip; the van tips first.
     assert_eq!(rows[0]["tips_before_sliding"], false);
     assert_eq!(rows[3]["tips_before_sliding"], true);
+    // On a real tyre of its size the same van slides first: the tyre decides.
+    let (van, real) = (&rows[3], &rows[5]);
+    assert_eq!(real["name"], "vw_vanagon_mf52");
+    assert_eq!(real["static_rollover_threshold_g"], van["static_rollover_threshold_g"]);
+    assert_eq!(real["tips_before_sliding"], false);
+    assert!(real["friction_limit_g"].as_f64() < van["friction_limit_g"].as_f64());
     let text = String::from_utf8(rollsweep(&["vehicles"]).stdout).unwrap();
     assert!(text.contains("vw_vanagon") && text.contains("tips"), "{text}");
 }

@@ -115,7 +115,7 @@ def sim(
     - `handwheel_rate_limit_deg_s`: deg/s, a number in (0, 5000]: ISO 3888 driver: largest handwheel rate (deg/s) [default: 1000]
     - `handwheel_limit_deg`: deg, a number in (0, 1440]: ISO 3888 driver: largest handwheel angle (deg) [default: 540]
     - `reaction_delay_s`: s, a number in [0, 1]: ISO 3888 driver: reaction delay (s) [default: 0]
-    - `vehicle`: The vehicle: paper_sedan (default), ford_escort, bmw_320i, vw_vanagon, paper_sedan_mf61, or a .toml file
+    - `vehicle`: The vehicle: paper_sedan (default), ford_escort, bmw_320i, vw_vanagon, paper_sedan_mf61, vw_vanagon_mf52, or a .toml file
     - `speed_kmh`: km/h, a number in (0, 500]: Forward speed (km/h) [default: 60]
     - `kinematics`: Lateral kinematics [default: body]
     - `kernel`: How the tyres are evaluated [default: simd]
@@ -223,7 +223,7 @@ def threshold(
     - `handwheel_rate_limit_deg_s`: deg/s, a number in (0, 5000]: ISO 3888 driver: largest handwheel rate (deg/s) [default: 1000]
     - `handwheel_limit_deg`: deg, a number in (0, 1440]: ISO 3888 driver: largest handwheel angle (deg) [default: 540]
     - `reaction_delay_s`: s, a number in [0, 1]: ISO 3888 driver: reaction delay (s) [default: 0]
-    - `vehicle`: The vehicle: paper_sedan (default), ford_escort, bmw_320i, vw_vanagon, paper_sedan_mf61, or a .toml file
+    - `vehicle`: The vehicle: paper_sedan (default), ford_escort, bmw_320i, vw_vanagon, paper_sedan_mf61, vw_vanagon_mf52, or a .toml file
     - `speed_kmh`: km/h, a number in (0, 500]: Forward speed (km/h) [default: 60]
     - `kinematics`: Lateral kinematics [default: body]
     - `kernel`: How the tyres are evaluated [default: simd]
@@ -335,7 +335,7 @@ def calibrate(
     - `handwheel_rate_limit_deg_s`: deg/s, a number in (0, 5000]: ISO 3888 driver: largest handwheel rate (deg/s) [default: 1000]
     - `handwheel_limit_deg`: deg, a number in (0, 1440]: ISO 3888 driver: largest handwheel angle (deg) [default: 540]
     - `reaction_delay_s`: s, a number in [0, 1]: ISO 3888 driver: reaction delay (s) [default: 0]
-    - `vehicle`: The vehicle: paper_sedan (default), ford_escort, bmw_320i, vw_vanagon, paper_sedan_mf61, or a .toml file
+    - `vehicle`: The vehicle: paper_sedan (default), ford_escort, bmw_320i, vw_vanagon, paper_sedan_mf61, vw_vanagon_mf52, or a .toml file
     - `speed_kmh`: km/h, a number in (0, 500]: Forward speed (km/h) [default: 60]
     - `kinematics`: Lateral kinematics [default: body]
     - `kernel`: How the tyres are evaluated [default: simd]

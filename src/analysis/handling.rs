@@ -265,8 +265,9 @@ fn walk_to_limit(path: &mut Follow, straight: SteadyTurn, p: &VehicleParams) -> 
 
 /// The gradients and limits as a table, one line per vehicle.
 pub fn table(rows: &[Handling]) -> String {
+    let w = rows.iter().map(|h| h.vehicle.len()).chain([14]).max().unwrap_or(14);
     let mut out = format!(
-        "{:<14} {:>6} {:>18} {:>12} {:>16} {:>20} {:>16}  {}\n",
+        "{:<w$} {:>6} {:>18} {:>12} {:>16} {:>20} {:>16}  {}\n",
         "vehicle",
         "km/h",
         "understeer deg/g",
@@ -283,7 +284,7 @@ pub fn table(rows: &[Handling]) -> String {
             _ => "neutral".to_string(),
         };
         out.push_str(&format!(
-            "{:<14} {:>6.1} {:>18.3} {:>12.3} {:>16.3} {:>20} {:>16.4}  {}\n",
+            "{:<w$} {:>6.1} {:>18.3} {:>12.3} {:>16.3} {:>20} {:>16.4}  {}\n",
             h.vehicle,
             h.speed_kmh,
             h.understeer_gradient_deg_per_g,

@@ -22,6 +22,7 @@
 //! derived from the masses and heights).
 
 use super::params::VehicleParams;
+use super::tir::TyreFile;
 use super::tyre::MagicFormula;
 
 /// A resolved vehicle and the name it goes by in outputs: a library name, or a vehicle
@@ -72,25 +73,48 @@ pub mod us {
 pub const COMMONROAD_MU_Y: f64 = 1.0489;
 
 /// Vehicle names, the default first.
-pub const NAMES: [&str; 5] = ["paper_sedan", "ford_escort", "bmw_320i", "vw_vanagon", "paper_sedan_mf61"];
+pub const NAMES: [&str; 6] =
+    ["paper_sedan", "ford_escort", "bmw_320i", "vw_vanagon", "paper_sedan_mf61", "vw_vanagon_mf52"];
 
 /// The file name `paper_sedan_mf61`'s tyres go by: MFeval's MF 6.1 example, shipped as
 /// `sweeps/tyres/MagicFormula61_Parameters.tir` and built into the library byte for byte.
 pub const MF61_EXAMPLE: &str = "MagicFormula61_Parameters.tir";
 
+/// The file name `vw_vanagon_mf52`'s tyres go by: Project Chrono's VW microbus tyre
+/// (185/80 R14, MF 5.2), shipped as `sweeps/tyres/mf_185_80R14.tir` and built in byte for
+/// byte.
+pub const CHRONO_VW: &str = "mf_185_80R14.tir";
+
+/// A shipped tyre file, evaluated once.
+fn shipped(cell: &'static std::sync::OnceLock<TyreFile>, name: &str, text: &str) -> TyreFile {
+    cell.get_or_init(|| TyreFile::of_text(name, text).expect("the shipped file evaluates")).clone()
+}
+
+/// `p` on `tyre` at both axles, upright, with the 1987 tyre's own settings at their defaults.
+fn on(p: VehicleParams, tyre: TyreFile) -> VehicleParams {
+    VehicleParams {
+        tyre_front: Some(tyre.clone()),
+        tyre_rear: Some(tyre),
+        tyre: MagicFormula::default(),
+        ..p
+    }
+}
+
 /// The paper's sedan on MFeval's MF 6.1 example tyre (a 255/55 R20 size) at its inflation
 /// pressure, upright: everything else as `paper_sedan`.
 fn paper_sedan_mf61() -> VehicleParams {
-    static TYRE: std::sync::OnceLock<super::tir::TyreFile> = std::sync::OnceLock::new();
-    let tyre = TYRE.get_or_init(|| {
-        let text = include_str!("../../sweeps/tyres/MagicFormula61_Parameters.tir");
-        super::tir::TyreFile::of_text(MF61_EXAMPLE, text).expect("the shipped file evaluates")
-    });
-    VehicleParams {
-        tyre_front: Some(tyre.clone()),
-        tyre_rear: Some(tyre.clone()),
-        ..VehicleParams::default()
-    }
+    static TYRE: std::sync::OnceLock<TyreFile> = std::sync::OnceLock::new();
+    let text = include_str!("../../sweeps/tyres/MagicFormula61_Parameters.tir");
+    on(VehicleParams::default(), shipped(&TYRE, MF61_EXAMPLE, text))
+}
+
+/// The VW Vanagon of the DOT data on Chrono's VW microbus tyre (185/80 R14, the size of
+/// the van's own), upright: everything else as `vw_vanagon`, whose 1987 tyre is scaled to
+/// CommonRoad's friction; the file's friction is its own.
+fn vw_vanagon_mf52() -> VehicleParams {
+    static TYRE: std::sync::OnceLock<TyreFile> = std::sync::OnceLock::new();
+    let text = include_str!("../../sweeps/tyres/mf_185_80R14.tir");
+    on(from_dot(&VW_VANAGON), shipped(&TYRE, CHRONO_VW, text))
 }
 
 /// A DOT data set in its own (US) units, as CommonRoad lists it.
@@ -246,6 +270,7 @@ pub fn named(name: &str) -> Option<VehicleParams> {
         "ford_escort" => Some(from_dot(&FORD_ESCORT)),
         "bmw_320i" => Some(from_dot(&BMW_320I)),
         "vw_vanagon" => Some(from_dot(&VW_VANAGON)),
+        "vw_vanagon_mf52" => Some(vw_vanagon_mf52()),
         _ => None,
     }
 }
@@ -258,6 +283,7 @@ pub fn source(name: &str) -> &'static str {
         "bmw_320i" => "CommonRoad parameters_vehicle2 (US DOT data)",
         "vw_vanagon" => "CommonRoad parameters_vehicle3 (US DOT data)",
         "paper_sedan_mf61" => "Table 1 on MFeval's MF 6.1 example tyre",
+        "vw_vanagon_mf52" => "vw_vanagon on Project Chrono's VW microbus tyre (MF 5.2)",
         _ => "",
     }
 }

@@ -223,7 +223,7 @@ pub struct RunOptions {
     #[command(flatten)]
     #[serde(flatten)]
     pub driver: DriverOptions,
-    /// The vehicle: paper_sedan (default), ford_escort, bmw_320i, vw_vanagon, paper_sedan_mf61, or a .toml file.
+    /// The vehicle: paper_sedan (default), ford_escort, bmw_320i, vw_vanagon, paper_sedan_mf61, vw_vanagon_mf52, or a .toml file.
     #[arg(long)]
     pub vehicle: Option<String>,
     /// Forward speed (km/h).

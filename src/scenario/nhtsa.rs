@@ -152,8 +152,9 @@ impl Reading {
 
 /// Readings as a table.
 pub fn table(rows: &[Reading]) -> String {
+    let w = rows.iter().map(|r| r.vehicle.len()).chain([14]).max().unwrap_or(14);
     let mut out = format!(
-        "{:<14} {:>6} {:>10} {:>17} {:>15} {:>7} {:>13} {:>6} {:>6}\n",
+        "{:<w$} {:>6} {:>10} {:>17} {:>15} {:>7} {:>13} {:>6} {:>6}\n",
         "vehicle",
         "km/h",
         "rate deg/s",
@@ -167,7 +168,7 @@ pub fn table(rows: &[Reading]) -> String {
     let or_dash = |x: Option<f64>, prec: usize| x.map_or("-".to_string(), |x| format!("{x:.prec$}"));
     for r in rows {
         out.push_str(&format!(
-            "{:<14} {:>6.1} {:>10.2} {:>17.2} {:>15.3} {:>7.3} {:>13} {:>6} {:>6.1}\n",
+            "{:<w$} {:>6.1} {:>10.2} {:>17.2} {:>15.3} {:>7.3} {:>13} {:>6} {:>6.1}\n",
             r.vehicle,
             r.speed_kmh,
             r.rate_deg_s,

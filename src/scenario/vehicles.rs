@@ -304,8 +304,9 @@ pub fn library_summary() -> Vec<Summary> {
 
 /// The library as a table.
 pub fn summary_table(rows: &[Summary]) -> String {
+    let w = rows.iter().map(|r| r.name.len()).chain([12]).max().unwrap_or(12);
     let mut out = format!(
-        "{:<12} {:>8} {:>13} {:>7} {:>6} {:>14} {:>13}  {:<7} {:>16}  source\n",
+        "{:<w$} {:>8} {:>13} {:>7} {:>6} {:>14} {:>13}  {:<7} {:>16}  source\n",
         "vehicle",
         "mass kg",
         "track f/r m",
@@ -319,7 +320,7 @@ pub fn summary_table(rows: &[Summary]) -> String {
     for r in rows {
         let s = &r.statics;
         out.push_str(&format!(
-            "{:<12} {:>8.0} {:>6.3}/{:<6.3} {:>7.3} {:>6.3} {:>14.3} {:>13.3}  {:<7} {:>16}  {}\n",
+            "{:<w$} {:>8.0} {:>6.3}/{:<6.3} {:>7.3} {:>6.3} {:>14.3} {:>13.3}  {:<7} {:>16}  {}\n",
             r.name,
             r.mass_kg,
             r.track_front_m,

@@ -133,7 +133,7 @@ def test_a_bad_spec_raises_with_every_problem():
 
 def test_vehicles_and_params_are_tables():
     v = rollsweep.vehicles()
-    assert v.column("name").to_pylist() == ["paper_sedan", "ford_escort", "bmw_320i", "vw_vanagon", "paper_sedan_mf61"]
+    assert v.column("name").to_pylist() == ["paper_sedan", "ford_escort", "bmw_320i", "vw_vanagon", "paper_sedan_mf61", "vw_vanagon_mf52"]
     p = rollsweep.params()
     assert "height_m" in p.column("parameter").to_pylist()
 
