@@ -712,3 +712,43 @@ fn with_the_files_shifts_zero_the_tyre_is_symmetric() {
         }
     }
 }
+
+/// F_x and F_y in combined slip against TyreDyn (`tests/fixtures/combined_*_tyredyn.csv`,
+/// provenance in their headers) to 1e-9 relative, 1e-6 N near zero.
+fn matches_combined(tyre: &Lateral, table: &str) -> usize {
+    let close = |ours: f64, theirs: f64| (ours - theirs).abs() <= (1e-9 * theirs.abs()).max(1e-6);
+    let mut n = 0;
+    for row in table.lines().filter(|l| !l.starts_with('#')) {
+        let v: Vec<f64> = row.split(',').map(|x| x.parse().unwrap()).collect();
+        let [fz, kappa, alpha, gamma, p, fx, fy] = v[..] else { panic!("seven columns: {row}") };
+        let o = tyre.eval_combined(fz, kappa, alpha, gamma, p).expect("the file has combined slip");
+        assert!(close(o.fx_n, fx), "Fx at {row}: ours {}, TyreDyn {fx}", o.fx_n);
+        assert!(close(o.fy_n, fy), "Fy at {row}: ours {}, TyreDyn {fy}", o.fy_n);
+        assert!(!o.outside, "{row}");
+        n += 1;
+    }
+    n
+}
+
+#[test]
+fn combined_slip_matches_tyredyn_on_both_shipped_files() {
+    let [(_, mf61), (_, chrono)] = shipped();
+    assert_eq!(matches_combined(&mf61, include_str!("fixtures/combined_mf61_tyredyn.csv")), 1080);
+    assert_eq!(matches_combined(&chrono, include_str!("fixtures/combined_mf52_tyredyn.csv")), 1080);
+}
+
+#[test]
+fn pure_slip_is_combined_slip_at_zero_slip_ratio_and_a_file_without_its_keys_has_none() {
+    for (name, tyre) in shipped() {
+        for (fz, alpha, gamma) in [(2000.0, 0.05, 0.0), (5000.0, -0.2, 0.03)] {
+            let pure = tyre.eval(fz, alpha, gamma, 240_000.0).fy_n;
+            let combined = tyre.eval_combined(fz, 0.0, alpha, gamma, 240_000.0).unwrap().fy_n;
+            // G_yk(0) = 1; S_Vyk(0) = 0.
+            assert!((pure - combined).abs() <= 1e-12 * pure.abs(), "{name}: {pure} vs {combined}");
+        }
+    }
+    let without = MF61.replace("RBX1 ", "XBX1 ").replace("PKX1 ", "XKX1 ");
+    let tyre = Lateral::of(&parse(&without).unwrap()).expect("pure side slip needs neither");
+    assert_eq!(tyre.combined_missing, ["PKX1", "RBX1"]);
+    assert!(tyre.eval_combined(4000.0, -0.1, 0.05, 0.0, 240_000.0).is_none());
+}

@@ -22,6 +22,11 @@ pub struct Coefs {
     pub(super) s: [[f64; 4]; 13],
     pub(super) z: [[f64; 4]; 29],
     pub(super) x: [[f64; 4]; 15],
+    /// [`super::lateral::LONGITUDINAL`], [`super::lateral::COMBINED`] and
+    /// [`super::lateral::SCALING_X`]: 0 where a file lacks them ([`Coefs::combined`] false).
+    pub(super) lx: [[f64; 4]; 19],
+    pub(super) cs: [[f64; 4]; 22],
+    pub(super) sx: [[f64; 4]; 9],
     /// FNOMIN (N), NOMPRES (Pa), UNLOADED_RADIUS (m).
     pub(super) fnomin: [f64; 4],
     pub(super) nompres: [f64; 4],
@@ -31,6 +36,8 @@ pub struct Coefs {
     pub(super) alpha: [[f64; 4]; 2],
     pub(super) gamma: [[f64; 4]; 2],
     pub(super) p: [[f64; 4]; 2],
+    /// The slip ratio's range, [min, max].
+    pub(super) kappa: [[f64; 4]; 2],
     /// PHY3 (rad per rad), MF 5.2's camber shift of the slip angle (0 for MF 6).
     pub(super) phy3: [f64; 4],
     /// 1 in the lanes of an MF 5.2 file, 0 in those of MF 6.1 / 6.2.
@@ -40,6 +47,11 @@ pub struct Coefs {
     pub(super) folded: bool,
     /// Whether every lane's slip range lies within ±2π (saturated slip angles then do).
     pub(super) alpha_bounded: bool,
+    /// Whether the combined-slip sines and cosines keep within the folded forms' ranges
+    /// (|PCX1·LCX| ≤ 3, |RVY5| ≤ 3, |RCX1|, |RCY1| ≤ 3).
+    pub(super) folded_x: bool,
+    /// Whether every lane has the coefficients of combined slip.
+    pub(super) combined: bool,
 }
 
 impl Coefs {
@@ -54,6 +66,9 @@ impl Coefs {
             s: mix(&front.s, &rear.s),
             z: mix(&front.z, &rear.z),
             x: mix(&front.x, &rear.x),
+            lx: mix(&front.lx, &rear.lx),
+            cs: mix(&front.cs, &rear.cs),
+            sx: mix(&front.sx, &rear.sx),
             fnomin: one(&front.fnomin, &rear.fnomin),
             nompres: one(&front.nompres, &rear.nompres),
             r0: one(&front.r0, &rear.r0),
@@ -61,10 +76,13 @@ impl Coefs {
             alpha: mix(&front.alpha, &rear.alpha),
             gamma: mix(&front.gamma, &rear.gamma),
             p: mix(&front.p, &rear.p),
+            kappa: mix(&front.kappa, &rear.kappa),
             phy3: one(&front.phy3, &rear.phy3),
             mf52: one(&front.mf52, &rear.mf52),
             folded: false,
             alpha_bounded: false,
+            folded_x: false,
+            combined: front.combined && rear.combined,
         }
         .checked()
     }
@@ -79,6 +97,8 @@ impl Coefs {
             && within(&self.z[7], &[1.0; 4], 4.0);
         let two_pi = 2.0 * std::f64::consts::PI;
         self.alpha_bounded = self.alpha.iter().flatten().all(|a| a.abs() < two_pi);
+        self.folded_x = within(&self.lx[0], &self.sx[0], 3.0)
+            && [15, 3, 11].iter().all(|&i| within(&self.cs[i], &[1.0; 4], 3.0));
         self
     }
 
@@ -238,6 +258,89 @@ pub fn eval<L: Lanes>(
     };
     let mx = if m.mx { mx(co, fz, gamma, &f) } else { zero };
     Out { fy_n: f.fy, mu_y: loaded.select(f.mu_y, zero), kya_n_per_rad: f.kya, mz_nm: mz, mx_nm: mx, outside }
+}
+
+/// The forces of combined slip on four lanes.
+#[derive(Debug, Clone, Copy)]
+pub struct Combined<L> {
+    /// F_x = G_xα·F_x0 (N), ISO-W: positive driving.
+    pub fx_n: L,
+    /// F_y = G_yκ·F_y0 + S_Vyκ (N), ISO-W.
+    pub fy_n: L,
+    /// The weight G_xα on F_x0 (1 in pure slip).
+    pub gxa: L,
+    /// The weight G_yκ on F_y0 (1 in pure slip).
+    pub gyk: L,
+    /// All-ones where an input was outside the file's ranges.
+    pub outside: L,
+}
+
+/// The forces of four wheels in combined slip, MFeval's `calculateFx0`, `calculateFx` and
+/// `calculateFy`: at loads `fz_n` (N), slip ratios `kappa`, slip angles `alpha_rad`,
+/// inclinations `gamma_rad` (ISO-W) and pressures `p_pa` (Pa), the inputs saturated to
+/// each lane's ranges. Only for coefficients with [`Coefs::combined`].
+#[inline(always)]
+pub fn combined<L: Lanes>(co: &Coefs, fz_n: L, kappa: L, alpha_rad: L, gamma_rad: L, p_pa: L) -> Combined<L> {
+    let (alpha, gamma, p) = (clamp(alpha_rad, &co.alpha), clamp(gamma_rad, &co.gamma), clamp(p_pa, &co.p));
+    let kappa_in = kappa;
+    let kappa = clamp(kappa, &co.kappa);
+    let fz = fz_n.max(L::splat(0.0)).min(k(co.fz[1]));
+    let outside = or(
+        or(or(out_of(alpha_rad, &co.alpha), out_of(gamma_rad, &co.gamma)), out_of(kappa_in, &co.kappa)),
+        or(out_of(p_pa, &co.p), out_of(fz_n, &co.fz)),
+    );
+    let f = fy0(co, fz, alpha, gamma, p);
+    let fx0 = fx0(co, fz, kappa, gamma, f.dfz, f.dpi);
+    let (gxa, gyk, svyk) = weights(co, fz, kappa, alpha, gamma, f.dfz, f.mu_y);
+    Combined { fx_n: gxa * fx0, fy_n: gyk * f.fy + svyk, gxa, gyk, outside }
+}
+
+/// Pure longitudinal slip, F_x0 (4.E9–4.E18), with MFeval's E_x ≤ 1 and LMUX' = LMUX
+/// (A_μ = 1, as for the lateral force).
+#[inline(always)]
+fn fx0<L: Lanes>(co: &Coefs, fz: L, kappa: L, gamma: L, dfz: L, dpi: L) -> L {
+    let [pcx1, pdx1, pdx2, pdx3, pex1, pex2, pex3, pex4, pkx1, pkx2, pkx3, phx1, phx2, pvx1, pvx2, ppx1, ppx2, ppx3, ppx4] =
+        ks::<L, 19>(&co.lx);
+    let [lcx, lmux, lex, lkx, lhx, lvx, ..] = ks::<L, 9>(&co.sx);
+    let (one, eps) = (L::splat(1.0), L::splat(EPSILON));
+    let cx = pcx1 * lcx;
+    let mux =
+        (pdx1 + pdx2 * dfz) * (one + ppx3 * dpi + ppx4 * dpi * dpi) * (one - pdx3 * gamma * gamma) * lmux;
+    let dx = mux * fz;
+    let kxk = fz * (pkx1 + pkx2 * dfz) * lanes::exp(pkx3 * dfz) * (one + ppx1 * dpi + ppx2 * dpi * dpi) * lkx;
+    let bx = kxk / (cx * dx + eps * sign(dx));
+    let shx = (phx1 + phx2 * dfz) * lhx;
+    let svx = fz * (pvx1 + pvx2 * dfz) * lvx * lmux;
+    let kappa_x = kappa + shx;
+    let ex = ((pex1 + pex2 * dfz + pex3 * dfz * dfz) * (one - pex4 * sign(kappa_x)) * lex).min(one);
+    let b = bx * kappa_x;
+    dx * sin(cx * lanes::atan(b - ex * (b - lanes::atan(b))), co.folded_x) + svx
+}
+
+/// cos(C·atan(B·x − E·(B·x − atan(B·x)))): the form of every combined-slip weight.
+#[inline(always)]
+fn weight<L: Lanes>(c: L, b: L, e: L, x: L, folded: bool) -> L {
+    let bx = b * x;
+    cos_bounded(c * lanes::atan(bx - e * (bx - lanes::atan(bx))), folded)
+}
+
+/// G_xα (4.E51–4.E57), G_yκ (4.E59–4.E65) and S_Vyκ (4.E66–4.E67), each E ≤ 1.
+#[inline(always)]
+fn weights<L: Lanes>(co: &Coefs, fz: L, kappa: L, alpha: L, gamma: L, dfz: L, mu_y: L) -> (L, L, L) {
+    let [rbx1, rbx2, rbx3, rcx1, rex1, rex2, rhx1, rby1, rby2, rby3, rby4, rcy1, rey1, rey2, rhy1, rhy2, rvy1, rvy2, rvy3, rvy4, rvy5, rvy6] =
+        ks::<L, 22>(&co.cs);
+    let [.., lxal, lyka, lvyka] = ks::<L, 9>(&co.sx);
+    let (one, g2, folded) = (L::splat(1.0), gamma * gamma, co.folded_x);
+    let exa = (rex1 + rex2 * dfz).min(one);
+    let bxa = (rbx1 + rbx3 * g2) * cos_atan(rbx2 * kappa) * lxal;
+    let gxa = weight(rcx1, bxa, exa, alpha + rhx1, folded) / weight(rcx1, bxa, exa, rhx1, folded);
+    let shyk = rhy1 + rhy2 * dfz;
+    let eyk = (rey1 + rey2 * dfz).min(one);
+    let byk = (rby1 + rby4 * g2) * cos_atan(rby2 * (alpha - rby3)) * lyka;
+    let gyk = weight(rcy1, byk, eyk, kappa + shyk, folded) / weight(rcy1, byk, eyk, shyk, folded);
+    let dvyk = mu_y * fz * (rvy1 + rvy2 * dfz + rvy3 * gamma) * cos_atan(rvy4 * alpha);
+    let svyk = dvyk * sin(rvy5 * lanes::atan(rvy6 * kappa), folded) * lvyka;
+    (gxa, gyk, svyk)
 }
 
 /// Eqs. 4.E19–4.E30 at saturated inputs.

@@ -90,6 +90,8 @@ pub struct Limits {
     pub gamma_rad: Range,
     /// Inflation pressure (Pa): PRESMIN, PRESMAX.
     pub p_pa: Range,
+    /// Longitudinal slip ratio (-): KPUMIN, KPUMAX.
+    pub kappa: Range,
 }
 
 /// The lateral coefficients of one tyre (MF 5.2, 6.1, 6.2), ready to evaluate.
@@ -107,6 +109,8 @@ pub struct Lateral {
     pub limits: Limits,
     /// The coefficients in every lane, ready for [`lanes::eval`].
     lanes: Coefs,
+    /// The keys a combined-slip evaluation needs that the file lacks (none: it has them).
+    pub combined_missing: Vec<String>,
     /// Free tyre radius R₀ (m): UNLOADED_RADIUS.
     pub r0_m: f64,
     /// The speed the file was measured at (m/s): LONGVL, if the file gives it.
@@ -137,6 +141,21 @@ pub const OVERTURNING: [&str; 15] = [
     "QSX13", "QSX14", "PPMX1",
 ];
 
+/// The longitudinal coefficients of pure longitudinal slip, F_x0 (4.E9–4.E18).
+pub const LONGITUDINAL: [&str; 19] = [
+    "PCX1", "PDX1", "PDX2", "PDX3", "PEX1", "PEX2", "PEX3", "PEX4", "PKX1", "PKX2", "PKX3", "PHX1", "PHX2",
+    "PVX1", "PVX2", "PPX1", "PPX2", "PPX3", "PPX4",
+];
+
+/// The combined-slip coefficients: G_xα (4.E50–4.E57), G_yκ and S_Vyκ (4.E58–4.E67).
+pub const COMBINED: [&str; 22] = [
+    "RBX1", "RBX2", "RBX3", "RCX1", "REX1", "REX2", "RHX1", "RBY1", "RBY2", "RBY3", "RBY4", "RCY1", "REY1",
+    "REY2", "RHY1", "RHY2", "RVY1", "RVY2", "RVY3", "RVY4", "RVY5", "RVY6",
+];
+
+/// The scaling coefficients of the longitudinal and combined forces: 1 where a file has none.
+pub const SCALING_X: [&str; 9] = ["LCX", "LMUX", "LEX", "LKX", "LHX", "LVX", "LXAL", "LYKA", "LVYKA"];
+
 /// The keys an MF 5.2 file may leave out, with the value MF 5.2 implies: the MF 6 terms
 /// (pressure, the camber stiffness, PEY5, PKY5, the residual torque's camber squared, the
 /// overturning moment beyond QSX1–QSX3) are 0, and PKY4 is the 2 of MF 5.2's
@@ -148,6 +167,7 @@ fn mf52_default(key: &str) -> Option<f64> {
         "NOMPRES" => Some(100_000.0),
         "PEY5" | "PKY5" | "PKY6" | "PKY7" | "PPY1" | "PPY2" | "PPY3" | "PPY4" | "PPY5" => Some(0.0),
         "QBZ10" | "QDZ10" | "QDZ11" | "PPZ1" | "PPZ2" | "PPMX1" => Some(0.0),
+        "PPX1" | "PPX2" | "PPX3" | "PPX4" | "RBX3" | "RBY4" => Some(0.0),
         k if k.starts_with("QSX") => Some(0.0),
         _ => None,
     }
@@ -235,22 +255,34 @@ impl Lateral {
                 });
             }
         }
-        let scaling = SCALING.map(|k| match file.entries.get(k) {
-            None => 1.0,
-            Some(e) => file.number(k).unwrap_or_else(|| {
-                problems.push(Problem {
-                    line: Some(e.line),
-                    key: k.into(),
-                    message: "must be a number".into(),
-                });
-                f64::NAN
-            }),
-        });
+        let mut optional =
+            |key: &str, absent: Option<f64>, missing: &mut Vec<String>| match file.entries.get(key) {
+                // 0 keeps the lanes comparable; `combined_missing` says they are not usable.
+                None => absent.unwrap_or_else(|| {
+                    missing.push(key.to_string());
+                    0.0
+                }),
+                Some(e) => file.number(key).unwrap_or_else(|| {
+                    problems.push(Problem {
+                        line: Some(e.line),
+                        key: key.into(),
+                        message: "must be a number".into(),
+                    });
+                    f64::NAN
+                }),
+            };
+        let mut combined_missing = Vec::new();
+        let scaling = SCALING.map(|k| optional(k, Some(1.0), &mut combined_missing));
+        let scaling_x = SCALING_X.map(|k| optional(k, Some(1.0), &mut combined_missing));
+        let default = |k: &str| if mf52 { mf52_default(k) } else { None };
+        let lx = LONGITUDINAL.map(|k| optional(k, default(k), &mut combined_missing));
+        let cs = COMBINED.map(|k| optional(k, default(k), &mut combined_missing));
         let limits = Limits {
             fz_n: Range::of(file, "FZMIN", "FZMAX", &mut problems),
             alpha_rad: Range::of(file, "ALPMIN", "ALPMAX", &mut problems),
             gamma_rad: Range::of(file, "CAMMIN", "CAMMAX", &mut problems),
             p_pa: Range::of(file, "PRESMIN", "PRESMAX", &mut problems),
+            kappa: Range::of(file, "KPUMIN", "KPUMAX", &mut problems),
         };
         if !problems.is_empty() {
             return Err(TirError { problems });
@@ -262,6 +294,9 @@ impl Lateral {
             s: scaling.map(splat),
             z: z.map(splat),
             x: x.map(splat),
+            lx: lx.map(splat),
+            cs: cs.map(splat),
+            sx: scaling_x.map(splat),
             fnomin: splat(fnomin_n),
             nompres: splat(nompres_pa),
             r0: splat(r0_m),
@@ -270,10 +305,13 @@ impl Lateral {
             alpha: range(limits.alpha_rad),
             gamma: range(limits.gamma_rad),
             p: range(limits.p_pa),
+            kappa: range(limits.kappa),
             phy3: splat(phy3),
             mf52: splat(if mf52 { 1.0 } else { 0.0 }),
             folded: false,
             alpha_bounded: false,
+            folded_x: false,
+            combined: combined_missing.is_empty(),
         }
         .checked();
         Ok(Lateral {
@@ -283,6 +321,7 @@ impl Lateral {
             inflpres_pa: file.number("INFLPRES").unwrap_or(nompres_pa),
             limits,
             lanes,
+            combined_missing,
             r0_m,
             longvl_m_s: file.number("LONGVL"),
         })
@@ -334,6 +373,40 @@ impl Lateral {
     ) -> TyreOutput {
         let o = self.one([fz_n, alpha_rad, gamma_rad, p_pa, vx_m_s], Moments { mz: true, mx: true });
         TyreOutput { lateral: force(&o), mx_nm: o.mx_nm.to_array()[0], mz_nm: o.mz_nm.to_array()[0] }
+    }
+}
+
+/// The forces of one evaluation in combined slip (ISO-W).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CombinedForce {
+    /// The longitudinal force F_x (N), positive driving.
+    pub fx_n: f64,
+    /// The lateral force F_y (N).
+    pub fy_n: f64,
+    /// True if an input was outside the file's ranges (and was saturated).
+    pub outside: bool,
+}
+
+impl Lateral {
+    /// F_x and F_y in combined slip at load `fz_n` (N), slip ratio `kappa`, slip angle
+    /// `alpha_rad`, inclination `gamma_rad` and pressure `p_pa` (Pa): lane 0 of
+    /// [`lanes::combined`]. `None` where the file lacks coefficients it needs
+    /// ([`Lateral::combined_missing`]).
+    pub fn eval_combined(
+        &self,
+        fz_n: f64,
+        kappa: f64,
+        alpha_rad: f64,
+        gamma_rad: f64,
+        p_pa: f64,
+    ) -> Option<CombinedForce> {
+        if !self.combined_missing.is_empty() {
+            return None;
+        }
+        let [fz, kappa, alpha, gamma, p] = [fz_n, kappa, alpha_rad, gamma_rad, p_pa].map(F4::splat);
+        let o = lanes::combined(&self.lanes, fz, kappa, alpha, gamma, p);
+        let lane0 = |x: F4| x.to_array()[0];
+        Some(CombinedForce { fx_n: lane0(o.fx_n), fy_n: lane0(o.fy_n), outside: lane0(o.outside) != 0.0 })
     }
 }
 
