@@ -23,7 +23,7 @@ pub struct Coefs {
     pub(super) z: [[f64; 4]; 29],
     pub(super) x: [[f64; 4]; 15],
     /// [`super::lateral::LONGITUDINAL`], [`super::lateral::COMBINED`] and
-    /// [`super::lateral::SCALING_X`]: 0 where a file lacks them ([`Coefs::combined`] false).
+    /// [`super::lateral::SCALING_X`]: 0 where a file lacks them (`combined` false).
     pub(super) lx: [[f64; 4]; 19],
     pub(super) cs: [[f64; 4]; 22],
     pub(super) sx: [[f64; 4]; 9],
@@ -278,7 +278,8 @@ pub struct Combined<L> {
 /// The forces of four wheels in combined slip, MFeval's `calculateFx0`, `calculateFx` and
 /// `calculateFy`: at loads `fz_n` (N), slip ratios `kappa`, slip angles `alpha_rad`,
 /// inclinations `gamma_rad` (ISO-W) and pressures `p_pa` (Pa), the inputs saturated to
-/// each lane's ranges. Only for coefficients with [`Coefs::combined`].
+/// each lane's ranges. Only for the coefficients of a file with them
+/// ([`super::Lateral::combined_missing`] empty): elsewhere they are 0.
 #[inline(always)]
 pub fn combined<L: Lanes>(co: &Coefs, fz_n: L, kappa: L, alpha_rad: L, gamma_rad: L, p_pa: L) -> Combined<L> {
     let (alpha, gamma, p) = (clamp(alpha_rad, &co.alpha), clamp(gamma_rad, &co.gamma), clamp(p_pa, &co.p));
