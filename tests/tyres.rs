@@ -752,3 +752,53 @@ fn pure_slip_is_combined_slip_at_zero_slip_ratio_and_a_file_without_its_keys_has
     assert_eq!(tyre.combined_missing, ["PKX1", "RBX1"]);
     assert!(tyre.eval_combined(4000.0, -0.1, 0.05, 0.0, 240_000.0).is_none());
 }
+
+/// The largest |F_x| on the side of `sign` at these inputs, by a fine scan of the slip
+/// ratio over [−1, 1]: an answer that does not use the solver's peak.
+fn scanned_limit(tyre: &Lateral, fz: f64, alpha: f64, sign: f64) -> f64 {
+    (0..=20_000)
+        .map(|i| sign * i as f64 / 20_000.0)
+        .map(|kappa| sign * tyre.eval_combined(fz, kappa, alpha, 0.0, 240_000.0).unwrap().fx_n)
+        .fold(f64::MIN, f64::max)
+}
+
+#[test]
+fn a_demanded_force_is_met_below_the_limit_and_held_at_it_beyond() {
+    for (name, tyre) in shipped() {
+        for fz in [1500.0, 4000.0, 7000.0] {
+            for alpha in [0.0, 0.03, -0.12] {
+                for sign in [-1.0, 1.0] {
+                    let limit = scanned_limit(&tyre, fz, alpha, sign);
+                    for share in [0.0, 0.05, 0.4, 0.9, 0.99] {
+                        let demand = sign * share * limit;
+                        let d = tyre.demanded(fz, demand, alpha, 0.0, 240_000.0).unwrap();
+                        let at = format!("{name}: {fz} N, alpha {alpha}, demand {demand} N");
+                        assert!(
+                            (d.fx_n - demand).abs() <= 1e-9 * limit,
+                            "{at}: F_x {} at kappa {}",
+                            d.fx_n,
+                            d.kappa
+                        );
+                        let c = tyre.eval_combined(fz, d.kappa, alpha, 0.0, 240_000.0).unwrap();
+                        assert_eq!(
+                            (c.fx_n, c.fy_n),
+                            (d.fx_n, d.fy_n),
+                            "{at}: the forces at the slip ratio found"
+                        );
+                    }
+                    // Beyond the limit the force is the limit, the peak of F_x = G_xa F_x0,
+                    // which with side slip lies beyond F_x0's (G_xa grows with |kappa|).
+                    let d = tyre.demanded(fz, sign * 2.0 * limit, alpha, 0.0, 240_000.0).unwrap();
+                    let at = format!("{name}: {fz} N, alpha {alpha}, side {sign}");
+                    assert!(
+                        (sign * d.fx_n - limit).abs() <= 1e-6 * limit,
+                        "{at}: F_x {} against {limit}",
+                        d.fx_n
+                    );
+                    // (The scan's step of 5e-5 in the slip ratio finds the peak to about 1e-7.)
+                    assert!(sign * d.fx_n <= limit * (1.0 + 1e-6), "{at}: never beyond the scanned limit");
+                }
+            }
+        }
+    }
+}

@@ -296,26 +296,313 @@ pub fn combined<L: Lanes>(co: &Coefs, fz_n: L, kappa: L, alpha_rad: L, gamma_rad
     Combined { fx_n: gxa * fx0, fy_n: gyk * f.fy + svyk, gxa, gyk, outside }
 }
 
-/// Pure longitudinal slip, F_x0 (4.E9–4.E18), with MFeval's E_x ≤ 1 and LMUX' = LMUX
-/// (A_μ = 1, as for the lateral force).
+/// The factors of pure longitudinal slip at one load, inclination and pressure
+/// (4.E11–4.E18), with MFeval's E_x ≤ 1 on each side and LMUX' = LMUX (A_μ = 1, as for
+/// the lateral force).
+struct Long<L> {
+    cx: L,
+    dx: L,
+    bx: L,
+    kxk: L,
+    shx: L,
+    svx: L,
+    /// E_x where κ_x ≥ 0 and where κ_x < 0 (PEX4 makes them differ).
+    ex_drive: L,
+    ex_brake: L,
+}
+
+impl<L: Lanes> Long<L> {
+    #[inline(always)]
+    fn of(co: &Coefs, fz: L, gamma: L, dfz: L, dpi: L) -> Long<L> {
+        let [pcx1, pdx1, pdx2, pdx3, pex1, pex2, pex3, pex4, pkx1, pkx2, pkx3, phx1, phx2, pvx1, pvx2, ppx1, ppx2, ppx3, ppx4] =
+            ks::<L, 19>(&co.lx);
+        let [lcx, lmux, lex, lkx, lhx, lvx, ..] = ks::<L, 9>(&co.sx);
+        let (one, eps) = (L::splat(1.0), L::splat(EPSILON));
+        let cx = pcx1 * lcx;
+        let mux =
+            (pdx1 + pdx2 * dfz) * (one + ppx3 * dpi + ppx4 * dpi * dpi) * (one - pdx3 * gamma * gamma) * lmux;
+        let dx = mux * fz;
+        let kxk =
+            fz * (pkx1 + pkx2 * dfz) * lanes::exp(pkx3 * dfz) * (one + ppx1 * dpi + ppx2 * dpi * dpi) * lkx;
+        let bx = kxk / (cx * dx + eps * sign(dx));
+        let e = (pex1 + pex2 * dfz + pex3 * dfz * dfz) * lex;
+        Long {
+            cx,
+            dx,
+            bx,
+            kxk,
+            shx: (phx1 + phx2 * dfz) * lhx,
+            svx: fz * (pvx1 + pvx2 * dfz) * lvx * lmux,
+            ex_drive: (e * (one - pex4)).min(one),
+            ex_brake: (e * (one + pex4)).min(one),
+        }
+    }
+
+    /// E_x at κ_x (4.E14).
+    #[inline(always)]
+    fn ex(&self, kappa_x: L) -> L {
+        kappa_x.simd_lt(L::splat(0.0)).select(self.ex_brake, self.ex_drive)
+    }
+
+    /// F_x0 at slip ratio `kappa` (4.E9), and its slope dF_x0/dκ.
+    #[inline(always)]
+    fn at(&self, kappa: L, folded: bool) -> (L, L) {
+        let one = L::splat(1.0);
+        let kappa_x = kappa + self.shx;
+        let ex = self.ex(kappa_x);
+        let b = self.bx * kappa_x;
+        let atan_b = lanes::atan(b);
+        let u = b - ex * (b - atan_b);
+        let phase = self.cx * lanes::atan(u);
+        let fx0 = self.dx * sin(phase, folded) + self.svx;
+        let du = self.bx * (one - ex + ex / (one + b * b));
+        let slope = self.dx * cos_bounded(phase, folded) * self.cx / (one + u * u) * du;
+        (fx0, slope)
+    }
+}
+
+/// Pure longitudinal slip, F_x0 (4.E9–4.E18).
 #[inline(always)]
 fn fx0<L: Lanes>(co: &Coefs, fz: L, kappa: L, gamma: L, dfz: L, dpi: L) -> L {
-    let [pcx1, pdx1, pdx2, pdx3, pex1, pex2, pex3, pex4, pkx1, pkx2, pkx3, phx1, phx2, pvx1, pvx2, ppx1, ppx2, ppx3, ppx4] =
-        ks::<L, 19>(&co.lx);
-    let [lcx, lmux, lex, lkx, lhx, lvx, ..] = ks::<L, 9>(&co.sx);
-    let (one, eps) = (L::splat(1.0), L::splat(EPSILON));
-    let cx = pcx1 * lcx;
-    let mux =
-        (pdx1 + pdx2 * dfz) * (one + ppx3 * dpi + ppx4 * dpi * dpi) * (one - pdx3 * gamma * gamma) * lmux;
-    let dx = mux * fz;
-    let kxk = fz * (pkx1 + pkx2 * dfz) * lanes::exp(pkx3 * dfz) * (one + ppx1 * dpi + ppx2 * dpi * dpi) * lkx;
-    let bx = kxk / (cx * dx + eps * sign(dx));
-    let shx = (phx1 + phx2 * dfz) * lhx;
-    let svx = fz * (pvx1 + pvx2 * dfz) * lvx * lmux;
-    let kappa_x = kappa + shx;
-    let ex = ((pex1 + pex2 * dfz + pex3 * dfz * dfz) * (one - pex4 * sign(kappa_x)) * lex).min(one);
-    let b = bx * kappa_x;
-    dx * sin(cx * lanes::atan(b - ex * (b - lanes::atan(b))), co.folded_x) + svx
+    Long::of(co, fz, gamma, dfz, dpi).at(kappa, co.folded_x).0
+}
+
+/// A wheel's forces for a demanded longitudinal force, on four lanes.
+#[derive(Debug, Clone, Copy)]
+pub struct Demanded<L> {
+    /// The slip ratio found.
+    pub kappa: L,
+    /// F_x (N) at that slip ratio: the demand, or the tyre's limit where the demand is beyond it.
+    pub fx_n: L,
+    /// F_y (N) in combined slip at that slip ratio.
+    pub fy_n: L,
+    /// G_yκ at that slip ratio: F_y's reduction from pure side slip.
+    pub gyk: L,
+}
+
+/// At most so many Newton steps for the peaks of F_x0 and F_x and for the demanded force. They end early only when all four lanes have converged, a
+/// test on their own bits, so every path takes the same steps.
+const PEAK_STEPS: usize = 12;
+const PEAK_NEWTON_STEPS: usize = 16;
+const SOLVE_STEPS: usize = 12;
+
+/// The peak of F_x is found when a step moves every lane by less than this in κ; the
+/// forward difference of F_x's slope steps this fraction of the bracket.
+const PEAK_TOLERANCE: f64 = 1e-8;
+const PEAK_STEP: f64 = 1e-6;
+
+/// A demand is met when |F_x − demand| ≤ SOLVED·(|demand| + 1 N).
+const SOLVED: f64 = 1e-13;
+
+/// The step of the forward difference of G_xα in the slip ratio.
+const KAPPA_STEP: f64 = 1e-7;
+
+/// One wheel state's longitudinal force as a function of the slip ratio alone.
+struct Slip<'a, L> {
+    co: &'a Coefs,
+    long: Long<L>,
+    gxa: Gxa<L>,
+}
+
+impl<L: Lanes> Slip<'_, L> {
+    /// F_x = G_xα·F_x0 at `kappa`.
+    #[inline(always)]
+    fn fx(&self, kappa: L) -> L {
+        self.gxa(kappa) * self.long.at(kappa, self.co.folded_x).0
+    }
+
+    #[inline(always)]
+    fn gxa(&self, kappa: L) -> L {
+        self.gxa.at(kappa)
+    }
+
+    /// F_x at `kappa` and its slope in κ: F_x0's analytic, G_xα's by a forward difference
+    /// (it varies slowly, through cos(atan(RBX2·κ)) only). Not inlined, as the solve
+    /// that calls it from several loops is not: the code stays small.
+    #[inline(always)]
+    fn fx_and_slope(&self, kappa: L) -> (L, L) {
+        let (fx0, slope) = self.long.at(kappa, self.co.folded_x);
+        let gxa = self.gxa(kappa);
+        let h = L::splat(KAPPA_STEP);
+        let gxa_slope = (self.gxa(kappa + h) - gxa) / h;
+        (gxa * fx0, gxa * slope + gxa_slope * fx0)
+    }
+
+    /// The slip ratio of F_x's peak on the side whose F_x0 peaks at `inner`, at most
+    /// `outer` (the slip range's end on that side). With side slip G_xα grows with |κ|, so
+    /// F_x peaks beyond F_x0, where F_x's slope g has its root: safeguarded Newton steps on
+    /// g from `inner`, g' by a forward difference, a step that leaves the bracket (updated
+    /// from g's sign) bisecting it. Where g does not rise at `inner` (no side slip:
+    /// G_xα = 1) the peak is `inner`; where it still rises at `outer`, `outer`.
+    #[inline(always)]
+    fn peak(&self, inner: L, outer: L) -> L {
+        let zero = L::splat(0.0);
+        let h = (outer - inner) * L::splat(PEAK_STEP);
+        let at_inner = self.fx_and_slope(inner).1.simd_gt(zero).select(zero, zero.simd_lt(L::splat(1.0)));
+        let at_outer = self.fx_and_slope(outer).1.simd_gt(zero);
+        let settled = or(at_inner, at_outer);
+        let (mut a, mut b, mut kappa) = (inner, outer, inner);
+        for _ in 0..PEAK_NEWTON_STEPS {
+            let g = self.fx_and_slope(kappa).1;
+            let dg = (self.fx_and_slope(kappa + h).1 - g) / h;
+            // Short of the peak F_x still increases with κ: the bracket's inner end moves.
+            let short = g.simd_gt(zero);
+            a = short.select(kappa, a);
+            b = short.select(b, kappa);
+            let step = kappa - g / dg;
+            let (lo, hi) = (a.min(b), a.max(b));
+            let outside = or(or(step.simd_lt(lo), hi.simd_lt(step)), step.simd_ne(step));
+            let next = outside.select(L::splat(0.5) * (a + b), step);
+            let moved = (next - kappa).abs();
+            kappa = next;
+            if !any(settled.select(zero, moved.simd_gt(L::splat(PEAK_TOLERANCE)))) {
+                break;
+            }
+        }
+        at_inner.select(inner, at_outer.select(outer, kappa))
+    }
+}
+
+/// Whether any lane of the mask `m` is set.
+#[inline(always)]
+fn any<L: Lanes>(m: L) -> bool {
+    m.to_array().iter().any(|x| x.to_bits() != 0)
+}
+
+/// The slip ratio that gives each wheel its demanded longitudinal force `demand_n` (N,
+/// ISO-W: negative braking) at load `fz_n`, slip angle `alpha_rad`, inclination
+/// `gamma_rad` and pressure `p_pa`, and the forces there. κ stays within the peaks of
+/// F_x = G_xα·F_x0 on either side (and within the file's KPUMIN…KPUMAX and ±1): a demand
+/// beyond the peak on its side gets the force at the peak. Within, F_x is increasing in κ.
+/// Plain Newton steps find the demand when all four wheels' demands are met where F_x
+/// rises; otherwise the peaks are found and safeguarded Newton steps (a step that leaves
+/// the bracket bisects it) solve inside them. Only for coefficients with combined slip.
+/// Not inlined: it is large, and its callers use it on one kind of lanes.
+#[inline(never)]
+pub fn demanded<L: Lanes>(
+    co: &Coefs,
+    fz_n: L,
+    demand_n: L,
+    alpha_rad: L,
+    gamma_rad: L,
+    p_pa: L,
+) -> Demanded<L> {
+    let (alpha, gamma, p) = (clamp(alpha_rad, &co.alpha), clamp(gamma_rad, &co.gamma), clamp(p_pa, &co.p));
+    let fz = fz_n.max(L::splat(0.0)).min(k(co.fz[1]));
+    let f = fy0(co, fz, alpha, gamma, p);
+    let slip =
+        Slip { co, long: Long::of(co, fz, gamma, f.dfz, f.dpi), gxa: Gxa::of(co, alpha, gamma, f.dfz) };
+    let tolerance = L::splat(SOLVED) * demand_n.abs() + L::splat(SOLVED);
+    let kappa = match slip.within(fz, demand_n, tolerance) {
+        Some(kappa) => kappa,
+        None => slip.bracketed(demand_n, tolerance),
+    };
+    let (gxa, gyk, svyk) = weights(co, fz, kappa, alpha, gamma, f.dfz, f.mu_y);
+    let fx = gxa * slip.long.at(kappa, co.folded_x).0;
+    Demanded { kappa, fx_n: fx, fy_n: gyk * f.fy + svyk, gyk }
+}
+
+impl<L: Lanes> Slip<'_, L> {
+    /// The usual case, cheaply: Newton steps from κ = demand / K_xκ − S_Hx, accepted when
+    /// every loaded lane meets its demand where F_x rises (between the peaks, since F_x
+    /// rises only there); `None` otherwise (a demand beyond a peak has no such root).
+    #[inline(always)]
+    fn within(&self, fz: L, demand_n: L, tolerance: L) -> Option<L> {
+        let zero = L::splat(0.0);
+        let (lo, hi) =
+            (k::<L>(self.co.kappa[0]).max(L::splat(-1.0)), k::<L>(self.co.kappa[1]).min(L::splat(1.0)));
+        let lifted = fz.simd_gt(zero).select(zero, zero.simd_lt(L::splat(1.0)));
+        let mut kappa = (demand_n / self.long.kxk - self.long.shx).max(lo).min(hi);
+        let yes = zero.simd_lt(L::splat(1.0));
+        for _ in 0..SOLVE_STEPS {
+            let (fx, slope) = self.fx_and_slope(kappa);
+            let r = fx - demand_n;
+            let rising = or(slope.simd_gt(zero), lifted);
+            let met = or(r.abs().simd_gt(tolerance).select(zero, rising), lifted);
+            // Tests on all four lanes' own bits, the same on every path.
+            if !any(met.select(zero, yes)) {
+                return Some(kappa);
+            }
+            let step = kappa - r / slope;
+            // Past a peak, or on the way out of the slip range: no cheap answer.
+            let out = or(step.simd_lt(lo), hi.simd_lt(step));
+            if any(or(rising.select(zero, yes), lifted.select(zero, out))) {
+                return None;
+            }
+            kappa = step;
+        }
+        None
+    }
+
+    /// The general case: κ held between the peaks of F_x on either side (a demand beyond
+    /// the peak on its side gets the peak), safeguarded Newton steps inside.
+    #[inline(always)]
+    fn bracketed(&self, demand_n: L, tolerance: L) -> L {
+        let co = self.co;
+        let (lo, hi) =
+            (peak_kappa(co, &self.long, L::splat(-1.0)), peak_kappa(co, &self.long, L::splat(1.0)));
+        let (mut lo, mut hi, mut f_lo, mut f_hi) = (lo, hi, self.fx(lo), self.fx(hi));
+        // A demand beyond F_x0's peak may still be within F_x's: find F_x's peaks.
+        let bounds = [0, 1].map(|i| k::<L>(co.kappa[i]).max(L::splat(-1.0)).min(L::splat(1.0)));
+        if any(demand_n.simd_lt(f_lo)) {
+            lo = self.peak(lo, bounds[0]);
+            f_lo = self.fx(lo);
+        }
+        if any(f_hi.simd_lt(demand_n)) {
+            hi = self.peak(hi, bounds[1]);
+            f_hi = self.fx(hi);
+        }
+        let below = demand_n.simd_lt(f_lo);
+        let above = f_hi.simd_lt(demand_n);
+        let (mut a, mut b) = (lo, hi);
+        let mut kappa = (demand_n / self.long.kxk - self.long.shx).max(lo).min(hi);
+        let zero = L::splat(0.0);
+        // A loop with no closure in it: closures do not inline into the AVX2 kernel.
+        for _ in 0..SOLVE_STEPS {
+            let (fx, slope) = self.fx_and_slope(kappa);
+            let r = fx - demand_n;
+            // Done when every wheel held at a peak is and every other one meets its demand.
+            let pending = below.select(zero, above.select(zero, r.abs().simd_gt(tolerance)));
+            if !any(pending) {
+                break;
+            }
+            let short = r.simd_lt(zero);
+            a = short.select(kappa, a);
+            b = short.select(b, kappa);
+            let step = kappa - r / slope;
+            // Outside [a, b] (or not a number: no slope): bisect instead. A step onto the
+            // root itself, where r = 0 made it an end of the bracket, is kept.
+            let outside = or(or(step.simd_lt(a), b.simd_lt(step)), step.simd_ne(step));
+            kappa = outside.select(L::splat(0.5) * (a + b), step);
+        }
+        below.select(lo, above.select(hi, kappa))
+    }
+}
+
+/// The slip ratio of F_x0's peak on the side `side` (±1): where C_x·atan(u) = π/2, i.e.
+/// u(x) = x − E_x(x − atan x) = tan(π/(2 C_x)) at x = B_x κ_x (u increases with x for
+/// E_x < 1; Newton from x = tan(π/(2 C_x)), exact for E_x = 0). Held to the file's slip
+/// range and to ±1 (a locked or a spinning wheel); there too where C_x ≤ 1, which has no
+/// peak.
+#[inline(always)]
+fn peak_kappa<L: Lanes>(co: &Coefs, long: &Long<L>, side: L) -> L {
+    let one = L::splat(1.0);
+    let half_pi = L::splat(std::f64::consts::FRAC_PI_2);
+    let ex = side.simd_lt(L::splat(0.0)).select(long.ex_brake, long.ex_drive);
+    let (s, c) = lanes::sin_cos(half_pi / long.cx);
+    let target = s / c;
+    let mut x = target;
+    for _ in 0..PEAK_STEPS {
+        let u = x - ex * (x - lanes::atan(x));
+        let du = one - ex + ex / (one + x * x);
+        let step = (u - target) / du;
+        x = x - step;
+        if !any(step.abs().simd_gt(L::splat(1e-15) * x.abs())) {
+            break;
+        }
+    }
+    let kappa = long.cx.simd_gt(one).select(side * x / long.bx - long.shx, side);
+    kappa.max(k::<L>(co.kappa[0]).max(L::splat(-1.0))).min(k::<L>(co.kappa[1]).min(one))
 }
 
 /// cos(C·atan(B·x − E·(B·x − atan(B·x)))): the form of every combined-slip weight.
@@ -325,16 +612,54 @@ fn weight<L: Lanes>(c: L, b: L, e: L, x: L, folded: bool) -> L {
     cos_bounded(c * lanes::atan(bx - e * (bx - lanes::atan(bx))), folded)
 }
 
+/// G_xα (4.E51–4.E57) at one slip angle, inclination and load, as a function of κ: what
+/// does not depend on κ worked out once.
+struct Gxa<L> {
+    /// RBX1 + RBX3·γ².
+    head: L,
+    rbx2: L,
+    lxal: L,
+    rcx1: L,
+    /// E_xα ≤ 1.
+    exa: L,
+    /// α + S_Hxα and S_Hxα.
+    x: L,
+    shift: L,
+    folded: bool,
+}
+
+impl<L: Lanes> Gxa<L> {
+    #[inline(always)]
+    fn of(co: &Coefs, alpha: L, gamma: L, dfz: L) -> Gxa<L> {
+        let [rbx1, rbx2, rbx3, rcx1, rex1, rex2, rhx1, ..] = ks::<L, 22>(&co.cs);
+        let [.., lxal, _, _] = ks::<L, 9>(&co.sx);
+        let exa = (rex1 + rex2 * dfz).min(L::splat(1.0));
+        let head = rbx1 + rbx3 * (gamma * gamma);
+        Gxa { head, rbx2, lxal, rcx1, exa, x: alpha + rhx1, shift: rhx1, folded: co.folded_x }
+    }
+
+    #[inline(always)]
+    fn at(&self, kappa: L) -> L {
+        let bxa = self.head * cos_atan(self.rbx2 * kappa) * self.lxal;
+        weight(self.rcx1, bxa, self.exa, self.x, self.folded)
+            / weight(self.rcx1, bxa, self.exa, self.shift, self.folded)
+    }
+}
+
+/// G_xα (4.E51–4.E57), with E_xα ≤ 1.
+#[inline(always)]
+fn gxa<L: Lanes>(co: &Coefs, kappa: L, alpha: L, gamma: L, dfz: L) -> L {
+    Gxa::of(co, alpha, gamma, dfz).at(kappa)
+}
+
 /// G_xα (4.E51–4.E57), G_yκ (4.E59–4.E65) and S_Vyκ (4.E66–4.E67), each E ≤ 1.
 #[inline(always)]
 fn weights<L: Lanes>(co: &Coefs, fz: L, kappa: L, alpha: L, gamma: L, dfz: L, mu_y: L) -> (L, L, L) {
-    let [rbx1, rbx2, rbx3, rcx1, rex1, rex2, rhx1, rby1, rby2, rby3, rby4, rcy1, rey1, rey2, rhy1, rhy2, rvy1, rvy2, rvy3, rvy4, rvy5, rvy6] =
+    let [_, _, _, _, _, _, _, rby1, rby2, rby3, rby4, rcy1, rey1, rey2, rhy1, rhy2, rvy1, rvy2, rvy3, rvy4, rvy5, rvy6] =
         ks::<L, 22>(&co.cs);
-    let [.., lxal, lyka, lvyka] = ks::<L, 9>(&co.sx);
+    let [.., lyka, lvyka] = ks::<L, 9>(&co.sx);
     let (one, g2, folded) = (L::splat(1.0), gamma * gamma, co.folded_x);
-    let exa = (rex1 + rex2 * dfz).min(one);
-    let bxa = (rbx1 + rbx3 * g2) * cos_atan(rbx2 * kappa) * lxal;
-    let gxa = weight(rcx1, bxa, exa, alpha + rhx1, folded) / weight(rcx1, bxa, exa, rhx1, folded);
+    let gxa = gxa(co, kappa, alpha, gamma, dfz);
     let shyk = rhy1 + rhy2 * dfz;
     let eyk = (rey1 + rey2 * dfz).min(one);
     let byk = (rby1 + rby4 * g2) * cos_atan(rby2 * (alpha - rby3)) * lyka;

@@ -410,6 +410,39 @@ impl Lateral {
     }
 }
 
+/// A wheel's forces for a demanded longitudinal force (ISO-W).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DemandedForce {
+    /// The slip ratio found.
+    pub kappa: f64,
+    /// F_x (N): the demand, or the limit on the demand's side where it is beyond.
+    pub fx_n: f64,
+    /// F_y (N) in combined slip.
+    pub fy_n: f64,
+}
+
+impl Lateral {
+    /// The slip ratio at which the tyre gives `demand_n` (N, negative braking) at load
+    /// `fz_n`, slip angle `alpha_rad`, inclination `gamma_rad` and pressure `p_pa`, and
+    /// its forces there: lane 0 of [`lanes::demanded`]. `None` without combined slip.
+    pub fn demanded(
+        &self,
+        fz_n: f64,
+        demand_n: f64,
+        alpha_rad: f64,
+        gamma_rad: f64,
+        p_pa: f64,
+    ) -> Option<DemandedForce> {
+        if !self.combined_missing.is_empty() {
+            return None;
+        }
+        let [fz, demand, alpha, gamma, p] = [fz_n, demand_n, alpha_rad, gamma_rad, p_pa].map(F4::splat);
+        let o = lanes::demanded(&self.lanes, fz, demand, alpha, gamma, p);
+        let lane0 = |x: F4| x.to_array()[0];
+        Some(DemandedForce { kappa: lane0(o.kappa), fx_n: lane0(o.fx_n), fy_n: lane0(o.fy_n) })
+    }
+}
+
 /// Lane 0 of `o` as a [`LateralForce`].
 fn force(o: &lanes::Out<F4>) -> LateralForce {
     LateralForce {
