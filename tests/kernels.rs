@@ -172,7 +172,8 @@ fn the_avx2_path_gives_the_sse2_bits_on_every_output() {
 }
 
 /// Runs whose forward speed is a state: a coast, a brake and a hold through case 3 on
-/// every library vehicle with the 1987 tyre, and a coast through ISO 3888-2.
+/// every library vehicle (those on property files in their combined slip), and a coast
+/// through ISO 3888-2.
 fn speed_runs() -> Vec<RunInput> {
     use rollsweep::model::course::{Standard, Target};
     use rollsweep::model::driver::DriverParams;
@@ -181,7 +182,7 @@ fn speed_runs() -> Vec<RunInput> {
     for mode in [SpeedMode::Coast, SpeedMode::Brake, SpeedMode::Hold] {
         let speed = SpeedProgram { mode, brake_decel_g: 0.3, ..SpeedProgram::CONSTANT };
         let config = SimConfig { trace_rate_hz: Some(100.0), speed, ..SimConfig::default() };
-        for name in library::NAMES.iter().filter(|n| !n.ends_with("mf61")) {
+        for name in library::NAMES {
             let vehicle = library::named(name).unwrap();
             let manoeuvre = Manoeuvre::Case3 { amplitude_rad: CASE3_AMPLITUDE_DEG.to_radians() };
             inputs.push(RunInput { vehicle, manoeuvre, speed_kmh: 80.0, config });

@@ -3,9 +3,11 @@
 //! transfer, the cornering drag of a steady turn, and the energy balance.
 
 use rollsweep::integrate::Method;
+use rollsweep::model::library;
 use rollsweep::model::manoeuvre::Manoeuvre;
 use rollsweep::model::params::VehicleParams;
 use rollsweep::model::speed::{SpeedMode, SpeedProgram};
+use rollsweep::model::tir::TyreFile;
 use rollsweep::model::turn::{steady_turn, Condition};
 use rollsweep::model::vehicle::{ix, Drive, Kinematics, Vehicle, DEFAULT_AIR_DENSITY_KG_M3, N_STATES};
 use rollsweep::sim::{simulate, RunInput, RunOutput, SimConfig};
@@ -60,9 +62,8 @@ fn a_coast_down_follows_the_closed_form() {
 
 /// Below the friction limit the demand is met: u = u₀ − a (t − t₀), and in the steady
 /// state the front axle gains m_s a h_θ / L of load.
-#[test]
-fn straight_braking_below_the_limit_is_the_demand_with_its_load_transfer() {
-    let p = VehicleParams { rolling_resistance: 0.0, drag_area_m2: 0.0, ..Default::default() };
+fn assert_braking_below_the_limit_is_the_demand(p: VehicleParams) {
+    let p = VehicleParams { rolling_resistance: 0.0, drag_area_m2: 0.0, ..p };
     let decel_g = 0.3;
     let prog = SpeedProgram { brake_ramp_s: 0.0, brake_decel_g: decel_g, ..program(SpeedMode::Brake, 1.0) };
     // The pitch and heave settle at about 3/s: by 8 s of braking they are within 1e-9.
@@ -80,6 +81,42 @@ fn straight_braking_below_the_limit_is_the_demand_with_its_load_transfer() {
     let want = p.sprung_mass_kg * a * p.height_m / p.wheelbase_m();
     assert!((front_gain / want - 1.0).abs() < 1e-6, "front axle gains {front_gain} N, m a h / L = {want}");
     assert!(out.final_state[ix::THETA] < 0.0, "the nose dives");
+}
+
+#[test]
+fn straight_braking_below_the_limit_is_the_demand_with_its_load_transfer() {
+    assert_braking_below_the_limit_is_the_demand(VehicleParams::default());
+}
+
+/// The library vehicle `name` on its shipped property file with every term that gives
+/// a side force or a yaw moment at zero slip angle zeroed (S_Hy, S_Vy, S_Vyκ, the
+/// trail's S_Ht, the residual torque's offset): otherwise the tyre's conicity steers a
+/// straight run, and v_x gains r·v_y and a cornering drag.
+fn on_symmetric_file(name: &str, file: &str) -> VehicleParams {
+    let zero = ["PHY1", "PHY2", "PVY1", "PVY2", "RVY1", "RVY2", "QHZ1", "QHZ2", "QDZ6", "QDZ7"];
+    let path = format!("{}/sweeps/tyres/{file}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(path).unwrap();
+    let text = text
+        .lines()
+        .map(|l| match l.split('=').next().map(str::trim) {
+            Some(k) if zero.contains(&k) => format!("{k} = 0"),
+            _ => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let tyre = TyreFile::of_text(file, &text).unwrap();
+    let p = library::named(name).unwrap();
+    VehicleParams { tyre_front: Some(tyre.clone()), tyre_rear: Some(tyre), ..p }
+}
+
+/// The same on property files: each wheel's slip ratio is solved for its share of the
+/// demand, so the demand is met as exactly as on the 1987 tyre.
+#[test]
+fn straight_braking_on_tyre_files_below_their_limit_is_the_demand_with_its_load_transfer() {
+    for (name, file) in [("paper_sedan_mf61", library::MF61_EXAMPLE), ("vw_vanagon_mf52", library::CHRONO_VW)]
+    {
+        assert_braking_below_the_limit_is_the_demand(on_symmetric_file(name, file));
+    }
 }
 
 /// Above the front tyres' limit the front axle gives its peak force D_x at its load and
@@ -108,6 +145,57 @@ fn straight_braking_above_the_front_limit_decelerates_at_the_hand_computed_rate(
     let transfer = p.sprung_mass_kg * a * p.height_m / (2.0 * l);
     assert!(0.5 * rear < d_x(fz0_rear - transfer), "the rear stays below its limit");
     assert!(a < 0.95 * demand_g * g, "the front is at its limit: {a} m/s²");
+    let (t, v) = speed_trace(&out);
+    let at = |s: f64| v[t.iter().position(|t| (*t - s).abs() < 1e-9).unwrap()];
+    // Measured after the pitch has settled (it decays at about 3/s).
+    let measured = (at(5.5) - at(6.5)) / 1.0;
+    assert!((measured / a - 1.0).abs() < 1e-5, "decelerates at {measured} m/s², by hand {a}");
+}
+
+/// The largest braking force of `tyre` at load `fz_n`, straight and upright: a scan of
+/// the slip ratio over [−1, 0] refined by golden sections, an answer that does not use
+/// the solver's peak.
+fn braking_peak_n(tyre: &rollsweep::model::tir::Lateral, fz_n: f64) -> f64 {
+    let f = |kappa: f64| -tyre.eval_combined(fz_n, kappa, 0.0, 0.0, tyre.inflpres_pa).unwrap().fx_n;
+    let best = (0..=1000).map(|i| -(i as f64) / 1000.0).max_by(|a, b| f(*a).total_cmp(&f(*b))).unwrap();
+    let (mut a, mut b) = ((best - 1e-3).max(-1.0), (best + 1e-3).min(0.0));
+    let r = (5f64.sqrt() - 1.0) / 2.0;
+    while b - a > 1e-12 {
+        let (c, d) = (b - r * (b - a), a + r * (b - a));
+        if f(c) >= f(d) {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    f(0.5 * (a + b))
+}
+
+/// Above every wheel's limit on a property file each wheel gives the peak of its F_x at
+/// its load: m a = 2 F_x,peak(F_z0,f + m_s a h / (2L)) + 2 F_x,peak(F_z0,r − m_s a h / (2L)),
+/// the peaks scanned from the file's formula by hand.
+#[test]
+fn straight_braking_on_a_tyre_file_above_its_limit_decelerates_at_its_peak_forces() {
+    let p = on_symmetric_file("paper_sedan_mf61", library::MF61_EXAMPLE);
+    let p = VehicleParams { rolling_resistance: 0.0, drag_area_m2: 0.0, ..p };
+    let tyre = p.tyre_front.as_ref().unwrap().model.clone();
+    let demand_g = 2.0;
+    let prog = SpeedProgram { brake_ramp_s: 0.0, brake_decel_g: demand_g, ..program(SpeedMode::Brake, 0.2) };
+    // 300 km/h only so that the car still moves after 5 s at about 1.1 g, when its
+    // pitch has settled.
+    let out = straight(p.clone(), 300.0, prog, 6.5);
+    let (m, g, l) = (p.total_mass_kg(), p.gravity_m_per_s2, p.wheelbase_m());
+    let fz0_front = g * (p.sprung_mass_kg * p.cg_to_rear_axle_m / (2.0 * l) + p.unsprung_mass_front_kg);
+    let fz0_rear = g * (p.sprung_mass_kg * p.cg_to_front_axle_m / (2.0 * l) + p.unsprung_mass_rear_kg);
+    let mut a = g;
+    for _ in 0..100 {
+        let transfer = p.sprung_mass_kg * a * p.height_m / (2.0 * l);
+        a = 2.0 * (braking_peak_n(&tyre, fz0_front + transfer) + braking_peak_n(&tyre, fz0_rear - transfer))
+            / m;
+    }
+    let transfer = p.sprung_mass_kg * a * p.height_m / (2.0 * l);
+    let rear_demand = (1.0 - p.brake_front_share) * m * g * demand_g / 2.0;
+    assert!(rear_demand > braking_peak_n(&tyre, fz0_rear - transfer), "the rear is at its limit too");
     let (t, v) = speed_trace(&out);
     let at = |s: f64| v[t.iter().position(|t| (*t - s).abs() < 1e-9).unwrap()];
     // Measured after the pitch has settled (it decays at about 3/s).
@@ -321,29 +409,66 @@ fn braking_in_a_turn_starts_on_its_circle_and_is_a_threshold_axis() {
     assert!(at > 0.3 && at < 1.5, "{at}");
 }
 
-/// A speed program on a vehicle with a tyre property file is refused, before any run in
-/// a sweep and with the reason in a single run.
+/// A speed program on a vehicle whose tyre property file lacks keys of combined slip is
+/// refused, before any run in a sweep and with the reason in a single run, naming the
+/// file and the keys.
 #[test]
-fn a_speed_program_on_a_tyre_file_is_refused_with_the_reason() {
-    let tir = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/tyres/MagicFormula61_Parameters.tir");
-    let spec = format!(
-        "name = \"t\"\n[vehicle]\ntyre_front = \"{tir}\"\n[manoeuvre]\nkind = \"case3\"\nspeed = \"coast\"\n"
-    );
+fn a_speed_program_on_a_tyre_file_without_combined_slip_is_refused_with_the_reason() {
     let dir = std::env::temp_dir().join(format!("rollsweep-speed-tir-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/tyres/MagicFormula61_Parameters.tir");
+    let text = std::fs::read_to_string(shipped).unwrap();
+    let keep = |l: &&str| !matches!(l.split('=').next().map(str::trim), Some("PKX1" | "RBX1"));
+    let text = text.lines().filter(keep).collect::<Vec<_>>().join("\n");
+    std::fs::write(dir.join("lateral_only.tir"), &text).unwrap();
+    let spec = "name = \"t\"\n[vehicle]\ntyre_front = \"lateral_only.tir\"\n[manoeuvre]\nkind = \"case3\"\nspeed = \"coast\"\n";
     let path = dir.join("spec.toml");
     std::fs::write(&path, spec).unwrap();
     let out =
         std::process::Command::new(env!("CARGO_BIN_EXE_rollsweep")).arg("plan").arg(&path).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(err.contains("spec.toml:6:9: `manoeuvre.speed`: a speed program needs the 1987 tyre"), "{err}");
-    let mut vehicle = rollsweep::model::library::named("paper_sedan_mf61").unwrap();
-    vehicle.height_m = 0.55;
+    let why = "`manoeuvre.speed`: a speed program needs the tyre's combined slip, and the property file lateral_only.tir lacks PKX1, RBX1";
+    assert!(err.contains(&format!("spec.toml:6:9: {why}")), "{err}");
+    let tyre_rear = Some(TyreFile::of_text("lateral_only.tir", &text).unwrap());
+    let vehicle = VehicleParams { tyre_rear, ..Default::default() };
     let config = SimConfig { speed: program(SpeedMode::Coast, 1.0), ..Default::default() };
     let input =
         RunInput { vehicle, manoeuvre: Manoeuvre::Case1 { amplitude_rad: 0.05 }, speed_kmh: 60.0, config };
     let e = simulate(&input).unwrap_err().to_string();
-    assert!(e.contains("speed = coast needs the 1987 tyre on both axles"), "{e}");
+    let why = "speed = coast needs the tyre's combined slip, and the property file lateral_only.tir lacks PKX1, RBX1";
+    assert_eq!(e, why);
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Braking in a turn on property files: the run starts on its circle, meets a demand
+/// below the tyres' limit (the speed 1 s in is the entry speed less the demand over its
+/// 0.2 s ramp, and less at most 2 km/h of rolling resistance, air and cornering drag) and
+/// is held at the limit beyond it.
+#[test]
+fn braking_in_a_turn_on_tyre_files_meets_the_demand_below_the_limit_and_not_beyond() {
+    use rollsweep::scenario::{ManoeuvreKind, ManoeuvreSpec, RunRequest};
+    for name in ["paper_sedan_mf61", "vw_vanagon_mf52"] {
+        let braking = |decel: f64| {
+            let spec = ManoeuvreSpec {
+                brake_decel_g: Some(decel),
+                ..ManoeuvreSpec::of_kind(ManoeuvreKind::BrakingInTurn)
+            };
+            let request = RunRequest {
+                vehicle: Some(name.to_string()),
+                manoeuvre: spec,
+                speed_kmh: 72.0,
+                overrides: Vec::new(),
+                config: SimConfig::default(),
+            };
+            simulate(&request.resolve("test").unwrap()).unwrap().summary.braking.unwrap()
+        };
+        let below = braking(0.3);
+        assert!((below.yaw_rate_initial_deg_s.to_radians() / (20.0 / 100.0) - 1.0).abs() < 1e-5, "{below:?}");
+        let demanded_kmh = 72.0 - 0.3 * 9.81 * (1.0 - 0.1) * 3.6;
+        let at_1s = below.speed_1s_kmh.unwrap();
+        assert!(at_1s < demanded_kmh && at_1s > demanded_kmh - 2.0, "{name}: {below:?}");
+        let beyond = braking(1.5).speed_1s_kmh.unwrap();
+        assert!(beyond > 72.0 - 1.2 * 9.81 * 3.6, "{name}: at most about 1.1 g: {beyond} km/h at 1 s");
+    }
 }

@@ -532,6 +532,17 @@ impl VehicleParams {
         self.tyre_front.is_some() || self.tyre_rear.is_some()
     }
 
+    /// The tyre property files that lack keys of combined slip, which a speed program
+    /// needs: each file's reference as written and the keys it lacks.
+    pub fn tyre_files_without_combined_slip(&self) -> Vec<(&str, &[String])> {
+        [&self.tyre_front, &self.tyre_rear]
+            .into_iter()
+            .flatten()
+            .filter(|f| !f.model.combined_missing.is_empty())
+            .map(|f| (f.reference.as_str(), &f.model.combined_missing[..]))
+            .collect()
+    }
+
     /// The SHA-256 of the front and rear tyre property files (`None`: the 1987 formula):
     /// with the scalar fields, what tells two vehicles apart.
     pub fn tyre_digests(&self) -> [Option<&str>; 2] {

@@ -532,7 +532,12 @@ impl Vehicle {
                 (fy_axle, yaw_moment, None)
             }
             Some(demand_n) => {
-                let (wheels, fx) = self.friction_ellipse(wheels, demand_n, &fz.to_array());
+                let (wheels, fx) = match &self.tyres {
+                    Some(tyres) if self.params.has_tyre_files() => {
+                        self.combined_slip(tyres, y, vx, delta_rad, wheels, demand_n, fz.to_array())
+                    }
+                    _ => self.friction_ellipse(wheels, demand_n, &fz.to_array()),
+                };
                 let (fy_axle, yaw_moment, fx_body) = self.in_body_axes_driven(wheels, &fx, delta_sc);
                 let drag = self.long.half_rho_cda * vx * vx.abs();
                 (fy_axle, yaw_moment, Some((fx_body - drag) * self.inv_mass))
@@ -578,6 +583,46 @@ impl Vehicle {
             mz[k] *= keep;
             fx[k] = f - self.long.rolling_resistance * fz[k];
         }
+        ((fy, mz), fx)
+    }
+
+    /// [`Vehicle::friction_ellipse`] for the wheels on property files replaced by the
+    /// file's combined slip: each such wheel's share of the demand is met at the slip
+    /// ratio that gives it, or held at the peak of F_x on its side
+    /// ([`super::tir::lanes::demanded`]); its F_y is the combined-slip force there and its
+    /// M_z the pure-slip moment times the same G_yκ. Rolling resistance is added as on the
+    /// 1987 wheels, and a lifted wheel gives nothing. On the portable lanes on every path
+    /// (the same bits), and not inlined: the solve is large, and compiled once.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn combined_slip(
+        &self,
+        tyres: &Tyres,
+        y: &State,
+        vx: f64,
+        delta_rad: f64,
+        pure: WheelForces,
+        demand_n: f64,
+        fz: [f64; 4],
+    ) -> (WheelForces, [f64; 4]) {
+        let ((fy_e, mz_e), fx_e) = self.friction_ellipse(pure, demand_n, &fz);
+        let share = if demand_n < 0.0 { self.long.brake_share } else { self.long.drive_share };
+        let alpha = match self.kernel {
+            Kernel::Scalar => F4::from_array([0, 1, 2, 3].map(|k| self.slip_angle_rad(y, vx, delta_rad, k))),
+            Kernel::Simd => self.slip_angles4::<F4>(y, vx, delta_rad),
+        };
+        let (fz, demand) = (F4::from_array(fz), F4::from_array(share) * F4::splat(demand_n));
+        let Some((on_file, d)) = tyres.demanded4(fz, alpha, y[ix::PHI], demand) else {
+            return ((fy_e, mz_e), fx_e);
+        };
+        let zero = F4::splat(0.0);
+        let loaded = fz.simd_gt(zero);
+        let fx_file = d.fx_n - F4::splat(self.long.rolling_resistance) * fz;
+        let pick =
+            |file: F4, other: [f64; 4]| on_file.select(loaded.select(file, zero), F4::from_array(other));
+        let fy = pick(d.fy_n, fy_e).to_array();
+        let mz = pick(F4::from_array(pure.1) * d.gyk, mz_e).to_array();
+        let fx = pick(fx_file, fx_e).to_array();
         ((fy, mz), fx)
     }
 
@@ -712,6 +757,18 @@ impl Vehicle {
     /// Magic Formula vectorised, the sums over wheels in the scalar kernel's order.
     #[inline(always)]
     fn tyre_forces4<L: Lanes>(&self, y: &State, vx: f64, delta_rad: f64, fz: L) -> WheelForces {
+        let alpha = self.slip_angles4::<L>(y, vx, delta_rad);
+        let (fy, mz) = match &self.tyres {
+            None => self.tyre.lateral_and_aligning4(fz * L::splat(1e-3), alpha * L::splat(1f64.to_degrees())),
+            Some(tyres) => tyres.forces4(fz, alpha, y[ix::PHI], vx),
+        };
+        (fy.to_array(), mz.to_array())
+    }
+
+    /// [`Vehicle::slip_angle_rad`] of the four wheels as four lanes, with the vector
+    /// kernel's atan (the same bits on every path).
+    #[inline(always)]
+    fn slip_angles4<L: Lanes>(&self, y: &State, vx: f64, delta_rad: f64) -> L {
         let (vy, r) = (y[ix::VY], y[ix::R]);
         let k = L::splat;
         let side_t = L::from_array(self.side_tw);
@@ -722,11 +779,7 @@ impl Vehicle {
         let towards = lanes::atan_ratio(w, u);
         let behind = towards + lanes::with_sign_of(k(std::f64::consts::PI), w);
         let slip = u.simd_lt(k(0.0)).select(behind, towards);
-        let (fy, mz) = match &self.tyres {
-            None => self.tyre.lateral_and_aligning4(fz * k(1e-3), (steer - slip) * k(1f64.to_degrees())),
-            Some(tyres) => tyres.forces4(fz, steer - slip, y[ix::PHI], vx),
-        };
-        (fy.to_array(), mz.to_array())
+        steer - slip
     }
 
     /// (sin, cos) of the roll angle, the road-wheel angle and the yaw angle. The vector

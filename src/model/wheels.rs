@@ -20,7 +20,7 @@
 //! sign (it is written for the vehicle's α, and its camber thrust a11·F_z·γ points to
 //! +y for positive γ, so positive means leaning left): γ_1987 = −γ.
 
-use super::lanes::Lanes;
+use super::lanes::{Lanes, F4};
 use super::params::VehicleParams;
 use super::tir::{self, lanes::Coefs, lanes::Moments, Lateral};
 use super::tyre::MagicFormula;
@@ -152,6 +152,35 @@ impl Tyres {
                 (on_file.select(f.0, paper.0), on_file.select(f.1, paper.1))
             }
         }
+    }
+
+    /// The forces of the wheels on property files under demanded longitudinal forces
+    /// `demand_n` (N, one per wheel, positive forward), in combined slip
+    /// ([`tir::lanes::demanded`]) at load `fz_n`, slip angle `alpha_rad` (the vehicle's
+    /// sign) and body roll `phi_rad`, with a mask of the wheels on a file (all ones where
+    /// both axles have one). `None` where no axle has a file. A lifted wheel's lanes are
+    /// the formula's at zero load: the caller gives those wheels nothing. On the portable
+    /// lanes whatever the kernel's path: the lanes give the same bits on every path, and
+    /// the solve, compiled once, keeps the kernel's code small.
+    pub fn demanded4(
+        &self,
+        fz_n: F4,
+        alpha_rad: F4,
+        phi_rad: f64,
+        demand_n: F4,
+    ) -> Option<(F4, tir::lanes::Demanded<F4>)> {
+        let co = self.lanes.as_ref()?;
+        let gamma = per_wheel::<F4>(self.gain) * F4::splat(phi_rad) + F4::from_array(self.gamma0_rad);
+        let p = per_wheel::<F4>(self.p_pa);
+        let d = tir::lanes::demanded(co, fz_n, demand_n, -alpha_rad, gamma, p);
+        let on = [self.files[0].is_some(), self.files[1].is_some()].map(|f| f as u8 as f64);
+        Some((per_wheel::<F4>(on).simd_ne(F4::splat(0.0)), d))
+    }
+
+    /// The keys each axle's file lacks for combined slip (empty for an axle on the 1987
+    /// formula or with a complete file), front then rear.
+    pub fn combined_missing(&self) -> [&[String]; 2] {
+        [0, 1].map(|i| self.files[i].as_ref().map_or(&[][..], |t| &t.combined_missing[..]))
     }
 
     /// Whether wheel `k`, loaded with `fz_n` > 0, is outside its property file's ranges

@@ -126,15 +126,19 @@ pub enum SimError {
         /// Which mode sets it.
         mode: String,
     },
-    /// A speed program on a vehicle whose tyres come from property files: their
-    /// combined-slip model is not built yet, so their longitudinal limit is unknown.
+    /// A speed program on a vehicle with a tyre property file that lacks the
+    /// coefficients of combined slip, without which its longitudinal limit is unknown.
     #[error(
-        "speed = {mode} needs the 1987 tyre on both axles: a tyre property file's combined slip \
-         (its longitudinal force limit) is not modelled yet; use speed = constant with .tir tyres"
+        "speed = {mode} needs the tyre's combined slip, and the property file {file} lacks {}",
+        missing.join(", ")
     )]
-    SpeedWithTyreFile {
+    SpeedWithoutCombinedSlip {
         /// The speed mode asked for.
         mode: &'static str,
+        /// The file as written.
+        file: String,
+        /// The keys it lacks.
+        missing: Vec<String>,
     },
     /// The integration failed (blow-up, non-finite state).
     #[error(transparent)]
@@ -562,8 +566,11 @@ pub fn simulate_on(input: &RunInput, path: Path) -> Result<RunOutput, SimError> 
     validate_config(&input.config)?;
     validate_speed(input.speed_kmh)?;
     let cfg = &input.config;
-    if cfg.speed.is_state() && input.vehicle.has_tyre_files() {
-        return Err(SimError::SpeedWithTyreFile { mode: cfg.speed.mode.name() });
+    if let (true, Some((file, missing))) =
+        (cfg.speed.is_state(), input.vehicle.tyre_files_without_combined_slip().first())
+    {
+        let (file, missing) = (file.to_string(), missing.to_vec());
+        return Err(SimError::SpeedWithoutCombinedSlip { mode: cfg.speed.mode.name(), file, missing });
     }
     let vehicle = Vehicle::new(&input.vehicle, input.speed_kmh / 3.6, cfg.kinematics)
         .with_kernel(cfg.kernel)

@@ -47,6 +47,15 @@ def test_a_coast_slows_the_car_and_its_trace_says_how_fast_it_went():
         rollsweep.sim(case=3, speed="brake", brake_decel=0.3)
 
 
+def test_braking_in_a_turn_on_a_tyre_file_equals_the_cli():
+    """A speed program on a property-file vehicle runs in the file's combined slip."""
+    ours = rollsweep.sim(vehicle="paper_sedan_mf61", manoeuvre="braking_in_turn", brake_decel_g=0.6)
+    theirs = json.loads(cli("sim", "--vehicle", "paper_sedan_mf61", "--manoeuvre", "braking_in_turn",
+                            "--brake-decel-g", "0.6", "--json"))
+    assert ours == theirs
+    assert ours["speed"]["final_kmh"] < ours["speed"]["at_peak_roll_kmh"] < 60
+
+
 def test_threshold_and_calibrate_equal_the_cli():
     ours = rollsweep.threshold(case=2, amplitude_deg=8, height_m=0.9, axis="speed_kmh", range=[40, 200], tolerance=0.5)
     theirs = json.loads(cli("threshold", "--case", "2", "--amplitude-deg", "8", "--height-m", "0.9",

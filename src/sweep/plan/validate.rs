@@ -494,9 +494,14 @@ pub(super) fn check_manoeuvres(base: &Base, grids: &[Grid], problems: &mut Vec<P
         problems.push(Problem::new(root.key(&e.key), e.message));
     }
     let modes = speed_modes(base, grids);
-    if base.vehicle.has_tyre_files() && modes.iter().any(|m| *m != SpeedMode::Constant) {
-        let why = "a speed program needs the 1987 tyre: the vehicle's tyre property file has no combined-slip model here yet (use speed = \"constant\")";
-        problems.push(Problem::new(root.key("speed"), why));
+    if modes.iter().any(|m| *m != SpeedMode::Constant) {
+        for (file, missing) in base.vehicle.tyre_files_without_combined_slip() {
+            let why = format!(
+                "a speed program needs the tyre's combined slip, and the property file {file} lacks {}",
+                missing.join(", ")
+            );
+            problems.push(Problem::new(root.key("speed"), why));
+        }
     }
     let speed = base.manoeuvre.check_speed_applicable(&modes, "");
     let ranges = base.manoeuvre.speed_program(base.speed_kmh, "").err().unwrap_or_default();
