@@ -177,12 +177,7 @@ impl Tyres {
         Some((per_wheel::<F4>(on).simd_ne(F4::splat(0.0)), d))
     }
 
-    /// The keys each axle's file lacks for combined slip (empty for an axle on the 1987
-    /// formula or with a complete file), front then rear.
-    pub fn combined_missing(&self) -> [&[String]; 2] {
-        [0, 1].map(|i| self.files[i].as_ref().map_or(&[][..], |t| &t.combined_missing[..]))
-    }
-
+    /// (it varies slowly, through cos(atan(RBX2·κ)) only).
     /// Whether wheel `k`, loaded with `fz_n` > 0, is outside its property file's ranges
     /// (false for the 1987 formula, which has none, and for a lifted wheel).
     pub fn outside(&self, k: usize, fz_n: f64, alpha_rad: f64, phi_rad: f64) -> bool {

@@ -417,8 +417,7 @@ impl<L: Lanes> Slip<'_, L> {
     }
 
     /// F_x at `kappa` and its slope in κ: F_x0's analytic, G_xα's by a forward difference
-    /// (it varies slowly, through cos(atan(RBX2·κ)) only). Not inlined, as the solve
-    /// that calls it from several loops is not: the code stays small.
+    /// (it varies slowly, through cos(atan(RBX2·κ)) only).
     #[inline(always)]
     fn fx_and_slope(&self, kappa: L) -> (L, L) {
         let (fx0, slope) = self.long.at(kappa, self.co.folded_x);
