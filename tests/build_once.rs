@@ -50,3 +50,50 @@ fn test_only_dependencies_change_no_feature_of_the_build() {
         changed.join("\n  ")
     );
 }
+
+/// The artifacts `cargo test --release --no-run` lists, each as (target name, fresh), with
+/// `env` set (`None` removes the variable).
+fn test_build(env: &[(&str, Option<String>)]) -> Vec<(String, bool)> {
+    let mut cmd = Command::new(env!("CARGO"));
+    cmd.args(["test", "--release", "--no-run", "--offline", "--message-format=json"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"));
+    for (k, v) in env {
+        match v {
+            Some(v) => cmd.env(k, v),
+            None => cmd.env_remove(k),
+        };
+    }
+    let out = cmd.output().expect("cargo test --no-run runs");
+    assert!(out.status.success(), "cargo test --no-run: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .filter(|m| m["reason"] == "compiler-artifact")
+        .map(|m| (m["target"]["name"].as_str().unwrap_or("?").to_string(), m["fresh"] == true))
+        .collect()
+}
+
+/// A second `cargo test --release` compiles nothing when only `CI` or `PATH` changed (an
+/// activated virtual environment adds a `PATH` entry): build.rs reads neither, so it does
+/// not rerun and mark the crate dirty.
+#[test]
+fn ci_or_one_more_path_entry_recompiles_nothing() {
+    test_build(&[]); // whatever this test's own invocation left unbuilt
+    let ci = match std::env::var("CI") {
+        Ok(v) if v == "true" => None,
+        _ => Some("true".to_string()),
+    };
+    let venv = std::env::temp_dir().join("rollsweep-build-once-venv/bin");
+    let path = std::env::join_paths(
+        std::iter::once(venv).chain(std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())),
+    )
+    .unwrap()
+    .into_string()
+    .unwrap();
+    for (what, env) in [("CI changed", ("CI", ci)), ("one more PATH entry", ("PATH", Some(path)))] {
+        let artifacts = test_build(&[env]);
+        assert!(artifacts.len() > 50, "{what}: cargo listed too few artifacts: {artifacts:?}");
+        let rebuilt: Vec<&str> = artifacts.iter().filter(|(_, fresh)| !fresh).map(|(n, _)| n.as_str()).collect();
+        assert!(rebuilt.is_empty(), "{what}: `cargo test --release` compiled again: {rebuilt:?}");
+    }
+}

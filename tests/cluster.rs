@@ -7,7 +7,8 @@
 //!
 //! Where Slurm is not installed or the test is not root, `build.rs` marks the test
 //! ignored, so the summary counts it as such and names the reason. Under CI (`CI=true`)
-//! it always runs, and a missing prerequisite fails it.
+//! a missing prerequisite fails: `under_ci_the_slurm_test_is_built_to_run` checks at run
+//! time that the build found Slurm, so `CI` need not reach the build.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -27,6 +28,23 @@ fn on_path(name: &str) -> bool {
 
 fn is_root() -> bool {
     Command::new("id").arg("-u").output().is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
+}
+
+/// Under CI the cluster test must run, not be reported ignored: the build found Slurm's
+/// programs and ran as root, or this fails with what is missing.
+#[test]
+fn under_ci_the_slurm_test_is_built_to_run() {
+    if std::env::var("CI").is_ok_and(|v| v == "true") {
+        let missing: Vec<&str> =
+            ["sbatch", "slurmctld", "slurmd", "munged"].into_iter().filter(|b| !on_path(b)).collect();
+        assert!(
+            cfg!(slurm_test),
+            "CI=true but the Slurm cluster test was built ignored: {} (CI must install slurm-wlm and \
+             munge and build as root)",
+            if missing.is_empty() { "not root when built, or built before the install".to_string() }
+            else { format!("missing {}", missing.join(", ")) }
+        );
+    }
 }
 
 /// The single-node cluster, stopped when dropped (even when the test fails).

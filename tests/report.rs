@@ -247,6 +247,20 @@ fn every_shipped_sweeps_page_renders_in_a_browser_without_a_request_or_a_message
     }
 }
 
+/// Under CI the browser test must run, not be reported ignored: the build found Chromium,
+/// or this fails.
+#[test]
+fn under_ci_the_browser_test_is_built_to_run() {
+    if std::env::var("CI").is_ok_and(|v| v == "true") {
+        assert!(
+            cfg!(browser_test),
+            "CI=true but the browser test was built ignored: {} (CI must install Debian's chromium \
+             before the build)",
+            if on_path("chromium") { "chromium was installed after the build" } else { "no chromium on PATH" }
+        );
+    }
+}
+
 fn repo(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
 }
