@@ -80,6 +80,24 @@ use crate::scenario::manoeuvre::{
 };
 use crate::sim::settings;
 
+/// The run-level paths that are not a manoeuvre parameter, in the order messages list them.
+const RUN_PATHS: [&str; 14] = [
+    "speed_kmh",
+    "amplitude_deg",
+    "handwheel_amplitude_deg",
+    "amplitude_x_delta03g",
+    "manoeuvre",
+    "kinematics",
+    "manoeuvre.speed",
+    "vehicle",
+    "tyres",
+    "tyre_front",
+    "tyre_rear",
+    "dt_s",
+    "rtol",
+    "t_end_s",
+];
+
 impl Param {
     /// Looks up a parameter path as written in a spec.
     pub fn parse(path: &str) -> Option<Param> {
@@ -108,27 +126,16 @@ impl Param {
         })
     }
 
+    /// The run-level parameter paths a spec may name: every path but the vehicle's.
+    pub fn run_paths() -> Vec<String> {
+        let mut v: Vec<String> = RUN_PATHS.map(String::from).to_vec();
+        v.extend(manoeuvre::PARAMETERS.iter().map(|p| format!("manoeuvre.{}", p.key())));
+        v
+    }
+
     /// Every parameter path a spec may name, vehicle parameters last.
     pub fn all_paths() -> Vec<String> {
-        let mut v: Vec<String> = [
-            "speed_kmh",
-            "amplitude_deg",
-            "handwheel_amplitude_deg",
-            "amplitude_x_delta03g",
-            "manoeuvre",
-            "kinematics",
-            "manoeuvre.speed",
-            "vehicle",
-            "tyres",
-            "tyre_front",
-            "tyre_rear",
-            "dt_s",
-            "rtol",
-            "t_end_s",
-        ]
-        .map(String::from)
-        .to_vec();
-        v.extend(manoeuvre::PARAMETERS.iter().map(|p| format!("manoeuvre.{}", p.key())));
+        let mut v = Self::run_paths();
         v.extend(params::FIELDS.iter().map(|f| f.name.to_string()));
         v
     }
@@ -138,11 +145,9 @@ impl Param {
     pub fn unknown(name: &str, numeric: bool) -> String {
         let all = Self::all_paths();
         let nearest = super::locate::nearest(&[name], all.iter().map(String::as_str));
-        let mut listed: Vec<String> = all
-            .iter()
-            .take(13 + manoeuvre::PARAMETERS.len())
+        let mut listed: Vec<String> = Self::run_paths()
+            .into_iter()
             .filter(|p| Param::parse(p).is_some_and(|p| !numeric || !p.is_categorical()))
-            .cloned()
             .collect();
         listed.push("or a vehicle parameter (`rollsweep params`)".into());
         let hint = nearest.map(|n| format!(": did you mean `{n}`?")).unwrap_or_default();
@@ -467,6 +472,18 @@ mod tests {
         assert_eq!(linspace(1.0, 2.0, 3), [1.0, 1.5, 2.0]);
         assert_eq!(linspace(1.0, 2.0, 1), [1.0]);
         assert_eq!(*linspace(0.1, 0.7, 7).last().unwrap(), 0.7);
+    }
+
+    #[test]
+    fn an_unknown_parameter_lists_every_run_level_path_the_registry_has() {
+        let message = Param::unknown("sped_kmh", false);
+        let allowed = message.split("(allowed: ").nth(1).unwrap();
+        let (paths, rest) = allowed.rsplit_once(", ").unwrap();
+        assert_eq!(rest, "or a vehicle parameter (`rollsweep params`))");
+        let mut expected: Vec<String> = RUN_PATHS.map(String::from).to_vec();
+        expected.extend(manoeuvre::PARAMETERS.iter().map(|p| format!("manoeuvre.{}", p.key())));
+        assert_eq!(paths.split(", ").collect::<Vec<_>>(), expected);
+        assert!(message.contains("did you mean `speed_kmh`?"), "{message}");
     }
 
     #[test]
