@@ -376,3 +376,63 @@ fn figures_regenerates_every_image_the_readme_and_the_guide_show() {
         assert!(committed.is_file(), "{name} is not committed under results/figures/");
     }
 }
+
+/// The x coordinates of the SVG's `<text>` elements whose content contains `needle`.
+fn text_x(svg: &str, needle: &str) -> Vec<f64> {
+    svg.split("<text").skip(1).filter(|t| t.split("</text>").next().is_some_and(|t| t.contains(needle))).map(|t| {
+        let x = t.split("x=\"").nth(1).and_then(|r| r.split('"').next()).unwrap();
+        x.parse().unwrap()
+    })
+    .collect()
+}
+
+/// How many polylines of the SVG are stroked in `c`.
+fn polylines(svg: &str, c: (u8, u8, u8)) -> usize {
+    let stroke = format!("stroke=\"#{:02X}{:02X}{:02X}\"", c.0, c.1, c.2).to_ascii_uppercase();
+    svg.split("<polyline").skip(1).filter(|p| p.split("/>").next().unwrap().to_ascii_uppercase().contains(&stroke)).count()
+}
+
+/// A speed sweep of 30 runs with traces: `plot` picks the runs to draw as the report does,
+/// and its title says which; the legend stands beside the panels, never over a line; the
+/// eleventh line, the first colour again, is dashed.
+#[test]
+fn a_large_sweeps_time_histories_pick_their_runs_and_keep_the_legend_off_the_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("many.toml");
+    std::fs::write(
+        &spec,
+        "name = \"many\"\n[vehicle]\nheight_m = 0.9\n[manoeuvre]\nkind = \"case2\"\namplitude_deg = 8\n\
+         [trace]\nenabled = true\nrate_hz = 20\n[[axis]]\nparam = \"speed_kmh\"\nstart = 40\nstop = 97\ncount = 30\n",
+    )
+    .unwrap();
+    let out = dir.path().join("many");
+    run_ok(bin().arg("sweep").arg(&spec).arg("--out").arg(&out).arg("--quiet"));
+    let svg = dir.path().join("many.svg");
+    let text = plot(&out, &svg, &["--kind", "time"]);
+    let (n, of) = text
+        .split("— the ")
+        .nth(1)
+        .and_then(|t| t.split(" runs that rolled over").next())
+        .and_then(|t| t.split_once(" of "))
+        .unwrap_or_else(|| panic!("the title says which runs were drawn: {text}"));
+    assert_eq!(of, "30", "{text}");
+    let n: usize = n.parse().unwrap();
+    assert!((11..=20).contains(&n), "{n} rolled-over runs drawn: {text}");
+    assert!(text.contains(&format!("time chart, {n}")), "{text}");
+    let s = std::fs::read_to_string(&svg).unwrap();
+    // The time axis's last tick label marks the panels' right edge.
+    let ticks: Vec<f64> = s
+        .split("<text")
+        .skip(1)
+        .filter(|t| t.split('>').nth(1).and_then(|c| c.split('<').next()).is_some_and(|c| c.trim().parse::<f64>().is_ok()))
+        .map(|t| t.split("x=\"").nth(1).and_then(|r| r.split('"').next()).unwrap().parse().unwrap())
+        .collect();
+    let right = ticks.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert!(right.is_finite(), "no tick labels in the SVG");
+    let labels = text_x(&s, "rollover at");
+    assert_eq!(labels.len(), n, "one legend entry per line");
+    assert!(labels.iter().all(|&x| x > right), "a legend entry over the panels (right edge {right}): {labels:?}");
+    // Series 0 is solid (one polyline per panel, one legend sample); series 10, the same
+    // colour, is dashed: many short polylines.
+    assert!(polylines(&s, PALETTE[0]) > 10, "the eleventh line is not dashed");
+}

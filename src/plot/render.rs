@@ -41,11 +41,45 @@ pub const PALETTE: [(u8, u8, u8); 10] = [
     (23, 190, 207),
 ];
 
-/// The colour of series `i` (the palette repeats after ten).
+/// The colour of series `i` (the palette repeats after ten; [`dash`] tells the rounds apart).
 pub fn colour(i: usize) -> RGBColor {
     let (r, g, b) = PALETTE[i % PALETTE.len()];
     RGBColor(r, g, b)
 }
+
+/// How a line is stroked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dash {
+    /// A continuous line.
+    Solid,
+    /// Long dashes.
+    Dashed,
+    /// Short dashes, close together.
+    Dotted,
+}
+
+impl Dash {
+    /// The (dash, gap) lengths in pixels of a broken line, on an image `width_px` wide.
+    pub fn pattern(self, width_px: u32) -> Option<(u32, u32)> {
+        let k = text_scale(width_px);
+        match self {
+            Dash::Solid => None,
+            Dash::Dashed => Some(((12.0 * k) as u32, (6.0 * k) as u32)),
+            Dash::Dotted => Some(((3.0 * k).max(2.0) as u32, (4.0 * k) as u32)),
+        }
+    }
+}
+
+/// The stroke of series `i`: solid for the first ten colours, then dashed, then dotted, so
+/// that two series never look the same up to thirty of them.
+pub fn dash(i: usize) -> Dash {
+    match i / PALETTE.len() {
+        0 => Dash::Solid,
+        1 => Dash::Dashed,
+        _ => Dash::Dotted,
+    }
+}
+
 
 /// Image formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -141,6 +175,8 @@ pub fn title_font(text: &str, width_px: u32, base_px: f64) -> (&'static str, f64
 pub enum Mark {
     /// A line in the colour.
     Line,
+    /// A line in the colour, stroked so.
+    Stroke(Dash),
     /// A hollow triangle in the colour.
     Triangle,
     /// A filled downward triangle in the colour: a bound (the value is at or below it).
@@ -159,7 +195,14 @@ pub fn draw_legend<DB: DrawingBackend>(
     for (k, (label, c, mark)) in entries.iter().enumerate() {
         let y = 20 + k as i32 * row;
         match mark {
-            Mark::Line => area.draw(&PathElement::new(vec![(x0, y), (x0 + 26, y)], c.stroke_width(3))),
+            Mark::Line | Mark::Stroke(Dash::Solid) => {
+                area.draw(&PathElement::new(vec![(x0, y), (x0 + 26, y)], c.stroke_width(3)))
+            }
+            Mark::Stroke(d) => {
+                let (on, off) = d.pattern(1200).unwrap_or((26, 0));
+                let sample = [(x0, y), (x0 + 28, y)];
+                area.draw(&plotters::element::DashedPathElement::new(sample, on, off, c.stroke_width(3)))
+            }
             Mark::Triangle => area.draw(&TriangleMarker::new((x0 + 13, y), 7, c.stroke_width(2))),
             Mark::Bound => area
                 .draw(&Polygon::new(vec![(x0 + 6, y - 5), (x0 + 20, y - 5), (x0 + 13, y + 7)], c.filled())),

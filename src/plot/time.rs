@@ -2,7 +2,9 @@
 //! value of the swept parameter, rollover marked) and the steering inputs (its Figure 3).
 
 use super::data::{self, Col, Frame};
-use super::render::{axes, colour, err, extent, padded, series_legend, simplify, title_font, Chart, Drawn};
+use super::render::{
+    axes, colour, dash, draw_legend, err, extent, padded, simplify, text_scale, title_font, Chart, Drawn, Mark,
+};
 use super::{check_column, fixed_description, ok_rows, row_label, varying_inputs, Loaded, Request};
 use crate::plot::{Error, Result};
 use crate::sim::trace::TRACE_COLUMNS;
@@ -12,6 +14,34 @@ use std::collections::{HashMap, HashSet};
 
 /// Most lines one time-history chart draws (beyond it, lines cannot be told apart).
 pub const MAX_SERIES: usize = 24;
+
+/// Most runs drawn without choosing: beyond, [`pick`] chooses the runs to draw.
+pub const MAX_UNPICKED: usize = 20;
+
+/// The rows of `f` to draw when more than [`MAX_UNPICKED`] are selected, with a sentence
+/// that says which: those that rolled over (the [`MAX_UNPICKED`] with the largest peak
+/// |RI| if more did), or, if none did, the three with the largest peak |RI|. `None`: draw
+/// every row. The report's time histories are picked by the same rule.
+pub fn pick(f: &Frame) -> Option<(Vec<usize>, String)> {
+    if f.rows <= MAX_UNPICKED {
+        return None;
+    }
+    let ri = |i: usize| f.num("peak_ri").ok().and_then(|v| v[i]).unwrap_or(f64::NEG_INFINITY);
+    let mut by_ri: Vec<usize> = (0..f.rows).collect();
+    by_ri.sort_by(|&a, &b| ri(b).total_cmp(&ri(a)).then(a.cmp(&b)));
+    let rolled: Vec<usize> =
+        by_ri.iter().copied().filter(|&i| f.text("rollover", i).as_deref() == Some("true")).collect();
+    let (mut rows, said) = match rolled.len() {
+        0 => (by_ri[..3].to_vec(), format!("the 3 of {} runs with the largest peak |RI| (none rolled over)", f.rows)),
+        n if n <= MAX_UNPICKED => (rolled, format!("the {n} of {} runs that rolled over", f.rows)),
+        n => (
+            rolled[..MAX_UNPICKED].to_vec(),
+            format!("{MAX_UNPICKED} of the {n} runs that rolled over (of {}), those with the largest peak |RI|", f.rows),
+        ),
+    };
+    rows.sort_unstable();
+    Some((rows, said))
+}
 
 /// One line of every panel.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,6 +65,8 @@ pub struct TimeChart {
     pub titles: (Vec<String>, String),
     /// The lines.
     pub series: Vec<Series>,
+    /// Which runs were drawn, when more were selected than one chart draws (see [`pick`]).
+    pub picked: Option<String>,
 }
 
 /// Each run's trace columns by run_id.
@@ -122,6 +154,11 @@ fn select(l: &Loaded, req: &Request, kind: super::Kind) -> Result<(Frame, Option
 pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
     let kind = if steering { super::Kind::Steering } else { super::Kind::Time };
     let (f, grid) = select(l, req, kind)?;
+    let picked = if steering || !req.run_ids.is_empty() { None } else { pick(&f) };
+    let (f, picked) = match picked {
+        Some((rows, said)) => (f.take(&rows), Some(said)),
+        None => (f, None),
+    };
     let panels = panels(req, steering)?;
     let (rows, legend) = if steering { steering_rows(&f, req)? } else { run_rows(&f, req)? };
     if rows.len() > MAX_SERIES {
@@ -134,9 +171,12 @@ pub fn build(l: &Loaded, req: &Request, steering: bool) -> Result<TimeChart> {
     }
     let (series, units) = series(l, &f, (&rows, &legend), &panels, steering)?;
     let titles: Vec<String> = panels.iter().map(|p| data::axis_title(&units, p)).collect();
-    let title = title(&f.take(&rows), grid, &legend, &titles, steering);
+    let mut title = title(&f.take(&rows), grid, &legend, &titles, steering);
+    if let Some(said) = &picked {
+        title.push_str(&format!(" — {said}"));
+    }
     let titles = (titles, data::axis_title(&units, "t_s"));
-    Ok(TimeChart { title, panels, titles, series })
+    Ok(TimeChart { title, panels, titles, series, picked })
 }
 
 /// The trace columns to draw, one panel each: `--y`, or the chart's defaults.
@@ -265,6 +305,9 @@ impl Chart for TimeChart {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let (w, _) = root.dim_in_pixel();
         let root = root.titled(&self.title, title_font(&self.title, w, 24.0)).map_err(err)?;
+        let font_px = 15.0 * text_scale(w);
+        let (root, legend_area) = root.split_horizontally(root.dim_in_pixel().0.saturating_sub(self.legend_width(w)));
+        draw_legend(&legend_area, &self.legend(), font_px)?;
         let areas = root.split_evenly((self.panels.len(), 1));
         let all_t: Vec<f64> = self.series.iter().flat_map(|s| s.points[0].iter().map(|p| p.0)).collect();
         let (t0, t1) = extent(all_t);
@@ -288,14 +331,14 @@ impl Chart for TimeChart {
                 let c = colour(i);
                 let finite: Vec<(f64, f64)> =
                     s.points[k].iter().copied().filter(|p| p.1.is_finite()).collect();
-                chart
-                    .draw_series(LineSeries::new(simplify(&finite, sx, sy, 0.4), c.stroke_width(2)))
-                    .map_err(err)?
-                    .label(match s.rollover_time_s {
-                        Some(t) => format!("{} — rollover at {t:.2} s (×)", s.label),
-                        None => s.label.clone(),
-                    })
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
+                let line = simplify(&finite, sx, sy, 0.4);
+                match dash(i).pattern(w) {
+                    None => chart.draw_series(LineSeries::new(line, c.stroke_width(2))).map(|_| ()),
+                    Some((on, off)) => {
+                        chart.draw_series(DashedLineSeries::new(line, on, off, c.stroke_width(2))).map(|_| ())
+                    }
+                }
+                .map_err(err)?;
                 if let (Some(_), Some(&(t, v))) = (s.rollover_time_s, s.points[k].last()) {
                     chart.draw_series([Cross::new((t, v), 9, c.stroke_width(3))]).map_err(err)?;
                 }
@@ -310,10 +353,29 @@ impl Chart for TimeChart {
                     ))
                     .map_err(err)?;
             }
-            if k == 0 {
-                series_legend(&mut chart, SeriesLabelPosition::UpperRight, w)?;
-            }
         }
         Ok(())
+    }
+}
+
+impl TimeChart {
+    /// The legend's entries: each line's label, colour and stroke, and when it rolled over.
+    fn legend(&self) -> Vec<(String, RGBColor, Mark)> {
+        let entries = self.series.iter().enumerate().map(|(i, s)| {
+            let label = match s.rollover_time_s {
+                Some(t) => format!("{} — rollover at {t:.2} s (×)", s.label),
+                None => s.label.clone(),
+            };
+            (label, colour(i), Mark::Stroke(dash(i)))
+        });
+        entries.collect()
+    }
+
+    /// The legend's width on an image `width_px` wide: its longest entry, at most 40 %.
+    fn legend_width(&self, width_px: u32) -> u32 {
+        let font_px = 15.0 * text_scale(width_px);
+        let longest = self.legend().iter().map(|e| e.0.chars().count()).max().unwrap_or(0);
+        let want = 50.0 + 0.56 * font_px * longest as f64;
+        want.min(0.4 * f64::from(width_px)) as u32
     }
 }

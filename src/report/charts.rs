@@ -5,35 +5,6 @@ use super::{Dataset, Error, Result};
 use crate::plot::{self, Kind, Request};
 use std::path::Path;
 
-/// The most runs of one grid whose time histories are drawn as lines: beyond, the runs
-/// that rolled over (to this many), or else the three with the largest peak |RI|.
-const MAX_TRACED_RUNS: usize = 20;
-
-/// The runs of `grid` whose time histories the page draws: every run of a small grid
-/// (empty: no selection); of a larger one those that rolled over, or the worst three.
-fn traced_runs(table: &crate::plot::data::Frame, grid: &str) -> Vec<String> {
-    let rows: Vec<usize> = (0..table.rows)
-        .filter(|&i| {
-            table.text("grid", i).as_deref() == Some(grid)
-                && table.text("status", i).as_deref() != Some("failed")
-        })
-        .collect();
-    if rows.len() <= MAX_TRACED_RUNS {
-        return Vec::new();
-    }
-    let ri = |i: usize| table.num("peak_ri").ok().and_then(|v| v[i]).unwrap_or(f64::NEG_INFINITY);
-    let mut by_ri = rows.clone();
-    by_ri.sort_by(|&a, &b| ri(b).total_cmp(&ri(a)));
-    let rolled: Vec<usize> =
-        by_ri.iter().copied().filter(|&i| table.text("rollover", i).as_deref() == Some("true")).collect();
-    let chosen: Vec<usize> = if rolled.is_empty() {
-        by_ri.into_iter().take(3).collect()
-    } else {
-        rolled.into_iter().take(MAX_TRACED_RUNS).collect()
-    };
-    chosen.into_iter().filter_map(|i| table.text("run_id", i)).collect()
-}
-
 /// One chart of the page.
 pub struct Chart {
     /// The chart's title, as the plot layer gives it.
@@ -52,9 +23,9 @@ pub fn draw(d: &Dataset) -> Result<Vec<Chart>> {
     match d.manifest.table.as_str() {
         "runs" => {
             if d.traces {
+                // A large grid's runs are picked by the plot layer, which says which in the title.
                 for grid in table.distinct_text("grid") {
-                    let run_ids = traced_runs(table, &grid);
-                    wanted.push(Request { grid: Some(grid), run_ids, ..request(Kind::Time) });
+                    wanted.push(Request { grid: Some(grid), ..request(Kind::Time) });
                 }
             }
             for grid in table.distinct_text("grid") {
