@@ -212,14 +212,26 @@ fn toml_syntax_and_unknown_keys_are_located() {
          name, description, speed_kmh, vehicle, manoeuvre, sim, trace, axis, grid, threshold, calibrate, sample, sensitivity)"
     );
     let e = error("name = \"t\"\n[manoeuvre]\nkind = \"case4\"\n");
-    assert!(
-        e.starts_with("spec.toml: 1 problem\n  spec.toml:3:8: unknown variant `case4`, expected one of"),
-        "{e}"
-    );
+    assert!(e.starts_with("spec.toml: 1 problem\n  spec.toml:3:8: `case4` is not a manoeuvre"), "{e}");
     let e = error("name = \"t\"\n[manoeuvre\n");
     assert!(e.contains("spec.toml:2:"), "{e}");
     let e = error("name = \"t\"\n");
     assert!(e.contains("missing field `manoeuvre`"), "{e}");
+}
+
+#[test]
+fn an_unknown_manoeuvre_lists_each_kind_once_and_suggests_the_nearest() {
+    let kinds = rollsweep::scenario::ManoeuvreKind::ALL;
+    let spec = error("name = \"t\"\n[manoeuvre]\nkind = \"fishook\"\n");
+    let axis = error(&format!("{HEAD}[[axis]]\nparam = \"manoeuvre\"\nvalues = [\"case1\", \"sine-with-dwel\"]\n"));
+    for (e, nearest) in [(&spec, "fishhook"), (&axis, "sine_with_dwell")] {
+        assert!(e.contains(&format!("is not a manoeuvre: did you mean `{nearest}`?")), "{e}");
+        for k in kinds {
+            let listed = e.matches(&format!(" {},", k.name())).count() + e.matches(&format!(" {})", k.name())).count();
+            assert_eq!(listed, 1, "`{}` listed {listed} times in {e}", k.name());
+        }
+        assert!(!e.contains("slowly-increasing-steer"), "hyphenated spellings are not listed: {e}");
+    }
 }
 
 #[test]
@@ -292,7 +304,7 @@ values = ["case1", "zigzag"]
         "spec.toml:26:16: `axis[2].values[1]`: `height_m` = 12 is out of range: allowed is a number in [0, 10]",
         "spec.toml:34:7: `axis[4].zip`: zip group `z`: this axis has 2 values but axis 3 has 3; zipped axes need equal lengths",
         "spec.toml:35:1: `axis[5]`: give exactly one of `values = [...]`, `start`/`stop`/`step`, or `start`/`stop`/`count`",
-        "spec.toml:41:20: `axis[6].values[1]`: \"zigzag\" is not a manoeuvre: use one of case1, case2, case3, ramp, sine, table",
+        "spec.toml:41:20: `axis[6].values[1]`: `zigzag` is not a manoeuvre: use one of case1, case2, case3, ramp, sine, table",
         "spec.toml:9:14: `manoeuvre.duration_s`: does not apply to manoeuvre case1",
     ];
     for line in expected {

@@ -103,7 +103,7 @@ pub fn choice<T: Choice>() -> impl TypedValueParser<Value = T> {
 fn named_one<'de, D: serde::Deserializer<'de>, T: Choice>(d: D) -> Result<T, D::Error> {
     let name = String::deserialize(d)?;
     T::from_name(&name)
-        .ok_or_else(|| serde::de::Error::custom(format!("`{name}` is not one of: {}", T::names())))
+        .ok_or_else(|| serde::de::Error::custom(T::unknown(&name)))
 }
 
 /// [`named_one`] of an optional keyword (`None` leaves the default).
@@ -112,7 +112,7 @@ fn named<'de, D: serde::Deserializer<'de>, T: Choice>(d: D) -> Result<Option<T>,
         None => Ok(None),
         Some(name) => T::from_name(&name)
             .map(Some)
-            .ok_or_else(|| serde::de::Error::custom(format!("`{name}` is not one of: {}", T::names()))),
+            .ok_or_else(|| serde::de::Error::custom(T::unknown(&name))),
     }
 }
 

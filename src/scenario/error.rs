@@ -74,6 +74,15 @@ pub enum Error {
         /// The problems.
         problems: Vec<SpecProblem>,
     },
+    /// A file given as a tyre property file is not one at all (a TOML file, a CSV, a
+    /// binary).
+    #[error("{} is not a tyre property file: {why}", path.display())]
+    NotATyreFile {
+        /// The file.
+        path: PathBuf,
+        /// Why it is not one.
+        why: String,
+    },
     /// A vehicle file is invalid; every problem is listed with its key and position.
     #[error("{}", format_located(path, problems))]
     VehicleFile {

@@ -13,8 +13,9 @@ pub const CASE2_AMPLITUDE_DEG: f64 = 8.263358;
 /// Road-wheel amplitude (deg) of case 3 for its 5.84° peak roll at 60 km/h.
 pub const CASE3_AMPLITUDE_DEG: f64 = 6.662363;
 
-/// Manoeuvre kinds by name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
+/// Manoeuvre kinds by name (read with [`ManoeuvreKind::parse`]: a hyphen may stand for
+/// an underscore).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, PartialOrd, Ord)]
 #[serde(rename_all = "snake_case")]
 pub enum ManoeuvreKind {
     /// The paper's case 1 (J-turn, 1 s ramp).
@@ -30,28 +31,23 @@ pub enum ManoeuvreKind {
     /// A table of time/angle samples from a CSV file.
     Table,
     /// NHTSA slowly increasing steer: a 13.5°/s handwheel ramp (to 270°).
-    #[serde(alias = "slowly-increasing-steer")]
     SlowlyIncreasingSteer,
     /// ISO 7401 step steer: a fast ramp to the amplitude, held.
-    #[serde(alias = "step-steer")]
     StepSteer,
     /// FMVSS 126 sine with dwell: 0.7 Hz, 0.5 s dwell at the second peak.
-    #[serde(alias = "sine-with-dwell")]
     SineWithDwell,
     /// Open-loop double lane change: a sine period, a pause, the mirrored period.
-    #[serde(alias = "double-lane-change")]
     DoubleLaneChange,
     /// NHTSA fishhook: 720°/s to +A, a dwell or roll-rate reversal, to −A, held 3 s.
     Fishhook,
     /// ISO 3888-1 double lane change, closed loop: a driver steers through the cones.
-    #[serde(rename = "iso3888_1", alias = "iso3888-1")]
+    #[serde(rename = "iso3888_1")]
     Iso3888_1,
     /// ISO 3888-2 obstacle avoidance ("moose" test), closed loop.
-    #[serde(rename = "iso3888_2", alias = "iso3888-2")]
+    #[serde(rename = "iso3888_2")]
     Iso3888_2,
     /// ISO 7975 braking in a turn: the steer of a steady circle of `radius_m`, held, then
     /// a braking demand.
-    #[serde(alias = "braking-in-turn")]
     BrakingInTurn,
 }
 
@@ -114,6 +110,15 @@ impl ManoeuvreKind {
         Self::ALL.map(|k| k.name()).join(", ")
     }
 
+    /// What to say of `s`, which names no kind: the nearest kind where one is close, and
+    /// every kind once.
+    pub fn unknown(s: &str) -> String {
+        match <Self as Choice>::nearest(s) {
+            Some(n) => format!("`{s}` is not a manoeuvre: did you mean `{n}`? (kinds: {})", Self::names()),
+            None => format!("`{s}` is not a manoeuvre: use one of {}", Self::names()),
+        }
+    }
+
     /// The road-wheel amplitude used when none is given, if the kind has a fixed one.
     pub fn default_amplitude_deg(self) -> Option<f64> {
         match self {
@@ -171,6 +176,15 @@ impl Choice for ManoeuvreKind {
             K::BrakingInTurn => &["braking-in-turn"],
             _ => &[],
         }
+    }
+}
+
+impl<'de> Deserialize<'de> for ManoeuvreKind {
+    /// A kind's name (or its hyphenated spelling); any other text is refused with
+    /// [`ManoeuvreKind::unknown`], which lists each kind once.
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        Self::parse(&s).ok_or_else(|| serde::de::Error::custom(Self::unknown(&s)))
     }
 }
 

@@ -14,7 +14,7 @@ pub mod lateral;
 pub mod read;
 
 pub use lateral::{Lateral, LateralForce, TyreOutput};
-pub use read::{parse, TirFile};
+pub use read::{parse, read_bytes, TirFile};
 
 use std::fmt;
 use std::sync::Arc;
@@ -42,6 +42,17 @@ impl fmt::Display for TirError {
         }
         Ok(())
     }
+}
+
+/// Why the bytes of a file given as a tyre property file could not be read.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ReadError {
+    /// The file is not a tyre property file at all (a TOML file, a CSV, a binary): why.
+    #[error("is not a tyre property file: {0}")]
+    NotATyreFile(String),
+    /// It is one, with these problems.
+    #[error(transparent)]
+    Problems(#[from] TirError),
 }
 
 /// The Magic Formula version a file is fitted for (`[MODEL] FITTYP`).
@@ -90,6 +101,18 @@ impl TyreFile {
         use sha2::{Digest, Sha256};
         let model = Arc::new(Lateral::of(&parse(text)?)?);
         let sha256 = Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
+        Ok(TyreFile { reference: reference.to_string(), sha256, model })
+    }
+}
+
+impl TyreFile {
+    /// The file whose bytes are `bytes`, named `reference`: read ([`read_bytes`]: UTF-8,
+    /// or Latin-1 / CP1252 in its comments), evaluated, and hashed over the bytes as they
+    /// are.
+    pub fn of_bytes(reference: &str, bytes: &[u8]) -> Result<TyreFile, ReadError> {
+        use sha2::{Digest, Sha256};
+        let model = Arc::new(Lateral::of(&read_bytes(bytes)?)?);
+        let sha256 = Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect();
         Ok(TyreFile { reference: reference.to_string(), sha256, model })
     }
 }

@@ -13,7 +13,7 @@
 //! degrees reads the same as one in metres, newtons and radians). Only dimensional keys are
 //! converted; the Magic Formula coefficients are dimensionless.
 
-use super::TirError;
+use super::{ReadError, TirError};
 use std::collections::BTreeMap;
 
 /// One value of a `.tir` file, converted to SI, with the line it was on.
@@ -219,6 +219,115 @@ fn parse_value(text: &str) -> Value {
             Err(_) => Value::Text(t.to_string()),
         },
     }
+}
+
+/// The text of a file's bytes, and whether they were UTF-8: UTF-8 where they are valid
+/// UTF-8, else each byte as Windows-1252 (Latin-1, with CP1252's printable characters at
+/// 0x80–0x9F), as suppliers' files often are. Such a byte matters only in a comment,
+/// where it is shown; anywhere else [`read_bytes`] refuses it, naming its line.
+pub fn decode(bytes: &[u8]) -> (String, bool) {
+    match std::str::from_utf8(bytes) {
+        Ok(text) => (text.to_string(), true),
+        Err(_) => (bytes.iter().map(|&b| cp1252(b)).collect(), false),
+    }
+}
+
+/// The Windows-1252 character of byte `b` (its five unassigned bytes as their Latin-1
+/// control characters).
+fn cp1252(b: u8) -> char {
+    const HIGH: [char; 32] = [
+        '€', '\u{81}', '‚', 'ƒ', '„', '…', '†', '‡', 'ˆ', '‰', 'Š', '‹', 'Œ', '\u{8d}', 'Ž', '\u{8f}',
+        '\u{90}', '‘', '’', '“', '”', '•', '–', '—', '˜', '™', 'š', '›', 'œ', '\u{9d}', 'ž', 'Ÿ',
+    ];
+    match b {
+        0x80..=0x9f => HIGH[usize::from(b - 0x80)],
+        _ => char::from(b),
+    }
+}
+
+/// Reads the bytes of a whole `.tir` file: decoded ([`decode`]), recognised as a tyre
+/// property file ([`not_a_tyre_file`]), then parsed ([`parse`]). In a file that is not
+/// UTF-8 a byte that is not ASCII is refused outside a comment (its encoding is not
+/// known, so its value would not be either), each with its line, beside every other
+/// problem of the file.
+pub fn read_bytes(bytes: &[u8]) -> Result<TirFile, ReadError> {
+    let (text, utf8) = decode(bytes);
+    if let Some(why) = not_a_tyre_file(&text) {
+        return Err(ReadError::NotATyreFile(why));
+    }
+    let mut problems = if utf8 { Vec::new() } else { non_ascii(&text) };
+    match parse(&text) {
+        Ok(file) if problems.is_empty() => Ok(file),
+        Ok(_) => Err(TirError { problems }.into()),
+        Err(e) => {
+            problems.extend(e.problems);
+            problems.sort_by_key(|p| p.line);
+            Err(TirError { problems }.into())
+        }
+    }
+}
+
+/// A problem for each line with a character that is not ASCII outside its comment.
+fn non_ascii(text: &str) -> Vec<Problem> {
+    let lines = text.split('\n').enumerate();
+    lines
+        .filter_map(|(i, line)| {
+            let c = content(line)?.chars().find(|c| !c.is_ascii())?;
+            Some(Problem {
+                line: Some(i + 1),
+                key: String::new(),
+                message: format!(
+                    "byte 0x{:02X} ('{c}') is not ASCII: keys and values must be ASCII in a file \
+                     that is not UTF-8 (text after `$`, or on a line starting with `!`, may hold any byte)",
+                    u32::from(c).min(0xff)
+                ),
+            })
+        })
+        .collect()
+}
+
+/// Why `text` is not a tyre property file at all, if it is not: a binary file (a NUL
+/// byte), a TOML file (an array of tables `[[…]]`), or text with neither a `[MODEL]` (or
+/// `[MDI_HEADER]`) section nor a `FITTYP` key, which every property file has. `None` for
+/// text that looks like one (whose problems, if any, [`parse`] and the model report).
+pub fn not_a_tyre_file(text: &str) -> Option<String> {
+    let mut header = false;
+    let (mut sections, mut hash_comment, mut array_table) = (0, None, None);
+    for (i, line) in text.split('\n').enumerate() {
+        let t = line.trim();
+        if line.contains('\0') {
+            return Some(format!("it is binary (line {} holds a NUL byte)", i + 1));
+        }
+        if t.starts_with("[[") {
+            array_table.get_or_insert((i + 1, t.to_string()));
+        } else if let Some(name) = t.strip_prefix('[').and_then(|s| s.strip_suffix(']')) {
+            sections += 1;
+            header |= ["MODEL", "MDI_HEADER"].contains(&name.trim().to_ascii_uppercase().as_str());
+        } else if t.starts_with('#') {
+            hash_comment.get_or_insert(i + 1);
+        }
+        let key = content(line).and_then(|s| s.split_once('=')).map(|(k, _)| k.trim().to_ascii_uppercase());
+        header |= key.as_deref() == Some("FITTYP");
+    }
+    if let Some((line, table)) = array_table {
+        return Some(format!(
+            "line {line} opens `{table}`, a TOML array of tables, which a tyre property file never has"
+        ));
+    }
+    if header {
+        return None;
+    }
+    let mut why = match sections {
+        0 => "it has no `[SECTION]` headers, no [MODEL] section and no FITTYP key".to_string(),
+        _ => "it has no [MODEL] or [MDI_HEADER] section and no FITTYP key".to_string(),
+    };
+    why.push_str(" (a tyre property file names its Magic Formula version there)");
+    if let Some(line) = hash_comment {
+        why.push_str(&format!(
+            "; its comments start with `#` (line {line}), a tyre property file's with `$` or `!`"
+        ));
+    }
+    Some(why)
 }
 
 /// Reads `text` (a whole `.tir` file). Every problem is reported together.

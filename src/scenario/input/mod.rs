@@ -43,14 +43,20 @@ pub fn read_steer_table(path: &Path) -> Result<SteerTable> {
 /// Reads the tyre property file `path` (MF 5.2, 6.1 or 6.2) into its lateral model: every
 /// problem of the file is reported together, each with its key and line.
 pub fn read_tyre(path: &Path) -> Result<crate::model::tir::Lateral> {
-    use crate::model::tir::{parse, Lateral};
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    Lateral::of(&parse(&text).map_err(located(path))?).map_err(located(path))
+    use crate::model::tir::{read_bytes, Lateral};
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let file = read_bytes(&bytes).map_err(|e| located(path, e))?;
+    Lateral::of(&file).map_err(|e| located(path, e.into()))
 }
 
 /// A tyre file's problems as this layer's error, each with its line.
-fn located(path: &Path) -> impl Fn(crate::model::tir::TirError) -> Error + '_ {
-    move |e| Error::TyreFile {
+fn located(path: &Path, e: crate::model::tir::ReadError) -> Error {
+    use crate::model::tir::ReadError;
+    let e = match e {
+        ReadError::NotATyreFile(why) => return Error::NotATyreFile { path: path.to_path_buf(), why },
+        ReadError::Problems(e) => e,
+    };
+    Error::TyreFile {
         path: path.to_path_buf(),
         problems: e
             .problems
@@ -68,9 +74,7 @@ fn located(path: &Path) -> impl Fn(crate::model::tir::TirError) -> Error + '_ {
 /// the SHA-256 of its bytes.
 pub fn read_tyre_file(path: &Path, reference: &str) -> Result<crate::model::tir::TyreFile> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let text = String::from_utf8(bytes)
-        .map_err(|e| Error::io(path, std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
-    crate::model::tir::TyreFile::of_text(reference, &text).map_err(located(path))
+    crate::model::tir::TyreFile::of_bytes(reference, &bytes).map_err(|e| located(path, e))
 }
 
 /// `file` relative to the folder of `origin` (absolute paths stay as they are).

@@ -309,8 +309,9 @@ pub(super) fn listed_values(
         Param::Manoeuvre => {
             let mut kinds = Vec::new();
             each(&mut |v| {
-                let k = ManoeuvreKind::parse(v.as_str().unwrap_or("")).ok_or_else(|| {
-                    format!("{v} is not a manoeuvre: use one of {}", ManoeuvreKind::names())
+                let k = ManoeuvreKind::parse(v.as_str().unwrap_or("")).ok_or_else(|| match v.as_str() {
+                    Some(s) => ManoeuvreKind::unknown(s),
+                    None => format!("{v} is not a manoeuvre: use one of {}", ManoeuvreKind::names()),
                 })?;
                 kinds.push(k);
                 Ok(())
