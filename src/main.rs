@@ -60,8 +60,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Threshold(args) => threshold(*args),
         Command::Calibrate(args) => calibrate(*args),
         Command::Bench(args) => bench(args),
-        Command::Vehicles { json } => {
-            let rows = rollsweep::scenario::vehicles::library_summary();
+        Command::Vehicles { vehicle, json } => {
+            let rows = rollsweep::scenario::vehicles::summaries(&vehicle, std::path::Path::new("."))?;
             if json {
                 outln!("{}", serde_json::to_string_pretty(&rows)?);
             } else {

@@ -162,7 +162,7 @@ fn time_histories_have_lines_legends_and_rollover_marks() {
     plot(&f.traces, &svg, &["--kind", "time"]);
     let s = std::fs::read_to_string(&svg).unwrap();
     for label in
-        ["time (s)", "roll angle φ (deg)", "RI", "v = 60 km/h", "v = 85 km/h", "rollover", "h = 900 mm"]
+        ["time (s)", "roll angle φ (deg)", "RI", "v = 60 km/h", "v = 85 km/h", "rollover", "h = 900 mm above roll axis"]
     {
         assert!(s.contains(label), "SVG lacks {label:?}");
     }
@@ -201,7 +201,7 @@ fn the_envelope_shows_found_thresholds_and_not_reached() {
     plot(&f.envelope, &svg, &["--kind", "envelope", "--x", "height_m"]);
     let s = std::fs::read_to_string(&svg).unwrap();
     for label in
-        ["h (m)", "critical speed (km/h)", "body kinematics", "paper kinematics", "not reached up to 150"]
+        ["h: sprung CG above roll axis (m)", "critical speed (km/h)", "body kinematics", "paper kinematics", "not reached up to 150"]
     {
         assert!(s.contains(label), "SVG lacks {label:?}");
     }
@@ -224,7 +224,7 @@ fn the_map_colours_peak_ri_and_draws_the_rollover_contour() {
     let svg = f.root.join("map.svg");
     plot(&f.grid, &svg, &["--kind", "map", "--x", "speed_kmh", "--y", "height_m"]);
     let s = std::fs::read_to_string(&svg).unwrap();
-    for label in ["speed (km/h)", "h (m)", "RI = 1 (rollover)", "peak |RI|", "rolled over (run stopped"] {
+    for label in ["speed (km/h)", "h: sprung CG above roll axis (m)", "RI = 1 (rollover)", "peak |RI|", "rolled over (run stopped"] {
         assert!(s.contains(label), "SVG lacks {label:?}");
     }
     // Another metric, with its own colour scale; the contour still marks RI = 1.

@@ -144,6 +144,59 @@ fn a_bad_tyre_file_or_bad_flags_are_refused_with_every_problem() {
     assert!(err.contains("--slip-deg 95") && err.contains("--pressure-kpa 0"), "{err}");
 }
 
+/// The shipped MF 5.2 file as a supplier's Latin-1 file: an `é` (byte 0xE9, not UTF-8)
+/// in a `$` comment and on a `!` line.
+fn latin1(text: &str) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    for line in text.split_inclusive('\n') {
+        bytes.extend_from_slice(line.as_bytes());
+        if line.starts_with("FILE_VERSION") {
+            bytes.extend_from_slice(b"! Pneu d'\xE9t\xE9\n");
+        }
+    }
+    let at = text.find("$").expect("a `$` comment");
+    bytes.splice(at + 1..at + 1, b" r\xE9f\xE9rence".iter().copied());
+    bytes
+}
+
+#[test]
+fn a_latin1_tyre_file_reads_as_its_utf8_original() {
+    let dir = tempfile::tempdir().unwrap();
+    let (utf8, cp1252) = (dir.path().join("utf8.tir"), dir.path().join("latin1.tir"));
+    let bytes = latin1(CHRONO_MF52);
+    assert!(std::str::from_utf8(&bytes).is_err(), "the test file is not UTF-8");
+    std::fs::write(&utf8, CHRONO_MF52).unwrap();
+    std::fs::write(&cp1252, &bytes).unwrap();
+    let read = |p: &std::path::Path| rollsweep(&["tyre", p.to_str().unwrap(), "--json"]);
+    let points = |o: std::process::Output| {
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()["points"].clone()
+    };
+    assert_eq!(points(read(&utf8)), points(read(&cp1252)), "the same curves from the Latin-1 file");
+    // A byte that is not ASCII outside a comment is refused, with its line.
+    let mut bad = bytes.clone();
+    let at = bytes.windows(7).position(|w| w == b"\nFNOMIN").unwrap() + 1;
+    bad.splice(at..at + 1, *b"\xC9");
+    std::fs::write(&cp1252, &bad).unwrap();
+    let err = String::from_utf8(read(&cp1252).stderr).unwrap();
+    assert!(err.contains("byte 0xC9 ('É') is not ASCII"), "{err}");
+}
+
+#[test]
+fn a_toml_file_given_as_a_tyre_file_is_refused_as_not_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let toml = dir.path().join("car.tir");
+    std::fs::write(&toml, "# my car\nbase = \"bmw_320i\"\n[tyre]\na3 = 1100\n").unwrap();
+    let spec = dir.path().join("spec.tir");
+    std::fs::write(&spec, "name = \"t\"\n[[grid]]\nname = \"a\"\n[[grid]]\nname = \"b\"\n").unwrap();
+    for (file, why) in [(&toml, "no [MODEL] or [MDI_HEADER] section"), (&spec, "line 2 opens `[[grid]]`")] {
+        let out = rollsweep(&["tyre", file.to_str().unwrap()]);
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(err.contains("is not a tyre property file") && err.contains(why), "{err}");
+        assert!(!err.contains("missing") && !err.contains("given twice"), "{err}");
+    }
+}
+
 /// The same file written another way: each key line with its key in random case, tabs or
 /// spaces around `=`, a trailing `$` comment or none, and LF or CRLF line ends.
 fn rewritten(seed: &[u8]) -> String {

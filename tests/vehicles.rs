@@ -235,3 +235,84 @@ fn a_missing_or_broken_tyre_file_is_named() {
         assert!(!o.status.success() && err.contains(says), "{err}");
     }
 }
+
+#[test]
+fn a_vehicle_file_reports_all_its_problems_in_line_order() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("car.toml");
+    std::fs::write(&file, "sprung_mass_kg = -1\ntyre_front = \"missing.tir\"\nbase = \"trabant\"\n").unwrap();
+    let e = rollsweep::scenario::vehicles::read_file(&file).unwrap_err().to_string();
+    let lines: Vec<&str> = e.lines().collect();
+    assert!(lines[0].ends_with("car.toml: 3 problems"), "{e}");
+    let said = [
+        "1:18: `sprung_mass_kg`: -1 is out of range",
+        "2:14: `tyre_front`: the tyre property file could not be read",
+        "3:8: `base`: `trabant` is not a library vehicle",
+    ];
+    for (line, says) in lines[1..].iter().zip(said) {
+        assert!(line.contains(&format!("car.toml:{says}")), "{says} in {e}");
+    }
+    assert!(e.contains("missing.tir"), "{e}");
+}
+
+/// A vehicle with its own masses, roll centres and wheel-centre height, given by its
+/// whole CG height above the ground.
+const SUV: &str = "cg_height_m = 0.6\nsprung_mass_kg = 1500\nunsprung_mass_front_kg = 40\n\
+    unsprung_mass_rear_kg = 35\nwheel_centre_height_m = 0.3\nroll_centre_front_m = 0.1\nroll_centre_rear_m = 0.2\n";
+
+#[test]
+fn cg_height_m_sets_height_m_by_the_closed_form() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("suv.toml"), SUV).unwrap();
+    let p = rollsweep::resolve_vehicle("suv.toml", tmp.path()).unwrap().params;
+    // m = 1500 + 2 (40 + 35) = 1650 kg; h_rc,cg = (a₂ 0.1 + a₁ 0.2)/L with the paper's
+    // a₁ = 1.19, a₂ = 1.36: h = (1650 · 0.6 − 150 · 0.3)/1500 − 0.374/2.55.
+    approx::assert_relative_eq!(p.height_m, 0.63 - 0.374 / 2.55, max_relative = 1e-12);
+    approx::assert_relative_eq!(p.cg_height_m(), 0.6, max_relative = 1e-12);
+
+    std::fs::write(tmp.path().join("both.toml"), "height_m = 0.5\ncg_height_m = 0.6\n").unwrap();
+    let e = rollsweep::resolve_vehicle("both.toml", tmp.path()).unwrap_err().to_string();
+    assert!(e.contains("both.toml:2:15: `cg_height_m`: give `height_m`") && e.contains("not both"), "{e}");
+    std::fs::write(tmp.path().join("low.toml"), "cg_height_m = 0.01\nwheel_centre_height_m = 0.3\n").unwrap();
+    let e = rollsweep::resolve_vehicle("low.toml", tmp.path()).unwrap_err().to_string();
+    assert!(e.contains("`cg_height_m`: 0.01 m puts the sprung CG") && e.contains("out of its range"), "{e}");
+
+    // In a spec's [vehicle] table, on the library car it names.
+    let b = sweep(
+        tmp.path(),
+        "name = \"v\"\n[vehicle]\nbase = \"bmw_320i\"\ncg_height_m = 0.75\n[manoeuvre]\nkind = \"case1\"\n[sim]\nt_end_s = 1\n",
+    );
+    approx::assert_relative_eq!(floats(&b, "h_cg_m")[0], 0.75, max_relative = 1e-12);
+}
+
+#[test]
+fn vehicles_gives_the_static_measures_of_a_users_vehicle_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let suv = tmp.path().join("suv.toml");
+    std::fs::write(&suv, format!("base = \"vw_vanagon\"\n{SUV}")).unwrap();
+    let out = rollsweep(&["vehicles", "--vehicle", suv.to_str().unwrap(), "bmw_320i", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    let (mine, bmw) = (&rows[0], &rows[1]);
+    assert_eq!(mine["name"], suv.to_str().unwrap());
+    assert_eq!(mine["source"], "vehicle file");
+    assert_eq!(bmw["name"], "bmw_320i");
+    let f = |r: &serde_json::Value, k: &str| r[k].as_f64().unwrap();
+    assert_eq!(f(mine, "mass_kg"), 1650.0);
+    approx::assert_relative_eq!(f(mine, "h_cg_m"), 0.6, max_relative = 1e-12);
+    let van = library::named("vw_vanagon").unwrap();
+    let (a1, a2) = (van.cg_to_front_axle_m, van.cg_to_rear_axle_m);
+    let h = 0.63 - (a2 * 0.1 + a1 * 0.2) / (a1 + a2);
+    approx::assert_relative_eq!(f(mine, "height_m"), h, max_relative = 1e-12);
+    let ssf = (van.half_track_front_m + van.half_track_rear_m) / (2.0 * 0.6);
+    approx::assert_relative_eq!(f(mine, "ssf"), ssf, max_relative = 1e-12);
+    for k in ["static_rollover_threshold_g", "friction_limit_g", "delta_03g_deg"] {
+        assert!(f(mine, k) > 0.0, "{k}");
+    }
+    let text = String::from_utf8(rollsweep(&["vehicles", "--vehicle", suv.to_str().unwrap()]).stdout).unwrap();
+    assert!(text.contains("suv.toml") && text.contains(&format!("{ssf:.3}")), "{text}");
+    let bad = rollsweep(&["vehicles", "--vehicle", "nope.toml"]);
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("nope.toml"));
+}

@@ -9,7 +9,7 @@
 use arrow_array::ffi_stream::FFI_ArrowArrayStream;
 use arrow_array::{ArrayRef, BooleanArray, Float64Array, RecordBatch, RecordBatchIterator, StringArray};
 use arrow_schema::{DataType, Field, Schema};
-use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyKeyboardInterrupt, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyCapsule, PyDict};
 use std::path::{Path, PathBuf};
@@ -538,10 +538,30 @@ fn sensitivity(
     to_table(py, batch)
 }
 
-/// `vehicles() -> pyarrow.Table`: the vehicle library, as `rollsweep vehicles --json`.
+/// `vehicles(vehicle=None) -> pyarrow.Table`: the vehicle library, or the static measures
+/// of `vehicle` (a vehicle file or library name, or a list of them), as `rollsweep
+/// vehicles [--vehicle FILE ...] --json`.
 #[pyfunction]
-fn vehicles(py: Python<'_>) -> PyResult<Py<PyAny>> {
-    let rows = serde_json::to_value(rsw::scenario::vehicles::library_summary()).expect("JSON of plain data");
+#[pyo3(signature = (vehicle=None))]
+fn vehicles(py: Python<'_>, vehicle: Option<&Bound<'_, PyAny>>) -> PyResult<Py<PyAny>> {
+    let references: Vec<PathBuf> = match vehicle {
+        None => Vec::new(),
+        Some(v) => match v.extract::<PathBuf>() {
+            Ok(one) => vec![one],
+            Err(_) => v.extract::<Vec<PathBuf>>().map_err(|_| {
+                PyTypeError::new_err("vehicles() `vehicle` must be a str, a path, or a list of them")
+            })?,
+        },
+    };
+    let references: Vec<String> = references.iter().map(|p| p.to_string_lossy().into_owned()).collect();
+    let summaries = detached(py, || rsw::scenario::vehicles::summaries(&references, Path::new(".")))?
+        .map_err(|e| match e {
+            rsw::scenario::Error::Io { ref cause, .. } if cause.kind() == std::io::ErrorKind::NotFound => {
+                PyFileNotFoundError::new_err(e.to_string())
+            }
+            other => PyValueError::new_err(other.to_string()),
+        })?;
+    let rows = serde_json::to_value(summaries).expect("JSON of plain data");
     to_table(py, rows_to_batch(rows.as_array().expect("a list"))?)
 }
 

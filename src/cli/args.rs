@@ -80,8 +80,13 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// List the vehicle library with mass, track, h_cg, SSF and steady-state limits.
+    /// List the vehicle library, or the vehicles of --vehicle, with mass, track, h_cg, SSF,
+    /// tilt-table threshold, friction limit and δ_0.3g.
     Vehicles {
+        /// Vehicles: vehicle files, library names, or `all` for the library (repeatable, or
+        /// several after one flag) [default: the library].
+        #[arg(long, num_args = 1..)]
+        vehicle: Vec<String>,
         /// Print as JSON.
         #[arg(long)]
         json: bool,

@@ -587,6 +587,17 @@ impl VehicleParams {
             / self.total_mass_kg()
     }
 
+    /// The sprung CG's height above the roll axis h that puts the whole vehicle's CG at
+    /// `cg_height_m` above the ground, the other parameters as they are: [`cg_height_m`]
+    /// solved for h, h = (m h_cg − 2 (m_u,1 + m_u,2) r_w) / m_s − h_rc,cg (m).
+    ///
+    /// [`cg_height_m`]: VehicleParams::cg_height_m
+    pub fn height_for_cg_height_m(&self, cg_height_m: f64) -> f64 {
+        let unsprung = 2.0 * (self.unsprung_mass_front_kg + self.unsprung_mass_rear_kg);
+        (self.total_mass_kg() * cg_height_m - unsprung * self.wheel_centre_height_m) / self.sprung_mass_kg
+            - self.roll_axis_height_at_cg_m()
+    }
+
     /// Static stability factor SSF = (t_w1 + t_w2) / (2 h_cg) with the whole vehicle's CG.
     pub fn static_stability_factor(&self) -> f64 {
         (self.half_track_front_m + self.half_track_rear_m) / (2.0 * self.cg_height_m())

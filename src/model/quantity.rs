@@ -152,25 +152,6 @@ pub trait Choice: Copy + PartialEq + Send + Sync + 'static {
     fn names() -> String {
         Self::ALL.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ")
     }
-
-    /// The name closest to `s`, where one is close enough to be a likely typo
-    /// (Jaro–Winkler similarity above 0.8, as unknown keys are answered).
-    fn nearest(s: &str) -> Option<&'static str> {
-        let s = s.replace('-', "_");
-        Self::ALL
-            .iter()
-            .map(|c| (strsim::jaro_winkler(&s, c.name()), c.name()))
-            .filter(|(score, _)| *score > 0.8)
-            .max_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(_, name)| name)
-    }
-
-    /// What to say of `s`, which names no choice: every name once and the nearest, e.g.
-    /// "`fishook` is not one of: …, fishhook, …; did you mean `fishhook`?".
-    fn unknown(s: &str) -> String {
-        let hint = Self::nearest(s).map(|n| format!("; did you mean `{n}`?")).unwrap_or_default();
-        format!("`{s}` is not one of: {}{hint}", Self::names())
-    }
 }
 
 /// A [`Choice`] as a user wrote it in a file: the text exactly as written (it is what a

@@ -355,7 +355,8 @@ pub fn value_label(f: &Frame, column: &str, text: &str) -> String {
     };
     match (column, num) {
         ("speed_kmh", Some(x)) => format!("v = {} km/h", short(x)),
-        ("height_m", Some(x)) => format!("h = {} mm", short(x * 1000.0)),
+        ("height_m", Some(x)) => format!("h = {} mm above roll axis", short(x * 1000.0)),
+        ("h_cg_m" | "cg_height_m", Some(x)) => format!("h_cg = {} mm above ground", short(x * 1000.0)),
         ("amplitude_deg", Some(x)) => format!("A = {}°", short(x)),
         ("handwheel_amplitude_deg", Some(x)) => format!("A = {}° handwheel", short(x)),
         ("amplitude_x_delta03g", Some(x)) => format!("A = {} δ0.3g", short(x)),
@@ -390,7 +391,10 @@ pub fn titled(column: &str, unit: &str) -> String {
         "peak_ri" => "peak |RI|".into(),
         "delta_deg" => "road-wheel angle δ (deg)".into(),
         "roll_deg" => "roll angle φ (deg)".into(),
-        "height_m" => "h (m)".into(),
+        "height_m" => "h: sprung CG above roll axis (m)".into(),
+        "h_cg_m" | "cg_height_m" => "h_cg: whole vehicle's CG above ground (m)".into(),
+        "pitch_height_m" => "h_θ: sprung CG above pitch axis (m)".into(),
+        "wheel_centre_height_m" => "r_w: wheel centre above ground (m)".into(),
         "t_s" => "time (s)".into(),
         "speed_kmh" => "speed (km/h)".into(),
         "amplitude_deg" => "road-wheel amplitude (deg)".into(),
@@ -455,8 +459,8 @@ mod tests {
     fn labels_follow_the_paper() {
         let f = Frame::default();
         assert_eq!(value_label(&f, "speed_kmh", "60"), "v = 60 km/h");
-        assert_eq!(value_label(&f, "height_m", "0.55"), "h = 550 mm");
-        assert_eq!(value_label(&f, "height_m", "0.57"), "h = 570 mm");
+        assert_eq!(value_label(&f, "height_m", "0.55"), "h = 550 mm above roll axis");
+        assert_eq!(value_label(&f, "height_m", "0.57"), "h = 570 mm above roll axis");
         assert_eq!(value_label(&f, "manoeuvre", "case2"), "case 2");
         assert_eq!(value_label(&f, "spring_front_n_per_m", "50000"), "spring_front = 50000 N/m");
         assert_eq!(axis_title(&f, "threshold_speed_kmh"), "threshold speed (km/h)");

@@ -237,7 +237,7 @@ pub fn row_label(f: &Frame, columns: &[String], i: usize) -> String {
         .join(", ")
 }
 
-/// What is the same in every row, among the columns a reader cares about: `case 1, h = 550 mm`.
+/// What is the same in every row, among the columns a reader cares about: `case 1, h = 550 mm above roll axis`.
 pub fn fixed_description(f: &Frame, skip: &[String]) -> String {
     let wanted = ["vehicle", "manoeuvre", "kinematics", "speed_kmh", "height_m", "amplitude_deg"];
     // A closed-loop lane change has no amplitude: its driver steers.

@@ -102,8 +102,18 @@ pub fn choice<T: Choice>() -> impl TypedValueParser<Value = T> {
 /// serde's reading of a [`Choice`] keyword: the same names and aliases as its flag.
 fn named_one<'de, D: serde::Deserializer<'de>, T: Choice>(d: D) -> Result<T, D::Error> {
     let name = String::deserialize(d)?;
-    T::from_name(&name)
-        .ok_or_else(|| serde::de::Error::custom(T::unknown(&name)))
+    T::from_name(&name).ok_or_else(|| serde::de::Error::custom(unknown_choice::<T>(&name)))
+}
+
+/// What to say of `name`, which names no `T`: every name once, and the nearest where one
+/// is close (by the helper that answers unknown keys; a hyphen may stand for `_`).
+pub fn unknown_choice<T: Choice>(name: &str) -> String {
+    let spellings = [name, &name.replace('-', "_")];
+    let names = T::ALL.iter().map(|c| c.name());
+    let hint = crate::scenario::input::locate::nearest(&spellings, names)
+        .map(|n| format!("; did you mean `{n}`?"))
+        .unwrap_or_default();
+    format!("`{name}` is not one of: {}{hint}", T::names())
 }
 
 /// [`named_one`] of an optional keyword (`None` leaves the default).
@@ -112,7 +122,7 @@ fn named<'de, D: serde::Deserializer<'de>, T: Choice>(d: D) -> Result<Option<T>,
         None => Ok(None),
         Some(name) => T::from_name(&name)
             .map(Some)
-            .ok_or_else(|| serde::de::Error::custom(T::unknown(&name))),
+            .ok_or_else(|| serde::de::Error::custom(unknown_choice::<T>(&name))),
     }
 }
 

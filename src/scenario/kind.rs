@@ -113,7 +113,8 @@ impl ManoeuvreKind {
     /// What to say of `s`, which names no kind: the nearest kind where one is close, and
     /// every kind once.
     pub fn unknown(s: &str) -> String {
-        match <Self as Choice>::nearest(s) {
+        let names = Self::ALL.map(|k| k.name());
+        match crate::scenario::input::locate::nearest(&[s, &s.replace('-', "_")], names) {
             Some(n) => format!("`{s}` is not a manoeuvre: did you mean `{n}`? (kinds: {})", Self::names()),
             None => format!("`{s}` is not a manoeuvre: use one of {}", Self::names()),
         }

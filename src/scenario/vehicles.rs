@@ -16,7 +16,7 @@ pub use crate::model::library::NamedVehicle;
 /// list is.
 pub fn not_a_parameter(name: &str) -> String {
     let leaf = name.rsplit('.').next().unwrap_or(name);
-    match nearest(&[name, leaf], params::FIELDS.iter().map(|f| f.name)) {
+    match nearest(&[name, leaf], params::FIELDS.iter().map(|f| f.name).chain([CG_HEIGHT_KEY])) {
         Some(n) => format!("is not a vehicle parameter: did you mean `{n}`? (`rollsweep params` lists them)"),
         None => "is not a vehicle parameter (`rollsweep params` lists them)".into(),
     }
@@ -70,8 +70,13 @@ pub fn apply_overrides(
     let mut entries = Vec::new();
     flatten(table, "", &mut entries);
     let mut problems = Vec::new();
+    let mut cg_height = None;
     for (path, value) in entries {
         if skip.contains(&path.as_str()) {
+            continue;
+        }
+        if path == CG_HEIGHT_KEY {
+            cg_height = Some((root.clone().key(CG_HEIGHT_KEY), value));
             continue;
         }
         let key = path.split('.').fold(root.clone(), |k, s| k.key(s));
@@ -108,7 +113,41 @@ pub fn apply_overrides(
             }
         }
     }
+    if let Some((key, value)) = cg_height {
+        let both = table.contains_key("height_m");
+        problems.extend(set_cg_height(&value, both, p).err().map(|why| (key, why)));
+    }
     problems
+}
+
+/// The key of the whole vehicle's CG height above the ground, an alternative to
+/// `height_m` in a vehicle file or `[vehicle]` table.
+pub const CG_HEIGHT_KEY: &str = "cg_height_m";
+
+/// Sets `height_m` from `cg_height_m` = `value` (after every other parameter of the table,
+/// whose masses, roll centres and wheel-centre height it depends on); why not, if not.
+fn set_cg_height(value: &toml::Value, both: bool, p: &mut VehicleParams) -> Result<(), String> {
+    if both {
+        return Err("give `height_m` (sprung CG above the roll axis) or `cg_height_m` (whole vehicle's CG \
+                    above the ground), not both"
+            .into());
+    }
+    let h_cg = match value {
+        toml::Value::Integer(i) => *i as f64,
+        toml::Value::Float(f) => *f,
+        other => return Err(format!("must be a number (m), not {}", other.type_str())),
+    };
+    let allowed = params::field("height_m").expect("height_m is a parameter").allowed;
+    let h = p.height_for_cg_height_m(h_cg);
+    if !h_cg.is_finite() || !allowed.contains(h) {
+        return Err(format!(
+            "{h_cg} m puts the sprung CG {h:.4} m above the roll axis (height_m), out of its range {}: \
+             h = (m·h_cg − 2(m_u,1 + m_u,2)·r_w)/m_s − h_rc,cg",
+            allowed.with_unit("m")
+        ));
+    }
+    p.height_m = h;
+    Ok(())
 }
 
 fn flatten(table: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value)>) {
@@ -122,62 +161,85 @@ fn flatten(table: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value
 }
 
 /// Reads a vehicle file: `base` (a library name, default `paper_sedan`) and parameters.
+/// Every problem is reported together, in line order, each with its key and position: a
+/// tyre file that cannot be read among them, at the key that names it.
 pub fn read_file(path: &Path) -> Result<VehicleParams> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let located = |problems: Vec<(KeyPath, String)>| {
-        let loc = Locator::new(&text);
-        Error::VehicleFile {
-            path: path.to_path_buf(),
-            problems: problems
-                .into_iter()
-                .map(|(key, message)| SpecProblem {
-                    line_col: loc.find(&key).map(|lc| (lc.line, lc.col)),
-                    key: key.to_string(),
-                    message,
-                })
-                .collect(),
-        }
-    };
     let table: toml::Table = toml::from_str(&text).map_err(|e| {
         let line_col = e.span().map(|s| {
             let lc = crate::scenario::input::locate::line_col(&text, s.start);
             (lc.line, lc.col)
         });
-        Error::VehicleFile {
-            path: path.to_path_buf(),
-            problems: vec![SpecProblem {
-                key: String::new(),
-                line_col,
-                message: e.message().trim().to_string(),
-            }],
-        }
+        let problem = SpecProblem { key: String::new(), line_col, message: e.message().trim().to_string() };
+        Error::VehicleFile { path: path.to_path_buf(), problems: vec![problem] }
     })?;
-    let mut problems = Vec::new();
-    let mut p = match table.get("base") {
-        None => VehicleParams::default(),
-        Some(toml::Value::String(name)) => library::named(name).unwrap_or_else(|| {
-            problems.push((
-                KeyPath::root().key("base"),
-                format!("`{name}` is not a library vehicle: use one of {}", library_names()),
-            ));
-            VehicleParams::default()
-        }),
-        Some(other) => {
-            problems.push((
-                KeyPath::root().key("base"),
-                format!("must be a library vehicle name, not {}", other.type_str()),
-            ));
-            VehicleParams::default()
-        }
-    };
-    let mut tyres = TyreFiles::new();
-    read_tyres(path, &tyre_references(&table), &mut tyres)?;
-    problems.extend(apply_overrides(&table, &KeyPath::root(), &["base"], &mut p, Some(&tyres)));
+    let (mut p, mut problems) = base_of(&table);
+    let (tyres, unread) = read_tyres_of(path, &table);
+    let skip: Vec<&str> = ["base"].into_iter().chain(unread.iter().map(|(k, _)| *k)).collect();
+    problems.extend(unread.into_iter().map(|(k, why)| (KeyPath::root().key(k), why)));
+    problems.extend(apply_overrides(&table, &KeyPath::root(), &skip, &mut p, Some(&tyres)));
     if problems.is_empty() {
         Ok(p)
     } else {
-        Err(located(problems))
+        Err(Error::VehicleFile { path: path.to_path_buf(), problems: located_in_order(&text, problems) })
     }
+}
+
+/// The vehicle a file's `base` names (the paper's sedan without one), and its problem.
+fn base_of(table: &toml::Table) -> (VehicleParams, Vec<(KeyPath, String)>) {
+    let at = KeyPath::root().key("base");
+    match table.get("base") {
+        None => (VehicleParams::default(), Vec::new()),
+        Some(toml::Value::String(name)) => match library::named(name) {
+            Some(p) => (p, Vec::new()),
+            None => {
+                let why = format!("`{name}` is not a library vehicle: use one of {}", library_names());
+                (VehicleParams::default(), vec![(at, why)])
+            }
+        },
+        Some(other) => {
+            let why = format!("must be a library vehicle name, not {}", other.type_str());
+            (VehicleParams::default(), vec![(at, why)])
+        }
+    }
+}
+
+/// The tyre files a vehicle file names, read, and a problem at the key of each that
+/// could not be (missing, or not a good property file: its own problems, indented).
+fn read_tyres_of(path: &Path, table: &toml::Table) -> (TyreFiles, Vec<(&'static str, String)>) {
+    let (mut files, mut problems) = (TyreFiles::new(), Vec::new());
+    for key in TYRE_KEYS {
+        let Some(reference) = table.get(key).and_then(|v| v.as_str()) else { continue };
+        if files.contains_key(reference) {
+            continue;
+        }
+        let file = crate::scenario::input::relative_to(path, reference);
+        match crate::scenario::input::read_tyre_file(&file, reference) {
+            Ok(f) => {
+                files.insert(reference.to_string(), f);
+            }
+            Err(e) => {
+                let why = format!("the tyre property file could not be read: {e}");
+                problems.push((key, why.replace('\n', "\n    ")));
+            }
+        }
+    }
+    (files, problems)
+}
+
+/// `problems` at their positions in `text`, in line order (those of the whole file first).
+fn located_in_order(text: &str, problems: Vec<(KeyPath, String)>) -> Vec<SpecProblem> {
+    let loc = Locator::new(text);
+    let mut located: Vec<SpecProblem> = problems
+        .into_iter()
+        .map(|(key, message)| SpecProblem {
+            line_col: loc.find(&key).map(|lc| (lc.line, lc.col)),
+            key: key.to_string(),
+            message,
+        })
+        .collect();
+    located.sort_by_key(|p| p.line_col);
+    located
 }
 
 /// Resolves a reference: a library name, or a file relative to `dir`.
@@ -263,7 +325,7 @@ pub fn set_on_all(vehicles: &mut [NamedVehicle], overrides: &[(String, f64)]) ->
 /// One line of `rollsweep vehicles`.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Summary {
-    /// Library name.
+    /// Library name, or the vehicle file as given.
     pub name: String,
     /// Where the data come from.
     pub source: String,
@@ -273,6 +335,9 @@ pub struct Summary {
     pub track_front_m: f64,
     /// Rear track (m).
     pub track_rear_m: f64,
+    /// Sprung CG above the roll axis, h (m): the model's `height_m` (given, or from
+    /// `cg_height_m`).
+    pub height_m: f64,
     /// The static measures (h_cg, SSF, thresholds).
     #[serde(flatten)]
     pub statics: crate::model::steady::StaticMeasures,
@@ -284,22 +349,36 @@ pub struct Summary {
 
 /// The library with each vehicle's mass, track and static measures.
 pub fn library_summary() -> Vec<Summary> {
-    library::NAMES
-        .iter()
-        .map(|n| {
-            let p = library::named(n).expect("library names resolve");
-            Summary {
-                name: n.to_string(),
-                source: library::source(n).to_string(),
-                mass_kg: p.total_mass_kg(),
-                track_front_m: 2.0 * p.half_track_front_m,
-                track_rear_m: 2.0 * p.half_track_rear_m,
-                statics: crate::model::steady::static_measures(&p),
-                delta_03g_deg: crate::scenario::nhtsa::delta_03g(&p).ok().map(|d| d.handwheel_deg),
-                steering_ratio: p.steering_ratio,
-            }
-        })
-        .collect()
+    let of = |n: &&str| summary(n, library::source(n), &library::named(n).expect("library names resolve"));
+    library::NAMES.iter().map(of).collect()
+}
+
+/// The static measures of the vehicles `references` name (library names, vehicle files
+/// relative to `dir`, `all`), as `rollsweep vehicles --vehicle`; none: the library.
+pub fn summaries(references: &[String], dir: &Path) -> Result<Vec<Summary>> {
+    if references.is_empty() {
+        return Ok(library_summary());
+    }
+    let source = |name: &str| match library::named(name) {
+        Some(_) => library::source(name).to_string(),
+        None => "vehicle file".to_string(),
+    };
+    Ok(resolve_all(references, dir)?.iter().map(|v| summary(&v.name, &source(&v.name), &v.params)).collect())
+}
+
+/// One vehicle's line: its mass, track, static measures and δ_0.3g.
+pub fn summary(name: &str, source: &str, p: &VehicleParams) -> Summary {
+    Summary {
+        name: name.to_string(),
+        source: source.to_string(),
+        mass_kg: p.total_mass_kg(),
+        track_front_m: 2.0 * p.half_track_front_m,
+        track_rear_m: 2.0 * p.half_track_rear_m,
+        height_m: p.height_m,
+        statics: crate::model::steady::static_measures(p),
+        delta_03g_deg: crate::scenario::nhtsa::delta_03g(p).ok().map(|d| d.handwheel_deg),
+        steering_ratio: p.steering_ratio,
+    }
 }
 
 /// The library as a table.

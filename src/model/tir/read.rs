@@ -228,21 +228,15 @@ fn parse_value(text: &str) -> Value {
 pub fn decode(bytes: &[u8]) -> (String, bool) {
     match std::str::from_utf8(bytes) {
         Ok(text) => (text.to_string(), true),
-        Err(_) => (bytes.iter().map(|&b| cp1252(b)).collect(), false),
+        Err(_) => (encoding_rs::WINDOWS_1252.decode_without_bom_handling(bytes).0.into_owned(), false),
     }
 }
 
-/// The Windows-1252 character of byte `b` (its five unassigned bytes as their Latin-1
-/// control characters).
-fn cp1252(b: u8) -> char {
-    const HIGH: [char; 32] = [
-        '€', '\u{81}', '‚', 'ƒ', '„', '…', '†', '‡', 'ˆ', '‰', 'Š', '‹', 'Œ', '\u{8d}', 'Ž', '\u{8f}',
-        '\u{90}', '‘', '’', '“', '”', '•', '–', '—', '˜', '™', 'š', '›', 'œ', '\u{9d}', 'ž', 'Ÿ',
-    ];
-    match b {
-        0x80..=0x9f => HIGH[usize::from(b - 0x80)],
-        _ => char::from(b),
-    }
+/// The Windows-1252 byte that decoded to `c` (one that is not ASCII).
+fn cp1252_byte(c: char) -> u8 {
+    let mut utf8 = [0; 4];
+    let (bytes, _, _) = encoding_rs::WINDOWS_1252.encode(c.encode_utf8(&mut utf8));
+    bytes.first().copied().unwrap_or(b'?')
 }
 
 /// Reads the bytes of a whole `.tir` file: decoded ([`decode`]), recognised as a tyre
@@ -279,7 +273,7 @@ fn non_ascii(text: &str) -> Vec<Problem> {
                 message: format!(
                     "byte 0x{:02X} ('{c}') is not ASCII: keys and values must be ASCII in a file \
                      that is not UTF-8 (text after `$`, or on a line starting with `!`, may hold any byte)",
-                    u32::from(c).min(0xff)
+                    cp1252_byte(c)
                 ),
             })
         })
