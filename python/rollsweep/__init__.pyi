@@ -501,8 +501,13 @@ def sensitivity(
     censored). Defaults come from the spec's [sensitivity] table.
     """
 
-def vehicles() -> pyarrow.Table:
-    """The vehicle library: mass, track, h_cg, SSF, steady-state limits, δ_0.3g and source."""
+def vehicles(vehicle: str | PathLike[str] | list[str | PathLike[str]] | None = None) -> pyarrow.Table:
+    """The vehicle library, or the vehicles `vehicle` names (vehicle files or library names).
+
+    As `rollsweep vehicles [--vehicle FILE ...] --json`: mass, track, height_m (sprung CG
+    above the roll axis), h_cg (whole vehicle's CG above the ground), SSF, the tilt-table
+    threshold, the friction limit, δ_0.3g and source, one row per vehicle.
+    """
 
 def params() -> pyarrow.Table:
     """Every parameter with its unit, default, allowed range and meaning."""
