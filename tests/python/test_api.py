@@ -147,6 +147,19 @@ def test_vehicles_and_params_are_tables():
     assert "height_m" in p.column("parameter").to_pylist()
 
 
+def test_vehicles_gives_a_vehicle_files_static_measures_as_the_command_line(tmp_path):
+    suv = tmp_path / "suv.toml"
+    suv.write_text('base = "vw_vanagon"\ncg_height_m = 0.8\n')
+    t = rollsweep.vehicles(vehicle=suv)
+    assert t.column("name").to_pylist() == [str(suv)]
+    assert t.column("h_cg_m").to_pylist()[0] == pytest.approx(0.8, rel=1e-12)
+    theirs = json.loads(cli("vehicles", "--vehicle", str(suv), "--json"))
+    assert t.to_pylist() == theirs
+    assert rollsweep.vehicles(vehicle=[suv, "bmw_320i"]).num_rows == 2
+    with pytest.raises(FileNotFoundError, match="nope.toml"):
+        rollsweep.vehicles(vehicle=tmp_path / "nope.toml")
+
+
 def test_sensitivity_of_a_sampled_dataset(tmp_path):
     spec = {"name": "s", "speed_kmh": 70, "manoeuvre": {"kind": "case3", "amplitude_deg": 6.662363},
             "sim": {"t_end_s": 6}, "sample": {"method": "saltelli", "n": 16, "seed": 1,
