@@ -1,7 +1,7 @@
 //! Guards the model extensions (roll centres, unsprung-mass load transfer, anti-roll bars,
 //! per-axle unsprung masses): at their defaults they leave the paper's model exactly as it
-//! was; switched on, they obey the closed forms of MODEL.md (steady axle load transfer,
-//! the rigid limit) and keep the model mirror-symmetric.
+//! was; switched on, they obey the closed forms of docs/model.md, "Extensions beyond the
+//! paper" (steady axle load transfer, the rigid limit), and keep the model mirror-symmetric.
 
 mod common;
 
@@ -231,7 +231,7 @@ fn extended() -> VehicleParams {
 
 #[test]
 fn steady_axle_load_transfer_matches_the_exact_expression() {
-    // MODEL.md: 2 t_w ΔF_z,i = K_eff,i φ + K_t,i/(K_s,i + K_t,i) M_Q,i per axle, with
+    // docs/model.md, "Extensions beyond the paper": 2 t_w ΔF_z,i = K_eff,i φ + K_t,i/(K_s,i + K_t,i) M_Q,i per axle, with
     // M_Q,i = F_Y,i h_rc,i + 2 m_u,i a_y (r_w − h_rc,i).
     let p = extended();
     let cfg = SimConfig {

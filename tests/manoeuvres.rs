@@ -1,4 +1,4 @@
-//! Guards the standard manoeuvres beyond the paper (MODEL.md, "Standard manoeuvres"):
+//! Guards the standard manoeuvres beyond the paper (docs/model.md, "Standard manoeuvres beyond the paper"):
 //! δ_0.3g against the steady state, the roll-rate-feedback reversal as a located event,
 //! mirror symmetry of every new input, the inputs as sweep axes and threshold searches,
 //! and the NHTSA-style rollover report.

@@ -31,7 +31,7 @@ fn deg(x: f64) -> f64 {
 
 #[test]
 fn reference_vectors_of_an_independent_implementation() {
-    // MODEL.md, "Reference values": adaptive RK8 at 1e-9…1e-12, peaks refined.
+    // docs/model.md, "Reference values from an independent implementation": adaptive RK8 at 1e-9…1e-12, peaks refined.
     let s = run(Manoeuvre::Case1 { amplitude_rad: deg(5.04984) }, 60.0, 0.55, ACCURATE);
     assert_relative_eq!(s.peak_roll_deg, 4.839_999_8, max_relative = 1e-7);
     assert_relative_eq!(s.peak_ri, 0.525_569_7, max_relative = 1e-6);
@@ -109,7 +109,7 @@ proptest! {
     }
 }
 
-/// A slow ramp to 1° at 60 km/h, read at 20 s (MODEL.md's steady-cornering vector).
+/// A slow ramp to 1° at 60 km/h, read at 20 s (the steady-cornering vector of docs/model.md's reference values).
 fn steady_turn(vehicle: VehicleParams) -> (f64, f64, f64) {
     let cfg = SimConfig { t_end_s: 20.0, trace_rate_hz: Some(10.0), method: ACCURATE, ..Default::default() };
     let m = Manoeuvre::Ramp { start_s: 1.0, duration_s: 5.0, amplitude_rad: deg(1.0) };

@@ -45,11 +45,6 @@ impl Shard {
         chunk % self.count == self.index
     }
 
-    /// The shard that owns chunk `c` among `count`.
-    pub fn owner(chunk: u64, count: u64) -> Shard {
-        Shard { index: chunk % count, count }
-    }
-
     /// The shard from a scheduler's environment, if any: Slurm job arrays
     /// (`SLURM_ARRAY_TASK_ID` − `SLURM_ARRAY_TASK_MIN` of `SLURM_ARRAY_TASK_COUNT`), or a
     /// Kubernetes indexed job (`JOB_COMPLETION_INDEX` of `shards`, which must then be given).

@@ -10,7 +10,7 @@
 //! - case 2: ramp from 0 at t = 1.5 s to A at t = 2.0 s, then held;
 //! - case 3: one period of A·sin(2π·0.5·(t − 1)) for 1 ≤ t ≤ 3 s, 0 elsewhere.
 //!
-//! The standard rollover manoeuvres (MODEL.md, "Standard manoeuvres"), all from t₀ with a
+//! The standard rollover manoeuvres (docs/model.md, "Standard manoeuvres beyond the paper"), all from t₀ with a
 //! left first steer, amplitudes and rates as road-wheel values here (the user-facing
 //! handwheel values divide by the steering ratio):
 //! - slowly increasing steer (NHTSA): a ramp at a constant rate up to a cap;

@@ -3,7 +3,7 @@
 //! At `constant` speed (the default) forward speed v_x is a parameter, as in the paper: an
 //! ideal controller holds it whatever the tyres' drag, and the pitch equation sees no
 //! longitudinal acceleration. In every other mode v_x is a state of the run with the
-//! longitudinal equation of the body (MODEL.md, "Coasting mode"),
+//! longitudinal equation of the body (docs/model.md, "Planar dynamics", the speed programs),
 //!
 //! ```text
 //! m (v̇_x − r v_y) = Σ F_X,ij − ½ ρ C_d A v_x |v_x|,

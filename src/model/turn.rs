@@ -246,7 +246,7 @@ mod tests {
 
     #[test]
     fn matches_the_reference_steady_cornering_values() {
-        // MODEL.md, "Reference values": 1° held at 60 km/h.
+        // docs/model.md, "Reference values from an independent implementation": 1° held at 60 km/h.
         let p = VehicleParams::default();
         let t = steady_turn(&p, 60.0, Condition::RoadWheel { delta_rad: 1f64.to_radians() }).unwrap();
         assert_relative_eq!(t.yaw_rate_rad_s, 0.100_247, max_relative = 1e-5);

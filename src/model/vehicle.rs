@@ -22,7 +22,6 @@
 //! ```
 
 use super::lanes::{self, Lanes, Path, F4};
-use super::manoeuvre::Manoeuvre;
 use super::params::VehicleParams;
 use super::tyre::MagicFormula;
 use super::wheels::Tyres;
@@ -64,7 +63,7 @@ pub mod ix {
     pub const Y: usize = 18;
 }
 
-/// How the lateral inertia is written (MODEL.md, "Paper-literal kinematics").
+/// How the lateral inertia is written (docs/model.md, "Planar dynamics", paper-literal kinematics).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Kinematics {
@@ -869,12 +868,6 @@ impl Vehicle {
             dy[ix::ZU[k]] = y[ix::ZU_DOT[k]];
             dy[ix::ZU_DOT[k]] = acc[k];
         }
-    }
-
-    /// Right-hand side with the steering taken from `manoeuvre` at time `t_s`.
-    #[inline]
-    pub fn derivatives_at(&self, t_s: f64, y: &State, manoeuvre: &Manoeuvre, dy: &mut State) -> Aux {
-        self.derivatives(y, manoeuvre.road_wheel_angle_rad(t_s), dy)
     }
 }
 

@@ -12,7 +12,7 @@ use super::{RunSystem, SpeedState};
 use crate::integrate::roots::first_crossing;
 use crate::integrate::{Dense, Observer, Outcome, Step};
 use crate::model::speed::STOP_SPEED_M_S;
-use crate::model::vehicle::{ix, load_transfer_ratios, roll_index, Aux, State, Vehicle};
+use crate::model::vehicle::{ix, Aux, Vehicle};
 use serde::{Deserialize, Serialize};
 
 /// Everything a run reports, in the units its names say.
@@ -598,12 +598,3 @@ impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
     }
 }
 
-/// The RI of a state (for traces and tests).
-pub fn state_roll_index(vehicle: &Vehicle, y: &State) -> f64 {
-    roll_index(&vehicle.tyre_loads_n(y))
-}
-
-/// The front and rear LTR of a state.
-pub fn state_ltr(vehicle: &Vehicle, y: &State) -> [f64; 2] {
-    load_transfer_ratios(&vehicle.tyre_loads_n(y))
-}
