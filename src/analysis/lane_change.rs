@@ -147,7 +147,7 @@ pub fn run(vehicle: &NamedVehicle, opts: &Options) -> Result<LaneChange, Error> 
     let (passing, failing) = match outcome.status {
         Status::Failed => return Err(Error::Search(outcome.message.unwrap_or_default())),
         Status::NotReached => (Some(hi), None),
-        Status::Found if outcome.message.is_some() => (None, Some(lo)), // failed at the range's start
+        Status::BelowRange => (None, Some(lo)), // failed at the range's start
         Status::Found => (Some(outcome.bracket[0]), Some(outcome.bracket[1])),
     };
     let found = Found { status: outcome.status, passing, failing, simulations: outcome.simulations };

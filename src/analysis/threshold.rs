@@ -159,6 +159,9 @@ pub const DEFAULT_SCAN_POINTS: usize = 17;
 pub enum Status {
     /// The criterion is met inside the range.
     Found,
+    /// Met already at the range's start: the threshold is at or below it, and no value
+    /// was seen not to meet it. The bound is the bracket's upper end.
+    BelowRange,
     /// Not met anywhere the scan looked.
     NotReached,
     /// A simulation failed.
@@ -170,6 +173,7 @@ impl Status {
     pub fn name(self) -> &'static str {
         match self {
             Status::Found => "found",
+            Status::BelowRange => "below_range",
             Status::NotReached => "not_reached",
             Status::Failed => "failed",
         }
@@ -181,13 +185,16 @@ impl Status {
 pub struct Outcome {
     /// How it ended.
     pub status: Status,
-    /// The lowest value found to meet the criterion (the bracket's upper end).
+    /// The lowest value found to meet the criterion (the bracket's upper end); `None`
+    /// unless [`Status::Found`].
     pub value: Option<f64>,
-    /// The final bracket [not met, met] (the whole range if not reached).
+    /// The final bracket [not met, met] (the whole range if not reached; [−∞, lo] below
+    /// the range, where nothing was seen not to meet the criterion).
     pub bracket: [f64; 2],
     /// Simulations spent.
     pub simulations: u32,
-    /// The run at `value`.
+    /// The run at the lowest value seen to meet the criterion (`value`, or the range's
+    /// start below the range).
     pub at_threshold: Option<RunSummary>,
     /// Why it failed.
     pub message: Option<String>,
@@ -230,17 +237,10 @@ pub fn search<E: std::fmt::Display>(
         }
     }
     let Some((mut a, mut b, mut at, at_start)) = bracket else {
-        return Outcome {
-            status: Status::NotReached,
-            value: None,
-            bracket: [s.lo, s.hi],
-            simulations: sims,
-            at_threshold: None,
-            message: None,
-        };
+        return not_reached(s, sims);
     };
     if at_start {
-        a = b; // met at the start of the range already: the threshold is at or below lo
+        return below_range(s, sims, at);
     }
     while b - a > s.tolerance {
         let m = 0.5 * (a + b);
@@ -253,16 +253,53 @@ pub fn search<E: std::fmt::Display>(
             Ok(_) => a = m,
         }
     }
-    let message = at_start.then(|| {
-        format!("met already at the start of the range ({}): the threshold is at or below it", s.lo)
-    });
     Outcome {
         status: Status::Found,
         value: Some(b),
         bracket: [a, b],
         simulations: sims,
         at_threshold: Some(at),
-        message,
+        message: None,
+    }
+}
+
+impl Outcome {
+    /// The lowest value seen to meet the criterion: the threshold where found, the
+    /// range's start (an upper bound of the threshold) below the range.
+    pub fn lowest_met(&self) -> Option<f64> {
+        match self.status {
+            Status::Found => self.value,
+            Status::BelowRange => Some(self.bracket[1]),
+            Status::NotReached | Status::Failed => None,
+        }
+    }
+}
+
+/// The outcome of a scan that never met the criterion.
+fn not_reached(s: &Search, sims: u32) -> Outcome {
+    Outcome {
+        status: Status::NotReached,
+        value: None,
+        bracket: [s.lo, s.hi],
+        simulations: sims,
+        at_threshold: None,
+        message: None,
+    }
+}
+
+/// The outcome of a scan that met the criterion at its first point, the range's start:
+/// no threshold, only the bound `lo` it is at or below.
+fn below_range(s: &Search, sims: u32, at: RunSummary) -> Outcome {
+    Outcome {
+        status: Status::BelowRange,
+        value: None,
+        bracket: [f64::NEG_INFINITY, s.lo],
+        simulations: sims,
+        at_threshold: Some(at),
+        message: Some(format!(
+            "met already at the start of the range ({}): the threshold is at or below it",
+            s.lo
+        )),
     }
 }
 
@@ -333,9 +370,12 @@ mod tests {
     }
 
     #[test]
-    fn met_at_the_start_says_so() {
+    fn met_at_the_start_is_below_the_range_not_found() {
         let o = search_ri(|_| 1.0, 5.0, 10.0);
-        assert_eq!((o.status, o.value, o.simulations), (Status::Found, Some(5.0), 1));
+        assert_eq!((o.status, o.value, o.simulations), (Status::BelowRange, None, 1));
+        assert_eq!(o.bracket, [f64::NEG_INFINITY, 5.0]);
+        assert_eq!((o.lowest_met(), o.status.name()), (Some(5.0), "below_range"));
+        assert!(o.at_threshold.is_some(), "the run at the bound is kept");
         assert!(o.message.unwrap().contains("at or below"));
     }
 

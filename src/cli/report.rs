@@ -170,7 +170,11 @@ pub fn sweep_line(name: &str, unit: &str, r: &crate::engine::Report) -> String {
         };
         format!("{} failed, {} rollovers{outside}", r.failed, r.rollovers)
     } else {
-        format!("{} found, {} failed", r.found, r.failed)
+        let below = match r.below_range {
+            0 => String::new(),
+            n => format!(", {n} below the range"),
+        };
+        format!("{} found{below}, {} failed", r.found, r.failed)
     };
     if let Some(s) = r.shard {
         let rate = if r.wall_s > 0.0 { r.computed as f64 / r.wall_s } else { 0.0 };
@@ -330,6 +334,7 @@ pub fn merge_json(r: &crate::engine::MergeReport) -> serde_json::Value {
         "failed": r.failed,
         "rollovers": r.rollovers,
         "found": r.found,
+        "below_range": r.below_range,
         "already_merged": r.already_merged,
     })
 }
@@ -346,6 +351,7 @@ pub fn sweep_json(name: &str, unit: &str, r: &crate::engine::Report) -> serde_js
         "failed": r.failed,
         "rollovers": r.rollovers,
         "found": r.found,
+        "below_range": r.below_range,
         "complete": r.complete,
         "shard": r.shard.map(|s| s.to_string()),
         "threads": r.threads,
@@ -445,6 +451,14 @@ pub fn threshold_text(plan: &crate::sweep::plan::Plan, row: &crate::output::stud
             "{} threshold of {axis}: {v} {unit} (bracket [{}, {}], {} simulations)\n",
             row.criterion, o.bracket[0], o.bracket[1], o.simulations
         ),
+        (crate::analysis::threshold::Status::BelowRange, _) => format!(
+            "{} below the range of {axis}: met already at its start, so the threshold is at or below {} {unit} \
+             ({} simulation{})\n",
+            row.criterion,
+            o.bracket[1],
+            o.simulations,
+            if o.simulations == 1 { "" } else { "s" }
+        ),
         (crate::analysis::threshold::Status::NotReached, _) => format!(
             "{} not reached for {axis} in [{}, {}] {unit} ({} simulations)\n",
             row.criterion, o.bracket[0], o.bracket[1], o.simulations
@@ -452,16 +466,15 @@ pub fn threshold_text(plan: &crate::sweep::plan::Plan, row: &crate::output::stud
         _ => format!("search failed: {}\n", o.message.as_deref().unwrap_or("")),
     };
     if let Some(s) = &o.at_threshold {
+        let below = o.status == crate::analysis::threshold::Status::BelowRange;
+        let at = if below { "at the bound" } else { "at the threshold" };
         out.push_str(&format!(
-            "  at the threshold: peak |RI| {:.4}, peak roll {:.3} deg, peak a_y {:.3} g, rollover {}\n",
+            "  {at}: peak |RI| {:.4}, peak roll {:.3} deg, peak a_y {:.3} g, rollover {}\n",
             s.peak_ri,
             s.peak_roll_deg,
             s.peak_ay_g,
             s.rollover_time_s.map_or("no".to_string(), |t| format!("at {t:.4} s"))
         ));
-    }
-    if let (Some(m), crate::analysis::threshold::Status::Found) = (&o.message, o.status) {
-        out.push_str(&format!("  note: {m}\n"));
     }
     out.push_str(&statics_line(&row.combo.statics));
     out

@@ -71,7 +71,7 @@ fn censored_line(out: &mut String, m: &MetricIndices) {
     if m.censored > 0 {
         let _ = writeln!(
             out,
-            "  censored: {} of {} searches did not reach the criterion in range and count at the range's upper bound",
+            "  censored: {} of {} searches did not reach the criterion in range, or met it already at the range's start, and count at that bound",
             m.censored, m.runs
         );
     }

@@ -32,6 +32,8 @@ pub struct MergeReport {
     pub rollovers: u64,
     /// Items whose status is `found`.
     pub found: u64,
+    /// Searches whose status is `below_range`.
+    pub below_range: u64,
     /// Whether the directory was merged already (nothing was done).
     pub already_merged: bool,
 }
@@ -106,6 +108,7 @@ pub fn merge(dir: &Path) -> Result<MergeReport> {
         failed: counts.failed,
         rollovers: counts.rollovers,
         found: counts.found,
+        below_range: counts.below_range,
         already_merged: false,
     })
 }
@@ -121,6 +124,7 @@ fn nothing_to_merge(dir: &Path, main: Option<Manifest>) -> Result<MergeReport> {
             failed: m.failed,
             rollovers: m.rollovers,
             found: m.found,
+            below_range: m.below_range,
             already_merged: true,
         }),
         Some(_) => Err(fail(
@@ -321,6 +325,7 @@ fn write_merged(
         completed: rows,
         failed: counts.failed,
         found: counts.found,
+        below_range: counts.below_range,
         rollovers: counts.rollovers,
         wall_time_s: sessions.iter().map(|s| s.wall_time_s).sum(),
         sessions,

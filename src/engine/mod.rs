@@ -158,6 +158,8 @@ pub struct Report {
     pub tyre_outside_runs: u64,
     /// Items whose status is `found` (threshold searches and calibrations).
     pub found: u64,
+    /// Searches whose status is `below_range`.
+    pub below_range: u64,
     /// Wall time of this invocation (s).
     pub wall_s: f64,
     /// Time spent on output, summed over threads: encoding parts and traces (workers),

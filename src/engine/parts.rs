@@ -110,6 +110,8 @@ pub struct Counts {
     pub failed: u64,
     /// Items whose status is `found`.
     pub found: u64,
+    /// Searches met already at their range's start (status `below_range`).
+    pub below_range: u64,
     /// Runs that rolled over.
     pub rollovers: u64,
     /// Runs that evaluated a tyre outside its property file's ranges.
@@ -127,6 +129,7 @@ impl Counts {
         };
         self.failed += status("failed");
         self.found += status("found");
+        self.below_range += status("below_range");
         self.rollovers += batch
             .column_by_name("rollover")
             .and_then(|c| c.as_any().downcast_ref::<BooleanArray>())

@@ -116,6 +116,7 @@ fn new_manifest(id: &Identity, table: &str, total: u64, chunk_size: u64, shard: 
         completed: 0,
         failed: 0,
         found: 0,
+        below_range: 0,
         rollovers: 0,
         wall_time_s: 0.0,
         sessions: Vec::new(),
@@ -279,6 +280,7 @@ impl<'a> Session<'a> {
             rollovers: counts.rollovers,
             tyre_outside_runs: counts.tyre_outside_runs,
             found: counts.found,
+            below_range: counts.below_range,
             wall_s: self.started.elapsed().as_secs_f64(),
             write_s,
             complete,
@@ -312,6 +314,7 @@ impl<'a> Session<'a> {
             .sum();
         m.failed += executed.counts.failed;
         m.found += executed.counts.found;
+        m.below_range += executed.counts.below_range;
         m.rollovers += executed.counts.rollovers;
         m.wall_time_s += record.wall_time_s;
         m.sessions.push(record);
@@ -331,8 +334,13 @@ impl<'a> Session<'a> {
         };
         let complete = was_complete || now_done.len() as u64 == self.n_chunks;
         let m = &self.manifest;
-        let mut counts =
-            Counts { failed: m.failed, found: m.found, rollovers: m.rollovers, tyre_outside_runs: 0 };
+        let mut counts = Counts {
+            failed: m.failed,
+            found: m.found,
+            below_range: m.below_range,
+            rollovers: m.rollovers,
+            tyre_outside_runs: 0,
+        };
         let mut write_s = executed.write_s;
         if complete && !was_complete {
             let t = Instant::now();
@@ -354,6 +362,7 @@ impl<'a> Session<'a> {
         let m = &mut self.manifest;
         m.failed = counts.failed;
         m.found = counts.found;
+        m.below_range = counts.below_range;
         m.rollovers = counts.rollovers;
         m.wall_time_s += record.wall_time_s;
         m.sessions.push(record);

@@ -98,7 +98,7 @@ impl ThresholdJob<'_> {
                 message: Some(e.to_string()),
             },
         };
-        let statics = vehicle_at(self.plan, &run, axis, outcome.value).map(|v| self.statics.get(&v));
+        let statics = vehicle_at(self.plan, &run, axis, outcome.lowest_met()).map(|v| self.statics.get(&v));
         ThresholdRow {
             combo: Described::new(self.plan, &run, statics),
             criterion: s.criterion.to_string(),

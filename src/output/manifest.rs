@@ -32,6 +32,11 @@ pub const MANIFEST_FIELDS: &[(&str, &str, &str)] = &[
     ("completed", "integer", "Items done so far."),
     ("failed", "integer", "Items that failed."),
     ("found", "integer", "Searches or calibrations that found their value."),
+    (
+        "below_range",
+        "integer",
+        "Searches met already at their range's start, so that only a bound is known (not among `found`).",
+    ),
     ("rollovers", "integer", "Runs that rolled over."),
     ("wall_time_s", "number", "Total wall time over every session (s)."),
     ("sessions", "array", "Every invocation that worked on the directory (below)."),
@@ -104,6 +109,9 @@ pub struct Manifest {
     /// Searches or calibrations that found their value.
     #[serde(default)]
     pub found: u64,
+    /// Searches met already at their range's start (not among `found`).
+    #[serde(default)]
+    pub below_range: u64,
     /// Runs that rolled over.
     pub rollovers: u64,
     /// Total wall time over sessions (s).
@@ -190,6 +198,7 @@ mod tests {
             completed: 1,
             failed: 0,
             found: 0,
+            below_range: 0,
             rollovers: 0,
             wall_time_s: 1.0,
             sessions: vec![session.clone()],

@@ -67,15 +67,15 @@ pub fn thresholds_table(plan: &Plan, axis: Param) -> TableDef<ThresholdRow> {
             true,
             Box::new(|r: &ThresholdRow| Cell::F64(r.outcome.value)),
         )
-        .doc("The lowest value of the searched parameter found to meet the criterion (the bracket's upper end); null if not reached in range. Named after the searched parameter."),
+        .doc("The lowest value of the searched parameter found to meet the criterion (the bracket's upper end); null unless `status` is `found`: not reached in range, met already at the range's start (`below_range`), or failed. Named after the searched parameter."),
         Column::new(
             format!("bracket_lo_{col}"),
             unit,
             Kind::F64,
-            false,
-            Box::new(|r: &ThresholdRow| Cell::F64(Some(r.outcome.bracket[0]))),
+            true,
+            Box::new(|r: &ThresholdRow| Cell::F64(Some(r.outcome.bracket[0]).filter(|x| x.is_finite()))),
         )
-        .doc("Lower end of the final bracket, a value that does not meet the criterion (the range's start if not reached)."),
+        .doc("Lower end of the final bracket, a value that does not meet the criterion (the range's start if not reached); null for `below_range`, where no value was seen not to meet it."),
         Column::new(
             format!("bracket_hi_{col}"),
             unit,
@@ -83,7 +83,7 @@ pub fn thresholds_table(plan: &Plan, axis: Param) -> TableDef<ThresholdRow> {
             false,
             Box::new(|r: &ThresholdRow| Cell::F64(Some(r.outcome.bracket[1]))),
         )
-        .doc("Upper end of the final bracket, a value that meets it (the range's end if not reached)."),
+        .doc("Upper end of the final bracket, a value that meets it (the range's end if not reached; for `below_range` the range's start, the bound the threshold is at or below)."),
         Column::new(
             "simulations",
             "",
@@ -99,7 +99,13 @@ pub fn thresholds_table(plan: &Plan, axis: Param) -> TableDef<ThresholdRow> {
         summary_column("rollover_time_s_at_threshold", "s", at_threshold, |s| s.rollover_time_s).doc("rollover_time_s of the run at the threshold."),
     ]);
     cols.extend(static_columns(of));
-    cols.extend(status_columns(|r: &ThresholdRow| (r.outcome.status.name(), r.outcome.message.clone())));
+    let mut status = status_columns(|r: &ThresholdRow| (r.outcome.status.name(), r.outcome.message.clone()));
+    let first = status.remove(0).doc(
+        "How the search ended: `found` (threshold in range), `below_range` (met already at the range's start: \
+         the threshold is at or below `bracket_hi_*`), `not_reached` (not met in range) or `failed`.",
+    );
+    cols.push(first);
+    cols.extend(status);
     TableDef::new(cols)
 }
 

@@ -301,6 +301,25 @@ pub struct Dataset {
     pub thresholds: Option<PathBuf>,
     /// Trace files.
     pub traces: Vec<PathBuf>,
+    /// The columns of the sweep's axes, in the order the spec writes them (empty where the
+    /// manifest does not say: a sample, or no manifest).
+    pub swept: Vec<String>,
+}
+
+/// The columns of the axes of every grid of a resolved spec, in the order written (each
+/// once): `height_m` for `[[axis]] param = "height_m"`.
+fn swept_columns(resolved: &serde_json::Value) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    let grids = resolved["grids"].as_array().map(Vec::as_slice).unwrap_or_default();
+    let dims = grids.iter().filter_map(|g| g["dims"].as_array()).flatten();
+    let axes = dims.filter_map(|d| d.as_array()).flatten();
+    for param in axes.filter_map(|a| a["param"].as_str()) {
+        let column = param.replace('.', "_");
+        if !out.contains(&column) {
+            out.push(column);
+        }
+    }
+    out
 }
 
 impl Dataset {
@@ -318,16 +337,18 @@ impl Dataset {
             Err(_) => Vec::new(),
         };
         traces.sort();
-        let name =
-            crate::output::manifest::Manifest::read(dir).ok().flatten().map(|m| m.name).unwrap_or_else(
-                || dir.file_name().map_or("results".into(), |n| n.to_string_lossy().into_owned()),
-            );
+        let manifest = crate::output::manifest::Manifest::read(dir).ok().flatten();
+        let swept = manifest.as_ref().map(|m| swept_columns(&m.resolved)).unwrap_or_default();
+        let name = manifest.map(|m| m.name).unwrap_or_else(|| {
+            dir.file_name().map_or("results".into(), |n| n.to_string_lossy().into_owned())
+        });
         let d = Dataset {
             dir: dir.to_path_buf(),
             name,
             runs: file("runs.parquet"),
             thresholds: file("thresholds.parquet"),
             traces,
+            swept,
         };
         if d.runs.is_none() && d.thresholds.is_none() {
             return Err(Error::dataset(

@@ -17,10 +17,11 @@ use plotters::prelude::*;
 pub struct Point {
     /// The parameter.
     pub x: f64,
-    /// The threshold; `None` when not reached within the range.
+    /// The threshold; `None` when not reached within the range, or met already at its
+    /// start.
     pub y: Option<f64>,
-    /// Whether the criterion was met already at the start of the range, so that `y` (the
-    /// range's start) is only an upper bound of the threshold.
+    /// Whether the criterion was met already at the start of the range (`below_range`),
+    /// so that only a bound is known: the threshold is at or below the range's start.
     pub bound: bool,
 }
 
@@ -73,7 +74,8 @@ pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
         ))
     })?;
     let f = all.filter(&req.filters)?;
-    let (x_col, y_col) = columns(&f, req)?;
+    let swept: Vec<String> = l.datasets.iter().flat_map(|d| d.swept.iter().cloned()).collect();
+    let (x_col, y_col) = columns(&f, req, &swept)?;
     let groups_by: Vec<String> = match &req.colour_by {
         Some(c) => {
             check_column(&f, c, "--colour-by")?;
@@ -99,9 +101,11 @@ pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
     })
 }
 
-/// The x column (`--x`, or the numeric input that varies most) and the y column (`--y`,
-/// or the threshold).
-fn columns(f: &Frame, req: &Request) -> Result<(String, String)> {
+/// The x column (`--x`, or the numeric input that varies most among the sweep's axes
+/// `swept`, as written — never a quantity derived from them, such as the handwheel
+/// amplitude a multiple of δ_0.3g gives — or among every input where no axis is known)
+/// and the y column (`--y`, or the threshold).
+fn columns(f: &Frame, req: &Request, swept: &[String]) -> Result<(String, String)> {
     let y_col = match &req.y {
         Some(y) => {
             check_column(f, y, "--y")?;
@@ -114,11 +118,20 @@ fn columns(f: &Frame, req: &Request) -> Result<(String, String)> {
             check_column(f, x, "--x")?;
             x.clone()
         }
-        None => input_columns(f)
-            .into_iter()
-            .filter(|c| f.num(c).is_ok() && f.varies(c))
-            .max_by_key(|c| f.distinct_text(c).len())
-            .ok_or_else(|| Error::Chart(format!("{}: no numeric parameter varies: choose --x", f.source)))?,
+        None => {
+            let numeric = |c: &String| f.num(c).is_ok() && f.varies(c);
+            let inputs = input_columns(f);
+            let axes: Vec<&String> = swept.iter().filter(|c| inputs.contains(c) && numeric(c)).collect();
+            let candidates: Vec<&String> =
+                if axes.is_empty() { inputs.iter().filter(|c| numeric(c)).collect() } else { axes };
+            // The first of the most varied, so that ties go to the axis written first.
+            let most = candidates.iter().map(|c| f.distinct_text(c).len()).max();
+            candidates
+                .into_iter()
+                .find(|c| Some(f.distinct_text(c).len()) == most)
+                .cloned()
+                .ok_or_else(|| Error::Chart(format!("{}: no numeric parameter varies: choose --x", f.source)))?
+        }
     };
     Ok((x_col, y_col))
 }
@@ -133,15 +146,19 @@ fn groups(f: &Frame, (x_col, y_col): (&str, &str), groups_by: &[String]) -> Resu
     for i in 0..f.rows {
         let st = status(i);
         let Some(x) = xs[i] else { continue };
-        let y = match st.as_str() {
-            "found" => ys[i],
-            "not_reached" => None,
+        // Datasets written before `below_range` stored such a bound as `found`, with a note.
+        let legacy_bound =
+            st == "found" && f.text("message", i).is_some_and(|m| m.contains("start of the range"));
+        let (y, bound) = match st.as_str() {
+            "below_range" => (None, true),
+            "found" if legacy_bound => (None, true),
+            "found" => (ys[i], false),
+            "not_reached" => (None, false),
             _ => {
                 failed += 1;
                 continue;
             }
         };
-        let bound = st == "found" && f.text("message", i).is_some_and(|m| m.contains("start of the range"));
         let key: Vec<Option<String>> = groups_by.iter().map(|c| f.text(c, i)).collect();
         let label =
             if groups_by.is_empty() { data::axis_title(f, y_col) } else { row_label(f, groups_by, i) };
@@ -157,17 +174,21 @@ fn groups(f: &Frame, (x_col, y_col): (&str, &str), groups_by: &[String]) -> Resu
     Ok((groups, failed))
 }
 
-/// The searched range of `axis` (bottom, top): the brackets' extent where stored, else
-/// that of the thresholds `ys`.
+/// The searched range of `axis` (bottom, top): the brackets' extent where stored (a
+/// search below its range has only an upper end, the range's start), else that of the
+/// thresholds `ys`.
 fn search_range(f: &Frame, axis: &str, ys: &[Option<f64>]) -> (f64, f64) {
-    let bracket = |col: String, end: fn((f64, f64)) -> f64| {
-        f.num(&col)
-            .ok()
-            .map(|v| end(extent(v.iter().flatten().copied())))
-            .filter(|x| x.is_finite())
-            .unwrap_or_else(|| end(extent(ys.iter().flatten().copied())))
-    };
-    (bracket(format!("bracket_lo_{axis}"), |e| e.0), bracket(format!("bracket_hi_{axis}"), |e| e.1))
+    let ends: Vec<f64> = [format!("bracket_lo_{axis}"), format!("bracket_hi_{axis}")]
+        .iter()
+        .filter_map(|c| f.num(c).ok())
+        .flat_map(|v| v.iter().flatten().copied())
+        .collect();
+    let (bottom, top) = extent(ends.into_iter());
+    if bottom.is_finite() {
+        (bottom, top)
+    } else {
+        extent(ys.iter().flatten().copied())
+    }
 }
 
 /// "SWEEP: lowest AXIS with CRITERION [filters] (fixed inputs)".
@@ -201,7 +222,10 @@ impl Chart for EnvelopeChart {
         let legend_w = (w as f64 * 0.26) as u32;
         let (root, legend_area) = root.split_horizontally(root.dim_in_pixel().0.saturating_sub(legend_w));
         let (x0, x1) = extent(self.groups.iter().flat_map(|g| g.points.iter().map(|p| p.x)));
-        let (y0, y1) = extent(self.groups.iter().flat_map(|g| g.points.iter().filter_map(|p| p.y)));
+        let has_bounds = self.groups.iter().any(|g| g.points.iter().any(|p| p.bound));
+        let bottom = has_bounds.then_some(self.range_bottom);
+        let (y0, y1) =
+            extent(self.groups.iter().flat_map(|g| g.points.iter().filter_map(|p| p.y)).chain(bottom));
         let (y0, y1) = if y0.is_finite() {
             (y0, y1.max(self.range_top))
         } else {
@@ -219,7 +243,7 @@ impl Chart for EnvelopeChart {
         axes(&mut chart, &self.x_title, &self.y_title, w)?;
         let top = self.range_top;
         // The search range's top, where "not reached" points sit: drawn only when some do.
-        if self.groups.iter().any(|g| g.points.iter().any(|p| p.y.is_none())) {
+        if self.groups.iter().any(|g| g.points.iter().any(|p| p.y.is_none() && !p.bound)) {
             chart
                 .draw_series(DashedLineSeries::new(
                     [(padded(x0, x1, 0.04).start, top), (padded(x0, x1, 0.04).end, top)],
@@ -269,7 +293,7 @@ impl EnvelopeChart {
     ) -> std::result::Result<(bool, bool), DrawError> {
         // Lines join neighbouring found points only: a gap is a stretch not reached, or
         // where only a bound is known.
-        for run in g.points.split(|p| p.y.is_none() || p.bound).filter(|r| !r.is_empty()) {
+        for run in g.points.split(|p| p.y.is_none()).filter(|r| !r.is_empty()) {
             chart
                 .draw_series(LineSeries::new(
                     run.iter().map(|p| (p.x, p.y.unwrap_or(f64::NAN))),
@@ -292,7 +316,7 @@ impl EnvelopeChart {
                     + Polygon::new(vec![(-7, -5), (7, -5), (0, 8)], c.filled())
             }))
             .map_err(err)?;
-        let missing: Vec<&Point> = g.points.iter().filter(|p| p.y.is_none()).collect();
+        let missing: Vec<&Point> = g.points.iter().filter(|p| p.y.is_none() && !p.bound).collect();
         chart
             .draw_series(
                 missing.iter().map(|p| TriangleMarker::new((p.x, not_reached_y), 6, c.stroke_width(2))),

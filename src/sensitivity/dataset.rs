@@ -129,7 +129,8 @@ impl Dataset {
 
     /// The values of `metric` in index order. Failed rows refuse the analysis (with their
     /// count and the first message); a threshold not reached in range counts as its
-    /// range's upper bound, and is counted.
+    /// range's upper bound, one met already at the range's start (`below_range`) as its
+    /// lower bound, and both are counted as censored.
     pub fn metric(&self, metric: &str) -> Result<Metric> {
         let column = self.column_of(metric)?;
         let index = self.u64s("index")?;
@@ -143,15 +144,21 @@ impl Dataset {
                 index.len()
             )));
         }
-        let bound = self.manifest.resolved["study"]["search"]["hi"].as_f64();
+        let search = &self.manifest.resolved["study"]["search"];
+        let (lo, hi) = (search["lo"].as_f64(), search["hi"].as_f64());
         let mut out = vec![f64::NAN; n as usize];
         let (mut censored, mut failed) = (0u64, Vec::new());
         for (row, &i) in index.iter().enumerate() {
+            let bound = match status[row].as_deref() {
+                Some("not_reached") => hi,
+                Some("below_range") => lo,
+                _ => None,
+            };
             let v = match (values[row], status[row].as_deref(), bound) {
                 (Some(v), Some("ok" | "found"), _) => v,
-                (None, Some("not_reached"), Some(hi)) if metric == "value" => {
+                (None, Some("not_reached" | "below_range"), Some(b)) if metric == "value" => {
                     censored += 1;
-                    hi
+                    b
                 }
                 _ => {
                     failed.push((
