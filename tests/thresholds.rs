@@ -378,3 +378,60 @@ fn the_shipped_case_amplitudes_are_re_derived_and_re_simulated() {
         assert!((metric - target).abs() < 1e-9, "case {case}: {metric}");
     }
 }
+
+/// A threshold sweep over height: at 0.9 m case 2 rolls over inside [40, 200] km/h, at
+/// 1.2 m already at 40 km/h, the range's start.
+const BELOW: &str = r#"
+name = "below"
+[manoeuvre]
+kind = "case2"
+amplitude_deg = 8
+[threshold]
+axis = "speed_kmh"
+range = [40, 200]
+tolerance = 0.5
+criterion = "rollover"
+[[axis]]
+param = "height_m"
+values = [0.9, 1.2]
+"#;
+
+#[test]
+fn a_threshold_met_at_the_range_start_is_below_range_not_found() {
+    let args = ["threshold", "--case", "2", "--amplitude-deg", "8", "--height-m", "1.2", "--axis", "speed_kmh"];
+    let out = rollsweep(&[&args[..], &["--range", "40", "200", "--json"]].concat());
+    assert_eq!(out.status.code(), Some(0), "a bound is an answer");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["status"], "below_range", "{v}");
+    assert!(v["value"].is_null(), "no threshold: {v}");
+    assert_eq!(v["bracket"], serde_json::json!([null, 40.0]), "the bound kept, no lower end");
+    assert!(v["rollover_time_s"].is_number(), "the run at the bound: {v}");
+    let text = rollsweep(&[&args[..], &["--range", "40", "200"]].concat());
+    let text = String::from_utf8(text.stdout).unwrap();
+    assert!(text.contains("below the range of speed_kmh") && text.contains("at or below 40 km/h"), "{text}");
+    assert!(!text.contains("threshold of speed_kmh: 40"), "not stated as found: {text}");
+
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("below.toml");
+    std::fs::write(&spec, BELOW).unwrap();
+    let dir = tmp.path().join("out");
+    let o = rollsweep(&["sweep", spec.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+    let summary = String::from_utf8(o.stdout).unwrap();
+    assert!(summary.contains("1 found, 1 below the range, 0 failed"), "{summary}");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!((m["found"].as_u64(), m["below_range"].as_u64()), (Some(1), Some(1)), "{m}");
+
+    let (_, batches, _) = rollsweep::output::parquet::read_file(&dir.join("thresholds.parquet")).unwrap();
+    let t = &batches[0];
+    let get = |n: &str| t.column_by_name(n).unwrap_or_else(|| panic!("no {n}")).clone();
+    let status = get("status");
+    let status = status.as_any().downcast_ref::<StringArray>().unwrap();
+    let f64s = |n: &str| get(n).as_any().downcast_ref::<Float64Array>().unwrap().clone();
+    let (value, lo, hi) =
+        (f64s("threshold_speed_kmh"), f64s("bracket_lo_speed_kmh"), f64s("bracket_hi_speed_kmh"));
+    assert_eq!((status.value(0), value.is_null(0), lo.is_null(0)), ("found", false, false));
+    assert_eq!((status.value(1), value.is_null(1), lo.is_null(1)), ("below_range", true, true));
+    assert_eq!(hi.value(1), 40.0, "the bound the threshold is at or below");
+    assert!(!f64s("rollover_time_s_at_threshold").is_null(1), "the run at the bound is kept");
+}

@@ -413,7 +413,8 @@ pub fn threshold_json(
     serde_json::json!({
         "status": o.status.name(),
         "value": o.value,
-        "bracket": o.bracket,
+        // Below the range, nothing was seen not to meet the criterion: the lower end is null.
+        "bracket": o.bracket.map(|x| Some(x).filter(|x| x.is_finite())),
         "simulations": o.simulations,
         "axis": axis,
         "unit": unit,

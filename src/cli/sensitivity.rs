@@ -69,10 +69,12 @@ fn largest_first(effect: &[f64]) -> Vec<usize> {
 
 fn censored_line(out: &mut String, m: &MetricIndices) {
     if m.censored > 0 {
+        let above = m.censored - m.censored_below;
         let _ = writeln!(
             out,
-            "  censored: {} of {} searches did not reach the criterion in range, or met it already at the range's start, and count at that bound",
-            m.censored, m.runs
+            "  censored: {} of {} searches: {above} did not reach the criterion in range and count at its upper bound, \
+             {} met it already at its start and count at its lower bound",
+            m.censored, m.runs, m.censored_below
         );
     }
 }
@@ -90,6 +92,7 @@ pub fn json(a: &Analysis) -> serde_json::Value {
                 "parameter_2": r.parameter_2,
                 "runs": r.runs,
                 "censored": r.censored,
+                "censored_below_range": r.censored_below,
             });
             for ((name, ..), v) in VALUE_COLUMNS.iter().zip(r.values) {
                 o[*name] = serde_json::json!(v);

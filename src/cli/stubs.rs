@@ -241,8 +241,10 @@ const SIM: &str = "One simulation; the same keys and values as `rollsweep sim --
 const THRESHOLD: &str = "One threshold search; the same keys and values as `rollsweep threshold --json`.
 
     The `sim` keywords fix the other parameters. The result has `status` (found /
-    not_reached / failed), `value`, `bracket`, `simulations`, the peaks at the threshold
-    and the static measures.";
+    below_range / not_reached / failed), `value`, `bracket`, `simulations`, the peaks at
+    the threshold and the static measures. `below_range` means the criterion is met
+    already at the range's start: `value` is None and `bracket` is [None, start], the
+    bound the threshold is at or below.";
 
 const CALIBRATE: &str = "The value of `parameter` in `range` that makes a run's `metric` equal `target`.
 

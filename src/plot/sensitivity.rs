@@ -35,6 +35,9 @@ struct Panel {
     morris: bool,
     runs: u64,
     censored: u64,
+    /// Of `censored`, the searches below their range (0 in files written before the
+    /// column).
+    censored_below: u64,
     bars: Vec<Bar>,
 }
 
@@ -123,6 +126,7 @@ fn panel(f: &Frame, metric: &str) -> Result<Panel> {
         morris,
         runs: num("runs", rows[0])? as u64,
         censored: num("censored", rows[0])? as u64,
+        censored_below: num("censored_below_range", rows[0]).unwrap_or(0.0) as u64,
         bars,
     })
 }
@@ -149,10 +153,15 @@ impl Panel {
         } else {
             format!(" ({})", self.unit)
         };
-        let censored = if self.censored > 0 {
-            format!("; {} of {} censored at the range bound", self.censored, self.runs)
-        } else {
-            String::new()
+        let censored = match (self.censored, self.censored_below) {
+            (0, _) => String::new(),
+            (n, 0) => format!("; {n} of {} censored at the range's top", self.runs),
+            (n, b) if b == n => format!("; {n} of {} censored at the range's bottom", self.runs),
+            (n, b) => format!(
+                "; {n} of {} censored: {} at the range's top, {b} at its bottom",
+                self.runs,
+                n - b
+            ),
         };
         format!("{}{unit}{censored}", self.metric)
     }

@@ -108,6 +108,7 @@ fn lane_change(
     let num = |c: &str| t.num(c).ok().and_then(|v| v[0]);
     let (status, passing, failing) = match t.text("status", 0)?.as_str() {
         "found" => (Status::Found, num("bracket_lo_speed_kmh"), num("bracket_hi_speed_kmh")),
+        "below_range" => (Status::BelowRange, None, Some(search.lo)),
         "not_reached" => (Status::NotReached, Some(search.hi), None),
         _ => return None,
     };

@@ -60,19 +60,44 @@ fn summary(d: &Dataset) -> String {
     };
     let mut hosts: Vec<String> = m.sessions.iter().filter_map(|s| s.host.clone()).collect();
     hosts.dedup();
-    let rows = [
+    let mut rows = vec![
         ("items in the plan", Cell::count(m.total)),
         ("done", Cell::count(m.completed)),
         ("failed", failed),
-        ("rolled over", Cell::count(m.rollovers)),
-        ("found (searches)", Cell::count(m.found)),
+    ];
+    rows.extend(outcomes(d));
+    rows.extend([
         ("wall time (s)", Cell::number(Some(m.wall_time_s))),
         ("rollsweep", Cell::text(m.rollsweep_version.clone())),
         ("spec hash", Cell::text(m.spec_hash.clone())),
         ("hosts", Cell::text(if hosts.is_empty() { "not recorded".into() } else { hosts.join(", ") })),
-    ];
+    ]);
     let rows: Vec<Vec<Cell>> = rows.into_iter().map(|(k, v)| vec![Cell::text(k), v]).collect();
     table("summary", &["".into(), "".into()], &rows)
+}
+
+/// The summary's counts of what the items found, each saying what it counts: of runs,
+/// those that rolled over; of searches, how each ended, and those whose run at the
+/// threshold (or at the bound, below the range) rolled over — the runs a search spent on
+/// its way are not stored, so they are not counted.
+fn outcomes(d: &Dataset) -> Vec<(&'static str, Cell)> {
+    let m = &d.manifest;
+    match m.table.as_str() {
+        "runs" => vec![("rolled over (runs)", Cell::count(m.rollovers))],
+        "thresholds" => {
+            let rolled = d.table.as_ref().and_then(|t| t.num("rollover_time_s_at_threshold").ok());
+            let rolled = rolled.map(|v| v.iter().filter(|x| x.is_some()).count() as u64);
+            vec![
+                ("found (searches)", Cell::count(m.found)),
+                ("below the range (searches)", Cell::count(m.below_range)),
+                (
+                    "rolled over at the threshold or bound (searches)",
+                    rolled.map_or_else(|| Cell::text("—"), Cell::count),
+                ),
+            ]
+        }
+        _ => vec![("found (calibrations)", Cell::count(m.found))],
+    }
 }
 
 /// The main results: thresholds or calibrations in full (to [`MAX_ROWS`]), or the runs
@@ -87,16 +112,18 @@ fn results(t: &Frame, kind: &str) -> String {
         .collect();
     match kind {
         "runs" => {
-            let mut order: Vec<usize> = (0..t.rows).collect();
-            let ri = |i: usize| t.num("peak_ri").ok().and_then(|v| v[i]).unwrap_or(f64::NEG_INFINITY);
-            order.sort_by(|&a, &b| ri(b).total_cmp(&ri(a)));
-            order.truncate(TOP_ROWS);
             let columns: Vec<String> = ["run_id".to_string()]
                 .into_iter()
                 .chain(inputs)
                 .chain(["peak_ri", "peak_roll_deg", "rollover"].map(String::from))
                 .collect();
-            format!("<h2>The runs nearest to rollover</h2>\n{}", rows_of("top", t, &columns, &order))
+            let (order, rolled) = nearest_to_rollover(t);
+            let rolled = match rolled {
+                0 => String::new(),
+                1 => "<p>1 run rolled over and is not listed.</p>\n".to_string(),
+                n => format!("<p>{n} runs rolled over and are not listed.</p>\n"),
+            };
+            format!("<h2>The runs nearest to rollover</h2>\n{rolled}{}", rows_of("top", t, &columns, &order))
         }
         _ => {
             let rows: Vec<usize> = (0..t.rows.min(MAX_ROWS)).collect();
@@ -113,6 +140,17 @@ fn results(t: &Frame, kind: &str) -> String {
             )
         }
     }
+}
+
+/// The runs that did not roll over, the largest peak |RI| first (to [`TOP_ROWS`]), and
+/// how many runs rolled over (left out: they are past rollover, not near it).
+fn nearest_to_rollover(t: &Frame) -> (Vec<usize>, usize) {
+    let rolled = |i: usize| t.text("rollover", i).as_deref() == Some("true");
+    let ri = |i: usize| t.num("peak_ri").ok().and_then(|v| v[i]).unwrap_or(f64::NEG_INFINITY);
+    let (mut order, over): (Vec<usize>, Vec<usize>) = (0..t.rows).partition(|&i| !rolled(i));
+    order.sort_by(|&a, &b| ri(b).total_cmp(&ri(a)));
+    order.truncate(TOP_ROWS);
+    (order, over.len())
 }
 
 /// The inputs that vary in `t`: of a grid without those another determines (a handwheel

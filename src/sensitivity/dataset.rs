@@ -55,8 +55,11 @@ pub struct Metric {
     pub unit: String,
     /// The values, censored ones at their bound.
     pub values: Vec<f64>,
-    /// Rows of a search that did not reach its criterion in range, taken at the bound.
+    /// Rows of a search censored at a bound of its range: not reached (taken at the upper
+    /// bound) or `below_range` (taken at the lower bound).
     pub censored: u64,
+    /// Of `censored`, the rows `below_range`.
+    pub censored_below: u64,
 }
 
 impl Dataset {
@@ -147,17 +150,20 @@ impl Dataset {
         let search = &self.manifest.resolved["study"]["search"];
         let (lo, hi) = (search["lo"].as_f64(), search["hi"].as_f64());
         let mut out = vec![f64::NAN; n as usize];
-        let (mut censored, mut failed) = (0u64, Vec::new());
+        let (mut censored, mut censored_below, mut failed) = (0u64, 0u64, Vec::new());
         for (row, &i) in index.iter().enumerate() {
             let bound = match status[row].as_deref() {
                 Some("not_reached") => hi,
                 Some("below_range") => lo,
                 _ => None,
             };
+            // A search below its range keeps its run at the bound, so its `*_at_threshold`
+            // metrics hold that run's values; its `value` is null and taken at the bound.
             let v = match (values[row], status[row].as_deref(), bound) {
-                (Some(v), Some("ok" | "found"), _) => v,
-                (None, Some("not_reached" | "below_range"), Some(b)) if metric == "value" => {
+                (Some(v), Some("ok" | "found" | "below_range"), _) => v,
+                (None, Some(s @ ("not_reached" | "below_range")), Some(b)) if metric == "value" => {
                     censored += 1;
+                    censored_below += u64::from(s == "below_range");
                     b
                 }
                 _ => {
@@ -177,7 +183,7 @@ impl Dataset {
                 failed.len()
             )));
         }
-        Ok(Metric { unit: unit_in(&self.schema, &column), column, values: out, censored })
+        Ok(Metric { unit: unit_in(&self.schema, &column), column, values: out, censored, censored_below })
     }
 
     fn column(&self, name: &str) -> Result<Vec<std::sync::Arc<dyn Array>>> {

@@ -41,8 +41,11 @@ pub struct MetricIndices {
     pub unit: String,
     /// Rows used (every row of the design).
     pub runs: u64,
-    /// Rows whose search did not reach its criterion in range, taken at the bound.
+    /// Rows whose search was censored at a bound of its range: not reached in range (at
+    /// the upper bound) or met already at its start (`below_range`, at the lower bound).
     pub censored: u64,
+    /// Of `censored`, the rows met already at the range's start.
+    pub censored_below: u64,
     /// The indices.
     pub indices: Indices,
 }
@@ -114,6 +117,7 @@ pub fn analyze(dir: &Path, request: Option<Sensitivity>) -> Result<Analysis> {
             unit: m.unit,
             runs: design.len(),
             censored: m.censored,
+            censored_below: m.censored_below,
             indices,
         });
     }

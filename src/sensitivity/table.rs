@@ -28,6 +28,8 @@ pub struct IndexRow {
     pub runs: u64,
     /// Censored rows.
     pub censored: u64,
+    /// Of the censored rows, those below the range.
+    pub censored_below: u64,
 }
 
 /// The value columns, in order, with their units and meanings.
@@ -59,6 +61,7 @@ fn metric_rows(a: &Analysis, m: &MetricIndices) -> Vec<IndexRow> {
         values,
         runs: m.runs,
         censored: m.censored,
+        censored_below: m.censored_below,
     };
     let n = None;
     match &m.indices {
@@ -150,7 +153,17 @@ pub fn definition() -> TableDef<IndexRow> {
     );
     cols.push(
         Column::new("censored", "", Kind::U64, false, Box::new(|r: &IndexRow| Cell::U64(Some(r.censored))))
-            .doc("Rows of a search that did not reach its criterion in range, taken at the range's bound."),
+            .doc("Rows of a search censored at a bound of its range: not reached in range (taken at the range's upper bound) or met already at its start (`below_range`, taken at its lower bound)."),
+    );
+    cols.push(
+        Column::new(
+            "censored_below_range",
+            "",
+            Kind::U64,
+            false,
+            Box::new(|r: &IndexRow| Cell::U64(Some(r.censored_below))),
+        )
+        .doc("Of `censored`, the rows met already at the range's start, taken at its lower bound."),
     );
     TableDef::new(cols)
 }
