@@ -376,3 +376,50 @@ fn figures_regenerates_every_image_the_readme_and_the_guide_show() {
         assert!(committed.is_file(), "{name} is not committed under results/figures/");
     }
 }
+
+/// A fishhook steered at 6.5 δ_0.3g of each height, searched for its critical speed over
+/// `height_m`: the handwheel amplitude differs per row (δ_0.3g changes with the height),
+/// and the two tallest cars roll over already at the range's start.
+const FISHHOOK_OVER_HEIGHT: &str = r#"name = "fishhook_h"
+vehicle = "vw_vanagon"
+[manoeuvre]
+kind = "fishhook"
+amplitude_x_delta03g = 6.5
+[threshold]
+axis = "speed_kmh"
+range = [45, 130]
+tolerance = 2
+criterion = "rollover"
+scan_points = 5
+[[axis]]
+param = "height_m"
+values = [0.8, 1.0, 1.6]
+"#;
+
+/// The text of every `<text>` element of an SVG document, trimmed.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| Some(t.split_once('>')?.1.split("</text>").next()?.trim().to_string()))
+        .collect()
+}
+
+#[test]
+fn the_envelope_x_axis_is_the_swept_parameter_and_a_bound_is_drawn_as_one() {
+    let f = fixture();
+    let spec = f.root.join("fishhook_h.toml");
+    std::fs::write(&spec, FISHHOOK_OVER_HEIGHT).unwrap();
+    let dir = f.root.join("fishhook_h");
+    run_ok(bin().arg("sweep").arg(&spec).arg("--out").arg(&dir).arg("--quiet"));
+    let svg = f.root.join("fishhook_h.svg");
+    plot(&dir, &svg, &[]);
+    let s = std::fs::read_to_string(&svg).unwrap();
+    let swept = rollsweep::plot::data::titled("height_m", "m");
+    assert!(svg_texts(&s).contains(&swept), "the x-axis is the swept {swept:?}");
+    assert!(!s.contains("handwheel amplitude"), "not the handwheel amplitude derived from it");
+    assert!(s.contains("below the range: ≤ 45 km/h"), "the bound's legend entry");
+    // --x still lets a user choose the derived quantity.
+    plot(&dir, &svg, &["--x", "handwheel_amplitude_deg"]);
+    let s = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg_texts(&s).iter().any(|t| t == "handwheel amplitude (deg)"), "--x handwheel_amplitude_deg");
+}

@@ -398,7 +398,8 @@ values = [0.9, 1.2]
 
 #[test]
 fn a_threshold_met_at_the_range_start_is_below_range_not_found() {
-    let args = ["threshold", "--case", "2", "--amplitude-deg", "8", "--height-m", "1.2", "--axis", "speed_kmh"];
+    let args =
+        ["threshold", "--case", "2", "--amplitude-deg", "8", "--height-m", "1.2", "--axis", "speed_kmh"];
     let out = rollsweep(&[&args[..], &["--range", "40", "200", "--json"]].concat());
     assert_eq!(out.status.code(), Some(0), "a bound is an answer");
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();

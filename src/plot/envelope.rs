@@ -74,8 +74,7 @@ pub fn build(l: &Loaded, req: &Request) -> Result<EnvelopeChart> {
         ))
     })?;
     let f = all.filter(&req.filters)?;
-    let swept: Vec<String> = l.datasets.iter().flat_map(|d| d.swept.iter().cloned()).collect();
-    let (x_col, y_col) = columns(&f, req, &swept)?;
+    let (x_col, y_col) = columns(&f, req, &l.swept())?;
     let groups_by: Vec<String> = match &req.colour_by {
         Some(c) => {
             check_column(&f, c, "--colour-by")?;
@@ -126,11 +125,9 @@ fn columns(f: &Frame, req: &Request, swept: &[String]) -> Result<(String, String
                 if axes.is_empty() { inputs.iter().filter(|c| numeric(c)).collect() } else { axes };
             // The first of the most varied, so that ties go to the axis written first.
             let most = candidates.iter().map(|c| f.distinct_text(c).len()).max();
-            candidates
-                .into_iter()
-                .find(|c| Some(f.distinct_text(c).len()) == most)
-                .cloned()
-                .ok_or_else(|| Error::Chart(format!("{}: no numeric parameter varies: choose --x", f.source)))?
+            candidates.into_iter().find(|c| Some(f.distinct_text(c).len()) == most).cloned().ok_or_else(
+                || Error::Chart(format!("{}: no numeric parameter varies: choose --x", f.source)),
+            )?
         }
     };
     Ok((x_col, y_col))
@@ -269,7 +266,7 @@ impl Chart for EnvelopeChart {
         }
         if any_bound {
             legend.push((
-                format!("met at the range start: ≤ {}{unit}", fmt_value(self.range_bottom)),
+                format!("below the range: ≤ {}{unit}", fmt_value(self.range_bottom)),
                 BLACK,
                 Mark::Bound,
             ));

@@ -112,7 +112,7 @@ pub fn build(l: &Loaded, req: &Request) -> Result<MapChart> {
     if f.rows == 0 {
         return Err(Error::Chart(format!("{}: no successful run matches", l.dirs_text())));
     }
-    let (x_col, y_col) = axes(&f, req)?;
+    let (x_col, y_col) = axes(&f, req, &l.swept())?;
     let metric = req.metric.clone().unwrap_or_else(|| "peak_ri".into());
     check_column(&f, &metric, "--metric")?;
     let cells = Cells::of(&f, &x_col, &y_col, &metric)?;
@@ -132,12 +132,14 @@ pub fn build(l: &Loaded, req: &Request) -> Result<MapChart> {
     })
 }
 
-/// The x and y columns: `--x` and `--y`, or the numeric inputs that vary most.
-fn axes(f: &Frame, req: &Request) -> Result<(String, String)> {
+/// The x and y columns: `--x` and `--y`, or the numeric inputs that vary most, the
+/// sweep's axes `swept` (as written) before any input derived from them, such as the
+/// handwheel amplitude a multiple of δ_0.3g gives.
+fn axes(f: &Frame, req: &Request, swept: &[String]) -> Result<(String, String)> {
     let numeric_axes: Vec<String> = {
         let mut v: Vec<String> =
             input_columns(f).into_iter().filter(|c| f.num(c).is_ok() && f.varies(c)).collect();
-        v.sort_by_key(|c| std::cmp::Reverse(f.distinct_text(c).len()));
+        v.sort_by_key(|c| (!swept.contains(c), std::cmp::Reverse(f.distinct_text(c).len())));
         v
     };
     let pick = |given: &Option<String>, flag: &str, other: Option<&String>| -> Result<String> {

@@ -118,6 +118,13 @@ pub struct Loaded {
 }
 
 impl Loaded {
+    /// The columns of every directory's sweep axes, as their specs write them (a column
+    /// twice where two directories sweep it): what a chart puts on its axes before any
+    /// quantity derived from them.
+    pub fn swept(&self) -> Vec<String> {
+        self.datasets.iter().flat_map(|d| d.swept.iter().cloned()).collect()
+    }
+
     /// Opens every directory and reads its tables.
     pub fn open(dirs: &[PathBuf]) -> Result<Loaded> {
         if dirs.is_empty() {

@@ -157,11 +157,9 @@ impl Panel {
             (0, _) => String::new(),
             (n, 0) => format!("; {n} of {} censored at the range's top", self.runs),
             (n, b) if b == n => format!("; {n} of {} censored at the range's bottom", self.runs),
-            (n, b) => format!(
-                "; {n} of {} censored: {} at the range's top, {b} at its bottom",
-                self.runs,
-                n - b
-            ),
+            (n, b) => {
+                format!("; {n} of {} censored: {} at the range's top, {b} at its bottom", self.runs, n - b)
+            }
         };
         format!("{}{unit}{censored}", self.metric)
     }
