@@ -48,17 +48,29 @@ fn the_page_holds_the_datasets_numbers_its_charts_and_its_spec() {
     assert_eq!(page_path.charts, 1, "the grid's time histories");
     let page = std::fs::read_to_string(&page_path.path).unwrap();
     let runs = table(&out, "runs.parquet");
-    let rolled = runs.column_by_name("rollover").unwrap().as_any().downcast_ref::<BooleanArray>().unwrap();
-    let rolled = (0..rolled.len()).filter(|&i| rolled.value(i)).count();
+    let rolled_over =
+        runs.column_by_name("rollover").unwrap().as_any().downcast_ref::<BooleanArray>().unwrap();
+    let rolled = (0..rolled_over.len()).filter(|&i| rolled_over.value(i)).count();
     assert_eq!(summary(&page, "items in the plan"), runs.num_rows().to_string());
-    assert_eq!(summary(&page, "rolled over"), rolled.to_string());
+    assert_eq!(summary(&page, "rolled over (runs)"), rolled.to_string());
     assert_eq!(summary(&page, "failed"), "0");
     assert!(rolled > 0 && rolled < 3, "the sweep has runs that roll over and one that does not");
-    // The rows nearest to rollover: the largest peak |RI| first, exactly the dataset's.
+    // The rows nearest to rollover: those that did not roll over, the largest peak |RI|
+    // first, exactly the dataset's; the runs that rolled over are counted, not listed.
     let ri = runs.column_by_name("peak_ri").unwrap().as_any().downcast_ref::<Float64Array>().unwrap();
-    let max = ri.values().iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let top = page.split("<table class=\"top\">").nth(1).unwrap();
+    let kept = (0..ri.len()).filter(|&i| !rolled_over.value(i));
+    let max = kept.map(|i| ri.value(i)).fold(f64::NEG_INFINITY, f64::max);
+    let top = page.split("<table class=\"top\">").nth(1).unwrap().split("</table>").next().unwrap();
     assert!(top.contains(&format!("data-value=\"{max}\"")), "{max}");
+    for i in (0..ri.len()).filter(|&i| rolled_over.value(i)) {
+        assert!(!top.contains(&format!("data-value=\"{}\"", ri.value(i))), "run {i} rolled over: {top}");
+    }
+    let not_listed = if rolled == 1 {
+        "1 run rolled over and is not listed"
+    } else {
+        "runs rolled over and are not listed"
+    };
+    assert!(page.contains(not_listed), "says why they are not listed");
     assert!(page.contains("three speeds") && page.contains("amplitude_deg = 9"), "description and spec");
     assert_eq!(page.matches("<figure class=\"chart\"").count(), 1);
     assert!(page.contains("<svg") && page.contains("class=\"read\""));
@@ -327,4 +339,33 @@ fn check_in_browser(page: &Path, scratch: &Path) {
         }
         assert!(colours.len() > 1, "{}: a blank chart at ({x}, {y})", page.display());
     }
+}
+
+#[test]
+fn a_threshold_sweeps_header_counts_its_searches_and_below_range_apart() {
+    // Case 2 rolls over within [40, 200] km/h at h = 0.9 m, already at 40 km/h at 1.2 m
+    // and 1.3 m: every search ends in a rollover, one found and two below the range.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run(
+        tmp.path(),
+        "name = \"below\"\n[manoeuvre]\nkind = \"case2\"\namplitude_deg = 8\n[threshold]\naxis = \"speed_kmh\"\n\
+         range = [40, 200]\ntolerance = 0.5\ncriterion = \"rollover\"\n[[axis]]\nparam = \"height_m\"\n\
+         values = [0.9, 1.2, 1.3]\n",
+        None,
+    );
+    let page = std::fs::read_to_string(rollsweep::report::write(&out, None).unwrap().path).unwrap();
+    assert_eq!(summary(&page, "found (searches)"), "1");
+    assert_eq!(summary(&page, "below the range (searches)"), "2");
+    assert_eq!(summary(&page, "rolled over at the threshold or bound (searches)"), "3", "not 0");
+    assert!(!page.contains("<td>rolled over</td>"), "no count that does not say what it counts");
+    let thresholds =
+        page.split("<table class=\"thresholds\">").nth(1).unwrap().split("</table>").next().unwrap();
+    let rows: Vec<&str> = thresholds.split("<tr>").skip(2).collect();
+    assert_eq!(rows.len(), 3, "{thresholds}");
+    assert!(rows[0].contains(">found<"), "{}", rows[0]);
+    for row in &rows[1..] {
+        assert!(row.contains(">below_range<") && row.contains(">—<"), "no threshold shown: {row}");
+        assert!(!row.contains(">found<") && !row.contains("data-value=\"40\""), "{row}");
+    }
+    assert!(page.contains("below the range: ≤ 40 km/h"), "the envelope draws the bound");
 }
