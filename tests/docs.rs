@@ -232,15 +232,12 @@ fn num_col<'a>(b: &'a arrow_array::RecordBatch, name: &str) -> &'a arrow_array::
 }
 
 /// A threshold as the README's envelope tables print it: the critical speed to 0.1 km/h,
-/// `—` where not reached, `≤ LO` where met already at the range's start.
+/// `—` where not reached, `≤ LO` where met already at the range's start (`below_range`,
+/// the bound in the bracket's upper end).
 fn critical_cell(b: &arrow_array::RecordBatch, row: usize) -> String {
-    use arrow_array::Array;
-    let message = text_col(b, "message");
     match text_col(b, "status").value(row) {
         "not_reached" => "—".into(),
-        "found" if !message.is_null(row) && message.value(row).contains("start of the range") => {
-            format!("≤ {}", num_col(b, "threshold_speed_kmh").value(row))
-        }
+        "below_range" => format!("≤ {}", num_col(b, "bracket_hi_speed_kmh").value(row)),
         "found" => format!("{:.1}", num_col(b, "threshold_speed_kmh").value(row)),
         other => panic!("row {row}: status {other}"),
     }
@@ -576,8 +573,8 @@ fn flat_text() -> String {
 }
 
 /// The indices `rollsweep sensitivity` writes for a shipped sampled sweep, as
-/// (metric, parameter) → (s1, s1_conf, st, censored).
-fn shipped_indices(name: &str, table: &str) -> std::collections::HashMap<(String, String), [f64; 4]> {
+/// (metric, parameter) → (s1, s1_conf, st, censored, censored below the range).
+fn shipped_indices(name: &str, table: &str) -> std::collections::HashMap<(String, String), [f64; 5]> {
     let (dir, _) = shipped_sweep(name, table);
     let out =
         Command::new(env!("CARGO_BIN_EXE_rollsweep")).args(["sensitivity"]).arg(dir.path()).output().unwrap();
@@ -585,8 +582,10 @@ fn shipped_indices(name: &str, table: &str) -> std::collections::HashMap<(String
     let (schema, batches, _) =
         rollsweep::output::parquet::read_file(&dir.path().join("sensitivity.parquet")).unwrap();
     let b = arrow_select::concat::concat_batches(&schema, &batches).unwrap();
-    let censored: &arrow_array::UInt64Array =
-        b.column_by_name("censored").unwrap().as_any().downcast_ref().unwrap();
+    let count = |c: &str| -> arrow_array::UInt64Array {
+        b.column_by_name(c).unwrap().as_any().downcast_ref::<arrow_array::UInt64Array>().unwrap().clone()
+    };
+    let (censored, below) = (count("censored"), count("censored_below_range"));
     let second: &arrow_array::StringArray =
         b.column_by_name("parameter_2").unwrap().as_any().downcast_ref().unwrap();
     use arrow_array::Array;
@@ -596,7 +595,7 @@ fn shipped_indices(name: &str, table: &str) -> std::collections::HashMap<(String
             let key =
                 (text_col(&b, "metric").value(i).to_string(), text_col(&b, "parameter").value(i).to_string());
             let v = [num_col(&b, "s1").value(i), num_col(&b, "s1_conf").value(i), num_col(&b, "st").value(i)];
-            (key, [v[0], v[1], v[2], censored.value(i) as f64])
+            (key, [v[0], v[1], v[2], censored.value(i) as f64, below.value(i) as f64])
         })
         .collect()
 }
@@ -608,7 +607,7 @@ fn the_sensitivity_findings_the_guide_states_are_the_shipped_sweeps() {
     let text = flat_text();
     let roll = shipped_indices("sensitivity_case3", "runs");
     let speed = shipped_indices("sensitivity_critical_speed", "thresholds");
-    let at = |m: &std::collections::HashMap<(String, String), [f64; 4]>, metric: &str, p: &str| {
+    let at = |m: &std::collections::HashMap<(String, String), [f64; 5]>, metric: &str, p: &str| {
         m[&(metric.to_string(), p.to_string())]
     };
     let h_roll = at(&roll, "peak_roll_deg", "height_m");
@@ -621,7 +620,9 @@ fn the_sensitivity_findings_the_guide_states_are_the_shipped_sweeps() {
         format!("friction scale (ST {:.2})", at(&speed, "value", "friction_scale")[2]),
         format!("the front bar (ST {:.2})", at(&speed, "value", "anti_roll_front_nm_per_rad")[2]),
         format!("It explains {:.2} of peak roll", at(&roll, "peak_roll_deg", "sprung_mass_kg")[0]),
-        format!("{} of the 5 120 Vanagon samples do not tip", h_speed[3]),
+        format!("{} of the 5 120 searches are censored", h_speed[3]),
+        format!("{} Vanagon samples do not tip below 130 km/h", h_speed[3] - h_speed[4]),
+        format!("and {} tip already at 30 km/h", h_speed[4]),
     ];
     for claim in &claims {
         assert!(

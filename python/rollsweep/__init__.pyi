@@ -187,8 +187,10 @@ def threshold(
     """One threshold search; the same keys and values as `rollsweep threshold --json`.
 
     The `sim` keywords fix the other parameters. The result has `status` (found /
-    not_reached / failed), `value`, `bracket`, `simulations`, the peaks at the threshold
-    and the static measures.
+    below_range / not_reached / failed), `value`, `bracket`, `simulations`, the peaks at
+    the threshold and the static measures. `below_range` means the criterion is met
+    already at the range's start: `value` is None and `bracket` is [None, start], the
+    bound the threshold is at or below.
 
     Keyword arguments (`None`: the command's default):
 

@@ -68,6 +68,24 @@ def test_threshold_and_calibrate_equal_the_cli():
     assert ours == theirs
 
 
+def test_a_threshold_below_its_range_is_a_bound_not_a_value(tmp_path):
+    ours = rollsweep.threshold(case=2, amplitude_deg=8, height_m=1.2, axis="speed_kmh", range=[40, 200])
+    theirs = json.loads(cli("threshold", "--case", "2", "--amplitude-deg", "8", "--height-m", "1.2",
+                            "--axis", "speed_kmh", "--range", "40", "200", "--json"))
+    assert ours == theirs
+    assert ours["status"] == "below_range" and ours["value"] is None and ours["bracket"] == [None, 40.0]
+    spec = {"name": "below", "manoeuvre": {"kind": "case2", "amplitude_deg": 8},
+            "threshold": {"axis": "speed_kmh", "range": [40, 200], "tolerance": 0.5, "criterion": "rollover"},
+            "axis": [{"param": "height_m", "values": [0.9, 1.2]}]}
+    table = rollsweep.sweep(spec, out=str(tmp_path / "below"), progress=False)
+    rows = table.select(["status", "threshold_speed_kmh", "bracket_lo_speed_kmh", "bracket_hi_speed_kmh"]).to_pylist()
+    assert rows[0]["status"] == "found"
+    assert rows[1] == {"status": "below_range", "threshold_speed_kmh": None, "bracket_lo_speed_kmh": None,
+                       "bracket_hi_speed_kmh": 40.0}
+    manifest = json.loads((tmp_path / "below" / "manifest.json").read_text())
+    assert (manifest["found"], manifest["below_range"]) == (1, 1)
+
+
 def test_lane_change_equals_the_cli_and_hands_over_both_paths(tmp_path):
     chart = tmp_path / "path.png"
     ours = rollsweep.lane_change("iso3888-2", vehicle="ford_escort", set={"friction_scale": 0.9}, chart=str(chart))
