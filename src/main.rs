@@ -414,14 +414,19 @@ fn merge(args: MergeArgs) -> Result<ExitCode> {
     } else if r.already_merged {
         outln!("{}: merged already ({} items in {}.parquet)", r.dir.display(), r.total, r.table);
     } else {
+        // A search's runs are not stored: its table counts how searches ended instead.
+        let ended = match r.table.as_str() {
+            "runs" => format!("{} rollovers", r.rollovers),
+            "thresholds" => format!("{} found, {} below the range", r.found, r.below_range),
+            _ => format!("{} found", r.found),
+        };
         outln!(
-            "{}: merged {} shards, {} items into {}.parquet ({} failed, {} rollovers)",
+            "{}: merged {} shards, {} items into {}.parquet ({} failed, {ended})",
             r.dir.display(),
             r.shards,
             r.total,
             r.table,
             r.failed,
-            r.rollovers
         );
     }
     Ok(if r.failed > 0 { ExitCode::from(3) } else { ExitCode::SUCCESS })
