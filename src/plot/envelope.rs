@@ -180,7 +180,7 @@ fn search_range(f: &Frame, axis: &str, ys: &[Option<f64>]) -> (f64, f64) {
         .filter_map(|c| f.num(c).ok())
         .flat_map(|v| v.iter().flatten().copied())
         .collect();
-    let (bottom, top) = extent(ends.into_iter());
+    let (bottom, top) = extent(ends);
     if bottom.is_finite() {
         (bottom, top)
     } else {
