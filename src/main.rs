@@ -7,7 +7,6 @@
 //! output that cannot be written otherwise (a full disk) is an error, status 1.
 
 use anyhow::Result;
-use clap::Parser;
 use rollsweep::cli::args::{
     BenchArgs, CalibrateArgs, Cli, Command, Delta03gArgs, FiguresArgs, HandlingArgs, MergeArgs, PlanArgs,
     PlotArgs, RolloverTestArgs, SensitivityArgs, SimArgs, SweepArgs, ThresholdArgs, TyreArgs,
@@ -15,7 +14,6 @@ use rollsweep::cli::args::{
 use rollsweep::cli::report::summary_table;
 use rollsweep::cli::session::{self, threads};
 use rollsweep::output::{self, META_VERSION, VERSION};
-use rollsweep::scenario::RunDescription;
 use std::process::ExitCode;
 
 /// Prints to stdout; a failed write returns from the function with a
@@ -33,7 +31,7 @@ macro_rules! errln {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = Cli::parse_checked();
     if let Err(e) = rollsweep::engine::environment::check() {
         errln!("error: {e}");
         return ExitCode::from(1);
@@ -91,10 +89,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
 }
 
 fn sim(args: SimArgs) -> Result<ExitCode> {
-    let (input, vehicle, out) = args.request.simulate(args.trace.is_some()).map_err(anyhow::Error::msg)?;
+    let request = match &args.from_record {
+        Some(path) => rollsweep::request::SimRequest::from_record(path)?,
+        None => args.request,
+    };
+    let (input, vehicle, out) = request.simulate(args.trace.is_some()).map_err(anyhow::Error::msg)?;
     let vehicle = vehicle.as_str();
     if let (Some(path), Some(trace)) = (&args.trace, &out.trace) {
-        let description = serde_json::to_string(&RunDescription::of(&input, vehicle))?;
+        let description = serde_json::to_string(&request.record(&input, vehicle))?;
         let meta =
             [(META_VERSION.to_string(), VERSION.to_string()), ("rollsweep.run".to_string(), description)];
         output::trace::write_single(path, trace, &meta)?;
@@ -103,7 +105,7 @@ fn sim(args: SimArgs) -> Result<ExitCode> {
         }
     }
     if args.output.json {
-        outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::sim_json(&input, vehicle, &out))?);
+        outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::sim_json(&request, &input, vehicle, &out))?);
     } else {
         out!("{}", summary_table(&input, vehicle, &out.summary));
     }

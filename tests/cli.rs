@@ -535,3 +535,99 @@ fn every_documented_keyword_lands_in_its_request() {
     }
     assert!(checked > 130, "{checked} keywords");
 }
+
+/// A run with every kind of input changed from its default: the speed program and its
+/// braking, a `--set` override, the friction scale, the height, the integrator, the
+/// kinematics, the duration and the trace rate.
+const MANY_INPUTS: [&str; 31] = [
+    "--case",
+    "3",
+    "--speed",
+    "brake",
+    "--brake-decel-g",
+    "0.3",
+    "--brake-ramp-s",
+    "0.3",
+    "--speed-start-s",
+    "1.5",
+    "--set",
+    "spring_front_n_per_m=60000",
+    "--friction-scale",
+    "0.8",
+    "--height-m",
+    "0.6",
+    "--speed-kmh",
+    "75",
+    "--integrator",
+    "rk4",
+    "--dt-s",
+    "0.004",
+    "--kinematics",
+    "paper",
+    "--t-end-s",
+    "8",
+    "--air-density-kg-m3",
+    "1.1",
+    "--trace-rate-hz",
+    "50",
+    "--continue-after-rollover",
+];
+
+#[test]
+fn a_run_record_holds_every_input_and_reruns_to_the_same_bits() {
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("trace.parquet");
+    let mut args = vec!["sim", "--json", "--trace", trace.to_str().unwrap()];
+    args.extend(MANY_INPUTS);
+    let out = rollsweep(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let record: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let request = &record["input"]["request"];
+    for (key, value) in [
+        ("speed", serde_json::json!("brake")),
+        ("brake_decel_g", serde_json::json!(0.3)),
+        ("brake_ramp_s", serde_json::json!(0.3)),
+        ("speed_start_s", serde_json::json!(1.5)),
+        ("set", serde_json::json!({"spring_front_n_per_m": 60000.0})),
+        ("friction_scale", serde_json::json!(0.8)),
+        ("integrator", serde_json::json!("rk4")),
+        ("air_density_kg_m3", serde_json::json!(1.1)),
+        ("trace_rate_hz", serde_json::json!(50.0)),
+        ("continue_after_rollover", serde_json::json!(true)),
+    ] {
+        assert_eq!(request[key], value, "{key} in {request}");
+    }
+    let json = dir.path().join("record.json");
+    std::fs::write(&json, &out.stdout).unwrap();
+    let (_, batches, meta) = rollsweep::output::parquet::read_file(&trace).unwrap();
+    let stored: serde_json::Value = serde_json::from_str(&meta["rollsweep.run"]).unwrap();
+    assert_eq!(stored, record["input"], "the trace holds the record --json prints");
+    for from in [&json, &trace] {
+        let again = dir.path().join("again.parquet");
+        let rerun = rollsweep(&[
+            "sim",
+            "--from-record",
+            from.to_str().unwrap(),
+            "--json",
+            "--trace",
+            again.to_str().unwrap(),
+        ]);
+        assert!(rerun.status.success(), "{}", String::from_utf8_lossy(&rerun.stderr));
+        assert_eq!(rerun.stdout, out.stdout, "rerun from {}", from.display());
+        let (_, rerun_batches, _) = rollsweep::output::parquet::read_file(&again).unwrap();
+        assert_eq!(rerun_batches, batches, "the trace of the rerun from {}", from.display());
+    }
+}
+
+#[test]
+fn a_record_is_rerun_alone_and_a_key_it_does_not_know_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let record = dir.path().join("record.json");
+    std::fs::write(&record, r#"{"input": {"request": {"case": 2, "wingspan_m": 3}}}"#).unwrap();
+    let out = rollsweep(&["sim", "--from-record", record.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("record.json") && err.contains("`wingspan_m`"), "{err}");
+    let out = rollsweep(&["sim", "--from-record", record.to_str().unwrap(), "--case", "3"]);
+    assert_eq!(out.status.code(), Some(2), "a record takes no other flag of the run");
+}

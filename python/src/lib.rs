@@ -191,7 +191,7 @@ fn interruptible<T: Send>(
 fn sim(py: Python<'_>, trace: bool, options: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
     let request: rsw::request::SimRequest = request(py, ("sim", "sim"), options)?;
     let (input, vehicle, out) = detached(py, || request.simulate(trace))?.map_err(request_error)?;
-    let result = to_py(py, &rsw::cli::sim_json(&input, &vehicle, &out))?;
+    let result = to_py(py, &rsw::cli::sim_json(&request, &input, &vehicle, &out))?;
     if let Some(t) = &out.trace {
         let batch = rsw::output::trace::single(t, Path::new("trace"))
             .map_err(|e| RollsweepError::new_err(e.to_string()))?;

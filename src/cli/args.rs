@@ -50,6 +50,24 @@ pub struct Cli {
     pub command: Command,
 }
 
+impl Cli {
+    /// The command line as clap defines it, with what derive cannot say: `sim
+    /// --from-record` conflicts with every flag of the run (however many there come to be).
+    pub fn command_checked() -> clap::Command {
+        use clap::CommandFactory;
+        let run = SimRequest::augment_args(clap::Command::new("run"));
+        let ids: Vec<clap::Id> = run.get_arguments().map(|a| a.get_id().clone()).collect();
+        Self::command().mut_subcommand("sim", |sim| sim.mut_arg("from_record", |a| a.conflicts_with_all(ids)))
+    }
+
+    /// Parses the process's arguments with [`Cli::command_checked`] (exits on a usage error).
+    pub fn parse_checked() -> Self {
+        use clap::FromArgMatches;
+        let matches = Self::command_checked().get_matches();
+        Self::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+    }
+}
+
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
@@ -281,6 +299,10 @@ pub struct SimArgs {
     /// The run and its trace rate.
     #[command(flatten)]
     pub request: SimRequest,
+    /// Run again the run recorded in FILE: the JSON `sim --json` printed, or a trace
+    /// `sim --trace` wrote. Takes no other flag of the run (only --json and --trace).
+    #[arg(long, value_name = "FILE")]
+    pub from_record: Option<PathBuf>,
     /// Print as JSON.
     #[command(flatten)]
     pub output: Output,

@@ -21,15 +21,16 @@ pub mod session;
 pub mod stubs;
 pub mod terminal;
 
-/// What `rollsweep sim --json` prints for a run: its summary and description.
+/// What `rollsweep sim --json` prints for a run of `request`: its summary and record.
 pub fn sim_json(
+    request: &crate::request::SimRequest,
     input: &crate::sim::RunInput,
     vehicle: &str,
     out: &crate::sim::RunOutput,
 ) -> serde_json::Value {
     let report = report::SimReport {
         summary: &out.summary,
-        input: crate::scenario::RunDescription::of(input, vehicle),
+        input: request.record(input, vehicle),
     };
     serde_json::to_value(&report).expect("JSON of plain data")
 }

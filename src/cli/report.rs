@@ -7,14 +7,14 @@ use serde::Serialize;
 use std::fmt::Write;
 
 /// The JSON object `rollsweep sim --json` prints: the summary's keys at the top level
-/// and the run's description under `input`.
+/// and the run's record under `input`.
 #[derive(Debug, Serialize)]
 pub struct SimReport<'a> {
     /// The summary (flattened: `peak_roll_deg`, `rollover`, `min_fz_n`, ...).
     #[serde(flatten)]
     pub summary: &'a RunSummary,
-    /// What was run.
-    pub input: RunDescription,
+    /// What was run: the description and every flag.
+    pub input: crate::request::RunRecord,
 }
 
 fn opt_time(t: Option<f64>) -> String {

@@ -20,8 +20,9 @@ pub const FLAG_FUNCTIONS: [(&str, &str); 5] = [
 ];
 
 /// Flags that have no keyword: the CLI's output switches, and what the Python function
-/// takes as its own parameter (`sim(trace=True)`, `lane_change(standard)`).
-const NOT_KEYWORDS: [&str; 5] = ["help", "version", "json", "trace", "standard"];
+/// takes as its own parameter (`sim(trace=True)`, `lane_change(standard)`). A record is
+/// rerun from Python by its keywords: `sim(**record["input"]["request"])`.
+const NOT_KEYWORDS: [&str; 6] = ["help", "version", "json", "trace", "standard", "from_record"];
 
 /// One keyword argument of a Python function.
 #[derive(Debug, Clone, PartialEq)]

@@ -72,6 +72,14 @@ pub enum Error {
     /// The lane-change search could not be run.
     #[error(transparent)]
     LaneChange(crate::analysis::Error),
+    /// A run's record that cannot be read back into its request.
+    #[error("{}: {message}", path.display())]
+    Record {
+        /// The record's file.
+        path: std::path::PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
 }
 
 /// The outcome of a request.
@@ -88,7 +96,7 @@ use crate::sweep::plan::{Inputs, Plan};
 use crate::sweep::spec::{CalibrateSection, SpecFile, ThresholdSection};
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::Args;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// clap's parser of a library [`Choice`]: its names, each with its line of help, and its
 /// aliases. Every flag that picks from a list reads through this one adapter.
@@ -116,8 +124,23 @@ fn named<'de, D: serde::Deserializer<'de>, T: Choice>(d: D) -> Result<Option<T>,
     }
 }
 
-/// `rollsweep sim`'s run, with the rate of its trace.
-#[derive(Debug, Clone, PartialEq, Args, Deserialize)]
+/// The name of a [`Choice`], as its keyword and flag take it (the record of a run writes it).
+fn name_of<S: serde::Serializer, T: Choice>(choice: &T, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(choice.name())
+}
+
+/// [`name_of`] of an optional choice (`None`, the default, is written as null).
+fn name_of_some<S: serde::Serializer, T: Choice>(choice: &Option<T>, s: S) -> Result<S::Ok, S::Error> {
+    match choice {
+        Some(c) => s.serialize_some(c.name()),
+        None => s.serialize_none(),
+    }
+}
+
+/// `rollsweep sim`'s run, with the rate of its trace. Serialized, it is the run's record:
+/// every flag under its keyword, null where the flag was left to its default, which
+/// [`SimRequest::from_record`] reads back into the same run.
+#[derive(Debug, Clone, PartialEq, Args, Deserialize, Serialize)]
 #[serde(default)]
 pub struct SimRequest {
     /// The run.
@@ -142,7 +165,59 @@ fn defaults<T: Args + clap::FromArgMatches>() -> T {
     T::from_arg_matches(&matches).expect("every flag of a run has a default or is optional")
 }
 
+/// The record of one run, as `rollsweep sim --json` prints it under `input` and a trace
+/// carries it in its `rollsweep.run` metadata: the run's description (the resolved
+/// amplitude, height, method, duration) and, under `request`, every flag it was run with.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunRecord {
+    /// The resolved description.
+    #[serde(flatten)]
+    pub description: crate::scenario::RunDescription,
+    /// Every input of the run, under its keyword (null: the flag's default).
+    pub request: SimRequest,
+}
+
 impl SimRequest {
+    /// The record of this request's run `input`, whose vehicle goes by `vehicle`.
+    pub fn record(&self, input: &crate::sim::RunInput, vehicle: &str) -> RunRecord {
+        RunRecord { description: crate::scenario::RunDescription::of(input, vehicle), request: self.clone() }
+    }
+
+    /// The request a run's record holds, read from `path`: the JSON `rollsweep sim --json`
+    /// printed (its `input.request`), or the Parquet trace `rollsweep sim --trace` wrote
+    /// (its `rollsweep.run` metadata). A key the request does not know is refused, so
+    /// nothing the record holds is dropped.
+    pub fn from_record(path: &std::path::Path) -> Result<Self> {
+        let fail = |message: String| Error::Record { path: path.to_path_buf(), message };
+        let text = if path.extension().is_some_and(|e| e == "parquet") {
+            let (_, _, meta) = crate::output::parquet::read_file(path).map_err(|e| fail(e.to_string()))?;
+            meta.get("rollsweep.run")
+                .cloned()
+                .ok_or_else(|| fail("a Parquet file without `rollsweep.run` metadata: not a trace of `rollsweep sim`".into()))?
+        } else {
+            std::fs::read_to_string(path).map_err(|e| fail(e.to_string()))?
+        };
+        let record: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| fail(format!("not JSON: {e}")))?;
+        let request = record
+            .pointer("/input/request")
+            .or_else(|| record.get("request"))
+            .ok_or_else(|| fail("no `input.request` (sim --json) or `request` (a trace's record) in it".into()))?;
+        let known = serde_json::to_value(Self::default()).expect("JSON of plain data");
+        let unknown: Vec<_> = request
+            .as_object()
+            .ok_or_else(|| fail("`request` is not an object of keywords".into()))?
+            .keys()
+            .filter(|k| known.get(k.as_str()).is_none())
+            .map(|k| format!("`{k}`"))
+            .collect();
+        if !unknown.is_empty() {
+            let message = format!("this version of rollsweep does not know {}", unknown.join(", "));
+            return Err(fail(message));
+        }
+        serde_json::from_value(request.clone()).map_err(|e| fail(format!("`request`: {e}")))
+    }
+
     /// Runs the simulation (with a trace at `trace_rate_hz` when `trace`): the input, the
     /// vehicle's name and the output. Errors are the command line's messages.
     pub fn simulate(&self, trace: bool) -> Result<(crate::sim::RunInput, String, crate::sim::RunOutput)> {

@@ -2,7 +2,7 @@
 //! the vehicle and its changes, the closed-loop driver and the integrator, with the
 //! command line's defaults, turned into the scenario layer's [`RunRequest`].
 
-use super::{choice, named, named_one};
+use super::{choice, name_of, name_of_some, named, named_one};
 use crate::integrate::{Integrator, Method};
 use crate::model::speed::SpeedMode;
 use crate::model::vehicle::{Kernel, Kinematics};
@@ -10,12 +10,12 @@ use crate::scenario::{Direction, ManoeuvreKind, ManoeuvreSpec, ReversalKind, Run
 use crate::sim::settings::{DEFAULT_SPEED_KMH, DEFAULT_T_END_S};
 use crate::sim::{SimConfig, DEFAULT_DT_S, DEFAULT_H_MAX_S, DEFAULT_RTOL};
 use clap::Args;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 /// `--height-m`, `--friction-scale` and `--set`: the same on every command that takes a
 /// vehicle.
-#[derive(Debug, Clone, Default, PartialEq, Args, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Args, Deserialize, Serialize)]
 #[serde(default)]
 pub struct VehicleTweaks {
     /// Sprung CG to roll axis, h (m) [default: the vehicle's; 0.55 for paper_sedan].
@@ -27,7 +27,7 @@ pub struct VehicleTweaks {
     /// Set any vehicle, manoeuvre or driver parameter by name (repeatable), e.g.
     /// --set spring_front_n_per_m=60000 or --set dwell_s=0.3 (`rollsweep params` lists them).
     #[arg(long = "set", value_name = "PARAM=VALUE", value_parser = parse_set)]
-    #[serde(deserialize_with = "settings_of_map")]
+    #[serde(deserialize_with = "settings_of_map", serialize_with = "map_of_settings")]
     pub set: Vec<(String, f64)>,
 }
 
@@ -97,13 +97,23 @@ fn settings_of_map<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<(String
     d.deserialize_map(Pairs)
 }
 
+/// The pairs of `--set` as the mapping [`settings_of_map`] reads, in the order given.
+fn map_of_settings<S: serde::Serializer>(pairs: &[(String, f64)], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeMap;
+    let mut map = s.serialize_map(Some(pairs.len()))?;
+    for (key, value) in pairs {
+        map.serialize_entry(key, value)?;
+    }
+    map.end()
+}
+
 /// The closed-loop driver of the ISO 3888 manoeuvres (defaults in `rollsweep params`).
-#[derive(Debug, Clone, Default, PartialEq, Args, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Args, Deserialize, Serialize)]
 #[serde(default)]
 pub struct DriverOptions {
     /// ISO 3888: the first lane change's direction [default: left].
     #[arg(long, value_parser = choice::<Direction>())]
-    #[serde(deserialize_with = "named")]
+    #[serde(deserialize_with = "named", serialize_with = "name_of_some")]
     pub direction: Option<Direction>,
     /// ISO 3888 driver: preview time (s) [default: 0.45].
     #[arg(long)]
@@ -144,7 +154,7 @@ impl DriverOptions {
 
 /// One run as its flags (or keywords) describe it; shared by every command that runs
 /// simulations.
-#[derive(Debug, Clone, PartialEq, Args, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Args, Deserialize, Serialize)]
 #[serde(default)]
 pub struct RunOptions {
     /// The paper's steering case (1, 2: J-turns; 3: sine); default 1.
@@ -152,7 +162,7 @@ pub struct RunOptions {
     pub case: Option<u8>,
     /// The steering input (case1, case2 and case3 are the same as --case 1, 2 and 3).
     #[arg(long, value_parser = choice::<ManoeuvreKind>())]
-    #[serde(deserialize_with = "named")]
+    #[serde(deserialize_with = "named", serialize_with = "name_of_some")]
     pub manoeuvre: Option<ManoeuvreKind>,
     /// Peak road-wheel angle (deg, positive = left). Cases default to their calibrated values.
     #[arg(long)]
@@ -186,7 +196,7 @@ pub struct RunOptions {
     pub dwell_s: Option<f64>,
     /// How the fishhook reverses [default: roll-rate].
     #[arg(long, value_parser = choice::<ReversalKind>())]
-    #[serde(deserialize_with = "named")]
+    #[serde(deserialize_with = "named", serialize_with = "name_of_some")]
     pub reversal: Option<ReversalKind>,
     /// The fishhook's roll-rate trigger (deg/s) [default: 1.5].
     #[arg(long)]
@@ -199,7 +209,7 @@ pub struct RunOptions {
     pub pause_s: Option<f64>,
     /// How forward speed evolves [default: constant].
     #[arg(long, value_parser = choice::<SpeedMode>())]
-    #[serde(deserialize_with = "named")]
+    #[serde(deserialize_with = "named", serialize_with = "name_of_some")]
     pub speed: Option<SpeedMode>,
     /// When a coast releases the throttle or a brake begins (s) [default: 1].
     #[arg(long)]
@@ -231,11 +241,11 @@ pub struct RunOptions {
     pub speed_kmh: f64,
     /// Lateral kinematics.
     #[arg(long, value_parser = choice::<Kinematics>(), default_value = "body")]
-    #[serde(deserialize_with = "named_one")]
+    #[serde(deserialize_with = "named_one", serialize_with = "name_of")]
     pub kinematics: Kinematics,
     /// How the tyres are evaluated.
     #[arg(long, value_parser = choice::<Kernel>(), default_value = "simd")]
-    #[serde(deserialize_with = "named_one")]
+    #[serde(deserialize_with = "named_one", serialize_with = "name_of")]
     pub kernel: Kernel,
     /// Changes to the vehicle.
     #[command(flatten)]
@@ -243,7 +253,7 @@ pub struct RunOptions {
     pub tweaks: VehicleTweaks,
     /// Integration method [default: dopri5; rk4 if --dt-s is given].
     #[arg(long, value_parser = choice::<Integrator>())]
-    #[serde(deserialize_with = "named")]
+    #[serde(deserialize_with = "named", serialize_with = "name_of_some")]
     pub integrator: Option<Integrator>,
     /// RK4 step (s) [default: 0.005].
     #[arg(long)]

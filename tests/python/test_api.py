@@ -607,3 +607,18 @@ def test_report_writes_the_page_of_a_results_directory(tmp_path):
     assert elsewhere == str(tmp_path / "page.html")
     with pytest.raises(rollsweep.RollsweepError, match="it has no manifest.json"):
         rollsweep.report(tmp_path)
+
+
+def test_a_record_reruns_from_python_to_the_same_bits(tmp_path):
+    """The record `sim --json` prints holds every input: its keywords give the same run."""
+    trace = tmp_path / "run.parquet"
+    record = json.loads(cli("sim", "--case", "3", "--speed", "brake", "--brake-decel-g", "0.3",
+                            "--set", "spring_front_n_per_m=60000", "--friction-scale", "0.8",
+                            "--speed-kmh", "75", "--json", "--trace", str(trace)))
+    ours = rollsweep.sim(**record["input"]["request"])
+    assert ours == record
+    for key, value in record.items():
+        if isinstance(value, float):
+            assert ours[key].hex() == value.hex(), key
+    stored = json.loads(pq.read_schema(trace).metadata[b"rollsweep.run"])
+    assert rollsweep.sim(**stored["request"]) == record
