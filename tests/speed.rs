@@ -472,3 +472,98 @@ fn braking_in_a_turn_on_tyre_files_meets_the_demand_below_the_limit_and_not_beyo
         assert!(beyond > 72.0 - 1.2 * 9.81 * 3.6, "{name}: at most about 1.1 g: {beyond} km/h at 1 s");
     }
 }
+
+/// Straight braking below the limit, without rolling resistance or drag, is the demand:
+/// a_x = −a once the ramp is over, so the peak |a_x| and the mean fully developed
+/// deceleration (v_b² − v_e²) / (2 (s_e − s_b)) between 0.8 and 0.1 of the entry speed
+/// are both a, though the mean over the whole stop, with the ramp in it, is less.
+#[test]
+fn the_mean_fully_developed_deceleration_of_straight_braking_is_the_demand() {
+    let p = VehicleParams { rolling_resistance: 0.0, drag_area_m2: 0.0, ..Default::default() };
+    let decel_g = 0.3;
+    let prog = SpeedProgram { brake_decel_g: decel_g, brake_ramp_s: 0.5, ..program(SpeedMode::Brake, 1.0) };
+    let out = straight(p.clone(), 108.0, prog, 12.0);
+    let a = decel_g * p.gravity_m_per_s2;
+    let s = out.summary.speed.unwrap();
+    assert!((s.peak_ax_g / decel_g - 1.0).abs() < 1e-7, "peak a_x {} g", s.peak_ax_g);
+    let mfdd = s.mfdd_m_s2.expect("the speed fell to 0.1 of the entry speed");
+    assert!((mfdd / a - 1.0).abs() < 1e-7, "MFDD {mfdd} m/s², demand {a} m/s²");
+    // The same from the trace: the speeds at 0.8 and 0.1 of 30 m/s and the distance
+    // between them read off x_m, interpolated linearly between samples 10 ms apart.
+    let trace = out.trace.as_ref().unwrap();
+    let (t, v) = speed_trace(&out);
+    let x = trace.column("x_m").unwrap();
+    let at = |level: f64| {
+        let k = v.iter().position(|v| *v <= level).unwrap();
+        let f = (v[k - 1] - level) / (v[k - 1] - v[k]);
+        x[k - 1] + f * (x[k] - x[k - 1])
+    };
+    let (vb, ve) = (0.8 * 30.0, 0.1 * 30.0);
+    let from_trace = (vb * vb - ve * ve) / (2.0 * (at(ve) - at(vb)));
+    assert!((from_trace / mfdd - 1.0).abs() < 1e-5, "from the trace {from_trace}, summary {mfdd}");
+    let stop = x.last().unwrap() - x[0];
+    assert!(30.0 * 30.0 / (2.0 * stop) < a, "over the whole stop it is less");
+    // a_x is the rate of v_x on a straight run (r = 0), 0 before braking.
+    let ax = trace.column("ax_g").unwrap();
+    assert!(t.iter().zip(ax).filter(|(t, _)| **t < 1.0).all(|(_, a)| *a == 0.0));
+    for k in (1..t.len() - 1).filter(|k| t[*k] > 1.6 && v[k + 1] > 1.5) {
+        let rate = (v[k + 1] - v[k - 1]) / (t[k + 1] - t[k - 1]) / p.gravity_m_per_s2;
+        assert!((ax[k] - rate).abs() < 1e-6, "t {}: a_x {} g, v̇_x {rate} g", t[k], ax[k]);
+    }
+}
+
+/// With rolling resistance and drag the car decelerates more than the brakes ask; a
+/// coast has a peak a_x but no mean fully developed deceleration; at constant speed
+/// neither is computed, and the trace has no a_x.
+#[test]
+fn a_x_is_measured_where_speed_is_a_state_and_mfdd_only_where_it_brakes() {
+    let p = VehicleParams::default();
+    let prog = SpeedProgram { brake_decel_g: 0.5, ..program(SpeedMode::Brake, 1.0) };
+    let s = straight(p.clone(), 100.0, prog, 12.0).summary.speed.unwrap();
+    let mfdd_g = s.mfdd_m_s2.unwrap() / p.gravity_m_per_s2;
+    assert!(0.5 < mfdd_g && mfdd_g < s.peak_ax_g, "MFDD {mfdd_g} g, peak a_x {} g", s.peak_ax_g);
+    let coast = straight(p.clone(), 100.0, program(SpeedMode::Coast, 1.0), 12.0).summary.speed.unwrap();
+    assert!(coast.peak_ax_g > 0.0 && coast.mfdd_m_s2.is_none(), "{coast:?}");
+    // A brake from 30 km/h stops (at 3.6 km/h) before it falls to 0.1 of its speed.
+    let slow = straight(p.clone(), 30.0, prog, 12.0).summary.speed.unwrap();
+    assert!(slow.stopped_time_s.is_some() && slow.mfdd_m_s2.is_none(), "{slow:?}");
+    let constant = straight(p, 100.0, SpeedProgram::CONSTANT, 2.0);
+    assert!(constant.summary.speed.is_none());
+    assert!(constant.trace.unwrap().column("ax_g").is_none());
+}
+
+/// The runs table gains `peak_ax_g` and `mfdd_m_s2`, with their units, where some run's
+/// speed is a state (null at constant speed), and the trace `ax_g`.
+#[test]
+fn runs_and_traces_store_a_x_with_its_unit() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("brake.toml");
+    std::fs::write(
+        &spec,
+        "name = \"brake\"\n[manoeuvre]\nkind = \"case3\"\nbrake_decel_g = 0.4\n[trace]\nenabled = true\nrate_hz = 20\n\
+         [[axis]]\nparam = \"manoeuvre.speed\"\nvalues = [\"constant\", \"brake\"]\n",
+    )
+    .unwrap();
+    let out_dir = dir.path().join("out");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rollsweep"))
+        .args(["sweep", spec.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (schema, batches, _) = rollsweep::output::parquet::read_file(&out_dir.join("runs.parquet")).unwrap();
+    use arrow_array::Array;
+    let column = |name: &str| {
+        let i = schema.index_of(name).unwrap();
+        let c = batches[0].column(i).as_any().downcast_ref::<arrow_array::Float64Array>().unwrap().clone();
+        (schema.field(i).metadata()["unit"].clone(), c)
+    };
+    let (unit, ax) = column("peak_ax_g");
+    assert_eq!(unit, "g");
+    assert!(ax.is_null(0) && ax.value(1) > 0.4, "{ax:?}");
+    let (unit, mfdd) = column("mfdd_m_s2");
+    assert_eq!(unit, "m/s^2");
+    assert!(mfdd.is_null(0) && mfdd.value(1) > 0.4 * 9.81, "{mfdd:?}");
+    let traces = std::fs::read_dir(out_dir.join("traces")).unwrap().next().unwrap().unwrap().path();
+    let (schema, ..) = rollsweep::output::parquet::read_file(&traces).unwrap();
+    assert_eq!(schema.field_with_name("ax_g").unwrap().metadata()["unit"], "g");
+}

@@ -174,7 +174,7 @@ fn column_table(rows: &[Row]) -> String {
 /// The plan the dataset pages are drawn from: a sampled (Saltelli) closed-loop lane change,
 /// so that every conditional column appears, with one other swept parameter.
 fn example_plan() -> Plan {
-    let text = "name = \"reference\"\n[manoeuvre]\nkind = \"iso3888_2\"\n\
+    let text = "name = \"reference\"\n[manoeuvre]\nkind = \"iso3888_2\"\nspeed = \"coast\"\n\
          [sample]\nmethod = \"saltelli\"\nn = 2\nseed = 1\n\
          [[sample.param]]\nname = \"friction_scale\"\nlo = 0.8\nhi = 1.2\n";
     crate::sweep::load_text(Path::new("reference.toml"), text, 1_000_000)
@@ -218,14 +218,18 @@ fn trace_rows() -> Vec<Row> {
         nullable: false,
         doc: "The run's key in `runs.parquet`.".into(),
     };
-    let columns = crate::sim::trace::TRACE_COLUMNS.iter().map(|(name, unit, doc)| Row {
-        name: (*name).into(),
-        kind: "float64",
-        unit,
-        nullable: false,
-        doc: (*doc).into(),
-    });
-    std::iter::once(run_id).chain(columns).collect()
+    let column = |nullable: bool| {
+        move |(name, unit, doc): &(&str, &'static str, &str)| Row {
+            name: (*name).into(),
+            kind: "float64",
+            unit,
+            nullable,
+            doc: (*doc).into(),
+        }
+    };
+    let columns = crate::sim::trace::TRACE_COLUMNS.iter().map(column(false));
+    let speed = crate::sim::trace::SPEED_COLUMNS.iter().map(column(true));
+    std::iter::once(run_id).chain(columns).chain(speed).collect()
 }
 
 fn field_table(fields: &[(&str, &str, &str)]) -> String {
@@ -256,7 +260,9 @@ fn datasets() -> String {
         out,
         "\n## runs.parquet\n\nOne row per run. `sample_block` appears in Saltelli designs only, and \
          the lane-change columns (`passed` to `peak_handwheel_rate_deg_s`) in plans with an ISO 3888 \
-         manoeuvre only (null for the other manoeuvres of such a plan).\n\n{}",
+         manoeuvre only (null for the other manoeuvres of such a plan), and the speed columns \
+         (`speed_final_kmh` to `mfdd_m_s2`) in plans where some run's speed is a state (null for \
+         the runs at constant speed).\n\n{}",
         column_table(&runs_rows())
     );
     let _ = write!(
@@ -278,7 +284,9 @@ fn datasets() -> String {
         out,
         "\n## traces/\n\nTime histories at the `[trace]` rate, one file per chunk of runs, joined \
          to `runs.parquet` on `run_id`. A repeated run's trace is stored once, under its first \
-         row's `run_id`. `rollsweep sim --trace FILE` writes the same columns without `run_id`.\n\n{}",
+         row's `run_id`. `rollsweep sim --trace FILE` writes the same columns without `run_id`. \
+         `speed_kmh` and `ax_g` appear where some run's speed is a state (null for the runs at \
+         constant speed).\n\n{}",
         column_table(&trace_rows())
     );
     let _ = write!(

@@ -108,7 +108,16 @@ fn speed_rows(input: &crate::sim::RunInput, s: &crate::sim::RunSummary) -> Vec<(
                 sp.final_kmh, sp.min_kmh, sp.at_peak_roll_kmh
             ),
         ),
+        ("peak a_x", format!("{:.3} g", sp.peak_ax_g)),
     ];
+    if p.mode == crate::model::speed::SpeedMode::Brake {
+        let g = input.vehicle.gravity_m_per_s2;
+        let mfdd = match sp.mfdd_m_s2 {
+            Some(d) => format!("{d:.3} m/s^2 ({:.3} g)", d / g),
+            None => "none: the speed did not fall to 0.1 of the entry speed".into(),
+        };
+        rows.push(("MFDD", mfdd));
+    }
     if let Some(b) = &s.braking {
         let at_1s = match (b.yaw_rate_1s_deg_s, b.yaw_rate_ratio_1s, b.path_deviation_1s_m) {
             (Some(r), Some(q), Some(d)) => {

@@ -467,6 +467,10 @@ pub fn table(plan: &Plan) -> TableDef<RunRow> {
                 .doc("Forward speed at the roll peak; null at constant speed."),
             summary_column("stopped_time_s", "s", ok, |s| s.speed.and_then(|v| v.stopped_time_s))
                 .doc("When the car slowed below 3.6 km/h, ending the run; null if it did not."),
+            summary_column("peak_ax_g", "g", ok, |s| s.speed.map(|v| v.peak_ax_g))
+                .doc("Largest absolute longitudinal acceleration of the body, a_x = v̇_x − r v_y (0 while the speed is held); null at constant speed."),
+            summary_column("mfdd_m_s2", "m/s^2", ok, |s| s.speed.and_then(|v| v.mfdd_m_s2))
+                .doc("A braking run's mean fully developed deceleration (UN ECE R13): the deceleration averaged over distance from 0.8 to 0.1 times the speed where braking begins; null for the other speed programs and where the speed did not fall to 0.1 times it."),
         ]);
     }
     if plan.manoeuvre_kinds().contains(&crate::scenario::ManoeuvreKind::BrakingInTurn) {

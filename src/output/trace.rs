@@ -3,14 +3,14 @@
 
 use super::parquet::field;
 use crate::output::{Error, Result};
-use crate::sim::trace::{Trace, SPEED_COLUMN, TRACE_COLUMNS};
+use crate::sim::trace::{Trace, SPEED_COLUMNS, TRACE_COLUMNS};
 use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray};
 use arrow_schema::{DataType, Schema, SchemaRef};
 use std::path::Path;
 use std::sync::Arc;
 
-/// The trace schema, with a leading `run_id` column if `with_run_id`, and a last
-/// `speed_kmh` column if `speed` (null for the runs at constant speed).
+/// The trace schema, with a leading `run_id` column if `with_run_id`, and the last
+/// columns `speed_kmh` and `ax_g` if `speed` (null for the runs at constant speed).
 pub fn schema(with_run_id: bool, speed: bool) -> SchemaRef {
     let mut fields = Vec::new();
     if with_run_id {
@@ -20,7 +20,9 @@ pub fn schema(with_run_id: bool, speed: bool) -> SchemaRef {
         fields.push(field(name, DataType::Float64, false, unit));
     }
     if speed {
-        fields.push(field(SPEED_COLUMN.0, DataType::Float64, true, SPEED_COLUMN.1));
+        for (name, unit, _) in SPEED_COLUMNS {
+            fields.push(field(name, DataType::Float64, true, unit));
+        }
     }
     Arc::new(Schema::new(fields))
 }
@@ -36,10 +38,10 @@ pub fn batch(traces: &[(&str, &Trace)], with_run_id: bool, speed: bool, path: &P
         let values: Vec<f64> = traces.iter().flat_map(|(_, t)| t.columns[c].iter().copied()).collect();
         columns.push(Arc::new(Float64Array::from(values)));
     }
-    if speed {
+    for (name, ..) in SPEED_COLUMNS.iter().filter(|_| speed) {
         let values: Vec<Option<f64>> = traces
             .iter()
-            .flat_map(|(_, t)| match t.column(SPEED_COLUMN.0) {
+            .flat_map(|(_, t)| match t.column(name) {
                 Some(v) => v.iter().map(|x| Some(*x)).collect::<Vec<_>>(),
                 None => vec![None; t.len()],
             })
@@ -50,10 +52,10 @@ pub fn batch(traces: &[(&str, &Trace)], with_run_id: bool, speed: bool, path: &P
         .map_err(|e| Error::Arrow { path: path.to_path_buf(), cause: e })
 }
 
-/// One run's trace as a record batch (no `run_id` column; `speed_kmh` where its speed is a
-/// state), `path` naming it in errors.
+/// One run's trace as a record batch (no `run_id` column; `speed_kmh` and `ax_g` where its
+/// speed is a state), `path` naming it in errors.
 pub fn single(trace: &Trace, path: &Path) -> Result<RecordBatch> {
-    batch(&[("", trace)], false, trace.column(SPEED_COLUMN.0).is_some(), path)
+    batch(&[("", trace)], false, trace.column(SPEED_COLUMNS[0].0).is_some(), path)
 }
 
 /// Writes one run's trace to `path` (no `run_id` column) with `metadata`.

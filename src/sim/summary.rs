@@ -148,6 +148,14 @@ pub struct SpeedSummary {
     pub at_peak_roll_kmh: f64,
     /// When the car came to rest (speed below 3.6 km/h), ending the run (s).
     pub stopped_time_s: Option<f64>,
+    /// Peak |a_x|, the longitudinal acceleration of the body a_x = v̇_x − r v_y, at the
+    /// integration steps' ends (g): 0 while the program holds the speed.
+    pub peak_ax_g: f64,
+    /// A braking run's mean fully developed deceleration (m/s²), UN ECE R13's
+    /// (v_b² − v_e²) / (25.92 (s_e − s_b)) between v_b = 0.8 v_0 and v_e = 0.1 v_0 (km/h, m)
+    /// of the speed v_0 where braking begins; `None` for the other programs and where the
+    /// speed did not fall to v_e before the run ended.
+    pub mfdd_m_s2: Option<f64>,
 }
 
 /// The tracker's record of forward speed.
@@ -160,6 +168,62 @@ struct SpeedTrack {
     at_peak_roll: f64,
     /// Peak |v_y / v_x|: the side-slip angle's tangent, the speed being a state.
     slip: Peak,
+    /// Peak |a_x| (m/s²) at the steps' ends: exact where braking's a_x is flat, where a
+    /// parabola through the kinks of the braking ramp would overshoot.
+    ax: Peak,
+    /// The mean fully developed deceleration's interval, in a braking run.
+    mfdd: Option<Mfdd>,
+}
+
+/// The mean fully developed deceleration of UN ECE Regulation No. 13, Annex 4, §1.1.2:
+/// the deceleration averaged over distance between the speeds v_b = 0.8 v_0 and
+/// v_e = 0.1 v_0, (v_b² − v_e²) / (2 (s_e − s_b)) in SI units, the distance s the
+/// integral of the forward speed v_x, taken on each step's dense output.
+#[derive(Debug, Clone, Copy)]
+struct Mfdd {
+    /// v_b and v_e (m/s).
+    vb: f64,
+    ve: f64,
+    /// When the speed fell to v_b, then to v_e (s).
+    tb: Option<f64>,
+    te: Option<f64>,
+    /// Distance travelled since t_b (m).
+    s_m: f64,
+}
+
+impl Mfdd {
+    /// The interval of a braking run from `v0` (m/s), the speed where braking begins.
+    fn new(v0: f64) -> Self {
+        Self { vb: 0.8 * v0, ve: 0.1 * v0, tb: None, te: None, s_m: 0.0 }
+    }
+
+    /// Takes in the step (t₀, t₁] of speed `v` (on the dense output).
+    fn record(&mut self, v: &impl Fn(f64) -> f64, (t0, t1): (f64, f64)) {
+        if self.te.is_some() {
+            return;
+        }
+        let below = |level: f64| first_crossing(&|t| level - v(t), t0, t1).map(|(t, _)| t);
+        if self.tb.is_none() {
+            self.tb = below(self.vb);
+        }
+        let Some(tb) = self.tb else { return };
+        self.te = below(self.ve);
+        let (a, b) = (tb.max(t0), self.te.unwrap_or(t1));
+        self.s_m += gauss_legendre_3(v, a, b);
+    }
+
+    /// The deceleration (m/s²), once the speed has fallen to v_e.
+    fn finish(&self) -> Option<f64> {
+        self.te.map(|_| (self.vb * self.vb - self.ve * self.ve) / (2.0 * self.s_m))
+    }
+}
+
+/// ∫ f from `a` to `b` by three-point Gauss–Legendre: exact for polynomials of degree 5,
+/// so for the dense output of either integrator.
+fn gauss_legendre_3(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+    let x = half * (0.6f64).sqrt();
+    half * (5.0 * f(mid - x) + 8.0 * f(mid) + 5.0 * f(mid + x)) / 9.0
 }
 
 /// Names of the numeric metrics a calibration can target.
@@ -213,6 +277,49 @@ impl Peak {
             self.value = q.abs();
             self.time = t;
         }
+    }
+}
+
+/// Running maximum of |q| of a quantity without a state rate, read at the steps' ends and
+/// refined by a parabola through the last three.
+#[derive(Debug, Clone, Copy)]
+struct Parabolic {
+    peak: Peak,
+    /// The last two (t, q) points, for the parabola.
+    hist: [(f64, f64); 2],
+}
+
+impl Default for Parabolic {
+    fn default() -> Self {
+        Self { peak: Peak::default(), hist: [(f64::NAN, f64::NAN); 2] }
+    }
+}
+
+impl Parabolic {
+    /// Takes the first point of the run.
+    fn start(&mut self, t: f64, a: f64) {
+        self.hist[1] = (t, a);
+        self.peak.offer(t, a);
+    }
+
+    fn offer(&mut self, t: f64, a: f64) {
+        self.peak.offer(t, a);
+        let [(ta, a0), (tb, a1)] = self.hist;
+        // A local maximum of |q| at the middle point: fit a parabola through the three.
+        if a0.is_finite() && a1.abs() >= a0.abs() && a1.abs() >= a.abs() && a1.abs() > 0.0 {
+            let (h0, h1) = (tb - ta, t - tb);
+            let (d0, d1) = ((a1 - a0) / h0, (a - a1) / h1);
+            let curv = (d1 - d0) / (h0 + h1); // q″/2
+            if curv != 0.0 {
+                // Slope at tb is (d0 h1 + d1 h0)/(h0 + h1); vertex where it cancels.
+                let slope = (d0 * h1 + d1 * h0) / (h0 + h1);
+                let dt = -slope / (2.0 * curv);
+                if dt > -h0 && dt < h1 {
+                    self.peak.offer(tb + dt, a1 + slope * dt + curv * dt * dt);
+                }
+            }
+        }
+        self.hist = [(tb, a1), (t, a)];
     }
 }
 
@@ -325,12 +432,10 @@ pub struct Tracker<'a> {
     indices: [Peak; 3],
     yaw_rate: Peak,
     vy: Peak,
-    ay: Peak,
+    ay: Parabolic,
     min_fz: [f64; 4],
     /// Rates of [RI, LTR_f, LTR_r] at the start of the current step.
     index_rates: [f64; 3],
-    /// The last two (t, a_y) points, for the parabola.
-    ay_hist: [(f64, f64); 2],
     trace: Option<TraceRecorder>,
     lane: Option<Watch>,
     /// Steps ending outside a tyre file's ranges, where the vehicle has tyre files.
@@ -350,10 +455,9 @@ impl<'a> Tracker<'a> {
             indices: [Peak::default(); 3],
             yaw_rate: Peak::default(),
             vy: Peak::default(),
-            ay: Peak::default(),
+            ay: Parabolic::default(),
             min_fz: vehicle.static_loads_n(),
             index_rates: [0.0; 3],
-            ay_hist: [(f64::NAN, f64::NAN); 2],
             trace: trace_rate_hz.map(|r| TraceRecorder::new(r, t_end_s)),
             lane: None,
             tyre_outside_steps: vehicle.has_tyre_files().then_some(0),
@@ -369,10 +473,20 @@ impl<'a> Tracker<'a> {
     }
 
     /// The same tracker for a run whose forward speed is the state `speed`; the trace
-    /// gains `speed_kmh`.
+    /// gains `speed_kmh` and `ax_g`. A braking run measures its mean fully developed
+    /// deceleration from the entry speed, which the program holds until braking begins.
     pub fn with_speed(self, speed: &SpeedState) -> Self {
         let (at, vx0) = (speed.at, speed.vx0_m_per_s);
-        let track = SpeedTrack { at, min: vx0, last: vx0, at_peak_roll: vx0, slip: Peak::default() };
+        let braking = speed.program.mode == crate::model::speed::SpeedMode::Brake;
+        let track = SpeedTrack {
+            at,
+            min: vx0,
+            last: vx0,
+            at_peak_roll: vx0,
+            slip: Peak::default(),
+            ax: Peak::default(),
+            mfdd: braking.then(|| Mfdd::new(vx0)),
+        };
         Self { speed: Some(track), trace: self.trace.map(TraceRecorder::with_speed), ..self }
     }
 
@@ -400,26 +514,6 @@ impl<'a> Tracker<'a> {
         }
     }
 
-    fn offer_ay(&mut self, t: f64, a: f64) {
-        self.ay.offer(t, a);
-        let [(ta, a0), (tb, a1)] = self.ay_hist;
-        // A local maximum of |a_y| at the middle point: fit a parabola through the three.
-        if a0.is_finite() && a1.abs() >= a0.abs() && a1.abs() >= a.abs() && a1.abs() > 0.0 {
-            let (h0, h1) = (tb - ta, t - tb);
-            let (d0, d1) = ((a1 - a0) / h0, (a - a1) / h1);
-            let curv = (d1 - d0) / (h0 + h1); // a″/2
-            if curv != 0.0 {
-                // Slope at tb is (d0 h1 + d1 h0)/(h0 + h1); vertex where it cancels.
-                let slope = (d0 * h1 + d1 * h0) / (h0 + h1);
-                let dt = -slope / (2.0 * curv);
-                if dt > -h0 && dt < h1 {
-                    self.ay.offer(tb + dt, a1 + slope * dt + curv * dt * dt);
-                }
-            }
-        }
-        self.ay_hist = [(tb, a1), (t, a)];
-    }
-
     /// Builds the summary at the end of the run.
     pub fn finish<const N: usize>(
         self,
@@ -443,7 +537,7 @@ impl<'a> Tracker<'a> {
             wheel_lift_time_s: sys.first_lift_s,
             rollover,
             rollover_time_s: sys.rollover_s,
-            peak_ay_g: self.ay.value / self.g,
+            peak_ay_g: self.ay.peak.value / self.g,
             peak_yaw_rate_deg_s: self.yaw_rate.value.to_degrees(),
             peak_sideslip_deg: match &self.speed {
                 Some(sp) => crate::model::lanes::atan1(sp.slip.value).to_degrees(),
@@ -460,6 +554,8 @@ impl<'a> Tracker<'a> {
                 min_kmh: sp.min * 3.6,
                 at_peak_roll_kmh: sp.at_peak_roll * 3.6,
                 stopped_time_s: sys.stopped_s,
+                peak_ax_g: sp.ax.value / self.g,
+                mfdd_m_s2: sp.mfdd.and_then(|m| m.finish()),
             }),
             braking: self.braking.and_then(|b| b.finish(self.g)),
         };
@@ -495,8 +591,10 @@ impl<'a> Tracker<'a> {
 impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
     fn start(&mut self, sys: &RunSystem<'a, N>, t: f64, y: &[f64; N], f: &[f64; N], aux: &Aux) {
         self.index_rates = self.offer_point(t, y);
-        self.ay_hist[1] = (t, aux.ay_m_per_s2);
-        self.ay.offer(t, aux.ay_m_per_s2);
+        self.ay.start(t, aux.ay_m_per_s2);
+        if let Some(sp) = &mut self.speed {
+            sp.ax.offer(t, aux.ax_m_per_s2);
+        }
         if let Some(tr) = &mut self.trace {
             tr.sample(sys, t, y, aux);
         }
@@ -534,6 +632,9 @@ impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
             };
             let bound = || magnitude_bound(ix::VY) / d.bounds(at).0.max(STOP_SPEED_M_S);
             Self::refine(&mut sp.slip, span, (slip_rate(t0), slip_rate(t1)), bound, slip_rate, slip);
+            if let Some(m) = &mut sp.mfdd {
+                m.record(&|t| d.value(at, t), span);
+            }
             if let Some(b) = &mut self.braking {
                 b.record(d, span, at);
             }
@@ -585,7 +686,10 @@ impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
             }
         }
 
-        self.offer_ay(t1, s.aux1.ay_m_per_s2);
+        self.ay.offer(t1, s.aux1.ay_m_per_s2);
+        if let Some(sp) = &mut self.speed {
+            sp.ax.offer(t1, s.aux1.ax_m_per_s2);
+        }
         if let Some(n) = &mut self.tyre_outside_steps {
             *n += u64::from(self.loads.vehicle.tyres_outside(crate::sim::body(s.y1), s.aux1.delta_rad) > 0);
         }

@@ -28,8 +28,16 @@ pub const TRACE_COLUMNS: [(&str, &str, &str); 19] = [
     ("yaw_deg", "deg", "Heading: the yaw angle from the ground's X axis."),
 ];
 
-/// The column a trace gains where forward speed is a state of the run.
-pub const SPEED_COLUMN: (&str, &str, &str) = ("speed_kmh", "km/h", "Forward speed v_x of the body.");
+/// The columns a trace gains where forward speed is a state of the run, after
+/// [`TRACE_COLUMNS`].
+pub const SPEED_COLUMNS: [(&str, &str, &str); 2] = [
+    ("speed_kmh", "km/h", "Forward speed v_x of the body."),
+    (
+        "ax_g",
+        "g",
+        "Longitudinal acceleration of the body a_x = v̇_x − r v_y, positive forward (0 while the speed is held).",
+    ),
+];
 
 /// Number of trace columns.
 pub const N_TRACE_COLUMNS: usize = TRACE_COLUMNS.len();
@@ -54,9 +62,9 @@ impl Trace {
 
     /// The column called `name`, if any.
     pub fn column(&self, name: &str) -> Option<&[f64]> {
-        let i = match name == SPEED_COLUMN.0 {
-            true => N_TRACE_COLUMNS,
-            false => TRACE_COLUMNS.iter().position(|(n, ..)| *n == name)?,
+        let i = match SPEED_COLUMNS.iter().position(|(n, ..)| *n == name) {
+            Some(j) => N_TRACE_COLUMNS + j,
+            None => TRACE_COLUMNS.iter().position(|(n, ..)| *n == name)?,
         };
         self.columns.get(i).map(Vec::as_slice)
     }
@@ -76,10 +84,10 @@ impl TraceRecorder {
         Self { rate_hz, next: 0, columns: (0..N_TRACE_COLUMNS).map(|_| Vec::with_capacity(n)).collect() }
     }
 
-    /// The same recorder also sampling [`SPEED_COLUMN`].
+    /// The same recorder also sampling [`SPEED_COLUMNS`].
     pub fn with_speed(mut self) -> Self {
         let n = self.columns[0].capacity();
-        self.columns.push(Vec::with_capacity(n));
+        self.columns.extend(SPEED_COLUMNS.iter().map(|_| Vec::with_capacity(n)));
         self
     }
 
@@ -118,6 +126,7 @@ impl TraceRecorder {
         }
         if let Some(speed) = &sys.speed {
             self.columns[N_TRACE_COLUMNS].push(speed.vx(y) * 3.6);
+            self.columns[N_TRACE_COLUMNS + 1].push(aux.ax_m_per_s2 / g);
         }
         self.next += 1;
     }
