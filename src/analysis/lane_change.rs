@@ -41,6 +41,12 @@ pub struct Drive {
     pub peak_ay_g: f64,
     /// Both wheels of a side lifted.
     pub rollover: bool,
+    /// Forward speed as the centre of gravity reaches gates 1, 2 and 3 (km/h), read off
+    /// the 100 Hz trace (to about 0.01 km/h across the kink of a release); `None` for a
+    /// gate it did not reach.
+    pub speed_at_gates_kmh: [Option<f64>; 3],
+    /// Forward speed as the centre of gravity passes the end of gate 3 (km/h).
+    pub speed_at_exit_kmh: Option<f64>,
     /// The path (x_m, y_m, yaw_deg, ...), for the chart.
     #[serde(skip)]
     pub trace: Trace,
@@ -61,6 +67,9 @@ pub struct LaneChange {
     pub length_m: f64,
     /// The driver's settings.
     pub driver: DriverParams,
+    /// The speed program of every run: `constant`, or `coast` (the throttle released as
+    /// the car reaches gate 1).
+    pub speed_program: &'static str,
     /// The gates.
     pub course: Course,
     /// How the search ended.
@@ -109,13 +118,30 @@ impl Options {
     }
 }
 
-fn drive(vehicle: &NamedVehicle, opts: &Options, speed_kmh: f64) -> Result<Drive, Error> {
+/// The forward speed (km/h) of a run entering at `entry_kmh` as its centre of gravity
+/// first reaches `x_m`, interpolated linearly in X between the trace's samples (the entry
+/// speed where speed is not a state); `None` if it never did.
+fn speed_at_x(trace: &Trace, entry_kmh: f64, x_m: f64) -> Option<f64> {
+    let x = trace.column("x_m")?;
+    let k = x.iter().position(|x| *x >= x_m)?;
+    let Some(v) = trace.column("speed_kmh") else { return Some(entry_kmh) };
+    if k == 0 {
+        return Some(v[0]);
+    }
+    let f = (x_m - x[k - 1]) / (x[k] - x[k - 1]);
+    Some(v[k - 1] + f * (v[k] - v[k - 1]))
+}
+
+fn drive(vehicle: &NamedVehicle, opts: &Options, speed_kmh: f64, course: &Course) -> Result<Drive, Error> {
     let config = SimConfig { trace_rate_hz: Some(TRACE_RATE_HZ), ..opts.config };
     let out = simulate(&opts.input(vehicle, speed_kmh, config))
         .map_err(|source| Error::SimAt { speed_kmh, source })?;
     let s = out.summary;
     let lane = s.lane.ok_or(Error::WrongManoeuvre("not a closed-loop run"))?;
+    let trace = out.trace.unwrap_or_default();
     Ok(Drive {
+        speed_at_gates_kmh: course.gates.map(|g| speed_at_x(&trace, speed_kmh, g.x_start_m)),
+        speed_at_exit_kmh: speed_at_x(&trace, speed_kmh, course.end_x_m()),
         speed_kmh,
         strikes: lane.strikes.iter().flatten().copied().collect(),
         lane,
@@ -123,7 +149,7 @@ fn drive(vehicle: &NamedVehicle, opts: &Options, speed_kmh: f64) -> Result<Drive
         peak_ri: s.peak_ri,
         peak_ay_g: s.peak_ay_g,
         rollover: s.rollover,
-        trace: out.trace.unwrap_or_default(),
+        trace,
     })
 }
 
@@ -186,6 +212,8 @@ fn at_speeds(
 ) -> Result<LaneChange, Error> {
     let &Found { status, passing, failing, simulations } = found;
     let p = &vehicle.params;
+    let course = Course::new(standard, p.body_width_m(), left_first);
+    let drive_at = |v: f64| drive(vehicle, opts, v, &course);
     Ok(LaneChange {
         vehicle: vehicle.name.clone(),
         standard: standard.name(),
@@ -193,14 +221,15 @@ fn at_speeds(
         width_m: p.body_width_m(),
         length_m: p.body_length_m(),
         driver,
-        course: Course::new(standard, p.body_width_m(), left_first),
+        speed_program: opts.config.speed.mode.name(),
+        course,
         status,
         highest_passing_kmh: passing,
         first_failing_kmh: failing,
         range_kmh: opts.range_kmh,
         simulations,
-        passing: passing.map(|v| drive(vehicle, opts, v)).transpose()?,
-        failing: failing.map(|v| drive(vehicle, opts, v)).transpose()?,
+        passing: passing.map(drive_at).transpose()?,
+        failing: failing.map(drive_at).transpose()?,
         outline: Outline::of(p),
     })
 }
@@ -214,7 +243,23 @@ impl LaneChange {
             (Some(v), None) => format!("passes at every speed up to {v:.2} km/h"),
             (None, _) => format!("fails already at {:.1} km/h", self.range_kmh[0]),
         };
-        format!("{std}, {}: {verdict}", self.vehicle)
+        format!("{std}, {} {}: {verdict}", self.vehicle, self.speed_phrase())
+    }
+
+    /// The speed program in words.
+    pub fn speed_phrase(&self) -> &'static str {
+        match self.speed_program {
+            "constant" => "at constant speed",
+            "coast" => "coasting from gate 1",
+            other => other,
+        }
+    }
+
+    /// The speeds of `d` at the gates and at the exit, in words (km/h).
+    pub fn gate_speeds(d: &Drive) -> String {
+        let kmh = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.2}"));
+        let gates: Vec<String> = d.speed_at_gates_kmh.iter().map(|v| kmh(*v)).collect();
+        format!("{} km/h at gates 1, 2, 3; {} km/h at the exit", gates.join(", "), kmh(d.speed_at_exit_kmh))
     }
 
     /// The result as text.
@@ -261,6 +306,9 @@ impl LaneChange {
                 d.peak_ri,
                 if d.rollover { ", ROLLOVER" } else { "" }
             ));
+            if self.speed_program != "constant" {
+                out.push_str(&format!("  {:<8} speed {}\n", "", Self::gate_speeds(d)));
+            }
         }
         out.push_str(&format!("  {} simulations\n", self.simulations));
         out

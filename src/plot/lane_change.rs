@@ -55,7 +55,19 @@ impl LaneChange {
                 if drive.lane.cone_strikes == 1 { "boundary" } else { "boundaries" }
             )
         };
-        let caption = format!("{:.2} km/h: {verdict}", drive.speed_kmh);
+        let kmh = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.2}"));
+        let caption = match self.speed_program {
+            "constant" => format!("{:.2} km/h: {verdict}", drive.speed_kmh),
+            _ => {
+                let gates: Vec<String> = drive.speed_at_gates_kmh.iter().map(|v| kmh(*v)).collect();
+                let exit = kmh(drive.speed_at_exit_kmh);
+                format!(
+                    "{:.2} km/h entry; {} km/h at gates 1-3, {exit} km/h at the exit; {verdict}",
+                    drive.speed_kmh,
+                    gates.join(" / ")
+                )
+            }
+        };
         let mut chart = ChartBuilder::on(area)
             .margin(12)
             .caption(caption, font(w, 18))
