@@ -105,7 +105,10 @@ fn sim(args: SimArgs) -> Result<ExitCode> {
         }
     }
     if args.output.json {
-        outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::sim_json(&request, &input, vehicle, &out))?);
+        outln!(
+            "{}",
+            serde_json::to_string_pretty(&rollsweep::cli::sim_json(&request, &input, vehicle, &out))?
+        );
     } else {
         out!("{}", summary_table(&input, vehicle, &out.summary));
     }

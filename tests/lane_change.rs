@@ -513,7 +513,8 @@ fn a_coast_from_gate_1_passes_faster_than_constant_speed() {
 #[test]
 fn a_coasting_lane_change_names_its_program_and_its_speeds_at_the_gates() {
     use rollsweep::request::{LaneChangeRequest, LaneSpeed};
-    let request = LaneChangeRequest { standard: Standard::Iso3888_2, speed: LaneSpeed::Coast, ..Default::default() };
+    let request =
+        LaneChangeRequest { standard: Standard::Iso3888_2, speed: LaneSpeed::Coast, ..Default::default() };
     let coast = rollsweep::request::lane_change(&request).unwrap();
     assert_eq!(coast.speed_program, "coast");
     for d in [coast.passing.as_ref().unwrap(), coast.failing.as_ref().unwrap()] {
@@ -524,7 +525,10 @@ fn a_coasting_lane_change_names_its_program_and_its_speeds_at_the_gates() {
         assert!(g1 > g2 && g2 > g3 && g3 > exit && exit > 0.8 * g1, "{g1} {g2} {g3} {exit}");
     }
     let text = coast.table();
-    assert!(text.lines().next().unwrap().contains("paper_sedan coasting from gate 1: passes up to"), "{text}");
+    assert!(
+        text.lines().next().unwrap().contains("paper_sedan coasting from gate 1: passes up to"),
+        "{text}"
+    );
     let d = coast.passing.as_ref().unwrap();
     let speeds = format!(
         "speed {:.2}, {:.2}, {:.2} km/h at gates 1, 2, 3; {:.2} km/h at the exit",
@@ -536,14 +540,19 @@ fn a_coasting_lane_change_names_its_program_and_its_speeds_at_the_gates() {
     assert!(text.contains(&speeds), "{text}");
     let json = serde_json::to_value(&coast).unwrap();
     assert_eq!(json["speed_program"], "coast");
-    assert_eq!(json["failing"]["speed_at_exit_kmh"], serde_json::json!(coast.failing.as_ref().unwrap().speed_at_exit_kmh));
+    assert_eq!(
+        json["failing"]["speed_at_exit_kmh"],
+        serde_json::json!(coast.failing.as_ref().unwrap().speed_at_exit_kmh)
+    );
     let dir = tempfile::tempdir().unwrap();
     let chart = dir.path().join("path.svg");
     rollsweep::plot::render::render(&coast, &chart, (1400, 900)).unwrap();
     let svg = std::fs::read_to_string(&chart).unwrap();
     assert!(svg.contains("coasting from gate 1") && svg.contains("km/h at the exit"), "the chart says so");
 
-    let constant = rollsweep::request::lane_change(&LaneChangeRequest { speed: LaneSpeed::Constant, ..request }).unwrap();
+    let constant =
+        rollsweep::request::lane_change(&LaneChangeRequest { speed: LaneSpeed::Constant, ..request })
+            .unwrap();
     assert_eq!(constant.speed_program, "constant");
     assert!(constant.title().contains("paper_sedan at constant speed"));
     let d = constant.passing.unwrap();

@@ -28,9 +28,6 @@ pub fn sim_json(
     vehicle: &str,
     out: &crate::sim::RunOutput,
 ) -> serde_json::Value {
-    let report = report::SimReport {
-        summary: &out.summary,
-        input: request.record(input, vehicle),
-    };
+    let report = report::SimReport { summary: &out.summary, input: request.record(input, vehicle) };
     serde_json::to_value(&report).expect("JSON of plain data")
 }

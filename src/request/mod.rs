@@ -191,18 +191,18 @@ impl SimRequest {
         let fail = |message: String| Error::Record { path: path.to_path_buf(), message };
         let text = if path.extension().is_some_and(|e| e == "parquet") {
             let (_, _, meta) = crate::output::parquet::read_file(path).map_err(|e| fail(e.to_string()))?;
-            meta.get("rollsweep.run")
-                .cloned()
-                .ok_or_else(|| fail("a Parquet file without `rollsweep.run` metadata: not a trace of `rollsweep sim`".into()))?
+            meta.get("rollsweep.run").cloned().ok_or_else(|| {
+                fail("a Parquet file without `rollsweep.run` metadata: not a trace of `rollsweep sim`".into())
+            })?
         } else {
             std::fs::read_to_string(path).map_err(|e| fail(e.to_string()))?
         };
         let record: serde_json::Value =
             serde_json::from_str(&text).map_err(|e| fail(format!("not JSON: {e}")))?;
-        let request = record
-            .pointer("/input/request")
-            .or_else(|| record.get("request"))
-            .ok_or_else(|| fail("no `input.request` (sim --json) or `request` (a trace's record) in it".into()))?;
+        let request =
+            record.pointer("/input/request").or_else(|| record.get("request")).ok_or_else(|| {
+                fail("no `input.request` (sim --json) or `request` (a trace's record) in it".into())
+            })?;
         let known = serde_json::to_value(Self::default()).expect("JSON of plain data");
         let unknown: Vec<_> = request
             .as_object()
