@@ -37,8 +37,9 @@ fn under_ci_the_slurm_test_is_built_to_run() {
     if std::env::var("CI").is_ok_and(|v| v == "true") {
         let missing: Vec<&str> =
             ["sbatch", "slurmctld", "slurmd", "munged"].into_iter().filter(|b| !on_path(b)).collect();
+        let built_to_run = cfg!(slurm_test);
         assert!(
-            cfg!(slurm_test),
+            built_to_run,
             "CI=true but the Slurm cluster test was built ignored: {} (CI must install slurm-wlm and \
              munge and build as root)",
             if missing.is_empty() { "not root when built, or built before the install".to_string() }

@@ -513,7 +513,8 @@ fn documented_commands() -> Vec<Vec<String>> {
             continue;
         }
         for line in block.join("\n").replace("\\\n", " ").lines() {
-            let line = line.split(" #").next().unwrap().trim();
+            // A comment, and a redirection of the output to a file, are the shell's.
+            let line = line.split(" #").next().unwrap().split(" > ").next().unwrap().trim();
             let args = match (line.strip_prefix("rollsweep "), line.split_once("cargo run --release -- ")) {
                 (Some(rest), _) => rest,
                 (None, Some((_, rest))) => rest,

@@ -435,6 +435,7 @@ fn a_large_sweeps_time_histories_pick_their_runs_and_keep_the_legend_off_the_lin
     // Series 0 is solid (one polyline per panel, one legend sample); series 10, the same
     // colour, is dashed: many short polylines.
     assert!(polylines(&s, PALETTE[0]) > 10, "the eleventh line is not dashed");
+}
 
 /// A fishhook steered at 6.5 δ_0.3g of each height, searched for its critical speed over
 /// `height_m`: the handwheel amplitude differs per row (δ_0.3g changes with the height),

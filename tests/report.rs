@@ -264,8 +264,9 @@ fn every_shipped_sweeps_page_renders_in_a_browser_without_a_request_or_a_message
 #[test]
 fn under_ci_the_browser_test_is_built_to_run() {
     if std::env::var("CI").is_ok_and(|v| v == "true") {
+        let built_to_run = cfg!(browser_test);
         assert!(
-            cfg!(browser_test),
+            built_to_run,
             "CI=true but the browser test was built ignored: {} (CI must install Debian's chromium \
              before the build)",
             if on_path("chromium") { "chromium was installed after the build" } else { "no chromium on PATH" }

@@ -46,7 +46,8 @@ def blocks(text):
 
 
 def shell_commands(lines):
-    """The rollsweep argv of each line of a shell or console block."""
+    """The rollsweep argv of each line of a shell or console block, with the file its
+    output is redirected to (`> FILE`), or None."""
     text = "\n".join(l.strip() for l in lines).replace("\\\n", " ")
     for line in text.splitlines():
         line = line.removeprefix("$ ").strip()
@@ -57,17 +58,21 @@ def shell_commands(lines):
             args = words[4:]
         else:
             continue
+        out = None
+        if ">" in args:
+            at = args.index(">")
+            args, out = args[:at], args[at + 1]
         if not PLACEHOLDERS.intersection(args):
-            yield args
+            yield args, out
 
 
 def steps(chapter):
-    """The chapter's runnable steps in order: ("sh", argv) or ("python", source)."""
+    """The chapter's runnable steps in order: ("sh", (argv, output file or None)) or ("python", source)."""
     for lang, lines, run in blocks(chapter.read_text()):
         if not run:
             continue
         if lang in ("sh", "console"):
-            yield from (("sh", argv) for argv in shell_commands(lines))
+            yield from (("sh", command) for command in shell_commands(lines))
         elif lang == "python":
             yield ("python", "\n".join(lines))
 
@@ -89,10 +94,13 @@ def test_the_chapter_runs_in_order_in_a_fresh_directory(chapter, tmp_path, monke
     namespace = {}
     for kind, step in steps(chapter):
         if kind == "sh":
-            done = subprocess.run([str(BIN), *step], capture_output=True, text=True)
+            argv, out = step
+            done = subprocess.run([str(BIN), *argv], capture_output=True, text=True)
             assert done.returncode == 0, (
-                f"{chapter.name}: `rollsweep {shlex.join(step)}` exited {done.returncode}:\n{done.stderr}"
+                f"{chapter.name}: `rollsweep {shlex.join(argv)}` exited {done.returncode}:\n{done.stderr}"
             )
+            if out is not None:
+                Path(out).write_text(done.stdout)
         else:
             try:
                 exec(compile(step, f"{chapter.name} (Python block)", "exec"), namespace)
