@@ -206,9 +206,9 @@ fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
 fn report(dir: &std::path::Path, out: Option<&std::path::Path>) -> Result<ExitCode> {
     let page = rollsweep::report::write(dir, out)?;
     outln!(
-        "{}: {} charts, {} kB ({})",
+        "{}: {}, {} kB ({})",
         page.path.display(),
-        page.charts,
+        rollsweep::model::shown::count(page.charts as u64, "chart"),
         page.bytes.div_ceil(1024),
         page.state
     );

@@ -250,19 +250,19 @@ impl LaneChange {
                 )
             });
             out.push_str(&format!(
-                "  {name:<8} {:>6.2} km/h: {} cone strike(s){first}; path error {:.3} m; peak handwheel {:.0} deg, \
-                 {:.0} deg/s; roll {:.2} deg, |RI| {:.3}{}\n",
+                "  {name:<8} {:>6.2} km/h: {}{first}; path error {:.3} m; peak handwheel {:.0} deg, \
+                 {:.0} deg/s; roll {:.2} deg, |RI| {}{}\n",
                 d.speed_kmh,
-                d.lane.cone_strikes,
+                crate::model::shown::count(d.lane.cone_strikes.into(), "cone strike"),
                 d.lane.max_path_error_m,
                 d.lane.peak_handwheel_deg,
                 d.lane.peak_handwheel_rate_deg_s,
                 d.peak_roll_deg,
-                d.peak_ri,
+                crate::model::shown::short_of(d.peak_ri, 1.0, 3),
                 if d.rollover { ", ROLLOVER" } else { "" }
             ));
         }
-        out.push_str(&format!("  {} simulations\n", self.simulations));
+        out.push_str(&format!("  {}\n", crate::model::shown::count(self.simulations.into(), "simulation")));
         out
     }
 }

@@ -1,6 +1,7 @@
 //! Human-readable and JSON reports of single runs.
 
 use crate::model::manoeuvre::{Manoeuvre, Target};
+use crate::model::shown;
 use crate::scenario::RunDescription;
 use crate::sim::{RunInput, RunSummary};
 use serde::Serialize;
@@ -51,7 +52,7 @@ pub fn summary_table(input: &RunInput, vehicle: &str, s: &RunSummary) -> String 
         d.height_m,
         d.kinematics.name(),
         method,
-        d.t_end_s
+        shown::as_written(d.t_end_s)
     );
     let rows: [(&str, String); 12] = [
         ("peak roll", format!("{:.4} deg at {:.4} s", s.peak_roll_deg, s.peak_roll_time_s)),
@@ -112,7 +113,11 @@ fn speed_rows(input: &crate::sim::RunInput, s: &crate::sim::RunSummary) -> Vec<(
     if let Some(b) = &s.braking {
         let at_1s = match (b.yaw_rate_1s_deg_s, b.yaw_rate_ratio_1s, b.path_deviation_1s_m) {
             (Some(r), Some(q), Some(d)) => {
-                format!("yaw rate {r:.3} deg/s (ratio {q:.4}), {d:.3} m outside the circle")
+                let side = if d < 0.0 { "inside" } else { "outside" };
+                format!(
+                    "yaw rate {r:.3} deg/s (ratio {q:.4}), {} m {side} the circle",
+                    shown::sig(d.abs(), 2)
+                )
             }
             _ => "the run ended sooner".into(),
         };
@@ -442,12 +447,19 @@ pub fn threshold_text(plan: &crate::sweep::plan::Plan, row: &crate::output::stud
     let o = &row.outcome;
     let mut out = match (o.status, o.value) {
         (crate::analysis::threshold::Status::Found, Some(v)) => format!(
-            "{} threshold of {axis}: {v} {unit} (bracket [{}, {}], {} simulations)\n",
-            row.criterion, o.bracket[0], o.bracket[1], o.simulations
+            "{} threshold of {axis}: {} {unit} (bracket [{}, {}], {})\n",
+            row.criterion,
+            shown::to_step(v, o.bracket[1] - o.bracket[0]),
+            shown::to_step(o.bracket[0], o.bracket[1] - o.bracket[0]),
+            shown::to_step(o.bracket[1], o.bracket[1] - o.bracket[0]),
+            shown::count(o.simulations.into(), "simulation")
         ),
         (crate::analysis::threshold::Status::NotReached, _) => format!(
-            "{} not reached for {axis} in [{}, {}] {unit} ({} simulations)\n",
-            row.criterion, o.bracket[0], o.bracket[1], o.simulations
+            "{} not reached for {axis} in [{}, {}] {unit} ({})\n",
+            row.criterion,
+            shown::as_written(o.bracket[0]),
+            shown::as_written(o.bracket[1]),
+            shown::count(o.simulations.into(), "simulation")
         ),
         _ => format!("search failed: {}\n", o.message.as_deref().unwrap_or("")),
     };
@@ -495,17 +507,18 @@ pub fn calibration_text(
     c: &crate::analysis::calibrate::Calibration,
 ) -> String {
     let j = calibration_json(plan, c);
+    let step = c.bracket[1] - c.bracket[0];
     format!(
-        "{} = {} {} gives {} = {} (target {}; bracket [{}, {}], {} simulations)",
+        "{} = {} {} gives {} = {} (target {}; bracket [{}, {}], {})",
         j["parameter"].as_str().unwrap_or(""),
-        c.value,
+        shown::to_step(c.value, step),
         j["unit"].as_str().unwrap_or(""),
         j["metric"].as_str().unwrap_or(""),
-        c.metric_value,
+        shown::sig(c.metric_value, 4),
         j["target"],
-        c.bracket[0],
-        c.bracket[1],
-        c.evaluations
+        shown::to_step(c.bracket[0], step),
+        shown::to_step(c.bracket[1], step),
+        shown::count(c.evaluations.into(), "simulation")
     )
 }
 

@@ -13,7 +13,8 @@
 //! - [`course`], [`driver`]: the ISO 3888 tracks and the path-following driver;
 //! - [`steady`]: steady-state equilibrium and the static stability measures;
 //! - [`turn`]: steady turns of the full dynamic model (every rate zero);
-//! - [`units`]: reporting values as the decimals the user wrote.
+//! - [`units`]: reporting values as the decimals the user wrote;
+//! - [`shown`]: numbers as a person reads them (terminal, report tables, chart labels).
 
 pub mod course;
 pub mod driver;
@@ -22,6 +23,7 @@ pub mod library;
 pub mod manoeuvre;
 pub mod params;
 pub mod quantity;
+pub mod shown;
 pub mod speed;
 pub mod steady;
 pub mod steer_table;

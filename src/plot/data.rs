@@ -344,15 +344,7 @@ impl Dataset {
 /// `h = 550 mm`, `A = 5.05°`.
 pub fn value_label(f: &Frame, column: &str, text: &str) -> String {
     let num: Option<f64> = text.parse().ok();
-    let short = |x: f64| {
-        let s = format!("{:.4}", x);
-        let s = s.trim_end_matches('0').trim_end_matches('.').to_string();
-        if s == "-0" {
-            "0".to_string()
-        } else {
-            s
-        }
-    };
+    let short = crate::model::shown::as_written;
     match (column, num) {
         ("speed_kmh", Some(x)) => format!("v = {} km/h", short(x)),
         ("height_m", Some(x)) => format!("h = {} mm above roll axis", short(x * 1000.0)),

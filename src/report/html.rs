@@ -51,13 +51,9 @@ impl Cell {
     }
 }
 
-/// `x` to 4 significant digits, without an exponent for ordinary magnitudes.
+/// `x` as the report's tables show it: 4 significant digits.
 pub fn shown(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 8) as usize;
-    format!("{x:.digits$}")
+    crate::model::shown::sig(x, 4)
 }
 
 /// A table with `header` (none where every name is empty) and `rows`; `class` names it
