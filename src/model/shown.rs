@@ -56,13 +56,13 @@ pub fn to_step(x: f64, step: f64) -> String {
 }
 
 /// `x`, which stays on its side of `limit` (a pass below a limit, a fail above it), to
-/// `digits` significant digits, or more while fewer would round onto the limit:
-/// 0.9997 below 1 reads `0.9997`, 0.673 reads `0.673`.
-pub fn short_of(x: f64, limit: f64, digits: usize) -> String {
-    (digits..=17)
-        .map(|d| sig(x, d))
+/// `decimals` decimals, or more while fewer would round onto the limit: 0.9997 below 1
+/// reads `0.9997`, 0.673 reads `0.673`, and 1 itself `1.000`.
+pub fn short_of(x: f64, limit: f64, decimals: usize) -> String {
+    (decimals..=17)
+        .map(|d| format!("{x:.d$}"))
         .find(|s| x == limit || s.parse::<f64>() != Ok(limit))
-        .unwrap_or_else(|| sig(x, 17))
+        .unwrap_or_else(|| format!("{x}"))
 }
 
 /// `x` as the user wrote it (`0.55`, `80`, `550` for 0.55 m in mm) where it is a short
@@ -121,7 +121,7 @@ mod tests {
         assert_eq!(short_of(0.9997, 1.0, 3), "0.9997");
         assert_eq!(short_of(0.99999996, 1.0, 3), "0.99999996");
         assert_eq!(short_of(0.673, 1.0, 3), "0.673");
-        assert_eq!(short_of(1.0, 1.0, 3), "1.00");
+        assert_eq!(short_of(1.0, 1.0, 3), "1.000");
     }
 
     #[test]
