@@ -29,7 +29,10 @@ const BRAKING_THRESHOLD: [&str; 13] = [
 #[test]
 fn a_threshold_shows_the_digits_its_bracket_supports_and_json_keeps_every_bit() {
     let text = stdout(&[&BRAKING_THRESHOLD[..], &["0.01"]].concat());
-    assert!(text.contains("manoeuvre.brake_decel_g: 0.902 g (bracket [0.896, 0.902], 15 simulations)"), "{text}");
+    assert!(
+        text.contains("manoeuvre.brake_decel_g: 0.902 g (bracket [0.896, 0.902], 15 simulations)"),
+        "{text}"
+    );
     let json = stdout(&[&BRAKING_THRESHOLD[..], &["0.01", "--json"]].concat());
     let v: serde_json::Value = serde_json::from_str(&json).expect("JSON");
     assert_eq!(v["value"], 0.90234375, "{json}");
@@ -71,7 +74,8 @@ fn counts_take_the_plural_by_number() {
 
 #[test]
 fn a_negative_distance_outside_the_circle_is_said_inside() {
-    let text = stdout(&["sim", "--manoeuvre", "braking_in_turn", "--speed-kmh", "80", "--brake-decel-g", "0.5"]);
+    let text =
+        stdout(&["sim", "--manoeuvre", "braking_in_turn", "--speed-kmh", "80", "--brake-decel-g", "0.5"]);
     assert!(text.contains("0.034 m inside the circle"), "{text}");
     assert!(!text.contains("-0.0"), "{text}");
 }
@@ -94,5 +98,8 @@ fn a_derived_end_time_and_a_calibration_are_rounded() {
         "1",
         "15",
     ]);
-    assert!(text.starts_with("amplitude_deg = 5.04984 deg gives peak_roll_deg = 4.840 (target 4.84;"), "{text}");
+    assert!(
+        text.starts_with("amplitude_deg = 5.04984 deg gives peak_roll_deg = 4.840 (target 4.84;"),
+        "{text}"
+    );
 }

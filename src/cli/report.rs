@@ -48,8 +48,8 @@ pub fn summary_table(input: &RunInput, vehicle: &str, s: &RunSummary) -> String 
         "{}: {} ({steer}) at {} km/h, h = {} m, kinematics {}, {}, {} s",
         d.vehicle,
         d.manoeuvre,
-        d.speed_kmh,
-        d.height_m,
+        shown::as_written(d.speed_kmh),
+        shown::as_written(d.height_m),
         d.kinematics.name(),
         method,
         shown::as_written(d.t_end_s)
