@@ -80,6 +80,7 @@ pub fn dash(i: usize) -> Dash {
     }
 }
 
+
 /// Image formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
