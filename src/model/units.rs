@@ -16,6 +16,24 @@ pub fn tidy(x: f64) -> f64 {
     format!("{x:.11e}").parse().unwrap_or(x)
 }
 
+/// `count` evenly spaced values from `start` to `stop`, both included: a sweep axis given
+/// by `start`/`stop`/`count`. Each value from its index by [`linspace_at`].
+pub fn linspace(start: f64, stop: f64, count: usize) -> Vec<f64> {
+    (0..count).map(|i| linspace_at(start, stop, count, i)).collect()
+}
+
+/// Value `i` of [`linspace`]`(start, stop, count)`, computed alone with the same bits, so
+/// that a point of an adaptive lattice equals the same point of a dense grid.
+pub fn linspace_at(start: f64, stop: f64, count: usize, i: usize) -> f64 {
+    if count == 1 {
+        return start;
+    }
+    if i == count - 1 {
+        return stop;
+    }
+    tidy(start + (stop - start) * (i as f64 / (count - 1) as f64))
+}
+
 /// The degrees to report for an angle the model holds as `rad`: the first of `written`
 /// whose conversion `to_rad` gives exactly `rad` (what the user wrote), else `rad` in
 /// degrees rounded by [`tidy`].

@@ -306,24 +306,13 @@ impl fmt::Display for Value {
     }
 }
 
-pub use crate::model::units::tidy;
+pub use crate::model::units::{linspace, linspace_at, tidy};
 
 /// `n` values `start + i·step`, i = 0…n−1, with n the most that stay ≤ `stop` (allowing
 /// for rounding of a stop that falls on the grid). Each value from its index.
 pub fn arange(start: f64, stop: f64, step: f64) -> Vec<f64> {
     let n = ((stop - start) / step * (1.0 + 1e-12) + 1e-9).floor() as usize + 1;
     (0..n).map(|i| tidy(start + i as f64 * step)).collect()
-}
-
-/// `count` evenly spaced values from `start` to `stop`, both included.
-pub fn linspace(start: f64, stop: f64, count: usize) -> Vec<f64> {
-    if count == 1 {
-        return vec![start];
-    }
-    let last = (count - 1) as f64;
-    (0..count)
-        .map(|i| if i == count - 1 { stop } else { tidy(start + (stop - start) * (i as f64 / last)) })
-        .collect()
 }
 
 /// One swept parameter with its values.
