@@ -114,8 +114,12 @@ fn a_circle_is_found_whole_with_twenty_times_fewer_points_than_the_grid() {
 
 #[test]
 fn a_sphere_is_found_whole_with_ten_times_fewer_points_than_the_grid() {
-    let ratio = matches_dense(&unit_box(&[8, 8, 8], 3), ball([0.1, -0.05, 0.07, 0.0], 0.6));
+    let (lattice, sphere) = (unit_box(&[8, 8, 8], 3), ball([0.1, -0.05, 0.07, 0.0], 0.6));
+    let ratio = matches_dense(&lattice, sphere);
     assert!(ratio >= 10.0, "{ratio:.1}× fewer than the 65³ grid");
+    let off = Options { neighbours: Neighbours::Off, ..Options::default() };
+    let halving_only = crossed(&run(&lattice, &off, sphere).0).len();
+    assert!(halving_only < dense_cells(&lattice, 1.0, sphere).len(), "the halving alone should miss cells");
 }
 
 #[test]
