@@ -252,7 +252,7 @@ fn a_cap_refuses_the_batch_that_would_exceed_it_and_bad_lattices_say_every_probl
     let lattice = unit_box(&[8, 8], 5);
     let options = Options { max_points: Some(200), ..Options::default() };
     let e = refine(&lattice, &options, |b: &Batch| Ok::<_, Infallible>(vec![0.0; b.points.len()]));
-    assert!(matches!(e, Ok(_)), "a flat metric keeps nothing after the 81 coarse points");
+    assert!(e.is_ok(), "a flat metric keeps nothing after the 81 coarse points");
     let e = refine(&lattice, &options, |b: &Batch| {
         Ok::<_, Infallible>(b.points.iter().map(|p| ball([0.0; 4], 0.5)(&p.values)).collect())
     })
