@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 
 /// Where Debian's packages put Slurm's and Chromium's programs (`/usr/sbin` for
 /// `slurmctld` and `munged`, `/usr/bin` for the rest), and where a local install would.
-const SYSTEM_DIRS: [&str; 6] = ["/usr/local/sbin", "/usr/local/bin", "/usr/sbin", "/usr/bin", "/sbin", "/bin"];
+const SYSTEM_DIRS: [&str; 6] =
+    ["/usr/local/sbin", "/usr/local/bin", "/usr/sbin", "/usr/bin", "/sbin", "/bin"];
 
 /// The program's path in the first system folder that has it.
 fn find(name: &str) -> Option<PathBuf> {

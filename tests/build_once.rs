@@ -93,7 +93,8 @@ fn ci_or_one_more_path_entry_recompiles_nothing() {
     for (what, env) in [("CI changed", ("CI", ci)), ("one more PATH entry", ("PATH", Some(path)))] {
         let artifacts = test_build(&[env]);
         assert!(artifacts.len() > 50, "{what}: cargo listed too few artifacts: {artifacts:?}");
-        let rebuilt: Vec<&str> = artifacts.iter().filter(|(_, fresh)| !fresh).map(|(n, _)| n.as_str()).collect();
+        let rebuilt: Vec<&str> =
+            artifacts.iter().filter(|(_, fresh)| !fresh).map(|(n, _)| n.as_str()).collect();
         assert!(rebuilt.is_empty(), "{what}: `cargo test --release` compiled again: {rebuilt:?}");
     }
 }

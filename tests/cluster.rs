@@ -42,8 +42,11 @@ fn under_ci_the_slurm_test_is_built_to_run() {
             built_to_run,
             "CI=true but the Slurm cluster test was built ignored: {} (CI must install slurm-wlm and \
              munge and build as root)",
-            if missing.is_empty() { "not root when built, or built before the install".to_string() }
-            else { format!("missing {}", missing.join(", ")) }
+            if missing.is_empty() {
+                "not root when built, or built before the install".to_string()
+            } else {
+                format!("missing {}", missing.join(", "))
+            }
         );
     }
 }

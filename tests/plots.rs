@@ -161,9 +161,15 @@ fn time_histories_have_lines_legends_and_rollover_marks() {
     let svg = f.root.join("time.svg");
     plot(&f.traces, &svg, &["--kind", "time"]);
     let s = std::fs::read_to_string(&svg).unwrap();
-    for label in
-        ["time (s)", "roll angle φ (deg)", "RI", "v = 60 km/h", "v = 85 km/h", "rollover", "h = 900 mm above roll axis"]
-    {
+    for label in [
+        "time (s)",
+        "roll angle φ (deg)",
+        "RI",
+        "v = 60 km/h",
+        "v = 85 km/h",
+        "rollover",
+        "h = 900 mm above roll axis",
+    ] {
         assert!(s.contains(label), "SVG lacks {label:?}");
     }
     // The default kind with traces is the time history; --y picks other trace columns.
@@ -200,9 +206,13 @@ fn the_envelope_shows_found_thresholds_and_not_reached() {
     let svg = f.root.join("env.svg");
     plot(&f.envelope, &svg, &["--kind", "envelope", "--x", "height_m"]);
     let s = std::fs::read_to_string(&svg).unwrap();
-    for label in
-        ["h: sprung CG above roll axis (m)", "critical speed (km/h)", "body kinematics", "paper kinematics", "not reached up to 150"]
-    {
+    for label in [
+        "h: sprung CG above roll axis (m)",
+        "critical speed (km/h)",
+        "body kinematics",
+        "paper kinematics",
+        "not reached up to 150",
+    ] {
         assert!(s.contains(label), "SVG lacks {label:?}");
     }
     // --colour-by regroups the lines.
@@ -224,7 +234,13 @@ fn the_map_colours_peak_ri_and_draws_the_rollover_contour() {
     let svg = f.root.join("map.svg");
     plot(&f.grid, &svg, &["--kind", "map", "--x", "speed_kmh", "--y", "height_m"]);
     let s = std::fs::read_to_string(&svg).unwrap();
-    for label in ["speed (km/h)", "h: sprung CG above roll axis (m)", "RI = 1 (rollover)", "peak |RI|", "rolled over (run stopped"] {
+    for label in [
+        "speed (km/h)",
+        "h: sprung CG above roll axis (m)",
+        "RI = 1 (rollover)",
+        "peak |RI|",
+        "rolled over (run stopped",
+    ] {
         assert!(s.contains(label), "SVG lacks {label:?}");
     }
     // Another metric, with its own colour scale; the contour still marks RI = 1.
@@ -379,17 +395,23 @@ fn figures_regenerates_every_image_the_readme_and_the_guide_show() {
 
 /// The x coordinates of the SVG's `<text>` elements whose content contains `needle`.
 fn text_x(svg: &str, needle: &str) -> Vec<f64> {
-    svg.split("<text").skip(1).filter(|t| t.split("</text>").next().is_some_and(|t| t.contains(needle))).map(|t| {
-        let x = t.split("x=\"").nth(1).and_then(|r| r.split('"').next()).unwrap();
-        x.parse().unwrap()
-    })
-    .collect()
+    svg.split("<text")
+        .skip(1)
+        .filter(|t| t.split("</text>").next().is_some_and(|t| t.contains(needle)))
+        .map(|t| {
+            let x = t.split("x=\"").nth(1).and_then(|r| r.split('"').next()).unwrap();
+            x.parse().unwrap()
+        })
+        .collect()
 }
 
 /// How many polylines of the SVG are stroked in `c`.
 fn polylines(svg: &str, c: (u8, u8, u8)) -> usize {
     let stroke = format!("stroke=\"#{:02X}{:02X}{:02X}\"", c.0, c.1, c.2).to_ascii_uppercase();
-    svg.split("<polyline").skip(1).filter(|p| p.split("/>").next().unwrap().to_ascii_uppercase().contains(&stroke)).count()
+    svg.split("<polyline")
+        .skip(1)
+        .filter(|p| p.split("/>").next().unwrap().to_ascii_uppercase().contains(&stroke))
+        .count()
 }
 
 /// A speed sweep of 30 runs with traces: `plot` picks the runs to draw as the report does,
@@ -424,14 +446,22 @@ fn a_large_sweeps_time_histories_pick_their_runs_and_keep_the_legend_off_the_lin
     let ticks: Vec<f64> = s
         .split("<text")
         .skip(1)
-        .filter(|t| t.split('>').nth(1).and_then(|c| c.split('<').next()).is_some_and(|c| c.trim().parse::<f64>().is_ok()))
+        .filter(|t| {
+            t.split('>')
+                .nth(1)
+                .and_then(|c| c.split('<').next())
+                .is_some_and(|c| c.trim().parse::<f64>().is_ok())
+        })
         .map(|t| t.split("x=\"").nth(1).and_then(|r| r.split('"').next()).unwrap().parse().unwrap())
         .collect();
     let right = ticks.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     assert!(right.is_finite(), "no tick labels in the SVG");
     let labels = text_x(&s, "rollover at");
     assert_eq!(labels.len(), n, "one legend entry per line");
-    assert!(labels.iter().all(|&x| x > right), "a legend entry over the panels (right edge {right}): {labels:?}");
+    assert!(
+        labels.iter().all(|&x| x > right),
+        "a legend entry over the panels (right edge {right}): {labels:?}"
+    );
     // Series 0 is solid (one polyline per panel, one legend sample); series 10, the same
     // colour, is dashed: many short polylines.
     assert!(polylines(&s, PALETTE[0]) > 10, "the eleventh line is not dashed");

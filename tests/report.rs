@@ -269,7 +269,11 @@ fn under_ci_the_browser_test_is_built_to_run() {
             built_to_run,
             "CI=true but the browser test was built ignored: {} (CI must install Debian's chromium \
              before the build)",
-            if on_path("chromium") { "chromium was installed after the build" } else { "no chromium on PATH" }
+            if on_path("chromium") {
+                "chromium was installed after the build"
+            } else {
+                "no chromium on PATH"
+            }
         );
     }
 }

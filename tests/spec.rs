@@ -223,11 +223,13 @@ fn toml_syntax_and_unknown_keys_are_located() {
 fn an_unknown_manoeuvre_lists_each_kind_once_and_suggests_the_nearest() {
     let kinds = rollsweep::scenario::ManoeuvreKind::ALL;
     let spec = error("name = \"t\"\n[manoeuvre]\nkind = \"fishook\"\n");
-    let axis = error(&format!("{HEAD}[[axis]]\nparam = \"manoeuvre\"\nvalues = [\"case1\", \"sine-with-dwel\"]\n"));
+    let axis =
+        error(&format!("{HEAD}[[axis]]\nparam = \"manoeuvre\"\nvalues = [\"case1\", \"sine-with-dwel\"]\n"));
     for (e, nearest) in [(&spec, "fishhook"), (&axis, "sine_with_dwell")] {
         assert!(e.contains(&format!("is not a manoeuvre: did you mean `{nearest}`?")), "{e}");
         for k in kinds {
-            let listed = e.matches(&format!(" {},", k.name())).count() + e.matches(&format!(" {})", k.name())).count();
+            let listed =
+                e.matches(&format!(" {},", k.name())).count() + e.matches(&format!(" {})", k.name())).count();
             assert_eq!(listed, 1, "`{}` listed {listed} times in {e}", k.name());
         }
         assert!(!e.contains("slowly-increasing-steer"), "hyphenated spellings are not listed: {e}");

@@ -311,7 +311,8 @@ fn vehicles_gives_the_static_measures_of_a_users_vehicle_file() {
     for k in ["static_rollover_threshold_g", "friction_limit_g", "delta_03g_deg"] {
         assert!(f(mine, k) > 0.0, "{k}");
     }
-    let text = String::from_utf8(rollsweep(&["vehicles", "--vehicle", suv.to_str().unwrap()]).stdout).unwrap();
+    let text =
+        String::from_utf8(rollsweep(&["vehicles", "--vehicle", suv.to_str().unwrap()]).stdout).unwrap();
     assert!(text.contains("suv.toml") && text.contains(&format!("{ssf:.3}")), "{text}");
     let bad = rollsweep(&["vehicles", "--vehicle", "nope.toml"]);
     assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("nope.toml"));

@@ -80,7 +80,6 @@ pub fn dash(i: usize) -> Dash {
     }
 }
 
-
 /// Image formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {

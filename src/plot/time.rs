@@ -3,7 +3,8 @@
 
 use super::data::{self, Col, Frame};
 use super::render::{
-    axes, colour, dash, draw_legend, err, extent, padded, simplify, text_scale, title_font, Chart, Drawn, Mark,
+    axes, colour, dash, draw_legend, err, extent, padded, simplify, text_scale, title_font, Chart, Drawn,
+    Mark,
 };
 use super::{check_column, fixed_description, ok_rows, row_label, varying_inputs, Loaded, Request};
 use crate::plot::{Error, Result};
@@ -32,11 +33,17 @@ pub fn pick(f: &Frame) -> Option<(Vec<usize>, String)> {
     let rolled: Vec<usize> =
         by_ri.iter().copied().filter(|&i| f.text("rollover", i).as_deref() == Some("true")).collect();
     let (mut rows, said) = match rolled.len() {
-        0 => (by_ri[..3].to_vec(), format!("the 3 of {} runs with the largest peak |RI| (none rolled over)", f.rows)),
+        0 => (
+            by_ri[..3].to_vec(),
+            format!("the 3 of {} runs with the largest peak |RI| (none rolled over)", f.rows),
+        ),
         n if n <= MAX_UNPICKED => (rolled, format!("the {n} of {} runs that rolled over", f.rows)),
         n => (
             rolled[..MAX_UNPICKED].to_vec(),
-            format!("{MAX_UNPICKED} of the {n} runs that rolled over (of {}), those with the largest peak |RI|", f.rows),
+            format!(
+                "{MAX_UNPICKED} of the {n} runs that rolled over (of {}), those with the largest peak |RI|",
+                f.rows
+            ),
         ),
     };
     rows.sort_unstable();
@@ -306,7 +313,8 @@ impl Chart for TimeChart {
         let (w, _) = root.dim_in_pixel();
         let root = root.titled(&self.title, title_font(&self.title, w, 24.0)).map_err(err)?;
         let font_px = 15.0 * text_scale(w);
-        let (root, legend_area) = root.split_horizontally(root.dim_in_pixel().0.saturating_sub(self.legend_width(w)));
+        let (root, legend_area) =
+            root.split_horizontally(root.dim_in_pixel().0.saturating_sub(self.legend_width(w)));
         draw_legend(&legend_area, &self.legend(), font_px)?;
         let areas = root.split_evenly((self.panels.len(), 1));
         let all_t: Vec<f64> = self.series.iter().flat_map(|s| s.points[0].iter().map(|p| p.0)).collect();

@@ -128,9 +128,9 @@ pub fn unknown_choice<T: Choice>(name: &str) -> String {
 fn named<'de, D: serde::Deserializer<'de>, T: Choice>(d: D) -> Result<Option<T>, D::Error> {
     match Option::<String>::deserialize(d)? {
         None => Ok(None),
-        Some(name) => T::from_name(&name)
-            .map(Some)
-            .ok_or_else(|| serde::de::Error::custom(unknown_choice::<T>(&name))),
+        Some(name) => {
+            T::from_name(&name).map(Some).ok_or_else(|| serde::de::Error::custom(unknown_choice::<T>(&name)))
+        }
     }
 }
 

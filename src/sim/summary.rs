@@ -701,4 +701,3 @@ impl<'a, const N: usize> Observer<N, RunSystem<'a, N>> for Tracker<'a> {
         }
     }
 }
-
