@@ -93,7 +93,7 @@ fn sim(args: SimArgs) -> Result<ExitCode> {
         Some(path) => rollsweep::request::SimRequest::from_record(path)?,
         None => args.request,
     };
-    let (input, vehicle, out) = request.simulate(args.trace.is_some()).map_err(anyhow::Error::msg)?;
+    let (input, vehicle, out) = request.simulate(args.trace.is_some())?;
     let vehicle = vehicle.as_str();
     if let (Some(path), Some(trace)) = (&args.trace, &out.trace) {
         let description = serde_json::to_string(&request.record(&input, vehicle))?;
@@ -117,7 +117,7 @@ fn sim(args: SimArgs) -> Result<ExitCode> {
 
 fn sweep(args: SweepArgs) -> Result<ExitCode> {
     let request = &args.request;
-    let shard = request.check(args.files.len(), |k| std::env::var(k).ok()).map_err(anyhow::Error::msg)?;
+    let shard = request.check(args.files.len(), |k| std::env::var(k).ok())?;
     let stop = session::install_interrupts(request.out.clone());
     let mut any_failed = false;
     for file in &args.files {
@@ -179,7 +179,7 @@ fn plan(args: PlanArgs) -> Result<ExitCode> {
 }
 
 fn threshold(args: ThresholdArgs) -> Result<ExitCode> {
-    let (plan, row) = rollsweep::request::threshold(&args.request).map_err(anyhow::Error::msg)?;
+    let (plan, row) = rollsweep::request::threshold(&args.request)?;
     if args.output.json {
         outln!("{}", serde_json::to_string_pretty(&rollsweep::cli::report::threshold_json(&plan, &row))?);
     } else {
@@ -192,7 +192,7 @@ fn threshold(args: ThresholdArgs) -> Result<ExitCode> {
 }
 
 fn calibrate(args: CalibrateArgs) -> Result<ExitCode> {
-    let (plan, row) = rollsweep::request::calibrate(&args.request).map_err(anyhow::Error::msg)?;
+    let (plan, row) = rollsweep::request::calibrate(&args.request)?;
     if args.output.json {
         let json = rollsweep::cli::report::calibration_result_json(&args.request, &plan, &row);
         outln!("{}", serde_json::to_string_pretty(&json)?);
@@ -282,8 +282,7 @@ fn handling(args: HandlingArgs) -> Result<ExitCode> {
 }
 
 fn tyre(args: TyreArgs) -> Result<ExitCode> {
-    let (view, curves) =
-        rollsweep::request::tyre(&args.request, args.chart.is_some()).map_err(anyhow::Error::msg)?;
+    let (view, curves) = rollsweep::request::tyre(&args.request, args.chart.is_some())?;
     if args.output.json {
         outln!("{}", serde_json::to_string(&view)?);
     } else {
@@ -302,7 +301,7 @@ fn rollover_test(args: RolloverTestArgs) -> Result<ExitCode> {
         amplitude_x_delta03g: args.amplitude_x_delta03g,
         t_end_s: args.t_end_s,
     };
-    let report = rollsweep::analysis::rollover_test::run(&v, opts).map_err(anyhow::Error::msg)?;
+    let report = rollsweep::analysis::rollover_test::run(&v, opts)?;
     if args.output.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -316,7 +315,7 @@ fn rollover_test(args: RolloverTestArgs) -> Result<ExitCode> {
 }
 
 fn lane_change(args: rollsweep::cli::args::LaneChangeArgs) -> Result<ExitCode> {
-    let report = rollsweep::request::lane_change(&args.request).map_err(anyhow::Error::msg)?;
+    let report = rollsweep::request::lane_change(&args.request)?;
     if args.output.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {

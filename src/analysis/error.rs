@@ -16,12 +16,12 @@ pub enum Error {
     #[error(transparent)]
     Sim(#[from] SimError),
     /// A run at one speed of the study could not be done.
-    #[error("at {speed_kmh} km/h: {source}")]
+    #[error("at {speed_kmh} km/h: {cause}")]
     SimAt {
         /// The run's speed (km/h).
         speed_kmh: f64,
-        /// Why.
-        source: SimError,
+        /// Why (in the message, so not a `source` that a chain would print twice).
+        cause: SimError,
     },
     /// The speed is below the steady-state range of the handling diagram.
     #[error(
@@ -44,12 +44,12 @@ pub enum Error {
         speed_kmh: f64,
     },
     /// The vehicle's δ_0.3g, which the study's amplitude needs, could not be read.
-    #[error("δ_0.3g of {vehicle}: {source}")]
+    #[error("δ_0.3g of {vehicle}: {cause}")]
     Delta03g {
         /// The vehicle as referenced.
         vehicle: String,
-        /// Why.
-        source: Delta03gError,
+        /// Why (in the message, so not a `source` that a chain would print twice).
+        cause: Delta03gError,
     },
     /// The study's manoeuvre cannot be built (every problem, joined by `; `).
     #[error("{}", join(.0))]

@@ -135,7 +135,7 @@ fn speed_at_x(trace: &Trace, entry_kmh: f64, x_m: f64) -> Option<f64> {
 fn drive(vehicle: &NamedVehicle, opts: &Options, speed_kmh: f64, course: &Course) -> Result<Drive, Error> {
     let config = SimConfig { trace_rate_hz: Some(TRACE_RATE_HZ), ..opts.config };
     let out = simulate(&opts.input(vehicle, speed_kmh, config))
-        .map_err(|source| Error::SimAt { speed_kmh, source })?;
+        .map_err(|cause| Error::SimAt { speed_kmh, cause })?;
     let s = out.summary;
     let lane = s.lane.ok_or(Error::WrongManoeuvre("not a closed-loop run"))?;
     let trace = out.trace.unwrap_or_default();

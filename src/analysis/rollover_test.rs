@@ -112,7 +112,7 @@ fn fishhook(
 pub fn run(vehicle: &NamedVehicle, opts: Options) -> Result<RolloverTest, Error> {
     let p = &vehicle.params;
     let statics = static_measures(p);
-    let d = delta_03g(p).map_err(|source| Error::Delta03g { vehicle: vehicle.name.clone(), source })?;
+    let d = delta_03g(p).map_err(|cause| Error::Delta03g { vehicle: vehicle.name.clone(), cause })?;
     let variants = [(ReversalKind::Fixed, "fixed"), (ReversalKind::RollRate, "roll_rate")];
     let mut jobs = Vec::new();
     for (kind, name) in variants {

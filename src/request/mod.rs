@@ -66,9 +66,10 @@ pub enum Error {
     /// The one-run spec of a search, as the sweep layer checks it.
     #[error(transparent)]
     Sweep(#[from] crate::sweep::Error),
-    /// The simulation could not be run.
+    /// The simulation could not be run. Its cause is in the message and not a `source`,
+    /// which a printed chain (`{:#}`) would show twice.
     #[error("simulation failed: {0}")]
-    Simulation(#[from] crate::sim::SimError),
+    Simulation(crate::sim::SimError),
     /// The lane-change search could not be run.
     #[error(transparent)]
     LaneChange(crate::analysis::Error),
@@ -80,6 +81,12 @@ pub enum Error {
         /// What is wrong with it.
         message: String,
     },
+}
+
+impl From<crate::sim::SimError> for Error {
+    fn from(e: crate::sim::SimError) -> Self {
+        Error::Simulation(e)
+    }
 }
 
 /// The outcome of a request.
@@ -128,9 +135,9 @@ pub fn unknown_choice<T: Choice>(name: &str) -> String {
 fn named<'de, D: serde::Deserializer<'de>, T: Choice>(d: D) -> Result<Option<T>, D::Error> {
     match Option::<String>::deserialize(d)? {
         None => Ok(None),
-        Some(name) => T::from_name(&name)
-            .map(Some)
-            .ok_or_else(|| serde::de::Error::custom(unknown_choice::<T>(&name))),
+        Some(name) => {
+            T::from_name(&name).map(Some).ok_or_else(|| serde::de::Error::custom(unknown_choice::<T>(&name)))
+        }
     }
 }
 
@@ -583,6 +590,32 @@ mod tests {
 
     fn parsed<T: Args>(args: &[&str]) -> T {
         One::<T>::try_parse_from(std::iter::once("t").chain(args.iter().copied())).unwrap().request
+    }
+
+    /// What the binary prints for `e` (`{:#}` of anyhow): its message, then each source's.
+    fn chain(e: &dyn std::error::Error) -> String {
+        let mut text = e.to_string();
+        let mut next = e.source();
+        while let Some(cause) = next {
+            text = format!("{text}: {cause}");
+            next = cause.source();
+        }
+        text
+    }
+
+    #[test]
+    fn a_printed_error_chain_shows_each_cause_once() {
+        use crate::analysis::Error as Study;
+        let sim = crate::sim::SimError::Setting { field: "dt_s", value: 0.0, allowed: "(0, 1] s".into() };
+        let delta = crate::scenario::Delta03gError::Rate(0.0);
+        let errors: [Error; 3] = [
+            sim.clone().into(),
+            Error::LaneChange(Study::SimAt { speed_kmh: 80.0, cause: sim }),
+            Error::LaneChange(Study::Delta03g { vehicle: "sedan".into(), cause: delta }),
+        ];
+        for e in &errors {
+            assert_eq!(chain(e), e.to_string());
+        }
     }
 
     #[test]
