@@ -38,7 +38,11 @@ impl Default for Options {
 /// One fishhook run of the report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TestRun {
-    /// `fixed` (0.25 s dwell) or `roll_rate` (reverse when the roll rate falls to 1.5°/s).
+    #[doc = concat!(
+        "`fixed` (0.25 s dwell) or `roll_rate` (reverse when the roll rate falls to ",
+        crate::scenario::kind::roll_rate_trigger_default_deg_s!(),
+        "°/s)."
+    )]
     pub reversal: &'static str,
     /// Entry speed (mph).
     pub speed_mph: f64,

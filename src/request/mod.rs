@@ -619,6 +619,16 @@ mod tests {
     }
 
     #[test]
+    fn the_trigger_flags_help_states_the_registrys_default() {
+        use clap::CommandFactory;
+        let command = One::<SimRequest>::command();
+        let flag = command.get_arguments().find(|a| a.get_id() == "roll_rate_trigger_deg_s").unwrap();
+        let help = flag.get_help().unwrap().to_string();
+        let default = crate::scenario::manoeuvre::ROLL_RATE_TRIGGER_DEG_S.setting.default;
+        assert!(help.ends_with(&format!("[default: {default}]")), "{help}");
+    }
+
+    #[test]
     fn each_request_has_the_command_lines_defaults() {
         assert_eq!(parsed::<SimRequest>(&[]), SimRequest::default());
         let threshold = ThresholdRequest { range: vec![40.0, 200.0], ..Default::default() };

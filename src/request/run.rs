@@ -198,8 +198,12 @@ pub struct RunOptions {
     #[arg(long, value_parser = choice::<ReversalKind>())]
     #[serde(deserialize_with = "named", serialize_with = "name_of_some")]
     pub reversal: Option<ReversalKind>,
-    /// The fishhook's roll-rate trigger (deg/s) [default: 1.5].
-    #[arg(long)]
+    /// The fishhook's roll-rate trigger (deg/s); its help states the default.
+    #[arg(long, help = concat!(
+        "The fishhook's roll-rate trigger (deg/s) [default: ",
+        crate::scenario::kind::roll_rate_trigger_default_deg_s!(),
+        "]"
+    ))]
     pub roll_rate_trigger_deg_s: Option<f64>,
     /// The fishhook's hold at −A (s) [default: 3].
     #[arg(long)]

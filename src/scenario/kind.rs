@@ -5,6 +5,19 @@ use crate::model::course::Standard;
 use crate::model::quantity::Choice;
 use serde::{Deserialize, Serialize};
 use std::fmt;
+
+/// The fishhook's default roll-rate trigger of the reversal (deg/s), written once as a
+/// literal so that fixed texts (choice docs, help) can `concat!` it; the registry's entry
+/// and every number read [`ROLL_RATE_TRIGGER_DEFAULT_DEG_S`].
+macro_rules! roll_rate_trigger_default_deg_s {
+    () => {
+        1.5
+    };
+}
+pub(crate) use roll_rate_trigger_default_deg_s;
+
+/// The fishhook's default roll-rate trigger of the reversal (deg/s).
+pub const ROLL_RATE_TRIGGER_DEFAULT_DEG_S: f64 = roll_rate_trigger_default_deg_s!();
 /// Road-wheel amplitude (deg) of the paper's case 1 that gives its 4.84° peak roll at
 /// 60 km/h, h = 0.55 m, body kinematics (reproduce: docs/guide/thresholds.md, "The paper's cases").
 pub const CASE1_AMPLITUDE_DEG: f64 = 5.049840;
@@ -233,7 +246,11 @@ pub const SINE_WITH_DWELL_MAX_HANDWHEEL_DEG: f64 = 270.0;
 pub enum ReversalKind {
     /// After a fixed dwell (`dwell_s`, default 0.25 s).
     Fixed,
-    /// When the roll rate falls to `roll_rate_trigger_deg_s` (default 1.5°/s).
+    #[doc = concat!(
+        "When the roll rate falls to `roll_rate_trigger_deg_s` (default ",
+        roll_rate_trigger_default_deg_s!(),
+        "°/s)."
+    )]
     #[serde(alias = "roll-rate")]
     RollRate,
 }
@@ -249,7 +266,11 @@ impl Choice for ReversalKind {
     fn doc(self) -> &'static str {
         match self {
             ReversalKind::Fixed => "After a fixed dwell (dwell_s, default 0.25 s).",
-            ReversalKind::RollRate => "When the roll rate falls to roll_rate_trigger_deg_s (default 1.5°/s).",
+            ReversalKind::RollRate => concat!(
+                "When the roll rate falls to roll_rate_trigger_deg_s (default ",
+                roll_rate_trigger_default_deg_s!(),
+                "°/s)."
+            ),
         }
     }
     fn aliases(self) -> &'static [&'static str] {
@@ -257,5 +278,66 @@ impl Choice for ReversalKind {
             ReversalKind::RollRate => &["roll-rate"],
             ReversalKind::Fixed => &[],
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Whether `line` holds `number` as a whole number (not a part of `11.5` or `1.55`).
+    fn states(line: &str, number: &str) -> bool {
+        line.match_indices(number).any(|(at, _)| {
+            let before = line[..at].chars().next_back();
+            let after = line[at + number.len()..].chars().next();
+            let digit_or_dot = |c: Option<char>| c.is_some_and(|c| c.is_ascii_digit() || c == '.');
+            !digit_or_dot(before) && !digit_or_dot(after)
+        })
+    }
+
+    /// The places in the crate's sources that write the fishhook's default trigger (file,
+    /// line, text): a line with the default's digits that names the trigger or follows
+    /// within four lines one that does.
+    fn places_of_the_trigger_default() -> Vec<String> {
+        let digits = ROLL_RATE_TRIGGER_DEFAULT_DEG_S.to_string();
+        let names = ["roll_rate_trigger", "roll-rate trigger", "roll rate falls to"];
+        let mut places = Vec::new();
+        let mut dirs = vec![std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src")];
+        while let Some(dir) = dirs.pop() {
+            for path in std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()) {
+                if path.is_dir() {
+                    dirs.push(path);
+                    continue;
+                }
+                let text = std::fs::read_to_string(&path).unwrap();
+                let lines: Vec<&str> = text.lines().collect();
+                for (i, line) in lines.iter().enumerate() {
+                    if !names.iter().any(|n| line.to_lowercase().contains(n)) {
+                        continue;
+                    }
+                    for (j, l) in
+                        lines.iter().enumerate().take(i + 5).skip(i).filter(|(_, l)| states(l, &digits))
+                    {
+                        places.push(format!("{}:{}: {}", path.display(), j + 1, l.trim()));
+                    }
+                }
+            }
+        }
+        places.sort();
+        places.dedup();
+        places
+    }
+
+    #[test]
+    fn the_fishhook_trigger_default_is_written_once() {
+        let places = places_of_the_trigger_default();
+        assert_eq!(places.len(), 1, "the default is written in more than one place: {places:#?}");
+        // The one place is the literal of `roll_rate_trigger_default_deg_s!`, alone on its line.
+        let literal = format!(": {ROLL_RATE_TRIGGER_DEFAULT_DEG_S}");
+        assert!(places[0].contains("scenario/kind.rs:") && places[0].ends_with(&literal), "{places:?}");
+        let entry = super::super::manoeuvre::ROLL_RATE_TRIGGER_DEG_S;
+        assert_eq!(entry.setting.default, ROLL_RATE_TRIGGER_DEFAULT_DEG_S);
+        let doc = ReversalKind::RollRate.doc();
+        assert!(doc.contains(&format!("(default {ROLL_RATE_TRIGGER_DEFAULT_DEG_S}°/s)")), "{doc}");
     }
 }

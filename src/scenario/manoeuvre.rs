@@ -3,6 +3,7 @@
 //! kinds that read it), and the checked resolution into the model's [`Manoeuvre`].
 
 use super::kind::SINE_WITH_DWELL_MAX_HANDWHEEL_DEG;
+use super::kind::{roll_rate_trigger_default_deg_s, ROLL_RATE_TRIGGER_DEFAULT_DEG_S};
 use super::kind::{Direction, ManoeuvreKind, ReversalKind, NHTSA_AMPLITUDE_X_DELTA03G};
 use super::FieldError;
 use crate::model::course::Target;
@@ -178,7 +179,7 @@ pub const ROLL_RATE_TRIGGER_DEG_S: Parameter = parameter!(
     roll_rate_trigger_deg_s,
     "deg/s",
     Allowed::Between(0.0, 100.0),
-    1.5,
+    ROLL_RATE_TRIGGER_DEFAULT_DEG_S,
     "roll rate at which the fishhook reverses",
     &[K::Fishhook]
 );
@@ -411,7 +412,7 @@ pub struct ManoeuvreSpec {
     /// How the fishhook reverses; default roll rate.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reversal: Option<ReversalKind>,
-    /// The fishhook's roll-rate trigger (deg/s); default 1.5.
+    #[doc = concat!("The fishhook's roll-rate trigger (deg/s); default ", roll_rate_trigger_default_deg_s!(), ".")]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub roll_rate_trigger_deg_s: Option<f64>,
     /// The fishhook's hold at −A (s); default 3.
