@@ -631,3 +631,65 @@ fn a_record_is_rerun_alone_and_a_key_it_does_not_know_is_refused() {
     let out = rollsweep(&["sim", "--from-record", record.to_str().unwrap(), "--case", "3"]);
     assert_eq!(out.status.code(), Some(2), "a record takes no other flag of the run");
 }
+
+/// The first key of each group of the parameters reference, with the commands its
+/// sentence says `--set` takes it on.
+fn set_commands_by_group() -> Vec<(String, Vec<String>)> {
+    let page = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/reference/parameters.md"))
+        .unwrap();
+    let ticked = |l: &str| -> Vec<String> { l.split('`').skip(1).step_by(2).map(String::from).collect() };
+    page.split("\n## ")
+        .skip(1)
+        .map(|section| {
+            let lines: Vec<&str> = section.lines().filter(|l| !l.is_empty()).collect();
+            let key = lines.iter().find_map(|l| l.strip_prefix("| `")).unwrap();
+            let key = key.split('`').next().unwrap().to_string();
+            let commands = ticked(lines[1]).into_iter().filter(|c| !c.starts_with("--")).collect();
+            (key, commands)
+        })
+        .collect()
+}
+
+#[test]
+fn set_takes_the_keys_the_parameters_reference_says_and_refuses_the_rest() {
+    let groups = set_commands_by_group();
+    assert_eq!(groups.len(), 5, "{groups:?}");
+    let commands: [(&str, &[&str]); 7] = [
+        ("sim", &[]),
+        ("threshold", &["--range", "40", "200"]),
+        (
+            "calibrate",
+            &[
+                "--parameter",
+                "amplitude_deg",
+                "--metric",
+                "peak_roll_deg",
+                "--target",
+                "3",
+                "--range",
+                "1",
+                "10",
+            ],
+        ),
+        ("delta03g", &[]),
+        ("handling", &[]),
+        ("rollover-test", &[]),
+        ("lane-change", &["--standard", "iso3888-1"]),
+    ];
+    for (key, said) in &groups {
+        for (command, required) in commands {
+            let mut args = vec![command.to_string()];
+            args.extend(required.iter().map(|a| a.to_string()));
+            // The driver's keys apply to the closed-loop kinds only.
+            if key == "preview_time_s" && ["sim", "threshold", "calibrate"].contains(&command) {
+                args.extend(["--manoeuvre".to_string(), "iso3888-1".to_string()]);
+            }
+            args.extend(["--set".to_string(), format!("{key}=NaN")]);
+            let out = Command::new(env!("CARGO_BIN_EXE_rollsweep")).args(&args).output().unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            // A key `--set` takes has its value checked; NaN is out of every range.
+            let taken = err.contains("NaN is out of range");
+            assert_eq!(taken, said.iter().any(|c| c == command), "{args:?}: {err}");
+        }
+    }
+}

@@ -6,7 +6,7 @@
 use super::args::Cli;
 use crate::output::manifest::{MANIFEST_FIELDS, SESSION_FIELDS};
 use crate::output::table::{Column, Kind, TableDef};
-use crate::scenario::registry::{entries, kinds_text};
+use crate::scenario::registry::{entries, kinds_text, Entry, Group};
 use crate::sweep::grid::Param;
 use crate::sweep::plan::Plan;
 use clap::{CommandFactory, Parser};
@@ -72,8 +72,9 @@ fn parameters() -> String {
         "{GENERATED}# Parameters\n\n\
          Every parameter a run has, in five groups. **Spec** is where a sweep spec writes it; \
          **axis** is the name an `[[axis]]`, a `[[sample.param]]` or a search gives it (blank: \
-         it cannot be swept). The same key is a `--set KEY=VALUE` of the run commands and a \
-         keyword of the Python functions. `rollsweep params` prints this list.\n"
+         it cannot be swept). Each group says which commands' `--set KEY=VALUE` take its keys; \
+         Python's `set={{\"KEY\": VALUE}}` takes what `--set` of the same command takes, and a \
+         flag is a keyword with underscores (`speed_kmh=70`). `rollsweep params` prints this list.\n"
     );
     let all = entries();
     let mut group = None;
@@ -82,9 +83,10 @@ fn parameters() -> String {
             group = Some(e.group);
             let _ = write!(
                 out,
-                "\n## {}\n\n| key | unit | default | allowed | applies to | spec | axis | meaning |\n\
+                "\n## {}\n\n{}\n\n| key | unit | default | allowed | applies to | spec | axis | meaning |\n\
                  |---|---|---|---|---|---|---|---|\n",
-                e.group.name()
+                e.group.name(),
+                set_sentence(e)
             );
         }
         let _ = writeln!(
@@ -101,6 +103,42 @@ fn parameters() -> String {
         );
     }
     out
+}
+
+/// The subcommands whose `--set KEY=VALUE` takes `e`, read from the clap definitions: a
+/// command with a `--set` takes every vehicle key, one with a `--manoeuvre` also every
+/// manoeuvre key (the driver's and the speed program's included), and `lane-change` the
+/// driver's (it runs its own speed program). The run settings are flags of their own.
+fn set_on(e: &Entry) -> Vec<String> {
+    let has = |c: &clap::Command, flag: &str| c.get_arguments().any(|a| a.get_long() == Some(flag));
+    let takes = |c: &clap::Command| match e.group {
+        Group::Run => false,
+        Group::Vehicle => true,
+        Group::Driver => has(c, "manoeuvre") || c.get_name() == "lane-change",
+        Group::Manoeuvre | Group::Speed => has(c, "manoeuvre"),
+    };
+    let command = Cli::command();
+    command
+        .get_subcommands()
+        .filter(|c| has(c, "set") && takes(c))
+        .map(|c| c.get_name().to_string())
+        .collect()
+}
+
+/// What a group's table says of `--set`, from its first entry `e` (every entry of a group
+/// is taken by the same commands).
+fn set_sentence(e: &Entry) -> String {
+    let commands: Vec<String> = set_on(e).iter().map(|c| format!("`{c}`")).collect();
+    match commands.split_last() {
+        None => format!(
+            "`--set` takes none of these: each is a flag of its own (`--{}`).",
+            e.key().replace('_', "-")
+        ),
+        Some((last, [])) => format!("`--set KEY=VALUE` takes these keys on {last}."),
+        Some((last, rest)) => {
+            format!("`--set KEY=VALUE` takes these keys on {} and {last}.", rest.join(", "))
+        }
+    }
 }
 
 /// The subcommands a user sees (hidden ones and `help` left out).
@@ -334,6 +372,17 @@ mod tests {
         };
         let doubled: Vec<&str> = page.lines().filter(|l| twice(l)).collect();
         assert!(doubled.is_empty(), "{doubled:?}");
+    }
+
+    #[test]
+    fn every_key_of_a_group_is_taken_by_the_same_commands_set() {
+        let all = entries();
+        for e in &all {
+            let first = all.iter().find(|f| f.group == e.group).unwrap();
+            assert_eq!(set_on(e), set_on(first), "{} and {}", e.key(), first.key());
+        }
+        let run = all.iter().find(|e| e.group == Group::Run).unwrap();
+        assert!(set_on(run).is_empty(), "--set refuses the run settings");
     }
 
     #[test]
