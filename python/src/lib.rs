@@ -38,9 +38,9 @@ fn py_err(e: rsw::Error) -> PyErr {
     }
 }
 
-/// A request that cannot run, as the `ValueError` the command line's message makes.
+/// A request that cannot run, as a `ValueError` whose message names the keywords.
 fn request_error(e: rsw::request::Error) -> PyErr {
-    PyValueError::new_err(e.to_string())
+    PyValueError::new_err(e.message(rsw::request::Surface::Python))
 }
 
 /// `batch` as a `pyarrow.Table`: exported through the Arrow C stream interface, so pyarrow

@@ -37,14 +37,15 @@ fn parse_threads(s: &str) -> std::result::Result<usize, String> {
 }
 
 /// Why a request cannot be run: a flag (or keyword) that is missing, malformed or out of
-/// range, named as the command line writes it, or what the run itself reported.
+/// range, or what the run itself reported. `Display` names inputs as the command line
+/// writes them; [`Error::message`] names them as a given [`Surface`] does.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A range flag without exactly two numbers.
-    #[error("{flag}: give two numbers, LO and HI (got {got})")]
+    /// A range without exactly two numbers.
+    #[error("{}: give two numbers, LO and HI (got {got})", flag(key))]
     Range {
-        /// The flag.
-        flag: &'static str,
+        /// The range's key (`range_kmh`).
+        key: &'static str,
         /// How many numbers it had.
         got: usize,
     },
@@ -86,6 +87,46 @@ pub enum Error {
 impl From<crate::sim::SimError> for Error {
     fn from(e: crate::sim::SimError) -> Self {
         Error::Simulation(e)
+    }
+}
+
+/// Where a request was written, which decides how an error names its inputs: a flag
+/// (`--range-kmh`) of the command line, or a keyword (`range_kmh`) of Python.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Surface {
+    /// `rollsweep`'s flags.
+    CommandLine,
+    /// The Python functions' keywords.
+    Python,
+}
+
+/// The flag of `key`: `--range-kmh` for `range_kmh`.
+pub fn flag(key: &str) -> String {
+    format!("--{}", key.replace('_', "-"))
+}
+
+/// Where the command line's problems come from, as their list names it.
+const COMMAND_LINE: &str = "command line";
+
+impl Error {
+    /// The message, its inputs named as `surface` writes them. On the command line it is
+    /// the `Display` text; from Python the flags a request names are its keywords, and
+    /// the list of problems comes from the keywords, not the command line.
+    pub fn message(&self, surface: Surface) -> String {
+        if surface == Surface::CommandLine {
+            return self.to_string();
+        }
+        match self {
+            Error::Range { key, got } => format!("{key}: give two numbers, LO and HI (got {got})"),
+            Error::Case(case) => format!("case={case}: the paper's cases are 1, 2 and 3"),
+            Error::CaseAndManoeuvre => "case and manoeuvre: give one of them".into(),
+            Error::StepWithDopri5 => "dt_s is the RK4 step; with integrator=\"dopri5\" use rtol".into(),
+            Error::Scenario(crate::scenario::Error::Fields { origin, fields }) if origin == COMMAND_LINE => {
+                crate::scenario::Error::Fields { origin: "keywords".into(), fields: fields.clone() }
+                    .to_string()
+            }
+            other => other.to_string(),
+        }
     }
 }
 
@@ -239,7 +280,7 @@ impl SimRequest {
     /// vehicle's name and the output. Errors are the command line's messages.
     pub fn simulate(&self, trace: bool) -> Result<(crate::sim::RunInput, String, crate::sim::RunOutput)> {
         let request = self.run.request(trace.then_some(self.trace_rate_hz))?;
-        let input = request.resolve("command line")?;
+        let input = request.resolve(COMMAND_LINE)?;
         let vehicle =
             request.vehicle.clone().unwrap_or_else(|| crate::scenario::vehicles::DEFAULT_VEHICLE.into());
         let out = crate::sim::simulate(&input)?;
@@ -400,18 +441,18 @@ impl crate::model::quantity::Choice for LaneSpeed {
     }
 }
 
-/// The two numbers LO and HI of a range flag.
-fn pair(values: &[f64], flag: &'static str) -> Result<[f64; 2]> {
+/// The two numbers LO and HI of the range `key`.
+fn pair(values: &[f64], key: &'static str) -> Result<[f64; 2]> {
     match values {
         [lo, hi] => Ok([*lo, *hi]),
-        other => Err(Error::Range { flag, got: other.len() }),
+        other => Err(Error::Range { key, got: other.len() }),
     }
 }
 
 /// The inputs of `request`'s run (its steering table and vehicle file), read while it is
 /// checked as a run.
 fn run_inputs(request: &crate::scenario::RunRequest) -> Result<Inputs> {
-    let input = request.resolve("command line")?;
+    let input = request.resolve(COMMAND_LINE)?;
     let table = match &input.manoeuvre {
         crate::model::manoeuvre::Manoeuvre::Table(t) => Some(t.clone()),
         _ => None,
@@ -447,7 +488,7 @@ fn search_plan(run: &RunOptions, section: impl FnOnce(&mut SpecFile) -> Vec<Fiel
             Err(problems) => fields.extend(problems.into_iter().filter_map(|p| flag_problem(p, run_ok))),
         }
     }
-    Err(crate::scenario::Error::Fields { origin: "command line".into(), fields }.into())
+    Err(crate::scenario::Error::Fields { origin: COMMAND_LINE.into(), fields }.into())
 }
 
 /// A problem of a one-run search spec, named by the flag that sets its key: the search
@@ -556,7 +597,7 @@ pub fn lane_change(args: &LaneChangeRequest) -> Result<crate::analysis::lane_cha
         Ok(_) => Vec::new(),
         Err(e) => e.iter().map(|e| format!("{}: {}", flag(&e.key), e.message)).collect(),
     };
-    let [lo, hi] = pair(&args.range_kmh, "--range-kmh")?;
+    let [lo, hi] = pair(&args.range_kmh, "range_kmh")?;
     if !(lo > 0.0 && hi > lo && hi <= 500.0) {
         problems.push(format!("--range-kmh {lo} {hi}: allowed is 0 < LO < HI <= 500 km/h"));
     }
@@ -626,6 +667,28 @@ mod tests {
         let help = flag.get_help().unwrap().to_string();
         let default = crate::scenario::manoeuvre::ROLL_RATE_TRIGGER_DEG_S.setting.default;
         assert!(help.ends_with(&format!("[default: {default}]")), "{help}");
+    }
+
+    #[test]
+    fn a_python_error_names_the_keyword_where_the_command_line_names_the_flag() {
+        let short = LaneChangeRequest { range_kmh: vec![50.0], ..Default::default() };
+        let e = lane_change(&short).unwrap_err();
+        assert_eq!(e.message(Surface::CommandLine), "--range-kmh: give two numbers, LO and HI (got 1)");
+        assert_eq!(e.to_string(), e.message(Surface::CommandLine));
+        assert_eq!(e.message(Surface::Python), "range_kmh: give two numbers, LO and HI (got 1)");
+        let slow =
+            SimRequest { run: RunOptions { speed_kmh: -3.0, ..Default::default() }, ..Default::default() };
+        let e = slow.simulate(false).unwrap_err();
+        assert!(e.to_string().starts_with("command line: 1 invalid value"), "{e}");
+        let python = e.message(Surface::Python);
+        assert!(
+            python.starts_with("keywords: 1 invalid value") && python.contains("`speed_kmh`"),
+            "{python}"
+        );
+        for e in [Error::Case(4), Error::CaseAndManoeuvre, Error::StepWithDopri5] {
+            let python = e.message(Surface::Python);
+            assert!(!python.contains("--") && !python.contains("command line"), "{python}");
+        }
     }
 
     #[test]

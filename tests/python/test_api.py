@@ -104,6 +104,17 @@ def test_lane_change_equals_the_cli_and_hands_over_both_paths(tmp_path):
         rollsweep.lane_change("iso3888-1", preview_time_s=-1)
 
 
+def test_an_error_names_the_keyword_not_a_flag_or_the_command_line():
+    with pytest.raises(ValueError) as short:
+        rollsweep.lane_change("iso3888-1", range_kmh=[50])
+    assert str(short.value) == "range_kmh: give two numbers, LO and HI (got 1)"
+    with pytest.raises(ValueError) as slow:
+        rollsweep.sim(speed_kmh=-3)
+    assert str(slow.value).startswith("keywords: 1 invalid value")
+    for e in (short, slow):
+        assert "--" not in str(e.value) and "command line" not in str(e.value)
+
+
 def test_a_trace_comes_as_a_table():
     r = rollsweep.sim(case=1, trace=True, trace_rate_hz=50)
     t = r["trace"]
