@@ -38,7 +38,11 @@ impl Default for Options {
 /// One fishhook run of the report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TestRun {
-    /// `fixed` (0.25 s dwell) or `roll_rate` (reverse when the roll rate falls to 1.5°/s).
+    #[doc = concat!(
+        "`fixed` (0.25 s dwell) or `roll_rate` (reverse when the roll rate falls to ",
+        crate::scenario::kind::roll_rate_trigger_default_deg_s!(),
+        "°/s)."
+    )]
     pub reversal: &'static str,
     /// Entry speed (mph).
     pub speed_mph: f64,
@@ -112,7 +116,7 @@ fn fishhook(
 pub fn run(vehicle: &NamedVehicle, opts: Options) -> Result<RolloverTest, Error> {
     let p = &vehicle.params;
     let statics = static_measures(p);
-    let d = delta_03g(p).map_err(|source| Error::Delta03g { vehicle: vehicle.name.clone(), source })?;
+    let d = delta_03g(p).map_err(|cause| Error::Delta03g { vehicle: vehicle.name.clone(), cause })?;
     let variants = [(ReversalKind::Fixed, "fixed"), (ReversalKind::RollRate, "roll_rate")];
     let mut jobs = Vec::new();
     for (kind, name) in variants {
