@@ -40,7 +40,7 @@ fn exponent(x: f64, digits: usize) -> i32 {
 
 /// `x` found to within `step` (a threshold's bracket width): its last digit at the
 /// order of `step`, so 58.115234375 found to 0.14 reads `58.1`; at most
-/// [`WRITTEN_DIGITS`] significant digits, however fine the step. A zero step (a value
+/// six significant digits (`WRITTEN_DIGITS`), however fine the step. A zero step (a value
 /// met exactly, at a bound) shows `x` as written.
 pub fn to_step(x: f64, step: f64) -> String {
     if !x.is_finite() {

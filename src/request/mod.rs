@@ -597,6 +597,7 @@ pub fn lane_change(args: &LaneChangeRequest) -> Result<crate::analysis::lane_cha
         Ok(_) => Vec::new(),
         Err(e) => e.iter().map(|e| format!("{}: {}", flag(&e.key), e.message)).collect(),
     };
+    problems.extend(not_the_drivers(&driver_set));
     let [lo, hi] = pair(&args.range_kmh, "range_kmh")?;
     if !(lo > 0.0 && hi > lo && hi <= 500.0) {
         problems.push(format!("--range-kmh {lo} {hi}: allowed is 0 < LO < HI <= 500 km/h"));
@@ -618,10 +619,35 @@ pub fn lane_change(args: &LaneChangeRequest) -> Result<crate::analysis::lane_cha
     run(&vehicle, &opts).map_err(Error::LaneChange)
 }
 
+/// A problem for each `--set` key of a lane change that is a manoeuvre parameter but not
+/// the driver's: the track fixes the steering, and `--speed` the speed program, so such a
+/// key would change nothing.
+fn not_the_drivers(set: &[(String, f64)]) -> Vec<String> {
+    use crate::scenario::manoeuvre::{parameter, DRIVER_PARAMETERS};
+    set.iter()
+        .filter(|(k, _)| parameter(k).is_some_and(|p| !DRIVER_PARAMETERS.contains(p)))
+        .map(|(k, _)| {
+            format!(
+                "--set {k}: is not a driver parameter; a lane change takes the driver's and the vehicle's \
+                 (its track fixes the steering, and --speed its speed program)"
+            )
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use clap::Parser;
+
+    #[test]
+    fn a_lane_change_refuses_a_manoeuvre_or_speed_key_it_would_ignore() {
+        let mut tweaks = VehicleTweaks::default();
+        tweaks.set = vec![("speed_start_s".into(), f64::NAN), ("preview_time_s".into(), 0.5)];
+        let e = lane_change(&LaneChangeRequest { tweaks, ..Default::default() }).unwrap_err().to_string();
+        assert!(e.contains("--set speed_start_s: is not a driver parameter"), "{e}");
+        assert!(!e.contains("preview_time_s"), "a driver key is taken: {e}");
+    }
 
     #[derive(Parser)]
     struct One<T: Args> {

@@ -467,7 +467,9 @@ def test_the_stubs_and_the_module_hold_the_same_functions_and_keywords():
         # The flags --help defines: its option lines start with the flag (`-o, --out <OUT>`).
         flags = {w.strip(",")[2:].replace("-", "_") for line in cli(command, "--help").splitlines()
                  if line.strip().startswith("-") for w in line.split()[:2] if w.startswith("--")}
-        assert keywords == flags - {"help", "version", "json", "trace", "standard"} | ({"trace"} if name == "sim" else set())
+        # `sim --from-record FILE` is the command line's: Python reruns a record by its keywords.
+        cli_only = {"help", "version", "json", "trace", "standard", "from_record"}
+        assert keywords == flags - cli_only | ({"trace"} if name == "sim" else set())
         # Every keyword is accepted at run time (None: the command's default).
         call = getattr(rollsweep, name)
         others = {k: None for k in keywords if k != "trace"}
