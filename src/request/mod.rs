@@ -642,8 +642,8 @@ mod tests {
 
     #[test]
     fn a_lane_change_refuses_a_manoeuvre_or_speed_key_it_would_ignore() {
-        let mut tweaks = VehicleTweaks::default();
-        tweaks.set = vec![("speed_start_s".into(), f64::NAN), ("preview_time_s".into(), 0.5)];
+        let set = vec![("speed_start_s".into(), f64::NAN), ("preview_time_s".into(), 0.5)];
+        let tweaks = VehicleTweaks { set, ..Default::default() };
         let e = lane_change(&LaneChangeRequest { tweaks, ..Default::default() }).unwrap_err().to_string();
         assert!(e.contains("--set speed_start_s: is not a driver parameter"), "{e}");
         assert!(!e.contains("preview_time_s"), "a driver key is taken: {e}");
